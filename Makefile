@@ -1,0 +1,32 @@
+# Two commands on a fresh clone: `make demo` and `make test`. Both bootstrap .venv from
+# pyproject.toml (python3 -m venv + pip) the first time, and again whenever pyproject changes.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+EXTRAS ?= test
+
+.PHONY: demo test bench lint clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]"
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/eulerlab demo
+
+test: $(STAMP)
+	$(PY) -m pytest -n auto
+
+bench: $(STAMP)
+	$(PY) benchmarks/bench_core.py
+
+lint: $(STAMP)
+	$(PY) -m pip install --quiet ruff mypy
+	$(PY) -m ruff check src tests benchmarks
+	$(PY) -m mypy src
+
+clean:
+	rm -rf $(VENV) .pytest_cache .hypothesis build dist

@@ -1,0 +1,84 @@
+"""compose / decompose throughput against scipy, side by side in one run, printed as ratios.
+
+Run with ``make bench`` (or ``python benchmarks/bench_core.py [--n N] [--repeat K]``). Each
+contender is timed ``repeat`` times, interleaved, and the best time is kept; ratios are
+scipy_time / eulerlab_time (higher is better). eulerlab is timed with its default thread pool and
+with ``EULERLAB_NUM_THREADS=1`` semantics (one thread) so both numbers are visible.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Callable
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+import eulerlab
+from eulerlab import _backend
+
+
+def best_of(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
+    """Best wall time (seconds) of each callable, the calls interleaved round-robin."""
+    best = {k: float("inf") for k in fns}
+    for _ in range(repeat):
+        for k, f in fns.items():
+            t0 = time.perf_counter()
+            f()
+            best[k] = min(best[k], time.perf_counter() - t0)
+    return best
+
+
+def single_threaded(f: Callable[[], object]) -> Callable[[], object]:
+    def run() -> object:
+        pool = _backend._pool
+        _backend._pool = lambda: None  # type: ignore[assignment]
+        try:
+            return f()
+        finally:
+            _backend._pool = pool  # type: ignore[assignment]
+
+    return run
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=1_000_000, help="rotations per call")
+    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--seq", default="ZYX")
+    parser.add_argument("--json", help="also write the timings here")
+    args = parser.parse_args()
+
+    rng = np.random.default_rng(0)
+    angles = rng.uniform(-np.pi, np.pi, (args.n, 3))
+    angles[:, 1] *= 0.5
+    matrices = Rotation.random(args.n, random_state=1).as_matrix()
+    seq = args.seq
+    fns = {
+        "scipy compose": lambda: Rotation.from_euler(seq, angles).as_matrix(),
+        "eulerlab compose": lambda: eulerlab.compose(angles, seq),
+        "eulerlab compose (1 thread)": single_threaded(lambda: eulerlab.compose(angles, seq)),
+        "scipy decompose": lambda: Rotation.from_matrix(matrices).as_euler(seq),
+        "eulerlab decompose": lambda: eulerlab.decompose(matrices, seq),
+        "eulerlab decompose (1 thread)": single_threaded(lambda: eulerlab.decompose(matrices, seq)),
+    }
+    t = best_of(fns, args.repeat)
+    print(f"{args.n:.0e} float64 rotations, seq {seq!r}, best of {args.repeat}, "
+          f"{_backend.num_threads()} thread(s) by default")
+    for k, v in t.items():
+        print(f"  {k:32s} {v * 1e3:9.1f} ms")
+    ratios = {}
+    for op in ("compose", "decompose"):
+        ratios[op] = t[f"scipy {op}"] / t[f"eulerlab {op}"]
+        ratios[f"{op} (1 thread)"] = t[f"scipy {op}"] / t[f"eulerlab {op} (1 thread)"]
+    for k, v in ratios.items():
+        print(f"  ratio scipy / eulerlab, {k:22s} {v:6.1f}x")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"n": args.n, "seq": seq, "seconds": t, "ratios": ratios}, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,289 @@
+"""Non-uniqueness of Euler angles: equivalent triples, the lock family, canonical form, continuity.
+
+Every rotation away from the lock has exactly two triples with all three angles in (-pi, pi]:
+
+* Tait–Bryan: ``(a1, a2, a3)`` and ``(a1 + pi, pi - a2, a3 + pi)``
+* proper Euler: ``(a1, a2, a3)`` and ``(a1 + pi, -a2, a3 + pi)``
+
+and exactly one of them lies in the canonical box (middle angle in [-pi/2, pi/2], resp. [0, pi]).
+At the lock the class is a one-parameter family: only ``a1 + kappa * a3`` is determined, with
+``kappa = +1`` (the sum) or ``-1`` (the difference) depending on the lock's side and the sequence
+(:func:`identifiable_sign`). All functions take any leading batch shape and radians unless
+``degrees``; they work on numpy input (and return numpy).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._backend import as_float_array
+from .conventions import Convention, convention
+
+__all__ = [
+    "LockFamily",
+    "alternate",
+    "canonicalize",
+    "equivalent",
+    "identifiable_sign",
+    "lock_distance",
+    "lock_distance_matrix",
+    "lock_family",
+    "nearest",
+    "unwrap",
+    "wrap",
+]
+
+Array = Any
+TWO_PI = 2 * math.pi
+
+
+def wrap(x: Array) -> np.ndarray:
+    """Angles (radians) wrapped into (-pi, pi]."""
+    x = np.asarray(x)
+    y = np.remainder(x + math.pi, TWO_PI) - math.pi  # [-pi, pi)
+    return np.where(y == -math.pi, math.pi, y)
+
+
+def _three_axis(seq: str | Convention, what: str) -> Convention:
+    conv = convention(seq)
+    if conv.n_axes != 3:
+        raise ValueError(
+            f"{what} needs a three-axis sequence, got {conv.seq!r} ({conv.n_axes} axes): "
+            "sequences with fewer axes have a unique decomposition and no lock"
+        )
+    return conv
+
+
+def _angles(angles: Array, conv: Convention, degrees: bool, name: str = "angles") -> np.ndarray:
+    a = as_float_array(angles, name, (conv.n_axes,))
+    return np.deg2rad(a) if degrees else a
+
+
+def _out(a: np.ndarray, degrees: bool) -> np.ndarray:
+    return np.rad2deg(a) if degrees else a
+
+
+def alternate(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+    """The other triple of each rotation's class (the class move above), wrapped into (-pi, pi]."""
+    conv = _three_axis(seq, "alternate")
+    a = _angles(angles, conv, degrees)
+    mid = math.pi - a[..., 1] if conv.is_tait_bryan else -a[..., 1]
+    out = np.stack([wrap(a[..., 0] + math.pi), wrap(mid), wrap(a[..., 2] + math.pi)], axis=-1)
+    return _out(out, degrees)
+
+
+def canonicalize(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+    """The equivalent triple in the canonical box: outer angles in (-pi, pi], middle in
+    [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler). Sequences with fewer axes: wrapped."""
+    conv = convention(seq)
+    a = wrap(_angles(angles, conv, degrees))
+    if conv.n_axes == 3:
+        mid = a[..., 1]
+        outside = np.abs(mid) > math.pi / 2 if conv.is_tait_bryan else mid < 0
+        a = np.where(outside[..., None], alternate(a, conv), a)
+    return _out(a, degrees)
+
+
+def equivalent(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+    """(..., 2, 3): the canonical triple of each rotation, then the other one of its class."""
+    can = canonicalize(angles, seq, degrees=degrees)
+    return np.stack([can, alternate(can, seq, degrees=degrees)], axis=-2)
+
+
+def identifiable_sign(middle: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+    """kappa (+1 or -1) such that ``a1 + kappa * a3`` is what the data fix near the lock the
+    middle angle is on (the other combination becomes free at the lock).
+
+    Tait–Bryan: ``kappa = parity * sign(sin a2)``, parity +1 for cyclic intrinsic axes (XYZ, YZX,
+    ZXY); proper Euler: ``kappa = sign(cos a2)`` (sum at a2 = 0, difference at a2 = pi).
+    """
+    conv = _three_axis(seq, "identifiable_sign")
+    m = np.asarray(middle, dtype=float)
+    m = np.deg2rad(m) if degrees else m
+    if conv.is_tait_bryan:
+        return conv.parity * np.where(np.sin(m) >= 0, 1.0, -1.0)
+    return np.where(np.cos(m) >= 0, 1.0, -1.0)
+
+
+def lock_distance(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+    """Distance (radians, or degrees) from the rotation to the nearest locked rotation.
+
+    This is the geodesic distance on SO(3) to the locked set, which equals the middle angle's
+    distance to its lock value: ``pi/2 - |a2|`` (Tait–Bryan), ``min(a2, pi - a2)`` (proper),
+    for angles in the canonical box.
+    """
+    conv = _three_axis(seq, "lock_distance")
+    mid = canonicalize(angles, conv, degrees=degrees)[..., 1]
+    mid = np.deg2rad(mid) if degrees else mid
+    d = math.pi / 2 - np.abs(mid) if conv.is_tait_bryan else np.minimum(mid, math.pi - mid)
+    return _out(d, degrees)
+
+
+def lock_distance_matrix(matrix: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+    """:func:`lock_distance` read directly (and stably) from (..., 3, 3) rotation matrices:
+    ``atan2(|cos-scaled entries|, |locking entry|)``, accurate down to 1e-300 from the lock."""
+    conv = _three_axis(seq, "lock_distance_matrix")
+    m = as_float_array(matrix, "matrix", (3, 3))
+    i, j = conv.intrinsic_axes[0], conv.intrinsic_axes[1]
+    k = 3 - i - j
+    if conv.is_tait_bryan:  # R[i, k] = +-sin(a2); row i and column k carry cos(a2)
+        lock_entry = m[..., i, k]
+        h = np.hypot(np.hypot(m[..., i, i], m[..., i, j]), np.hypot(m[..., j, k], m[..., k, k]))
+    else:  # R[i, i] = cos(a2); the rest of row i and column i carry sin(a2)
+        lock_entry = m[..., i, i]
+        h = np.hypot(np.hypot(m[..., i, j], m[..., i, k]), np.hypot(m[..., j, i], m[..., k, i]))
+    d = np.arctan2(h / math.sqrt(2), np.abs(lock_entry))
+    return _out(d, degrees)
+
+
+@dataclass(frozen=True)
+class LockFamily:
+    """The one-parameter family of triples of a locked rotation.
+
+    Attributes:
+        seq: the sequence.
+        middle: the lock value of the middle angle (radians).
+        kappa: +1 if ``a1 + a3`` is fixed, -1 if ``a1 - a3`` is fixed.
+        value: the fixed combination ``a1 + kappa * a3``, in (-pi, pi] (radians).
+    """
+
+    seq: str
+    middle: float
+    kappa: int
+
+    value: float
+
+    @property
+    def fixed(self) -> str:
+        """The determined combination, e.g. ``"a1 - a3"``."""
+        return "a1 + a3" if self.kappa > 0 else "a1 - a3"
+
+    @property
+    def free(self) -> str:
+        """The combination the rotation does not determine."""
+        return "a1 - a3" if self.kappa > 0 else "a1 + a3"
+
+    def member(self, a3: Array) -> np.ndarray:
+        """(..., 3) triples of the family with the given third angle(s) (radians)."""
+        a3 = np.asarray(a3, dtype=float)
+        a1 = wrap(self.value - self.kappa * a3)
+        return np.stack([a1, np.full_like(a3, self.middle), wrap(a3)], axis=-1)
+
+
+def lock_family(angles: Array, seq: str | Convention, *, degrees: bool = False) -> LockFamily:
+    """The lock family of one locked triple (3,): which combination is fixed, and its value.
+
+    Raises ValueError when the triple is not at a lock (its middle angle is not a lock value).
+    """
+    conv = _three_axis(seq, "lock_family")
+    a = canonicalize(angles, conv, degrees=degrees)
+    a = np.deg2rad(a) if degrees else a
+    if a.shape != (3,):
+        raise ValueError(f"lock_family takes one triple of shape (3,), got shape {a.shape}")
+    locks = np.array(conv.lock_values)
+    idx = int(np.argmin(np.abs(locks - a[1])))
+    if abs(a[1] - locks[idx]) > 4 * np.finfo(float).eps:
+        raise ValueError(
+            f"{tuple(float(v) for v in a)} is not at a lock of {conv.seq!r}: the middle angle "
+            f"{a[1]!r} is {abs(a[1] - locks[idx]):.3g} rad from the lock value {locks[idx]!r}"
+        )
+    kappa = int(identifiable_sign(locks[idx], conv))
+    return LockFamily(conv.seq, float(locks[idx]), kappa, float(wrap(a[0] + kappa * a[2])))
+
+
+def _torus_dist2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.sum(wrap(a - b) ** 2, axis=-1)
+
+
+def nearest(
+    angles: Array,
+    seq: str | Convention,
+    reference: Array,
+    *,
+    degrees: bool = False,
+    lock_tol: float = 0.0,
+) -> np.ndarray:
+    """The member of each rotation's class nearest (Euclidean, mod 2 pi) to ``reference``,
+    unwrapped to lie within pi of it per angle (so it may leave (-pi, pi]).
+
+    Rotations within ``lock_tol`` (radians, or degrees) of the lock -- exactly at it by default
+    -- are treated as locked: the fixed combination is kept and the free one is taken from the
+    reference. A tolerance > 0 trades up to about ``lock_tol`` of reconstruction accuracy for
+    continuity.
+    """
+    conv = convention(seq)
+    a = _angles(angles, conv, degrees)
+    ref = np.broadcast_to(_angles(reference, conv, degrees, "reference"), a.shape)
+    if conv.n_axes < 3:
+        return _out(ref + wrap(a - ref), degrees)
+    can = canonicalize(a, conv)
+    alt = alternate(can, conv)
+    pick = np.where((_torus_dist2(alt, ref) < _torus_dist2(can, ref))[..., None], alt, can)
+    out = ref + wrap(pick - ref)
+    tol = math.radians(lock_tol) if degrees else lock_tol
+    locked = lock_distance(can, conv) <= tol
+    if np.any(locked):
+        kappa = identifiable_sign(can[..., 1], conv)
+        value = can[..., 0] + kappa * can[..., 2]
+        delta = wrap(value - (ref[..., 0] + kappa * ref[..., 2]))
+        if conv.is_tait_bryan:
+            lock_mid = np.copysign(math.pi / 2, can[..., 1])
+        else:
+            lock_mid = np.where(can[..., 1] > math.pi / 2, math.pi, 0.0)
+        proj = np.stack(
+            [ref[..., 0] + delta / 2, ref[..., 1] + wrap(lock_mid - ref[..., 1]), ref[..., 2] + kappa * delta / 2],
+            axis=-1,
+        )
+        out = np.where(locked[..., None], proj, out)
+    return _out(out, degrees)
+
+
+def unwrap(
+    angles: Array, seq: str | Convention, *, degrees: bool = False, lock_tol: float = 0.0
+) -> np.ndarray:
+    """A continuous version of a trajectory of triples (N, n): each sample replaced by the member
+    of its class nearest to the previous output sample; the first sample is kept as given.
+
+    Vectorised: between locked samples the branch choice is a running parity (the class move is
+    an isometry of the angle torus) and the 2 pi unwrapping a cumulative sum; only locked samples
+    (within ``lock_tol`` of the lock, exactly at it by default) are handled one by one.
+    """
+    conv = convention(seq)
+    a = _angles(angles, conv, degrees)
+    if a.ndim != 2:
+        raise ValueError(f"unwrap takes a trajectory of shape (N, {conv.n_axes}), got shape {a.shape}")
+    out = np.empty_like(a)
+    if a.shape[0] == 0:
+        return out
+    out[0] = a[0]
+    if conv.n_axes < 3:
+        turns = np.cumsum(np.round(np.diff(a, axis=0) / TWO_PI), axis=0)
+        out[1:] = a[1:] - TWO_PI * turns
+        return _out(out, degrees)
+    tol = math.radians(lock_tol) if degrees else lock_tol
+    can = canonicalize(a, conv)
+    alt = alternate(can, conv)
+    locked = np.flatnonzero(lock_distance(can, conv) <= tol)
+    starts = sorted(set([1, *[int(t) for t in locked], *[int(t) + 1 for t in locked]]))
+    starts = [s for s in starts if s < a.shape[0]]
+    bounds = starts + [a.shape[0]]
+    locked_set = set(int(t) for t in locked)
+    for s, e in zip(bounds[:-1], bounds[1:]):
+        if s in locked_set:  # a single locked sample: project the previous output onto its family
+            out[s] = nearest(can[s], conv, out[s - 1])
+            continue
+        c, al = can[s:e], alt[s:e]
+        first_alt = _torus_dist2(al[0], out[s - 1]) < _torus_dist2(c[0], out[s - 1])
+        prev_c = c[:-1]
+        flips = _torus_dist2(al[1:], prev_c) < _torus_dist2(c[1:], prev_c)
+        branch = (int(first_alt) + np.concatenate([[0], np.cumsum(flips)])) % 2
+        chosen = np.where(branch[:, None] == 1, al, c)
+        # whole turns to add: out = chosen + 2 pi k, k integer (one rounding, no drift)
+        k0 = np.round((out[s - 1] - chosen[0]) / TWO_PI)
+        k = k0 - np.concatenate([np.zeros((1, 3)), np.cumsum(np.round(np.diff(chosen, axis=0) / TWO_PI), axis=0)])
+        out[s:e] = chosen + TWO_PI * k
+    return _out(out, degrees)

@@ -1,0 +1,352 @@
+"""compose / decompose Euler angles to and from rotation matrices and unit quaternions.
+
+All functions take any leading batch shape, keep float32 as float32 and float64 as float64, return
+numpy for numpy (or list) input and jax for jax input. The jax path is pure ``jax.numpy`` and works
+under ``jit``, ``vmap`` and ``grad`` (gradients are finite away from the lock). JAX computes in
+float32 unless the caller enabled x64; eulerlab never changes that setting, and numpy input never
+goes through jax, so numpy float64 is always computed in float64.
+
+Accuracy (float64, measured by the test-suite over all 24 three-axis sequences, Haar-random, exact
+locks, 1e-17 .. 1e-2 from the lock, and near-lock matrices whose small entries are rounding
+noise): max |compose(decompose(R)) - R| <= 1.5e-15; float32: <= 1e-6. There is no threshold: see
+:mod:`eulerlab._kernels` for the method.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any, Literal
+
+import numpy as np
+
+from . import _backend, _kernels
+from ._kernels import LOCK_POLICIES, LockPolicy
+from ._validation import NONFINITE, OK, REASONS, matrix_status, surely_ok
+from .conventions import Convention, convention
+
+__all__ = [
+    "compose",
+    "decompose",
+    "compose_quaternion",
+    "decompose_quaternion",
+    "matrix_to_quaternion",
+    "quaternion_to_matrix",
+    "ORTHOGONALITY_TOL",
+    "LOCK_POLICIES",
+]
+
+Array = Any
+Invalid = Literal["raise", "nan"]
+
+#: Rows whose max |R R^T - I| exceeds this are rejected as "far from orthogonal". Generous on
+#: purpose: matrices printed to 3-4 digits (such as the seed notes' XZ example, off by 5e-4) are
+#: still decomposed; they get a warning (above :func:`_warn_level`) pointing to so3.project.
+ORTHOGONALITY_TOL = 1e-2
+
+
+def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> Array:
+    """Rotation matrices from Euler angles.
+
+    Args:
+        angles: (..., n) angles in ``seq``'s argument order, n = number of axes (1 to 3); radians
+            unless ``degrees``. A scalar is accepted for one-axis sequences.
+        seq: sequence string (``"ZYX"`` intrinsic, ``"xyz"`` extrinsic, ``"XZ"``, ...) or preset.
+        degrees: angles in degrees; multiples of 90 are then exact (cos(90 deg) == 0).
+
+    Returns:
+        (..., 3, 3) rotation matrices, numpy or jax like the input, same float dtype.
+    """
+    conv = convention(seq)
+    if _backend.is_jax(angles):
+        import jax.numpy as jnp
+
+        a = _jax_float(angles)
+        if conv.n_axes == 1 and a.ndim == 0:
+            a = a[None]
+        _backend.check_tail(a.shape, "angles", (conv.n_axes,))
+        ent = _kernels.compose_entries(jnp, [a[..., k] for k in range(conv.n_axes)], conv, degrees)
+        return jnp.stack([jnp.stack(row, axis=-1) for row in ent], axis=-2)
+
+    a = _backend.as_float_array(angles, "angles", ())
+    if conv.n_axes == 1 and a.ndim == 0:
+        a = a[None]
+    _backend.check_tail(a.shape, "angles", (conv.n_axes,))
+    batch = a.shape[:-1]
+    flat = a.reshape(-1, conv.n_axes)
+    out = np.empty((flat.shape[0], 3, 3), dtype=a.dtype)
+
+    def run(rows: slice) -> None:
+        chunk = np.ascontiguousarray(flat[rows].T)  # angle-major: each angle contiguous
+        ent = _kernels.compose_entries(np, list(chunk), conv, degrees)
+        o = out[rows]
+        for r in range(3):
+            for c in range(3):
+                o[:, r, c] = ent[r][c]
+
+    with np.errstate(invalid="ignore"):
+        _backend.chunked(run, flat.shape[0])
+    return out.reshape(*batch, 3, 3)
+
+
+def decompose(
+    matrix: Array,
+    seq: str | Convention,
+    *,
+    degrees: bool = False,
+    lock: LockPolicy = "third",
+    reference: Array | None = None,
+    invalid: Invalid = "raise",
+    tol: float = ORTHOGONALITY_TOL,
+) -> Array:
+    """Euler angles from rotation matrices.
+
+    Args:
+        matrix: (..., 3, 3) rotation matrices.
+        seq: sequence string or preset (see :func:`eulerlab.conventions.convention`).
+        degrees: return degrees instead of radians.
+        lock: split policy at the *exact* lock, where only ``a1 + a3`` or ``a1 - a3`` is defined:
+            ``"third"`` (default, as the seed notes and scipy) sets the last angle to 0, ``"first"``
+            the first, ``"split"`` shares the combination equally. Near (not at) the lock the
+            angles come from the data, continuously.
+        reference: optional (..., n) angles (same units); return, instead of the canonical
+            triple, the member of each rotation's equivalence class nearest to it (see
+            :func:`eulerlab.ambiguity.nearest`).
+        invalid: what a row that is not a rotation does: ``"raise"`` a ValueError naming the
+            first bad row, or ``"nan"``: that row's angles are NaN and the rest of the batch is
+            returned. NaN or inf entries always give NaN angles (never an error).
+        tol: largest accepted max |R R^T - I|.
+
+    Returns:
+        (..., n) angles in ``seq``'s argument order: outer angles in [-pi, pi], the middle one in
+        [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler).
+
+    Raises:
+        ValueError: wrong shape or dtype, or (``invalid="raise"``) a reflection or a matrix
+            further than ``tol`` from orthogonal.
+    """
+    conv = convention(seq)
+    _check_choice("lock", lock, LOCK_POLICIES)
+    _check_choice("invalid", invalid, ("raise", "nan"))
+    if _backend.is_jax(matrix):
+        out = _decompose_jax(matrix, conv, lock, invalid, tol)
+    else:
+        out = _decompose_numpy(matrix, conv, lock, invalid, tol)
+    if degrees:
+        out = out * (180.0 / math.pi)
+    if reference is not None:
+        from .ambiguity import nearest
+
+        out = nearest(out, conv, reference, degrees=degrees)
+    return out
+
+
+def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+
+
+def _warn_level(dtype: np.dtype) -> float:
+    return max(1e-6, 64 * float(np.finfo(dtype).eps))
+
+
+def _decompose_numpy(
+    matrix: Array, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
+) -> np.ndarray:
+    m = _backend.as_float_array(matrix, "matrix", (3, 3))
+    batch = m.shape[:-2]
+    flat = m.reshape(-1, 3, 3)
+    n = flat.shape[0]
+    out = np.empty((n, conv.n_axes), dtype=m.dtype)
+    screened = np.empty(n, dtype=bool)
+    screen_tol = min(tol, _warn_level(m.dtype))  # rows between the two get the exact check
+
+    def run(rows: slice) -> None:
+        chunk = _backend.entry_major(flat[rows])
+        screened[rows] = surely_ok(np, chunk, screen_tol)
+        ang = _kernels.decompose_angles(np, chunk, conv, lock)
+        o = out[rows]
+        for k in range(conv.n_axes):
+            o[:, k] = ang[k]
+
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        _backend.chunked(run, n)
+        suspects = np.flatnonzero(~screened)
+        if suspects.size:  # the exact checks, on the few rows the screen did not clear
+            status, det, dev = matrix_status(np, flat[suspects], tol)
+            _handle_invalid(suspects, status, det, dev, batch, invalid, tol)
+            out[suspects[status != OK]] = np.nan
+            _warn_if_loose(dev[status == OK], m.dtype)
+    return out.reshape(*batch, conv.n_axes)
+
+
+def _decompose_jax(
+    matrix: Array, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
+) -> Array:
+    import jax.numpy as jnp
+
+    m = _jax_float(matrix)
+    _backend.check_tail(m.shape, "matrix", (3, 3))
+    status, det, dev = matrix_status(jnp, m, tol)
+    if not _backend.is_tracer(m):  # concrete values: the same checks as for numpy
+        st, dt, dv = (np.asarray(v).reshape(-1) for v in (status, det, dev))
+        _handle_invalid(np.arange(st.size), st, dt, dv, m.shape[:-2], invalid, tol)
+        _warn_if_loose(dv[st == OK], np.dtype(m.dtype))
+    ang = jnp.stack(_kernels.decompose_angles(jnp, m, conv, lock), axis=-1)
+    # Under tracing nothing can be raised: bad rows become NaN whatever ``invalid`` says.
+    return jnp.where((status != OK)[..., None], jnp.nan, ang)
+
+
+def _handle_invalid(
+    rows: np.ndarray, status: np.ndarray, det: np.ndarray, dev: np.ndarray,
+    batch: tuple[int, ...], invalid: Invalid, tol: float,
+) -> None:
+    """Raise for the first rejected row (not for NaN/inf rows) unless ``invalid == "nan"``."""
+    rejected = np.flatnonzero((status != OK) & (status != NONFINITE))
+    if invalid == "nan" or rejected.size == 0:
+        return
+    k = int(rejected[0])
+    i = int(rows[k])
+    where = f"matrix[{', '.join(str(int(v)) for v in np.unravel_index(i, batch))}]" if batch else "matrix"
+    detail = f"det = {float(det[k]):.6g}, max |R R^T - I| = {float(dev[k]):.3g}"
+    total = math.prod(batch)
+    more = f" ({rejected.size} of {total} rows are not rotations)" if total > 1 else ""
+    raise ValueError(
+        f"{where} {REASONS[int(status[k])]}: {detail}; expected a rotation matrix (det +1, "
+        f"max |R R^T - I| <= {tol:g}){more}. Pass invalid='nan' to get NaN for such rows instead."
+    )
+
+
+def _warn_if_loose(dev_ok: np.ndarray, dtype: np.dtype) -> None:
+    """Warn when accepted rows are visibly non-orthogonal (the angles use only some entries)."""
+    level = _warn_level(dtype)
+    loose = dev_ok > level
+    if loose.any():
+        warnings.warn(
+            f"{int(loose.sum())} matrix row(s) are not orthogonal to {level:g} (largest |R R^T - I| "
+            f"= {float(dev_ok.max()):.3g}); their angles are read from a subset of the entries. "
+            "Project with eulerlab.so3.project first to use all of them.",
+            UserWarning,
+            stacklevel=4,
+        )
+
+
+def _jax_float(x: Array) -> Array:
+    import jax.numpy as jnp
+
+    if not jnp.issubdtype(x.dtype, jnp.floating):
+        return x.astype(jnp.result_type(float))
+    return x
+
+
+# --- quaternions -----------------------------------------------------------------------------
+
+
+def _xp(x: Array) -> Any:
+    if _backend.is_jax(x):
+        import jax.numpy as jnp
+
+        return jnp
+    return np
+
+
+def quaternion_to_matrix(quat: Array, *, scalar_first: bool = False) -> Array:
+    """(..., 4) quaternions (any nonzero norm; normalised) -> (..., 3, 3) rotation matrices.
+
+    ``scalar_first=False`` (scipy's default) reads (x, y, z, w). Raises ValueError for a zero
+    quaternion or a wrong shape; NaN in gives NaN out.
+    """
+    xp = _xp(quat)
+    q = _jax_float(quat) if xp is not np else _backend.as_float_array(quat, "quaternion", (4,))
+    _backend.check_tail(q.shape, "quaternion", (4,))
+    w, x, y, z = (q[..., 0], q[..., 1], q[..., 2], q[..., 3]) if scalar_first else (
+        q[..., 3], q[..., 0], q[..., 1], q[..., 2])
+    n2 = w * w + x * x + y * y + z * z
+    if xp is np and np.any(n2 == 0):
+        i = int(np.flatnonzero((n2 == 0).reshape(-1))[0])
+        raise ValueError(f"quaternion row {i} is zero; expected a nonzero (ideally unit) quaternion")
+    s = 2.0 / n2
+    rows = [
+        [1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)],
+        [s * (x * y + w * z), 1 - s * (x * x + z * z), s * (y * z - w * x)],
+        [s * (x * z - w * y), s * (y * z + w * x), 1 - s * (x * x + y * y)],
+    ]
+    return xp.stack([xp.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def matrix_to_quaternion(matrix: Array, *, scalar_first: bool = False) -> Array:
+    """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions with w >= 0 (Shepperd's method:
+    the largest of w, x, y, z is computed from the diagonal, the others from off-diagonal sums)."""
+    xp = _xp(matrix)
+    m = _jax_float(matrix) if xp is not np else _backend.as_float_array(matrix, "matrix", (3, 3))
+    _backend.check_tail(m.shape, "matrix", (3, 3))
+    e = [[m[..., i, j] for j in range(3)] for i in range(3)]
+    tr = e[0][0] + e[1][1] + e[2][2]
+    # 4 candidates, each 4 * (the large component) * (w, x, y, z)
+    cands = [
+        (1 + tr, e[2][1] - e[1][2], e[0][2] - e[2][0], e[1][0] - e[0][1]),
+        (e[2][1] - e[1][2], 1 + 2 * e[0][0] - tr, e[0][1] + e[1][0], e[0][2] + e[2][0]),
+        (e[0][2] - e[2][0], e[0][1] + e[1][0], 1 + 2 * e[1][1] - tr, e[1][2] + e[2][1]),
+        (e[1][0] - e[0][1], e[0][2] + e[2][0], e[1][2] + e[2][1], 1 + 2 * e[2][2] - tr),
+    ]
+    diag = xp.stack([tr, e[0][0], e[1][1], e[2][2]], axis=-1)
+    pick = xp.argmax(diag, axis=-1)
+    comps = []
+    for k in range(4):
+        v = cands[0][k]
+        for c in range(1, 4):
+            v = xp.where(pick == c, cands[c][k], v)
+        comps.append(v)
+    q = xp.stack(comps, axis=-1)
+    q = q / xp.sqrt(xp.sum(q * q, axis=-1, keepdims=True))
+    q = xp.where(q[..., :1] < 0, -q, q)
+    return q if scalar_first else xp.concatenate([q[..., 1:], q[..., :1]], axis=-1)
+
+
+def compose_quaternion(
+    angles: Array, seq: str | Convention, *, degrees: bool = False, scalar_first: bool = False
+) -> Array:
+    """Unit quaternions (..., 4) from Euler angles, as the product of the elementary rotations'
+    quaternions (no matrix in between); sign as composed (not canonicalised)."""
+    conv = convention(seq)
+    xp = _xp(angles)
+    a = _jax_float(angles) if xp is not np else _backend.as_float_array(angles, "angles", ())
+    if conv.n_axes == 1 and a.ndim == 0:
+        a = a[None]
+    _backend.check_tail(a.shape, "angles", (conv.n_axes,))
+    half_sin, half_cos = _kernels._sincos(xp, a * 0.5, degrees)
+    zero = xp.zeros_like(a[..., 0])
+    q = None
+    order = range(conv.n_axes) if conv.intrinsic else reversed(range(conv.n_axes))
+    for k in order:  # intrinsic: q = q1 q2 q3; extrinsic "abc": q = q_c q_b q_a
+        v = [zero, zero, zero]
+        v[conv.axes[k]] = half_sin[..., k]
+        qk = (half_cos[..., k], *v)
+        q = qk if q is None else _hamilton(q, qk)
+    assert q is not None
+    w, x, y, z = q
+    parts = [w, x, y, z] if scalar_first else [x, y, z, w]
+    return xp.stack(parts, axis=-1)
+
+
+def _hamilton(p: tuple[Array, ...], q: tuple[Array, ...]) -> tuple[Array, ...]:
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return (
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    )
+
+
+def decompose_quaternion(
+    quat: Array,
+    seq: str | Convention,
+    *,
+    degrees: bool = False,
+    scalar_first: bool = False,
+    lock: LockPolicy = "third",
+) -> Array:
+    """Euler angles from (..., 4) quaternions (normalised first; q and -q give the same angles)."""
+    return decompose(quaternion_to_matrix(quat, scalar_first=scalar_first), seq, degrees=degrees, lock=lock)
