@@ -60,12 +60,13 @@ def run_tour(console: Console) -> None:
 
     console.rule("The notes' euler(alpha, theta, beta) = Rz(beta) Ry(theta) Rx(alpha) at gimbal lock")
     notes = convention("notes")
-    console.print(f"preset 'notes' = {notes}; alpha = 0.5, beta = 0.2 rad")
+    console.print(f"preset 'notes' = {notes}; alpha = 0.5, beta = 0.2 rad; theta = +-90 deg exactly")
     table = Table()
     for col in ("theta", "fixed", "eulerlab decompose", "recon err", "notes' formula", "recon err"):
         table.add_column(col)
     for theta in (math.pi / 2, -math.pi / 2):
-        r = compose([0.5, theta, 0.2], notes)
+        # composed in degrees: cos(90 deg) is exactly 0 (cos(fl(pi/2)) would be 6e-17)
+        r = compose([math.degrees(0.5), math.degrees(theta), math.degrees(0.2)], notes, degrees=True)
         fam = ambiguity.lock_family([0.5, theta, 0.2], notes)
         ours = decompose(r, notes)
         # the notes: beta = 0 and alpha = atan2(r12, r13) (right at +pi/2, wrong at -pi/2)

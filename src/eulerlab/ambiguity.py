@@ -42,10 +42,12 @@ TWO_PI = 2 * math.pi
 
 
 def wrap(x: Array) -> np.ndarray:
-    """Angles (radians) wrapped into (-pi, pi]."""
+    """Angles (radians) wrapped into (-pi, pi]; values already inside are returned unchanged
+    (bit for bit), so wrapping costs no accuracy where it is not needed."""
     x = np.asarray(x)
     y = np.remainder(x + math.pi, TWO_PI) - math.pi  # [-pi, pi)
-    return np.where(y == -math.pi, math.pi, y)
+    y = np.where(y == -math.pi, math.pi, y)
+    return np.where((x > -math.pi) & (x <= math.pi), x, y)
 
 
 def _three_axis(seq: str | Convention, what: str) -> Convention:
