@@ -135,3 +135,12 @@ def test_bad_options_raise() -> None:
         eulerlab.decompose(np.eye(3), "ZYX", lock="middle")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="invalid must be one of"):
         eulerlab.decompose(np.eye(3), "ZYX", invalid="ignore")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("seq", ["XZ", "zy", "X"])
+def test_rotations_outside_a_short_sequence_warn(seq: str) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # members of the family do not warn
+        eulerlab.decompose(eulerlab.compose(np.full(len(seq), 0.4), seq), seq)
+    with pytest.warns(UserWarning, match=f"not rotations of the {len(seq)}-axis sequence"):
+        eulerlab.decompose(so3.random_rotations(3, seed=1), seq)

@@ -91,6 +91,19 @@ def _signed(entry: Array, sign: int) -> Array:
     return -entry if sign < 0 else entry
 
 
+def family_residual(xp: Any, matrix: Array, conv: Convention) -> Array:
+    """For one- and two-axis sequences: per row, the largest entry that vanishes on the family of
+    rotations the sequence can express (0 for members, up to 1 far from it)."""
+    perm, _, _ = _canonical(conv)
+    i, j, k = perm
+    if conv.n_axes == 2:  # in canonical form M = Rx(b1) Ry(b2), whose entry M[0, 1] is 0
+        return xp.abs(matrix[..., i, j])
+    return xp.maximum(
+        xp.maximum(xp.abs(matrix[..., i, j]), xp.abs(matrix[..., i, k])),
+        xp.maximum(xp.abs(matrix[..., j, i]), xp.abs(matrix[..., k, i])),
+    )
+
+
 def decompose_angles(
     xp: Any, matrix: Array, conv: Convention, lock: LockPolicy = "third"
 ) -> list[Array]:

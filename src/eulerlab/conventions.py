@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from typing import Literal
 
 __all__ = [
@@ -193,7 +193,7 @@ def _parse(seq: str, name: str) -> Convention:
     return Convention(seq=seq, axes=axes, intrinsic=seq.isupper(), name=name)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _cached(seq: str) -> Convention:
     if seq in PRESETS:
         return _parse(PRESETS[seq], seq)

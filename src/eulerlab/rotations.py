@@ -177,6 +177,8 @@ def _decompose_numpy(
             _handle_invalid(suspects, status, det, dev, batch, invalid, tol)
             out[suspects[status != OK]] = np.nan
             _warn_if_loose(dev[status == OK], m.dtype)
+        if conv.n_axes < 3:
+            _warn_if_outside_family(_kernels.family_residual(np, flat, conv), conv, m.dtype)
     return out.reshape(*batch, conv.n_axes)
 
 
@@ -226,6 +228,20 @@ def _warn_if_loose(dev_ok: np.ndarray, dtype: np.dtype) -> None:
             f"{int(loose.sum())} matrix row(s) are not orthogonal to {level:g} (largest |R R^T - I| "
             f"= {float(dev_ok.max()):.3g}); their angles are read from a subset of the entries. "
             "Project with eulerlab.so3.project first to use all of them.",
+            UserWarning,
+            stacklevel=4,
+        )
+
+
+def _warn_if_outside_family(residual: np.ndarray, conv: Convention, dtype: np.dtype) -> None:
+    """Warn when a one- or two-axis sequence cannot express the given rotations."""
+    level = _warn_level(dtype)
+    off = residual > level
+    if off.any():
+        warnings.warn(
+            f"{int(off.sum())} matrix row(s) are not rotations of the {conv.n_axes}-axis sequence "
+            f"{conv.seq!r} (an entry that vanishes on it is {float(residual.max()):.3g}); the angles "
+            "come from some of the entries only. Fitting in angle space uses all of them.",
             UserWarning,
             stacklevel=4,
         )
@@ -316,14 +332,17 @@ def compose_quaternion(
     _backend.check_tail(a.shape, "angles", (conv.n_axes,))
     half_sin, half_cos = _kernels._sincos(xp, a * 0.5, degrees)
     zero = xp.zeros_like(a[..., 0])
-    q = None
-    order = range(conv.n_axes) if conv.intrinsic else reversed(range(conv.n_axes))
-    for k in order:  # intrinsic: q = q1 q2 q3; extrinsic "abc": q = q_c q_b q_a
+
+    def elementary(k: int) -> tuple[Array, ...]:
         v = [zero, zero, zero]
         v[conv.axes[k]] = half_sin[..., k]
-        qk = (half_cos[..., k], *v)
-        q = qk if q is None else _hamilton(q, qk)
-    assert q is not None
+        return (half_cos[..., k], *v)
+
+    # intrinsic: q = q1 q2 q3; extrinsic "abc": q = q_c q_b q_a
+    order = list(range(conv.n_axes)) if conv.intrinsic else list(range(conv.n_axes))[::-1]
+    q = elementary(order[0])
+    for k in order[1:]:
+        q = _hamilton(q, elementary(k))
     w, x, y, z = q
     parts = [w, x, y, z] if scalar_first else [x, y, z, w]
     return xp.stack(parts, axis=-1)
