@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,9 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_core.py
+
+accuracy: $(STAMP)
+	$(PY) benchmarks/accuracy_core.py
 
 lint: $(STAMP)
 	$(PY) -m pip install --quiet ruff mypy

@@ -150,6 +150,9 @@ def decompose_angles(
         bx = xp.where(locked, x + r, bx)
     else:  # base = 0 at the exact lock
         bx = bx + locked
+    # Scale the base pair to max-norm 1: products with a subnormal pair would underflow and lose C.
+    scale = xp.maximum(xp.abs(bx), xp.abs(by))
+    bx, by = bx / scale, by / scale
     base = xp.arctan2(by, bx)
     # The other outer angle is angle((x + i y) * conj(bx + i by')), with no trig and no wrap.
     if use_third:  # b1 = C - kappa * b3
