@@ -119,3 +119,17 @@ def test_fewer_axes_round_trip(seq: str) -> None:
     assert np.max(np.abs(ambiguity.wrap(back - a))) < 2e-15, f"two/one-axis round trip failed [seq={seq!r}]"
     ref = Rotation.from_euler(seq, a).as_matrix()
     assert np.max(np.abs(eulerlab.compose(a, seq) - ref)) < 4e-15, f"compose differs from scipy [seq={seq!r}]"
+
+
+@pytest.mark.parametrize("seq", SEQUENCES)
+def test_subnormal_small_entries_at_the_lock(seq: str) -> None:
+    """Locked matrices whose vanishing entries are subnormal (5e-324) and whose locked combination
+    is tiny: the cos-scaled pair must not underflow in the products that recover the combination."""
+    conv = convention(seq)
+    rng = np.random.default_rng(6)
+    for lock in np.degrees(conv.lock_values):
+        m = eulerlab.compose([1e-13, lock, 0.0], seq, degrees=True)
+        zeros = m == 0
+        m = np.where(zeros, rng.choice([-5e-324, 5e-324, 0.0], m.shape), m)
+        err = float(np.max(np.abs(eulerlab.compose(eulerlab.decompose(m, seq), seq) - m)))
+        assert err <= 1.5e-15, f"recon err {err:.3g} for R = {m.tolist()} [seq={seq!r}]"
