@@ -1,4 +1,4 @@
-"""The ``eulerlab`` command line: ``eulerlab conventions [SEQ]`` and ``eulerlab demo``."""
+"""The ``eulerlab`` command line: ``check``, ``conventions`` and ``demo``."""
 
 from __future__ import annotations
 
@@ -20,6 +20,36 @@ def _cmd_conventions(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _cmd_check(args: argparse.Namespace, console: Console) -> int:
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .properties import CheckOptions, check, load_target
+    from .properties.catalogue import PROPERTIES
+    from .properties.fixed import FIXED_PROPERTIES
+    from .properties.report import render, to_markdown
+
+    target = load_target(args.target, seq=args.seq)
+    if args.degrees:
+        target.degrees = True
+    offered = getattr(target.obj, "conventions", None)
+    seqs = list(offered) if offered and args.seq is None else [target.seq]
+    steps = len(seqs) * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1)
+    options = CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
+    with Progress(TextColumn("{task.description:<40}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                  TimeElapsedColumn(), console=console, transient=True) as bar:
+        task = bar.add_task("checking", total=steps)
+        report = check(target, seqs, options, progress=lambda d: bar.update(task, advance=1, description=d))
+    render(report, console)
+    if args.json:
+        report.write_json(args.json)
+        console.print(f"wrote {args.json}")
+    if args.markdown:
+        with open(args.markdown, "w") as fh:
+            fh.write(to_markdown(report))
+        console.print(f"wrote {args.markdown}")
+    return report.exit_code
+
+
 def _cmd_demo(args: argparse.Namespace, console: Console) -> int:
     from ._tour import run_tour
 
@@ -36,6 +66,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"eulerlab {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = sub.add_parser("check", help="run the property catalogue on an Euler implementation")
+    p.add_argument("target", help="a Python file, module, module:attr, or adapter name (eulerlab, scipy, ...)")
+    p.add_argument("--seq", help="the convention to check (default: the declared one, or all an adapter offers)")
+    p.add_argument("--degrees", action="store_true", help="the implementation takes and returns degrees")
+    p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
+    p.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="write the results as a Markdown table")
+    p.set_defaults(func=_cmd_check)
     p = sub.add_parser("conventions", help="list Euler conventions: kind, lock, ranges, counterpart")
     p.add_argument("seq", nargs="*", help="sequences or presets to show (default: all 24 and the presets)")
     p.set_defaults(func=_cmd_conventions)
@@ -45,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; returns the exit status (0 success, 2 usage error)."""
+    """Entry point; returns the exit status (0 success, 1 a property failed, 2 usage error)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     console = Console()

@@ -1,0 +1,111 @@
+"""Name the convention an implementation really implements, when it is not the declared one.
+
+The search space: the 24 three-axis sequences (or all sequences with the same number of axes) x
+the 6 orders of the arguments x the transpose (passive vs active rotation) x the angle unit
+(radians, degrees read as radians, radians read as degrees). A candidate matches when it
+reproduces the implementation on every probe input to 1e-6.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import rotations
+from ..conventions import Convention, convention
+from .target import Target
+
+__all__ = ["Identified", "identify_compose", "identify_decompose"]
+
+_UNITS = {"radians": 1.0, "degrees": math.pi / 180, "radians read as degrees": 180 / math.pi}
+
+
+@dataclass(frozen=True)
+class Identified:
+    """A candidate that reproduces the implementation."""
+
+    seq: str
+    order: tuple[int, ...]
+    transposed: bool
+    unit: str
+
+    def describe(self, declared: Convention) -> str:
+        conv = convention(self.seq)
+        kind = "intrinsic" if conv.intrinsic else "extrinsic"
+        parts = [f"implements {kind} {self.seq}"]
+        if self.order != tuple(range(len(self.order))):
+            parts.append(f"with the angles in the order ({', '.join(f'a{i + 1}' for i in self.order)})")
+        if self.transposed:
+            parts.append("transposed (a passive rotation)")
+        if self.unit != "radians":
+            parts.append(f"({'angles scaled pi/180' if self.unit == 'degrees' else 'angles scaled 180/pi'})")
+        dk = "intrinsic" if declared.intrinsic else "extrinsic"
+        return " ".join(parts) + f", not {dk} {declared.seq}"
+
+
+def _candidate_seqs(n_axes: int) -> list[str]:
+    axes = "xyz"
+    out = []
+    for combo in itertools.product(range(3), repeat=n_axes):
+        if any(a == b for a, b in zip(combo, combo[1:], strict=False)):
+            continue
+        s = "".join(axes[c] for c in combo)
+        out += [s.upper(), s]
+    return out
+
+
+def _candidates(conv: Convention) -> list[Identified]:
+    orders = list(itertools.permutations(range(conv.n_axes)))
+    return [
+        Identified(seq, order, transposed, unit)
+        for seq in _candidate_seqs(conv.n_axes)
+        for order in orders
+        for transposed in (False, True)
+        for unit in _UNITS
+    ]
+
+
+def _compose_candidate(c: Identified, angles: np.ndarray) -> np.ndarray:
+    a = angles[:, list(c.order)] * _UNITS[c.unit]
+    m = rotations.compose(a, c.seq)
+    return np.swapaxes(m, -1, -2) if c.transposed else m
+
+
+def _simplest_first(found: list[Identified]) -> list[Identified]:
+    return sorted(found, key=lambda c: (c.order != tuple(range(len(c.order))), c.transposed, c.unit != "radians"))
+
+
+def identify_compose(target: Target, rng: np.random.Generator) -> list[Identified]:
+    """Candidates whose compose equals the target's compose on random angles, simplest first."""
+    angles = rng.uniform(-1.4, 1.4, (8, target.conv.n_axes))
+    got = target.compose(angles).values
+    if not np.isfinite(got).all():
+        return []
+    return _simplest_first(
+        [c for c in _candidates(target.conv) if np.max(np.abs(_compose_candidate(c, angles) - got)) < 1e-6])
+
+
+def identify_decompose(target: Target, rng: np.random.Generator) -> list[Identified]:
+    """Candidates whose compose maps the target's decompose outputs back to random rotations."""
+    conv = target.conv
+    if conv.n_axes == 3:
+        from .. import so3
+
+        matrices = so3.random_rotations(8, rng)
+        out = target.decompose(matrices).values
+        if not np.isfinite(out).all():
+            return []
+        return _simplest_first(
+            [c for c in _candidates(conv) if np.max(np.abs(_compose_candidate(c, out) - matrices)) < 1e-6])
+    # fewer axes express only their own family: probe each candidate with members of its family
+    angles = rng.uniform(-1.2, 1.2, (8, conv.n_axes))
+    found = []
+    for c in _candidates(conv):
+        m = _compose_candidate(c, angles)
+        out = target.decompose(m).values
+        if np.isfinite(out).all() and np.max(np.abs(_compose_candidate(c, out) - m)) < 1e-6:
+            found.append(c)
+    return _simplest_first(found)
