@@ -160,21 +160,26 @@ def _near_build(conv: Convention, p: np.ndarray) -> np.ndarray:
 def _noise_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarray:
     w = rng.standard_normal((n, 3))
     w /= np.linalg.norm(w, axis=1, keepdims=True)
-    return np.concatenate([_lock_angle_sample(conv, rng, n), w, rng.uniform(-17, -2, (n, 1))], axis=1)
+    via_quat = rng.integers(0, 2, (n, 1)).astype(float)
+    return np.concatenate([_lock_angle_sample(conv, rng, n), w, rng.uniform(-17, -2, (n, 1)), via_quat], axis=1)
 
 
 def _noise_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]:
     comp = st.one_of(st.sampled_from([1.0, 0.0]), st.floats(-1, 1))
     expo = st.one_of(st.sampled_from([-16.0, -17.0, -12.0, -8.0]), st.floats(-17, -2))
-    return st.tuples(_degree, st.sampled_from([1.0, 0.0]), _degree, comp, comp, comp, expo)
+    return st.tuples(_degree, st.sampled_from([1.0, 0.0]), _degree, comp, comp, comp, expo, st.sampled_from([0.0, 1.0]))
 
 
 def _noise_build(conv: Convention, p: np.ndarray) -> np.ndarray:
+    """A tiny rotation times a locked one; with p[7] = 1 also passed through a quaternion (as
+    real pipelines do), which leaves absolute rounding noise of ~1e-16 in the small entries."""
     locked = _exact_lock_build(conv, p[:, :3])
     w = p[:, 3:6]
     norm = np.linalg.norm(w, axis=1, keepdims=True)
     w = np.where(norm > 0, w / np.where(norm > 0, norm, 1.0), [1.0, 0.0, 0.0]) * (10 ** p[:, 6:7])
-    return so3.exp(w) @ locked
+    m = so3.exp(w) @ locked
+    via_quat = rotations.quaternion_to_matrix(rotations.matrix_to_quaternion(m))
+    return np.where((p[:, 7] > 0)[:, None, None], via_quat, m)
 
 
 def _boundary_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarray:
@@ -237,7 +242,7 @@ MATRIX_CASES: dict[str, Case] = {
         _case("family", "matrix", 3, _random_sample, _random_strategy, _family_build, _FEW),
         _case("exact-lock", "matrix", 3, _lock_angle_sample, _lock_angle_strategy, _exact_lock_build, _THREE),
         _case("near-lock", "matrix", 5, _near_sample, _near_strategy, _near_build, _THREE),
-        _case("near-lock-noise", "matrix", 7, _noise_sample, _noise_strategy, _noise_build, _THREE),
+        _case("near-lock-noise", "matrix", 8, _noise_sample, _noise_strategy, _noise_build, _THREE),
         _case("boundary", "matrix", 6, _boundary_sample, _boundary_strategy, _boundary_build),
         _case("non-orthogonal", "matrix", 13, _nonorth_sample, _nonorth_strategy, _nonorth_build),
     ]

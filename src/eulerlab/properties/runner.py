@@ -16,13 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from hypothesis import HealthCheck, Phase, find, settings
-from hypothesis.errors import NoSuchExample, Unsatisfiable
+from hypothesis.errors import Flaky, NoSuchExample, Unsatisfiable
 
 from .. import oracle
+from .cases import MATRIX_CASES, Case
 from .catalogue import PROPERTIES, Probe, Property, split_policy_errors
-from .cases import ANGLE_CASES, MATRIX_CASES, Case
 from .fixed import FIXED_PROPERTIES, Finding, continuity
-from .identify import identify_compose, identify_decompose
+from .identify import Identified, identify_compose, identify_decompose
 from .results import CheckReport, PropertyResult, counterexample
 from .target import Target, load_target
 
@@ -72,18 +72,21 @@ def _hex_literal(arr: np.ndarray) -> str:
     return "[" + ", ".join(_hex_literal(v) for v in arr) + "]"
 
 
-def _samples_per_case(target: Target, opts: CheckOptions, n_cases: int) -> int:
+def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> int:
+    """All of the sweep for batched targets; for scalar ones as many as 80% of the budget allows
+    (the rest is for the fixed-input properties and shrinking), timed on a warmed-up pilot."""
     if target.batched:
         return opts.sweep
     pilot = MATRIX_CASES["family" if target.conv.n_axes < 3 else "haar"]
-    x = pilot.build(target.conv, pilot.sample(target.conv, np.random.default_rng(1), 20))
+    x = pilot.build(target.conv, pilot.sample(target.conv, np.random.default_rng(1), 40))
     cost = 0.0
-    if target.decompose_fn is not None:
-        cost += target.decompose(x).seconds / 20
-    if target.compose_fn is not None:
-        cost += target.compose(np.zeros((20, target.conv.n_axes))).seconds / 20
-    calls_per_sample = 2.5 * n_cases  # a case feeds several properties and some call twice
-    n = int(opts.budget / max(cost * calls_per_sample, 1e-7))
+    for _ in range(2):  # the first round warms caches and imports up
+        cost = 0.0
+        if target.decompose_fn is not None:
+            cost += target.decompose(x).seconds / len(x)
+        if target.compose_fn is not None:
+            cost += target.compose(np.zeros((len(x), target.conv.n_axes))).seconds / len(x)
+    n = int(0.8 * opts.budget / max(cost * calls_per_sample / 2, 1e-9))
     return max(opts.min_samples, min(opts.sweep, n))
 
 
@@ -126,7 +129,9 @@ def check_convention(target: Target, opts: CheckOptions, progress: Progress | No
             case = table[name]
             if case.applies_to(conv):
                 cases[(prop.kind, name)] = case
-    n = _samples_per_case(target, opts, len(cases))
+    calls = sum(1 for k, _ in cases if k == "matrix") + sum(2 for k, _ in cases if k == "angles")
+    calls += len([c for p in PROPERTIES if p.name == "deterministic" for c in p.cases])
+    n = _samples_per_case(target, opts, calls)
     params = {key: case.sample(conv, rng, n) for key, case in cases.items()}
     probes = {
         kind: Probe(target, {name: cases[(k, name)].build(conv, params[(k, name)])
@@ -239,22 +244,30 @@ def _shrink(target: Target, prop: Property, case: Case, worst: np.ndarray, worst
                    phases=[Phase.generate, Phase.shrink], suppress_health_check=list(HealthCheck))
     try:
         found = find(case.strategy(target.conv), fails, settings=cfg)
-    except (NoSuchExample, Unsatisfiable):
+    except (NoSuchExample, Unsatisfiable, Flaky):  # Flaky: the implementation is not deterministic
         return worst, worst_err
     arr = np.asarray(found, dtype=float)
     return arr, _single_error(target, prop, case, found)
 
 
 def _name_conventions(target: Target, results: list[PropertyResult], rng: np.random.Generator) -> None:
+    """Name the convention a failing convention property really implements. A decompose that no
+    convention explains is not a convention mix-up: that failure is left to round-trip."""
     for r in results:
         if r.status != "fail" or r.family != "convention":
             continue
-        finder = identify_compose if r.name.startswith("compose") else identify_decompose
-        found = finder(target, rng)
+        is_compose = r.name.startswith("compose")
+        found = (identify_compose if is_compose else identify_decompose)(target, rng)
+        declared = Identified(target.seq, tuple(range(target.conv.n_axes)), False, "radians")
+        if declared in found:  # the declared convention explains the probes: not a mix-up
+            found = []
         if found:
             r.detail = found[0].describe(target.conv) + ". " + r.detail
-        else:
+        elif is_compose:
             r.detail = "matches none of the 24 sequences x argument orders x transpose x degrees. " + r.detail
+        else:
+            r.status = "pass"
+            r.detail = "no other convention explains the outputs: see round-trip. " + r.detail
 
 
 def _from_finding(target: Target, f: Finding) -> PropertyResult:

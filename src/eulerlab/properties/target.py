@@ -12,11 +12,11 @@ from __future__ import annotations
 import contextlib
 import importlib
 import importlib.util
-import zlib
 import sys
 import time
 import traceback
 import warnings
+import zlib
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -176,6 +176,34 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
     )
 
 
+def _import_file(path: Path) -> Any:
+    """Import a Python file; a file inside a package (``__init__.py`` beside it) is imported as
+    that package's module, so its relative imports work."""
+    path = path.resolve()
+    parts = [path.stem]
+    root = path.parent
+    while (root / "__init__.py").exists():
+        parts.insert(0, root.name)
+        root = root.parent
+    try:
+        if len(parts) > 1:
+            if str(root) not in sys.path:
+                sys.path.insert(0, str(root))
+            return importlib.import_module(".".join(parts))
+        module_name = f"eulerlab_target_{zlib.crc32(str(path).encode()):08x}"
+        loader_spec = importlib.util.spec_from_file_location(module_name, path)
+        if loader_spec is None or loader_spec.loader is None:
+            raise TargetError(f"cannot import {str(path)!r}")
+        module = importlib.util.module_from_spec(loader_spec)
+        sys.modules[module_name] = module
+        loader_spec.loader.exec_module(module)
+        return module
+    except TargetError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - report the user's import error as a usage error
+        raise TargetError(f"importing {str(path)!r} failed: {_describe(exc)}") from None
+
+
 def load_target(spec: str | Any, seq: str | None = None) -> Target:
     """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
     built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), or an object.
@@ -195,16 +223,7 @@ def load_target(spec: str | Any, seq: str | None = None) -> Target:
         if not path.is_file():
             raise TargetError(f"no such file: {module_part!r}; expected a Python file, module:attr, "
                               f"or an adapter name ({', '.join(adapters.REGISTRY)})")
-        module_name = f"eulerlab_target_{zlib.crc32(str(path.resolve()).encode()):08x}"
-        loader_spec = importlib.util.spec_from_file_location(module_name, path)
-        if loader_spec is None or loader_spec.loader is None:
-            raise TargetError(f"cannot import {module_part!r}")
-        module = importlib.util.module_from_spec(loader_spec)
-        sys.modules[module_name] = module
-        try:
-            loader_spec.loader.exec_module(module)
-        except Exception as exc:  # noqa: BLE001 - report the user's import error as a usage error
-            raise TargetError(f"importing {module_part!r} failed: {_describe(exc)}") from None
+        module = _import_file(path)
     else:
         try:
             module = importlib.import_module(module_part)
