@@ -22,6 +22,16 @@ def hexify(x: Any) -> Any:
     return [hexify(v) for v in arr]
 
 
+def _json_safe(x: Any) -> Any:
+    if isinstance(x, float) and not math.isfinite(x):
+        return str(x)
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_safe(v) for v in x]
+    return x
+
+
 def _plain(x: Any) -> Any:
     if x is None:
         return None
@@ -59,10 +69,8 @@ class PropertyResult:
     seconds: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
-        d = asdict(self)
-        if d["max_error"] is not None and not math.isfinite(d["max_error"]):
-            d["max_error"] = str(d["max_error"])
-        return d
+        """A dict that ``json.dump`` writes as strict JSON: NaN and inf become "nan", "inf"."""
+        return _json_safe(asdict(self))
 
 
 @dataclass
@@ -98,7 +106,7 @@ class CheckReport:
 
     def write_json(self, path: str) -> None:
         with open(path, "w") as fh:
-            json.dump(self.to_json(), fh, indent=2)
+            json.dump(self.to_json(), fh, indent=2, allow_nan=False)
 
 
 def counterexample(inputs: Any, output: Any, error: float, **extra: Any) -> dict[str, Any]:
