@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test
 
-.PHONY: demo test bench accuracy lint clean
+.PHONY: demo test bench bench-suites accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,9 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_core.py
+
+bench-suites: $(STAMP)
+	$(PY) benchmarks/bench_suites.py
 
 accuracy: $(STAMP)
 	$(PY) benchmarks/accuracy_core.py

@@ -123,3 +123,11 @@ def test_max_error_is_json_safe() -> None:
     report = check(str(CORPUS / "bug_asin_unclamped.py"), options=FAST)
     data = json.loads(json.dumps(report.to_json(), allow_nan=False))  # strict JSON, or this raises
     assert any(p["max_error"] == "inf" for p in data["properties"]), "NaN outputs should report error 'inf'"
+
+
+def test_seq_override_reaches_multi_convention_adapters() -> None:
+    t = load_target("eulerlab", seq="zxz")
+    got = np.asarray(t.compose_fn(np.array([[0.0, np.pi, 0.0]])))
+    np.testing.assert_allclose(got[0], np.diag([1.0, -1.0, -1.0]), atol=1e-15)  # Rx(pi), not Ry(pi)
+    with pytest.raises(TargetError, match="does not offer"):
+        load_target("scipy", seq="XZ")

@@ -150,6 +150,11 @@ def _describe(exc: BaseException) -> str:
 
 
 def _from_object(obj: Any, name: str, seq: str | None) -> Target:
+    if seq is not None and callable(getattr(obj, "for_seq", None)):
+        try:
+            obj = obj.for_seq(seq)  # a multi-convention adapter: its object for that sequence
+        except ValueError as exc:
+            raise TargetError(str(exc)) from None
     compose_fn = getattr(obj, "compose", None)
     decompose_fn = getattr(obj, "decompose", None)
     if not callable(compose_fn) and not callable(decompose_fn):

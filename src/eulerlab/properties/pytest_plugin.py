@@ -1,0 +1,117 @@
+"""pytest plugin: run the property catalogue as ordinary tests.
+
+``pytest properties --impl TARGET [--seq SEQ]`` runs the suites in the top-level ``properties/``
+folder against TARGET (a file, ``module:attr`` or adapter name), one test per property, case and
+convention, with ids such as ``test_round_trip[ZYX-near-lock]``. A suite declares what it checks
+with a marker and asks for the ``property_result`` fixture::
+
+    @pytest.mark.eulerlab_property("round-trip")
+    def test_round_trip(property_result):
+        assert_holds(property_result)
+
+The whole catalogue runs once per convention (cached for the session); each test reports its row.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pytest
+
+from .catalogue import PROPERTIES
+from .fixed import FIXED_PROPERTIES
+from .results import PropertyResult
+from .runner import CheckOptions, check_convention
+from .target import Target, TargetError, load_target
+
+__all__ = ["assert_holds"]
+
+_FIXED_NAMES = {f.__name__.replace("_", "-"): f for f in FIXED_PROPERTIES} | {"continuity": None}
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("eulerlab", "eulerlab property suites")
+    group.addoption("--impl", metavar="TARGET", help="the Euler implementation the properties/ suites check")
+    group.addoption("--seq", metavar="SEQ", help="the convention to check (default: declared / all offered)")
+    group.addoption("--impl-sweep", type=int, default=20_000, metavar="N",
+                    help="samples per case for batched implementations (default 20000)")
+    group.addoption("--impl-budget", type=float, default=12.0, metavar="S",
+                    help="seconds per convention for scalar implementations (default 12)")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line("markers", "eulerlab_property(name): a property-suite test for property `name`")
+
+
+def _target(config: pytest.Config) -> Target | None:
+    if not hasattr(config, "_eulerlab_target"):
+        spec = config.getoption("--impl")
+        target = None
+        if spec:
+            try:
+                target = load_target(spec, seq=config.getoption("--seq"))
+            except TargetError as exc:
+                raise pytest.UsageError(f"--impl {spec}: {exc}") from None
+        config._eulerlab_target = target  # type: ignore[attr-defined]
+    return config._eulerlab_target  # type: ignore[attr-defined,no-any-return]
+
+
+def _seqs(config: pytest.Config, target: Target) -> list[str]:
+    offered = getattr(target.obj, "conventions", None)
+    return list(offered) if offered and not target.seq_fixed else [target.seq]
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    if "property_result" not in metafunc.fixturenames:
+        return
+    marker = metafunc.definition.get_closest_marker("eulerlab_property")
+    if marker is None:
+        raise pytest.UsageError(f"{metafunc.definition.nodeid} needs @pytest.mark.eulerlab_property(name)")
+    name = marker.args[0]
+    target = _target(metafunc.config)
+    if target is None:
+        metafunc.parametrize("property_result", [pytest.param(None, marks=pytest.mark.skip(
+            reason="no implementation given: pass --impl TARGET"))], ids=["no-impl"])
+        return
+    params, ids = [], []
+    for seq in _seqs(metafunc.config, target):
+        conv = target.for_seq(seq).conv if seq != target.seq else target.conv
+        if name in _FIXED_NAMES:
+            params.append((seq, name))
+            ids.append(seq)
+            continue
+        [prop] = [p for p in PROPERTIES if p.name == name]
+        for case_name in prop.cases:
+            if prop.case_table()[case_name].applies_to(conv):
+                params.append((seq, f"{name}[{case_name}]"))
+                ids.append(f"{seq}-{case_name}")
+    metafunc.parametrize("property_result", params, ids=ids, indirect=True)
+
+
+@pytest.fixture
+def property_result(request: pytest.FixtureRequest) -> PropertyResult:
+    """The result of the requested property on the requested convention (``--impl``)."""
+    seq, label = request.param
+    config = request.config
+    target = _target(config)
+    assert target is not None  # parametrisation skipped otherwise
+    cache: dict[str, dict[str, PropertyResult]] = config.__dict__.setdefault("_eulerlab_results", {})
+    if seq not in cache:
+        opts = CheckOptions(sweep=config.getoption("--impl-sweep"), budget=config.getoption("--impl-budget"))
+        t = target if seq == target.seq else target.for_seq(seq)
+        cache[seq] = {r.name: r for r in check_convention(t, opts)}
+    return cache[seq][label]
+
+
+def assert_holds(result: Any) -> None:
+    """Skip for a skipped property; fail with the counterexample and the reproduction for a failure."""
+    if result.status == "skip":
+        pytest.skip(result.detail)
+    if result.status == "fail":
+        cx = result.counterexample or {}
+        pytest.fail(
+            f"{result.family}/{result.name} [{result.seq}]: {result.detail}\n"
+            f"  counterexample: {cx.get('input')}\n  output: {cx.get('output')}, error {cx.get('error')}\n"
+            f"  reproduce: {result.repro}",
+            pytrace=False,
+        )
