@@ -93,7 +93,8 @@ def main() -> None:
     console.print(table)
     console.print(f"buggy members: {n_bugs}; killed by the plain suite: {kills['plain']}; by eulerlab check: "
                   f"{kills['eulerlab']} ({kills['eulerlab-right-family']} in the expected family)")
-    console.print(f"false alarms on correct members: plain {false_alarms['plain']}, eulerlab {false_alarms['eulerlab']}")
+    plain_fa, ours_fa = false_alarms["plain"], false_alarms["eulerlab"]
+    console.print(f"false alarms on correct members: plain {plain_fa}, eulerlab {ours_fa}")
 
 
 if __name__ == "__main__":

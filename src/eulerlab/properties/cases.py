@@ -144,7 +144,8 @@ def _haar_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]:
 
 
 def _haar_build(conv: Convention, p: np.ndarray) -> np.ndarray:
-    q = np.where((np.sum(p * p, axis=1) == 0)[:, None], [0.0, 0.0, 0.0, 1.0], p)
+    scale = np.max(np.abs(p), axis=1, keepdims=True)  # tiny components must not underflow
+    q = np.where(scale > 0, p / np.where(scale > 0, scale, 1.0), [0.0, 0.0, 0.0, 1.0])
     return rotations.quaternion_to_matrix(q)
 
 
@@ -218,7 +219,9 @@ def _nonorth_build(conv: Convention, p: np.ndarray) -> np.ndarray:
         base = _haar_build(conv, p[:, :4])
     else:  # a member of the sequence's family
         base = rotations.compose(np.pi * p[:, : conv.n_axes], conv)
-    return base + 1e-12 * p[:, 4:].reshape(-1, 3, 3)
+    pert = p[:, 4:]
+    pert = np.where((pert == 0).all(axis=1, keepdims=True), np.eye(1, 9), pert)  # never exactly orthogonal
+    return base + 1e-12 * pert.reshape(-1, 3, 3)
 
 
 def _family_build(conv: Convention, p: np.ndarray) -> np.ndarray:

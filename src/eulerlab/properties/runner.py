@@ -211,7 +211,7 @@ def _ulps_detail(target: Target, direction: str, x: np.ndarray, out: np.ndarray)
     from .. import rotations
 
     if direction == "compose":
-        ulps = oracle.matrix_error_ulps(out, oracle.compose_exact(x, conv))
+        ulps = oracle.matrix_error_ulps(out, oracle.compose_exact(x.tolist(), conv))
         return f"; {ulps:.1f} ulps of 1 from the mpmath oracle"
     ulps = oracle.matrix_error_ulps(rotations.compose(out, conv), oracle.compose_exact(oracle_angles(x, conv), conv))
     return f"; the decomposed rotation is {ulps:.1f} ulps of 1 from the exact one"

@@ -164,7 +164,7 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
     if seq is None and declared is None:
         raise TargetError(f"{name!r} declares no `convention` (a sequence string such as 'ZYX'); pass --seq")
     try:
-        conv = convention(seq if seq is not None else declared)
+        conv = convention(seq if seq is not None else str(declared))
     except ValueError as exc:
         raise TargetError(str(exc)) from None
     ranges = getattr(obj, "ranges", None)
