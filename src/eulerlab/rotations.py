@@ -219,32 +219,28 @@ def _handle_invalid(
     )
 
 
+def _warn_rows(measure: np.ndarray, dtype: np.dtype, what: str, then: str) -> None:
+    """One warning (pointing at the caller of decompose) for rows whose ``measure`` exceeds the
+    dtype's warning level; ``what`` describes them, given the count, level and largest value."""
+    level = _warn_level(dtype)
+    over = measure > level
+    if over.any():
+        text = what.format(n=int(over.sum()), level=level, worst=float(measure.max()))
+        warnings.warn(f"{text}; {then}", UserWarning, stacklevel=5)
+
+
 def _warn_if_loose(dev_ok: np.ndarray, dtype: np.dtype) -> None:
     """Warn when accepted rows are visibly non-orthogonal (the angles use only some entries)."""
-    level = _warn_level(dtype)
-    loose = dev_ok > level
-    if loose.any():
-        warnings.warn(
-            f"{int(loose.sum())} matrix row(s) are not orthogonal to {level:g} (largest |R R^T - I| "
-            f"= {float(dev_ok.max()):.3g}); their angles are read from a subset of the entries. "
-            "Project with eulerlab.so3.project first to use all of them.",
-            UserWarning,
-            stacklevel=4,
-        )
+    _warn_rows(dev_ok, dtype, "{n} matrix row(s) are not orthogonal to {level:g} (largest |R R^T - I| = {worst:.3g})",
+               "their angles are read from a subset of the entries. Project with eulerlab.so3.project first "
+               "to use all of them.")
 
 
 def _warn_if_outside_family(residual: np.ndarray, conv: Convention, dtype: np.dtype) -> None:
     """Warn when a one- or two-axis sequence cannot express the given rotations."""
-    level = _warn_level(dtype)
-    off = residual > level
-    if off.any():
-        warnings.warn(
-            f"{int(off.sum())} matrix row(s) are not rotations of the {conv.n_axes}-axis sequence "
-            f"{conv.seq!r} (an entry that vanishes on it is {float(residual.max()):.3g}); the angles "
-            "come from some of the entries only. Fitting in angle space uses all of them.",
-            UserWarning,
-            stacklevel=4,
-        )
+    _warn_rows(residual, dtype, f"{{n}} matrix row(s) are not rotations of the {conv.n_axes}-axis sequence "
+               f"{conv.seq!r} (an entry that vanishes on it is {{worst:.3g}})",
+               "the angles come from some of the entries only.")
 
 
 def _jax_float(x: Array) -> Array:
