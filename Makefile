@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
-EXTRAS ?= test
+EXTRAS ?= test,thirdparty
 
 .PHONY: demo test bench bench-suites accuracy lint clean
 

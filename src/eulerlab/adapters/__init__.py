@@ -10,12 +10,20 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["REGISTRY", "load"]
+from ._base import MissingLibrary, require
+
+__all__ = ["REGISTRY", "MissingLibrary", "load"]
 
 #: adapter name -> module defining ``ADAPTER``
 REGISTRY: dict[str, str] = {
     "eulerlab": "eulerlab.adapters.reference",
     "scipy": "eulerlab.adapters.scipy_rotation",
+    "transforms3d": "eulerlab.adapters.transforms3d_euler",
+    "pytransform3d": "eulerlab.adapters.pytransform3d_rotations",
+    "spatialmath": "eulerlab.adapters.spatialmath_base",
+    "pyglm": "eulerlab.adapters.pyglm_quat",
+    "jaxlie": "eulerlab.adapters.jaxlie_so3",
+    "numpy-quaternion": "eulerlab.adapters.numpy_quaternion",
 }
 
 
@@ -23,4 +31,7 @@ def load(name: str) -> Any:
     """The adapter object registered as ``name``."""
     if name not in REGISTRY:
         raise ValueError(f"unknown adapter {name!r}; expected one of {', '.join(REGISTRY)}")
-    return importlib.import_module(REGISTRY[name]).ADAPTER
+    adapter = importlib.import_module(REGISTRY[name]).ADAPTER
+    if getattr(adapter, "library", None):
+        require(*adapter.library)  # a clear MissingLibrary naming the pip extra, before any call
+    return adapter

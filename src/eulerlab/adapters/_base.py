@@ -1,7 +1,9 @@
-"""A small base class for batched adapters over a family of conventions."""
+"""Base classes for adapters: a family of conventions, the library's own names for them, and a
+clear message when the library is missing."""
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -9,15 +11,31 @@ import numpy as np
 
 from ..conventions import SEQUENCES
 
+EXTRA_HINT = "pip install 'eulerlab[thirdparty]'"
+
+
+class MissingLibrary(ValueError):
+    """The adapter's library is not installed (the message names the pip extra)."""
+
+
+def require(module: str, package: str) -> Any:
+    """Import ``module`` or raise :class:`MissingLibrary` naming the pip package and the extra."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingLibrary(f"{package} is not installed: {EXTRA_HINT} (or pip install {package})") from None
+
 
 @dataclass(frozen=True)
 class BatchedAdapter:
-    """Subclasses implement ``compose`` / ``decompose`` for ``self.convention``."""
+    """An adapter over several conventions; subclasses implement ``compose``/``decompose`` for
+    ``self.convention``. ``names`` maps eulerlab sequences to the library's own names."""
 
     convention: str = "ZYX"
     conventions: tuple[str, ...] = SEQUENCES
     batched: bool = True
     degrees: bool = False
+    library: tuple[str, str] | None = None  # (module to import, pip package), checked on load
 
     def for_seq(self, seq: str) -> Any:
         if seq not in self.conventions:
@@ -27,3 +45,10 @@ class BatchedAdapter:
     @staticmethod
     def as_array(x: Any) -> np.ndarray:
         return np.asarray(x, dtype=float)
+
+
+@dataclass(frozen=True)
+class ScalarAdapter(BatchedAdapter):
+    """An adapter whose library takes one matrix / one triple at a time."""
+
+    batched: bool = False

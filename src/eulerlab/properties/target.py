@@ -221,7 +221,11 @@ def load_target(spec: str | Any, seq: str | None = None) -> Target:
     from .. import adapters
 
     if spec in adapters.REGISTRY:
-        return _from_object(adapters.load(spec), spec, seq)
+        try:
+            adapter = adapters.load(spec)
+        except adapters.MissingLibrary as exc:
+            raise TargetError(str(exc)) from None
+        return _from_object(adapter, spec, seq)
     module_part, _, attr = spec.partition(":")
     path = Path(module_part)
     if module_part.endswith(".py") or path.exists():
