@@ -50,6 +50,66 @@ def _cmd_check(args: argparse.Namespace, console: Console) -> int:
     return report.exit_code
 
 
+def _cmd_adapters(args: argparse.Namespace, console: Console) -> int:
+    from rich.table import Table
+
+    from . import adapters
+    from .adapters import native
+
+    if args.action == "build":
+        names = list(native.NATIVE) if args.names == ["all"] or not args.names else args.names
+        for name in names:
+            if name not in native.NATIVE:
+                raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(native.NATIVE)} or all")
+            with console.status(f"building {name} ..."):
+                try:
+                    path = native.build(name)
+                except RuntimeError as exc:
+                    console.print(f"[red]{exc}[/]", highlight=False)
+                    return 1
+            console.print(f"{name}: built in {path}")
+        return 0
+    table = Table(title="eulerlab adapters")
+    for col in ("name", "language", "conventions", "status"):
+        table.add_column(col)
+    for name in adapters.names():
+        if name in native.NATIVE:
+            a = native.NATIVE[name]
+            table.add_row(name, a.language, str(len(a.conventions)), native.status(name))
+            continue
+        try:
+            obj = adapters.load(name)
+            state = "available"
+        except adapters.MissingLibrary as exc:
+            obj, state = None, f"unavailable: {exc}"
+        count = str(len(obj.conventions)) if obj is not None else "?"
+        table.add_row(name, "python", count, state)
+    console.print(table)
+    return 0
+
+
+def _cmd_matrix(args: argparse.Namespace, console: Console) -> int:
+    from rich.progress import Progress
+
+    from . import adapters
+    from .properties.matrix import run_matrix
+
+    names = args.only or [n for n in adapters.names() if n != "eulerlab"]
+    with Progress(console=console, transient=True) as bar:
+        task = bar.add_task("matrix", total=None)
+        m = run_matrix(names, progress=lambda d: bar.update(task, description=d))
+    text = m.to_markdown()
+    console.print(text.split("## Failures")[0], highlight=False)
+    if args.markdown:
+        with open(args.markdown, "w") as fh:
+            fh.write(text)
+        console.print(f"wrote {args.markdown}")
+    if args.json:
+        m.write_json(args.json)
+        console.print(f"wrote {args.json}")
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace, console: Console) -> int:
     from ._tour import run_tour
 
@@ -74,6 +134,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="write the results as JSON")
     p.add_argument("--markdown", metavar="PATH", help="write the results as a Markdown table")
     p.set_defaults(func=_cmd_check)
+    p = sub.add_parser("adapters", help="list the built-in adapters (`list`) or build the native ones (`build`)")
+    p.add_argument("action", choices=["list", "build"], nargs="?", default="list")
+    p.add_argument("names", nargs="*", help="native adapters to build (default: all)")
+    p.set_defaults(func=_cmd_adapters)
+    p = sub.add_parser("matrix", help="run the suites over every available adapter: the conformance matrix")
+    p.add_argument("--json", metavar="PATH", help="write all reports as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="write the matrix and the counterexamples as Markdown")
+    p.add_argument("--only", nargs="*", metavar="NAME", help="only these adapters")
+    p.set_defaults(func=_cmd_matrix)
     p = sub.add_parser("conventions", help="list Euler conventions: kind, lock, ranges, counterpart")
     p.add_argument("seq", nargs="*", help="sequences or presets to show (default: all 24 and the presets)")
     p.set_defaults(func=_cmd_conventions)

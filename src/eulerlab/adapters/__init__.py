@@ -12,7 +12,7 @@ from typing import Any
 
 from ._base import MissingLibrary, require
 
-__all__ = ["REGISTRY", "MissingLibrary", "load"]
+__all__ = ["REGISTRY", "MissingLibrary", "load", "names"]
 
 #: adapter name -> module defining ``ADAPTER``
 REGISTRY: dict[str, str] = {
@@ -27,10 +27,24 @@ REGISTRY: dict[str, str] = {
 }
 
 
+def names() -> list[str]:
+    """Every adapter name: Python libraries, then the other languages'."""
+    from .native import NATIVE
+
+    return [*REGISTRY, *NATIVE]
+
+
 def load(name: str) -> Any:
-    """The adapter object registered as ``name``."""
+    """The adapter object registered as ``name`` (raises MissingLibrary when it cannot run here)."""
+    from .native import NATIVE, status
+
+    if name in NATIVE:
+        state = status(name)
+        if state != "available":
+            raise MissingLibrary(f"{name} is {state}")
+        return NATIVE[name]
     if name not in REGISTRY:
-        raise ValueError(f"unknown adapter {name!r}; expected one of {', '.join(REGISTRY)}")
+        raise ValueError(f"unknown adapter {name!r}; expected one of {', '.join(names())}")
     adapter = importlib.import_module(REGISTRY[name]).ADAPTER
     if getattr(adapter, "library", None):
         require(*adapter.library)  # a clear MissingLibrary naming the pip extra, before any call

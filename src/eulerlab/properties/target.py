@@ -26,7 +26,17 @@ import numpy as np
 
 from ..conventions import Convention, convention
 
-__all__ = ["CallResult", "Target", "TargetError", "load_target"]
+__all__ = ["CallResult", "RowErrors", "Target", "TargetError", "load_target"]
+
+
+class RowErrors(Exception):
+    """Raised by a batched implementation that failed on some rows only: carries the values of
+    the others (NaN where failed) and one message or None per row, so nothing is re-run."""
+
+    def __init__(self, values: Any, errors: list[str | None]):
+        super().__init__(f"{sum(e is not None for e in errors)} of {len(errors)} rows failed")
+        self.values = values
+        self.errors = errors
 
 
 class TargetError(ValueError):
@@ -115,6 +125,9 @@ class Target:
                 if out.shape != (n, *tail):
                     raise ValueError(f"returned shape {out.shape}, expected {(n, *tail)}")
                 return CallResult(post(out), errors, time.perf_counter() - t0)
+            except RowErrors as partial:
+                out = np.asarray(partial.values, dtype=float).reshape(n, *tail)
+                return CallResult(post(out), list(partial.errors), time.perf_counter() - t0)
             except Exception:  # noqa: BLE001 - isolate the bad rows one by one below
                 pass
         for i in range(n):
@@ -175,7 +188,7 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
     return Target(
         name=name, conv=conv,
         compose_fn=compose_fn if callable(compose_fn) else None,
-        decompose_fn=decompose_fn if callable(decompose_fn) else None,
+        decompose_fn=decompose_fn if callable(decompose_fn) and not getattr(obj, "compose_only", False) else None,
         degrees=bool(getattr(obj, "degrees", False)), batched=bool(getattr(obj, "batched", False)),
         ranges=ranges, seq_fixed=seq is not None, obj=obj,
     )
@@ -220,7 +233,7 @@ def load_target(spec: str | Any, seq: str | None = None) -> Target:
         return _from_object(spec, getattr(spec, "__name__", repr(spec)), seq)
     from .. import adapters
 
-    if spec in adapters.REGISTRY:
+    if spec in adapters.names():
         try:
             adapter = adapters.load(spec)
         except adapters.MissingLibrary as exc:
@@ -231,7 +244,7 @@ def load_target(spec: str | Any, seq: str | None = None) -> Target:
     if module_part.endswith(".py") or path.exists():
         if not path.is_file():
             raise TargetError(f"no such file: {module_part!r}; expected a Python file, module:attr, "
-                              f"or an adapter name ({', '.join(adapters.REGISTRY)})")
+                              f"or an adapter name ({', '.join(adapters.names())})")
         module = _import_file(path)
     else:
         try:
@@ -239,7 +252,7 @@ def load_target(spec: str | Any, seq: str | None = None) -> Target:
         except ImportError as exc:
             raise TargetError(
                 f"unknown target {spec!r}: not a file, not an importable module ({exc}), and not an "
-                f"adapter name ({', '.join(adapters.REGISTRY)})"
+                f"adapter name ({', '.join(adapters.names())})"
             ) from None
     obj = module
     if attr:

@@ -1,0 +1,66 @@
+"""The subprocess protocol: isolation of crashes, hangs, garbage and per-row errors, and the
+native adapters' mappings (each skips with a reason where its toolchain or build is missing)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab.adapters import native
+from eulerlab.adapters.process import ProcessAdapter, parse_response
+from eulerlab.properties import CheckOptions, check, load_target
+
+FAKE = str(Path(__file__).parent / "fake_adapter.py")
+
+
+def _fake(mode: str) -> ProcessAdapter:
+    return ProcessAdapter(convention="ZYX", conventions=("ZYX",), name=f"fake-{mode}", language="python",
+                          argv=(sys.executable, FAKE, mode), timeout=1.0)
+
+
+@pytest.mark.parametrize("mode, message", [("crash", "crashed"), ("hang", "did not answer"),
+                                           ("garbage", "expected 'ok"), ("raise", "refused")])
+def test_misbehaviour_is_a_row_failure_and_the_rest_survives(mode: str, message: str) -> None:
+    target = load_target(_fake(mode))
+    angles = np.array([[0.1, 0.2, 0.3], [0.5, 0.1, 0.1], [-0.4, 0.3, 1.0]])
+    res = target.compose(angles)
+    assert res.errors[1] is not None and message in res.errors[1], res.errors
+    assert res.errors[0] is None and res.errors[2] is None
+    np.testing.assert_allclose(res.values[[0, 2]], eulerlab.compose(angles[[0, 2]], "ZYX"), atol=1e-15)
+    again = target.compose(angles[[0]])  # a fresh process after a crash or a hang
+    assert again.errors == [None]
+
+
+def test_a_check_of_a_misbehaving_adapter_reports_and_finishes() -> None:
+    report = check(_fake("raise"), options=CheckOptions(sweep=400, budget=2, shrink_examples=30))
+    assert report.results and report.exit_code in (0, 1)
+    assert {r.family for r in report.results} >= {"round-trip", "robustness"}
+
+
+def test_parse_response() -> None:
+    values, errors = parse_response("ok 2 1 2 NaN !boom_here", 2, 3)
+    assert np.isnan(values[0, 2]) and errors == [None, "boom here"]
+    for bad in ("ko 2", "ok 3 1 2 3", "ok 1 1 2 3 4"):
+        with pytest.raises(RuntimeError):
+            parse_response(bad, 1, 3)
+
+
+NATIVE_CASES = [(name, seq) for name, a in native.NATIVE.items() for seq in a.conventions]
+
+
+@pytest.mark.parametrize("name, seq", NATIVE_CASES, ids=[f"{n}-{s}" for n, s in NATIVE_CASES])
+def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
+    state = native.status(name)
+    if state != "available":
+        pytest.skip(f"{name}: {state}")
+    target = load_target(name, seq=seq)
+    a = np.random.default_rng(0).uniform(-1.4, 1.4, (20, 3))
+    res = target.compose(a)
+    assert not any(res.errors), res.errors[:2]
+    tol = 1e-6 if name == "gl-matrix" else 1e-12  # gl-matrix stores Float32Array by default
+    err = float(np.max(np.abs(res.values - eulerlab.compose(a, seq))))
+    assert err < tol, f"{name} compose differs from eulerlab.compose(a, {seq!r}) by {err:.3g}"
