@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test bench bench-suites accuracy lint clean
+.PHONY: demo test adapters matrix bench bench-suites accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +19,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -n auto
+
+adapters: $(STAMP)
+	$(VENV)/bin/eulerlab adapters build all
+
+matrix: adapters
+	$(VENV)/bin/eulerlab matrix --markdown docs/CONFORMANCE.md
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_core.py

@@ -64,3 +64,26 @@ def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
     tol = 1e-6 if name == "gl-matrix" else 1e-12  # gl-matrix stores Float32Array by default
     err = float(np.max(np.abs(res.values - eulerlab.compose(a, seq))))
     assert err < tol, f"{name} compose differs from eulerlab.compose(a, {seq!r}) by {err:.3g}"
+
+
+def test_matrix_markdown_links_each_failure() -> None:
+    from eulerlab.properties.matrix import run_matrix
+
+    m = run_matrix(["eulerlab", "pyglm"],
+                   options=CheckOptions(sweep=2000, budget=1.5, shrink_examples=30))
+    md = m.to_markdown()
+    assert "| eulerlab | 24 |" in md and "FAIL" not in md.split("| eulerlab |")[1].split("\n")[0]
+    pyglm_row = md.split("| pyglm |")[1].split("\n")[0]
+    assert "[**FAIL**" in pyglm_row and "(#pyglm-round-trip)" in pyglm_row, pyglm_row
+    assert '<a id="pyglm-round-trip"></a>' in md and "reproduce:" in md
+
+
+def test_adapters_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    from eulerlab.cli import main
+
+    assert main(["adapters", "list"]) == 0
+    out = capsys.readouterr().out
+    for name in ("scipy", "three", "glam", "eigen", "joml"):
+        assert name in out
+    assert main(["adapters", "build", "no-such-adapter"]) == 2
+    assert "unknown native adapter" in capsys.readouterr().out

@@ -27,12 +27,12 @@ def _cmd_check(args: argparse.Namespace, console: Console) -> int:
     from .properties.catalogue import PROPERTIES
     from .properties.fixed import FIXED_PROPERTIES
     from .properties.report import render, to_markdown
+    from .properties.runner import default_seqs
 
     target = load_target(args.target, seq=args.seq)
     if args.degrees:
         target.degrees = True
-    offered = getattr(target.obj, "conventions", None)
-    seqs = list(offered) if offered and args.seq is None else [target.seq]
+    seqs = default_seqs(target)
     steps = len(seqs) * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1)
     options = CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
     with Progress(TextColumn("{task.description:<40}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
@@ -58,17 +58,19 @@ def _cmd_adapters(args: argparse.Namespace, console: Console) -> int:
 
     if args.action == "build":
         names = list(native.NATIVE) if args.names == ["all"] or not args.names else args.names
+        failed = 0
         for name in names:
             if name not in native.NATIVE:
                 raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(native.NATIVE)} or all")
             with console.status(f"building {name} ..."):
                 try:
                     path = native.build(name)
-                except RuntimeError as exc:
+                except RuntimeError as exc:  # go on with the others; report at the end
                     console.print(f"[red]{exc}[/]", highlight=False)
-                    return 1
+                    failed += 1
+                    continue
             console.print(f"{name}: built in {path}")
-        return 0
+        return 1 if failed else 0
     table = Table(title="eulerlab adapters")
     for col in ("name", "language", "conventions", "status"):
         table.add_column(col)

@@ -191,10 +191,9 @@ class ProcessAdapter(BatchedAdapter):
         if any(errors):
             from ..properties.target import RowErrors
 
-            shape = (*data.shape[: data.ndim - (1 if width_in != 9 else 2)], *((3, 3) if width_out == 9 else (width_out,)))
             if n == 1:
                 raise ProtocolError(f"{self.name} raised: {errors[0]}")
-            raise RowErrors(values.reshape(shape), errors)
+            raise RowErrors(values, errors)  # the caller reshapes the (n, width) values
         return values
 
     def compose(self, angles: Any) -> Any:

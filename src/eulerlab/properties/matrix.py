@@ -84,7 +84,8 @@ class Matrix:
                     seqs = ", ".join(x.seq for x in rs)
                     cx = r.counterexample or {}
                     out += [f"- **{name}** fails on {seqs}; worst in {r.seq}: {r.detail}",
-                            f"  - counterexample: `{cx.get('input')}` -> `{cx.get('output')}` (error {cx.get('error')})"]
+                            f"  - counterexample: `{cx.get('input')}` -> `{cx.get('output')}` "
+                            f"(error {cx.get('error')})"]
                     if r.repro:
                         out += [f"  - reproduce: `{r.repro}`"]
                 out.append("")

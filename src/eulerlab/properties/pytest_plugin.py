@@ -21,7 +21,7 @@ import pytest
 from .catalogue import PROPERTIES
 from .fixed import FIXED_PROPERTIES
 from .results import PropertyResult
-from .runner import CheckOptions, check_convention
+from .runner import CheckOptions, check_convention, default_seqs
 from .target import Target, TargetError, load_target
 
 __all__ = ["assert_holds"]
@@ -56,11 +56,6 @@ def _target(config: pytest.Config) -> Target | None:
     return config._eulerlab_target  # type: ignore[attr-defined,no-any-return]
 
 
-def _seqs(config: pytest.Config, target: Target) -> list[str]:
-    offered = getattr(target.obj, "conventions", None)
-    return list(offered) if offered and not target.seq_fixed else [target.seq]
-
-
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     if "property_result" not in metafunc.fixturenames:
         return
@@ -74,7 +69,7 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
             reason="no implementation given: pass --impl TARGET"))], ids=["no-impl"])
         return
     params, ids = [], []
-    for seq in _seqs(metafunc.config, target):
+    for seq in default_seqs(target):
         conv = target.for_seq(seq).conv if seq != target.seq else target.conv
         if name in _FIXED_NAMES:
             params.append((seq, name))

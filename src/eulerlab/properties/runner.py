@@ -26,7 +26,7 @@ from .identify import Identified, identify_compose, identify_decompose
 from .results import CheckReport, PropertyResult, counterexample
 from .target import Target, load_target
 
-__all__ = ["CheckOptions", "check", "check_convention", "repro_snippet"]
+__all__ = ["CheckOptions", "check", "check_convention", "default_seqs", "repro_snippet"]
 
 Progress = Callable[[str], None]
 
@@ -101,8 +101,7 @@ def check(
     opts = options or CheckOptions()
     base = spec if isinstance(spec, Target) else load_target(spec)
     if seqs is None:
-        offered = getattr(base.obj, "conventions", None)
-        seqs = list(offered) if offered and not base.seq_fixed else [base.seq]
+        seqs = default_seqs(base)
     report = CheckReport(target=base.name, seqs=list(seqs))
     t0 = time.perf_counter()
     for seq in seqs:
@@ -112,6 +111,13 @@ def check(
     notes = {n for r in report.results for n in _notes_of(r)}
     report.notes = sorted(notes)
     return report
+
+
+def default_seqs(target: Target) -> list[str]:
+    """The conventions to check: every one a multi-convention adapter offers, unless a sequence
+    was imposed (``--seq``), else the declared one."""
+    offered = getattr(target.obj, "conventions", None)
+    return list(offered) if offered and not target.seq_fixed else [target.seq]
 
 
 def _notes_of(r: PropertyResult) -> list[str]:
