@@ -271,9 +271,9 @@ def _name_conventions(target: Target, results: list[PropertyResult], rng: np.ran
             r.detail = found[0].describe(target.conv) + ". " + r.detail
         elif is_compose:
             r.detail = "matches none of the 24 sequences x argument orders x transpose x degrees. " + r.detail
-        else:
-            r.status = "pass"
-            r.detail = "no other convention explains the outputs: see round-trip. " + r.detail
+        else:  # not a convention mix-up: round-trip reports these rows
+            r.status, r.max_error, r.counterexample, r.repro = "pass", None, None, None
+            r.detail = "no other convention explains the failing outputs: see round-trip"
 
 
 def _from_finding(target: Target, f: Finding) -> PropertyResult:
