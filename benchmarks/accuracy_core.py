@@ -63,7 +63,7 @@ def main() -> None:
         for case in CASES:
             table.add_row(fam, case, *(f"{worst[(fam, case, lab)]:.2e}" for lab in
                                        ("eulerlab f64", "eulerlab f32", "scipy f64")))
-    Console().print(table)
+    Console(width=120).print(table)
 
 
 if __name__ == "__main__":

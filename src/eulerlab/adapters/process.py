@@ -15,6 +15,7 @@ input that caused it (it retries the batch row by row), and the run goes on with
 
 from __future__ import annotations
 
+import atexit
 import math
 import os
 import selectors
@@ -113,9 +114,17 @@ class AdapterProcess:
         return self.proc
 
     def kill(self) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.kill()
-            self.proc.wait()
+        """Stop the process (if running) and close its pipes."""
+        if self.proc is not None:
+            if self.proc.poll() is None:
+                self.proc.kill()
+                self.proc.wait()
+            for pipe in (self.proc.stdin, self.proc.stdout):
+                if pipe is not None:
+                    try:
+                        pipe.close()
+                    except OSError:
+                        pass
         self.proc = None
 
     def request(self, line: str, timeout: float) -> str:
@@ -146,6 +155,12 @@ class AdapterProcess:
 
 
 _PROCESSES: dict[tuple[str, ...], AdapterProcess] = {}
+
+
+@atexit.register
+def _stop_all() -> None:
+    for p in _PROCESSES.values():
+        p.kill()
 
 
 @dataclass(frozen=True)
