@@ -1,0 +1,72 @@
+"""Least-squares fits on SO(3): agreement with the SVD projection, honest standard errors, the lock."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab import so3
+from eulerlab.fitting import fit
+
+
+@pytest.mark.parametrize("seq", ["ZYX", "xyz", "ZXZ", "yzy"])
+def test_fit_agrees_with_the_svd_projection(seq: str) -> None:
+    rng = np.random.default_rng(1)
+    r = so3.random_rotations(500, rng)
+    m = r + 0.01 * rng.standard_normal(r.shape)
+    res = fit(m, seq, sigma=0.01)
+    err = float(np.max(np.abs(res.rotation - so3.project(m))))
+    assert res.converged.all(), f"{int((~res.converged).sum())} fits did not converge [seq={seq!r}]"
+    assert err < 1e-9, f"fit differs from the SVD projection by {err:.3g}, should be < 1e-9 [seq={seq!r}]"
+    np.testing.assert_allclose(eulerlab.compose(res.angles, seq), res.rotation, atol=2e-15)
+
+
+def test_standard_errors_match_the_spread_and_the_crb() -> None:
+    rng = np.random.default_rng(2)
+    truth = np.array([0.4, 0.3, -0.8])
+    m = eulerlab.compose(truth, "ZYX") + 0.01 * rng.standard_normal((4000, 3, 3))
+    res = fit(m, "ZYX", sigma=0.01)
+    crb = np.array([1 / math.cos(0.3), 1.0, 1 / math.cos(0.3)]) * 0.01 / math.sqrt(2)
+    spread = res.angles.std(axis=0)
+    np.testing.assert_allclose(res.stderr.mean(axis=0), crb, rtol=1e-3)
+    np.testing.assert_allclose(spread, crb, rtol=0.07)  # 4000 samples: ~2% sampling error
+
+
+def test_sigma_is_estimated_from_the_residuals() -> None:
+    rng = np.random.default_rng(3)
+    m = so3.random_rotations(3000, rng) + 0.02 * rng.standard_normal((3000, 3, 3))
+    res = fit(m, "XYZ")
+    assert abs(float(np.sqrt(np.mean(res.sigma**2))) - 0.02) < 0.001, f"estimated sigma {np.mean(res.sigma)}"
+
+
+def test_near_the_lock_the_combination_is_identified() -> None:
+    rng = np.random.default_rng(4)
+    m = eulerlab.compose([0.4, math.pi / 2, -0.8], "ZYX") + 0.01 * rng.standard_normal((200, 3, 3))
+    res = fit(m, "ZYX", sigma=0.01)
+    assert res.locked.all() and np.all(res.kappa == -1), "ZYX at +pi/2 fixes a1 - a3"
+    np.testing.assert_allclose(res.combination_stderr, 0.01 / math.sqrt(2), rtol=1e-3)
+    spread = float(np.std(np.angle(np.exp(1j * (res.combination - 1.2)))))
+    assert abs(spread / (0.01 / math.sqrt(2)) - 1) < 0.15, f"combination spread {spread}"
+    assert np.all(res.stderr[:, 0] > 10 * res.combination_stderr), "the outer angles alone are not identified"
+    assert "a1 - a3" in res.identifiable(0)
+
+
+def test_bad_rows_are_reported_and_the_batch_goes_on() -> None:
+    m = so3.random_rotations(4, seed=5)
+    m[1, 0, 0] = np.nan
+    m[2] = -m[2]
+    m[3] = 3 * m[3] + 1
+    res = fit(m, "ZYX", sigma=0.01)
+    assert list(res.status[:3]) == ["ok", "non-finite", "reflection (det <= 0)"]
+    assert res.status[3].startswith("far from a rotation")
+    assert np.isfinite(res.angles[0]).all() and np.isnan(res.angles[1:]).all()
+
+
+def test_single_matrix_and_bad_shape() -> None:
+    res = fit(so3.random_rotations(1, seed=6)[0], "ZYX", sigma=0.01)
+    assert res.angles.shape == (3,) and res.stderr.shape == (3,)
+    with pytest.raises(ValueError, match=r"shape \(3, 3\) or \(n, 3, 3\)"):
+        fit(np.zeros((4, 3)), "ZYX")
