@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test adapters matrix bench bench-suites accuracy lint clean
+.PHONY: demo test adapters matrix bench bench-suites bench-fit accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,6 +28,9 @@ matrix: adapters
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_core.py
+
+bench-fit: $(STAMP)
+	$(PY) benchmarks/bench_fit.py
 
 bench-suites: $(STAMP)
 	$(PY) benchmarks/bench_suites.py

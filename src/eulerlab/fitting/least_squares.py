@@ -1,7 +1,8 @@
 """Euler angles from noisy measured rotation matrices: least squares on SO(3) with optimistix.
 
-Three-axis sequences: Levenberg–Marquardt on the tangent parametrisation R = R0 exp(hat(w)),
-jit-compiled and vmapped over the batch with ``throw=False`` (a result code per item), then the
+Three-axis sequences: Gauss–Newton (Levenberg–Marquardt for the rows it does not converge) on the
+tangent parametrisation R = R0 exp(hat(w)), jit-compiled and vmapped over the batch with
+``throw=False`` (a result code per item), then the
 rotation is decomposed into the requested convention. The minimiser of sum |R - M|^2 over SO(3) is
 the proper SVD projection (the MLE under i.i.d. Gaussian entry noise), which the fit reproduces to
 1e-9 and better. Uncertainties follow from the Fisher information: (2 / sigma^2) I in the tangent
@@ -26,7 +27,7 @@ from ..conventions import Convention, convention
 
 __all__ = ["FitResult", "fit"]
 
-#: Rows whose max |M - project(M)| exceeds this are reported as "far from a rotation".
+#: Rows whose max |M M^T - I| exceeds this are reported as "far from a rotation".
 FAR_FROM_ROTATION = 0.25
 
 
@@ -83,33 +84,57 @@ def _row_status(m: np.ndarray) -> np.ndarray:
     safe = np.where(finite[:, None, None], m, np.eye(3))
     det = np.linalg.det(safe)
     status[finite & (det <= 0)] = "reflection (det <= 0)"
-    far = np.max(np.abs(safe - so3.project(safe)), axis=(1, 2)) > FAR_FROM_ROTATION
-    status[finite & (det > 0) & far] = f"far from a rotation (an entry is off by > {FAR_FROM_ROTATION})"
+    dev = np.max(np.abs(safe @ np.swapaxes(safe, -1, -2) - np.eye(3)), axis=(1, 2))
+    status[finite & (det > 0) & (dev > FAR_FROM_ROTATION)] = (
+        f"far from a rotation (max |M M^T - I| > {FAR_FROM_ROTATION})")
     return status
 
 
 def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """LM on w for every row at once: returns (w, converged)."""
+    """Gauss–Newton on w for every row at once (on this parametrisation J^T J = 2 I at the
+    solution, so it converges quadratically: 2 steps on average); rows it does not bring to its
+    tolerance are redone with Levenberg–Marquardt. Returns (w, converged)."""
     import jax
     import jax.numpy as jnp
 
+    def run(method: str, r: np.ndarray, mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = len(r)
+        rp, mp = _pad(r, n), _pad(mm, n)
+        w, ok = _tangent_solver(method, max_steps, tol)(jnp.asarray(rp), jnp.asarray(mp))
+        return np.array(w)[:n], np.array(ok)[:n]
+
     with jax.enable_x64(True):
-        solve = _tangent_solver(max_steps, tol)
-        w, ok = solve(jnp.asarray(r0), jnp.asarray(m))
-        return np.asarray(w), np.asarray(ok)
+        w, ok = run("gauss-newton", r0, m)
+        if not ok.all():
+            redo = np.flatnonzero(~ok)
+            w[redo], ok[redo] = run("levenberg-marquardt", r0[redo], m[redo])
+        return w, ok
+
+
+def _pad(x: np.ndarray, n: int) -> np.ndarray:
+    """Pad the batch with identity rows to a size class (>= 64, eight classes per octave: at most
+    12.5% padding), so that jit compiles once per class instead of once per batch size."""
+    top = 1 << max(0, n - 1).bit_length()
+    step = max(8, top // 8)
+    size = max(64, -(-n // step) * step)
+    if size == n:
+        return x
+    fill = np.broadcast_to(np.eye(3) if x.shape[1:] == (3, 3) else np.zeros(x.shape[1:]), (size - n, *x.shape[1:]))
+    return np.concatenate([x, fill])
 
 
 _SOLVERS: dict[tuple[str, int, float], Any] = {}
 
 
-def _tangent_solver(max_steps: int, tol: float) -> Any:
-    key = ("tangent", max_steps, tol)
+def _tangent_solver(method: str, max_steps: int, tol: float) -> Any:
+    """A jitted, vmapped optimistix least-squares solve of R0 exp(hat(w)) ~ M (cached)."""
+    key = (method, max_steps, tol)
     if key not in _SOLVERS:
         import jax
         import jax.numpy as jnp
         import optimistix as optx
 
-        solver: Any = optx.LevenbergMarquardt(rtol=tol, atol=tol)
+        solver: Any = (optx.GaussNewton if method == "gauss-newton" else optx.LevenbergMarquardt)(rtol=tol, atol=tol)
 
         def residual(w: Any, args: Any) -> Any:
             r0, m = args
@@ -117,7 +142,7 @@ def _tangent_solver(max_steps: int, tol: float) -> Any:
 
         def one(r0: Any, m: Any) -> Any:
             sol: Any = optx.least_squares(residual, solver, jnp.zeros(3, dtype=r0.dtype), args=(r0, m),
-                                     max_steps=max_steps, throw=False)
+                                          max_steps=max_steps, throw=False)
             return sol.value, sol.result == optx.RESULTS.successful
 
         _SOLVERS[key] = jax.jit(jax.vmap(one))
@@ -129,18 +154,28 @@ def _body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
     import jax
     import jax.numpy as jnp
 
-    def comp(a: Any) -> Any:
-        ent = compose_entries(jnp, [a[i] for i in range(conv.n_axes)], conv)
-        return jnp.stack([jnp.stack(row) for row in ent])
-
     with jax.enable_x64(True):
-        a = jnp.asarray(angles)
-        r = jax.vmap(comp)(a)
-        dr = jax.vmap(jax.jacfwd(comp))(a)  # (n, 3, 3, k)
-        body = jnp.einsum("nji,njkl->nikl", r, dr)
-        v = 0.5 * jnp.stack([body[:, 2, 1] - body[:, 1, 2], body[:, 0, 2] - body[:, 2, 0],
-                             body[:, 1, 0] - body[:, 0, 1]], axis=1)
-        return np.asarray(v)
+        return np.asarray(_body_jacobian_fn(conv)(jnp.asarray(_pad(angles, len(angles)))))[: len(angles)]
+
+
+_BODY: dict[str, Any] = {}
+
+
+def _body_jacobian_fn(conv: Convention) -> Any:
+    if conv.seq not in _BODY:
+        import jax
+        import jax.numpy as jnp
+
+        def comp(a: Any) -> Any:
+            ent = compose_entries(jnp, [a[i] for i in range(conv.n_axes)], conv)
+            return jnp.stack([jnp.stack(row) for row in ent])
+
+        def body(a: Any) -> Any:
+            b = comp(a).T @ jnp.moveaxis(jax.jacfwd(comp)(a), -1, 0)  # (k, 3, 3): R^T dR/da_j
+            return jnp.stack([b[:, 2, 1] - b[:, 1, 2], b[:, 0, 2] - b[:, 2, 0], b[:, 1, 0] - b[:, 0, 1]]) / 2
+
+        _BODY[conv.seq] = jax.jit(jax.vmap(body))
+    return _BODY[conv.seq]
 
 
 def _combination(angles: np.ndarray, conv: Convention) -> tuple[np.ndarray, np.ndarray]:
@@ -180,7 +215,7 @@ def fit(
         sigma: entry noise (scalar or one per matrix); None: estimated per matrix from the residual
             (sum of squares / degrees of freedom, 6 for three axes).
         weights: optional relative weights per matrix (sigma_i = sigma / sqrt(w_i)).
-        max_steps, tol: Levenberg–Marquardt limits.
+        max_steps, tol: solver limits (steps, and the optimistix rtol = atol).
 
     Returns:
         :class:`FitResult`. Rows that are not finite, reflections, or far from any rotation are
@@ -200,12 +235,13 @@ def fit(
         raise NotImplementedError(f"fit of {conv.n_axes}-axis sequences ({conv.seq!r}) is not implemented yet")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        start = rotations.decompose(mg, conv, invalid="nan")
+        start = rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION)
     r0: np.ndarray = rotations.compose(np.nan_to_num(start), conv)
-    r0 = np.where(np.isfinite(start).all(axis=1)[:, None, None], r0, so3.project(mg))
+    no_start = ~np.isfinite(start).all(axis=1)  # rows decompose refused
+    if no_start.any():
+        r0[no_start] = so3.project(mg[no_start])
     w, converged = _solve_tangent(r0, mg, max_steps, tol)
     rot = r0 @ so3.exp(w)
-    rot = so3.project(rot)  # remove the few-ulp drift of the product
     angles = rotations.decompose(rot, conv)
     rss = np.sum((m - rot) ** 2, axis=(1, 2))
     residual = np.sqrt(rss)
