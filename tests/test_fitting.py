@@ -70,3 +70,23 @@ def test_single_matrix_and_bad_shape() -> None:
     assert res.angles.shape == (3,) and res.stderr.shape == (3,)
     with pytest.raises(ValueError, match=r"shape \(3, 3\) or \(n, 3, 3\)"):
         fit(np.zeros((4, 3)), "ZYX")
+
+
+def test_notes_xz_example_is_fitted_in_angle_space() -> None:
+    from eulerlab._tour import NOTES_XZ_MATRIX
+
+    res = fit(NOTES_XZ_MATRIX, "XZ")
+    x, z = np.degrees(res.angles)
+    assert abs(x - 30) < 0.01 and abs(z - 15) < 0.05, f"x = {x}, z = {z}: the notes' matrix is Rx(30) Rz(15)"
+    # the printed r12 (-0.2598 for -sin 15 = -0.2588) is what keeps the data off the family
+    assert 5e-4 < res.residual < 2e-3, f"distance from the XZ family {res.residual}"
+
+
+@pytest.mark.parametrize("seq", ["XZ", "y"])
+def test_family_fit_errors_match_the_spread(seq: str) -> None:
+    rng = np.random.default_rng(7)
+    truth = np.array([0.5, -0.26][: len(seq)])
+    m = eulerlab.compose(np.tile(truth, (3000, 1)), seq) + 0.01 * rng.standard_normal((3000, 3, 3))
+    res = fit(m, seq, sigma=0.01)
+    np.testing.assert_allclose(res.angles.mean(axis=0), truth, atol=1e-3)
+    np.testing.assert_allclose(res.angles.std(axis=0), res.stderr.mean(axis=0), rtol=0.07)

@@ -90,7 +90,8 @@ def _row_status(m: np.ndarray) -> np.ndarray:
     return status
 
 
-def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float) -> tuple[np.ndarray, np.ndarray]:
+def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float,
+                   seq: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Gauss–Newton on w for every row at once (on this parametrisation J^T J = 2 I at the
     solution, so it converges quadratically: 2 steps on average); rows it does not bring to its
     tolerance are redone with Levenberg–Marquardt. Returns (w, converged)."""
@@ -100,7 +101,7 @@ def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float) ->
     def run(method: str, r: np.ndarray, mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = len(r)
         rp, mp = _pad(r, n), _pad(mm, n)
-        w, ok = _tangent_solver(method, max_steps, tol)(jnp.asarray(rp), jnp.asarray(mp))
+        w, ok = _tangent_solver(method, max_steps, tol, seq)(jnp.asarray(rp), jnp.asarray(mp))
         return np.array(w)[:n], np.array(ok)[:n]
 
     with jax.enable_x64(True):
@@ -123,26 +124,31 @@ def _pad(x: np.ndarray, n: int) -> np.ndarray:
     return np.concatenate([x, fill])
 
 
-_SOLVERS: dict[tuple[str, int, float], Any] = {}
+_SOLVERS: dict[tuple[str, int, float, str | None], Any] = {}
 
 
-def _tangent_solver(method: str, max_steps: int, tol: float) -> Any:
-    """A jitted, vmapped optimistix least-squares solve of R0 exp(hat(w)) ~ M (cached)."""
-    key = (method, max_steps, tol)
+def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = None) -> Any:
+    """A jitted, vmapped optimistix least-squares solve (cached): of R0 exp(hat(w)) ~ M over the
+    tangent vector w (``seq=None``), or of compose(a, seq) ~ M over the angles a starting at y0."""
+    key = (method, max_steps, tol, seq)
     if key not in _SOLVERS:
         import jax
         import jax.numpy as jnp
         import optimistix as optx
 
         solver: Any = (optx.GaussNewton if method == "gauss-newton" else optx.LevenbergMarquardt)(rtol=tol, atol=tol)
+        conv = convention(seq) if seq is not None else None
 
-        def residual(w: Any, args: Any) -> Any:
-            r0, m = args
-            return (r0 @ so3.exp(w) - m).ravel()
+        def residual(y: Any, args: Any) -> Any:
+            start, m = args
+            if conv is None:
+                return (start @ so3.exp(y) - m).ravel()
+            ent = compose_entries(jnp, [y[i] for i in range(conv.n_axes)], conv)
+            return (jnp.stack([jnp.stack(row) for row in ent]) - m).ravel()
 
-        def one(r0: Any, m: Any) -> Any:
-            sol: Any = optx.least_squares(residual, solver, jnp.zeros(3, dtype=r0.dtype), args=(r0, m),
-                                          max_steps=max_steps, throw=False)
+        def one(start: Any, m: Any) -> Any:
+            y0 = jnp.zeros(3, dtype=m.dtype) if conv is None else start
+            sol: Any = optx.least_squares(residual, solver, y0, args=(start, m), max_steps=max_steps, throw=False)
             return sol.value, sol.result == optx.RESULTS.successful
 
         _SOLVERS[key] = jax.jit(jax.vmap(one))
@@ -227,12 +233,11 @@ def fit(
     if m.shape[-2:] != (3, 3):
         raise ValueError(f"matrices must have shape (3, 3) or (n, 3, 3), got {m.shape}")
     m = m.reshape(-1, 3, 3)
-    n = m.shape[0]
     status = _row_status(m)
     good = status == "ok"
     mg = np.where(good[:, None, None], m, np.eye(3))
-    if conv.n_axes < 3:  # the angle-space fit of 1- and 2-axis families comes with the rest of issue 5
-        raise NotImplementedError(f"fit of {conv.n_axes}-axis sequences ({conv.seq!r}) is not implemented yet")
+    if conv.n_axes < 3:
+        return _fit_family(m, mg, good, status, conv, sigma, weights, max_steps, tol, single)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         start = rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION)
@@ -245,12 +250,7 @@ def fit(
     angles = rotations.decompose(rot, conv)
     rss = np.sum((m - rot) ** 2, axis=(1, 2))
     residual = np.sqrt(rss)
-    if sigma is None:
-        sig = np.sqrt(rss / 6.0)
-    else:
-        sig = np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
-    if weights is not None:
-        sig = sig / np.sqrt(np.broadcast_to(np.asarray(weights, dtype=float), (n,)))
+    sig = _sigma(rss, 6, sigma, weights)
     cov_t = (sig**2 / 2)[:, None, None] * np.eye(3)
     b = _body_jacobian(angles, conv)
     btb = np.einsum("nik,nil->nkl", b, b)
@@ -271,8 +271,51 @@ def fit(
     residual[bad] = np.nan
     res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, converged & good, status,
                     dist, locked & good, comb, kappa, comb_se)
-    if single:
-        for name in ("angles", "stderr", "cov", "cov_tangent", "sigma", "residual", "rotation", "converged",
-                     "status", "lock_distance", "locked", "combination", "kappa", "combination_stderr"):
-            setattr(res, name, getattr(res, name)[0])
+    return _squeeze(res) if single else res
+
+
+def _sigma(rss: np.ndarray, dof: int, sigma: Any, weights: Any) -> np.ndarray:
+    n = rss.shape[0]
+    sig = np.sqrt(rss / dof) if sigma is None else np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+    if weights is not None:
+        sig = sig / np.sqrt(np.broadcast_to(np.asarray(weights, dtype=float), (n,)))
+    return sig
+
+
+def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndarray, conv: Convention,
+                sigma: Any, weights: Any, max_steps: int, tol: float, single: bool) -> FitResult:
+    """One- and two-axis sequences: least squares in angle space over the family they express;
+    the residual |M - R_hat| is the distance of the data from the family."""
+    n, k = m.shape[0], conv.n_axes
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        start = np.nan_to_num(rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION))
+    angles, converged = _solve_tangent(start, mg, max_steps, tol, conv.seq)
+    angles = ambiguity.wrap(angles)
+    rot = rotations.compose(angles, conv)
+    rss = np.sum((m - rot) ** 2, axis=(1, 2))
+    sig = _sigma(rss, 9 - k, sigma, weights)
+    # J = d vec(R) / d a: |dR/da_j|_F^2 = 2 for a rotation about an axis; cross terms from the product
+    b = _body_jacobian(angles, conv)
+    jtj = 2 * np.einsum("nik,nil->nkl", b, b)
+    cov = sig[:, None, None] ** 2 * np.linalg.inv(jtj)
+    stderr = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
+    bad = ~good
+    for arr in (angles, stderr, rot):
+        arr[bad] = np.nan
+    cov[bad] = np.nan
+    residual = np.where(good, np.sqrt(rss), np.nan)
+    nan = np.full(n, np.nan)
+    res = FitResult(conv.seq, angles, stderr, cov, np.full((n, 3, 3), np.nan), sig, residual, rot,
+                    converged & good, status, nan, np.zeros(n, dtype=bool))
+    return _squeeze(res) if single else res
+
+
+def _squeeze(res: FitResult) -> FitResult:
+    """A single matrix in gives unbatched fields out."""
+    for name in ("angles", "stderr", "cov", "cov_tangent", "sigma", "residual", "rotation", "converged",
+                 "status", "lock_distance", "locked", "combination", "kappa", "combination_stderr"):
+        value = getattr(res, name)
+        if value.size:
+            setattr(res, name, value[0])
     return res
