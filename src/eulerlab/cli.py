@@ -112,6 +112,47 @@ def _cmd_matrix(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _cmd_fit(args: argparse.Namespace, console: Console) -> int:
+    import json
+    import math
+
+    import numpy as np
+    from rich.table import Table
+
+    from .fitting import fit
+    from .fitting.io import read_matrices
+
+    matrices, stamps = read_matrices(args.file)
+    with console.status(f"fitting {len(matrices)} matrices ..."):
+        res = fit(matrices, args.seq, sigma=args.sigma)
+    unit = "deg" if args.degrees else "rad"
+    scale = 180 / math.pi if args.degrees else 1.0
+    table = Table(title=f"eulerlab fit {args.file} --seq {res.seq} ({unit})")
+    for col in ("row", *(["t"] if stamps is not None else []), "status", "angles +- stderr", "residual", "lock"):
+        table.add_column(col)
+    rows = []
+    for i in range(len(matrices)):
+        ok = res.status[i] == "ok"
+        angles = " ".join(f"{a * scale:+.4f}+-{e * scale:.2g}" for a, e in zip(res.angles[i], res.stderr[i]))
+        lock = ""
+        if ok and res.kappa.size and res.locked[i]:
+            lock = f"near lock: {res.identifiable(i)}"
+        table.add_row(str(i), *([f"{stamps[i]:g}"] if stamps is not None else []), str(res.status[i]),
+                      angles if ok else "", f"{res.residual[i]:.2g}" if ok else "", lock)
+        rows.append({"row": i, "status": str(res.status[i]),
+                     "angles": [float(a) * scale for a in res.angles[i]] if ok else None,
+                     "stderr": [float(e) * scale for e in res.stderr[i]] if ok else None,
+                     "residual": float(res.residual[i]) if ok else None, "locked": bool(res.locked[i]),
+                     "converged": bool(res.converged[i])})
+    console.print(table)
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"file": args.file, "seq": res.seq, "unit": unit, "sigma": args.sigma,
+                       "rows": rows}, fh, indent=1, default=lambda x: None if np.isnan(x) else x)
+        console.print(f"wrote {args.json}")
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace, console: Console) -> int:
     from ._tour import run_tour
 
@@ -142,6 +183,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="PATH", help="write the results as JSON")
     p.add_argument("--markdown", metavar="PATH", help="write the results as a Markdown table")
     p.set_defaults(func=_cmd_check)
+    p = command("fit", "fit Euler angles to measured matrices (.npy, .csv, .json) with standard errors")
+    p.add_argument("file", help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON")
+    p.add_argument("--seq", required=True, help="the convention of the angles (e.g. ZYX, xyz, XZ)")
+    p.add_argument("--sigma", type=float, help="entry noise (default: estimated per matrix from the residual)")
+    p.add_argument("--degrees", action="store_true", help="print degrees")
+    p.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    p.set_defaults(func=_cmd_fit)
     p = command("adapters", "list the built-in adapters (`list`) or build the native ones (`build`)")
     p.add_argument("action", choices=["list", "build"], nargs="?", default="list")
     p.add_argument("names", nargs="*", help="native adapters to build (default: all)")
