@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import eulerlab
-from eulerlab import so3
+from eulerlab import ambiguity, so3
 from eulerlab.fitting import fit
 
 
@@ -90,3 +90,27 @@ def test_family_fit_errors_match_the_spread(seq: str) -> None:
     res = fit(m, seq, sigma=0.01)
     np.testing.assert_allclose(res.angles.mean(axis=0), truth, atol=1e-3)
     np.testing.assert_allclose(res.angles.std(axis=0), res.stderr.mean(axis=0), rtol=0.07)
+
+
+def test_series_through_the_lock_is_continuous_and_flagged() -> None:
+    from eulerlab.fitting import fit_series
+
+    t = np.linspace(0, 1, 400)
+    truth = np.stack([0.3 + 2 * t, np.pi / 2 + 0.2 * (t - 0.5), -0.5 + 0.5 * t], -1)
+    rng = np.random.default_rng(8)
+    m = eulerlab.compose(truth, "ZYX") + 0.002 * rng.standard_normal((400, 3, 3))
+    raw = fit(m, "ZYX", sigma=0.002).angles
+    s = fit_series(m, "ZYX", sigma=0.002, smooth=9)
+    assert np.abs(np.diff(raw, axis=0)).max() > 3, "the canonical angles jump by whole class moves"
+    # no class-move jumps (those are >= pi); what remains near the lock is the free combination's own
+    # uncertainty there, sd = sigma / (sqrt(2) d) at distance d
+    steps = np.abs(np.diff(s.angles, axis=0))
+    assert steps.max() < 1.0, f"the series jumps by {steps.max():.3g}: a class move, not noise"
+    assert steps[:, 1].max() < 0.01, "the middle angle moves smoothly"
+    crossing = np.abs(truth[:, 1] - np.pi / 2) < 0.004
+    assert s.near_lock[crossing].mean() > 0.5 and not s.near_lock[np.abs(truth[:, 1] - np.pi / 2) > 0.05].any()
+    # the identifiable combination a1 - a3 follows the truth throughout
+    comb = s.angles[:, 0] - s.angles[:, 2]
+    assert np.max(np.abs(ambiguity.wrap(comb - (truth[:, 0] - truth[:, 2])))) < 0.01
+    with pytest.raises(ValueError, match="odd window"):
+        fit_series(m, "ZYX", smooth=4)
