@@ -1,0 +1,209 @@
+"""Bounded, constrained and global fits with nlopt.
+
+* ``bounds``: per-angle (lo, hi) in radians, e.g. a gimbal's pitch within +-80 degrees. An outer
+  angle is periodic: a box on it that spans a full turn is no constraint at all (it is dropped), and
+  a narrower one is an arc that may straddle the +-pi seam; the search runs in a variable centred
+  on the arc (a = centre + d, |d| <= half-width), so the bound never cuts a basin in two and never
+  creates the spurious minima that a plain box on [-pi, pi] does.
+* ``constraints``: functions g(a) <= 0 (radians), handled by COBYLA.
+* local search: gradient-based SLSQP (analytic gradient through the body-frame Jacobian), with a
+  derivative-free fallback (BOBYQA, or COBYLA under constraints) when it fails;
+* :func:`global_search`: multi-start; returns every distinct minimum -- for an unconstrained
+  three-axis fit both members of the non-uniqueness class, with the same misfit.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import ambiguity, rotations, so3
+from ..conventions import Convention, convention
+
+__all__ = ["Minimum", "SearchResult", "global_search", "search"]
+
+TWO_PI = 2 * math.pi
+
+
+@dataclass(frozen=True)
+class Minimum:
+    """One local minimum: ``angles`` (radians), ``misfit`` = |M - R(angles)|_F^2, and how found."""
+
+    angles: tuple[float, ...]
+    misfit: float
+    algorithm: str
+    code: int
+
+
+@dataclass
+class SearchResult:
+    """The best minimum and (for a global search) all distinct minima, best first."""
+
+    seq: str
+    angles: np.ndarray
+    misfit: float
+    algorithm: str
+    members: list[Minimum] = field(default_factory=list)
+
+
+def _objective(m: np.ndarray, conv: Convention) -> Callable[[np.ndarray, np.ndarray], float]:
+    """f(a) = |R(a) - M|_F^2 with its gradient 2 <R - M, R hat(b_j)> (b_j: body Jacobian)."""
+    from .least_squares import _body_jacobian
+
+    def f(a: np.ndarray, grad: np.ndarray) -> float:
+        r = rotations.compose(a, conv)
+        d = r - m
+        if grad.size:
+            b = _body_jacobian(a[None], conv)[0]
+            for j in range(conv.n_axes):
+                grad[j] = 2 * float(np.sum(d * (r @ so3.hat(b[:, j]))))
+        return float(np.sum(d * d))
+
+    return f
+
+
+class _Box:
+    """Per-angle bounds in a centred variable: a = centre + d (no bound: centre 0, d free)."""
+
+    def __init__(self, conv: Convention, bounds: Sequence[tuple[float, float]] | None):
+        k = conv.n_axes
+        self.centre = np.zeros(k)
+        self.lo = np.full(k, -np.inf)
+        self.hi = np.full(k, np.inf)
+        if bounds is None:
+            return
+        if len(bounds) != k:
+            raise ValueError(f"bounds must give {k} (lo, hi) pairs for {conv.seq!r}, got {len(bounds)}: {bounds!r}")
+        periodic = [True] * k
+        if k == 3:
+            periodic[1] = False  # the middle angle lives on an interval, not a circle
+        for i, (lo, hi) in enumerate(bounds):
+            lo, hi = float(lo), float(hi)
+            if not lo <= hi:
+                raise ValueError(f"bounds[{i}] = ({lo}, {hi}): expected lo <= hi")
+            if periodic[i] and hi - lo >= TWO_PI:
+                continue  # a full turn: no constraint
+            self.centre[i] = 0.5 * (lo + hi)
+            self.lo[i], self.hi[i] = lo - self.centre[i], hi - self.centre[i]
+
+    def to_var(self, a: np.ndarray) -> np.ndarray:
+        d = np.asarray(a, dtype=float) - self.centre
+        d = np.where(np.isfinite(self.lo), ambiguity.wrap(d), d)
+        return np.clip(d, self.lo, self.hi)
+
+    def to_angles(self, d: np.ndarray) -> np.ndarray:
+        return ambiguity.wrap(self.centre + d)
+
+
+def _local(f: Callable[[np.ndarray, np.ndarray], float], box: _Box, start: np.ndarray,
+           constraints: Sequence[Callable[[np.ndarray], float]], tol: float) -> Minimum:
+    import nlopt
+
+    k = len(start)
+    tried = []
+    algorithms = [nlopt.LN_COBYLA] if constraints else [nlopt.LD_SLSQP, nlopt.LN_BOBYQA]
+    for alg in algorithms:
+        opt = nlopt.opt(alg, k)
+        opt.set_min_objective(lambda d, g: f(box.to_angles(d), g))
+        if np.isfinite(box.lo).any():
+            opt.set_lower_bounds(np.where(np.isfinite(box.lo), box.lo, -1e3).tolist())
+            opt.set_upper_bounds(np.where(np.isfinite(box.hi), box.hi, 1e3).tolist())
+        for g in constraints:
+            opt.add_inequality_constraint(lambda d, grad, g=g: float(g(box.to_angles(d))), 1e-12)
+        opt.set_xtol_abs(tol)
+        opt.set_ftol_abs(1e-20)
+        opt.set_maxeval(2000)
+        if alg == nlopt.LN_BOBYQA or alg == nlopt.LN_COBYLA:
+            opt.set_initial_step(0.05)
+        try:
+            d = opt.optimize(box.to_var(start).tolist())
+            code = opt.last_optimize_result()
+        except (RuntimeError, ValueError, nlopt.RoundoffLimited) as exc:  # fall back to the next algorithm
+            tried.append(f"{nlopt.algorithm_name(alg)}: {exc}")
+            continue
+        if code > 0:
+            a = box.to_angles(np.asarray(d))
+            return Minimum(tuple(float(v) for v in a), float(opt.last_optimum_value()), nlopt.algorithm_name(alg),
+                           int(code))
+        tried.append(f"{nlopt.algorithm_name(alg)}: result {code}")
+    raise RuntimeError(f"nlopt found no minimum from {start.tolist()}: {'; '.join(tried)}")
+
+
+def _matrix(matrix: Any) -> np.ndarray:
+    m = np.asarray(matrix, dtype=float)
+    if m.shape != (3, 3):
+        raise ValueError(f"search takes one (3, 3) matrix, got shape {m.shape}")
+    if not np.isfinite(m).all():
+        raise ValueError(f"the matrix holds NaN or inf: {m.tolist()}")
+    return m
+
+
+def _starts(m: np.ndarray, conv: Convention, box: _Box) -> list[np.ndarray]:
+    import warnings
+
+    proj = so3.project(m)
+    with warnings.catch_warnings():  # a start only: the family warning is not the caller's business here
+        warnings.simplefilter("ignore")
+        a = rotations.decompose(proj, conv)
+    starts = [a]
+    if conv.n_axes == 3:
+        starts.append(ambiguity.alternate(a, conv))
+    starts.append(box.to_angles(np.zeros(conv.n_axes)))
+    return starts
+
+
+def search(matrix: Any, seq: str | Convention, *, bounds: Sequence[tuple[float, float]] | None = None,
+           constraints: Sequence[Callable[[np.ndarray], float]] = (), tol: float = 1e-12) -> SearchResult:
+    """The best fit of one matrix under bounds and constraints (local searches from the
+    decomposition of its SVD projection, the other class member, and the box centre)."""
+    conv = convention(seq)
+    m = _matrix(matrix)
+    box = _Box(conv, bounds)
+    f = _objective(m, conv)
+    found = [_local(f, box, s, constraints, tol) for s in _starts(m, conv, box)]
+    members = _distinct(found, conv)
+    best = members[0]
+    return SearchResult(conv.seq, np.array(best.angles), best.misfit, best.algorithm, members)
+
+
+def global_search(matrix: Any, seq: str | Convention, *, n_starts: int = 32, seed: int = 0,
+                  bounds: Sequence[tuple[float, float]] | None = None,
+                  constraints: Sequence[Callable[[np.ndarray], float]] = (), tol: float = 1e-12) -> SearchResult:
+    """Multi-start search: every distinct local minimum with its misfit, best first. Without bounds
+    a three-axis fit has two global minima, the two members of the non-uniqueness class."""
+    conv = convention(seq)
+    m = _matrix(matrix)
+    box = _Box(conv, bounds)
+    f = _objective(m, conv)
+    rng = np.random.default_rng(seed)
+    starts = _starts(m, conv, box) + [rng.uniform(-math.pi, math.pi, conv.n_axes) for _ in range(n_starts)]
+    found = []
+    for s in starts:
+        try:
+            found.append(_local(f, box, s, constraints, tol))
+        except RuntimeError:
+            continue
+    members = _distinct(found, conv)
+    if not members:
+        raise RuntimeError("no start converged")
+    best = members[0]
+    return SearchResult(conv.seq, np.array(best.angles), best.misfit, best.algorithm, members)
+
+
+def _distinct(found: list[Minimum], conv: Convention, tol: float = 1e-6) -> list[Minimum]:
+    """Distinct minima, best first; among equally good ones the triple in the canonical box first."""
+    def key(x: Minimum) -> tuple[float, bool]:
+        a = np.array(x.angles)
+        canonical = np.allclose(ambiguity.canonicalize(a, conv), a, atol=1e-9)
+        return (round(x.misfit, 12), not canonical)
+
+    out: list[Minimum] = []
+    for x in sorted(found, key=key):
+        a = np.array(x.angles)
+        if all(np.max(np.abs(ambiguity.wrap(a - np.array(y.angles)))) > tol for y in out):
+            out.append(x)
+    return out
