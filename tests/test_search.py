@@ -65,3 +65,11 @@ def test_bad_arguments() -> None:
         search(so3.random_rotations(1, seed=0)[0], "ZYX", bounds=[(0, 1)])
     with pytest.raises(ValueError, match="one \\(3, 3\\) matrix"):
         search(np.zeros((2, 3, 3)), "ZYX")
+
+
+def test_fit_with_bounds_delegates_to_the_search() -> None:
+    m = np.stack([eulerlab.compose([0.4, math.radians(p), -0.8], "ZYX") for p in (30.0, 85.0)])
+    limits = [(-math.pi, math.pi), (math.radians(-80), math.radians(80)), (-math.pi, math.pi)]
+    res = eulerlab.fitting.fit(m, "ZYX", sigma=0.01, bounds=limits)
+    np.testing.assert_allclose(np.degrees(res.angles[:, 1]), [30.0, 80.0], atol=1e-6)
+    assert res.residual[0] < 1e-9 < res.residual[1]

@@ -210,6 +210,7 @@ def fit(
     *,
     sigma: float | Any | None = None,
     weights: Any | None = None,
+    bounds: Any | None = None,
     max_steps: int = 64,
     tol: float = 1e-13,
 ) -> FitResult:
@@ -221,6 +222,9 @@ def fit(
         sigma: entry noise (scalar or one per matrix); None: estimated per matrix from the residual
             (sum of squares / degrees of freedom, 6 for three axes).
         weights: optional relative weights per matrix (sigma_i = sigma / sqrt(w_i)).
+        bounds: optional per-angle (lo, hi) radians (a gimbal's limits): each matrix is then fitted
+            by :func:`eulerlab.fitting.search` (nlopt, one matrix at a time); standard errors are
+            those of the unconstrained curvature at the bounded solution.
         max_steps, tol: solver limits (steps, and the optimistix rtol = atol).
 
     Returns:
@@ -245,9 +249,16 @@ def fit(
     no_start = ~np.isfinite(start).all(axis=1)  # rows decompose refused
     if no_start.any():
         r0[no_start] = so3.project(mg[no_start])
-    w, converged = _solve_tangent(r0, mg, max_steps, tol)
-    rot = r0 @ so3.exp(w)
-    angles = rotations.decompose(rot, conv)
+    if bounds is None:
+        w, converged = _solve_tangent(r0, mg, max_steps, tol)
+        rot = r0 @ so3.exp(w)
+        angles = rotations.decompose(rot, conv)
+    else:
+        from .search import search
+
+        angles = np.array([search(mg[i], conv, bounds=bounds).angles for i in range(len(mg))])
+        rot = rotations.compose(angles, conv)
+        converged = np.ones(len(mg), dtype=bool)
     rss = np.sum((m - rot) ** 2, axis=(1, 2))
     residual = np.sqrt(rss)
     sig = _sigma(rss, 6, sigma, weights)
