@@ -73,3 +73,11 @@ def test_fit_with_bounds_delegates_to_the_search() -> None:
     res = eulerlab.fitting.fit(m, "ZYX", sigma=0.01, bounds=limits)
     np.testing.assert_allclose(np.degrees(res.angles[:, 1]), [30.0, 80.0], atol=1e-6)
     assert res.residual[0] < 1e-9 < res.residual[1]
+
+
+def test_at_the_lock_the_family_is_one_minimum() -> None:
+    m = eulerlab.compose([20.0, 90.0, 35.0], "ZYX", degrees=True)
+    g = global_search(m, "ZYX", n_starts=16)
+    assert len(g.members) == 1 and g.misfit < 1e-20, [(x.angles, x.misfit) for x in g.members]
+    a = np.array(g.members[0].angles)
+    assert math.degrees(ambiguity.wrap(a[0] - a[2])) == pytest.approx(-15.0, abs=1e-5)

@@ -201,9 +201,18 @@ def _distinct(found: list[Minimum], conv: Convention, tol: float = 1e-6) -> list
         canonical = np.allclose(ambiguity.canonicalize(a, conv), a, atol=1e-9)
         return (round(x.misfit, 12), not canonical)
 
+    def signature(x: Minimum) -> np.ndarray:
+        """The triple itself; at a lock, what the rotation fixes (middle angle and a1 + kappa a3), so
+        that the whole one-parameter family counts as one minimum."""
+        a = np.array(x.angles)
+        if conv.n_axes == 3 and ambiguity.lock_distance(a, conv) < 1e-6:
+            kappa = float(ambiguity.identifiable_sign(a[1], conv))
+            return np.array([a[1], a[0] + kappa * a[2], 0.0])
+        return a
+
     out: list[Minimum] = []
     for x in sorted(found, key=key):
-        a = np.array(x.angles)
-        if all(np.max(np.abs(ambiguity.wrap(a - np.array(y.angles)))) > tol for y in out):
+        sx = signature(x)
+        if all(np.max(np.abs(ambiguity.wrap(sx - signature(y)))) > tol for y in out):
             out.append(x)
     return out
