@@ -220,7 +220,9 @@ def _nonorth_build(conv: Convention, p: np.ndarray) -> np.ndarray:
     else:  # a member of the sequence's family
         base = rotations.compose(np.pi * p[:, : conv.n_axes], conv)
     pert = p[:, 4:]
-    pert = np.where((pert == 0).all(axis=1, keepdims=True), np.eye(1, 9), pert)  # never exactly orthogonal
+    scale = np.max(np.abs(pert), axis=1, keepdims=True)
+    # the largest entry of the perturbation is 1e-12: never exactly orthogonal, never underflowing
+    pert = np.where(scale > 0, pert / np.where(scale > 0, scale, 1.0), np.eye(1, 9))
     return base + 1e-12 * pert.reshape(-1, 3, 3)
 
 
