@@ -19,7 +19,7 @@ def test_fit_agrees_with_the_svd_projection(seq: str) -> None:
     m = r + 0.01 * rng.standard_normal(r.shape)
     res = fit(m, seq, sigma=0.01)
     err = float(np.max(np.abs(res.rotation - so3.project(m))))
-    assert res.converged.all(), f"{int((~res.converged).sum())} fits did not converge [seq={seq!r}]"
+    assert res.converged.all() and set(res.result) == {"successful"}, f"{set(res.result)} [seq={seq!r}]"
     assert err < 1e-9, f"fit differs from the SVD projection by {err:.3g}, should be < 1e-9 [seq={seq!r}]"
     np.testing.assert_allclose(eulerlab.compose(res.angles, seq), res.rotation, atol=2e-15)
 

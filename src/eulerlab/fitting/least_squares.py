@@ -44,13 +44,14 @@ class FitResult:
         sigma: (B,) entry noise used: as given, or estimated from the residuals.
         residual: (B,) the root-sum-square misfit |M - R_hat|_F.
         rotation: (B, 3, 3) the fitted rotation R_hat.
-        converged: (B,) the solver reached its tolerance.
+        converged: (B,) the solver reached its tolerance (``result == "successful"``).
         status: (B,) "ok" or why the row was not fitted ("non-finite", "reflection", ...).
         lock_distance: (B,) radians from R_hat to the nearest locked rotation.
         locked: (B,) the data cannot tell R_hat from a locked rotation (distance < 3 sd).
         combination: (B,) the identifiable combination a1 + kappa * a3 (radians), three axes only.
         kappa: (B,) +1 (sum) or -1 (difference).
         combination_stderr: (B,) its standard error.
+        result: (B,) the optimistix result name per row ("successful", "max_steps_reached", ...).
     """
 
     seq: str
@@ -68,6 +69,7 @@ class FitResult:
     combination: np.ndarray = field(default_factory=lambda: np.empty(0))
     kappa: np.ndarray = field(default_factory=lambda: np.empty(0))
     combination_stderr: np.ndarray = field(default_factory=lambda: np.empty(0))
+    result: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     def identifiable(self, i: int = 0) -> str:
         """A one-line description of what the data fix for item ``i``."""
@@ -94,22 +96,22 @@ def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float,
                    seq: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Gauss–Newton on w for every row at once (on this parametrisation J^T J = 2 I at the
     solution, so it converges quadratically: 2 steps on average); rows it does not bring to its
-    tolerance are redone with Levenberg–Marquardt. Returns (w, converged)."""
+    tolerance are redone with Levenberg–Marquardt. Returns (w, optimistix result code per row)."""
     import jax
     import jax.numpy as jnp
 
     def run(method: str, r: np.ndarray, mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = len(r)
         rp, mp = _pad(r, n), _pad(mm, n)
-        w, ok = _tangent_solver(method, max_steps, tol, seq)(jnp.asarray(rp), jnp.asarray(mp))
-        return np.array(w)[:n], np.array(ok)[:n]
+        w, code = _tangent_solver(method, max_steps, tol, seq)(jnp.asarray(rp), jnp.asarray(mp))
+        return np.array(w)[:n], np.array(code)[:n]
 
     with jax.enable_x64(True):
-        w, ok = run("gauss-newton", r0, m)
-        if not ok.all():
-            redo = np.flatnonzero(~ok)
-            w[redo], ok[redo] = run("levenberg-marquardt", r0[redo], m[redo])
-        return w, ok
+        w, code = run("gauss-newton", r0, m)
+        if (code != 0).any():
+            redo = np.flatnonzero(code != 0)
+            w[redo], code[redo] = run("levenberg-marquardt", r0[redo], m[redo])
+        return w, code
 
 
 def _pad(x: np.ndarray, n: int) -> np.ndarray:
@@ -149,7 +151,7 @@ def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = N
         def one(start: Any, m: Any) -> Any:
             y0 = jnp.zeros(3, dtype=m.dtype) if conv is None else start
             sol: Any = optx.least_squares(residual, solver, y0, args=(start, m), max_steps=max_steps, throw=False)
-            return sol.value, sol.result == optx.RESULTS.successful
+            return sol.value, sol.result._value  # the optimistix result code of this lane
 
         _SOLVERS[key] = jax.jit(jax.vmap(one))
     return _SOLVERS[key]
@@ -250,7 +252,7 @@ def fit(
     if no_start.any():
         r0[no_start] = so3.project(mg[no_start])
     if bounds is None:
-        w, converged = _solve_tangent(r0, mg, max_steps, tol)
+        w, codes = _solve_tangent(r0, mg, max_steps, tol)
         rot = r0 @ so3.exp(w)
         angles = rotations.decompose(rot, conv)
     else:
@@ -258,7 +260,7 @@ def fit(
 
         angles = np.array([search(mg[i], conv, bounds=bounds).angles for i in range(len(mg))])
         rot = rotations.compose(angles, conv)
-        converged = np.ones(len(mg), dtype=bool)
+        codes = np.zeros(len(mg), dtype=int)
     rss = np.sum((m - rot) ** 2, axis=(1, 2))
     residual = np.sqrt(rss)
     sig = _sigma(rss, 6, sigma, weights)
@@ -280,8 +282,8 @@ def fit(
         arr[bad] = np.nan
     cov[bad] = np.nan
     residual[bad] = np.nan
-    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, converged & good, status,
-                    dist, locked & good, comb, kappa, comb_se)
+    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, (codes == 0) & good, status,
+                    dist, locked & good, comb, kappa, comb_se, _result_names(codes, good))
     return _squeeze(res) if single else res
 
 
@@ -301,7 +303,7 @@ def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndar
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         start = np.nan_to_num(rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION))
-    angles, converged = _solve_tangent(start, mg, max_steps, tol, conv.seq)
+    angles, codes = _solve_tangent(start, mg, max_steps, tol, conv.seq)
     angles = ambiguity.wrap(angles)
     rot = rotations.compose(angles, conv)
     rss = np.sum((m - rot) ** 2, axis=(1, 2))
@@ -317,15 +319,25 @@ def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndar
     cov[bad] = np.nan
     residual = np.where(good, np.sqrt(rss), np.nan)
     nan = np.full(n, np.nan)
+    empty = np.empty(0)
     res = FitResult(conv.seq, angles, stderr, cov, np.full((n, 3, 3), np.nan), sig, residual, rot,
-                    converged & good, status, nan, np.zeros(n, dtype=bool))
+                    (codes == 0) & good, status, nan, np.zeros(n, dtype=bool), empty, empty, empty,
+                    _result_names(codes, good))
     return _squeeze(res) if single else res
+
+
+def _result_names(codes: np.ndarray, good: np.ndarray) -> np.ndarray:
+    """optimistix result names per row ("successful", "max_steps_reached", ...); "" where not fitted."""
+    import optimistix as optx
+
+    names = {int(item._value): name for name, item in optx.RESULTS._name_to_item.items()}
+    return np.array([names.get(int(c), str(int(c))) if g else "" for c, g in zip(codes, good)], dtype=object)
 
 
 def _squeeze(res: FitResult) -> FitResult:
     """A single matrix in gives unbatched fields out."""
     for name in ("angles", "stderr", "cov", "cov_tangent", "sigma", "residual", "rotation", "converged",
-                 "status", "lock_distance", "locked", "combination", "kappa", "combination_stderr"):
+                 "status", "lock_distance", "locked", "combination", "kappa", "combination_stderr", "result"):
         value = getattr(res, name)
         if value.size:
             setattr(res, name, value[0])
