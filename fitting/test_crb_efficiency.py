@@ -62,18 +62,15 @@ def table(study_out: Path) -> list[dict[str, float]]:
     return rows
 
 
-@pytest.mark.parametrize("middle", [m for m in MIDDLES if math.cos(m) > 10 * SIGMA], ids=lambda m: f"a2={m}")
-def test_spread_is_within_7_percent_of_the_crb(table: list[dict[str, float]], middle: float) -> None:
-    row = next(r for r in table if r["middle"] == middle)
-    for i in (1, 2, 3):
-        ratio = row[f"ratio_a{i}"]
-        assert abs(ratio - 1) < 0.07, f"a{i} at a2 = {middle}: spread / CRB = {ratio:.3f}, expected 1 +- 0.07"
+LINEAR = [m for m in MIDDLES if math.cos(m) > 10 * SIGMA]  # where the linearisation holds
 
 
-@pytest.mark.parametrize("middle", [m for m in MIDDLES if math.cos(m) > 10 * SIGMA], ids=lambda m: f"a2={m}")
-def test_reported_errors_match_the_spread(table: list[dict[str, float]], middle: float) -> None:
+@pytest.mark.parametrize("quantity, label", [("ratio", "spread / CRB"), ("reported_over_spread", "reported / spread")],
+                         ids=["spread-vs-crb", "reported-vs-spread"])
+@pytest.mark.parametrize("middle", LINEAR, ids=lambda m: f"a2={m}")
+def test_within_7_percent(table: list[dict[str, float]], middle: float, quantity: str, label: str) -> None:
     row = next(r for r in table if r["middle"] == middle)
+    assert row["converged"] == 1.0, f"a2 = {middle}: {1 - row['converged']:.1%} of the fits did not converge"
     for i in (1, 2, 3):
-        ratio = row[f"reported_over_spread_a{i}"]
-        assert abs(ratio - 1) < 0.07, f"a{i} at a2 = {middle}: reported / empirical sd = {ratio:.3f}"
-        assert row["converged"] == 1.0
+        ratio = row[f"{quantity}_a{i}"]
+        assert abs(ratio - 1) < 0.07, f"a{i} at a2 = {middle}: {label} = {ratio:.3f}, expected 1 +- 0.07"
