@@ -3,13 +3,15 @@
 * :func:`fit`: one matrix or a batch, with standard errors and the lock diagnosis;
 * :func:`fit_series`: a time series with continuity through the lock;
 * :func:`search` / :func:`global_search` (nlopt): gimbal limits, constraints, every class member;
+* :func:`posterior` (emcee): what the data can and cannot say about the angles near the lock;
 * :func:`read_matrices`: ``.npy``, CSV and JSON input.
 """
 
 from .io import read_matrices
 from .least_squares import FitResult, fit
+from .posterior import PosteriorResult, posterior
 from .search import Minimum, SearchResult, global_search, search
 from .series import SeriesResult, fit_series
 
-__all__ = ["FitResult", "Minimum", "SearchResult", "SeriesResult", "fit", "fit_series", "global_search",
-           "read_matrices", "search"]
+__all__ = ["FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult", "fit", "fit_series",
+           "global_search", "posterior", "read_matrices", "search"]

@@ -1,0 +1,78 @@
+"""Study: the emcee posterior against an independent exact reference, at, near and away from the
+lock. The reference is self-normalised importance sampling of the exact density
+exp(tr(M^T R) / sigma^2) (Haar prior) from a wide Gaussian in the tangent space at the MLE, mapped
+to angles the same way. The widths of the identifiable combination and of the middle angle must
+agree within 5%. Writes ``posterior_validation.csv``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab import ambiguity, so3
+from eulerlab.fitting.posterior import posterior
+
+SIGMA = 0.01
+CASES = {"at-lock": math.pi / 2, "near-lock": math.pi / 2 - 0.01, "away": 0.5}
+
+
+def _reference(m: np.ndarray, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, int]:
+    r_hat = so3.project(m)
+    mle = eulerlab.decompose(r_hat, "ZYX")
+    s = 1.5 * SIGMA / math.sqrt(2)
+    w = rng.normal(0, s, (n, 3))
+    theta = np.linalg.norm(w, axis=1)
+    r = r_hat @ so3.exp(w)
+    log_p = np.sum(m * r, axis=(1, 2)) / SIGMA**2 + 2 * np.log(np.sinc(theta / (2 * math.pi)))
+    log_q = -np.sum(w * w, axis=1) / (2 * s * s)
+    lw = log_p - log_q
+    wt = np.exp(lw - lw.max())
+    wt /= wt.sum()
+    a = ambiguity.nearest(eulerlab.decompose(r, "ZYX"), "ZYX", np.broadcast_to(mle, (n, 3)))
+    kappa = ambiguity.identifiable_sign(mle[1], "ZYX")
+    return a, wt, int(kappa)
+
+
+def _weighted_sd(x: np.ndarray, wt: np.ndarray) -> float:
+    mean = float(np.angle(np.sum(wt * np.exp(1j * x))))
+    d = ambiguity.wrap(x - mean)
+    return float(np.sqrt(np.sum(wt * d * d)))
+
+
+@pytest.fixture(scope="module")
+def rows(study_out: Path) -> dict[str, dict[str, float]]:
+    out = {}
+    for i, (name, mid) in enumerate(CASES.items()):
+        rng = np.random.default_rng(100 + i)
+        m = eulerlab.compose([0.4, mid, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
+        post = posterior(m, "ZYX", sigma=SIGMA, n_samples=40_000, seed=i)
+        a, wt, kappa = _reference(m, 400_000, rng)
+        summary = post.summary()
+        out[name] = {
+            "middle_sampler": summary["angles"][1]["sd"], "middle_exact": _weighted_sd(a[:, 1], wt),
+            "combination_sampler": summary["identifiable"]["sd"],
+            "combination_exact": _weighted_sd(a[:, 0] + kappa * a[:, 2], wt),
+            "ess_combination": post.combination_ess, "ess_middle": float(post.ess[1]),
+            "reference_ess": float(1 / np.sum(wt**2)),
+        }
+    with open(study_out / "posterior_validation.csv", "w") as fh:
+        keys = list(next(iter(out.values())))
+        fh.write("case," + ",".join(keys) + "\n")
+        for name, r in out.items():
+            fh.write(name + "," + ",".join(f"{r[k]:.6g}" for k in keys) + "\n")
+    return out
+
+
+@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("quantity", ["middle", "combination"])
+def test_widths_match_the_exact_reference(rows: dict[str, dict[str, float]], case: str, quantity: str) -> None:
+    r = rows[case]
+    ratio = r[f"{quantity}_sampler"] / r[f"{quantity}_exact"]
+    assert abs(ratio - 1) < 0.05, (f"{quantity} width at {case}: sampler {r[f'{quantity}_sampler']:.5f} vs exact "
+                                   f"{r[f'{quantity}_exact']:.5f} (ratio {ratio:.3f}, ESS {r[f'ess_{quantity}']:.0f})")
+    assert r["reference_ess"] > 20_000, "the importance sampler's own ESS is too small to be a reference"

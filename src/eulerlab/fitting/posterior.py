@@ -1,0 +1,180 @@
+"""Posteriors of Euler angles near (and away from) gimbal lock, sampled with emcee.
+
+Under i.i.d. Gaussian entry noise sigma and the Haar prior, the posterior of the rotation is
+matrix-Fisher(M / sigma^2): p(R | M) ~ exp(tr(M^T R) / sigma^2). Sampling it in Euler coordinates
+near the lock is a trap (a narrow, curved ridge along the free combination that wraps at +-pi), so
+the ensemble sampler runs in the tangent space at the MLE, R = R_hat exp(hat(w)), |w| < pi, where
+the posterior is a smooth, nearly Gaussian blob; the Haar measure there has density
+J(w) = 4 sin^2(|w|/2) / |w|^2. Each sample is then mapped to angles, as the class member nearest
+the MLE's angles (so the samples do not split across +-pi). A prior over angles (a density in
+radians^-3) replaces the Haar prior through the factor prior(a) / haar_density(a).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .. import ambiguity, rotations, so3
+from ..conventions import Convention, convention
+
+__all__ = ["PosteriorResult", "posterior"]
+
+
+def _log_haar_jacobian(theta: np.ndarray) -> np.ndarray:
+    """log(4 sin^2(t/2) / t^2), stable at t = 0 (where it is 0)."""
+    half = 0.5 * theta
+    small = half < 1e-4
+    ratio = np.where(small, 1 - half**2 / 6, np.sin(half) / np.where(small, 1.0, half))
+    return 2 * np.log(ratio)
+
+
+@dataclass
+class PosteriorResult:
+    """Samples of the angles and their diagnostics.
+
+    Attributes:
+        seq: the convention.
+        samples: (n, 3) radians, unwrapped around the MLE.
+        mle: (3,) the maximum-likelihood angles (the SVD projection's).
+        tau: (3,) integrated autocorrelation time of each angle (in steps of one walker).
+        ess: (3,) effective sample size of each angle.
+        acceptance: mean acceptance fraction of the walkers.
+        kappa: the identifiable combination is ``a1 + kappa * a3`` near the lock on the MLE's side.
+        combination: (n,) samples of that combination; ``combination_tau``, ``combination_ess``.
+    """
+
+    seq: str
+    samples: np.ndarray
+    mle: np.ndarray
+    tau: np.ndarray
+    ess: np.ndarray
+    acceptance: float
+    kappa: int
+    combination: np.ndarray
+    combination_tau: float
+    combination_ess: float
+    n_walkers: int
+
+    def summary(self, level: float = 0.95) -> dict[str, Any]:
+        """Circular means, central intervals at ``level``, the ridge direction (the principal axis
+        of the outer angles' covariance, normalised) and the identifiable combination."""
+        lo_q, hi_q = (1 - level) / 2, 1 - (1 - level) / 2
+        out: dict[str, Any] = {"seq": self.seq, "level": level, "angles": []}
+        for k in range(3):
+            x = self.samples[:, k]
+            mean = float(np.angle(np.mean(np.exp(1j * x))))
+            d = ambiguity.wrap(x - mean)
+            out["angles"].append({"mean": mean, "sd": float(np.std(d)),
+                                  "interval": [mean + float(np.quantile(d, lo_q)), mean + float(np.quantile(d, hi_q))],
+                                  "ess": float(self.ess[k]), "tau": float(self.tau[k])})
+        outer = np.stack([ambiguity.wrap(self.samples[:, i] - out["angles"][i]["mean"]) for i in (0, 2)])
+        vals, vecs = np.linalg.eigh(np.cov(outer))
+        ridge = vecs[:, -1] * np.sign(vecs[0, -1] or 1.0)
+        c = self.combination
+        cm = float(np.angle(np.mean(np.exp(1j * c))))
+        dc = ambiguity.wrap(c - cm)
+        out["ridge"] = {"direction (a1, a3)": ridge.tolist(), "elongation": float(math.sqrt(vals[-1] / max(vals[0], 1e-300)))}
+        out["identifiable"] = {"combination": "a1 + a3" if self.kappa > 0 else "a1 - a3", "mean": cm,
+                               "sd": float(np.std(dc)),
+                               "interval": [cm + float(np.quantile(dc, lo_q)), cm + float(np.quantile(dc, hi_q))],
+                               "ess": self.combination_ess}
+        out["acceptance"] = self.acceptance
+        return out
+
+    def to_arviz(self) -> Any:
+        """The samples as arviz InferenceData (``pip install arviz``)."""
+        try:
+            import arviz
+        except ImportError:
+            raise ImportError("to_arviz needs arviz: pip install arviz") from None
+        chains = self.samples.reshape(-1, self.n_walkers, 3).transpose(1, 0, 2)
+        return arviz.from_dict(posterior={f"a{k + 1}": chains[..., k] for k in range(3)})
+
+
+def _tau(chain: np.ndarray) -> float:
+    """Integrated autocorrelation time of an (steps, walkers) chain (emcee's estimator; its
+    "chain too short" warning is not raised: the ESS reported says how long the chain was)."""
+    import logging
+
+    import emcee
+
+    log = logging.getLogger("emcee.autocorr")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        return float(emcee.autocorr.integrated_time(chain[:, :, None], quiet=True)[0])
+    finally:
+        log.setLevel(level)
+
+
+def posterior(
+    matrix: Any,
+    seq: str | Convention,
+    *,
+    sigma: float,
+    prior: str | Callable[[np.ndarray], np.ndarray] = "haar",
+    n_samples: int = 20_000,
+    n_walkers: int = 32,
+    burn: int = 200,
+    seed: int | None = None,
+) -> PosteriorResult:
+    """Sample the posterior of the angles of one measured matrix.
+
+    Args:
+        matrix: (3, 3) measured matrix.
+        seq: a three-axis sequence.
+        sigma: entry noise (> 0).
+        prior: ``"haar"`` (uniform on SO(3)), or a function of (n, 3) angles (radians) returning
+            their prior density per radian^3 (it need not be normalised).
+        n_samples: samples kept (after ``burn`` steps per walker).
+        n_walkers: emcee walkers.
+        seed: for reproducibility.
+    """
+    import emcee
+
+    conv = convention(seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"posterior needs a three-axis sequence, got {conv.seq!r}")
+    m = np.asarray(matrix, dtype=float)
+    if m.shape != (3, 3) or not np.isfinite(m).all():
+        raise ValueError(f"matrix must be a finite (3, 3) array, got {m.tolist()!r}")
+    if not (isinstance(sigma, int | float) and sigma > 0 and math.isfinite(sigma)):
+        raise ValueError(f"sigma must be a positive number, got {sigma!r}")
+    if prior != "haar" and not callable(prior):
+        raise ValueError(f"prior must be 'haar' or a callable density over angles, got {prior!r}")
+    r_hat = so3.project(m)
+    mle = rotations.decompose(r_hat, conv)
+
+    def log_prob(w: np.ndarray) -> np.ndarray:
+        theta = np.linalg.norm(w, axis=1)
+        r = r_hat @ so3.exp(w)
+        lp = np.sum(m * r, axis=(1, 2)) / sigma**2 + _log_haar_jacobian(theta)
+        if callable(prior):
+            a = rotations.decompose(r, conv)
+            with np.errstate(divide="ignore"):
+                lp = lp + np.log(np.asarray(prior(a), dtype=float)) - np.log(so3.haar_density(a, conv))
+        return np.where(theta < math.pi, lp, -np.inf)
+
+    rng = np.random.default_rng(seed)
+    start = rng.normal(0.0, sigma / math.sqrt(2), (n_walkers, 3))
+    sampler = emcee.EnsembleSampler(n_walkers, 3, log_prob, vectorize=True)
+    sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
+    steps = burn + -(-n_samples // n_walkers)
+    sampler.run_mcmc(start, steps, progress=False)
+    w = sampler.get_chain(discard=burn)  # (steps, walkers, 3)
+    flat = w.reshape(-1, 3)
+    angles = rotations.decompose(r_hat @ so3.exp(flat), conv)
+    angles = ambiguity.nearest(angles, conv, np.broadcast_to(mle, angles.shape))
+    chain = angles.reshape(w.shape)
+    tau = np.array([_tau(chain[:, :, k]) for k in range(3)])
+    kappa = int(ambiguity.identifiable_sign(mle[1], conv))
+    comb = angles[:, 0] + kappa * angles[:, 2]
+    ctau = _tau(comb.reshape(w.shape[:2]))
+    n = angles.shape[0]
+    return PosteriorResult(conv.seq, angles, mle, tau, n / tau, float(np.mean(sampler.acceptance_fraction)), kappa,
+                           comb, ctau, n / ctau, n_walkers)
