@@ -153,6 +153,79 @@ def _cmd_fit(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
+def _cmd_posterior(args: argparse.Namespace, console: Console) -> int:
+    import json
+    import math
+
+    from .fitting import posterior
+    from .fitting.io import read_matrices
+    from .fitting.plots import corner_plot
+
+    matrices, _ = read_matrices(args.file)
+    if not 0 <= args.row < len(matrices):
+        raise ValueError(f"--row {args.row} is out of range: {args.file} holds {len(matrices)} matrices")
+    with console.status("sampling ..."):
+        post = posterior(matrices[args.row], args.seq, sigma=args.sigma, n_samples=args.samples, seed=args.seed)
+    s = post.summary()
+    deg = 180 / math.pi
+    for k, a in enumerate(s["angles"]):
+        console.print(f"a{k + 1} = {a['mean'] * deg:+.4f} deg, sd {a['sd'] * deg:.3g}, 95% "
+                      f"[{a['interval'][0] * deg:+.4f}, {a['interval'][1] * deg:+.4f}], ESS {a['ess']:.0f}")
+    ident = s["identifiable"]
+    console.print(f"identifiable {ident['combination']} = {ident['mean'] * deg:+.4f} deg, sd {ident['sd'] * deg:.3g}, "
+                  f"ESS {ident['ess']:.0f}; ridge (a1, a3) direction {s['ridge']['direction (a1, a3)']}, "
+                  f"acceptance {post.acceptance:.2f}")
+    if args.plot:
+        corner_plot(post, args.plot)
+        console.print(f"wrote {args.plot}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(s, fh, indent=1)
+        console.print(f"wrote {args.json}")
+    return 0
+
+
+def _cmd_explore(args: argparse.Namespace, console: Console) -> int:
+    import math
+
+    import numpy as np
+
+    from . import ambiguity, compose, decompose, so3
+    from .conventions import convention
+    from .fitting.plots import swing_plot
+
+    conv = convention(args.seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"explore needs a three-axis sequence, got {conv.seq!r}")
+    middle = math.radians(args.middle) if args.degrees else args.middle
+    a = np.array([0.4, middle, -0.7])
+    r = compose(a, conv)
+    d = float(ambiguity.lock_distance_matrix(r, conv))
+    console.print(f"{conv}: middle angle {args.middle} ({'deg' if args.degrees else 'rad'}), "
+                  f"{math.degrees(d):.4g} deg from the lock")
+    both = ambiguity.equivalent(decompose(r, conv), conv)
+    for label, t in zip(("canonical", "other member"), both, strict=True):
+        console.print(f"  {label:13s} {np.round(np.degrees(t), 6).tolist()} deg")
+    kappa = int(ambiguity.identifiable_sign(both[0][1], conv))
+    name = "a1 + a3" if kappa > 0 else "a1 - a3"
+    console.print(f"identifiable near this lock: {name} = {math.degrees(both[0][0] + kappa * both[0][2]):.6g} deg; "
+                  "the other combination is free at the lock")
+    # a short geodesic through the rotation, crossing the locked set
+    axis = np.cross(r[:, conv.intrinsic_axes[0]], np.array([1.0, 0.3, 0.2]))
+    axis /= np.linalg.norm(axis)
+    t = np.linspace(-2 * max(d, 1e-3), 2 * max(d, 1e-3), 401)
+    path = r @ so3.exp(t[:, None] * axis)
+    angles = ambiguity.unwrap(decompose(path, conv), conv)
+    swing = np.max(np.abs(np.diff(angles, axis=0)), axis=0)
+    console.print(f"along a {math.degrees(t[-1] - t[0]):.3g} deg geodesic past the lock the outer angles move by "
+                  f"{math.degrees(np.ptp(angles[:, 0])):.3g} and {math.degrees(np.ptp(angles[:, 2])):.3g} deg "
+                  f"(largest step {math.degrees(float(swing[[0, 2]].max())):.3g} deg per "
+                  f"{math.degrees(t[1] - t[0]):.2g} deg of rotation)")
+    out = swing_plot(t, angles, conv.seq, args.plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
+    console.print(f"wrote {out}")
+    return 0
+
+
 def _cmd_demo(args: argparse.Namespace, console: Console) -> int:
     from ._tour import run_tour
 
@@ -190,6 +263,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--degrees", action="store_true", help="print degrees")
     p.add_argument("--json", metavar="PATH", help="write the results as JSON")
     p.set_defaults(func=_cmd_fit)
+    p = command("posterior", "sample the posterior of the angles of one measured matrix (emcee)")
+    p.add_argument("file", help="matrices (.npy, .csv, .json); --row picks one")
+    p.add_argument("--seq", required=True, help="a three-axis sequence")
+    p.add_argument("--sigma", type=float, required=True, help="entry noise")
+    p.add_argument("--row", type=int, default=0, help="which matrix of the file (default 0)")
+    p.add_argument("--samples", type=int, default=20_000, help="posterior samples (default 20000)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--plot", metavar="PATH", help="write the corner plot (PNG)")
+    p.add_argument("--json", metavar="PATH", help="write the summary as JSON")
+    p.set_defaults(func=_cmd_posterior)
+    p = command("explore", "the non-uniqueness class and the swing of the angles at a distance from the lock")
+    p.add_argument("--seq", required=True, help="a three-axis sequence")
+    p.add_argument("--middle", type=float, required=True, help="the middle angle (radians unless --degrees)")
+    p.add_argument("--degrees", action="store_true")
+    p.add_argument("--plot", metavar="PATH", default="explore.png", help="the figure (default explore.png)")
+    p.set_defaults(func=_cmd_explore)
     p = command("adapters", "list the built-in adapters (`list`) or build the native ones (`build`)")
     p.add_argument("action", choices=["list", "build"], nargs="?", default="list")
     p.add_argument("names", nargs="*", help="native adapters to build (default: all)")

@@ -78,7 +78,8 @@ class PosteriorResult:
         c = self.combination
         cm = float(np.angle(np.mean(np.exp(1j * c))))
         dc = ambiguity.wrap(c - cm)
-        out["ridge"] = {"direction (a1, a3)": ridge.tolist(), "elongation": float(math.sqrt(vals[-1] / max(vals[0], 1e-300)))}
+        elongation = float(math.sqrt(vals[-1] / max(vals[0], 1e-300)))
+        out["ridge"] = {"direction (a1, a3)": ridge.tolist(), "elongation": elongation}
         out["identifiable"] = {"combination": "a1 + a3" if self.kappa > 0 else "a1 - a3", "mean": cm,
                                "sd": float(np.std(dc)),
                                "interval": [cm + float(np.quantile(dc, lo_q)), cm + float(np.quantile(dc, hi_q))],
@@ -118,6 +119,7 @@ def posterior(
     *,
     sigma: float,
     prior: str | Callable[[np.ndarray], np.ndarray] = "haar",
+    log_prior: Callable[[np.ndarray], np.ndarray] | None = None,
     n_samples: int = 20_000,
     n_walkers: int = 32,
     burn: int = 200,
@@ -131,6 +133,8 @@ def posterior(
         sigma: entry noise (> 0).
         prior: ``"haar"`` (uniform on SO(3)), or a function of (n, 3) angles (radians) returning
             their prior density per radian^3 (it need not be normalised).
+        log_prior: instead of ``prior``, the log of that density (use it for sharp priors, whose
+            density underflows to 0 a few widths away).
         n_samples: samples kept (after ``burn`` steps per walker).
         n_walkers: emcee walkers.
         seed: for reproducibility.
@@ -147,6 +151,14 @@ def posterior(
         raise ValueError(f"sigma must be a positive number, got {sigma!r}")
     if prior != "haar" and not callable(prior):
         raise ValueError(f"prior must be 'haar' or a callable density over angles, got {prior!r}")
+    if log_prior is not None and prior != "haar":
+        raise ValueError("give prior= or log_prior=, not both")
+    if log_prior is None and callable(prior):
+        density = prior
+
+        def log_prior(a: np.ndarray) -> np.ndarray:
+            with np.errstate(divide="ignore"):
+                return np.log(np.asarray(density(a), dtype=float))
     r_hat = so3.project(m)
     mle = rotations.decompose(r_hat, conv)
 
@@ -154,14 +166,22 @@ def posterior(
         theta = np.linalg.norm(w, axis=1)
         r = r_hat @ so3.exp(w)
         lp = np.sum(m * r, axis=(1, 2)) / sigma**2 + _log_haar_jacobian(theta)
-        if callable(prior):
+        if log_prior is not None:
             a = rotations.decompose(r, conv)
             with np.errstate(divide="ignore"):
-                lp = lp + np.log(np.asarray(prior(a), dtype=float)) - np.log(so3.haar_density(a, conv))
+                lp = lp + np.asarray(log_prior(a), dtype=float) - np.log(so3.haar_density(a, conv))
         return np.where(theta < math.pi, lp, -np.inf)
 
     rng = np.random.default_rng(seed)
     start = rng.normal(0.0, sigma / math.sqrt(2), (n_walkers, 3))
+    finite = np.isfinite(log_prob(start))
+    if not finite.any():
+        raise ValueError("the posterior is zero around the maximum-likelihood rotation: the prior excludes "
+                         "what the data say (or sigma is far too small)")
+    if not finite.all():  # walkers must start where the density is positive: copy good ones, jittered
+        good = start[finite]
+        pick = good[rng.integers(0, len(good), int((~finite).sum()))]
+        start[~finite] = pick + rng.normal(0.0, 1e-3 * sigma, pick.shape)
     sampler = emcee.EnsembleSampler(n_walkers, 3, log_prob, vectorize=True)
     sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
     steps = burn + -(-n_samples // n_walkers)

@@ -1,0 +1,97 @@
+"""The emcee posterior: its result, priors, the summary, plots and the commands."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab.cli import main
+from eulerlab.fitting import posterior
+from eulerlab.fitting.plots import corner_plot
+
+SIGMA = 0.01
+
+
+@pytest.fixture(scope="module")
+def near_lock() -> np.ndarray:
+    rng = np.random.default_rng(0)
+    return eulerlab.compose([0.4, math.pi / 2 - 0.003, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
+
+
+def test_result_and_summary(near_lock: np.ndarray) -> None:
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=8000, seed=1)
+    assert p.samples.shape == (8000, 3) and p.tau.shape == p.ess.shape == (3,)
+    assert 0.2 < p.acceptance < 0.9
+    s = p.summary()
+    assert s["identifiable"]["combination"] == "a1 - a3"
+    assert abs(s["identifiable"]["sd"] / (SIGMA / math.sqrt(2)) - 1) < 0.1
+    assert s["angles"][0]["sd"] > 10 * s["identifiable"]["sd"], "near the lock the outer angles are not identified"
+    ridge = np.array(s["ridge"]["direction (a1, a3)"])
+    assert abs(abs(ridge @ np.array([1, 1]) / math.sqrt(2)) - 1) < 1e-3, f"the ridge runs along a1 + a3: {ridge}"
+    lo, hi = s["angles"][1]["interval"]
+    assert lo < math.pi / 2 - 0.003 < hi
+
+
+def test_reproducible_with_a_seed(near_lock: np.ndarray) -> None:
+    a = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=3).samples
+    b = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=3).samples
+    np.testing.assert_array_equal(a, b)
+
+
+def test_a_user_prior_moves_the_posterior() -> None:
+    m = eulerlab.compose([0.4, 0.3, -0.8], "ZYX")
+    # a prior pulling a1 toward 0.5 with sd 0.002 (much tighter than the data's 0.0074)
+    def log_prior(a: np.ndarray) -> np.ndarray:
+        return -0.5 * ((a[:, 0] - 0.5) / 0.002) ** 2 + np.log(np.cos(a[:, 1]))
+
+    p = posterior(m, "ZYX", sigma=SIGMA, log_prior=log_prior, n_samples=16000, seed=2)
+    # conjugate Gaussian: the data say 0.4 +- sigma / (sqrt(2) cos 0.3), the prior 0.5 +- 0.002
+    sd_data = SIGMA / math.sqrt(2) / math.cos(0.3)
+    prec = 1 / sd_data**2 + 1 / 0.002**2
+    mean = (0.4 / sd_data**2 + 0.5 / 0.002**2) / prec
+    assert abs(float(np.mean(p.samples[:, 0])) - mean) < 0.0005, (np.mean(p.samples[:, 0]), mean)
+    assert abs(float(np.std(p.samples[:, 0])) * math.sqrt(prec) - 1) < 0.1
+
+
+def test_a_prior_that_excludes_the_data_is_an_error() -> None:
+    m = eulerlab.compose([0.4, 0.3, -0.8], "ZYX")
+    with pytest.raises(ValueError, match="prior excludes"):
+        posterior(m, "ZYX", sigma=SIGMA, prior=lambda a: np.where(a[:, 0] > 2.0, 1.0, 0.0))
+
+
+@pytest.mark.parametrize("kwargs, fragment", [({"sigma": -1.0}, "sigma must be"), ({"sigma": 0.01, "prior": "flat"},
+                                              "prior must be")], ids=["sigma", "prior"])
+def test_bad_arguments(kwargs: dict, fragment: str) -> None:  # type: ignore[type-arg]
+    with pytest.raises(ValueError, match=fragment):
+        posterior(np.eye(3), "ZYX", **kwargs)
+    with pytest.raises(ValueError, match="three-axis"):
+        posterior(np.eye(3), "XZ", sigma=0.01)
+
+
+def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys: pytest.CaptureFixture[str]) -> None:
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=1)
+    png = corner_plot(p, tmp_path / "corner.png")
+    assert png.stat().st_size > 10_000
+    np.save(tmp_path / "m.npy", near_lock)
+    assert main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--samples", "2000",
+                 "--plot", str(tmp_path / "c.png"), "--json", str(tmp_path / "s.json")]) == 0
+    assert (tmp_path / "c.png").exists() and "identifiable a1 - a3" in capsys.readouterr().out
+    assert main(["explore", "--seq", "ZYX", "--middle", "89.9", "--degrees", "--plot", str(tmp_path / "e.png")]) == 0
+    out = capsys.readouterr().out
+    assert "other member" in out and "a1 - a3" in out and (tmp_path / "e.png").exists()
+    assert main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--row", "5"]) == 2
+
+
+def test_to_arviz_names_the_package(near_lock: np.ndarray) -> None:
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=640, seed=1)
+    try:
+        import arviz  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install arviz"):
+            p.to_arviz()
+    else:
+        assert p.to_arviz() is not None
