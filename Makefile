@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test adapters matrix bench bench-suites bench-fit accuracy lint clean
+.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -31,6 +31,9 @@ bench: $(STAMP)
 
 bench-fit: $(STAMP)
 	$(PY) benchmarks/bench_fit.py
+
+bench-posterior: $(STAMP)
+	$(PY) benchmarks/bench_posterior.py
 
 bench-suites: $(STAMP)
 	$(PY) benchmarks/bench_suites.py

@@ -76,3 +76,29 @@ def test_widths_match_the_exact_reference(rows: dict[str, dict[str, float]], cas
     assert abs(ratio - 1) < 0.05, (f"{quantity} width at {case}: sampler {r[f'{quantity}_sampler']:.5f} vs exact "
                                    f"{r[f'{quantity}_exact']:.5f} (ratio {ratio:.3f}, ESS {r[f'ess_{quantity}']:.0f})")
     assert r["reference_ess"] > 20_000, "the importance sampler's own ESS is too small to be a reference"
+
+
+@pytest.mark.parametrize("case", ["near-lock", "away"])
+def test_interval_coverage_is_nominal(case: str, study_out: Path) -> None:
+    """90% intervals of the identifiable combination and of the middle angle, over 120 simulated
+    datasets, contain the truth close to 90% of the time (binomial sd 2.7%)."""
+    truth = np.array([0.4, CASES[case], -0.8])
+    rng = np.random.default_rng(7)
+    hits = {"middle": 0, "combination": 0}
+    k = 120
+    for i in range(k):
+        m = eulerlab.compose(truth, "ZYX") + SIGMA * rng.standard_normal((3, 3))
+        post = posterior(m, "ZYX", sigma=SIGMA, n_samples=3200, seed=1000 + i)
+        s = post.summary(level=0.90)
+        t = ambiguity.nearest(truth, "ZYX", post.mle)  # the truth as the class member the samples use
+        lo, hi = s["angles"][1]["interval"]
+        hits["middle"] += lo <= t[1] <= hi
+        ident = s["identifiable"]
+        c = ident["mean"] + ambiguity.wrap(t[0] + post.kappa * t[2] - ident["mean"])
+        hits["combination"] += ident["interval"][0] <= c <= ident["interval"][1]
+    with open(study_out / f"posterior_coverage_{case}.csv", "w") as fh:
+        fh.write("quantity,nominal,coverage,datasets\n")
+        for q, h in hits.items():
+            fh.write(f"{q},0.90,{h / k:.3f},{k}\n")
+    for q, h in hits.items():
+        assert 0.82 <= h / k <= 0.97, f"{case}: the 90% interval of the {q} covered the truth in {h}/{k} datasets"
