@@ -23,7 +23,8 @@ from fitting.test_posterior_validation import _reference, _weighted_sd  # noqa: 
 SIGMA = 0.01
 
 
-def naive(m: np.ndarray, n_samples: int, n_walkers: int = 32, burn: int = 200, seed: int = 0) -> tuple[np.ndarray, float]:
+def naive(m: np.ndarray, n_samples: int, n_walkers: int = 32, burn: int = 200,
+          seed: int = 0) -> tuple[np.ndarray, float]:
     """emcee directly on (a1, a2, a3) with the Haar factor |cos a2|, started at the MLE angles."""
     mle = eulerlab.decompose(so3.project(m), "ZYX")
 
@@ -43,18 +44,21 @@ def main() -> None:
     rng = np.random.default_rng(1)
     m = eulerlab.compose([0.4, math.pi / 2 - 0.003, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
     a_ref, wt, kappa = _reference(m, 400_000, rng)
-    exact = {"combination": _weighted_sd(a_ref[:, 0] + kappa * a_ref[:, 2], wt), "middle": _weighted_sd(a_ref[:, 1], wt)}
-    print(f"exact reference (importance sampling, ESS {1 / np.sum(wt**2):.0f}): sd(a1 - a3) = {exact['combination']:.5f}, "
-          f"sd(a2) = {exact['middle']:.5f}")
+    exact = {"combination": _weighted_sd(a_ref[:, 0] + kappa * a_ref[:, 2], wt),
+             "middle": _weighted_sd(a_ref[:, 1], wt)}
+    print(f"exact reference (importance sampling, ESS {1 / np.sum(wt**2):.0f}): "
+          f"sd(a1 - a3) = {exact['combination']:.5f}, sd(a2) = {exact['middle']:.5f}")
     for n in (20_000, 40_000, 80_000):
         t0 = time.perf_counter()
         p = posterior(m, "ZYX", sigma=SIGMA, n_samples=n, seed=0)
         dt = time.perf_counter() - t0
         s = p.summary()
         ess = min(p.combination_ess, float(p.ess[1]))
-        print(f"eulerlab  n={n:6d}: {dt:5.2f} s, ESS (combination, middle) = ({p.combination_ess:.0f}, {p.ess[1]:.0f}), "
-              f"{ess / dt:6.0f} ESS/s; sd ratio to exact: combination {s['identifiable']['sd'] / exact['combination']:.3f}, "
-              f"middle {s['angles'][1]['sd'] / exact['middle']:.3f}")
+        ratio_c = s["identifiable"]["sd"] / exact["combination"]
+        ratio_m = s["angles"][1]["sd"] / exact["middle"]
+        print(f"eulerlab  n={n:6d}: {dt:5.2f} s, ESS (combination, middle) = ({p.combination_ess:.0f}, "
+              f"{p.ess[1]:.0f}), {ess / dt:6.0f} ESS/s; sd ratio to exact: combination {ratio_c:.3f}, "
+              f"middle {ratio_m:.3f}")
         if ess >= 1000:
             print(f"  -> >= 1000 effective samples in {dt:.2f} s (target <= 10 s)")
             break
@@ -68,8 +72,9 @@ def main() -> None:
         ess = min(len(flat) / tau_c, len(flat) / tau_m)
         sd_c = float(np.std(ambiguity.wrap(comb - np.angle(np.mean(np.exp(1j * comb))))))
         sd_m = float(np.std(flat[:, 1]))
-        print(f"naive     n={n:6d}: {dt:5.2f} s, acceptance {acc:.2f}, ESS {ess:.0f}, {ess / dt:6.0f} ESS/s; sd ratio "
-              f"to exact: combination {sd_c / exact['combination']:.3f}, middle {sd_m / exact['middle']:.3f}")
+        print(f"naive     n={n:6d}: {dt:5.2f} s, acceptance {acc:.2f}, ESS {ess:.0f}, {ess / dt:6.0f} ESS/s; "
+              f"sd ratio to exact: combination {sd_c / exact['combination']:.3f}, "
+              f"middle {sd_m / exact['middle']:.3f}")
 
 
 if __name__ == "__main__":
