@@ -87,7 +87,7 @@ def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys:
 
 
 def test_to_arviz_names_the_package(near_lock: np.ndarray) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=640, seed=1)
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1)  # 100 draws per walker
     try:
         import arviz  # noqa: F401
     except ImportError:
