@@ -42,8 +42,8 @@ accuracy: $(STAMP)
 	$(PY) benchmarks/accuracy_core.py
 
 lint: $(STAMP)
-	$(PY) -m pip install --quiet ruff mypy
-	$(PY) -m ruff check src tests benchmarks
+	$(PY) -m pip install --quiet -e ".[lint]"
+	$(PY) -m ruff check src tests benchmarks properties fitting
 	$(PY) -m mypy src
 
 clean:
