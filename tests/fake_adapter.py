@@ -1,6 +1,7 @@
 """A protocol adapter that misbehaves on purpose (for the isolation tests): a correct ZYX compose
 and decompose, except that rows whose first value is exactly 0.5 make it crash, hang, print
-garbage or raise, depending on argv[1]."""
+garbage or raise, depending on argv[1]; "raise-zero" raises on rows whose first value is 0.0
+(frequent in the suites' boundary and lock cases)."""
 
 import math
 import os
@@ -28,6 +29,9 @@ for line in sys.stdin:
     out = ["ok", str(n)]
     for i in range(n):
         row = [float(v) for v in t[3 + i * width: 3 + (i + 1) * width]]
+        if MODE == "raise-zero" and row[0] == 0.0:
+            out.append("!ValueError:_zero_refused")
+            continue
         if row[0] == 0.5:
             if MODE == "crash":
                 os._exit(3)

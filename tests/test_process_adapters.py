@@ -36,9 +36,14 @@ def test_misbehaviour_is_a_row_failure_and_the_rest_survives(mode: str, message:
 
 
 def test_a_check_of_a_misbehaving_adapter_reports_and_finishes() -> None:
-    report = check(_fake("raise"), options=CheckOptions(sweep=400, budget=2, shrink_examples=30))
-    assert report.results and report.exit_code in (0, 1)
-    assert {r.family for r in report.results} >= {"round-trip", "robustness"}
+    report = check(_fake("raise-zero"), options=CheckOptions(sweep=400, budget=2, shrink_examples=30))
+    assert report.exit_code == 1, "rows the library refuses are failures"
+    [row] = [r for r in report.failed if r.name == "round-trip-angles[boundary]"]
+    assert "zero refused" in row.detail and row.counterexample["input"][0] == 0.0, row.detail
+    assert row.repro, "the refused row comes with its reproduction"
+    # the run went on: every family was evaluated
+    assert {r.family for r in report.results} == {"convention", "validity", "round-trip", "range", "uniqueness",
+                                                  "continuity", "robustness", "precision"}
 
 
 def test_parse_response() -> None:

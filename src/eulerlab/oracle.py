@@ -43,10 +43,6 @@ def _matmul(a: MpMatrix, b: MpMatrix) -> MpMatrix:
     return [[mpmath.fsum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
 
 
-def _transpose(a: MpMatrix) -> MpMatrix:
-    return [[a[j][i] for j in range(3)] for i in range(3)]
-
-
 def compose_exact(
     angles: Sequence[float], seq: str | Convention, *, degrees: bool = False, dps: int = DEFAULT_DPS
 ) -> MpMatrix:

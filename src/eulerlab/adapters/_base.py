@@ -7,8 +7,6 @@ import importlib
 from dataclasses import dataclass, replace
 from typing import Any
 
-import numpy as np
-
 from ..conventions import SEQUENCES
 
 EXTRA_HINT = "pip install 'eulerlab[thirdparty]'"
@@ -41,10 +39,6 @@ class BatchedAdapter:
         if seq not in self.conventions:
             raise ValueError(f"{type(self).__name__} does not offer {seq!r}; it offers {', '.join(self.conventions)}")
         return replace(self, convention=seq)
-
-    @staticmethod
-    def as_array(x: Any) -> np.ndarray:
-        return np.asarray(x, dtype=float)
 
 
 @dataclass(frozen=True)
