@@ -18,7 +18,7 @@ demo: $(STAMP)
 	$(VENV)/bin/eulerlab demo
 
 test: $(STAMP)
-	$(PY) -m pytest -n auto
+	$(PY) -m pytest -n auto --dist loadgroup
 
 adapters: $(STAMP)
 	$(VENV)/bin/eulerlab adapters build all

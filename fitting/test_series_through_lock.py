@@ -14,6 +14,7 @@ import numpy as np
 import eulerlab
 from eulerlab import ambiguity
 from eulerlab.fitting import fit_series
+from eulerlab.fitting.plots import series_plot
 
 SIGMA = 0.003
 
@@ -34,23 +35,8 @@ def test_series_through_the_lock(study_out: Path) -> None:
         for i in range(len(t)):
             fh.write(f"{t[i]:.2f},{s.angles[i, 0]:.6f},{s.angles[i, 1]:.6f},{s.angles[i, 2]:.6f},"
                      f"{int(s.near_lock[i])},{comb_err[i]:.2e}\n")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    for k, name in enumerate(("yaw", "pitch", "roll")):
-        axes[0].plot(t, np.degrees(s.angles[:, k]), label=f"{name} (fit)")
-        axes[0].plot(t, np.degrees(truth[:, k]), "k:", lw=0.8)
-    axes[0].fill_between(t, -90, 200, where=s.near_lock, color="0.85", label="near lock")
-    axes[0].set_ylabel("deg")
-    axes[0].legend(fontsize=7, ncol=4)
-    axes[1].plot(t, np.degrees(comb_err), label="yaw - roll: fit - truth")
-    axes[1].set_ylabel("deg")
-    axes[1].set_xlabel("t (s)")
-    axes[1].legend(fontsize=7)
-    fig.suptitle("ZYX through pitch = +90 deg, sigma = 0.003")
-    fig.tight_layout()
-    fig.savefig(study_out / "series_through_lock.png", dpi=110)
-    plt.close(fig)
+    series_plot(s, study_out / "series_through_lock.png", truth=truth,
+                title=f"ZYX through pitch = +90 deg, sigma = {SIGMA}")
     assert s.near_lock.any() and not s.near_lock[np.abs(pitch - np.pi / 2) > 0.05].any()
     assert steps.max() < 1.0, f"a jump of {steps.max():.3g} rad: the series is not continuous"
     assert np.max(np.abs(comb_err)) < 0.01, f"yaw - roll off the truth by {np.max(np.abs(comb_err)):.3g}"

@@ -1,19 +1,56 @@
-"""The command line: demo, conventions, usage errors."""
+"""The command line: help texts, usage errors (one line, exit 2, no traceback), the console script."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 
-from eulerlab.cli import main
+from eulerlab.cli import build_parser, main
 
 
-def test_demo_runs(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["demo"]) == 0
-    out = capsys.readouterr().out
-    assert "euler(alpha, theta, beta)" in out and "XZ" in out and "atan2(-r12, -r13)" in out
+def _subcommands() -> dict[str, str]:
+    """command -> its one-line summary, as the parser declares them."""
+    action = next(a for a in build_parser()._actions if a.dest == "command")
+    return {c.dest: c.help for c in action._choices_actions}
+
+
+def _flat(text: str) -> str:
+    return " ".join(text.split())
+
+
+def test_top_level_help_lists_every_command(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["--help"])
+    assert exit_.value.code == 0
+    out = _flat(capsys.readouterr().out)
+    for name, summary in _subcommands().items():
+        assert f"{name} {_flat(summary)}" in out, f"`eulerlab --help` should list {name!r}: {summary!r}"
+
+
+@pytest.mark.parametrize("name", sorted(_subcommands()))
+def test_command_help_matches_the_summary(name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main([name, "--help"])
+    assert exit_.value.code == 0
+    out = _flat(capsys.readouterr().out)
+    summary = _subcommands()[name]
+    assert out.startswith(f"usage: eulerlab {name}"), out[:80]
+    assert _flat(summary[0].upper() + summary[1:]) in out, f"`eulerlab {name} --help` should say {summary!r}"
+    for option in re.findall(r"\[(--[a-z-]+)", out):
+        assert option in out.split("options:")[-1], f"{option} is in the usage line but not described"
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    assert capsys.readouterr().out.strip() == f"eulerlab {version('eulerlab')}"
 
 
 def test_conventions_lists_all(capsys: pytest.CaptureFixture[str]) -> None:
@@ -23,12 +60,52 @@ def test_conventions_lists_all(capsys: pytest.CaptureFixture[str]) -> None:
         assert seq in out
 
 
-def test_bad_sequence_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["conventions", "XXY"]) == 2
-    out = capsys.readouterr().out
-    assert "XXY" in out and "Traceback" not in out
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("files")
+    np.save(d / "two.npy", np.stack([np.eye(3), np.eye(3)]))
+    (d / "bad.csv").write_text("1,0,0,0,1,0,0,0\n")
+    (d / "notes.txt").write_text("not matrices\n")
+    return d
+
+
+USAGE_ERRORS = {
+    "conventions-bad-seq": (["conventions", "XXY"], "XXY"),
+    "check-no-module": (["check", "no_such_module_xyz"], "no_such_module_xyz"),
+    "check-bad-seq": (["check", "scipy", "--seq", "ZZZ"], "ZZZ"),
+    "fit-missing-file": (["fit", "{d}/missing.npy", "--seq", "ZYX"], "missing.npy"),
+    "fit-bad-columns": (["fit", "{d}/bad.csv", "--seq", "ZYX"], "line 1: 8 columns"),
+    "fit-unknown-type": (["fit", "{d}/notes.txt", "--seq", "ZYX"], ".txt"),
+    "fit-bad-seq": (["fit", "{d}/two.npy", "--seq", "ZQX"], "ZQX"),
+    "fit-bad-sigma": (["fit", "{d}/two.npy", "--seq", "ZYX", "--sigma", "-1"], "-1"),
+    "posterior-row": (["posterior", "{d}/two.npy", "--seq", "ZYX", "--sigma", "0.01", "--row", "5"], "--row 5"),
+    "posterior-two-axes": (["posterior", "{d}/two.npy", "--seq", "XZ", "--sigma", "0.01"], "'XZ'"),
+    "explore-two-axes": (["explore", "--seq", "XZ", "--middle", "1"], "'XZ'"),
+    "adapters-unknown": (["adapters", "build", "no-such-adapter"], "no-such-adapter"),
+    "demo-unknown-library": (["demo", "--library", "no-such-lib", "--out", "{d}/r"], "no-such-lib"),
+    "check-html-unwritable": (["check", "eulerlab", "--seq", "ZYX", "--html", "/proc/eulerlab/r.html"], "/proc"),
+}
+
+
+@pytest.mark.parametrize("argv, expected", USAGE_ERRORS.values(), ids=USAGE_ERRORS.keys())
+def test_usage_error_is_one_line(argv: list[str], expected: str, files: Path,
+                                 capsys: pytest.CaptureFixture[str]) -> None:
+    args = [a.format(d=files) for a in argv]
+    assert main(args) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: "), f"expected one 'error:' line, got {captured.err!r}"
+    assert expected in lines[0], f"the message should name {expected!r}: {lines[0]!r}"
+    assert "Traceback" not in captured.out + captured.err
+
+
+def test_debug_shows_the_traceback() -> None:
+    with pytest.raises(ValueError, match="XXY"):
+        main(["--debug", "conventions", "XXY"])
+    with pytest.raises(ValueError, match="XXY"):
+        main(["conventions", "XXY", "--debug"])
 
 
 def test_console_script() -> None:
     proc = subprocess.run([sys.executable, "-m", "eulerlab.cli", "--help"], capture_output=True, text=True)
-    assert proc.returncode == 0 and "demo" in proc.stdout
+    assert proc.returncode == 0 and "demo" in proc.stdout, proc.stderr

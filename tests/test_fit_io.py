@@ -54,4 +54,4 @@ def test_cli_fit_reports_bad_rows_and_goes_on(tmp_path: Path, mats: np.ndarray,
     assert [r["status"] for r in data["rows"]] == ["ok", "non-finite", "reflection (det <= 0)"]
     assert data["rows"][0]["angles"] is not None and data["rows"][1]["angles"] is None
     assert main(["fit", str(tmp_path / "missing.npy"), "--seq", "ZYX"]) == 2
-    assert "no such file" in capsys.readouterr().out
+    assert "no such file" in capsys.readouterr().err

@@ -91,4 +91,4 @@ def test_adapters_cli(capsys: pytest.CaptureFixture[str]) -> None:
     for name in ("scipy", "three", "glam", "eigen", "joml"):
         assert name in out
     assert main(["adapters", "build", "no-such-adapter"]) == 2
-    assert "unknown native adapter" in capsys.readouterr().out
+    assert "unknown native adapter" in capsys.readouterr().err

@@ -115,8 +115,10 @@ def test_cli_exit_codes_and_outputs(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert main(["check", str(CORPUS / "correct_zyx_scalar.py"), "--budget", "2"]) == 0
     assert main(["check", "no_such_module_xyz"]) == 2
     assert main(["check", "scipy", "--seq", "XXY"]) == 2
-    out = capsys.readouterr().out
-    assert "Traceback" not in out and "counterexample" in out and "reproduce" in out
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.out + captured.err
+    assert "counterexample" in captured.out and "reproduce" in captured.out
+    assert "no_such_module_xyz" in captured.err and "XXY" in captured.err, captured.err
 
 
 def test_max_error_is_json_safe() -> None:

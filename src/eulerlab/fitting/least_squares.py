@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -25,7 +25,7 @@ from .. import ambiguity, rotations, so3
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
 
-__all__ = ["FitResult", "fit"]
+__all__ = ["FitResult", "concatenate", "fit"]
 
 #: Rows whose max |M M^T - I| exceeds this are reported as "far from a rotation".
 FAR_FROM_ROTATION = 0.25
@@ -71,12 +71,14 @@ class FitResult:
     combination_stderr: np.ndarray = field(default_factory=lambda: np.empty(0))
     result: np.ndarray = field(default_factory=lambda: np.empty(0))
 
-    def identifiable(self, i: int = 0) -> str:
-        """A one-line description of what the data fix for item ``i``."""
+    def identifiable(self, i: int = 0, *, degrees: bool = False) -> str:
+        """A one-line description of what the data fix for item ``i`` (in radians or degrees)."""
         if self.kappa.size == 0:
             return "all angles"
         name = "a1 + a3" if self.kappa.ravel()[i] > 0 else "a1 - a3"
-        return f"{name} = {self.combination.ravel()[i]:.6g} +- {self.combination_stderr.ravel()[i]:.2g} rad"
+        scale, unit = (180 / math.pi, "deg") if degrees else (1.0, "rad")
+        value, err = self.combination.ravel()[i] * scale, self.combination_stderr.ravel()[i] * scale
+        return f"{name} = {value:.6g} +- {err:.2g} {unit}"
 
 
 def _row_status(m: np.ndarray) -> np.ndarray:
@@ -206,6 +208,17 @@ def _combination_gradient(rot: np.ndarray, conv: Convention, kappa: np.ndarray, 
     return np.stack(grads, axis=1)
 
 
+def concatenate(parts: list[FitResult]) -> FitResult:
+    """One :class:`FitResult` of the rows of several batched ones (same convention), in order."""
+    if not parts:
+        raise ValueError("concatenate needs at least one FitResult")
+    seqs = {p.seq for p in parts}
+    if len(seqs) > 1:
+        raise ValueError(f"cannot concatenate fits of different conventions: {sorted(seqs)}")
+    values = {f.name: np.concatenate([getattr(p, f.name) for p in parts]) for f in fields(FitResult) if f.name != "seq"}
+    return FitResult(seq=parts[0].seq, **values)
+
+
 def fit(
     matrices: Any,
     seq: str | Convention,
@@ -239,6 +252,8 @@ def fit(
     if m.shape[-2:] != (3, 3):
         raise ValueError(f"matrices must have shape (3, 3) or (n, 3, 3), got {m.shape}")
     m = m.reshape(-1, 3, 3)
+    for name, value in (("sigma", sigma), ("weights", weights)):
+        _check_positive(name, value, len(m))
     status = _row_status(m)
     good = status == "ok"
     mg = np.where(good[:, None, None], m, np.eye(3))
@@ -285,6 +300,21 @@ def fit(
     res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, (codes == 0) & good, status,
                     dist, locked & good, comb, kappa, comb_se, _result_names(codes, good))
     return _squeeze(res) if single else res
+
+
+def _check_positive(name: str, value: Any, n: int) -> None:
+    """``value`` is None, or a positive finite scalar, or one such number per matrix."""
+    if value is None:
+        return
+    try:
+        v = np.broadcast_to(np.asarray(value, dtype=float), (n,))
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number or one per matrix ({n}), got {value!r}") from None
+    bad = ~(np.isfinite(v) & (v > 0))
+    if bad.any():
+        i = int(np.argmax(bad))
+        where = "" if np.ndim(value) == 0 else f"[{i}]"
+        raise ValueError(f"{name}{where} must be a positive finite number, got {float(v[i])!r}")
 
 
 def _sigma(rss: np.ndarray, dof: int, sigma: Any, weights: Any) -> np.ndarray:

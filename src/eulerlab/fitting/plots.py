@@ -10,8 +10,9 @@ import numpy as np
 
 from .. import ambiguity
 from .posterior import PosteriorResult
+from .series import SeriesResult
 
-__all__ = ["corner_plot", "swing_plot"]
+__all__ = ["corner_plot", "series_plot", "swing_plot"]
 
 
 def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True) -> Path:
@@ -73,6 +74,47 @@ def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, ti
     ax.set_ylabel("deg")
     ax.set_title(title or f"{seq}: angles along a path past the lock", fontsize=10)
     ax.legend()
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
+def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | None = None, title: str = "") -> Path:
+    """The fitted angles of a series against time (near-lock samples shaded, ``truth`` (N, 3)
+    radians dotted) and, below, the identifiable combination at the lock the series passes
+    (fit minus truth when ``truth`` is given); writes PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    a = series.angles
+    t = series.timestamps if series.timestamps is not None else np.arange(len(a))
+    fig, axes = plt.subplots(2, 1, figsize=(7.5, 5), sharex=True, height_ratios=(2, 1))
+    for k in range(a.shape[1]):
+        axes[0].plot(t, np.degrees(a[:, k]), label=f"a{k + 1} (fit)")
+        if truth is not None:
+            axes[0].plot(t, np.degrees(truth[:, k]), "k:", lw=0.8)
+    lo, hi = axes[0].get_ylim()
+    axes[0].fill_between(t, lo, hi, where=series.near_lock, color="0.88", label="near lock", zorder=0)
+    axes[0].set_ylim(lo, hi)
+    axes[0].set_ylabel("deg")
+    axes[0].legend(fontsize=7, ncol=4)
+    if a.shape[1] == 3:
+        i = int(np.argmin(series.fit.lock_distance)) if series.fit.lock_distance.size else 0
+        kappa = float(ambiguity.identifiable_sign(series.fit.angles[i, 1], series.seq))
+        name = "a1 + a3" if kappa > 0 else "a1 - a3"
+        comb = a[:, 0] + kappa * a[:, 2]
+        if truth is not None:
+            comb = ambiguity.wrap(comb - (truth[:, 0] + kappa * truth[:, 2]))
+            name += ": fit - truth"
+        axes[1].plot(t, np.degrees(comb), color="C4", label=name)
+        axes[1].legend(fontsize=7)
+    axes[1].set_ylabel("deg")
+    axes[1].set_xlabel("t (s)" if series.timestamps is not None else "sample")
+    fig.suptitle(title or f"{series.seq}: fitted series", fontsize=10)
     fig.tight_layout()
     out = Path(path)
     fig.savefig(out, dpi=100)

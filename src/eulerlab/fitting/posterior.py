@@ -124,6 +124,7 @@ def posterior(
     n_walkers: int = 32,
     burn: int = 200,
     seed: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> PosteriorResult:
     """Sample the posterior of the angles of one measured matrix.
 
@@ -138,6 +139,7 @@ def posterior(
         n_samples: samples kept (after ``burn`` steps per walker).
         n_walkers: emcee walkers.
         seed: for reproducibility.
+        progress: called as ``progress(steps_done, steps_total)`` every few emcee steps.
     """
     import emcee
 
@@ -185,7 +187,9 @@ def posterior(
     sampler = emcee.EnsembleSampler(n_walkers, 3, log_prob, vectorize=True)
     sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
     steps = burn + -(-n_samples // n_walkers)
-    sampler.run_mcmc(start, steps, progress=False)
+    for i, _ in enumerate(sampler.sample(start, iterations=steps)):
+        if progress is not None and ((i + 1) % 25 == 0 or i + 1 == steps):
+            progress(i + 1, steps)
     w = sampler.get_chain(discard=burn)  # (steps, walkers, 3)
     flat = w.reshape(-1, 3)
     angles = rotations.decompose(r_hat @ so3.exp(flat), conv)

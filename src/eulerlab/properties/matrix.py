@@ -92,13 +92,18 @@ class Matrix:
         return "\n".join(out) + "\n"
 
 
+def _prefixed(progress: Callable[[str], None], name: str) -> Callable[[str], None]:
+    return lambda text: progress(f"{name} {text}")
+
+
 def _anchor(lib: str, fam: str) -> str:
     return f"{lib}-{fam}".replace(" ", "-").lower()
 
 
 def run_matrix(names: list[str], options: CheckOptions | None = None,
                progress: Callable[[str], None] | None = None) -> Matrix:
-    """Check every adapter in ``names`` that can run here; the others are listed with the reason."""
+    """Check every adapter in ``names`` that can run here; the others are listed with the reason.
+    ``progress`` gets ``"<adapter> <seq> <property>"`` as each property starts."""
     from ..adapters import MissingLibrary, load
     from .target import TargetError
 
@@ -109,5 +114,5 @@ def run_matrix(names: list[str], options: CheckOptions | None = None,
         except (MissingLibrary, TargetError) as exc:
             m.unavailable[name] = str(exc)
             continue
-        m.reports[name] = check(name, options=options, progress=progress)
+        m.reports[name] = check(name, options=options, progress=None if progress is None else _prefixed(progress, name))
     return m

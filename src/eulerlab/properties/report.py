@@ -14,7 +14,7 @@ from rich.text import Text
 from .catalogue import FAMILIES
 from .results import CheckReport, PropertyResult
 
-__all__ = ["render", "to_markdown"]
+__all__ = ["render", "summary_rows", "to_markdown"]
 
 _STYLE = {"pass": "green", "fail": "bold red", "skip": "dim"}
 
@@ -25,7 +25,7 @@ def _err(x: float | None) -> str:
     return "inf" if not math.isfinite(x) else f"{x:.2g}"
 
 
-def _summary_rows(report: CheckReport) -> list[tuple[str, str, str, str, str]]:
+def summary_rows(report: CheckReport) -> list[tuple[str, str, str, str, str]]:
     """(family, property, seq(s), status, worst error) with properties merged across cases and, when
     the outcome is the same, across conventions."""
     groups: dict[tuple[str, str], list[PropertyResult]] = defaultdict(list)
@@ -62,7 +62,7 @@ def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> 
                         f"{report.seconds:.1f} s)")
     for col in ("family", "property", "convention", "status", "worst error"):
         table.add_column(col)
-    for family, name, seqs, status, err in _summary_rows(report):
+    for family, name, seqs, status, err in summary_rows(report):
         table.add_row(family, name, seqs, Text(status, style=_STYLE[status]), err)
     console.print(table)
     failed = report.failed
@@ -94,7 +94,7 @@ def to_markdown(report: CheckReport) -> str:
     """The summary table and the failures as Markdown."""
     lines = [f"# eulerlab check {report.target}", "",
              "| family | property | convention | status | worst error |", "|---|---|---|---|---|"]
-    lines += [f"| {f} | {n} | {s} | {st} | {e} |" for f, n, s, st, e in _summary_rows(report)]
+    lines += [f"| {f} | {n} | {s} | {st} | {e} |" for f, n, s, st, e in summary_rows(report)]
     if report.failed:
         lines += ["", "## Failures", ""]
     for r in report.failed:

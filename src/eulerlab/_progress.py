@@ -1,0 +1,13 @@
+"""The progress display of every long-running eulerlab command."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+
+def progress_bar(console: Console) -> Progress:
+    """A transient rich progress bar: spinner, description, bar, count, elapsed time."""
+    return Progress(SpinnerColumn(), TextColumn("{task.description:<44}"), BarColumn(),
+                    TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(), console=console,
+                    transient=True)

@@ -1,0 +1,68 @@
+"""The ``eulerlab`` command line.
+
+Validate: ``check``, ``matrix``, ``adapters``; fit: ``fit``, ``posterior``; explore: ``explore``,
+``conventions``; and ``demo``. Exit status: 0 success, 1 a property failed (``check``), 2 a usage
+error (one line on stderr naming the bad value; ``--debug`` shows the traceback), 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from rich.console import Console
+
+from .. import __version__
+from . import _check, _explore, _fit
+
+__all__ = ["build_parser", "main"]
+
+_DESCRIPTION = "Property-based verification and fitting toolkit for Euler angles."
+_EPILOG = ("Validate an implementation: eulerlab check TARGET. Fit sensor data: eulerlab fit FILE --seq SEQ. "
+           "Explore the lock: eulerlab explore / eulerlab posterior. A tour with an HTML report: eulerlab demo. "
+           "'eulerlab COMMAND --help' shows a command's options.")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (also used to render ``--help``). Each command's one-line summary in
+    ``eulerlab --help`` is also the description of its own ``--help``."""
+    parser = argparse.ArgumentParser(prog="eulerlab", description=_DESCRIPTION, epilog=_EPILOG)
+    parser.add_argument("--version", action="version", version=f"eulerlab {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks for errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def command(name: str, text: str) -> argparse.ArgumentParser:  # every command also takes --debug
+        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", parents=[common])
+
+    for module in (_check, _fit, _explore):
+        module.add_commands(command)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -> int:
+    """Entry point; returns the exit status (0 success, 1 a property failed, 2 usage error,
+    130 interrupted). ``console`` receives the output (default: stdout); errors go to stderr."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    console = console or Console()
+    errors = Console(stderr=True)
+    try:
+        return int(args.func(args, console))
+    except (ValueError, OSError) as exc:  # user errors: one clear line, no traceback
+        if args.debug:
+            raise
+        message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in message:
+            message += f": {exc.filename}"
+        errors.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+        return 2
+    except KeyboardInterrupt:
+        errors.print("interrupted")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""``eulerlab check``, ``eulerlab matrix`` and ``eulerlab adapters``: validating implementations."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+
+from rich.console import Console
+
+from .._progress import progress_bar
+
+Command = Callable[[str, str], argparse.ArgumentParser]
+
+
+def add_commands(command: Command) -> None:
+    """Declare the commands of this module on the parser."""
+    p = command("check", "run the property catalogue on an Euler implementation")
+    p.add_argument("target", help="a Python file, module, module:attr, or adapter name (eulerlab, scipy, ...)")
+    p.add_argument("--seq", help="the convention to check (default: the declared one, or all an adapter offers)")
+    p.add_argument("--degrees", action="store_true", help="the implementation takes and returns degrees")
+    p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
+    p.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="write the results as a Markdown table")
+    p.add_argument("--html", metavar="PATH", help="write an HTML report (a directory, or a file ending in .html) "
+                                                  "with the counterexamples and the round-trip error near the lock")
+    p.set_defaults(func=check)
+    p = command("matrix", "run the suites over every available adapter: the conformance matrix")
+    p.add_argument("--json", metavar="PATH", help="write all reports as JSON")
+    p.add_argument("--markdown", metavar="PATH", help="write the matrix and the counterexamples as Markdown")
+    p.add_argument("--only", nargs="*", metavar="NAME", help="only these adapters")
+    p.set_defaults(func=matrix)
+    p = command("adapters", "list the built-in adapters (`list`) or build the native ones (`build`)")
+    p.add_argument("action", choices=["list", "build"], nargs="?", default="list")
+    p.add_argument("names", nargs="*", help="native adapters to build (default: all)")
+    p.set_defaults(func=adapters)
+
+
+def _steps(n_seqs: int) -> int:
+    from ..properties.catalogue import PROPERTIES
+    from ..properties.fixed import FIXED_PROPERTIES
+
+    return n_seqs * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1)
+
+
+def check(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab check TARGET``: exit 1 when a property fails."""
+    from ..properties import CheckOptions, load_target
+    from ..properties import check as run_check
+    from ..properties.report import render, to_markdown
+    from ..properties.runner import default_seqs
+
+    target = load_target(args.target, seq=args.seq)
+    if args.degrees:
+        target.degrees = True
+    seqs = default_seqs(target)
+    options = CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
+    with progress_bar(console) as bar:
+        task = bar.add_task("checking", total=_steps(len(seqs)) + (len(seqs) if args.html else 0))
+        report = run_check(target, seqs, options, progress=lambda d: bar.update(task, advance=1, description=d))
+        profiles = []
+        if args.html:
+            from ..properties.profile import lock_profile
+
+            for seq in seqs:
+                bar.update(task, advance=1, description=f"round-trip error near the lock [{seq}]")
+                profiles.append(lock_profile(target, seq))
+    render(report, console)
+    if args.json:
+        report.write_json(args.json)
+        console.print(f"wrote {args.json}")
+    if args.markdown:
+        with open(args.markdown, "w") as fh:
+            fh.write(to_markdown(report))
+        console.print(f"wrote {args.markdown}")
+    if args.html:
+        from ..html_report import HtmlReport
+
+        page = HtmlReport(f"eulerlab check {report.target}", f"{len(seqs)} convention(s)")
+        page.add_heading("Conformance")
+        page.add_conformance([report])
+        page.add_check(report, profiles)
+        console.print(f"wrote {page.write(args.html)}")
+    return report.exit_code
+
+
+def matrix(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab matrix``: every available adapter."""
+    from .. import adapters as registry
+    from ..properties.matrix import run_matrix
+
+    names = args.only or [n for n in registry.names() if n != "eulerlab"]
+    with progress_bar(console) as bar:
+        task = bar.add_task("matrix", total=len(names))
+        current: list[str] = []
+
+        def progress(text: str) -> None:  # the runner reports "<library> <seq>: <property>"
+            lib = text.split(" ")[0]
+            if current and lib != current[-1]:
+                bar.update(task, advance=1)
+            if not current or lib != current[-1]:
+                current.append(lib)
+            bar.update(task, description=text)
+
+        m = run_matrix(names, progress=progress)
+        bar.update(task, completed=len(names))
+    text = m.to_markdown()
+    console.print(text.split("## Failures")[0], highlight=False)
+    if args.markdown:
+        with open(args.markdown, "w") as fh:
+            fh.write(text)
+        console.print(f"wrote {args.markdown}")
+    if args.json:
+        m.write_json(args.json)
+        console.print(f"wrote {args.json}")
+    return 0
+
+
+def adapters(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab adapters [list | build NAME ...]``."""
+    from rich.table import Table
+
+    from .. import adapters as registry
+    from ..adapters import native
+
+    if args.action == "build":
+        names = list(native.NATIVE) if args.names == ["all"] or not args.names else args.names
+        for name in names:
+            if name not in native.NATIVE:
+                raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(native.NATIVE)} or all")
+        failed = 0
+        with progress_bar(console) as bar:
+            task = bar.add_task("building", total=len(names))
+            for name in names:
+                bar.update(task, description=f"building {name} ...")
+                try:
+                    path = native.build(name)
+                    bar.console.print(f"{name}: built in {path}")
+                except RuntimeError as exc:  # go on with the others; report at the end
+                    bar.console.print(f"[red]{exc}[/]", highlight=False)
+                    failed += 1
+                bar.update(task, advance=1)
+        return 1 if failed else 0
+    table = Table(title="eulerlab adapters")
+    for col in ("name", "language", "conventions", "status"):
+        table.add_column(col)
+    for name in registry.names():
+        if name in native.NATIVE:
+            a = native.NATIVE[name]
+            table.add_row(name, a.language, str(len(a.conventions)), native.status(name))
+            continue
+        try:
+            obj = registry.load(name)
+            state = "available"
+        except registry.MissingLibrary as exc:
+            obj, state = None, f"unavailable: {exc}"
+        count = str(len(obj.conventions)) if obj is not None else "?"
+        table.add_row(name, "python", count, state)
+    console.print(table)
+    return 0

@@ -1,0 +1,87 @@
+"""``eulerlab explore``, ``eulerlab conventions`` and ``eulerlab demo``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+
+from rich.console import Console
+
+Command = Callable[[str, str], argparse.ArgumentParser]
+
+
+def add_commands(command: Command) -> None:
+    """Declare the commands of this module on the parser."""
+    p = command("explore", "the non-uniqueness class and the swing of the angles at a distance from the lock")
+    p.add_argument("--seq", required=True, help="a three-axis sequence")
+    p.add_argument("--middle", type=float, required=True, help="the middle angle (radians unless --degrees)")
+    p.add_argument("--degrees", action="store_true", help="--middle is in degrees")
+    p.add_argument("--plot", metavar="PATH", default="explore.png", help="the figure (default explore.png)")
+    p.set_defaults(func=explore)
+    p = command("conventions", "list Euler conventions: kind, lock, ranges, counterpart")
+    p.add_argument("seq", nargs="*", help="sequences or presets to show (default: all 24 and the presets)")
+    p.set_defaults(func=conventions)
+    p = command("demo", "check the notes' formulas, scipy and one more library, fit, sample: an HTML report")
+    p.add_argument("--out", metavar="PATH", default="report", help="the report directory (default report/)")
+    p.add_argument("--library", metavar="NAME", help="the third-party library to check besides scipy "
+                                                     "(default: the first installed of transforms3d, ...)")
+    p.add_argument("--budget", type=float, default=4.0,
+                   help="seconds per convention for scalar implementations (default 4)")
+    p.set_defaults(func=demo)
+
+
+def conventions(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab conventions [SEQ ...]``."""
+    from .._tour import conventions_table
+
+    console.print(conventions_table(args.seq))
+    return 0
+
+
+def demo(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab demo``: writes the report and prints where it is."""
+    from ..demo import run_demo
+
+    run_demo(args.out, console=console, other=args.library, budget=args.budget)
+    return 0
+
+
+def explore(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab explore --seq SEQ --middle ANGLE``."""
+    import numpy as np
+
+    from .. import ambiguity, compose, decompose, so3
+    from ..conventions import convention
+    from ..fitting.plots import swing_plot
+
+    conv = convention(args.seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"explore needs a three-axis sequence, got {conv.seq!r}")
+    middle = math.radians(args.middle) if args.degrees else args.middle
+    a = np.array([0.4, middle, -0.7])
+    r = compose(a, conv)
+    d = float(ambiguity.lock_distance_matrix(r, conv))
+    console.print(f"{conv}: middle angle {args.middle} ({'deg' if args.degrees else 'rad'}), "
+                  f"{math.degrees(d):.4g} deg from the lock")
+    both = ambiguity.equivalent(decompose(r, conv), conv)
+    for label, t in zip(("canonical", "other member"), both, strict=True):
+        console.print(f"  {label:13s} {np.round(np.degrees(t), 6).tolist()} deg")
+    kappa = int(ambiguity.identifiable_sign(both[0][1], conv))
+    name = "a1 + a3" if kappa > 0 else "a1 - a3"
+    console.print(f"identifiable near this lock: {name} = {math.degrees(both[0][0] + kappa * both[0][2]):.6g} deg; "
+                  "the other combination is free at the lock")
+    # a short geodesic through the rotation, crossing the locked set
+    axis = np.cross(r[:, conv.intrinsic_axes[0]], np.array([1.0, 0.3, 0.2]))
+    axis /= np.linalg.norm(axis)
+    t = np.linspace(-2 * max(d, 1e-3), 2 * max(d, 1e-3), 401)
+    path = r @ so3.exp(t[:, None] * axis)
+    angles = ambiguity.unwrap(decompose(path, conv), conv)
+    swing = np.max(np.abs(np.diff(angles, axis=0)), axis=0)
+    console.print(f"along a {math.degrees(t[-1] - t[0]):.3g} deg geodesic past the lock the outer angles move by "
+                  f"{math.degrees(np.ptp(angles[:, 0])):.3g} and {math.degrees(np.ptp(angles[:, 2])):.3g} deg "
+                  f"(largest step {math.degrees(float(swing[[0, 2]].max())):.3g} deg per "
+                  f"{math.degrees(t[1] - t[0]):.2g} deg of rotation)")
+    out = swing_plot(t, angles, conv.seq, args.plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
+    console.print(f"wrote {out}")
+    return 0

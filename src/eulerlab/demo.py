@@ -1,0 +1,206 @@
+"""``eulerlab demo``: the three use cases end to end in under two minutes, written up as an HTML report.
+
+1. validate: the seed notes' own formulas (:mod:`eulerlab.examples.notes_formula`), scipy (all 24
+   conventions) and one other installed library, each with its round-trip error against
+   distance to the lock;
+2. fit: the notes' printed XZ matrix, and a noisy 100 Hz series whose pitch passes through +90 deg;
+3. explore: the emcee posterior of one noisy matrix 0.003 rad from the lock.
+
+The report (``index.html`` with the figures inlined, the PNGs and ``report.json``) goes to ``out``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from . import ambiguity, compose, decompose
+from ._progress import progress_bar
+from ._tour import NOTES_XZ_MATRIX
+from .html_report import HtmlReport
+
+if TYPE_CHECKING:
+    from .properties.profile import LockProfile
+    from .properties.results import CheckReport
+
+__all__ = ["NOTES_TARGET", "OTHER_LIBRARIES", "DemoResult", "run_demo"]
+
+#: The seed notes' formulas, as a target for the suites.
+NOTES_TARGET = "eulerlab.examples.notes_formula"
+#: Libraries tried, in this order, as the demo's "one other installed library".
+OTHER_LIBRARIES = ("transforms3d", "pytransform3d", "spatialmath", "numpy-quaternion", "pyglm", "jaxlie")
+_OTHER_SEQS = ("ZYX", "ZXZ", "xyz")
+
+
+@dataclass
+class DemoResult:
+    """What the demo ran: the report's path, the check reports and the seconds it took."""
+
+    index: Path
+    checked: dict[str, int] = field(default_factory=dict)
+    """Exit status of each check (1: some property failed)."""
+    seconds: float = 0.0
+
+
+def _other_library(requested: str | None) -> str | None:
+    from . import adapters
+
+    candidates = [requested] if requested else list(OTHER_LIBRARIES)
+    for name in candidates:
+        try:
+            adapters.load(name)
+            return name
+        except adapters.MissingLibrary:
+            if requested:
+                raise
+    return None
+
+
+def _check(name: str, seqs: Sequence[str] | None, budget: float,
+           step: Callable[[str], None]) -> tuple[CheckReport, list[LockProfile | None]]:
+    from .properties import CheckOptions, check, load_target
+    from .properties.profile import lock_profile
+
+    target = load_target(name)
+    report = check(target, seqs, CheckOptions(budget=budget), progress=step)
+    step(f"{name}: round-trip error near the lock")
+    return report, [lock_profile(target, s) for s in report.seqs]
+
+
+def _check_steps(name: str, seqs: Sequence[str] | None) -> int:
+    """Progress steps of checking ``name`` on ``seqs`` (one per property and convention, and one for
+    the lock profiles)."""
+    from .properties import load_target
+    from .properties.catalogue import PROPERTIES
+    from .properties.fixed import FIXED_PROPERTIES
+    from .properties.runner import default_seqs
+
+    n = len(seqs) if seqs is not None else len(default_seqs(load_target(name)))
+    return n * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1) + 1
+
+
+def _xz_section(page: HtmlReport) -> str:
+    from .fitting import fit
+
+    res = fit(NOTES_XZ_MATRIX, "XZ")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the 4-digit matrix is not quite orthogonal (the fit's point)
+        direct = decompose(NOTES_XZ_MATRIX, "XZ", degrees=True)
+    z_acos = math.degrees(math.acos(NOTES_XZ_MATRIX[0, 0]))
+    x, z = np.degrees(res.angles)
+    ex, ez = np.degrees(res.stderr)
+    page.add_fit("The notes' XZ matrix (4 printed digits)", res, labels=["x", "z"],
+                 truth=np.radians([[30.0, 15.0]]))
+    page.add_text(
+        f"Least squares on SO(3) gives x = {x:.4f} ± {ex:.2g} deg, z = {z:.4f} ± {ez:.2g} deg (residual "
+        f"{float(res.residual):.2g}, about ten times what 4-digit rounding explains: the printed r12 = -0.2598 "
+        f"is off; -sin 15° = -0.2588). Reading single entries instead: decompose gives z = {direct[1]:.3f} deg "
+        f"(from r12, r11), the notes' z = acos(r11) gives {z_acos:.3f} deg and loses the sign of z.")
+    return f"x = {x:.3f} ± {ex:.2g} deg, z = {z:.3f} ± {ez:.2g} deg (notes: 30, 15)"
+
+
+def _series_section(page: HtmlReport) -> str:
+    from .fitting import fit_series
+
+    sigma = 0.003
+    t = np.arange(0, 4, 0.01)
+    truth = np.stack([0.4 + 0.3 * t, np.pi / 2 + 0.25 * np.sin(np.pi * (t - 2) / 4), -0.2 + 0.1 * np.sin(2 * t)], -1)
+    m = compose(truth, "ZYX") + sigma * np.random.default_rng(11).standard_normal((len(t), 3, 3))
+    s = fit_series(m, "ZYX", sigma=sigma, smooth=5, timestamps=t)
+    comb_err = ambiguity.wrap((s.angles[:, 0] - s.angles[:, 2]) - (truth[:, 0] - truth[:, 2]))
+    jump = float(np.max(np.abs(np.diff(s.angles, axis=0))))
+    page.add_series(f"A 100 Hz ZYX series through pitch = +90 deg, sigma = {sigma}", s, truth=truth)
+    summary = (f"{len(t)} samples, {int(s.near_lock.sum())} flagged near the lock, largest step "
+               f"{math.degrees(jump):.3g} deg, yaw - roll within {math.degrees(np.max(np.abs(comb_err))):.3g} deg "
+               "of the truth")
+    page.add_text(f"fit_series keeps the angles continuous through the lock ({summary}); near it only "
+                  "yaw - roll is identified, and yaw and roll individually wander within the noise.")
+    return summary
+
+
+def _posterior_section(page: HtmlReport) -> str:
+    from .fitting import posterior
+
+    sigma, dist = 0.01, 0.003
+    truth = np.array([0.4, np.pi / 2 - dist, -0.7])
+    m = compose(truth, "ZYX") + sigma * np.random.default_rng(3).standard_normal((3, 3))
+    post = posterior(m, "ZYX", sigma=sigma, n_samples=20_000, seed=1)
+    s = post.summary()
+    ident = s["identifiable"]
+    page.add_posterior(f"ZYX, {dist} rad from the lock, sigma = {sigma}", post, truth=truth)
+    return (f"{ident['combination']} = {math.degrees(ident['mean']):.3f} ± {math.degrees(ident['sd']):.2g} deg "
+            f"(truth {math.degrees(truth[0] - truth[2]):.3f}), middle sd {math.degrees(s['angles'][1]['sd']):.2g} "
+            f"deg, ESS {ident['ess']:.0f}")
+
+
+def run_demo(out: str | Path = "report", *, console: Console | None = None, other: str | None = None,
+             budget: float = 4.0) -> DemoResult:
+    """Run the demo and write the report into ``out``; prints progress and a summary to ``console``.
+
+    Args:
+        out: the report directory (or a ``.html`` file name).
+        console: where to print (default: a new rich console).
+        other: the third-party library to check besides scipy (default: the first installed of
+            :data:`OTHER_LIBRARIES`).
+        budget: seconds per convention for the scalar implementations.
+    """
+    console = console or Console()
+    t0 = time.perf_counter()
+    other_name = _other_library(other)
+    plan: list[tuple[str, Sequence[str] | None]] = [(NOTES_TARGET, None), ("scipy", None)]
+    if other_name is not None:
+        from . import adapters
+
+        offered = adapters.load(other_name).conventions
+        plan.append((other_name, [s for s in _OTHER_SEQS if s in offered] or list(offered)[:3]))
+    page = HtmlReport("eulerlab demo", "the notes' formulas, scipy and " + (other_name or "no other library")
+                      + " checked; fits; a posterior near gimbal lock")
+    result = DemoResult(index=Path(out))
+    summary = Table(title="eulerlab demo", show_header=False)
+    with progress_bar(console) as bar:
+        task = bar.add_task("demo", total=sum(_check_steps(n, s) for n, s in plan) + 4)
+
+        def step(text: str) -> None:
+            bar.update(task, advance=1, description=text)
+
+        page.add_heading("Validate: the property suites", (
+            "The notes' own formulas, scipy and one other library through the whole catalogue. Each failure "
+            "comes with the minimal counterexample Hypothesis shrank it to, its exact bits and a one-line "
+            "reproduction. The figures show the round-trip error against distance to the lock per convention."))
+        sections: list[tuple[str, str]] = []
+        checked = [_check(name, seqs, budget, step) for name, seqs in plan]
+        page.add_conformance([report for report, _ in checked])
+        for report, profiles in checked:
+            page.add_check(report, profiles)
+            result.checked[report.target] = report.exit_code
+            failing = sorted(report.failed_families())
+            sections.append((f"check {report.target}", f"{len(report.seqs)} convention(s): " + (
+                f"fails {', '.join(failing)}" if failing else "every property passes")))
+        page.add_heading("Fit: least squares on SO(3)")
+        step("fitting the notes' XZ matrix")
+        sections.append(("fit notes' XZ", _xz_section(page)))
+        step("fitting a series through the lock")
+        sections.append(("series through lock", _series_section(page)))
+        page.add_heading("Explore: the posterior near gimbal lock")
+        step("sampling a near-lock posterior")
+        sections.append(("posterior", _posterior_section(page)))
+        step("writing the report")
+        result.index = page.write(out)
+    for label, text in sections:
+        summary.add_row(label, text)
+    console.print(summary)
+    if other_name is None:
+        console.print(f"[yellow]none of {', '.join(OTHER_LIBRARIES)} is installed: checked the notes and scipy only "
+                      "(pip install 'eulerlab[thirdparty]')[/]", highlight=False)
+    result.seconds = time.perf_counter() - t0
+    console.print(f"report: {result.index.resolve()}  ({result.seconds:.0f} s)", highlight=False)
+    return result

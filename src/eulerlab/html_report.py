@@ -1,0 +1,334 @@
+"""A self-contained HTML report: conformance tables with counterexamples, figures, fit tables.
+
+:class:`HtmlReport` collects sections and writes a directory with ``index.html`` (one file, the
+figures inlined as base64 PNG, readable from disk without a server), the same figures as PNG files
+and ``report.json`` with the data behind every section::
+
+    page = HtmlReport("eulerlab check scipy")
+    page.add_check(report, profiles)       # table, failures with reproduction, lock-distance plot
+    page.add_fit("Fits", result)           # angles +- standard errors per row
+    page.add_posterior(post)               # corner plot and summary
+    page.write("report")                   # -> report/index.html
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime
+import html
+import json
+import math
+import tempfile
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from . import __version__
+
+if TYPE_CHECKING:
+    from .fitting.least_squares import FitResult
+    from .fitting.posterior import PosteriorResult
+    from .fitting.series import SeriesResult
+    from .properties.profile import LockProfile
+    from .properties.results import CheckReport, PropertyResult
+
+__all__ = ["HtmlReport"]
+
+_CSS = """
+body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto; max-width: 1180px;
+       padding: 1.5em 2em 4em; color: #1d2430; background: #fff; }
+h1 { font-size: 1.7em; margin-bottom: 0.1em; } h2 { margin-top: 2.2em; border-bottom: 2px solid #dde3ea; }
+h3 { margin-top: 1.6em; } .meta { color: #5b6673; margin-top: 0; }
+table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.92em; }
+th, td { border: 1px solid #d5dbe2; padding: 0.28em 0.65em; text-align: left; vertical-align: top; }
+th { background: #f0f3f6; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+.pass { color: #1a7f37; font-weight: 600; } .fail { color: #c62828; font-weight: 700; }
+.skip { color: #8a939d; } .verdict { font-size: 1.1em; }
+details { margin: 0.5em 0; border: 1px solid #e3e7ec; border-radius: 6px; padding: 0.4em 0.8em; }
+summary { cursor: pointer; font-weight: 600; } code, pre { font: 0.86em/1.4 ui-monospace, Menlo, monospace; }
+pre { background: #f6f8fa; padding: 0.6em 0.8em; overflow-x: auto; white-space: pre-wrap; word-break: break-all; }
+button.copy { float: right; font-size: 0.8em; } figure { margin: 1em 0; } figcaption { color: #5b6673; }
+img { max-width: 100%; height: auto; border: 1px solid #eef1f4; }
+nav a { margin-right: 1em; } p.note { color: #5b6673; }
+"""
+
+# The one script: copy buttons for the reproduction snippets (no network, no framework).
+_SCRIPT = """
+document.querySelectorAll("button.copy").forEach(function (b) {
+  b.addEventListener("click", function () {
+    var text = b.parentElement.querySelector("code").textContent;
+    if (navigator.clipboard) { navigator.clipboard.writeText(text).catch(function () {}); }
+    b.textContent = "copied";
+  });
+});
+"""
+
+
+def _e(x: object) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def _fmt_err(x: float | None) -> str:
+    if x is None:
+        return ""
+    return "inf" if not math.isfinite(x) else f"{x:.2g}"
+
+
+def _status(status: str) -> str:
+    return f'<span class="{_e(status)}">{_e(status)}</span>'
+
+
+def _json_ready(x: Any) -> Any:
+    """Numpy values to plain Python; NaN / inf to strings (strict JSON)."""
+    if isinstance(x, dict):
+        return {str(k): _json_ready(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_json_ready(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _json_ready(x.tolist())
+    if isinstance(x, np.generic):
+        return _json_ready(x.item())
+    if isinstance(x, float) and not math.isfinite(x):
+        return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
+    return x
+
+
+@dataclass
+class _Figure:
+    name: str
+    png: bytes
+    caption: str
+
+
+@dataclass
+class HtmlReport:
+    """Sections of a report, in the order they are added; :meth:`write` renders them.
+
+    Attributes:
+        title: the page's heading.
+        subtitle: one line under it (what was run).
+    """
+
+    title: str
+    subtitle: str = ""
+    _body: list[str] = field(default_factory=list)
+    _toc: list[tuple[str, str]] = field(default_factory=list)
+    _figures: list[_Figure] = field(default_factory=list)
+    _data: dict[str, Any] = field(default_factory=dict)
+    _opened: dict[str, bool] = field(default_factory=dict)
+
+    # -- building blocks -----------------------------------------------------------------------
+
+    def add_heading(self, text: str, intro: str = "") -> None:
+        """A new section (listed in the page's contents) with an optional paragraph."""
+        anchor = f"s{len(self._toc) + 1}"
+        self._toc.append((anchor, text))
+        self._body.append(f'<h2 id="{anchor}">{_e(text)}</h2>')
+        if intro:
+            self.add_text(intro)
+
+    def add_text(self, text: str, *, note: bool = False) -> None:
+        """A paragraph of plain text (escaped)."""
+        self._body.append(f'<p{" class=note" if note else ""}>{_e(text)}</p>')
+
+    def add_table(self, header: Sequence[str], rows: Sequence[Sequence[object]], *, numeric: Sequence[int] = (),
+                  raw: bool = False) -> None:
+        """A table; ``numeric`` column indices are right-aligned; ``raw`` cells are trusted HTML."""
+        cell = (lambda v: str(v)) if raw else _e
+        out = ["<table><thead><tr>", *(f"<th>{_e(h)}</th>" for h in header), "</tr></thead><tbody>"]
+        for row in rows:
+            out.append("<tr>" + "".join(
+                f'<td{" class=num" if k in numeric else ""}>{cell(v)}</td>' for k, v in enumerate(row)) + "</tr>")
+        out.append("</tbody></table>")
+        self._body.append("".join(out))
+
+    def add_figure(self, name: str, draw: Callable[[Path], object], caption: str = "") -> None:
+        """A figure: ``draw(path)`` writes a PNG there (the eulerlab plotting functions do);
+        ``name`` is its file name in the report directory (without ``.png``)."""
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / f"{name}.png"
+            draw(path)
+            png = path.read_bytes()
+        if not png.startswith(b"\x89PNG"):
+            raise ValueError(f"figure {name!r}: the drawing function did not write a PNG")
+        self._figures.append(_Figure(name, png, caption))
+        src = "data:image/png;base64," + base64.b64encode(png).decode("ascii")
+        self._body.append(f'<figure><img src="{src}" alt="{_e(caption or name)}">'
+                          f'<figcaption>{_e(caption)}</figcaption></figure>')
+
+    def add_data(self, key: str, value: Any) -> None:
+        """Data behind a section, written to ``report.json`` under ``key``."""
+        self._data[key] = _json_ready(value)
+
+    # -- eulerlab results ------------------------------------------------------------------------
+
+    def add_conformance(self, reports: Sequence[CheckReport]) -> None:
+        """One row per checked implementation, one column per property family: pass / fail and the
+        worst error (the conformance-matrix view of several checks)."""
+        from .properties.catalogue import FAMILIES
+        from .properties.matrix import Matrix
+
+        m = Matrix(reports={r.target: r for r in reports})
+        rows = []
+        for r in reports:
+            cells = []
+            for fam in FAMILIES:
+                status, err, _ = m.cell(r.target, fam)
+                cells.append(_status(status) + (f" {_fmt_err(err)}" if status != "skip" else ""))
+            verdict = _status("fail" if r.failed else "pass")
+            rows.append([_e(r.target), str(len(r.seqs)), verdict, *cells])
+        self.add_table(["implementation", "conventions", "verdict", *FAMILIES], rows, raw=True)
+
+    def add_check(self, report: CheckReport, profiles: Sequence[LockProfile | None] = (), *,
+                  max_failures: int = 60) -> None:
+        """A check's table (properties merged across conventions where they agree), each failure
+        with its counterexample, exact bits and a reproduction snippet, and the round-trip error
+        against distance to the lock per convention."""
+        from .properties.report import summary_rows
+
+        n_failed = len(report.failed)
+        self._body.append(f'<h3>{_e(report.target)}</h3><p class="verdict">'
+                          f'{_status("fail" if n_failed else "pass")}: {n_failed} of {len(report.results)} '
+                          f'property checks failed, {len(report.seqs)} convention(s), {report.seconds:.1f} s</p>')
+        self.add_table(["family", "property", "convention", "status", "worst error"],
+                       [[_e(f), _e(n), _e(s), _status(st), _e(err)] for f, n, s, st, err in summary_rows(report)],
+                       raw=True)
+        groups: dict[str, list[PropertyResult]] = {}
+        for r in report.failed:
+            groups.setdefault(f"{r.family}: {r.name}", []).append(r)
+        for label, rs in list(groups.items())[:max_failures]:
+            r = max(rs, key=lambda x: x.max_error if x.max_error is not None else -math.inf)
+            seqs = ", ".join(x.seq for x in rs)
+            where = f"on {seqs}" if len(rs) <= 6 else f"on {len(rs)} conventions"
+            cx = r.counterexample or {}
+            opened = "" if self._opened.get(report.target) else " open"
+            parts = [f"<details{opened}><summary>{_e(label)} &mdash; fails {_e(where)}; worst error "
+                     f"{_e(_fmt_err(r.max_error))} [{_e(r.seq)}]</summary>"
+                     f"<p>{_e(r.detail)}</p>" + (f"<p>conventions: {_e(seqs)}</p>" if len(rs) > 6 else "")]
+            if cx:
+                parts.append(f"<p>counterexample [{_e(r.seq)}]:</p><pre><code>{_e(cx.get('input'))}</code></pre>"
+                             f"<p>exact bits:</p><pre><code>{_e(cx.get('input_hex'))}</code></pre>"
+                             f"<p>output (error {_e(cx.get('error'))}):</p><pre><code>{_e(cx.get('output'))}"
+                             "</code></pre>")
+            if r.repro:
+                parts.append('<p>reproduce:</p><pre><button class="copy" type="button">copy</button>'
+                             f"<code>{_e(r.repro)}</code></pre>")
+            parts.append("</details>")
+            self._opened[report.target] = True  # the first failure of each check is shown open
+            self._body.append("".join(parts))
+        if len(groups) > max_failures:
+            self.add_text(f"... and {len(groups) - max_failures} more failing properties (all of them are in the "
+                          "JSON beside this page).", note=True)
+        for note in report.notes:
+            self.add_text(note, note=True)
+        found = [p for p in profiles if p is not None]
+        if found:
+            from .properties.plots import lock_profile_plot
+
+            slug = "".join(c if c.isalnum() else "-" for c in report.target).strip("-")
+            self.add_figure(f"lock-profile-{slug}", lambda path: lock_profile_plot(found, path),
+                            f"{report.target}: max |compose(decompose(R)) - R| (eulerlab's compose of its angles) for "
+                            "rotations at exact distances from the lock, one panel per convention.")
+        self.add_data(f"check {report.target}", {"report": report.to_json(),
+                                                 "lock_profiles": [p.to_json() for p in found]})
+
+    def add_fit(self, title: str, result: FitResult, *, degrees: bool = True,
+                labels: Sequence[str] | None = None, truth: np.ndarray | None = None, max_rows: int = 50) -> None:
+        """A fit table: per row the status, angles +- standard errors, residual, what is
+        identifiable near the lock and, given ``truth`` ((n, k) radians), the truth beside it."""
+        scale, unit = (180 / math.pi, "deg") if degrees else (1.0, "rad")
+        k = result.angles.shape[-1]
+        angles, stderr = result.angles.reshape(-1, k), result.stderr.reshape(-1, k)
+        status, residual, sigma, locked = (np.asarray(v).reshape(-1) for v in (
+            result.status, result.residual, result.sigma, result.locked))
+        names = labels or [f"a{i + 1}" for i in range(k)]
+        header = ["row", "status", *(f"{n} ({unit})" for n in names), "residual", "sigma", "lock"]
+        if truth is not None:
+            header.append(f"truth ({unit})")
+        rows: list[list[object]] = []
+        for i in range(min(len(angles), max_rows)):
+            ok = status[i] == "ok"
+            cells: list[object] = [i, status[i]]
+            cells += [f"{angles[i, j] * scale:+.4f} ± {stderr[i, j] * scale:.2g}" if ok else "" for j in range(k)]
+            cells += [f"{residual[i]:.2g}" if ok else "", f"{sigma[i]:.2g}" if ok else "",
+                      result.identifiable(i, degrees=degrees) if ok and result.kappa.size and locked[i] else ""]
+            if truth is not None:
+                cells.append(", ".join(f"{v * scale:+.4f}" for v in np.reshape(truth, (-1, k))[i]))
+            rows.append(cells)
+        self._body.append(f"<h3>{_e(title)}</h3>")
+        self.add_table(header, rows, numeric=range(2, 2 + k))
+        if len(angles) > max_rows:
+            self.add_text(f"first {max_rows} of {len(angles)} rows (all of them are in report.json)", note=True)
+        self.add_data(f"fit {title}", {"seq": result.seq, "angles": angles, "stderr": stderr, "residual": residual,
+                                       "sigma": sigma, "status": status, "locked": locked, "truth": truth})
+
+    def add_series(self, title: str, series: SeriesResult, *, truth: np.ndarray | None = None) -> None:
+        """The figure of a fitted series (see :func:`eulerlab.fitting.plots.series_plot`)."""
+        from .fitting.plots import series_plot
+
+        self._body.append(f"<h3>{_e(title)}</h3>")
+        self.add_figure("series", lambda path: series_plot(series, path, truth=truth, title=title),
+                        "Fitted angles (truth dotted, near-lock samples shaded) and the identifiable combination.")
+        self.add_data(f"series {title}", {"seq": series.seq, "t": series.timestamps, "angles": series.angles,
+                                          "near_lock": series.near_lock, "truth": truth})
+
+    def add_posterior(self, title: str, post: PosteriorResult, *, truth: np.ndarray | None = None) -> None:
+        """The corner plot and a summary table (means, sd, intervals, ESS; the identifiable
+        combination; the ridge)."""
+        from .fitting.plots import corner_plot
+
+        s = post.summary()
+        deg = 180 / math.pi
+        rows = [[f"a{k + 1}", f"{a['mean'] * deg:+.4f}", f"{a['sd'] * deg:.3g}",
+                 f"[{a['interval'][0] * deg:+.4f}, {a['interval'][1] * deg:+.4f}]", f"{a['ess']:.0f}",
+                 "" if truth is None else f"{truth[k] * deg:+.4f}"] for k, a in enumerate(s["angles"])]
+        ident = s["identifiable"]
+        lo, hi = ident["interval"]
+        rows.append([f"{ident['combination']} (identifiable)", f"{ident['mean'] * deg:+.4f}",
+                     f"{ident['sd'] * deg:.3g}", f"[{lo * deg:+.4f}, {hi * deg:+.4f}]", f"{ident['ess']:.0f}", ""])
+        self._body.append(f"<h3>{_e(title)}</h3>")
+        self.add_table(["quantity", "mean (deg)", "sd (deg)", "95% interval (deg)", "ESS", "truth (deg)"], rows,
+                       numeric=(1, 2, 4, 5))
+        d1, d3 = s["ridge"]["direction (a1, a3)"]
+        self.add_text(f"ridge direction (a1, a3) = ({d1:+.3f}, {d3:+.3f}), elongation "
+                      f"{s['ridge']['elongation']:.3g}; acceptance {post.acceptance:.2f}", note=True)
+        self.add_figure("posterior", lambda path: corner_plot(post, path),
+                        "emcee posterior (tangent-space sampler, Haar prior): the angles, and the identifiable "
+                        "combination on the right.")
+        self.add_data(f"posterior {title}", {"summary": s, "truth": truth})
+
+    # -- output ----------------------------------------------------------------------------------
+
+    def to_html(self) -> str:
+        """The whole page as one string."""
+        stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
+        nav = " ".join(f'<a href="#{a}">{_e(t)}</a>' for a, t in self._toc)
+        sub = f"{_e(self.subtitle)} &middot; " if self.subtitle else ""
+        return ("<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8>"
+                '<meta name=viewport content="width=device-width, initial-scale=1">'
+                f"<title>{_e(self.title)}</title><style>{_CSS}</style></head><body>"
+                f'<h1>{_e(self.title)}</h1><p class="meta">{sub}eulerlab {_e(__version__)} &middot; {stamp}</p>'
+                f"<nav>{nav}</nav>" + "\n".join(self._body) + f"<script>{_SCRIPT}</script></body></html>\n")
+
+    def write(self, path: str | Path) -> Path:
+        """Write the page, its PNG figures and the JSON behind it; returns the page's path.
+
+        ``path`` is a directory (created if missing: ``index.html``, ``<figure>.png``,
+        ``report.json`` go in it) or a file ending in ``.html`` (``NAME.html``, ``NAME-<figure>.png``
+        and ``NAME.json`` go beside it).
+        """
+        target = Path(path)
+        if target.suffix.lower() in (".html", ".htm"):
+            out, page, prefix, data = target.parent, target, f"{target.stem}-", target.with_suffix(".json")
+        else:
+            out, page, prefix, data = target, target / "index.html", "", target / "report.json"
+        out.mkdir(parents=True, exist_ok=True)
+        for fig in self._figures:
+            (out / f"{prefix}{fig.name}.png").write_bytes(fig.png)
+        with open(data, "w") as fh:
+            json.dump({"title": self.title, "eulerlab": __version__, **self._data}, fh, indent=1, allow_nan=False)
+        page.write_text(self.to_html(), encoding="utf-8")
+        return page

@@ -1,0 +1,142 @@
+"""``eulerlab demo`` and the HTML report: what it writes, what it found, and how it renders in
+headless Chromium (Debian's chromium; ``.ci/run`` installs it and sets EULERLAB_REQUIRE_CHROMIUM=1,
+so there a missing browser fails instead of skipping)."""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+from eulerlab.cli import main
+
+from .chromium import Rendered, chromium_binary, render
+
+# one xdist worker runs this module, so the demo runs once per test session
+CORPUS = Path(__file__).parent / "corpus"
+
+pytestmark = pytest.mark.xdist_group("report")
+
+_JS_CHECKS = {
+    "images_decoded": "[...document.images].every(i => i.complete && i.naturalWidth > 0)",
+    "images": "document.images.length",
+    "tables": "document.querySelectorAll('table').length",
+    "failures": "document.querySelectorAll('details').length",
+    "text": "document.body.innerText",
+}
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    out = tmp_path_factory.mktemp("demo") / "report"
+    capture = io.StringIO()
+    code = main(["demo", "--out", str(out)], console=Console(file=capture, width=120))
+    assert code == 0, f"eulerlab demo exited {code}:\n{capture.getvalue()}"
+    return out, capture.getvalue()
+
+
+def _need_chromium() -> None:
+    if chromium_binary() is None:
+        if os.environ.get("EULERLAB_REQUIRE_CHROMIUM"):
+            pytest.fail("EULERLAB_REQUIRE_CHROMIUM is set but there is no chromium on PATH")
+        pytest.skip("no chromium on PATH (Debian package 'chromium'; .ci/run installs it)")
+
+
+def _assert_not_blank(r: Rendered, min_height: int) -> None:
+    import matplotlib.image
+
+    img = matplotlib.image.imread(io.BytesIO(r.png), format="png")[..., :3]
+    assert img.shape[0] >= min_height, f"expected a page at least {min_height} px tall, got {img.shape[0]}"
+    ink = np.mean(np.any(img < 0.85, axis=-1))
+    colours = len(np.unique((img[::4, ::4] * 255).astype(np.uint8).reshape(-1, 3), axis=0))
+    assert ink > 0.02 and colours > 100, f"screenshot looks blank: {ink:.1%} non-white pixels, {colours} colours"
+
+
+def test_demo_writes_the_report(demo: tuple[Path, str]) -> None:
+    out, printed = demo
+    index = out / "index.html"
+    assert f"report: {index.resolve()}" in printed, f"the demo should print where the report is; printed:\n{printed}"
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    expected = ["lock-profile-eulerlab-examples-notes-formula.png", "lock-profile-scipy.png", "posterior.png",
+                "series.png"]
+    assert set(expected) <= set(pngs), f"expected figures {expected}, found {pngs}"
+    for png in out.glob("*.png"):
+        assert png.read_bytes().startswith(b"\x89PNG"), f"{png.name} is not a PNG"
+
+
+def test_demo_findings_are_in_the_json(demo: tuple[Path, str]) -> None:
+    data = json.loads((demo[0] / "report.json").read_text())  # strict JSON: raises on NaN
+    notes = data["check eulerlab.examples.notes_formula"]["report"]["properties"]
+    failed = {p["family"] for p in notes if p["status"] == "fail"}
+    assert {"convention", "validity", "round-trip"} <= failed, f"the notes' typo and lock bug should fail, got {failed}"
+    # the lock bug: at theta = -pi/2 exactly the notes' alpha is off by pi -> error 2 on the matrix
+    exact = next(p for p in notes if p["name"] == "round-trip[exact-lock]")
+    assert exact["status"] == "fail" and exact["max_error"] > 1, exact
+    scipy = data["check scipy"]["report"]["properties"]
+    assert {p["family"] for p in scipy if p["status"] == "fail"} == {"precision"}
+    assert len(data["check scipy"]["lock_profiles"]) == 24
+    fit = data["fit The notes' XZ matrix (4 printed digits)"]
+    assert np.allclose(np.degrees(fit["angles"][0]), [30.0, 15.0], atol=0.05), fit["angles"]
+    series = data["series A 100 Hz ZYX series through pitch = +90 deg, sigma = 0.003"]
+    assert any(series["near_lock"]) and len(series["angles"]) == 400
+    post = next(v for k, v in data.items() if k.startswith("posterior"))["summary"]
+    assert post["identifiable"]["combination"] == "a1 - a3" and post["identifiable"]["ess"] > 200
+
+
+def test_report_is_self_contained(demo: tuple[Path, str]) -> None:
+    page = (demo[0] / "index.html").read_text()
+    sources = re.findall(r'<img[^>]*\ssrc="([^"]*)"', page)
+    assert len(sources) >= 4 and all(s.startswith("data:image/png;base64,") for s in sources), \
+        f"every image must be inlined; found {[s[:40] for s in sources]}"
+    external = re.findall(r'(?:src|href)="((?:https?:)?//[^"]*)"', page) + re.findall(r"<link[^>]*>", page)
+    assert not external, f"the report must not need the network or other files: {external}"
+
+
+def test_report_renders_in_chromium(demo: tuple[Path, str]) -> None:
+    _need_chromium()
+    r = render(demo[0] / "index.html", checks=_JS_CHECKS)
+    assert r.errors == [], f"console errors / failed loads: {r.errors}"
+    assert r.checks["images_decoded"] is True and r.checks["images"] >= 4, r.checks
+    assert r.checks["tables"] >= 6, f"expected the conformance, check, fit and posterior tables: {r.checks['tables']}"
+    text = r.checks["text"]
+    for phrase in ("Validate: the property suites", "counterexample", "reproduce", "a1 - a3 (identifiable)",
+                   "The notes' XZ matrix"):
+        assert phrase in text, f"{phrase!r} is not on the rendered page"
+    _assert_not_blank(r, min_height=3000)
+
+
+def test_check_writes_html(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    page = tmp_path / "bug.html"
+    assert main(["check", str(CORPUS / "bug_no_lock_branch.py"), "--budget", "2", "--html", str(page)]) == 1
+    assert f"wrote {page}" in capsys.readouterr().out
+    data = json.loads((tmp_path / "bug.json").read_text())
+    key = f"check {CORPUS / 'bug_no_lock_branch.py'}"
+    assert any(p["family"] == "round-trip" and p["status"] == "fail" for p in data[key]["report"]["properties"])
+    figure = tmp_path / "bug-lock-profile-" f"{''.join(c if c.isalnum() else '-' for c in key[6:]).strip('-')}.png"
+    assert figure.exists(), f"expected {figure.name}, found {[p.name for p in tmp_path.iterdir()]}"
+    html = page.read_text()
+    assert "round-trip: round-trip[exact-lock]" in html and "load_target(" in html
+    if chromium_binary() is not None:
+        r = render(page, checks=_JS_CHECKS)
+        assert r.errors == [] and r.checks["images_decoded"] is True, (r.errors, r.checks)
+        _assert_not_blank(r, min_height=900)
+
+
+def test_chromium_check_sees_broken_pages(tmp_path: Path) -> None:
+    """The render check itself can fail: a script error, a console error and a missing image."""
+    _need_chromium()
+    bad = tmp_path / "bad.html"
+    bad.write_text('<!DOCTYPE html><html><body><p>x</p><img src="missing.png">'
+                   '<script>console.error("boom"); undefinedFunction();</script></body></html>')
+    r = render(bad, checks=_JS_CHECKS)
+    joined = " | ".join(r.errors)
+    assert "boom" in joined and "undefinedFunction" in joined and "ERR_FILE_NOT_FOUND" in joined, joined
+    assert r.checks["images_decoded"] is False
+    with pytest.raises(AssertionError, match="blank"):
+        _assert_not_blank(r, min_height=100)
