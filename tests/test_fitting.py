@@ -107,10 +107,30 @@ def test_series_through_the_lock_is_continuous_and_flagged() -> None:
     steps = np.abs(np.diff(s.angles, axis=0))
     assert steps.max() < 1.0, f"the series jumps by {steps.max():.3g}: a class move, not noise"
     assert steps[:, 1].max() < 0.01, "the middle angle moves smoothly"
-    crossing = np.abs(truth[:, 1] - np.pi / 2) < 0.004
+    # flagged: within 3 sd of the lock, sd = (sigma / sqrt(9 samples averaged)) / sqrt(2)
+    sd = 0.002 / 3 / np.sqrt(2)
+    crossing = np.abs(truth[:, 1] - np.pi / 2) < 2 * sd
     assert s.near_lock[crossing].mean() > 0.5 and not s.near_lock[np.abs(truth[:, 1] - np.pi / 2) > 0.05].any()
     # the identifiable combination a1 - a3 follows the truth throughout
     comb = s.angles[:, 0] - s.angles[:, 2]
     assert np.max(np.abs(ambiguity.wrap(comb - (truth[:, 0] - truth[:, 2])))) < 0.01
     with pytest.raises(ValueError, match="odd window"):
         fit_series(m, "ZYX", smooth=4)
+
+
+@pytest.mark.parametrize("given", [False, True], ids=["sigma-estimated", "sigma-given"])
+def test_smoothed_series_reports_the_noise_of_the_mean(given: bool) -> None:
+    """With smooth=w the fit sees the mean of w samples: its noise is sigma / sqrt(w), whether sigma
+    is given or estimated from the raw samples (estimating it after smoothing would see almost none)."""
+    from eulerlab.fitting import fit_series
+
+    sigma, w = 0.01, 5
+    t = np.linspace(0, 1, 2000)
+    truth = np.stack([0.3 + t, 0.5 + 0 * t, -0.2 + 0 * t], -1)
+    m = eulerlab.compose(truth, "ZYX") + sigma * np.random.default_rng(1).standard_normal((2000, 3, 3))
+    s = fit_series(m, "ZYX", smooth=w, sigma=sigma if given else None)
+    expected = sigma / np.sqrt(w)
+    assert abs(np.median(s.fit.sigma) / expected - 1) < 0.05, f"sigma used {np.median(s.fit.sigma):.4g}, " \
+                                                              f"expected {expected:.4g}"
+    spread, reported = np.std(s.angles[:, 1] - truth[:, 1]), np.median(s.fit.stderr[:, 1])
+    assert abs(reported / spread - 1) < 0.1, f"stderr {reported:.4g} vs spread {spread:.4g} of the pitch"

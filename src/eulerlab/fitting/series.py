@@ -34,17 +34,31 @@ class SeriesResult:
     timestamps: np.ndarray | None = None
 
 
-def _smooth(m: np.ndarray, window: int) -> np.ndarray:
+def _window(n: int, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """[lo, hi) of the centred window of each sample (shorter at the ends)."""
     if window < 1 or window % 2 == 0:
         raise ValueError(f"smooth must be an odd window length >= 1, got {window!r}")
     half = window // 2
+    idx = np.arange(n)
+    return np.maximum(idx - half, 0), np.minimum(idx + half + 1, n)
+
+
+def _smooth(m: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """The chordal mean of each window, and the estimated entry noise of that mean: the raw
+    per-sample noise (from each matrix's distance to SO(3), 6 degrees of freedom) averaged over
+    the window and divided by sqrt(samples in it). Estimating the noise after smoothing would
+    see almost none and call every near-lock sample identifiable."""
+    lo, hi = _window(len(m), window)
     finite = np.isfinite(m).all(axis=(1, 2))
-    clean = np.where(finite[:, None, None], m, 0.0)
-    csum = np.concatenate([np.zeros((1, 3, 3)), np.cumsum(clean, axis=0)])
-    idx = np.arange(len(m))
-    lo, hi = np.maximum(idx - half, 0), np.minimum(idx + half + 1, len(m))
+    clean = np.where(finite[:, None, None], m, np.eye(3))
+    rss = np.where(finite, np.sum((clean - so3.project(clean)) ** 2, axis=(1, 2)), 0.0)
+    csum = np.concatenate([np.zeros((1, 3, 3)), np.cumsum(np.where(finite[:, None, None], m, 0.0), axis=0)])
+    cvar = np.concatenate([[0.0], np.cumsum(rss / 6)])
+    cnt = np.concatenate([[0], np.cumsum(finite)])
+    count = np.maximum(cnt[hi] - cnt[lo], 1)
     out = so3.project(csum[hi] - csum[lo])
-    return np.where(finite[:, None, None], out, np.nan)
+    sigma = np.sqrt((cvar[hi] - cvar[lo]) / count) / np.sqrt(count)
+    return np.where(finite[:, None, None], out, np.nan), sigma
 
 
 def fit_series(
@@ -56,7 +70,8 @@ def fit_series(
     Args:
         matrices: (N, 3, 3), in time order.
         seq: the convention.
-        sigma: entry noise (None: estimated per sample).
+        sigma: entry noise of the measured samples (None: estimated per sample). With ``smooth``
+            the smoothed samples are fitted with sigma / sqrt(samples in the window).
         smooth: odd window length for smoothing (None: none).
         timestamps: optional (N,) times, carried along.
     """
@@ -65,7 +80,12 @@ def fit_series(
     if m.ndim != 3 or m.shape[1:] != (3, 3):
         raise ValueError(f"matrices must have shape (N, 3, 3), got {m.shape}")
     if smooth is not None:
-        m = _smooth(m, smooth)
+        m, noise = _smooth(m, smooth)
+        if sigma is None:
+            sigma = np.where(noise > 0, noise, np.finfo(float).tiny)
+        else:
+            lo, hi = _window(len(m), smooth)
+            sigma = np.asarray(sigma, dtype=float) / np.sqrt(hi - lo)
     res = fit(m, conv, sigma=sigma)
     out = res.angles.copy()
     locked = res.locked if conv.n_axes == 3 else np.zeros(len(m), dtype=bool)
