@@ -38,6 +38,7 @@ class Toolchain:
 
     @property
     def build_dir(self) -> Path:
+        """Where this adapter is built: ``$EULERLAB_CACHE/adapters/<name>`` (default cache ``~/.cache/eulerlab``)."""
         return cache_dir() / self.name
 
     def missing(self) -> list[str]:
@@ -45,6 +46,7 @@ class Toolchain:
         return [c for c in self.commands if shutil.which(c) is None] + [h for h in self.headers if not Path(h).exists()]
 
     def digest(self) -> str:
+        """SHA-256 of the adapter's sources and build recipe: a change rebuilds it."""
         h = hashlib.sha256()
         for name in self.files:
             path = SOURCES / self.name / name
@@ -55,6 +57,7 @@ class Toolchain:
         return h.hexdigest()
 
     def built(self) -> bool:
+        """True when the build directory holds a build of the current sources."""
         stamp = self.build_dir / ".eulerlab-build"
         return stamp.exists() and stamp.read_text() == self.digest()
 

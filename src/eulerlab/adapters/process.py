@@ -44,6 +44,7 @@ def cache_dir() -> Path:
 
 
 def format_number(x: float) -> str:
+    """One float for the line protocol: shortest round-trip repr, ``NaN``, ``Infinity``, ``-Infinity``."""
     if math.isnan(x):
         return "NaN"
     if math.isinf(x):
@@ -212,12 +213,14 @@ class ProcessAdapter(BatchedAdapter):
         return values
 
     def compose(self, angles: Any) -> Any:
+        """(k,) or (n, k) radians -> (3, 3) or (n, 3, 3), computed by the library's process."""
         a = np.asarray(angles, dtype=float)
         k = len(self.convention)
         out = self._call("compose", a, k, 9)
         return out.reshape(*a.shape[:-1], 3, 3)
 
     def decompose(self, matrix: Any) -> Any:
+        """(3, 3) or (n, 3, 3) -> (k,) or (n, k) radians, computed by the library's process."""
         m = np.asarray(matrix, dtype=float)
         k = len(self.convention)
         out = self._call("decompose", m, 9, k)

@@ -62,7 +62,7 @@ def _smooth(m: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def fit_series(
-    matrices: Any, seq: str | Convention, *, sigma: float | None = None, smooth: int | None = None,
+    matrices: Any, seq: str | Convention, *, sigma: float | Any | None = None, smooth: int | None = None,
     timestamps: Any | None = None,
 ) -> SeriesResult:
     """Fit a time-ordered (N, 3, 3) sequence of measured matrices with continuity.
@@ -70,7 +70,7 @@ def fit_series(
     Args:
         matrices: (N, 3, 3), in time order.
         seq: the convention.
-        sigma: entry noise of the measured samples (None: estimated per sample). With ``smooth``
+        sigma: entry noise of the measured samples, scalar or (N,) (None: estimated per sample). With ``smooth``
             the smoothed samples are fitted with sigma / sqrt(samples in the window).
         smooth: odd window length for smoothing (None: none).
         timestamps: optional (N,) times, carried along.

@@ -58,6 +58,7 @@ class Probe:
         self._out: dict[tuple[str, str], CallResult] = {}
 
     def call(self, direction: str, case: str) -> CallResult:
+        """The target's outputs on the inputs of ``case`` (``"compose"`` or ``"decompose"``), computed once."""
         key = (direction, case)
         if key not in self._out:
             x = self.inputs[case]
@@ -99,6 +100,7 @@ class Property:
         return f"no {' or '.join(missing)}" if missing else None
 
     def case_table(self) -> dict[str, Any]:
+        """The input cases this property draws from (matrix- or angle-valued)."""
         return MATRIX_CASES if self.kind == "matrix" else ANGLE_CASES
 
     def failing(self, errors: np.ndarray) -> np.ndarray:

@@ -33,6 +33,7 @@ class Identified:
     unit: str
 
     def describe(self, declared: Convention) -> str:
+        """A sentence naming what the implementation really does, against what it ``declared``."""
         conv = convention(self.seq)
         kind = "intrinsic" if conv.intrinsic else "extrinsic"
         parts = [f"implements {kind} {self.seq}"]

@@ -38,12 +38,14 @@ class Matrix:
         return status, (max(errs) if errs else None), failed
 
     def to_json(self) -> dict[str, Any]:
+        """Every report and the adapters that could not run, as JSON-ready data."""
         return {
             "libraries": {name: rep.to_json() for name, rep in self.reports.items()},
             "unavailable": self.unavailable,
         }
 
     def write_json(self, path: str) -> None:
+        """Write :meth:`to_json` to ``path`` (strict JSON)."""
         with open(path, "w") as fh:
             json.dump(self.to_json(), fh, indent=1, allow_nan=False)
 

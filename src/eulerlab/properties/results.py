@@ -85,6 +85,7 @@ class CheckReport:
 
     @property
     def failed(self) -> list[PropertyResult]:
+        """The failing results."""
         return [r for r in self.results if r.status == "fail"]
 
     @property
@@ -93,9 +94,11 @@ class CheckReport:
         return 1 if self.failed else 0
 
     def failed_families(self) -> set[str]:
+        """The families with at least one failing property."""
         return {r.family for r in self.failed}
 
     def to_json(self) -> dict[str, Any]:
+        """The report as strict-JSON-ready data (NaN and inf as strings)."""
         return {
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
@@ -105,6 +108,7 @@ class CheckReport:
         }
 
     def write_json(self, path: str) -> None:
+        """Write :meth:`to_json` to ``path``."""
         with open(path, "w") as fh:
             json.dump(self.to_json(), fh, indent=2, allow_nan=False)
 

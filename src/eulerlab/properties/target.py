@@ -54,6 +54,7 @@ class CallResult:
 
     @property
     def failed(self) -> np.ndarray:
+        """(n,) True where the call raised."""
         return np.array([e is not None for e in self.errors], dtype=bool)
 
 
@@ -83,6 +84,7 @@ class Target:
 
     @property
     def seq(self) -> str:
+        """The convention's sequence string."""
         return self.conv.seq
 
     def for_seq(self, seq: str) -> Target:
