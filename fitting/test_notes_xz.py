@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 import eulerlab
-from eulerlab._tour import NOTES_XZ_MATRIX
+from eulerlab.examples.notes_formula import XZ_MATRIX as NOTES_XZ_MATRIX
 from eulerlab.fitting import fit
 
 

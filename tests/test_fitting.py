@@ -73,7 +73,7 @@ def test_single_matrix_and_bad_shape() -> None:
 
 
 def test_notes_xz_example_is_fitted_in_angle_space() -> None:
-    from eulerlab._tour import NOTES_XZ_MATRIX
+    from eulerlab.examples.notes_formula import XZ_MATRIX as NOTES_XZ_MATRIX
 
     res = fit(NOTES_XZ_MATRIX, "XZ")
     x, z = np.degrees(res.angles)

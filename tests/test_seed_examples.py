@@ -10,7 +10,7 @@ import pytest
 
 import eulerlab
 from eulerlab import ambiguity
-from eulerlab._tour import NOTES_XZ_MATRIX
+from eulerlab.examples.notes_formula import XZ_MATRIX as NOTES_XZ_MATRIX
 
 ALPHA, BETA = 0.5, 0.2
 # Built in degrees so that theta = +-90 is an exact lock (in radians fl(pi/2) is 6e-17 short of

@@ -25,7 +25,7 @@ from rich.table import Table
 
 from . import ambiguity, compose, decompose
 from ._progress import progress_bar
-from ._tour import NOTES_XZ_MATRIX
+from .examples.notes_formula import XZ_MATRIX as NOTES_XZ_MATRIX
 from .html_report import HtmlReport
 
 if TYPE_CHECKING:
@@ -86,6 +86,31 @@ def _check_steps(name: str, seqs: Sequence[str] | None) -> int:
 
     n = len(seqs) if seqs is not None else len(default_seqs(load_target(name)))
     return n * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1) + 1
+
+
+def _worst(report: CheckReport, family: str) -> float:
+    errs = [r.max_error for r in report.failed if r.family == family and r.max_error is not None]
+    return max(errs) if errs else 0.0
+
+
+def _intro(report: CheckReport) -> str:
+    """What to look for in each check of the demo."""
+    failing = sorted(report.failed_families())
+    if report.target == NOTES_TARGET:
+        return (
+            "The notes' euler(alpha, theta, beta) = Rz(beta) Ry(theta) Rx(alpha) (extrinsic xyz), transcribed "
+            "from the notes with their mistakes. Their expanded matrix prints r12 = sα cθ cβ − cα sβ where "
+            "the product has sα sθ cβ − cα sβ, so compose returns no rotation (convention, validity). At the "
+            "lock they set beta = 0 and alpha = atan2(r12, r13) for both signs of theta: at theta = −π/2 that "
+            f"is off by π (round-trip error {_worst(report, 'round-trip'):.2g} on the matrix; it must be "
+            "atan2(−r12, −r13)). Testing the lock as |r31| == 1 also misses matrices one rounding away "
+            "(continuity, precision), and asin(−r31) raises for |r31| a rounding above 1. Failing families: "
+            + ", ".join(failing) + ".")
+    if not failing:
+        return "Every property passes."
+    return (f"Failing families: {', '.join(failing)}; worst error per family: "
+            + ", ".join(f"{f} {_worst(report, f):.2g}" for f in failing)
+            + ". The figure shows where near the lock the round-trip error grows.")
 
 
 def _xz_section(page: HtmlReport) -> str:
@@ -180,7 +205,7 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
         checked = [_check(name, seqs, budget, step) for name, seqs in plan]
         page.add_conformance([report for report, _ in checked])
         for report, profiles in checked:
-            page.add_check(report, profiles)
+            page.add_check(report, profiles, intro=_intro(report))
             result.checked[report.target] = report.exit_code
             failing = sorted(report.failed_families())
             sections.append((f"check {report.target}", f"{len(report.seqs)} convention(s): " + (

@@ -182,17 +182,20 @@ class HtmlReport:
             rows.append([_e(r.target), str(len(r.seqs)), verdict, *cells])
         self.add_table(["implementation", "conventions", "verdict", *FAMILIES], rows, raw=True)
 
-    def add_check(self, report: CheckReport, profiles: Sequence[LockProfile | None] = (), *,
+    def add_check(self, report: CheckReport, profiles: Sequence[LockProfile | None] = (), *, intro: str = "",
                   max_failures: int = 60) -> None:
         """A check's table (properties merged across conventions where they agree), each failure
         with its counterexample, exact bits and a reproduction snippet, and the round-trip error
-        against distance to the lock per convention."""
+        against distance to the lock per convention; ``intro`` is a paragraph under the heading."""
         from .properties.report import summary_rows
 
         n_failed = len(report.failed)
-        self._body.append(f'<h3>{_e(report.target)}</h3><p class="verdict">'
-                          f'{_status("fail" if n_failed else "pass")}: {n_failed} of {len(report.results)} '
-                          f'property checks failed, {len(report.seqs)} convention(s), {report.seconds:.1f} s</p>')
+        self._body.append(f"<h3>{_e(report.target)}</h3>")
+        if intro:
+            self.add_text(intro)
+        self._body.append(f'<p class="verdict">{_status("fail" if n_failed else "pass")}: {n_failed} of '
+                          f'{len(report.results)} property checks failed, {len(report.seqs)} convention(s), '
+                          f'{report.seconds:.1f} s</p>')
         self.add_table(["family", "property", "convention", "status", "worst error"],
                        [[_e(f), _e(n), _e(s), _status(st), _e(err)] for f, n, s, st, err in summary_rows(report)],
                        raw=True)

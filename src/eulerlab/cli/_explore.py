@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from rich.console import Console
+from rich.table import Table
+
+from ..conventions import PRESETS, SEQUENCES, convention
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -33,8 +36,6 @@ def add_commands(command: Command) -> None:
 
 def conventions(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab conventions [SEQ ...]``."""
-    from .._tour import conventions_table
-
     console.print(conventions_table(args.seq))
     return 0
 
@@ -85,3 +86,32 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     out = swing_plot(t, angles, conv.seq, args.plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
     console.print(f"wrote {out}")
     return 0
+
+
+def _fmt_angle(v: float) -> str:
+    return {0.0: "0", math.pi: "pi", -math.pi: "-pi", math.pi / 2: "pi/2", -math.pi / 2: "-pi/2"}[v]
+
+
+def _fmt_range(lo: float, hi: float) -> str:
+    return f"[{_fmt_angle(lo)}, {_fmt_angle(hi)}]"
+
+
+def conventions_table(seqs: Sequence[str] = ()) -> Table:
+    """A rich table of conventions (all 24 and the presets when ``seqs`` is empty)."""
+    names = list(seqs) or [*SEQUENCES, *PRESETS]
+    table = Table(title="Euler conventions", show_lines=False)
+    for col in ("seq", "kind", "type", "lock (middle angle)", "ranges", "counterpart"):
+        table.add_column(col)
+    for name in names:
+        c = convention(name)
+        locks = ", ".join(_fmt_angle(v) for v in c.lock_values) or "none"
+        label = c.seq if c.name == c.seq else f"{c.name} ({c.seq})"
+        table.add_row(
+            label,
+            "intrinsic" if c.intrinsic else "extrinsic",
+            c.kind,
+            locks,
+            " ".join(_fmt_range(*r) for r in c.ranges),
+            f"{c.counterpart.seq} (angles reversed)",
+        )
+    return table

@@ -18,11 +18,16 @@ import math
 
 import numpy as np
 
-__all__ = ["compose", "convention", "decompose"]
+__all__ = ["XZ_MATRIX", "compose", "convention", "decompose"]
 
 #: The notes' convention: R = Rz(beta) Ry(theta) Rx(alpha) with arguments (alpha, theta, beta).
 convention = "xyz"
 batched = False
+
+#: The notes' worked two-axis example R_XZ = Rx(x) Rz(z), as printed there (4 digits, so slightly
+#: non-orthogonal; r12 = -0.2598 is misprinted: -sin(15 deg) = -0.2588). The notes read x = 30 deg,
+#: z = 15 deg from it.
+XZ_MATRIX = np.array([[0.9659, -0.2598, 0.0], [0.2241, 0.8365, -0.5], [0.1294, 0.4830, 0.8660]])
 
 
 def compose(angles: np.ndarray) -> np.ndarray:
