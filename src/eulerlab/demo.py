@@ -43,7 +43,7 @@ _OTHER_SEQS = ("ZYX", "ZXZ", "xyz")
 
 @dataclass
 class DemoResult:
-    """What the demo ran: the report's path, the check reports and the seconds it took."""
+    """What the demo ran: the report's path, each check's exit status and the seconds it took."""
 
     index: Path
     checked: dict[str, int] = field(default_factory=dict)
@@ -125,11 +125,16 @@ def _xz_section(page: HtmlReport) -> str:
     ex, ez = np.degrees(res.stderr)
     page.add_fit("The notes' XZ matrix (4 printed digits)", res, labels=["x", "z"],
                  truth=np.radians([[30.0, 15.0]]))
+    rounding = math.sqrt(9 / 12) * 1e-4  # expected RSS of 9 entries rounded to 4 decimals
+    misfit = NOTES_XZ_MATRIX - res.rotation
+    i, j = np.unravel_index(np.argmax(np.abs(misfit)), (3, 3))
     page.add_text(
-        f"Least squares on SO(3) gives x = {x:.4f} ± {ex:.2g} deg, z = {z:.4f} ± {ez:.2g} deg (residual "
-        f"{float(res.residual):.2g}, about ten times what 4-digit rounding explains: the printed r12 = -0.2598 "
-        f"is off; -sin 15° = -0.2588). Reading single entries instead: decompose gives z = {direct[1]:.3f} deg "
-        f"(from r12, r11), the notes' z = acos(r11) gives {z_acos:.3f} deg and loses the sign of z.")
+        f"Least squares on SO(3) gives x = {x:.4f} ± {ex:.2g} deg, z = {z:.4f} ± {ez:.2g} deg. The residual "
+        f"{float(res.residual):.2g} is {float(res.residual) / rounding:.0f} times what rounding to 4 digits "
+        f"explains; most of it is r{i + 1}{j + 1}: printed {NOTES_XZ_MATRIX[i, j]:+.4f}, fitted rotation "
+        f"{res.rotation[i, j]:+.4f}. Reading single entries instead: decompose gives z = {direct[1]:.3f} deg (from "
+        f"r12 and r11), the notes' z = acos(r11) gives {z_acos:.3f} deg and would give the same for z = "
+        f"{-z_acos:.3f} deg: it loses the sign.")
     return f"x = {x:.3f} ± {ex:.2g} deg, z = {z:.3f} ± {ez:.2g} deg (notes: 30, 15)"
 
 

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import __version__
+from .properties.results import json_safe
 
 if TYPE_CHECKING:
     from .fitting.least_squares import FitResult
@@ -79,21 +80,6 @@ def _fmt_err(x: float | None) -> str:
 
 def _status(status: str) -> str:
     return f'<span class="{_e(status)}">{_e(status)}</span>'
-
-
-def _json_ready(x: Any) -> Any:
-    """Numpy values to plain Python; NaN / inf to strings (strict JSON)."""
-    if isinstance(x, dict):
-        return {str(k): _json_ready(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [_json_ready(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _json_ready(x.tolist())
-    if isinstance(x, np.generic):
-        return _json_ready(x.item())
-    if isinstance(x, float) and not math.isfinite(x):
-        return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    return x
 
 
 @dataclass
@@ -161,7 +147,7 @@ class HtmlReport:
 
     def add_data(self, key: str, value: Any) -> None:
         """Data behind a section, written to ``report.json`` under ``key``."""
-        self._data[key] = _json_ready(value)
+        self._data[key] = json_safe(value)
 
     # -- eulerlab results ------------------------------------------------------------------------
 

@@ -8,7 +8,6 @@ the implementation under test, recomposes with eulerlab's reference and records
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,6 +15,7 @@ import numpy as np
 
 from .. import ambiguity, rotations
 from ..conventions import Convention, convention
+from .results import json_safe
 from .target import Target
 
 __all__ = ["LockProfile", "lock_profile"]
@@ -49,9 +49,8 @@ class LockProfile:
 
     def to_json(self) -> dict[str, Any]:
         """Plain JSON-ready lists (inf written as the string ``"inf"``)."""
-        return {"target": self.target, "seq": self.seq, "distance": self.distance.tolist(),
-                "error": [e if math.isfinite(e) else "inf" for e in self.error.tolist()],
-                "raised": self.raised.tolist()}
+        return json_safe({"target": self.target, "seq": self.seq, "distance": self.distance,
+                          "error": self.error, "raised": self.raised})
 
 
 def _axis(index: int, angles_deg: np.ndarray) -> np.ndarray:

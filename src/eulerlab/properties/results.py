@@ -22,13 +22,19 @@ def hexify(x: Any) -> Any:
     return [hexify(v) for v in arr]
 
 
-def _json_safe(x: Any) -> Any:
+def json_safe(x: Any) -> Any:
+    """Plain Python for ``json.dump(..., allow_nan=False)``: numpy arrays and scalars become lists
+    and numbers, NaN and infinities the strings ``"nan"``, ``"inf"``, ``"-inf"``."""
+    if isinstance(x, np.ndarray):
+        return json_safe(x.tolist())
+    if isinstance(x, np.generic):
+        return json_safe(x.item())
     if isinstance(x, float) and not math.isfinite(x):
         return str(x)
     if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
+        return {str(k): json_safe(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
+        return [json_safe(v) for v in x]
     return x
 
 
@@ -70,7 +76,7 @@ class PropertyResult:
 
     def to_json(self) -> dict[str, Any]:
         """A dict that ``json.dump`` writes as strict JSON: NaN and inf become "nan", "inf"."""
-        return _json_safe(asdict(self))
+        return json_safe(asdict(self))
 
 
 @dataclass
