@@ -147,13 +147,15 @@ def _series_section(page: HtmlReport) -> str:
     m = compose(truth, "ZYX") + sigma * np.random.default_rng(11).standard_normal((len(t), 3, 3))
     s = fit_series(m, "ZYX", sigma=sigma, smooth=5, timestamps=t)
     comb_err = ambiguity.wrap((s.angles[:, 0] - s.angles[:, 2]) - (truth[:, 0] - truth[:, 2]))
-    jump = float(np.max(np.abs(np.diff(s.angles, axis=0))))
+    steps = np.abs(np.diff(s.angles[:, 0]))
+    k = int(np.argmax(steps)) + 1
     page.add_series(f"A 100 Hz ZYX series through pitch = +90 deg, sigma = {sigma}", s, truth=truth)
-    summary = (f"{len(t)} samples, {int(s.near_lock.sum())} flagged near the lock, largest step "
-               f"{math.degrees(jump):.3g} deg, yaw - roll within {math.degrees(np.max(np.abs(comb_err))):.3g} deg "
-               "of the truth")
-    page.add_text(f"fit_series keeps the angles continuous through the lock ({summary}); near it only "
-                  "yaw - roll is identified, and yaw and roll individually wander within the noise.")
+    summary = (f"{len(t)} samples, {int(s.near_lock.sum())} flagged near the lock, largest yaw step "
+               f"{math.degrees(steps[k - 1]):.3g} deg (where yaw's stderr is {math.degrees(s.fit.stderr[k, 0]):.3g} "
+               f"deg), yaw - roll within {math.degrees(np.max(np.abs(comb_err))):.3g} deg of the truth")
+    page.add_text(f"fit_series keeps the angles continuous through the lock, with no class-move jumps ({summary}). "
+                  "Near the lock only yaw - roll is identified: yaw and roll individually wander within their "
+                  "standard errors, which grow as 1 / (distance to the lock).")
     return summary
 
 
