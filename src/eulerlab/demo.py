@@ -97,12 +97,13 @@ def _intro(report: CheckReport) -> str:
     """What to look for in each check of the demo."""
     failing = sorted(report.failed_families())
     if report.target == NOTES_TARGET:
+        exact = max((r.max_error or 0.0 for r in report.results if r.name == "round-trip[exact-lock]"), default=0.0)
         return (
             "The notes' euler(alpha, theta, beta) = Rz(beta) Ry(theta) Rx(alpha) (extrinsic xyz), transcribed "
             "from the notes with their mistakes. Their expanded matrix prints r12 = sα cθ cβ − cα sβ where "
             "the product has sα sθ cβ − cα sβ, so compose returns no rotation (convention, validity). At the "
             "lock they set beta = 0 and alpha = atan2(r12, r13) for both signs of theta: at theta = −π/2 that "
-            f"is off by π (round-trip error {_worst(report, 'round-trip'):.2g} on the matrix; it must be "
+            f"is off by π (round-trip error {exact:.2g} on exactly locked matrices; it must be "
             "atan2(−r12, −r13)). Testing the lock as |r31| == 1 also misses matrices one rounding away "
             "(continuity, precision), and asin(−r31) raises for |r31| a rounding above 1. Failing families: "
             + ", ".join(failing) + ".")
