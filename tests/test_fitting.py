@@ -134,3 +134,19 @@ def test_smoothed_series_reports_the_noise_of_the_mean(given: bool) -> None:
                                                               f"expected {expected:.4g}"
     spread, reported = np.std(s.angles[:, 1] - truth[:, 1]), np.median(s.fit.stderr[:, 1])
     assert abs(reported / spread - 1) < 0.1, f"stderr {reported:.4g} vs spread {spread:.4g} of the pitch"
+
+
+def test_concatenate_equals_one_fit() -> None:
+    """The CLI fits large files in chunks; the concatenated result is the fit of all rows."""
+    from eulerlab.fitting.least_squares import concatenate
+
+    m = eulerlab.compose(np.random.default_rng(4).uniform(-1, 1, (30, 3)), "ZYX")
+    m = m + 0.01 * np.random.default_rng(5).standard_normal(m.shape)
+    m[7] = -m[7]  # a reflection: not fitted, reported
+    whole, parts = fit(m, "ZYX"), concatenate([fit(m[:11], "ZYX"), fit(m[11:], "ZYX")])
+    for name in ("angles", "stderr", "residual", "sigma", "status", "locked", "combination", "result"):
+        a, b = getattr(whole, name), getattr(parts, name)
+        assert a.shape == b.shape and (np.allclose(a, b, equal_nan=True, atol=1e-12) if a.dtype.kind == "f"
+                                       else (a == b).all()), f"{name}: {a} vs {b}"
+    with pytest.raises(ValueError, match="different conventions"):
+        concatenate([fit(m[:3], "ZYX"), fit(m[:3], "XYZ")])

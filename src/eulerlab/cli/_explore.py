@@ -58,7 +58,7 @@ def explore(args: argparse.Namespace, console: Console) -> int:
 
     conv = convention(args.seq)
     if conv.n_axes != 3:
-        raise ValueError(f"explore needs a three-axis sequence, got {conv.seq!r}")
+        raise ValueError(f"explore needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
     middle = math.radians(args.middle) if args.degrees else args.middle
     a = np.array([0.4, middle, -0.7])
     r = compose(a, conv)

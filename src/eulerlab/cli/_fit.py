@@ -11,6 +11,7 @@ import numpy as np
 from rich.console import Console
 
 from .._progress import progress_bar
+from ..conventions import convention
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -47,13 +48,14 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     from ..fitting.io import read_matrices
     from ..fitting.least_squares import FitResult, concatenate
 
+    seq = convention(args.seq).seq  # a bad sequence is reported before any work starts
     matrices, stamps = read_matrices(args.file)
     parts: list[FitResult] = []
     with progress_bar(console) as bar:
         task = bar.add_task(f"fitting {len(matrices)} matrices", total=len(matrices))
         for start in range(0, len(matrices), CHUNK):
             chunk = matrices[start : start + CHUNK]
-            parts.append(run_fit(chunk, args.seq, sigma=args.sigma))
+            parts.append(run_fit(chunk, seq, sigma=args.sigma))
             bar.update(task, advance=len(chunk))
     res = concatenate(parts)
     unit = "deg" if args.degrees else "rad"
@@ -91,6 +93,8 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     from ..fitting.io import read_matrices
     from ..fitting.plots import corner_plot
 
+    if convention(args.seq).n_axes != 3:
+        raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {args.seq!r}")
     matrices, _ = read_matrices(args.file)
     if not 0 <= args.row < len(matrices):
         raise ValueError(f"--row {args.row} is out of range: {args.file} holds {len(matrices)} matrices")

@@ -145,7 +145,7 @@ def posterior(
 
     conv = convention(seq)
     if conv.n_axes != 3:
-        raise ValueError(f"posterior needs a three-axis sequence, got {conv.seq!r}")
+        raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
     m = np.asarray(matrix, dtype=float)
     if m.shape != (3, 3) or not np.isfinite(m).all():
         raise ValueError(f"matrix must be a finite (3, 3) array, got {m.tolist()!r}")
