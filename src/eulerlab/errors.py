@@ -1,0 +1,38 @@
+"""The exceptions shared across eulerlab's packages. This module imports nothing, so the
+adapters, the property engine and the CLI can all import it without cycles (as Hypothesis keeps
+its ``errors.py``)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["MissingLibrary", "ProtocolError", "RowErrors", "TargetError", "TargetFailure"]
+
+
+class TargetError(ValueError):
+    """The target cannot be loaded or does not look like an Euler implementation (exit status 2)."""
+
+
+class MissingLibrary(ValueError):
+    """An adapter's library is not installed (the message names the pip extra)."""
+
+
+class ProtocolError(RuntimeError):
+    """An isolated implementation (a worker or adapter process) crashed, hung, exited, or answered
+    something that is not the protocol. The engine records it as a failure of the input that
+    caused it and goes on with a fresh process."""
+
+
+class TargetFailure(RuntimeError):
+    """The implementation under test raised on a call made through its worker process; the
+    message is the target's own exception text (type, message and where)."""
+
+
+class RowErrors(Exception):
+    """Raised by a batched implementation that failed on some rows only: carries the values of
+    the others (NaN where failed) and one message or None per row, so nothing is re-run."""
+
+    def __init__(self, values: Any, errors: list[str | None]):
+        super().__init__(f"{sum(e is not None for e in errors)} of {len(errors)} rows failed")
+        self.values = values
+        self.errors = errors
