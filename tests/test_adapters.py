@@ -59,4 +59,4 @@ def test_missing_library_is_a_usage_error(monkeypatch: pytest.MonkeyPatch) -> No
     fake = dataclasses.replace(transforms3d_euler.ADAPTER, library=("surely_not_installed_xyz", "transforms3d"))
     monkeypatch.setattr(transforms3d_euler, "ADAPTER", fake)
     with pytest.raises(TargetError, match=r"transforms3d is not installed: pip install 'eulerlab\[thirdparty\]'"):
-        load_target("transforms3d")
+        load_target("transforms3d", isolate=False)  # the patch lives in this process

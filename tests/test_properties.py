@@ -124,7 +124,8 @@ def test_cli_exit_codes_and_outputs(tmp_path: Path, capsys: pytest.CaptureFixtur
 def test_max_error_is_json_safe() -> None:
     report = check(str(CORPUS / "bug_asin_unclamped.py"), options=FAST)
     data = json.loads(json.dumps(report.to_json(), allow_nan=False))  # strict JSON, or this raises
-    assert any(p["max_error"] == "inf" for p in data["properties"]), "NaN outputs should report error 'inf'"
+    assert any(p["max_error"] is None and p.get("max_error_nonfinite") == "inf" for p in data["properties"]), \
+        "NaN outputs should report max_error null with max_error_nonfinite 'inf'"
 
 
 def test_seq_override_reaches_multi_convention_adapters() -> None:

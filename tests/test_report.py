@@ -115,7 +115,8 @@ def test_check_writes_html(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     page = tmp_path / "bug.html"
     assert main(["check", str(CORPUS / "bug_no_lock_branch.py"), "--budget", "2", "--html", str(page)]) == 1
     assert f"wrote {page}" in capsys.readouterr().out
-    data = json.loads((tmp_path / "bug.json").read_text())
+    # the page's data goes to NAME.data.json, so a --json NAME.json of the same run is kept
+    data = json.loads((tmp_path / "bug.data.json").read_text())
     key = f"check {CORPUS / 'bug_no_lock_branch.py'}"
     assert any(p["family"] == "round-trip" and p["status"] == "fail" for p in data[key]["report"]["properties"])
     figure = tmp_path / "bug-lock-profile-" f"{''.join(c if c.isalnum() else '-' for c in key[6:]).strip('-')}.png"

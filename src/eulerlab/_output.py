@@ -1,30 +1,90 @@
-"""Writing files that cannot lie or be lost: every file eulerlab writes goes to a temporary file
-in the destination folder and is renamed over the destination only once complete (a crash or a
-full disk leaves the old file, never half a new one), and a command checks all of its output
-paths before any work starts (writable, not a folder, no two outputs on one path)."""
+"""Writing files that cannot lie or be lost.
+
+Every file eulerlab writes (JSON, Markdown, HTML, PNG, CSV) goes through this module:
+
+- **atomic**: the bytes go to a temporary file in the destination folder, which is renamed over the
+  destination only once it is complete (:func:`atomic_path`, :func:`atomic_write`,
+  :func:`atomic_write_many`). A crash, an exception or a full disk leaves the old file as it was and no
+  temporary file behind, never half a new one.
+- **checked before the work starts**: a command hands every output path to :func:`check_outputs`
+  first; a path under a regular file, a folder given as a file, a folder nothing can be created in,
+  two outputs on one file, or an output on one of the command's inputs is a ``ValueError`` naming the
+  option, the path and the problem (the CLI prints it as one line and exits 2).
+- **strict JSON**: :func:`strict_json` / :func:`write_json` never write the ``NaN`` / ``Infinity``
+  tokens, which strict parsers reject. A non-finite number becomes ``null`` and a sibling field
+  ``<key>_nonfinite`` says what it was:
+
+  - a number: ``{"max_error": null, "max_error_nonfinite": "inf"}`` (one of ``"nan"``, ``"inf"``,
+    ``"-inf"``);
+  - an array (nested lists): the non-finite entries become ``null`` and the sibling maps each kind to
+    the index paths of those entries, ``{"error": [0.1, null, null], "error_nonfinite": {"inf": [[1]],
+    "nan": [[2]]}}``; an index path is the list of indices from the array down to the entry (``[i, j]``
+    for a matrix entry).
+
+  A ``null`` without a ``_nonfinite`` sibling is a plain ``None`` ("not measured", "not applicable").
+
+Messages never interpret markup in user text: :func:`say` prints plain text through rich, so a file
+named ``a[red]b.csv`` is shown as is.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 import os
+import stat
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-__all__ = ["atomic_path", "atomic_write", "check_outputs"]
+if TYPE_CHECKING:
+    from rich.console import Console
+
+__all__ = ["NONFINITE_SUFFIX", "atomic_path", "atomic_write", "atomic_write_many", "check_outputs", "dumps",
+           "save_figure", "say", "strict_json", "write_json", "wrote"]
+
+#: Suffix of the sibling field that says what a ``null`` stood for (see the module docstring).
+NONFINITE_SUFFIX = "_nonfinite"
+
+_TMP_SUFFIX = ".tmp"
+
+
+def _destination(path: str | Path) -> Path:
+    """Where the bytes for ``path`` go: the file a symlink points to (the link is kept), else ``path``."""
+    dest = Path(path)
+    if dest.is_symlink():
+        dest = dest.resolve()
+    if dest.is_dir():
+        raise IsADirectoryError(f"{str(path)!r} is a folder; expected a file path")
+    return dest
+
+
+def _temp_beside(dest: Path) -> Path:
+    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=_TMP_SUFFIX, dir=dest.parent)
+    os.close(fd)
+    # mkstemp makes 0600: keep the permissions of the file replaced, else the usual ones
+    mode = stat.S_IMODE(dest.stat().st_mode) if dest.exists() else 0o666 & ~_umask()
+    os.chmod(tmp, mode)
+    return Path(tmp)
 
 
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
-    """A temporary path beside ``path`` to write to; renamed onto ``path`` when the block ends
-    without an exception, removed otherwise. The folder is created if missing."""
-    dest = Path(path)
+    """A temporary path beside ``path`` to write to (``.NAME.XXXX.tmp`` in the same folder, so the
+    rename cannot cross file systems); renamed onto ``path`` when the block ends without an
+    exception, removed otherwise. The folder is created if missing; a file replaced keeps its
+    permissions, and a symlink is kept (the file it points to is replaced).
+
+    Writers that pick the format from the file name (matplotlib's ``savefig``) must be told the
+    format explicitly: the temporary name ends in ``.tmp``.
+    """
+    dest = _destination(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp" + dest.suffix, dir=dest.parent)
-    os.close(fd)
+    tmp = _temp_beside(dest)
     try:
-        yield Path(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())
+        yield tmp
         os.replace(tmp, dest)
     except BaseException:
         with contextlib.suppress(OSError):
@@ -42,45 +102,239 @@ def atomic_write(path: str | Path, data: str | bytes) -> Path:
     return Path(path)
 
 
+def atomic_write_many(files: Mapping[str | Path, str | bytes]) -> list[Path]:
+    """Write several files that belong together (a page and its figures): every temporary file is
+    written first, and only when all of them are complete are they renamed into place, in the
+    given order. If any write fails, no destination is touched and no temporary file remains
+    (only a failing rename, after all the writes succeeded, can leave the set half replaced).
+    Returns the destination paths."""
+    dests = [_destination(p) for p in files]
+    if len({d.resolve() for d in dests}) != len(dests):
+        raise ValueError(f"two of the files to write are the same file: {[str(d) for d in dests]}")
+    temps: list[Path] = []
+    try:
+        for dest, data in zip(dests, files.values(), strict=True):
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            tmp = _temp_beside(dest)
+            temps.append(tmp)
+            if isinstance(data, str):
+                tmp.write_text(data, encoding="utf-8")
+            else:
+                tmp.write_bytes(data)
+        for tmp, dest in zip(list(temps), dests, strict=True):
+            os.replace(tmp, dest)
+            temps.remove(tmp)
+    except BaseException:
+        for tmp in temps:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        raise
+    return [Path(p) for p in files]
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
 
 
-def check_outputs(outputs: Mapping[str, str | Path | None]) -> None:
-    """Check, before the work starts, that each output (option name -> path, None = not asked
-    for) can be written: its folder exists or can be created and is writable, the path is not a
-    folder, and no two outputs resolve to the same file.
+def save_figure(fig: Any, path: str | Path, *, dpi: int = 100, format: str | None = None) -> Path:
+    """Save a matplotlib figure to ``path`` atomically and close it; returns the path. The format
+    is ``format``, else the path's suffix (``.png``, ``.pdf``, ``.svg``, ...), else PNG; it is passed
+    to ``savefig`` explicitly because the temporary file's name ends in ``.tmp``."""
+    import matplotlib.pyplot as plt
+
+    out = Path(path)
+    fmt = format or (out.suffix[1:].lower() if out.suffix else "png")
+    try:
+        with atomic_path(out) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=fmt)
+    finally:
+        plt.close(fig)
+    return out
+
+
+# -- checking outputs before the work ------------------------------------------------------------
+
+
+def check_outputs(outputs: Mapping[str, str | Path | None], *,
+                  inputs: Mapping[str, str | Path | None] | None = None) -> None:
+    """Check, before the work starts, that each output (option name -> path; None = not asked
+    for) can be written:
+
+    - the path does not name a folder (an existing one, or one spelled with a trailing slash);
+    - nothing on the way to it is a regular file (``notes.txt/out.json``);
+    - a file can be created in its nearest existing folder (tried for real, with a temporary file
+      that is removed at once: permission bits do not stop root, a read-only mount does);
+    - an existing file there is not read-only;
+    - no two outputs resolve to the same file (``--json r.json --markdown r.json``);
+    - no output is one of ``inputs`` (option name -> path; the files the command reads).
+
+    Folders that do not exist yet are not created here (the writers create them).
 
     Raises:
         ValueError: naming the option, the path and the problem.
     """
     seen: dict[Path, str] = {}
+    for option, path in (inputs or {}).items():
+        if path is not None and Path(path).is_file():
+            seen[Path(path).resolve()] = option
+    reading = set(seen.values())
     for option, path in outputs.items():
         if path is None:
             continue
-        p = Path(path)
-        if p.is_dir():
-            raise ValueError(f"{option} {str(p)!r} is a folder; expected a file path")
+        text = os.fspath(path)
+        p = Path(text)
+        if not text.strip():
+            raise ValueError(f"{option} {text!r}: the path is empty")
+        if p.is_dir() or text.endswith(("/", os.sep)):
+            raise ValueError(f"{option} {text!r} is a folder; expected a file path")
         key = p.resolve()
         if key in seen:
-            raise ValueError(f"{option} and {seen[key]} both write {str(p)!r}; give each output its own path")
+            other = seen[key]
+            what = "reads" if other in reading else "writes"
+            raise ValueError(f"{option} {text!r} is also the file that {other} {what}; give each output its own path")
         seen[key] = option
-        folder = _existing_parent(p.parent)
-        if not os.access(folder, os.W_OK | os.X_OK):
-            raise ValueError(f"{option} {str(p)!r}: the folder {str(folder)!r} is not writable")
+        folder = _existing_parent(option, text, p.parent)
+        _probe(option, text, folder)
         if p.exists() and not os.access(p, os.W_OK):
-            # a rename would still replace it, but the user protected it: say so instead
-            raise ValueError(f"{option} {str(p)!r} exists and is read-only")
+            raise ValueError(f"{option} {text!r} exists and is read-only")
 
 
-def _existing_parent(folder: Path) -> Path:
+def _existing_parent(option: str, text: str, folder: Path) -> Path:
     folder = folder if str(folder) else Path(".")
-    while not folder.exists():
+    while not folder.exists() and not folder.is_symlink():
         if folder.parent == folder:
             break
         folder = folder.parent
     if not folder.is_dir():
-        raise ValueError(f"{str(folder)!r} is a file, so nothing can be written under it")
+        raise ValueError(f"{option} {text!r}: {str(folder)!r} is a file, not a folder, so nothing can be "
+                         "written under it")
     return folder
+
+
+def _probe(option: str, text: str, folder: Path) -> None:
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".eulerlab-probe.", suffix=_TMP_SUFFIX, dir=folder)
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ValueError(f"{option} {text!r}: cannot create files in the folder {str(folder)!r} "
+                         f"({reason})") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+
+
+# -- strict JSON -----------------------------------------------------------------------------------
+
+
+def _kind(x: float) -> str:
+    return "nan" if math.isnan(x) else ("inf" if x > 0 else "-inf")
+
+
+def _plain(x: Any) -> Any:
+    """numpy arrays and scalars as Python lists and numbers, tuples as lists, keys as strings."""
+    import numpy as np
+
+    if isinstance(x, np.ndarray):
+        return _plain(x.tolist())
+    if isinstance(x, np.generic):
+        return x.item()
+    if isinstance(x, Path):
+        return str(x)
+    if isinstance(x, Mapping):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_plain(v) for v in x]
+    return x
+
+
+def _array(x: list[Any], where: list[int], found: dict[str, list[list[int]]]) -> list[Any]:
+    """``x`` with its non-finite numbers (at any depth of nested lists) replaced by None, their
+    index paths collected in ``found``; dicts inside are made strict on their own."""
+    out: list[Any] = []
+    for i, v in enumerate(x):
+        if isinstance(v, float) and not math.isfinite(v):
+            found.setdefault(_kind(v), []).append([*where, i])
+            out.append(None)
+        elif isinstance(v, list):
+            out.append(_array(v, [*where, i], found))
+        elif isinstance(v, dict):
+            out.append(_object(v))
+        else:
+            out.append(v)
+    return out
+
+
+def _object(x: dict[str, Any]) -> dict[str, Any]:
+    """``x`` with each non-finite value (a number, or entries of an array) made None and the
+    sibling ``<key>_nonfinite`` placed right after it."""
+    out: dict[str, Any] = {}
+    for k, v in x.items():
+        if k in out:  # the sibling of an earlier key, already checked against this value
+            continue
+        reason: Any = None
+        if isinstance(v, float) and not math.isfinite(v):
+            out[k], reason = None, _kind(v)
+        elif isinstance(v, list):
+            found: dict[str, list[list[int]]] = {}
+            out[k] = _array(v, [], found)
+            reason = found or None
+        elif isinstance(v, dict):
+            out[k] = _object(v)
+        else:
+            out[k] = v
+        if reason is not None:
+            sibling = k + NONFINITE_SUFFIX
+            if sibling in x and x[sibling] != reason:
+                raise ValueError(f"cannot write {k!r} as strict JSON: the field {sibling!r} that would say what its "
+                                 f"non-finite values were already holds {x[sibling]!r}")
+            out[sibling] = reason
+    return out
+
+
+def strict_json(data: Any) -> Any:
+    """``data`` as plain Python that ``json.dumps(..., allow_nan=False)`` accepts: numpy arrays and
+    scalars become lists and numbers, tuples lists, paths strings, and every non-finite number
+    ``None`` with a sibling ``<key>_nonfinite`` field saying what it was (see the module docstring).
+    Applying it twice changes nothing.
+
+    Raises:
+        ValueError: for a non-finite number outside any object (nowhere to say what it was).
+    """
+    plain = _plain(data)
+    if isinstance(plain, dict):
+        return _object(plain)
+    wrapped = _object({"value": plain})
+    if "value" + NONFINITE_SUFFIX in wrapped:
+        raise ValueError(f"cannot write {plain!r} as strict JSON: a non-finite number outside an object has no "
+                         "field to say what it was; put it under a key")
+    return wrapped["value"]
+
+
+def dumps(data: Any, *, indent: int | None = 1) -> str:
+    """``data`` as strict JSON text (:func:`strict_json`, never ``NaN`` / ``Infinity``), newline-terminated."""
+    return json.dumps(strict_json(data), indent=indent, allow_nan=False) + "\n"
+
+
+def write_json(path: str | Path, data: Any, *, indent: int | None = 1) -> Path:
+    """Write ``data`` to ``path`` as strict JSON (:func:`dumps`), atomically; returns the path. The
+    text is built before the file is touched, so data that cannot be written leaves the old file."""
+    return atomic_write(path, dumps(data, indent=indent))
+
+
+# -- messages ------------------------------------------------------------------------------------------
+
+
+def say(console: Console, *parts: object, style: str | None = None) -> None:
+    """Print ``parts`` (joined by spaces) as plain text: no markup, no highlighting, so user text
+    (file names, target names, details) is shown exactly as given."""
+    from rich.text import Text
+
+    console.print(Text(" ".join(str(p) for p in parts), style=style or ""), soft_wrap=True)
+
+
+def wrote(console: Console, paths: str | Path | Sequence[str | Path]) -> None:
+    """Print ``wrote PATH`` for each path written, as plain text (see :func:`say`)."""
+    for p in [paths] if isinstance(paths, str | Path) else paths:
+        say(console, "wrote", p)

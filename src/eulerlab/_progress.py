@@ -7,7 +7,8 @@ from rich.progress import BarColumn, Progress, SpinnerColumn, TextColumn, TimeEl
 
 
 def progress_bar(console: Console) -> Progress:
-    """A transient rich progress bar: spinner, description, bar, count, elapsed time."""
-    return Progress(SpinnerColumn(), TextColumn("{task.description:<44}"), BarColumn(),
+    """A transient rich progress bar: spinner, description, bar, count, elapsed time. Descriptions
+    are plain text (they hold target and file names): never interpreted as markup."""
+    return Progress(SpinnerColumn(), TextColumn("{task.description:<44}", markup=False), BarColumn(),
                     TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(), console=console,
                     transient=True)

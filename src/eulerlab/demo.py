@@ -6,7 +6,8 @@
 2. fit: the notes' printed XZ matrix, and a noisy 100 Hz series whose pitch passes through +90 deg;
 3. explore: the emcee posterior of one noisy matrix 0.003 rad from the lock.
 
-The report (``index.html`` with the figures inlined, the PNGs and ``report.json``) goes to ``out``.
+The report (``index.html`` with the figures inlined, the PNGs and ``report.json``) goes to ``out``;
+its paths are checked before the demo starts, and every file is written atomically.
 """
 
 from __future__ import annotations
@@ -22,8 +23,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from . import ambiguity, compose, decompose
+from ._output import check_outputs, say
 from ._progress import progress_bar
 from .examples.notes_formula import XZ_MATRIX as NOTES_XZ_MATRIX
 from .html_report import HtmlReport
@@ -187,6 +190,9 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
         budget: seconds per convention for the scalar implementations.
     """
     console = console or Console()
+    # before any work: the report's files must be writable (figure names are checked as written)
+    check_outputs({"--out" if role == "page" else f"--out ({role})": p for role, p in HtmlReport.paths(
+        out, option="--out").items()})
     t0 = time.perf_counter()
     other_name = _other_library(other)
     plan: list[tuple[str, Sequence[str] | None]] = [(NOTES_TARGET, None), ("scipy", None)]
@@ -229,11 +235,11 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
         step("writing the report")
         result.index = page.write(out)
     for label, text in sections:
-        summary.add_row(label, text)
+        summary.add_row(Text(label), Text(text))
     console.print(summary)
     if other_name is None:
-        console.print(f"[yellow]none of {', '.join(OTHER_LIBRARIES)} is installed: checked the notes and scipy only "
-                      "(pip install 'eulerlab[thirdparty]')[/]", highlight=False)
+        say(console, f"none of {', '.join(OTHER_LIBRARIES)} is installed: checked the notes and scipy only "
+                     "(pip install 'eulerlab[thirdparty]')", style="yellow")
     result.seconds = time.perf_counter() - t0
-    console.print(f"report: {result.index.resolve()}  ({result.seconds:.0f} s)", highlight=False)
+    say(console, f"report: {result.index.resolve()}  ({result.seconds:.0f} s)")
     return result

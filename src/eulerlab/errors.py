@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["MissingLibrary", "ProtocolError", "RowErrors", "TargetError", "TargetFailure"]
+__all__ = ["MissingLibrary", "ProtocolError", "RowErrors", "TargetError", "TargetFailure", "TargetValueError"]
 
 
 class TargetError(ValueError):
@@ -26,6 +26,11 @@ class ProtocolError(RuntimeError):
 class TargetFailure(RuntimeError):
     """The implementation under test raised on a call made through its worker process; the
     message is the target's own exception text (type, message and where)."""
+
+
+class TargetValueError(ValueError):
+    """The isolated implementation raised ValueError (an acceptable answer to bad input); the
+    message is its own exception text."""
 
 
 class RowErrors(Exception):

@@ -2,7 +2,8 @@
 
 :class:`HtmlReport` collects sections and writes a directory with ``index.html`` (one file, the
 figures inlined as base64 PNG, readable from disk without a server), the same figures as PNG files
-and ``report.json`` with the data behind every section::
+and ``report.json`` with the data behind every section (for ``NAME.html``: ``NAME-<figure>.png`` and
+``NAME.data.json`` beside it; :meth:`HtmlReport.paths` lists them)::
 
     page = HtmlReport("eulerlab check scipy")
     page.add_check(report, profiles)       # table, failures with reproduction, lock-distance plot
@@ -16,7 +17,6 @@ from __future__ import annotations
 import base64
 import datetime
 import html
-import json
 import math
 import tempfile
 from collections.abc import Callable, Sequence
@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import __version__
-from .properties.results import json_safe
+from ._output import atomic_write_many, dumps, strict_json
 
 if TYPE_CHECKING:
     from .fitting.least_squares import FitResult
@@ -133,7 +133,12 @@ class HtmlReport:
 
     def add_figure(self, name: str, draw: Callable[[Path], object], caption: str = "") -> None:
         """A figure: ``draw(path)`` writes a PNG there (the eulerlab plotting functions do);
-        ``name`` is its file name in the report directory (without ``.png``)."""
+        ``name`` is its file name in the report directory (without ``.png``); a name already used
+        on this page gets ``-2``, ``-3``, ... so that no figure overwrites another."""
+        used = {fig.name for fig in self._figures}
+        base, k = name, 2
+        while name in used:
+            name, k = f"{base}-{k}", k + 1
         with tempfile.TemporaryDirectory() as tmp:
             path = Path(tmp) / f"{name}.png"
             draw(path)
@@ -146,8 +151,10 @@ class HtmlReport:
                           f'<figcaption>{_e(caption)}</figcaption></figure>')
 
     def add_data(self, key: str, value: Any) -> None:
-        """Data behind a section, written to ``report.json`` under ``key``."""
-        self._data[key] = json_safe(value)
+        """Data behind a section, written to the page's JSON (``report.json`` / ``NAME.data.json``)
+        under ``key``, as strict JSON (see :func:`eulerlab._output.strict_json`)."""
+        strict = strict_json({key: value})
+        self._data.update(strict)
 
     # -- eulerlab results ------------------------------------------------------------------------
 
@@ -217,8 +224,7 @@ class HtmlReport:
         if found:
             from .properties.plots import lock_profile_plot
 
-            slug = "".join(c if c.isalnum() else "-" for c in report.target).strip("-")
-            self.add_figure(f"lock-profile-{slug}", lambda path: lock_profile_plot(found, path),
+            self.add_figure(self.lock_profile_figure(report.target), lambda path: lock_profile_plot(found, path),
                             f"{report.target}: max |compose(decompose(R)) - R| (eulerlab's compose of its angles) for "
                             "rotations at exact distances from the lock, one panel per convention.")
         self.add_data(f"check {report.target}", {"report": report.to_json(),
@@ -250,7 +256,8 @@ class HtmlReport:
         self._body.append(f"<h3>{_e(title)}</h3>")
         self.add_table(header, rows, numeric=range(2, 2 + k))
         if len(angles) > max_rows:
-            self.add_text(f"first {max_rows} of {len(angles)} rows (all of them are in report.json)", note=True)
+            self.add_text(f"first {max_rows} of {len(angles)} rows (all of them are in the JSON beside this page)",
+                          note=True)
         self.add_data(f"fit {title}", {"seq": result.seq, "angles": angles, "stderr": stderr, "residual": residual,
                                        "sigma": sigma, "status": status, "locked": locked, "truth": truth})
 
@@ -302,22 +309,54 @@ class HtmlReport:
                 f'<h1>{_e(self.title)}</h1><p class="meta">{sub}eulerlab {_e(__version__)} &middot; {stamp}</p>'
                 f"<nav>{nav}</nav>" + "\n".join(self._body) + f"<script>{_SCRIPT}</script></body></html>\n")
 
-    def write(self, path: str | Path) -> Path:
-        """Write the page, its PNG figures and the JSON behind it; returns the page's path.
+    @staticmethod
+    def lock_profile_figure(target: str) -> str:
+        """The name :meth:`add_check` gives the lock-profile figure of ``target`` (for :meth:`paths`)."""
+        return "lock-profile-" + "".join(c if c.isalnum() else "-" for c in target).strip("-")
 
-        ``path`` is a directory (created if missing: ``index.html``, ``<figure>.png``,
-        ``report.json`` go in it) or a file ending in ``.html`` (``NAME.html``, ``NAME-<figure>.png``
-        and ``NAME.json`` go beside it).
+    @staticmethod
+    def paths(path: str | Path, figures: Sequence[str] = (), *, option: str = "HTML report path") -> dict[str, Path]:
+        """Where :meth:`write` puts each file for ``path``: ``{"page": ..., "data": ..., "figure NAME":
+        ...}`` (``figures`` are figure names without ``.png``). Commands hand these to
+        :func:`eulerlab._output.check_outputs` before the work starts.
+
+        ``path`` is a directory (``index.html``, ``report.json`` and ``<figure>.png`` go in it) or a
+        file ending in ``.html`` (``NAME.html``, ``NAME.data.json`` and ``NAME-<figure>.png`` go
+        beside it, so a ``--json NAME.json`` of the same run is kept).
+
+        Raises:
+            ValueError: ``path`` is an existing file that does not end in ``.html`` (the message
+                starts with ``option``).
         """
         target = Path(path)
         if target.suffix.lower() in (".html", ".htm"):
-            out, page, prefix, data = target.parent, target, f"{target.stem}-", target.with_suffix(".json")
+            out, prefix = target.parent, f"{target.stem}-"
+            files = {"page": target, "data": target.with_name(f"{target.stem}.data.json")}
         else:
-            out, page, prefix, data = target, target / "index.html", "", target / "report.json"
-        out.mkdir(parents=True, exist_ok=True)
+            if target.exists() and not target.is_dir():
+                raise ValueError(f"{option} {str(target)!r} is a file; expected a folder or a file name ending "
+                                 "in .html")
+            out, prefix = target, ""
+            files = {"page": target / "index.html", "data": target / "report.json"}
+        files.update({f"figure {name}": out / f"{prefix}{name}.png" for name in figures})
+        return files
+
+    def outputs(self, path: str | Path) -> list[Path]:
+        """Every file :meth:`write` would write for ``path``, the page first (see :meth:`paths`)."""
+        return list(self.paths(path, [fig.name for fig in self._figures]).values())
+
+    def write(self, path: str | Path) -> Path:
+        """Write the page, its PNG figures and the JSON behind it (strict JSON; see
+        :mod:`eulerlab._output`); returns the page's path. Where the files go: :meth:`paths`.
+
+        Everything is rendered before any file is touched, and all the files are renamed into place
+        only once every one of them is complete: a failure leaves the previous report as it was.
+        """
+        files = self.paths(path, [fig.name for fig in self._figures])
+        contents: dict[str | Path, str | bytes] = {}
         for fig in self._figures:
-            (out / f"{prefix}{fig.name}.png").write_bytes(fig.png)
-        with open(data, "w") as fh:
-            json.dump({"title": self.title, "eulerlab": __version__, **self._data}, fh, indent=1, allow_nan=False)
-        page.write_text(self.to_html(), encoding="utf-8")
-        return page
+            contents[files[f"figure {fig.name}"]] = fig.png
+        contents[files["data"]] = dumps({"title": self.title, "eulerlab": __version__, **self._data})
+        contents[files["page"]] = self.to_html()  # last: the page appears once what it refers to is there
+        atomic_write_many(contents)
+        return files["page"]

@@ -8,12 +8,9 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from ..conventions import SEQUENCES
+from ..errors import MissingLibrary
 
 EXTRA_HINT = "pip install 'eulerlab[thirdparty]'"
-
-
-class MissingLibrary(ValueError):
-    """The adapter's library is not installed (the message names the pip extra)."""
 
 
 def require(module: str, package: str) -> Any:

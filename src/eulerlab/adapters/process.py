@@ -28,14 +28,11 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import ProtocolError, RowErrors
 from ._base import BatchedAdapter
 
 __all__ = ["AdapterProcess", "ProcessAdapter", "ProtocolError", "cache_dir", "format_number", "format_numbers",
            "parse_response"]
-
-
-class ProtocolError(RuntimeError):
-    """The adapter process crashed, hung, or answered something that is not the protocol."""
 
 
 def cache_dir() -> Path:
@@ -205,8 +202,6 @@ class ProcessAdapter(BatchedAdapter):
         resp = self._process().request(line, self.timeout + self.per_row * n)
         values, errors = parse_response(resp, n, width_out)
         if any(errors):
-            from ..properties.target import RowErrors
-
             if n == 1:
                 raise ProtocolError(f"{self.name} raised: {errors[0]}")
             raise RowErrors(values, errors)  # the caller reshapes the (n, width) values

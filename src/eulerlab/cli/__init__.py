@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 
 from rich.console import Console
+from rich.text import Text
 
 from .. import __version__
 from . import _check, _explore, _fit
@@ -57,10 +58,11 @@ def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -
         message = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in message:
             message += f": {exc.filename}"
-        errors.print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+        # the message holds user text (file names, targets): print it as is, never as markup
+        errors.print(Text.assemble(("error:", "bold red"), " ", message), highlight=False, soft_wrap=True)
         return 2
     except KeyboardInterrupt:
-        errors.print("interrupted")
+        errors.print(Text("interrupted"))
         return 130
 
 

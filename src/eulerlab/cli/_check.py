@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from pathlib import Path
 
 from rich.console import Console
 
+from .._output import atomic_write, check_outputs, say, wrote
 from .._progress import progress_bar
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -42,14 +44,32 @@ def _steps(n_seqs: int) -> int:
     return n_seqs * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1)
 
 
+def _outputs(args: argparse.Namespace, figures: Sequence[str] = ()) -> dict[str, str | Path | None]:
+    """Every file the command will write, by option: ``--json``, ``--markdown`` and, for ``--html``,
+    the page, the JSON behind it and the ``figures``."""
+    from ..html_report import HtmlReport
+
+    outputs: dict[str, str | Path | None] = {"--json": args.json, "--markdown": args.markdown}
+    if getattr(args, "html", None):
+        for role, path in HtmlReport.paths(args.html, figures, option="--html").items():
+            outputs["--html" if role == "page" else f"--html ({'page data' if role == 'data' else role})"] = path
+    return outputs
+
+
 def check(args: argparse.Namespace, console: Console) -> int:
-    """``eulerlab check TARGET``: exit 1 when a property fails."""
+    """``eulerlab check TARGET``: exit 1 when a property fails. Every output path is checked
+    before the target is loaded (see :func:`eulerlab._output.check_outputs`)."""
     from ..properties import CheckOptions, load_target
     from ..properties import check as run_check
     from ..properties.report import render, to_markdown
     from ..properties.runner import default_seqs
 
+    check_outputs(_outputs(args), inputs={"TARGET": args.target})
     target = load_target(args.target, seq=args.seq)
+    if args.html:  # now the figure's name is known: check it too
+        from ..html_report import HtmlReport
+
+        check_outputs(_outputs(args, [HtmlReport.lock_profile_figure(target.name)]), inputs={"TARGET": args.target})
     if args.degrees:
         target.degrees = True
     seqs = default_seqs(target)
@@ -66,12 +86,9 @@ def check(args: argparse.Namespace, console: Console) -> int:
                 profiles.append(lock_profile(target, seq))
     render(report, console)
     if args.json:
-        report.write_json(args.json)
-        console.print(f"wrote {args.json}")
+        wrote(console, report.write_json(args.json))
     if args.markdown:
-        with open(args.markdown, "w") as fh:
-            fh.write(to_markdown(report))
-        console.print(f"wrote {args.markdown}")
+        wrote(console, atomic_write(args.markdown, to_markdown(report)))
     if args.html:
         from ..html_report import HtmlReport
 
@@ -79,15 +96,19 @@ def check(args: argparse.Namespace, console: Console) -> int:
         page.add_heading("Conformance")
         page.add_conformance([report])
         page.add_check(report, profiles)
-        console.print(f"wrote {page.write(args.html)}")
+        written = page.outputs(args.html)
+        page.write(args.html)
+        figures = f" and {len(written) - 2} figure(s)" if len(written) > 2 else ""
+        say(console, f"wrote {written[0]} (with {written[1]}{figures})")
     return report.exit_code
 
 
 def matrix(args: argparse.Namespace, console: Console) -> int:
-    """``eulerlab matrix``: every available adapter."""
+    """``eulerlab matrix``: every available adapter. Output paths are checked first."""
     from .. import adapters as registry
     from ..properties.matrix import run_matrix
 
+    check_outputs(_outputs(args))
     names = args.only or [n for n in registry.names() if n != "eulerlab"]
     with progress_bar(console) as bar:
         task = bar.add_task("matrix", total=len(names))
@@ -104,20 +125,18 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
         m = run_matrix(names, progress=progress)
         bar.update(task, completed=len(names))
     text = m.to_markdown()
-    console.print(text.split("## Failures")[0], highlight=False)
+    console.print(text.split("## Failures")[0], markup=False, highlight=False)
     if args.markdown:
-        with open(args.markdown, "w") as fh:
-            fh.write(text)
-        console.print(f"wrote {args.markdown}")
+        wrote(console, m.write_markdown(args.markdown))
     if args.json:
-        m.write_json(args.json)
-        console.print(f"wrote {args.json}")
+        wrote(console, m.write_json(args.json))
     return 0
 
 
 def adapters(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab adapters [list | build NAME ...]``."""
     from rich.table import Table
+    from rich.text import Text
 
     from .. import adapters as registry
     from ..adapters import native
@@ -134,9 +153,9 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
                 bar.update(task, description=f"building {name} ...")
                 try:
                     path = native.build(name)
-                    bar.console.print(f"{name}: built in {path}")
+                    say(bar.console, f"{name}: built in {path}")
                 except RuntimeError as exc:  # go on with the others; report at the end
-                    bar.console.print(f"[red]{exc}[/]", highlight=False)
+                    say(bar.console, exc, style="red")
                     failed += 1
                 bar.update(task, advance=1)
         return 1 if failed else 0
@@ -146,7 +165,7 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
     for name in registry.names():
         if name in native.NATIVE:
             a = native.NATIVE[name]
-            table.add_row(name, a.language, str(len(a.conventions)), native.status(name))
+            table.add_row(*map(Text, (name, a.language, str(len(a.conventions)), native.status(name))))
             continue
         try:
             obj = registry.load(name)
@@ -154,6 +173,6 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
         except registry.MissingLibrary as exc:
             obj, state = None, f"unavailable: {exc}"
         count = str(len(obj.conventions)) if obj is not None else "?"
-        table.add_row(name, "python", count, state)
+        table.add_row(*map(Text, (name, "python", count, state)))  # messages may hold [brackets]
     console.print(table)
     return 0

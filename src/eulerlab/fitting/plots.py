@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import ambiguity
+from .._output import save_figure
 from .posterior import PosteriorResult
 from .series import SeriesResult
 
@@ -54,10 +55,7 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
                             f"elongation {s['ridge']['elongation']:.3g}\nacceptance {post.acceptance:.2f}",
                     fontsize=9, va="center")
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=100)
 
 
 def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, title: str = "") -> Path:
@@ -75,10 +73,7 @@ def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, ti
     ax.set_title(title or f"{seq}: angles along a path past the lock", fontsize=10)
     ax.legend()
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=100)
 
 
 def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | None = None, title: str = "") -> Path:
@@ -116,7 +111,5 @@ def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | N
     axes[1].set_xlabel("t (s)" if series.timestamps is not None else "sample")
     fig.suptitle(title or f"{series.seq}: fitted series", fontsize=10)
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=100)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=100)
+

@@ -10,7 +10,8 @@ from typing import Any
 import numpy as np
 
 from .. import ambiguity, rotations, so3
-from .target import Target, _describe
+from ._rows import describe as _describe
+from .target import Target
 
 __all__ = ["Finding", "FIXED_PROPERTIES", "continuity", "input_kinds", "no_mutation", "non_finite",
            "non_rotation"]

@@ -3,12 +3,13 @@ each adapter offers, with the worst error and a link to each minimal counterexam
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
+from .._output import atomic_write, strict_json, write_json
 from .catalogue import FAMILIES
 from .results import CheckReport, PropertyResult
 from .runner import CheckOptions, check
@@ -38,16 +39,20 @@ class Matrix:
         return status, (max(errs) if errs else None), failed
 
     def to_json(self) -> dict[str, Any]:
-        """Every report and the adapters that could not run, as JSON-ready data."""
-        return {
+        """Every report and the adapters that could not run, as strict-JSON-ready data."""
+        return strict_json({
             "libraries": {name: rep.to_json() for name, rep in self.reports.items()},
             "unavailable": self.unavailable,
-        }
+        })
 
-    def write_json(self, path: str) -> None:
-        """Write :meth:`to_json` to ``path`` (strict JSON)."""
-        with open(path, "w") as fh:
-            json.dump(self.to_json(), fh, indent=1, allow_nan=False)
+    def write_json(self, path: str | Path) -> Path:
+        """Write :meth:`to_json` to ``path`` as strict JSON (non-finite numbers as ``None`` plus a
+        ``<key>_nonfinite`` field), atomically; returns the path."""
+        return write_json(path, self.to_json(), indent=1)
+
+    def write_markdown(self, path: str | Path) -> Path:
+        """Write :meth:`to_markdown` to ``path``, atomically; returns the path."""
+        return atomic_write(path, self.to_markdown())
 
     def to_markdown(self) -> str:
         """The table (library x family: pass / FAIL with the worst error, linked to the details)

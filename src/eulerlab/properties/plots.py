@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._output import save_figure
 from .profile import LockProfile
 
 __all__ = ["lock_profile_plot"]
@@ -68,7 +69,5 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
                      f"tolerance {tolerance:g}; dotted: precision target {precision:g}; crosses: raised or non-finite)")
     fig.suptitle(textwrap.fill(text, int(width * 14)), fontsize=9)
     fig.tight_layout()
-    out = Path(path)
-    fig.savefig(out, dpi=90)
-    plt.close(fig)
-    return out
+    return save_figure(fig, path, dpi=90)
+

@@ -48,7 +48,7 @@ class LockProfile:
         return float(np.max(self.error)) if self.error.size else 0.0
 
     def to_json(self) -> dict[str, Any]:
-        """Plain JSON-ready lists (inf written as the string ``"inf"``)."""
+        """Plain strict-JSON-ready lists (an inf error is ``null``, listed in ``error_nonfinite``)."""
         return json_safe({"target": self.target, "seq": self.seq, "distance": self.distance,
                           "error": self.error, "raised": self.raised})
 

@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
+from pathlib import Path
 
 from rich.console import Console, Group
-from rich.markup import escape
 from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
+from .._output import atomic_write
 from .catalogue import FAMILIES
 from .results import CheckReport, PropertyResult
 
-__all__ = ["render", "summary_rows", "to_markdown"]
+__all__ = ["render", "summary_rows", "to_markdown", "write_markdown"]
 
 _STYLE = {"pass": "green", "fail": "bold red", "skip": "dim"}
 
@@ -57,23 +58,24 @@ def _combine(statuses: list[str]) -> str:
 
 
 def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> None:
-    """Print the summary table, then each failure with its counterexample and reproduction."""
-    table = Table(title=f"eulerlab check {report.target}  ({len(report.seqs)} convention(s), "
-                        f"{report.seconds:.1f} s)")
+    """Print the summary table, then each failure with its counterexample and reproduction. User
+    text (the target's name, details, counterexamples, notes) is printed as is, never as markup."""
+    table = Table(title=Text(f"eulerlab check {report.target}  ({len(report.seqs)} convention(s), "
+                             f"{report.seconds:.1f} s)"))
     for col in ("family", "property", "convention", "status", "worst error"):
         table.add_column(col)
     for family, name, seqs, status, err in summary_rows(report):
-        table.add_row(family, name, seqs, Text(status, style=_STYLE[status]), err)
+        table.add_row(Text(family), Text(name), Text(seqs), Text(status, style=_STYLE[status]), Text(err))
     console.print(table)
     failed = report.failed
     for r in failed[:max_failures]:
         console.print(_failure_panel(r))
     if len(failed) > max_failures:
-        console.print(f"... and {len(failed) - max_failures} more failures (see --json for all)")
+        console.print(Text(f"... and {len(failed) - max_failures} more failures (see --json for all)"))
     for note in report.notes:
-        console.print(f"[yellow]{note}[/]", highlight=False)
-    verdict = "[bold red]FAIL[/]" if failed else "[bold green]PASS[/]"
-    console.print(f"{verdict}: {len(failed)} of {len(report.results)} property checks failed", highlight=False)
+        console.print(Text(note, style="yellow"), soft_wrap=True)
+    verdict = Text("FAIL", style="bold red") if failed else Text("PASS", style="bold green")
+    console.print(Text.assemble(verdict, f": {len(failed)} of {len(report.results)} property checks failed"))
 
 
 def _failure_panel(r: PropertyResult) -> Panel:
@@ -86,8 +88,7 @@ def _failure_panel(r: PropertyResult) -> Panel:
     if r.repro:
         parts.append(Text("reproduce:", style="bold"))
         parts.append(Text(r.repro, style="dim"))
-    return Panel(Group(*parts), title=f"[red]{r.family}[/] {escape(r.name)} {escape(f'[{r.seq}]')}",
-                 title_align="left")
+    return Panel(Group(*parts), title=Text.assemble((r.family, "red"), f" {r.name} [{r.seq}]"), title_align="left")
 
 
 def to_markdown(report: CheckReport) -> str:
@@ -108,3 +109,8 @@ def to_markdown(report: CheckReport) -> str:
         lines.append("")
     lines += [f"- {n}" for n in report.notes]
     return "\n".join(lines) + "\n"
+
+
+def write_markdown(report: CheckReport, path: str | Path) -> Path:
+    """Write :func:`to_markdown` to ``path``, atomically; returns the path."""
+    return atomic_write(path, to_markdown(report))

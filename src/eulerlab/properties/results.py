@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import json
-import math
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+
+from .._output import strict_json, write_json
 
 __all__ = ["CheckReport", "PropertyResult", "hexify"]
 
@@ -23,19 +24,11 @@ def hexify(x: Any) -> Any:
 
 
 def json_safe(x: Any) -> Any:
-    """Plain Python for ``json.dump(..., allow_nan=False)``: numpy arrays and scalars become lists
-    and numbers, NaN and infinities the strings ``"nan"``, ``"inf"``, ``"-inf"``."""
-    if isinstance(x, np.ndarray):
-        return json_safe(x.tolist())
-    if isinstance(x, np.generic):
-        return json_safe(x.item())
-    if isinstance(x, float) and not math.isfinite(x):
-        return str(x)
-    if isinstance(x, dict):
-        return {str(k): json_safe(v) for k, v in x.items()}
-    if isinstance(x, list | tuple):
-        return [json_safe(v) for v in x]
-    return x
+    """Plain Python for strict JSON (:func:`eulerlab._output.strict_json`): numpy arrays and scalars
+    become lists and numbers; a non-finite number becomes ``None`` with a sibling field
+    ``<key>_nonfinite`` saying what it was (``"nan"``, ``"inf"``, ``"-inf"``; for arrays, a map from
+    those to the index paths of the ``None`` entries)."""
+    return strict_json(x)
 
 
 def _plain(x: Any) -> Any:
@@ -75,7 +68,8 @@ class PropertyResult:
     seconds: float = 0.0
 
     def to_json(self) -> dict[str, Any]:
-        """A dict that ``json.dump`` writes as strict JSON: NaN and inf become "nan", "inf"."""
+        """A dict that ``json.dump(..., allow_nan=False)`` accepts: a non-finite ``max_error`` (or
+        counterexample entry) is ``None`` beside ``max_error_nonfinite`` (``"nan"``, ``"inf"``, ...)."""
         return json_safe(asdict(self))
 
 
@@ -104,22 +98,24 @@ class CheckReport:
         return {r.family for r in self.failed}
 
     def to_json(self) -> dict[str, Any]:
-        """The report as strict-JSON-ready data (NaN and inf as strings)."""
-        return {
+        """The report as strict-JSON-ready data (non-finite numbers as ``None`` plus a
+        ``<key>_nonfinite`` field saying what they were; see :mod:`eulerlab._output`)."""
+        return strict_json({
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
             "properties": [r.to_json() for r in self.results],
             "notes": self.notes,
             "seconds": self.seconds,
-        }
+        })
 
-    def write_json(self, path: str) -> None:
-        """Write :meth:`to_json` to ``path``."""
-        with open(path, "w") as fh:
-            json.dump(self.to_json(), fh, indent=2, allow_nan=False)
+    def write_json(self, path: str | Path) -> Path:
+        """Write :meth:`to_json` to ``path`` as strict JSON, atomically; returns the path."""
+        return write_json(path, self.to_json(), indent=2)
 
 
 def counterexample(inputs: Any, output: Any, error: float, **extra: Any) -> dict[str, Any]:
-    """The dictionary stored in :attr:`PropertyResult.counterexample`."""
+    """The dictionary stored in :attr:`PropertyResult.counterexample` (numbers as they are; a
+    non-finite ``error`` or ``output`` entry is written to JSON as ``None`` plus
+    ``error_nonfinite`` / ``output_nonfinite``)."""
     return {"input": _plain(inputs), "input_hex": hexify(inputs), "output": _plain(output),
-            "error": error if math.isfinite(error) else str(error), **extra}
+            "error": float(error), **extra}

@@ -41,6 +41,8 @@ class CheckOptions:
         min_samples: the least samples per case for scalar implementations.
         shrink_examples: Hypothesis examples per failing property when shrinking.
         seed: seed of the sweep (the report is reproducible for a given seed).
+        timeout: seconds one call of an isolated target may take before it counts as a hang
+            (plus 1 ms per row of its batch); None keeps the target's own (default 5 s).
     """
 
     sweep: int = 20_000
@@ -48,6 +50,7 @@ class CheckOptions:
     min_samples: int = 200
     shrink_examples: int = 150
     seed: int = 0
+    timeout: float | None = None
 
 
 def repro_snippet(target: Target, direction: str, x: np.ndarray) -> str:
@@ -99,7 +102,12 @@ def check(
     """Run the whole catalogue on an implementation, for each of ``seqs`` (default: the one it
     declares, or every convention a multi-convention adapter offers)."""
     opts = options or CheckOptions()
-    base = spec if isinstance(spec, Target) else load_target(spec)
+    if isinstance(spec, Target):
+        base = spec
+        if opts.timeout is not None and base.worker is not None:
+            base.worker.timeout = opts.timeout
+    else:
+        base = load_target(spec) if opts.timeout is None else load_target(spec, timeout=opts.timeout)
     if seqs is None:
         seqs = default_seqs(base)
     report = CheckReport(target=base.name, seqs=list(seqs))
@@ -116,8 +124,7 @@ def check(
 def default_seqs(target: Target) -> list[str]:
     """The conventions to check: every one a multi-convention adapter offers, unless a sequence
     was imposed (``--seq``), else the declared one."""
-    offered = getattr(target.obj, "conventions", None)
-    return list(offered) if offered and not target.seq_fixed else [target.seq]
+    return list(target.offered) if target.offered and not target.seq_fixed else [target.seq]
 
 
 def _notes_of(r: PropertyResult) -> list[str]:
@@ -242,7 +249,10 @@ def _shrink(target: Target, prop: Property, case: Case, worst: np.ndarray, worst
     if prop.name == "lock-split":
         return worst, worst_err
 
+    costly = _Costly(target)
+
     def fails(p: tuple[float, ...]) -> bool:
+        costly.check()
         e = _single_error(target, prop, case, p)
         return not e <= prop.threshold and not e > prop.upper
 
@@ -250,10 +260,31 @@ def _shrink(target: Target, prop: Property, case: Case, worst: np.ndarray, worst
                    phases=[Phase.generate, Phase.shrink], suppress_health_check=list(HealthCheck))
     try:
         found = find(case.strategy(target.conv), fails, settings=cfg)
-    except (NoSuchExample, Unsatisfiable, Flaky):  # Flaky: the implementation is not deterministic
+    except (NoSuchExample, Unsatisfiable, Flaky, _StopShrinking):  # Flaky: the implementation is not deterministic
         return worst, worst_err
     arr = np.asarray(found, dtype=float)
     return arr, _single_error(target, prop, case, found)
+
+
+class _StopShrinking(Exception):  # noqa: N818 - control flow
+    pass
+
+
+class _Costly:
+    """Stops shrinking on an isolated target that keeps crashing or hanging (each costs a fresh
+    worker or a timeout): the sweep's worst input is reported instead."""
+
+    def __init__(self, target: Target, limit: int = 2):
+        self.worker, self.limit = target.worker, limit
+        self.start = self._cost()
+
+    def _cost(self) -> int:
+        w = self.worker
+        return 0 if w is None else w.deaths + sum(s.hangs for s in w.stats.values())
+
+    def check(self) -> None:
+        if self._cost() - self.start >= self.limit:
+            raise _StopShrinking
 
 
 def _name_conventions(target: Target, results: list[PropertyResult], rng: np.random.Generator) -> None:

@@ -14,7 +14,6 @@ import importlib
 import importlib.util
 import sys
 import time
-import traceback
 import warnings
 import zlib
 from collections.abc import Callable, Iterator
@@ -25,22 +24,11 @@ from typing import Any
 import numpy as np
 
 from ..conventions import Convention, convention
+from ..errors import RowErrors, TargetError
+from ._rows import describe, numeric, run_rows
+from .worker import Worker
 
-__all__ = ["CallResult", "RowErrors", "Target", "TargetError", "load_target"]
-
-
-class RowErrors(Exception):
-    """Raised by a batched implementation that failed on some rows only: carries the values of
-    the others (NaN where failed) and one message or None per row, so nothing is re-run."""
-
-    def __init__(self, values: Any, errors: list[str | None]):
-        super().__init__(f"{sum(e is not None for e in errors)} of {len(errors)} rows failed")
-        self.values = values
-        self.errors = errors
-
-
-class TargetError(ValueError):
-    """The target cannot be loaded or does not look like an Euler implementation (exit status 2)."""
+__all__ = ["CallResult", "RowErrors", "Target", "TargetError", "describe_target", "load_target"]
 
 
 @dataclass
@@ -58,7 +46,20 @@ class CallResult:
         return np.array([e is not None for e in self.errors], dtype=bool)
 
 
-@dataclass
+class _RemoteFunction:
+    """``compose`` or ``decompose`` of an isolated target, callable as the original (raw)."""
+
+    def __init__(self, worker: Worker, which: str, seq: str):
+        self.worker, self.which, self.seq = worker, which, seq
+
+    def __call__(self, arg: Any) -> np.ndarray:
+        return self.worker.raw(self.which, self.seq, arg)
+
+    def __repr__(self) -> str:
+        return f"<{self.which} of {self.worker.spec!r} in its worker process>"
+
+
+@dataclass(kw_only=True)
 class Target:
     """A loaded implementation under test.
 
@@ -66,9 +67,14 @@ class Target:
         name: how the user named it (the spec), used in reports and reproduction snippets.
         conv: the convention it declares (or that ``--seq`` imposed).
         compose_fn / decompose_fn: the callables, or None when missing (those properties skip).
+            For an isolated target they forward to its worker process.
         degrees: angles in degrees.
         batched: takes whole arrays.
         ranges: declared output ranges (radians) or None for the canonical box.
+        seq_fixed: the sequence was imposed (``--seq``).
+        offered: the conventions a multi-convention adapter offers (None: just ``conv``).
+        worker: the worker process an isolated target runs in (None: in this process).
+        obj: the implementation object itself (in-process targets only).
     """
 
     name: str
@@ -79,7 +85,9 @@ class Target:
     batched: bool = False
     ranges: tuple[tuple[float, float], ...] | None = None
     seq_fixed: bool = False
+    offered: tuple[str, ...] | None = None
     notes: list[str] = field(default_factory=list)
+    worker: Worker | None = None
     obj: Any = None
 
     @property
@@ -87,12 +95,27 @@ class Target:
         """The convention's sequence string."""
         return self.conv.seq
 
+    @property
+    def isolated(self) -> bool:
+        """True when the implementation runs in a worker process."""
+        return self.worker is not None
+
     def for_seq(self, seq: str) -> Target:
         """The same implementation declared for another sequence (for multi-convention adapters)."""
-        if getattr(self.obj, "for_seq", None) is not None:
+        if self.worker is not None and self.offered is not None:
+            return _from_info(self.worker.describe(seq), self.name, self.worker)
+        if self.worker is None and getattr(self.obj, "for_seq", None) is not None:
             return _from_object(self.obj.for_seq(seq), self.name, seq)
-        return Target(self.name, convention(seq), self.compose_fn, self.decompose_fn, self.degrees,
-                      self.batched, self.ranges, True, list(self.notes), self.obj)
+        conv = convention(seq)
+        return Target(name=self.name, conv=conv, compose_fn=self._function("compose", conv.seq, self.compose_fn),
+                      decompose_fn=self._function("decompose", conv.seq, self.decompose_fn), degrees=self.degrees,
+                      batched=self.batched, ranges=self.ranges, seq_fixed=True, offered=self.offered,
+                      notes=list(self.notes), worker=self.worker, obj=self.obj)
+
+    def _function(self, which: str, seq: str, fn: Callable[..., Any] | None) -> Callable[..., Any] | None:
+        if fn is None or self.worker is None:
+            return fn
+        return _RemoteFunction(self.worker, which, seq)
 
     # -- calls -----------------------------------------------------------------------------
 
@@ -101,53 +124,51 @@ class Target:
         if self.compose_fn is None:
             raise TargetError(f"{self.name} has no compose")
         arg = np.degrees(angles) if self.degrees else angles
-        return self._call(self.compose_fn, arg, (3, 3), lambda out: out)
+        return self._call("compose", self.compose_fn, arg, (3, 3), lambda out: out)
 
     def decompose(self, matrices: np.ndarray) -> CallResult:
         """(n, 3, 3) -> (n, k) radians via the implementation."""
         if self.decompose_fn is None:
             raise TargetError(f"{self.name} has no decompose")
         conv = np.radians if self.degrees else (lambda out: out)
-        return self._call(self.decompose_fn, matrices, (self.conv.n_axes,), conv)
+        return self._call("decompose", self.decompose_fn, matrices, (self.conv.n_axes,), conv)
 
-    def _call(self, fn: Callable[..., Any], inputs: np.ndarray, tail: tuple[int, ...],
+    def _call(self, which: str, fn: Callable[..., Any], inputs: np.ndarray, tail: tuple[int, ...],
               post: Callable[[np.ndarray], np.ndarray]) -> CallResult:
-        with _quiet():
-            return self._call_rows(fn, inputs, tail, post)
-
-    def _call_rows(self, fn: Callable[..., Any], inputs: np.ndarray, tail: tuple[int, ...],
-                   post: Callable[[np.ndarray], np.ndarray]) -> CallResult:
-        n = inputs.shape[0]
-        values = np.full((n, *tail), np.nan)
-        errors: list[str | None] = [None] * n
         t0 = time.perf_counter()
-        if self.batched and n:
-            try:
-                out = np.asarray(fn(inputs.copy()), dtype=float)
-                if out.shape != (n, *tail):
-                    raise ValueError(f"returned shape {out.shape}, expected {(n, *tail)}")
-                return CallResult(post(out), errors, time.perf_counter() - t0)
-            except RowErrors as partial:
-                out = np.asarray(partial.values, dtype=float).reshape(n, *tail)
-                return CallResult(post(out), list(partial.errors), time.perf_counter() - t0)
-            except Exception:  # noqa: BLE001 - isolate the bad rows one by one below
-                pass
-        for i in range(n):
-            try:
-                arg = inputs[i : i + 1].copy() if self.batched else inputs[i].copy()
-                out = np.asarray(fn(arg), dtype=float).reshape(tail)
-                values[i] = post(out)
-            except Exception as exc:  # noqa: BLE001 - any exception is a finding
-                errors[i] = _describe(exc)
+        inputs = np.asarray(inputs, dtype=float)
+        if self.worker is not None:
+            values, errors = self.worker.call(which, self.seq, inputs, tail)
+        else:
+            values = np.full((inputs.shape[0], *tail), np.nan)
+            errors = [None] * inputs.shape[0]
+
+            def on_error(i: int, text: str, exc: BaseException) -> None:
+                errors[i] = text
+
+            with _quiet():
+                run_rows(fn, inputs, tail, batched=self.batched, values=values, on_error=on_error,
+                         catch=(Exception, SystemExit))
+        with np.errstate(all="ignore"):
+            values = post(values)
         return CallResult(values, errors, time.perf_counter() - t0)
 
-    def call_raw(self, which: str, arg: Any) -> Any:
-        """Call compose/decompose on ``arg`` exactly as given (for robustness properties)."""
+    def call_raw(self, which: str, arg: Any) -> np.ndarray:
+        """Call compose/decompose on ``arg`` exactly as given (for robustness properties): the
+        answer as a numeric array in its own dtype. The implementation's exceptions propagate
+        (isolated: its ValueError as ValueError, others as TargetFailure, a crash or hang as
+        ProtocolError); an answer that is not numbers raises ValueError saying what came back."""
         fn = self.compose_fn if which == "compose" else self.decompose_fn
         if fn is None:
             raise TargetError(f"{self.name} has no {which}")
+        if self.worker is not None:
+            return self.worker.raw(which, self.seq, arg)
         with _quiet():
-            return fn(arg)
+            try:
+                out = fn(arg)
+            except SystemExit as exc:  # the target's, not ours: a finding
+                raise RuntimeError(f"the implementation called sys.exit({exc.code!r})") from None
+        return numeric(out, cast=False)
 
 
 @contextlib.contextmanager
@@ -158,10 +179,20 @@ def _quiet() -> Iterator[None]:
         yield
 
 
-def _describe(exc: BaseException) -> str:
-    frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-    where = f" ({Path(frame.filename).name}:{frame.lineno})" if frame else ""
-    return f"{type(exc).__name__}: {exc}{where}"
+def describe_target(target: Target) -> dict[str, Any]:
+    """What a worker reports about the target it loaded (plain data)."""
+    return {"seq": target.seq, "compose": target.compose_fn is not None, "decompose": target.decompose_fn is not None,
+            "degrees": target.degrees, "batched": target.batched, "ranges": target.ranges,
+            "seq_fixed": target.seq_fixed, "offered": target.offered}
+
+
+def _from_info(info: dict[str, Any], name: str, worker: Worker) -> Target:
+    seq = info["seq"]
+    return Target(name=name, conv=convention(seq),
+                  compose_fn=_RemoteFunction(worker, "compose", seq) if info["compose"] else None,
+                  decompose_fn=_RemoteFunction(worker, "decompose", seq) if info["decompose"] else None,
+                  degrees=info["degrees"], batched=info["batched"], ranges=info["ranges"],
+                  seq_fixed=info["seq_fixed"], offered=info["offered"], worker=worker)
 
 
 def _from_object(obj: Any, name: str, seq: str | None) -> Target:
@@ -187,12 +218,14 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
         ranges = tuple((float(lo), float(hi)) for lo, hi in ranges)
         if len(ranges) != conv.n_axes:
             raise TargetError(f"{name!r} declares {len(ranges)} ranges for {conv.n_axes} angles")
+    offered = getattr(obj, "conventions", None)
     return Target(
         name=name, conv=conv,
         compose_fn=compose_fn if callable(compose_fn) else None,
         decompose_fn=decompose_fn if callable(decompose_fn) and not getattr(obj, "compose_only", False) else None,
         degrees=bool(getattr(obj, "degrees", False)), batched=bool(getattr(obj, "batched", False)),
         ranges=ranges, seq_fixed=seq is not None, obj=obj,
+        offered=tuple(str(c) for c in offered) if offered and callable(getattr(obj, "for_seq", None)) else None,
     )
 
 
@@ -221,12 +254,18 @@ def _import_file(path: Path) -> Any:
     except TargetError:
         raise
     except Exception as exc:  # noqa: BLE001 - report the user's import error as a usage error
-        raise TargetError(f"importing {str(path)!r} failed: {_describe(exc)}") from None
+        raise TargetError(f"importing {str(path)!r} failed: {describe(exc)}") from None
 
 
-def load_target(spec: str | Any, seq: str | None = None) -> Target:
+def load_target(spec: str | Any, seq: str | None = None, *, isolate: bool = True, timeout: float = 5.0) -> Target:
     """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
     built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), or an object.
+
+    A target named by a string is imported and run in a worker process of its own (see
+    :mod:`eulerlab.properties.worker`) unless ``isolate`` is False; ``timeout`` is then the
+    seconds one call may take before it counts as a hang (plus 1 ms per row of a batch). An
+    object is called in this process. The adapters for other languages are isolated already
+    (each library runs in its own process).
 
     Raises:
         TargetError: naming the spec and what was expected.
@@ -234,6 +273,11 @@ def load_target(spec: str | Any, seq: str | None = None) -> Target:
     if not isinstance(spec, str):
         return _from_object(spec, getattr(spec, "__name__", repr(spec)), seq)
     from .. import adapters
+    from ..adapters.native import NATIVE
+
+    if isolate and spec not in NATIVE:
+        worker = Worker(spec, seq, timeout=timeout)
+        return _from_info(worker.info, spec, worker)
 
     if spec in adapters.names():
         try:

@@ -1,0 +1,63 @@
+"""What isolation costs: the same implementations called in this process and in their worker
+process (``load_target(spec, isolate=False)`` vs the default), side by side in one run.
+
+Per target: one batch call of 20,000 matrices (decompose) and 20,000 angle triples (compose),
+best of 5, and a whole ``check`` of one convention; the findings must be the same both ways.
+Run: ``make bench-isolation`` (or ``python benchmarks/bench_isolation.py``).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from eulerlab import so3
+from eulerlab.properties import CheckOptions, check, load_target
+
+ROOT = Path(__file__).resolve().parent.parent
+TARGETS = [("eulerlab", "ZYX"), ("scipy", "ZYX"), (str(ROOT / "tests/corpus/correct_zxz_batched.py"), None),
+           (str(ROOT / "tests/corpus/correct_zyx_scalar.py"), None)]
+
+
+def _best(fn, repeat: int = 5) -> float:  # type: ignore[no-untyped-def]
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return float(best)
+
+
+def main() -> None:
+    m = so3.random_rotations(20_000, seed=0)
+    a = np.random.default_rng(0).uniform(-1.5, 1.5, (20_000, 3))
+    print(f"{'target':<28} {'call':<10} {'in-process':>12} {'isolated':>12} {'ratio':>7}")
+    for spec, seq in TARGETS:
+        label = Path(spec).name if "/" in spec else f"{spec}:{seq}"
+        t0 = time.perf_counter()
+        isolated = load_target(spec, seq=seq)
+        start = time.perf_counter() - t0
+        local = load_target(spec, seq=seq, isolate=False)
+        n = 20_000 if local.batched else 2_000
+        for which, x in (("decompose", m[:n]), ("compose", a[:n])):
+            t_local = _best(lambda: getattr(local, which)(x))  # noqa: B023
+            t_iso = _best(lambda: getattr(isolated, which)(x))  # noqa: B023
+            print(f"{label:<28} {which + f' {n}':<10} {t_local * 1e3:10.2f}ms {t_iso * 1e3:10.2f}ms "
+                  f"{t_iso / t_local:6.2f}x")
+        opts = CheckOptions(sweep=20_000, budget=4.0)
+        t0 = time.perf_counter()
+        r_local = check(local, options=opts)
+        t_local = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        r_iso = check(isolated, options=opts)
+        t_iso = time.perf_counter() - t0
+        same = [(r.name, r.status) for r in r_local.results] == [(r.name, r.status) for r in r_iso.results]
+        print(f"{label:<28} {'check':<10} {t_local:11.2f}s {t_iso:11.2f}s {t_iso / t_local:6.2f}x  "
+              f"(worker start {start:.2f} s; same findings: {same})")
+        isolated.worker.close()  # type: ignore[union-attr]
+
+
+if __name__ == "__main__":
+    main()

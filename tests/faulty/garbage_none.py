@@ -1,0 +1,7 @@
+"""decompose answers None (a forgotten return)."""
+
+convention = "ZYX"
+
+
+def decompose(matrix):
+    return None
