@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior accuracy lint clean
+.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,12 @@ bench-fit: $(STAMP)
 
 bench-posterior: $(STAMP)
 	$(PY) benchmarks/bench_posterior.py
+
+bench-cli: $(STAMP)
+	$(PY) benchmarks/bench_cli.py
+
+bench-isolation: $(STAMP)
+	$(PY) benchmarks/bench_isolation.py
 
 bench-suites: $(STAMP)
 	$(PY) benchmarks/bench_suites.py

@@ -31,9 +31,9 @@ def test_npy_csv_json_round_trip(tmp_path: Path, mats: np.ndarray) -> None:
 
 @pytest.mark.parametrize("name, text, fragment", [
     ("a.csv", "1,2,3\n", "line 1: 3 columns"),
-    ("b.csv", ",".join(["1"] * 9) + "\n" + ",".join(["x"] * 9) + "\n", "line 2: not a number"),
+    ("b.csv", ",".join(["1"] * 9) + "\n" + ",".join(["x"] * 9) + "\n", "line 2, column 1: 'x' is not a number"),
     ("c.json", "[[1, 2]]", "matrix 0 has shape"),
-    ("d.json", "[[1, 2,", "line 1: invalid JSON"),
+    ("d.json", "[[1, 2,", "line 1, column 8: invalid JSON"),
     ("e.txt.bin", "", "unknown file type"),
 ], ids=["csv-columns", "csv-text", "json-shape", "json-syntax", "suffix"])
 def test_malformed_files_name_the_line(tmp_path: Path, name: str, text: str, fragment: str) -> None:

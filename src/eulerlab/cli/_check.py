@@ -21,6 +21,9 @@ def add_commands(command: Command) -> None:
     p.add_argument("--seq", help="the convention to check (default: the declared one, or all an adapter offers)")
     p.add_argument("--degrees", action="store_true", help="the implementation takes and returns degrees")
     p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
+    p.add_argument("--timeout", type=float, default=5.0,
+                   help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
+                        "per row of a batch (default 5)")
     p.add_argument("--json", metavar="PATH", help="write the results as JSON")
     p.add_argument("--markdown", metavar="PATH", help="write the results as a Markdown table")
     p.add_argument("--html", metavar="PATH", help="write an HTML report (a directory, or a file ending in .html) "
@@ -65,7 +68,9 @@ def check(args: argparse.Namespace, console: Console) -> int:
     from ..properties.runner import default_seqs
 
     check_outputs(_outputs(args), inputs={"TARGET": args.target})
-    target = load_target(args.target, seq=args.seq)
+    if not args.timeout > 0:
+        raise ValueError(f"--timeout must be a positive number of seconds, got {args.timeout!r}")
+    target = load_target(args.target, seq=args.seq, timeout=args.timeout)
     if args.html:  # now the figure's name is known: check it too
         from ..html_report import HtmlReport
 

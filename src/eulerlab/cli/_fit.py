@@ -1,22 +1,47 @@
-"""``eulerlab fit`` and ``eulerlab posterior``: angles from measured matrices."""
+"""``eulerlab fit`` and ``eulerlab posterior``: angles from measured matrices.
+
+``fit`` streams: it reads the file in chunks of :data:`CHUNK` rows (:class:`~eulerlab.fitting.io.MatrixReader`),
+fits each chunk, writes its rows to the ``--json`` file at once and keeps only what the table and the
+summary need (the first rows, the rows with the largest residuals, the first flagged rows, counts).
+Memory is bounded by a chunk, not by the file (CSV and .npy; JSON files are parsed whole).
+"""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import heapq
 import json
 import math
 from collections.abc import Callable
+from dataclasses import fields
+from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 from rich.console import Console
+from rich.text import Text
 
+from .._output import atomic_path, check_outputs, say, strict_json, write_json, wrote
 from .._progress import progress_bar
 from ..conventions import convention
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
-#: Rows fitted per progress step (a multiple of the fit's size classes: compiled once).
-CHUNK = 4096
+#: Rows read and fitted at a time: 2**14 is one of the fit's size classes (no padding), and the
+#: last, shorter chunk of a long file is padded to it, so the solver is compiled once per run.
+CHUNK = 16384
+#: ``--table auto``: every row up to this many rows ...
+TABLE_ALL_UP_TO = 200
+#: ... and past that the first, the worst and the first flagged rows, this many of each.
+TABLE_KEEP = 20
+#: Row numbers listed per reason in the summary.
+SUMMARY_ROWS = 5
+
+_TABLE_HELP = ("which rows to show: 'auto' (default: every row up to 200 rows; past that the first 20, the 20 "
+               "with the largest residuals and the first 20 flagged, then a summary), N (the first N, the N worst "
+               "and the first N flagged), 'all' (every row, printed as plain text while fitting) or 'none' "
+               "(the summary only). --json always gets every row")
 
 
 def add_commands(command: Command) -> None:
@@ -26,7 +51,8 @@ def add_commands(command: Command) -> None:
     p.add_argument("--seq", required=True, help="the convention of the angles (e.g. ZYX, xyz, XZ)")
     p.add_argument("--sigma", type=float, help="entry noise (default: estimated per matrix from the residual)")
     p.add_argument("--degrees", action="store_true", help="print degrees")
-    p.add_argument("--json", metavar="PATH", help="write the results as JSON")
+    p.add_argument("--json", metavar="PATH", help="write every row as JSON (strict: null, never NaN)")
+    p.add_argument("--table", type=_table_option, default="auto", metavar="{auto,all,none,N}", help=_TABLE_HELP)
     p.set_defaults(func=fit)
     p = command("posterior", "sample the posterior of the angles of one measured matrix (emcee)")
     p.add_argument("file", help="matrices (.npy, .csv, .json); --row picks one")
@@ -40,67 +66,297 @@ def add_commands(command: Command) -> None:
     p.set_defaults(func=posterior)
 
 
+def _table_option(text: str) -> str | int:
+    """``--table``: 'auto', 'all', 'none' or a non-negative integer."""
+    if text in ("auto", "all", "none"):
+        return text
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected auto, all, none or a row count, got {text!r}")
+    return n
+
+
+def _check_sigma(sigma: float | None) -> None:
+    if sigma is not None and not (math.isfinite(sigma) and sigma > 0):
+        raise ValueError(f"--sigma must be a positive finite number, got {sigma!r}")
+
+
+# ------------------------------------------------------------------------------------------ fit
+class _Rows:
+    """What the table and the summary keep of a streamed fit: counts, the first rows, the rows with
+    the largest residuals and the first flagged rows (display cells only), never the whole file."""
+
+    def __init__(self, first: int, keep: int, scale: float, degrees: bool):
+        self.first_limit, self.keep, self.scale, self.degrees = first, keep, scale, degrees
+        self.n = self.ok = self.locked = self.unconverged = 0
+        self.reasons: dict[str, list[Any]] = {}  # reason -> [count, first row numbers]
+        self.unconverged_rows: list[int] = []
+        self.first: dict[int, list[str]] = {}
+        self.flagged: dict[int, list[str]] = {}
+        self.worst: list[tuple[float, int, list[str]]] = []  # a min-heap of (residual, row, cells)
+        self.residual_sum = 0.0
+        self.residual_max = (-math.inf, -1)
+        self.has_t = False
+
+    def cells(self, res: Any, j: int, row: int, stamps: np.ndarray | None) -> list[str]:
+        """The table's cells of row ``j`` of the chunk's fit ``res`` (file row ``row``)."""
+        ok = res.status[j] == "ok"
+        s = self.scale
+        angles = [f"{a * s:+.4f} +- {e * s:.2g}" if ok else "" for a, e in zip(res.angles[j], res.stderr[j])]
+        near = ok and res.kappa.size and res.locked[j]
+        lock = f"near lock: {res.identifiable(j, degrees=self.degrees)}" if near else ""
+        t = [f"{stamps[j]:g}"] if stamps is not None else []
+        return [str(row), *t, str(res.status[j]), *angles, f"{res.residual[j]:.2g}" if ok else "", lock]
+
+    def add(self, res: Any, start: int, stamps: np.ndarray | None) -> None:
+        """Count the chunk's fit ``res`` (rows ``start``...) and keep the rows the table may show."""
+        k = len(res.status)
+        self.has_t = stamps is not None
+        ok = res.status == "ok"
+        self.n += k
+        self.ok += int(ok.sum())
+        self.locked += int((res.locked & ok).sum())
+        bad = np.flatnonzero(ok & ~res.converged)
+        self.unconverged += len(bad)
+        self.unconverged_rows += [start + int(j) for j in bad[: SUMMARY_ROWS - len(self.unconverged_rows)]]
+        for f in np.flatnonzero(~ok).tolist():
+            entry = self.reasons.setdefault(str(res.status[f]), [0, []])
+            entry[0] += 1
+            if len(entry[1]) < SUMMARY_ROWS:
+                entry[1].append(start + f)
+            if len(self.flagged) < self.keep:
+                self.flagged[start + f] = self.cells(res, f, start + f, stamps)
+        for i in range(min(k, max(0, self.first_limit - start))):
+            self.first[start + i] = self.cells(res, i, start + i, stamps)
+        resid = np.where(ok, res.residual, -np.inf)
+        if self.ok:
+            self.residual_sum += float(np.sum(res.residual[ok]))
+            big = int(np.argmax(resid))
+            if resid[big] > self.residual_max[0]:
+                self.residual_max = (float(resid[big]), start + big)
+        if self.keep and ok.any():
+            top = np.argsort(resid)[::-1][: self.keep]
+            for j in top:
+                if not ok[j]:
+                    break
+                item = (float(resid[j]), start + int(j), self.cells(res, int(j), start + int(j), stamps))
+                if len(self.worst) < self.keep:
+                    heapq.heappush(self.worst, item)
+                elif item[0] > self.worst[0][0]:
+                    heapq.heapreplace(self.worst, item)
+                else:
+                    break
+
+    def summary(self, reader: Any) -> list[str]:
+        """The lines printed after the table: what was read, fitted, flagged and why."""
+        lines = [reader.describe()]
+        flagged = self.n - self.ok
+        text = f"fitted {self.ok}, flagged {flagged}"
+        if self.reasons:
+            text += ": " + "; ".join(f"{reason} {count} ({_rows(rows, count)})"
+                                     for reason, (count, rows) in self.reasons.items())
+        lines.append(text)
+        if self.ok:
+            mean = self.residual_sum / self.ok
+            lines.append(f"residual: mean {mean:.2g}, max {self.residual_max[0]:.2g} (row {self.residual_max[1]}); "
+                         f"{self.locked} near the lock; {self.unconverged} not converged"
+                         + (f" ({_rows(self.unconverged_rows, self.unconverged)})" if self.unconverged else ""))
+        return lines
+
+
+def _rows(rows: list[int], count: int) -> str:
+    text = ", ".join(map(str, rows))
+    return f"row{'s' if count > 1 else ''} {text}{', ...' if count > len(rows) else ''}"
+
+
+def _columns(k: int, has_t: bool) -> list[str]:
+    return ["row", *(["t"] if has_t else []), "status", *(f"a{j + 1}" for j in range(k)), "residual", "lock"]
+
+
+def _head(res: Any, n: int) -> Any:
+    """The first ``n`` rows of a batched FitResult (drops the rows a padded chunk added)."""
+    for f in fields(res):
+        value = getattr(res, f.name)
+        if isinstance(value, np.ndarray) and value.ndim and len(value) > n:
+            setattr(res, f.name, value[:n])
+    return res
+
+
+def _json_rows(res: Any, start: int, lines: np.ndarray | None, stamps: np.ndarray | None,
+               scale: float) -> list[str]:
+    """One strict-JSON object per row of the chunk's fit ``res``: rows that were not fitted have
+    null angles (``status`` says why); a non-finite value of a fitted row (an infinite standard
+    error at the lock) is null with a ``<key>_nonfinite`` sibling (:func:`eulerlab._output.strict_json`)."""
+    encode = json.JSONEncoder(allow_nan=False, separators=(", ", ": ")).encode
+    ok = res.status == "ok"
+    angles = (res.angles * scale).tolist()
+    stderr = (res.stderr * scale).tolist()
+    residual = res.residual.tolist()
+    finite = ok & np.isfinite(res.angles).all(axis=1) & np.isfinite(res.stderr).all(axis=1) & np.isfinite(res.residual)
+    locked, converged, status = res.locked.tolist(), res.converged.tolist(), res.status.tolist()
+    line = lines.tolist() if lines is not None else None
+    t = stamps.tolist() if stamps is not None else None
+    fast = finite & ~res.locked
+    if stamps is not None:
+        fast &= np.isfinite(stamps)
+    out = []
+    for j in range(len(status)):
+        if fast[j]:  # the common row, formatted directly (repr of a finite float is a JSON number)
+            head = f'{{"row": {start + j}' + (f', "line": {line[j]}' if line is not None else "") + (
+                f', "t": {t[j]!r}' if t is not None else "")
+            out.append(f'{head}, "status": "ok", "angles": [{", ".join(map(repr, angles[j]))}], "stderr": '
+                       f'[{", ".join(map(repr, stderr[j]))}], "residual": {residual[j]!r}, "locked": false, '
+                       f'"converged": {"true" if converged[j] else "false"}}}')
+            continue
+        row: dict[str, Any] = {"row": start + j}
+        if line is not None:
+            row["line"] = line[j]
+        if t is not None:
+            row["t"] = t[j]
+        row["status"] = status[j]
+        if ok[j]:
+            row.update(angles=angles[j], stderr=stderr[j], residual=residual[j])
+        else:
+            row.update(angles=None, stderr=None, residual=None)
+        row.update(locked=locked[j], converged=converged[j])
+        if locked[j] and res.kappa.size:
+            row["identifiable"] = res.identifiable(j, degrees=scale != 1.0)
+        out.append(encode(strict_json(row)))
+    return out
+
+
 def fit(args: argparse.Namespace, console: Console) -> int:
-    """``eulerlab fit FILE --seq SEQ``: a table of angles +- standard errors per row."""
-    from rich.table import Table
-
+    """``eulerlab fit FILE --seq SEQ``: a table of angles +- standard errors per row, a summary,
+    and every row in ``--json``."""
     from ..fitting import fit as run_fit
-    from ..fitting.io import read_matrices
-    from ..fitting.least_squares import FitResult, concatenate
+    from ..fitting.io import MatrixReader
 
-    seq = convention(args.seq).seq  # a bad sequence is reported before any work starts
-    matrices, stamps = read_matrices(args.file)
-    parts: list[FitResult] = []
-    with progress_bar(console) as bar:
-        task = bar.add_task(f"fitting {len(matrices)} matrices", total=len(matrices))
-        for start in range(0, len(matrices), CHUNK):
-            chunk = matrices[start : start + CHUNK]
-            parts.append(run_fit(chunk, seq, sigma=args.sigma))
-            bar.update(task, advance=len(chunk))
-    res = concatenate(parts)
+    seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
+    _check_sigma(args.sigma)
+    check_outputs({"--json": args.json}, inputs={"FILE": args.file})
+    reader = MatrixReader(args.file, chunk=CHUNK)
     unit = "deg" if args.degrees else "rad"
     scale = 180 / math.pi if args.degrees else 1.0
-    k = res.angles.shape[1]
-    table = Table(title=f"eulerlab fit {args.file} --seq {res.seq} ({unit}, +- one standard error)")
-    for col in ("row", *(["t"] if stamps is not None else []), "status", *(f"a{j + 1}" for j in range(k)),
-                "residual", "lock"):
-        table.add_column(col, justify="right" if col.startswith("a") else "left")
-    rows = []
-    for i in range(len(matrices)):
-        ok = res.status[i] == "ok"
-        angles = [f"{a * scale:+.4f} +- {e * scale:.2g}" if ok else "" for a, e in zip(res.angles[i], res.stderr[i])]
-        near = ok and res.kappa.size and res.locked[i]
-        lock = f"near lock: {res.identifiable(i, degrees=args.degrees)}" if near else ""
-        table.add_row(str(i), *([f"{stamps[i]:g}"] if stamps is not None else []), str(res.status[i]),
-                      *angles, f"{res.residual[i]:.2g}" if ok else "", lock)
-        rows.append({"row": i, "status": str(res.status[i]),
-                     "angles": [float(a) * scale for a in res.angles[i]] if ok else None,
-                     "stderr": [float(e) * scale for e in res.stderr[i]] if ok else None,
-                     "residual": float(res.residual[i]) if ok else None, "locked": bool(res.locked[i]),
-                     "converged": bool(res.converged[i])})
-    console.print(table)
+    mode = args.table
+    keep = TABLE_KEEP if mode == "auto" else (mode if isinstance(mode, int) else 0)
+    first = TABLE_ALL_UP_TO if mode == "auto" else keep
+    rows = _Rows(first, keep, scale, args.degrees)
+    plain = _PlainTable(console) if mode == "all" else None
+    k = convention(seq).n_axes
+    with contextlib.ExitStack() as stack:
+        out: IO[str] | None = None
+        if args.json:
+            tmp = stack.enter_context(atomic_path(args.json))
+            out = stack.enter_context(open(tmp, "w", encoding="utf-8"))
+            head = {"file": str(args.file), "seq": seq, "unit": unit, "sigma": args.sigma}
+            out.write(json.dumps(head, allow_nan=False)[:-1] + ', "rows": [\n')
+        with progress_bar(console) as bar:
+            task = bar.add_task(f"fitting {Path(args.file).name}", total=None)
+            for ch in reader:
+                n = len(ch.matrices)
+                m = ch.matrices
+                if ch.start and n < CHUNK:  # the last chunk of a long file: pad it, so nothing recompiles
+                    m = m[np.arange(CHUNK) % n]
+                res = _head(run_fit(m, seq, sigma=args.sigma), n)
+                rows.add(res, ch.start, ch.timestamps)
+                if out is not None:
+                    out.write((",\n" if ch.start else "") + ",\n".join(_json_rows(res, ch.start, ch.lines,
+                                                                                   ch.timestamps, scale)))
+                if plain is not None:
+                    plain.print([rows.cells(res, j, ch.start + j, ch.timestamps) for j in range(n)],
+                                _columns(k, ch.timestamps is not None))
+                read = ch.start + n
+                estimate = read if ch.done >= ch.total else max(read + 1, round(read * ch.total / max(ch.done, 1)))
+                bar.update(task, completed=read, total=estimate)
+        if out is not None:
+            summary = {"read": rows.n, "fitted": rows.ok, "flagged": rows.n - rows.ok,
+                       "reasons": {r: c for r, (c, _) in rows.reasons.items()}, "near_lock": rows.locked,
+                       "not_converged": rows.unconverged}
+            out.write('\n], "summary": ' + json.dumps(summary, allow_nan=False) + "}\n")
+    if mode != "all" and mode != "none" and mode != 0:
+        _print_table(console, args, rows, seq, unit, k)
+    for line in rows.summary(reader):
+        say(console, line)
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"file": args.file, "seq": res.seq, "unit": unit, "sigma": args.sigma,
-                       "rows": rows}, fh, indent=1, default=lambda x: None if np.isnan(x) else x)
-        console.print(f"wrote {args.json}")
+        wrote(console, args.json)
     return 0
 
 
+def _print_table(console: Console, args: argparse.Namespace, rows: _Rows, seq: str, unit: str, k: int) -> None:
+    from rich.table import Table
+
+    if args.table == "auto" and rows.n <= TABLE_ALL_UP_TO:
+        shown = dict(rows.first)
+        note = ""
+    else:
+        shown = {r: c for r, c in rows.first.items() if r < rows.keep}
+        shown.update(rows.flagged)
+        shown.update({r: c for _, r, c in rows.worst})
+        parts = [f"the first {min(rows.keep, rows.n)}"]
+        if rows.worst:
+            parts.append(f"the {len(rows.worst)} largest residuals")
+        if rows.flagged:
+            parts.append(f"the first {len(rows.flagged)} flagged")
+        note = (f"{len(shown)} of {rows.n} rows: {', '.join(parts)}; --table all shows every row"
+                if len(shown) < rows.n else "")
+    title = Text(f"eulerlab fit {args.file} --seq {seq} ({unit}, +- one standard error)")
+    table = Table(title=title, caption=Text(note) if note else None)
+    for col in _columns(k, rows.has_t):
+        table.add_column(col, justify="right" if col.startswith("a") else "left")
+    previous = None
+    for r in sorted(shown):
+        if previous is not None and r != previous + 1:
+            table.add_row("...", *[""] * (len(table.columns) - 1))
+        table.add_row(*[Text(c) for c in shown[r]])
+        previous = r
+    console.print(table)
+
+
+class _PlainTable:
+    """``--table all``: every row as plain aligned text, printed chunk by chunk while fitting
+    (a rich table of a million rows would take minutes to lay out)."""
+
+    def __init__(self, console: Console):
+        self.console = console
+        self.widths: list[int] | None = None
+
+    def print(self, cells: list[list[str]], columns: list[str]) -> None:
+        if self.widths is None:
+            self.widths = [max(len(col), *(len(r[i]) for r in cells)) for i, col in enumerate(columns)]
+            cells = [columns, *cells]
+        widths = self.widths
+        text = "\n".join("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))).rstrip()
+                         for r in cells)
+        self.console.out(text, highlight=False)
+
+
+# ------------------------------------------------------------------------------------ posterior
 def posterior(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab posterior FILE --seq SEQ --sigma S``: the posterior summary of one matrix."""
     from ..fitting import posterior as sample
-    from ..fitting.io import read_matrices
+    from ..fitting.io import MatrixReader
     from ..fitting.plots import corner_plot
 
     if convention(args.seq).n_axes != 3:
         raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {args.seq!r}")
-    matrices, _ = read_matrices(args.file)
-    if not 0 <= args.row < len(matrices):
-        raise ValueError(f"--row {args.row} is out of range: {args.file} holds {len(matrices)} matrices")
+    _check_sigma(args.sigma)
+    check_outputs({"--plot": args.plot, "--json": args.json}, inputs={"FILE": args.file})
+    if args.row < 0:
+        raise ValueError(f"--row {args.row} is out of range: rows are numbered from 0")
+    reader = MatrixReader(args.file)
+    matrix = None
+    for ch in reader:  # the whole file is read (and checked), one chunk at a time; only the row is kept
+        if ch.start <= args.row < ch.start + len(ch.matrices):
+            matrix = ch.matrices[args.row - ch.start].copy()
+    if matrix is None:
+        raise ValueError(f"--row {args.row} is out of range: {args.file} holds {reader.rows} matrices "
+                         f"(rows 0-{reader.rows - 1})")
     with progress_bar(console) as bar:
         task = bar.add_task(f"sampling {args.samples} draws (emcee steps)", total=None)
-        post = sample(matrices[args.row], args.seq, sigma=args.sigma, n_samples=args.samples, seed=args.seed,
+        post = sample(matrix, args.seq, sigma=args.sigma, n_samples=args.samples, seed=args.seed,
                       progress=lambda done, total: bar.update(task, completed=done, total=total))
     s = post.summary()
     deg = 180 / math.pi
@@ -113,9 +369,7 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
                   f"acceptance {post.acceptance:.2f}")
     if args.plot:
         corner_plot(post, args.plot)
-        console.print(f"wrote {args.plot}")
+        wrote(console, args.plot)
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(s, fh, indent=1)
-        console.print(f"wrote {args.json}")
+        wrote(console, write_json(args.json, s))
     return 0

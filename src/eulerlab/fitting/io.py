@@ -1,98 +1,514 @@
-"""Reading measured matrices: ``.npy``, CSV (9 columns row-major, optional leading timestamp) and
-JSON (a list of 3 x 3 lists, or ``{"matrices": [...], "timestamps": [...]}``). Malformed files raise
-ValueError naming the line (CSV) or the entry (JSON); NaN entries are kept (the fit reports them)."""
+"""Reading measured matrices that never guesses: ``.npy``, CSV and JSON.
+
+* CSV: 9 comma-separated numbers per line (a row-major matrix), or 10 (a timestamp, then the
+  matrix). Blank lines and lines starting with ``#`` are skipped. The first other line is a header
+  only if *none* of its cells is a number; a line with some numbers and one bad cell is an error
+  naming the line and the column. A UTF-8 byte-order mark and CRLF line ends are accepted; cells
+  may be quoted (``"0.5"``). Numbers are ASCII: an empty cell, a non-ASCII character or a byte
+  that is not UTF-8 in a data line is an error naming the line, the column (or byte) and the
+  problem. Header and comment lines may hold any bytes (they are never used). Parsed in blocks
+  with numpy's C parser; a block that fails is re-read line by line to name the first bad cell.
+* JSON: a list of matrices (3 lists of 3 numbers, or 9 numbers each), or
+  ``{"matrices": [...], "timestamps": [...]}``. Strings, booleans, nulls, objects, ragged lists,
+  unknown keys and deep nesting are errors naming the entry. Parsed whole (use CSV or .npy for
+  files of millions of rows).
+* ``.npy``: a float or integer array of shape (n, 3, 3), (n, 9) or (3, 3), memory-mapped so big
+  files stream. Not-an-npy files, pickled object arrays, structured, complex, boolean or string
+  dtypes, other shapes, a corrupt header and truncated or over-long data are errors.
+
+Every error is one ``ValueError`` whose message starts with the file name. NaN and infinite
+entries are kept: the fit reports those rows as bad.
+"""
 
 from __future__ import annotations
 
-import csv
+import ast
+import io
 import json
+import math
+import sys
+import warnings
+from collections.abc import Iterator
+from itertools import islice
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["read_matrices"]
+__all__ = ["Chunk", "MatrixReader", "iter_matrices", "read_matrices"]
+
+#: Rows per chunk by default: a size class of the fit (2**14, no padding, compiled once).
+DEFAULT_CHUNK = 16384
+
+_BOM = b"\xef\xbb\xbf"
+_CSV_WIDTHS = "expected 9 (a row-major matrix) or 10 (a timestamp, then the matrix)"
+_NPY_MAGIC = b"\x93NUMPY"
+
+
+class Chunk(NamedTuple):
+    """A block of consecutive rows of the file.
+
+    Attributes:
+        matrices: (k, 3, 3) float64.
+        timestamps: (k,) float64, or None when the file has none.
+        lines: (k,) int: the 1-based line number of each row (CSV), or None (JSON, .npy).
+        start: the 0-based index of the block's first row in the file.
+        done: progress after this block, in units of ``total``.
+        total: the size of the work: bytes (CSV, JSON) or rows (.npy).
+    """
+
+    matrices: np.ndarray
+    timestamps: np.ndarray | None
+    lines: np.ndarray | None
+    start: int
+    done: int
+    total: int
+
+
+class MatrixReader:
+    """Iterate over the matrices of a file in chunks of ``chunk`` rows (the last may be shorter).
+
+    After (or during) iteration: ``rows`` (rows read so far), ``first_line`` / ``last_line`` (CSV
+    line numbers of the first and last row), ``header_line`` (CSV: the header's line, or None),
+    ``kind`` ("csv", "json" or "npy") and ``describe()`` (a one-line account of what was read).
+
+    Raises (while iterating):
+        ValueError: one line naming the file and the problem (line and column, entry, dtype...).
+    """
+
+    def __init__(self, path: str | Path, *, chunk: int = DEFAULT_CHUNK):
+        if int(chunk) < 1:
+            raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
+        self.path = Path(path)
+        self.chunk = int(chunk)
+        p = self.path
+        if p.is_dir():
+            raise ValueError(f"{str(p)!r} is a folder; expected a .npy, .csv or .json file of rotation matrices")
+        if not p.is_file():
+            raise ValueError(f"no such file: {str(p)!r}; expected a .npy, .csv or .json file of rotation matrices")
+        suffix = p.suffix.lower()
+        kinds = {".npy": "npy", ".json": "json", ".csv": "csv", ".txt": "csv"}
+        if suffix not in kinds:
+            raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
+        self.kind = kinds[suffix]
+        self.rows = 0
+        self.header_line: int | None = None
+        self.first_line: int | None = None
+        self.last_line: int | None = None
+        self.has_timestamps = False
+
+    def __iter__(self) -> Iterator[Chunk]:
+        source = {"npy": self._npy, "json": self._json, "csv": self._csv}[self.kind]()
+        for ch in source:
+            self.rows = ch.start + len(ch.matrices)
+            self.has_timestamps = ch.timestamps is not None
+            if ch.lines is not None and len(ch.lines):
+                self.first_line = int(ch.lines[0]) if self.first_line is None else self.first_line
+                self.last_line = int(ch.lines[-1])
+            yield ch
+        if self.rows == 0:
+            raise ValueError(f"{self.path}: no matrices found{self._empty_reason}")
+
+    _empty_reason = ""
+
+    def describe(self) -> str:
+        """E.g. ``read 60 matrices from imu.csv (lines 2-61; header on line 1; with timestamps)``."""
+        parts = []
+        if self.first_line is not None:
+            parts.append(f"lines {self.first_line}-{self.last_line}")
+        if self.header_line is not None:
+            parts.append(f"header on line {self.header_line}")
+        if self.has_timestamps:
+            parts.append("with timestamps")
+        extra = f" ({'; '.join(parts)})" if parts else ""
+        return f"read {self.rows} matrices from {self.path}{extra}"
+
+    # ----------------------------------------------------------------------------------- .npy
+    def _npy(self) -> Iterator[Chunk]:
+        p = self.path
+        shape, fortran, dtype, offset = _npy_header(p)
+        _npy_check(p, shape, dtype, offset)
+        n = 1 if len(shape) == 2 and shape == (3, 3) else shape[0]
+        if n == 0:
+            self._empty_reason = f" (an array of shape {shape})"
+            return
+        data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+        if shape == (3, 3):
+            yield Chunk(np.array(data, dtype=np.float64)[None], None, None, 0, 1, 1)
+            return
+        for start in range(0, n, self.chunk):  # a copy of one chunk at a time: memory bounded by a chunk
+            block = np.array(data[start : start + self.chunk], dtype=np.float64)
+            yield Chunk(block.reshape(-1, 3, 3), None, None, start, min(n, start + self.chunk), n)
+
+    # ----------------------------------------------------------------------------------- JSON
+    def _json(self) -> Iterator[Chunk]:
+        mats, stamps = _read_json(self.path)
+        total = self.path.stat().st_size
+        n = len(mats)
+        for start in range(0, n, self.chunk):
+            stop = min(n, start + self.chunk)
+            yield Chunk(mats[start:stop], None if stamps is None else stamps[start:stop], None, start,
+                        total if stop == n else int(total * stop / n), total)
+
+    # ------------------------------------------------------------------------------------ CSV
+    def _csv(self) -> Iterator[Chunk]:
+        p = self.path
+        total = p.stat().st_size
+        parser = _CsvParser(p)
+        done = start = have = 0
+        values: list[np.ndarray] = []
+        lines: list[np.ndarray] = []
+        with open(p, "rb") as fh:
+            while block := list(islice(fh, self.chunk)):
+                done += sum(map(len, block))
+                v, ln = parser.parse(block)
+                self.header_line = parser.header_line
+                if len(v):
+                    values.append(v)
+                    lines.append(ln)
+                    have += len(v)
+                while have >= self.chunk:
+                    v, ln = ((values[0], lines[0]) if len(values) == 1
+                             else (np.concatenate(values), np.concatenate(lines)))
+                    yield self._csv_chunk(v[: self.chunk], ln[: self.chunk], start, done, total)
+                    start += self.chunk
+                    have -= self.chunk
+                    values, lines = ([v[self.chunk:]], [ln[self.chunk:]]) if have else ([], [])
+        self.header_line = parser.header_line
+        if have:
+            yield self._csv_chunk(np.concatenate(values), np.concatenate(lines), start, total, total)
+        if parser.header_line is not None:
+            self._empty_reason = f" (only a header, on line {parser.header_line})"
+        elif parser.lines_seen:
+            self._empty_reason = " (only blank and comment lines)"
+        else:
+            self._empty_reason = " (the file is empty)"
+
+    def _csv_chunk(self, values: np.ndarray, lines: np.ndarray, start: int, done: int, total: int) -> Chunk:
+        if values.shape[1] == 10:
+            return Chunk(values[:, 1:].reshape(-1, 3, 3), values[:, 0].copy(), lines, start, done, total)
+        return Chunk(values.reshape(-1, 3, 3), None, lines, start, done, total)
+
+
+def iter_matrices(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> Iterator[Chunk]:
+    """The file's matrices in :class:`Chunk` s of ``chunk`` rows; memory is bounded by a chunk
+    (CSV, .npy) or by the file (JSON). See :class:`MatrixReader` for what was read."""
+    return iter(MatrixReader(path, chunk=chunk))
 
 
 def read_matrices(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
-    """(matrices (n, 3, 3), timestamps (n,) or None) from a file."""
-    p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"no such file: {str(p)!r}; expected a .npy, .csv or .json file of rotation matrices")
-    suffix = p.suffix.lower()
-    if suffix == ".npy":
-        return _from_array(np.load(p, allow_pickle=False), str(p)), None
-    if suffix == ".json":
-        return _read_json(p)
-    if suffix in (".csv", ".txt"):
-        return _read_csv(p)
-    raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
+    """(matrices (n, 3, 3) float64, timestamps (n,) or None) from a ``.npy``, CSV or JSON file.
+
+    Raises:
+        ValueError: one line naming the file and the problem (see the module docstring).
+    """
+    chunks = list(iter_matrices(path))
+    mats = np.concatenate([c.matrices for c in chunks])
+    stamps = None if chunks[0].timestamps is None else np.concatenate([c.timestamps for c in chunks
+                                                                         if c.timestamps is not None])
+    return mats, stamps
 
 
-def _from_array(a: np.ndarray, where: str) -> np.ndarray:
-    a = np.asarray(a, dtype=float)
-    if a.shape == (3, 3):
-        return a[None]
-    if a.ndim == 2 and a.shape[1] == 9:
-        return a.reshape(-1, 3, 3)
-    if a.ndim == 3 and a.shape[1:] == (3, 3):
-        return a
-    raise ValueError(f"{where}: array of shape {a.shape}; expected (n, 3, 3), (n, 9) or (3, 3)")
-
-
-def _read_csv(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
-    rows: list[list[float]] = []
-    width = None
-    with open(p, newline="") as fh:
-        for lineno, fields in enumerate(csv.reader(fh), start=1):
-            fields = [f.strip() for f in fields if f.strip() != ""]
-            if not fields or fields[0].startswith("#"):
-                continue
-            try:
-                values = [float(f) for f in fields]
-            except ValueError:
-                if lineno == 1:  # a header line
-                    continue
-                raise ValueError(f"{p}: line {lineno}: not a number in {fields!r}") from None
-            if len(values) not in (9, 10):
-                raise ValueError(f"{p}: line {lineno}: {len(values)} columns; expected 9 (a row-major matrix) "
-                                 "or 10 (a timestamp, then the matrix)")
-            if width is not None and len(values) != width:
-                raise ValueError(f"{p}: line {lineno}: {len(values)} columns, but the lines before have {width}")
-            width = len(values)
-            rows.append(values)
-    if not rows:
-        raise ValueError(f"{p}: no matrices found")
-    a = np.array(rows)
-    if width == 10:
-        return a[:, 1:].reshape(-1, 3, 3), a[:, 0]
-    return a.reshape(-1, 3, 3), None
-
-
-def _read_json(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
+# ---------------------------------------------------------------------------------------- CSV
+def _number(cell: str) -> float | None:
+    """The value of one CSV cell, or None if it is not an ASCII number (surrounding spaces and
+    one pair of double quotes allowed; no underscores, no hex)."""
+    s = cell.strip(" \t\r\n\f\v")
+    if len(s) >= 2 and s[0] == s[-1] == '"':
+        s = s[1:-1].strip(" \t\f\v")
+    if not s or not s.isascii() or "_" in s or not s.isprintable():
+        return None
     try:
-        data = json.loads(p.read_text())
+        return float(s)
+    except ValueError:
+        return None
+
+
+class _CsvParser:
+    """Turns blocks of raw lines into (values (k, width), line numbers (k,)), keeping the state
+    between blocks: the line count, the header and the width."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self.lineno = 0  # lines consumed so far
+        self.offset = 0  # bytes consumed so far
+        self.width: int | None = None
+        self.width_line = 0
+        self.header_line: int | None = None
+        self.lines_seen = False
+
+    def parse(self, block: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
+        """(values (k, width) float64, 1-based line numbers (k,)) of the data lines of ``block``."""
+        parts: list[np.ndarray] = []
+        lines: list[np.ndarray] = []
+        i = 0
+        while self.width is None and i < len(block):  # up to the first data line: the header, the width
+            self._slow(block[i : i + 1], parts, lines)
+            i += 1
+        step = len(block) - i
+        while i < len(block):  # the whole rest at once; if it fails, in pieces, then line by line
+            piece = block[i : i + step]
+            fast = self._fast(piece)
+            if fast is not None:
+                parts.append(fast)
+                lines.append(np.arange(self.lineno + 1, self.lineno + 1 + len(piece)))
+                self.lineno += len(piece)
+                self.offset += sum(map(len, piece))
+                i += len(piece)
+            elif step > 256:
+                step = 256
+            else:
+                self._slow(piece, parts, lines)
+                i += len(piece)
+        if not parts:
+            return np.empty((0, self.width or 9)), np.empty(0, dtype=np.int64)
+        return np.concatenate(parts), np.concatenate(lines)
+
+    def _slow(self, piece: list[bytes], parts: list[np.ndarray], lines: list[np.ndarray]) -> None:
+        rows: list[list[float]] = []
+        numbers: list[int] = []
+        for raw in piece:
+            self.lineno += 1
+            values = self._line(raw)
+            self.offset += len(raw)
+            if values is not None:
+                rows.append(values)
+                numbers.append(self.lineno)
+        if rows:
+            parts.append(np.array(rows, dtype=np.float64))
+            lines.append(np.array(numbers, dtype=np.int64))
+
+    def _fast(self, block: list[bytes]) -> np.ndarray | None:
+        """The block through numpy's C parser, or None if it holds anything the fast path does not
+        handle exactly like :meth:`_line` (non-ASCII, comments, quotes, blank lines, errors)."""
+        data = b"".join(block)
+        if not data.isascii() or b"#" in data or b'"' in data or b"_" in data:
+            return None
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # "input contained no data": a blank piece, handled below
+                values = np.loadtxt(io.StringIO(data.decode("ascii")), delimiter=",", comments=None,
+                                    dtype=np.float64, ndmin=2, quotechar=None)
+        except Exception:  # noqa: BLE001 - any failure: the line-by-line parser names it
+            return None
+        if values.shape != (len(block), self.width):
+            return None
+        return values
+
+    def _line(self, raw: bytes) -> list[float] | None:
+        """The numbers of one line; None for a blank, comment or header line."""
+        p, lineno = self.path, self.lineno
+        if lineno == 1 and raw.startswith(_BOM):
+            raw = raw[len(_BOM):]
+            self.offset += len(_BOM)
+        elif lineno == 1 and raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+            raise ValueError(f"{p}: line 1: the file is UTF-16 text (byte-order mark {raw[:2].hex(' ')}); "
+                             "expected ASCII or UTF-8 CSV")
+        body = raw.rstrip(b"\r\n")
+        stripped = body.strip(b" \t\f\v")
+        self.lines_seen = True
+        if not stripped or stripped.startswith(b"#"):
+            return None
+        if self.width is None and self.header_line is None:
+            cells = body.decode("utf-8", errors="replace").split(",")
+            if all(_number(c) is None for c in cells):
+                self.header_line = lineno
+                return None
+        try:
+            text = body.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            byte = body[exc.start]
+            raise ValueError(f"{p}: line {lineno}, byte {exc.start + 1} (file offset {self.offset + exc.start}): "
+                             f"byte 0x{byte:02X} is not UTF-8 (Latin-1 or another 8-bit encoding?); "
+                             "expected ASCII numbers") from None
+        cells = text.split(",")
+        values = []
+        for col, cell in enumerate(cells, start=1):
+            v = _number(cell)
+            if v is None:
+                raise ValueError(f"{p}: line {lineno}, column {col}: {_why_not_a_number(cell)}")
+            values.append(v)
+        if self.width is None:
+            if len(values) not in (9, 10):
+                raise ValueError(f"{p}: line {lineno}: {len(values)} columns; {_CSV_WIDTHS}")
+            self.width, self.width_line = len(values), lineno
+        elif len(values) != self.width:
+            raise ValueError(f"{p}: line {lineno}: {len(values)} columns, but line {self.width_line} has "
+                             f"{self.width}; {_CSV_WIDTHS}")
+        return values
+
+
+def _why_not_a_number(cell: str) -> str:
+    s = cell.strip()
+    if not s:
+        return "empty cell; expected a number"
+    odd = next((ch for ch in s if not ch.isascii() or not ch.isprintable()), None)
+    if odd is not None:
+        hint = " (lone CR line ends? expected LF or CRLF)" if odd == "\r" else ""
+        return f"{_short(s)} has the character {odd!r} (U+{ord(odd):04X}){hint}; expected an ASCII number"
+    hint = ""
+    if ";" in s or "\t" in s or " " in s.strip('"'):
+        hint = " (cells are separated by ',')"
+    return f"{_short(s)} is not a number{hint}"
+
+
+def _short(s: str, n: int = 40) -> str:
+    return repr(s) if len(s) <= n else repr(s[:n]) + "..."
+
+
+# --------------------------------------------------------------------------------------- JSON
+def _read_json(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    raw = p.read_bytes()
+    try:
+        text = raw.decode(json.detect_encoding(raw))
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{p}: byte {exc.start} (0x{raw[exc.start]:02X}) is not {exc.encoding.upper()}; "
+                         "expected UTF-8 JSON") from None
+    if text.startswith("\ufeff"):
+        text = text[1:]
+    try:
+        data = json.loads(text, parse_int=float)
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{p}: line {exc.lineno}: invalid JSON ({exc.msg})") from None
-    stamps = None
+        raise ValueError(f"{p}: line {exc.lineno}, column {exc.colno}: invalid JSON ({exc.msg})") from None
+    except RecursionError:
+        raise ValueError(f"{p}: JSON nested too deeply (over {sys.getrecursionlimit()} levels); "
+                         "expected a list of 3 x 3 matrices") from None
+    except ValueError as exc:  # e.g. a number the float parser refuses
+        raise ValueError(f"{p}: invalid JSON ({str(exc).splitlines()[0][:100]})") from None
+    stamps: Any = None
     if isinstance(data, dict):
+        unknown = sorted(set(data) - {"matrices", "timestamps"})
+        if unknown:
+            raise ValueError(f"{p}: unknown key {unknown[0]!r}; a JSON object holds 'matrices' and optionally "
+                             "'timestamps'")
         if "matrices" not in data:
             raise ValueError(f"{p}: a JSON object needs a 'matrices' list (and optionally 'timestamps')")
         stamps = data.get("timestamps")
         data = data["matrices"]
-    if not isinstance(data, list) or not data:
-        raise ValueError(f"{p}: expected a non-empty list of 3 x 3 matrices")
-    mats = []
+    if not isinstance(data, list):
+        raise ValueError(f"{p}: the matrices are {_kind(data)}; expected a list of 3 x 3 matrices")
+    if not data:
+        raise ValueError(f"{p}: no matrices found (an empty list)")
+    flat = np.empty((len(data), 9))
     for i, m in enumerate(data):
-        try:
-            a = np.array(m, dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"{p}: matrix {i} is not numeric: {m!r}") from None
-        if a.shape not in ((3, 3), (9,)):
-            raise ValueError(f"{p}: matrix {i} has shape {a.shape}; expected 3 x 3 (or 9 numbers)")
-        mats.append(a.reshape(3, 3))
+        flat[i] = _json_matrix(p, i, m)
     ts = None
     if stamps is not None:
-        ts = np.asarray(stamps, dtype=float)
-        if ts.shape != (len(mats),):
-            raise ValueError(f"{p}: {ts.size} timestamps for {len(mats)} matrices")
-    return np.array(mats), ts
+        if not isinstance(stamps, list):
+            raise ValueError(f"{p}: 'timestamps' is {_kind(stamps)}; expected a list of {len(data)} numbers")
+        if len(stamps) != len(data):
+            raise ValueError(f"{p}: {len(stamps)} timestamps for {len(data)} matrices")
+        for i, t in enumerate(stamps):
+            if type(t) is not float:
+                raise ValueError(f"{p}: timestamp {i} is {_kind(t)}; expected a number")
+        ts = np.array(stamps, dtype=np.float64)
+    return flat.reshape(-1, 3, 3), ts
+
+
+def _json_matrix(p: Path, i: int, m: Any) -> list[float]:
+    """The 9 numbers of JSON entry ``i`` (3 lists of 3 numbers, or 9 numbers)."""
+    if isinstance(m, list) and len(m) == 3 and all(isinstance(r, list) and len(r) == 3 for r in m):
+        flat = [x for r in m for x in r]
+    elif isinstance(m, list) and len(m) == 9 and not any(isinstance(x, list) for x in m):
+        flat = m
+    elif not isinstance(m, list):
+        raise ValueError(f"{p}: matrix {i} is {_kind(m)}; expected 3 x 3 numbers (or 9 numbers)")
+    else:
+        raise ValueError(f"{p}: matrix {i} has shape {_shape(m)}; expected 3 x 3 (or 9 numbers)"
+                         + (" (a single matrix must be inside a list: [[[...], [...], [...]]])" if i == 0 and
+                            _shape(m) == "(3,)" else ""))
+    for j, x in enumerate(flat):
+        if type(x) is not float:
+            raise ValueError(f"{p}: matrix {i}, entry {j}: {_kind(x)}; expected a number")
+    return flat
+
+
+def _shape(m: Any) -> str:
+    if all(isinstance(r, list) for r in m) and m:
+        lengths = sorted({len(r) for r in m})
+        if len(lengths) == 1:
+            return f"({len(m)}, {lengths[0]})"
+        return f"ragged ({len(m)} rows of lengths {', '.join(str(len(r)) for r in m[:5])})"
+    return f"({len(m)},)"
+
+
+def _kind(x: Any) -> str:
+    """A short description of a JSON value: ``a string 'abc'``, ``a boolean (true)``, ``null``..."""
+    if x is None:
+        return "null"
+    if isinstance(x, bool):
+        return f"a boolean ({str(x).lower()})"
+    if isinstance(x, str):
+        return f"a string {_short(x)}"
+    if isinstance(x, dict):
+        return f"an object with {len(x)} keys"
+    if isinstance(x, list):
+        return f"a list of {len(x)} items"
+    if isinstance(x, float):
+        return f"the number {x!r}"
+    return type(x).__name__
+
+
+# ---------------------------------------------------------------------------------------- .npy
+def _npy_header(p: Path) -> tuple[tuple[int, ...], bool, np.dtype[Any], int]:
+    """(shape, fortran order, dtype, data offset) from a .npy header, checked by hand so that no
+    pickle is ever loaded and every problem is one ValueError."""
+    with open(p, "rb") as fh:
+        head = fh.read(12)
+        if not head.startswith(_NPY_MAGIC):
+            what = "a .npz (zip) archive" if head.startswith(b"PK\x03\x04") else "not a .npy array file"
+            raise ValueError(f"{p}: {what} (it does not start with the .npy magic string \\x93NUMPY); "
+                             "expected an array written by numpy.save")
+        if len(head) < 10:
+            raise ValueError(f"{p}: truncated .npy header ({len(head)} bytes)")
+        major = head[6]
+        if major == 1:
+            hlen, start = int.from_bytes(head[8:10], "little"), 10
+        elif major in (2, 3):
+            if len(head) < 12:
+                raise ValueError(f"{p}: truncated .npy header ({len(head)} bytes)")
+            hlen, start = int.from_bytes(head[8:12], "little"), 12
+        else:
+            raise ValueError(f"{p}: .npy format version {major}.{head[7]} is not supported; expected 1.0, 2.0 or 3.0")
+        if hlen > 1 << 20:
+            raise ValueError(f"{p}: corrupt .npy header (it claims {hlen} bytes)")
+        fh.seek(start)
+        text = fh.read(hlen)
+    if len(text) < hlen:
+        raise ValueError(f"{p}: truncated .npy header ({len(text)} of {hlen} bytes)")
+    try:
+        header = ast.literal_eval(text.decode("utf-8" if major == 3 else "latin-1"))
+    except (ValueError, SyntaxError, UnicodeDecodeError, MemoryError, RecursionError, TypeError):
+        raise ValueError(f"{p}: corrupt .npy header ({_short(text.decode('latin-1').strip(), 60)})") from None
+    if not isinstance(header, dict) or set(header) != {"descr", "fortran_order", "shape"}:
+        raise ValueError(f"{p}: corrupt .npy header (expected the keys descr, fortran_order, shape; "
+                         f"got {_short(repr(header), 60)})")
+    shape, fortran = header["shape"], header["fortran_order"]
+    if not (isinstance(shape, tuple) and all(type(d) is int and d >= 0 for d in shape)) or type(fortran) is not bool:
+        raise ValueError(f"{p}: corrupt .npy header (shape {shape!r}, fortran_order {fortran!r})")
+    try:
+        dtype = np.lib.format.descr_to_dtype(header["descr"])
+    except Exception:  # noqa: BLE001 - numpy raises several types for a bad descr
+        raise ValueError(f"{p}: corrupt .npy header (dtype {_short(repr(header['descr']), 60)})") from None
+    return shape, fortran, dtype, start + hlen
+
+
+def _npy_check(p: Path, shape: tuple[int, ...], dtype: np.dtype[Any], offset: int) -> None:
+    if dtype.hasobject:
+        raise ValueError(f"{p}: holds Python objects (pickled, dtype {dtype}), expected a float array")
+    if dtype.names is not None or dtype.subdtype is not None:
+        raise ValueError(f"{p}: a structured array (dtype {dtype}); expected a plain float array of 3 x 3 matrices")
+    if dtype.kind not in "fiu":
+        names = {"c": "complex", "b": "boolean", "U": "string", "S": "bytes", "M": "datetime", "m": "timedelta",
+                 "V": "raw bytes"}
+        raise ValueError(f"{p}: a {names.get(dtype.kind, dtype.kind)} array (dtype {dtype}); expected a float array")
+    if not (shape == (3, 3) or (len(shape) == 3 and shape[1:] == (3, 3)) or (len(shape) == 2 and shape[1] == 9)):
+        raise ValueError(f"{p}: array of shape {shape}; expected (n, 3, 3), (n, 9) or (3, 3)")
+    expected = offset + math.prod(shape) * dtype.itemsize
+    size = p.stat().st_size
+    if size < expected:
+        raise ValueError(f"{p}: truncated: {size - offset} bytes of data, but shape {shape} of {dtype} needs "
+                         f"{expected - offset}")
+    if size > expected:
+        raise ValueError(f"{p}: {size - expected} bytes after the array data (shape {shape} of {dtype}); "
+                         "the header and the data disagree")

@@ -8,6 +8,7 @@
 
 from . import strategies
 from .catalogue import FAMILIES, PROPERTIES, Property
+from .contract import Composer, Decomposer, Implementation
 from .results import CheckReport, PropertyResult
 from .runner import CheckOptions, check, check_convention
 from .target import Target, TargetError, load_target
@@ -17,6 +18,9 @@ __all__ = [
     "PROPERTIES",
     "CheckOptions",
     "CheckReport",
+    "Composer",
+    "Decomposer",
+    "Implementation",
     "Property",
     "PropertyResult",
     "Target",

@@ -36,16 +36,16 @@ class _Worker:
     def __init__(self, progress: Progress):
         self.progress = progress
         self.targets: dict[str | None, Any] = {}
-        self.deadline = 0.0
+        self.timeout = 0.0
+        signal.signal(signal.SIGALRM, self._expire)
+
+    def _expire(self, signum: int, frame: Any) -> None:
+        raise Hang(f"did not return within {self.timeout:.3g} s (hang)")
 
     @contextlib.contextmanager
     def guard(self, first: int, count: int, timeout: float) -> Iterator[None]:
         self.progress.set(first, count)
-
-        def expire(signum: int, frame: Any) -> None:
-            raise Hang(f"did not return within {timeout:.3g} s (hang)")
-
-        signal.signal(signal.SIGALRM, expire)
+        self.timeout = timeout
         signal.setitimer(signal.ITIMER_REAL, timeout)
         try:
             yield

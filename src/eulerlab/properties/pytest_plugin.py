@@ -43,8 +43,12 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "eulerlab_property(name): a property-suite test for property `name`")
 
 
+_TARGET = pytest.StashKey[Target | None]()
+_RESULTS = pytest.StashKey[dict[str, dict[str, PropertyResult]]]()
+
+
 def _target(config: pytest.Config) -> Target | None:
-    if not hasattr(config, "_eulerlab_target"):
+    if _TARGET not in config.stash:
         spec = config.getoption("--impl")
         target = None
         if spec:
@@ -52,8 +56,8 @@ def _target(config: pytest.Config) -> Target | None:
                 target = load_target(spec, seq=config.getoption("--seq"))
             except TargetError as exc:
                 raise pytest.UsageError(f"--impl {spec}: {exc}") from None
-        config._eulerlab_target = target  # type: ignore[attr-defined]
-    return config._eulerlab_target  # type: ignore[attr-defined,no-any-return]
+        config.stash[_TARGET] = target
+    return config.stash[_TARGET]
 
 
 def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
@@ -90,7 +94,7 @@ def property_result(request: pytest.FixtureRequest) -> PropertyResult:
     config = request.config
     target = _target(config)
     assert target is not None  # parametrisation skipped otherwise
-    cache: dict[str, dict[str, PropertyResult]] = config.__dict__.setdefault("_eulerlab_results", {})
+    cache = config.stash.setdefault(_RESULTS, {})
     if seq not in cache:
         opts = CheckOptions(sweep=config.getoption("--impl-sweep"), budget=config.getoption("--impl-budget"))
         t = target if seq == target.seq else target.for_seq(seq)

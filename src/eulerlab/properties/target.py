@@ -26,6 +26,7 @@ import numpy as np
 from ..conventions import Convention, convention
 from ..errors import RowErrors, TargetError
 from ._rows import describe, numeric, run_rows
+from .contract import Composer, Decomposer
 from .worker import Worker
 
 __all__ = ["CallResult", "RowErrors", "Target", "TargetError", "describe_target", "load_target"]
@@ -257,7 +258,7 @@ def _import_file(path: Path) -> Any:
         raise TargetError(f"importing {str(path)!r} failed: {describe(exc)}") from None
 
 
-def load_target(spec: str | Any, seq: str | None = None, *, isolate: bool = True, timeout: float = 5.0) -> Target:
+def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, isolate: bool = True, timeout: float = 5.0) -> Target:
     """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
     built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), or an object.
 

@@ -37,8 +37,9 @@ from ._frames import PROGRESS_BYTES, Progress, pack_argument, unpack_argument, w
 __all__ = ["Worker"]
 
 _HEADER = struct.Struct("<Q")
-#: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried
-DEATHS_PER_CALL = 3
+#: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried;
+#: once a worker has died DEATHS_BEFORE_STRICT times, one death ends a call
+DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
 _LIVE: set[Worker] = set()
 
 
@@ -244,7 +245,7 @@ class Worker:
         whole, deaths = True, 0
         with self._lock:
             while pending.size:
-                if deaths >= DEATHS_PER_CALL:
+                if deaths >= (DEATHS_PER_CALL if self.deaths < DEATHS_BEFORE_STRICT else 1):
                     for i in pending:
                         errors[i] = f"not run: the worker died on {deaths} rows of this batch before this one"
                     break

@@ -1,0 +1,122 @@
+"""``make bench-cli``: ``eulerlab fit FILE --seq ZYX --json out.json`` on 1e5 and 1e6-row CSV files,
+side by side with reading the same file with plain numpy.
+
+For each size: a CSV of noisy rotations (timestamp + 9 entries per line, ``%.9g``) is written to a
+temporary folder; the CLI runs as a subprocess (wall time including the interpreter start and the
+JIT compile; peak RSS of that process alone, via ``getrusage(RUSAGE_CHILDREN)`` in a wrapper
+process), then the file is read in this process with ``np.loadtxt``, with ``np.fromstring`` on the
+whole text, with ``np.genfromtxt`` (1e5 rows only: it is slow), and with eulerlab's own reader
+(:func:`eulerlab.fitting.io.read_matrices`). Targets (issue 11): 1e6 rows in under 60 s and 1 GB.
+
+Usage: ``python benchmarks/bench_cli.py [--rows 100000,1000000] [--keep DIR]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from eulerlab import so3
+from eulerlab.fitting.io import read_matrices
+
+_WRAPPER = """
+import resource, subprocess, sys, time
+t0 = time.perf_counter()
+proc = subprocess.run(sys.argv[1:], capture_output=True, text=True)
+wall = time.perf_counter() - t0
+usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(wall, usage.ru_maxrss, proc.returncode, usage.ru_utime + usage.ru_stime)  # ru_maxrss: KiB on Linux
+sys.stderr.write(proc.stdout[-2000:] + proc.stderr[-2000:])
+"""
+
+
+def write_csv(path: Path, n: int, seed: int = 0) -> None:
+    """``n`` rows: t, then a row-major rotation with N(0, 1e-3) entry noise (rotations drawn from
+    the Haar measure), in chunks so that generating 1e6 rows needs little memory."""
+    rng = np.random.default_rng(seed)
+    with open(path, "w") as fh:
+        fh.write("t,r11,r12,r13,r21,r22,r23,r31,r32,r33\n")
+        for start in range(0, n, 100_000):
+            k = min(100_000, n - start)
+            m = so3.random_rotations(k, seed=seed + start) + 1e-3 * rng.standard_normal((k, 3, 3))
+            t = 0.01 * np.arange(start, start + k)
+            np.savetxt(fh, np.column_stack([t, m.reshape(k, 9)]), delimiter=",", fmt="%.9g")
+
+
+def run_cli(path: Path, out: Path) -> tuple[float, float, int, float, str]:
+    """(wall seconds, peak RSS MiB, exit status, CPU seconds, output tail) of ``eulerlab fit`` as a
+    subprocess (CPU well below wall x cores means the machine was busy with other work)."""
+    exe = Path(sys.executable).parent / "eulerlab"
+    cmd = [str(exe), "fit", str(path), "--seq", "ZYX", "--json", str(out)]
+    proc = subprocess.run([sys.executable, "-c", _WRAPPER, *cmd], capture_output=True, text=True)
+    wall, peak, rc, cpu = proc.stdout.split()
+    return float(wall), int(peak) / 1024, int(rc), float(cpu), proc.stderr
+
+
+def timed(fn: object, *args: object, **kwargs: object) -> float:
+    t0 = time.perf_counter()
+    fn(*args, **kwargs)  # type: ignore[operator]
+    return time.perf_counter() - t0
+
+
+def fromstring(path: Path) -> np.ndarray:
+    """Plain numpy: the whole text, header skipped, lines joined, one C parse."""
+    text = path.read_text()
+    body = text[text.index("\n") + 1 :]
+    return np.fromstring(body.replace("\n", ","), sep=",")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rows", default="100000,1000000", help="comma-separated row counts")
+    ap.add_argument("--keep", metavar="DIR", help="keep the generated files and outputs in DIR")
+    args = ap.parse_args()
+    folder = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bench-cli-"))
+    folder.mkdir(parents=True, exist_ok=True)
+    results = []
+    try:
+        for n in (int(x) for x in args.rows.split(",")):
+            path = folder / f"rows{n}.csv"
+            write_csv(path, n)
+            out = folder / f"fit{n}.json"
+            wall, peak, rc, cpu, tail = run_cli(path, out)
+            if rc != 0:
+                raise SystemExit(f"eulerlab fit failed on {n} rows (exit {rc}):\n{tail}")
+            written = json.loads(out.read_text())
+            if len(written["rows"]) != n:
+                raise SystemExit(f"--json holds {len(written['rows'])} rows, expected {n}")
+            del written
+            t_loadtxt = timed(np.loadtxt, path, delimiter=",", skiprows=1)
+            t_fromstring = timed(fromstring, path)
+            t_genfromtxt = timed(np.genfromtxt, path, delimiter=",", skip_header=1) if n <= 100_000 else float("nan")
+            t_reader = timed(read_matrices, path)
+            size = path.stat().st_size / 2**20
+            results.append((n, size, wall, cpu, peak, t_loadtxt, t_fromstring, t_genfromtxt, t_reader))
+            print(f"{n:>9} rows ({size:.0f} MiB): eulerlab fit {wall:6.1f} s (CPU {cpu:.1f} s), "
+                  f"peak RSS {peak:5.0f} MiB | "
+                  f"read: np.loadtxt {t_loadtxt:5.2f} s, np.fromstring {t_fromstring:5.2f} s, "
+                  f"np.genfromtxt {t_genfromtxt:5.2f} s, eulerlab reader {t_reader:5.2f} s | "
+                  f"fit / loadtxt {wall / t_loadtxt:4.1f}x, reader / loadtxt {t_reader / t_loadtxt:4.2f}x",
+                  flush=True)
+    finally:
+        if not args.keep:
+            shutil.rmtree(folder, ignore_errors=True)
+    print()
+    print("| rows | file | `eulerlab fit` wall (CPU) | peak RSS | np.loadtxt | np.fromstring | np.genfromtxt "
+          "| eulerlab reader | fit / loadtxt |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n, size, wall, cpu, peak, a, b, c, d in results:
+        print(f"| {n:.0e} | {size:.0f} MiB | {wall:.1f} s ({cpu:.1f} s) | {peak:.0f} MiB | {a:.2f} s | {b:.2f} s | "
+              f"{'-' if c != c else f'{c:.2f} s'} | {d:.2f} s | {wall / a:.1f}x |")
+
+
+if __name__ == "__main__":
+    main()

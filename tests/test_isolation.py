@@ -1,0 +1,132 @@
+"""Fault injection: Python targets that hang, exit, crash, raise KeyboardInterrupt, return
+garbage, are slow or print, checked through the CLI. Each run must end in a report whose failing
+property names the cause and the input that caused it; the exit status is eulerlab's (1 a
+property failed, 0 all passed, 2 usage), never the target's."""
+
+from __future__ import annotations
+
+import json
+import time
+from io import StringIO
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+from eulerlab.cli import main
+from eulerlab.properties import load_target
+
+FAULTY = Path(__file__).parent / "faulty"
+
+# (file, exit status, a property that must fail, text its detail must hold, the trigger is NaN)
+FAULTS = [
+    ("hang_always", 1, "orthonormal[random]", "hung", False),
+    ("hang_on_nan", 1, "non-finite", "did not return within", True),
+    ("hang_unstoppable", 1, "non-finite", "the worker was killed", True),
+    ("exit_zero", 1, "non-finite", "SystemExit: 0", True),
+    ("exit_always", 1, "round-trip[haar]", "SystemExit: 0", False),
+    ("os_exit", 1, "non-finite", "exited with status 0", True),
+    ("segfault", 1, "non-finite", "killed by SIGSEGV", True),
+    ("segfault_at_lock", 1, "round-trip[exact-lock]", "killed by SIGSEGV", False),
+    ("keyboard_interrupt", 1, "non-finite", "KeyboardInterrupt", True),
+    ("garbage_string", 1, "round-trip[haar]", "'yaw pitch roll'", False),
+    ("garbage_none", 1, "round-trip[haar]", "returned None", False),
+    ("garbage_object", 1, "orthonormal[random]", "returned <object object", False),
+    ("garbage_shape", 1, "round-trip[haar]", "returned shape (4,), expected (3,)", False),
+    ("slow", 0, None, None, False),
+    ("noisy", 0, None, None, False),
+]
+
+
+def _check(path: Path, tmp_path: Path, *extra: str) -> tuple[int, str, dict | None]:
+    out = StringIO()
+    report = tmp_path / "report.json"
+    code = main(["check", str(path), "--budget", "1", "--timeout", "0.5", "--json", str(report), *extra],
+                console=Console(file=out, width=250))
+    data = json.loads(report.read_text()) if report.exists() else None
+    return code, out.getvalue(), data
+
+
+@pytest.mark.parametrize("name, status, prop, text, nan_trigger", FAULTS, ids=[f[0] for f in FAULTS])
+def test_a_misbehaving_target_ends_in_a_report(name: str, status: int, prop: str | None, text: str | None,
+                                               nan_trigger: bool, tmp_path: Path) -> None:
+    t0 = time.perf_counter()
+    code, printed, data = _check(FAULTY / f"{name}.py", tmp_path)
+    seconds = time.perf_counter() - t0
+    assert data is not None, f"{name}: no JSON report was written; the output was:\n{printed[-2000:]}"
+    assert code == status, f"{name}: exit status {code}, expected {status}; failed: " + ", ".join(
+        p["name"] for p in data["properties"] if p["status"] == "fail")
+    assert "wrote" in printed, f"{name}: the run did not finish its report:\n{printed[-2000:]}"
+    assert seconds < 120, f"{name}: the check took {seconds:.0f} s; misbehaviour must not stall the run"
+    if prop is None:
+        return
+    [row] = [p for p in data["properties"] if p["name"] == prop]
+    assert row["status"] == "fail", f"{name}: {prop} is {row['status']}, expected a failure naming {text!r}"
+    assert text in row["detail"], f"{name}: {prop}'s detail should name the cause {text!r}, got {row['detail']!r}"
+    cx = row["counterexample"]
+    assert cx is not None and cx["input"] is not None, f"{name}: {prop} has no counterexample: {row}"
+    if nan_trigger:  # the input that caused it: strict JSON writes its NaN as null and says so
+        assert "nan" in cx.get("input_nonfinite", {}), f"{name}: the counterexample is not the NaN input: {cx}"
+    assert row["repro"] and "load_target(" in row["repro"], f"{name}: no reproduction: {row['repro']!r}"
+
+
+def test_a_target_that_exits_on_import_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code, printed, data = _check(FAULTY / "exit_on_import.py", tmp_path)
+    err = capsys.readouterr().err
+    assert code == 2, f"exit status {code}, expected 2 (usage error); stderr: {err!r}"
+    assert "SystemExit" in err and "exit_on_import.py" in err, f"the error should say what happened: {err!r}"
+    assert data is None, "no report for a target that could not be loaded"
+
+
+def test_the_worker_comes_back_after_a_crash_and_keeps_the_other_rows() -> None:
+    target = load_target(str(FAULTY / "segfault_at_lock.py"), timeout=0.5)
+    m = np.stack([np.eye(3), [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]], np.eye(3)])
+    res = target.decompose(m)
+    assert res.errors[0] is None and res.errors[2] is None, f"rows around the crash failed: {res.errors}"
+    assert res.errors[1] is not None and "SIGSEGV" in res.errors[1], f"the crashing row: {res.errors[1]!r}"
+    np.testing.assert_array_equal(res.values[[0, 2]], np.zeros((2, 3)), err_msg="the other rows' answers")
+    assert target.decompose(m[:1]).errors == [None], "a fresh worker answers the next call"
+
+
+def test_mutation_inside_the_worker_is_seen_by_the_caller() -> None:
+    target = load_target(str(Path(__file__).parent / "corpus" / "bug_mutates_input.py"))
+    x = np.eye(3)[None].copy() if target.batched else np.eye(3).copy()
+    x *= 1 + 1e-9
+    keep = x.copy()
+    target.call_raw("decompose", x)
+    assert not np.array_equal(x, keep), "the target modified its copy in the worker; the caller's array must show it"
+
+
+def test_isolated_and_in_process_targets_agree() -> None:
+    spec = str(Path(__file__).parent / "corpus" / "correct_zxz_batched.py")
+    local, isolated = load_target(spec, isolate=False), load_target(spec)
+    m = np.random.default_rng(0).standard_normal((50, 3, 3))
+    a, b = local.decompose(m), isolated.decompose(m)
+    np.testing.assert_array_equal(a.values, b.values, err_msg="isolation changed the answers")
+    assert a.errors == b.errors, f"in-process errors {a.errors[:3]}..., isolated {b.errors[:3]}..."
+
+
+def _members() -> list[tuple[str, object]]:
+    import importlib
+
+    from eulerlab import adapters
+    from eulerlab.adapters.native import NATIVE
+
+    found: list[tuple[str, object]] = []
+    for folder in ("corpus", "faulty"):
+        for path in sorted((Path(__file__).parent / folder).glob("[!_]*.py")):
+            if path.stem == "exit_on_import":
+                continue
+            found.append((f"{folder}/{path.stem}", importlib.import_module(f"tests.{folder}.{path.stem}")))
+    for name, module in adapters.REGISTRY.items():
+        found.append((f"adapter/{name}", importlib.import_module(module).ADAPTER))
+    found += [(f"adapter/{name}", a) for name, a in NATIVE.items()]
+    return found
+
+
+@pytest.mark.parametrize("name, obj", _members(), ids=[n for n, _ in _members()])
+def test_every_adapter_and_corpus_member_satisfies_the_contract(name: str, obj: object) -> None:
+    from eulerlab.properties.contract import satisfies
+
+    assert satisfies(obj), f"{name} has no compose/decompose with a string `convention`: {obj!r}"
