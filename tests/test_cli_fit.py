@@ -177,4 +177,5 @@ def test_markup_like_file_name_is_shown_as_is(tmp_path: Path) -> None:
     path.write_text("1,0,0,0,1,0,0,0,1\n")
     code, out = _run(["fit", str(path), "--seq", "ZYX"])
     assert code == 0, out
-    assert out.count("x[bold]y.csv") >= 2, f"the title and the summary should name the file as is:\n{out}"
+    flat = "".join(out.split())  # a long temporary path may wrap inside the table's title
+    assert flat.count("x[bold]y.csv") >= 2, f"the title and the summary should name the file as is:\n{out}"

@@ -19,7 +19,9 @@ class Composer(Protocol):
 
     convention: str
 
-    def compose(self, angles: Any) -> Any: ...
+    def compose(self, angles: Any) -> Any:
+        """Angles -> rotation matrix (shapes and units as the class says)."""
+        ...
 
 
 @runtime_checkable
@@ -31,7 +33,9 @@ class Decomposer(Protocol):
 
     convention: str
 
-    def decompose(self, matrix: Any) -> Any: ...
+    def decompose(self, matrix: Any) -> Any:
+        """Rotation matrix -> angles (shapes and units as the class says)."""
+        ...
 
 
 @runtime_checkable
