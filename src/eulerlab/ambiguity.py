@@ -20,8 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from ._backend import as_float_array
+from . import _args
+from ._validation import invalid_rows
 from .conventions import Convention, convention
+from .rotations import ORTHOGONALITY_TOL
 
 __all__ = [
     "LockFamily",
@@ -41,11 +43,14 @@ Array = Any
 TWO_PI = 2 * math.pi
 
 
+@_args.nan_in_nan_out
 def wrap(x: Array) -> np.ndarray:
     """Angles (radians) wrapped into (-pi, pi]; values already inside are returned unchanged
-    (bit for bit), so wrapping costs no accuracy where it is not needed."""
-    x = np.asarray(x)
-    y = np.remainder(x + math.pi, TWO_PI) - math.pi  # [-pi, pi)
+    (bit for bit), so wrapping costs no accuracy where it is not needed. NaN stays NaN, inf
+    becomes NaN."""
+    x = _args.real_array("x", x)
+    with np.errstate(invalid="ignore"):  # inf: NaN
+        y = np.remainder(x + math.pi, TWO_PI) - math.pi  # [-pi, pi)
     y = np.where(y == -math.pi, math.pi, y)
     return np.where((x > -math.pi) & (x <= math.pi), x, y)
 
@@ -61,7 +66,8 @@ def _three_axis(seq: str | Convention, what: str) -> Convention:
 
 
 def _angles(angles: Array, conv: Convention, degrees: bool, name: str = "angles") -> np.ndarray:
-    a = as_float_array(angles, name, (conv.n_axes,))
+    _args.flag("degrees", degrees)
+    a = _args.real_array(name, angles, (conv.n_axes,))
     return np.deg2rad(a) if degrees else a
 
 
@@ -69,6 +75,7 @@ def _out(a: np.ndarray, degrees: bool) -> np.ndarray:
     return np.rad2deg(a) if degrees else a
 
 
+@_args.nan_in_nan_out
 def alternate(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The other triple of each rotation's class (the class move above), wrapped into (-pi, pi]."""
     conv = _three_axis(seq, "alternate")
@@ -78,6 +85,7 @@ def alternate(angles: Array, seq: str | Convention, *, degrees: bool = False) ->
     return _out(out, degrees)
 
 
+@_args.nan_in_nan_out
 def canonicalize(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The equivalent triple in the canonical box: outer angles in (-pi, pi], middle in
     [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler). Sequences with fewer axes: wrapped."""
@@ -90,12 +98,14 @@ def canonicalize(angles: Array, seq: str | Convention, *, degrees: bool = False)
     return _out(a, degrees)
 
 
+@_args.nan_in_nan_out
 def equivalent(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """(..., 2, 3): the canonical triple of each rotation, then the other one of its class."""
     can = canonicalize(angles, seq, degrees=degrees)
     return np.stack([can, alternate(can, seq, degrees=degrees)], axis=-2)
 
 
+@_args.nan_in_nan_out
 def identifiable_sign(middle: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """kappa (+1 or -1) such that ``a1 + kappa * a3`` is what the data fix near the lock the
     middle angle is on (the other combination becomes free at the lock).
@@ -104,13 +114,15 @@ def identifiable_sign(middle: Array, seq: str | Convention, *, degrees: bool = F
     ZXY); proper Euler: ``kappa = sign(cos a2)`` (sum at a2 = 0, difference at a2 = pi).
     """
     conv = _three_axis(seq, "identifiable_sign")
-    m = np.asarray(middle, dtype=float)
+    degrees = _args.flag("degrees", degrees)
+    m = _args.real_array("middle", middle)
     m = np.deg2rad(m) if degrees else m
     if conv.is_tait_bryan:
         return conv.parity * np.where(np.sin(m) >= 0, 1.0, -1.0)
     return np.where(np.cos(m) >= 0, 1.0, -1.0)
 
 
+@_args.nan_in_nan_out
 def lock_distance(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """Distance (radians, or degrees) from the rotation to the nearest locked rotation.
 
@@ -125,11 +137,23 @@ def lock_distance(angles: Array, seq: str | Convention, *, degrees: bool = False
     return _out(d, degrees)
 
 
-def lock_distance_matrix(matrix: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+@_args.nan_in_nan_out
+def lock_distance_matrix(
+    matrix: Array, seq: str | Convention, *, degrees: bool = False, tol: float = ORTHOGONALITY_TOL,
+    invalid: str = "raise",
+) -> np.ndarray:
     """:func:`lock_distance` read directly (and stably) from (..., 3, 3) rotation matrices:
-    ``atan2(|cos-scaled entries|, |locking entry|)``, accurate down to 1e-300 from the lock."""
+    ``atan2(|cos-scaled entries|, |locking entry|)``, accurate down to 1e-300 from the lock.
+
+    Rows that are not rotations (reflections, or further than ``tol`` in max |R R^T - I| from
+    orthogonal) raise a ValueError naming the row, or give NaN with ``invalid="nan"``; NaN or inf
+    entries give NaN."""
     conv = _three_axis(seq, "lock_distance_matrix")
-    m = as_float_array(matrix, "matrix", (3, 3))
+    degrees = _args.flag("degrees", degrees)
+    _args.choice("invalid", invalid, ("raise", "nan"))
+    tol = _args.tolerance("tol", tol)
+    m = _args.real_array("matrix", matrix, (3, 3))
+    bad = invalid_rows(np, m, tol, invalid)
     i, j = conv.intrinsic_axes[0], conv.intrinsic_axes[1]
     k = 3 - i - j
     if conv.is_tait_bryan:  # R[i, k] = +-sin(a2); row i and column k carry cos(a2)
@@ -138,7 +162,7 @@ def lock_distance_matrix(matrix: Array, seq: str | Convention, *, degrees: bool 
     else:  # R[i, i] = cos(a2); the rest of row i and column i carry sin(a2)
         lock_entry = m[..., i, i]
         h = np.hypot(np.hypot(m[..., i, j], m[..., i, k]), np.hypot(m[..., j, i], m[..., k, i]))
-    d = np.arctan2(h / math.sqrt(2), np.abs(lock_entry))
+    d = np.where(bad, np.nan, np.arctan2(h / math.sqrt(2), np.abs(lock_entry)))
     return _out(d, degrees)
 
 
@@ -169,13 +193,15 @@ class LockFamily:
         """The combination the rotation does not determine."""
         return "a1 - a3" if self.kappa > 0 else "a1 + a3"
 
+    @_args.nan_in_nan_out
     def member(self, a3: Array) -> np.ndarray:
         """(..., 3) triples of the family with the given third angle(s) (radians)."""
-        a3 = np.asarray(a3, dtype=float)
+        a3 = _args.real_array("a3", a3)
         a1 = wrap(self.value - self.kappa * a3)
         return np.stack([a1, np.full_like(a3, self.middle), wrap(a3)], axis=-1)
 
 
+@_args.nan_in_nan_out
 def lock_family(angles: Array, seq: str | Convention, *, degrees: bool = False) -> LockFamily:
     """The lock family of one locked triple (3,): which combination is fixed, and its value.
 
@@ -201,6 +227,7 @@ def _torus_dist2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.sum(wrap(a - b) ** 2, axis=-1)
 
 
+@_args.nan_in_nan_out
 def nearest(
     angles: Array,
     seq: str | Convention,
@@ -215,11 +242,16 @@ def nearest(
     Rotations within ``lock_tol`` (radians, or degrees) of the lock -- exactly at it by default
     -- are treated as locked: the fixed combination is kept and the free one is taken from the
     reference. A tolerance > 0 trades up to about ``lock_tol`` of reconstruction accuracy for
-    continuity.
+    continuity. ``lock_tol``: a real number >= 0 (inf: every rotation is treated as locked).
     """
     conv = convention(seq)
     a = _angles(angles, conv, degrees)
-    ref = np.broadcast_to(_angles(reference, conv, degrees, "reference"), a.shape)
+    lock_tol = _args.tolerance("lock_tol", lock_tol, inf=True)
+    ref = _angles(reference, conv, degrees, "reference")
+    try:
+        ref = np.broadcast_to(ref, a.shape)
+    except ValueError:
+        raise ValueError(f"reference must broadcast to the angles' shape {a.shape}, got shape {ref.shape}") from None
     if conv.n_axes < 3:
         return _out(ref + wrap(a - ref), degrees)
     can = canonicalize(a, conv)
@@ -244,6 +276,7 @@ def nearest(
     return _out(out, degrees)
 
 
+@_args.nan_in_nan_out
 def unwrap(
     angles: Array, seq: str | Convention, *, degrees: bool = False, lock_tol: float = 0.0
 ) -> np.ndarray:
@@ -256,6 +289,7 @@ def unwrap(
     """
     conv = convention(seq)
     a = _angles(angles, conv, degrees)
+    lock_tol = _args.tolerance("lock_tol", lock_tol, inf=True)
     if a.ndim != 2:
         raise ValueError(f"unwrap takes a trajectory of shape (N, {conv.n_axes}), got shape {a.shape}")
     out = np.empty_like(a)

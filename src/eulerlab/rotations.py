@@ -10,6 +10,12 @@ Accuracy (float64, measured by the test-suite over all 24 three-axis sequences, 
 locks, 1e-17 .. 1e-2 from the lock, and near-lock matrices whose small entries are rounding
 noise): max |compose(decompose(R)) - R| <= 1.5e-15; float32: <= 1e-6. There is no threshold: see
 :mod:`eulerlab._kernels` for the method.
+
+Bad input (checked by :mod:`eulerlab._args`, by dtype and shape only, so the checks cost O(1) per
+call): complex, object, text and float128 arrays, wrong shapes, non-bool flags and tolerances
+that are negative, NaN, inf or not real numbers raise a ValueError naming the argument and the
+value. Matrices that are not rotations (reflections such as -I, the zero matrix, 1e200 R) raise
+a ValueError naming the row, or give NaN with ``invalid="nan"``; NaN or inf entries give NaN.
 """
 
 from __future__ import annotations
@@ -20,9 +26,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import _backend, _kernels
+from . import _args, _backend, _kernels
 from ._kernels import LOCK_POLICIES, LockPolicy
-from ._validation import NONFINITE, OK, REASONS, matrix_status, surely_ok
+from ._validation import OK, invalid_rows, matrix_status, raise_for_rows, surely_ok
 from .conventions import Convention, convention
 
 __all__ = [
@@ -58,17 +64,18 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
         (..., 3, 3) rotation matrices, numpy or jax like the input, same float dtype.
     """
     conv = convention(seq)
+    degrees = _args.flag("degrees", degrees)
     if _backend.is_jax(angles):
         import jax.numpy as jnp
 
-        a = _jax_float(angles)
+        a = _jax_float(angles, "angles")
         if conv.n_axes == 1 and a.ndim == 0:
             a = a[None]
         _backend.check_tail(a.shape, "angles", (conv.n_axes,))
         ent = _kernels.compose_entries(jnp, [a[..., k] for k in range(conv.n_axes)], conv, degrees)
         return jnp.stack([jnp.stack(row, axis=-1) for row in ent], axis=-2)
 
-    a = _backend.as_float_array(angles, "angles", ())
+    a = _args.real_array("angles", angles)
     if conv.n_axes == 1 and a.ndim == 0:
         a = a[None]
     _backend.check_tail(a.shape, "angles", (conv.n_axes,))
@@ -114,8 +121,10 @@ def decompose(
             :func:`eulerlab.ambiguity.nearest`).
         invalid: what a row that is not a rotation does: ``"raise"`` a ValueError naming the
             first bad row, or ``"nan"``: that row's angles are NaN and the rest of the batch is
-            returned. NaN or inf entries always give NaN angles (never an error).
-        tol: largest accepted max |R R^T - I|.
+            returned. NaN or inf entries always give NaN angles (never an error). Huge finite
+            entries (1e200 R) are not rescaled: such a row is "far from orthogonal" like any
+            other (the checks themselves cannot overflow).
+        tol: largest accepted max |R R^T - I|: a finite real number >= 0.
 
     Returns:
         (..., n) angles in ``seq``'s argument order: outer angles in [-pi, pi], the middle one in
@@ -126,8 +135,10 @@ def decompose(
             further than ``tol`` from orthogonal.
     """
     conv = convention(seq)
-    _check_choice("lock", lock, LOCK_POLICIES)
-    _check_choice("invalid", invalid, ("raise", "nan"))
+    _args.choice("lock", lock, LOCK_POLICIES)
+    _args.choice("invalid", invalid, ("raise", "nan"))
+    degrees = _args.flag("degrees", degrees)
+    tol = _args.tolerance("tol", tol)
     if _backend.is_jax(matrix):
         out = _decompose_jax(matrix, conv, lock, invalid, tol)
     else:
@@ -141,11 +152,6 @@ def decompose(
     return out
 
 
-def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
-    if value not in allowed:
-        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-
-
 def _warn_level(dtype: np.dtype) -> float:
     return max(1e-6, 64 * float(np.finfo(dtype).eps))
 
@@ -153,7 +159,7 @@ def _warn_level(dtype: np.dtype) -> float:
 def _decompose_numpy(
     matrix: Array, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
 ) -> np.ndarray:
-    m = _backend.as_float_array(matrix, "matrix", (3, 3))
+    m = _args.real_array("matrix", matrix, (3, 3))
     batch = m.shape[:-2]
     flat = m.reshape(-1, 3, 3)
     n = flat.shape[0]
@@ -174,7 +180,7 @@ def _decompose_numpy(
         suspects = np.flatnonzero(~screened)
         if suspects.size:  # the exact checks, on the few rows the screen did not clear
             status, det, dev = matrix_status(np, flat[suspects], tol)
-            _handle_invalid(suspects, status, det, dev, batch, invalid, tol)
+            raise_for_rows(suspects, status, det, dev, batch, invalid, tol)
             out[suspects[status != OK]] = np.nan
             _warn_if_loose(dev[status == OK], m.dtype)
         if conv.n_axes < 3:
@@ -187,36 +193,16 @@ def _decompose_jax(
 ) -> Array:
     import jax.numpy as jnp
 
-    m = _jax_float(matrix)
+    m = _jax_float(matrix, "matrix")
     _backend.check_tail(m.shape, "matrix", (3, 3))
     status, det, dev = matrix_status(jnp, m, tol)
     if not _backend.is_tracer(m):  # concrete values: the same checks as for numpy
         st, dt, dv = (np.asarray(v).reshape(-1) for v in (status, det, dev))
-        _handle_invalid(np.arange(st.size), st, dt, dv, m.shape[:-2], invalid, tol)
+        raise_for_rows(np.arange(st.size), st, dt, dv, m.shape[:-2], invalid, tol)
         _warn_if_loose(dv[st == OK], np.dtype(m.dtype))
     ang = jnp.stack(_kernels.decompose_angles(jnp, m, conv, lock), axis=-1)
     # Under tracing nothing can be raised: bad rows become NaN whatever ``invalid`` says.
     return jnp.where((status != OK)[..., None], jnp.nan, ang)
-
-
-def _handle_invalid(
-    rows: np.ndarray, status: np.ndarray, det: np.ndarray, dev: np.ndarray,
-    batch: tuple[int, ...], invalid: Invalid, tol: float,
-) -> None:
-    """Raise for the first rejected row (not for NaN/inf rows) unless ``invalid == "nan"``."""
-    rejected = np.flatnonzero((status != OK) & (status != NONFINITE))
-    if invalid == "nan" or rejected.size == 0:
-        return
-    k = int(rejected[0])
-    i = int(rows[k])
-    where = f"matrix[{', '.join(str(int(v)) for v in np.unravel_index(i, batch))}]" if batch else "matrix"
-    detail = f"det = {float(det[k]):.6g}, max |R R^T - I| = {float(dev[k]):.3g}"
-    total = math.prod(batch)
-    more = f" ({rejected.size} of {total} rows are not rotations)" if total > 1 else ""
-    raise ValueError(
-        f"{where} {REASONS[int(status[k])]}: {detail}; expected a rotation matrix (det +1, "
-        f"max |R R^T - I| <= {tol:g}){more}. Pass invalid='nan' to get NaN for such rows instead."
-    )
 
 
 def _warn_rows(measure: np.ndarray, dtype: np.dtype, what: str, then: str) -> None:
@@ -243,40 +229,38 @@ def _warn_if_outside_family(residual: np.ndarray, conv: Convention, dtype: np.dt
                "the angles come from some of the entries only.")
 
 
-def _jax_float(x: Array) -> Array:
-    import jax.numpy as jnp
-
-    if not jnp.issubdtype(x.dtype, jnp.floating):
-        return x.astype(jnp.result_type(float))
-    return x
+def _jax_float(x: Array, name: str) -> Array:
+    """A jax array with a real floating dtype (ints and bools cast; complex refused)."""
+    return _args.real_array_xp(name, x)[1]
 
 
 # --- quaternions -----------------------------------------------------------------------------
 
 
-def _xp(x: Array) -> Any:
-    if _backend.is_jax(x):
-        import jax.numpy as jnp
-
-        return jnp
-    return np
-
-
+@_args.nan_in_nan_out
 def quaternion_to_matrix(quat: Array, *, scalar_first: bool = False) -> Array:
-    """(..., 4) quaternions (any nonzero norm; normalised) -> (..., 3, 3) rotation matrices.
+    """(..., 4) quaternions (any nonzero finite norm; normalised) -> (..., 3, 3) rotation matrices.
 
-    ``scalar_first=False`` (scipy's default) reads (x, y, z, w). Raises ValueError for a zero
-    quaternion or a wrong shape; NaN in gives NaN out.
+    ``scalar_first=False`` (scipy's default) reads (x, y, z, w). Each quaternion is first divided
+    by its largest absolute component, so norms from 1e-300 to 1e300 neither underflow nor
+    overflow. Raises ValueError for a zero quaternion (naming its row) or a wrong shape or
+    dtype; NaN or inf in gives NaN out. Under jax tracing a zero quaternion gives NaN.
     """
-    xp = _xp(quat)
-    q = _jax_float(quat) if xp is not np else _backend.as_float_array(quat, "quaternion", (4,))
-    _backend.check_tail(q.shape, "quaternion", (4,))
+    scalar_first = _args.flag("scalar_first", scalar_first)
+    xp, q = _args.real_array_xp("quaternion", quat, (4,))
+    scale = xp.max(xp.abs(q), axis=-1, keepdims=True)
+    if xp is np or not _backend.is_tracer(q):
+        zero = np.asarray(scale[..., 0] == 0)
+        if zero.any():
+            idx = np.unravel_index(int(np.flatnonzero(zero.reshape(-1))[0]), zero.shape)
+            where = f"quaternion[{', '.join(str(int(v)) for v in idx)}]" if zero.ndim else "quaternion"
+            raise ValueError(f"{where} is zero (0, 0, 0, 0); expected a nonzero (ideally unit) quaternion. "
+                             "A zero quaternion is no rotation: check how it was produced")
+    with np.errstate(invalid="ignore"):  # inf / inf: NaN in, NaN out
+        q = q / scale
     w, x, y, z = (q[..., 0], q[..., 1], q[..., 2], q[..., 3]) if scalar_first else (
         q[..., 3], q[..., 0], q[..., 1], q[..., 2])
-    n2 = w * w + x * x + y * y + z * z
-    if xp is np and np.any(n2 == 0):
-        i = int(np.flatnonzero((n2 == 0).reshape(-1))[0])
-        raise ValueError(f"quaternion row {i} is zero; expected a nonzero (ideally unit) quaternion")
+    n2 = w * w + x * x + y * y + z * z  # in [1, 4] after the scaling
     s = 2.0 / n2
     rows = [
         [1 - s * (y * y + z * z), s * (x * y - w * z), s * (x * z + w * y)],
@@ -286,12 +270,23 @@ def quaternion_to_matrix(quat: Array, *, scalar_first: bool = False) -> Array:
     return xp.stack([xp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
-def matrix_to_quaternion(matrix: Array, *, scalar_first: bool = False) -> Array:
+@_args.nan_in_nan_out
+def matrix_to_quaternion(
+    matrix: Array, *, scalar_first: bool = False, invalid: Invalid = "raise", tol: float = ORTHOGONALITY_TOL
+) -> Array:
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions with w >= 0 (Shepperd's method:
-    the largest of w, x, y, z is computed from the diagonal, the others from off-diagonal sums)."""
-    xp = _xp(matrix)
-    m = _jax_float(matrix) if xp is not np else _backend.as_float_array(matrix, "matrix", (3, 3))
-    _backend.check_tail(m.shape, "matrix", (3, 3))
+    the largest of w, x, y, z is computed from the diagonal, the others from off-diagonal sums,
+    so rotations by pi are exact: diag(1, -1, -1) gives exactly (1, 0, 0, 0) in (x, y, z, w)).
+
+    Rows are checked as in :func:`decompose`: a reflection (such as -I, det -1) or a matrix
+    further than ``tol`` from orthogonal (the zero matrix, 1e200 R) raises a ValueError naming
+    the row, or with ``invalid="nan"`` gives NaN; NaN or inf entries give NaN.
+    """
+    scalar_first = _args.flag("scalar_first", scalar_first)
+    _args.choice("invalid", invalid, ("raise", "nan"))
+    tol = _args.tolerance("tol", tol)
+    xp, m = _args.real_array_xp("matrix", matrix, (3, 3))
+    bad = invalid_rows(xp, m, tol, invalid)
     e = [[m[..., i, j] for j in range(3)] for i in range(3)]
     tr = e[0][0] + e[1][1] + e[2][2]
     # 4 candidates, each 4 * (the large component) * (w, x, y, z)
@@ -310,23 +305,29 @@ def matrix_to_quaternion(matrix: Array, *, scalar_first: bool = False) -> Array:
             v = xp.where(pick == c, cands[c][k], v)
         comps.append(v)
     q = xp.stack(comps, axis=-1)
-    q = q / xp.sqrt(xp.sum(q * q, axis=-1, keepdims=True))
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # only in rows set to NaN below
+        q = q / xp.sqrt(xp.sum(q * q, axis=-1, keepdims=True))
     q = xp.where(q[..., :1] < 0, -q, q)
+    q = xp.where(bad[..., None], xp.nan, q)
     return q if scalar_first else xp.concatenate([q[..., 1:], q[..., :1]], axis=-1)
 
 
+@_args.nan_in_nan_out
 def compose_quaternion(
     angles: Array, seq: str | Convention, *, degrees: bool = False, scalar_first: bool = False
 ) -> Array:
     """Unit quaternions (..., 4) from Euler angles, as the product of the elementary rotations'
-    quaternions (no matrix in between); sign as composed (not canonicalised)."""
+    quaternions (no matrix in between); sign as composed (not canonicalised). NaN or inf
+    angles give NaN."""
     conv = convention(seq)
-    xp = _xp(angles)
-    a = _jax_float(angles) if xp is not np else _backend.as_float_array(angles, "angles", ())
+    degrees = _args.flag("degrees", degrees)
+    scalar_first = _args.flag("scalar_first", scalar_first)
+    xp, a = _args.real_array_xp("angles", angles)
     if conv.n_axes == 1 and a.ndim == 0:
         a = a[None]
     _backend.check_tail(a.shape, "angles", (conv.n_axes,))
-    half_sin, half_cos = _kernels._sincos(xp, a * 0.5, degrees)
+    with np.errstate(invalid="ignore"):  # sin(inf): NaN in, NaN out
+        half_sin, half_cos = _kernels._sincos(xp, a * 0.5, degrees)
     zero = xp.zeros_like(a[..., 0])
 
     def elementary(k: int) -> tuple[Array, ...]:
@@ -363,5 +364,6 @@ def decompose_quaternion(
     scalar_first: bool = False,
     lock: LockPolicy = "third",
 ) -> Array:
-    """Euler angles from (..., 4) quaternions (normalised first; q and -q give the same angles)."""
+    """Euler angles from (..., 4) quaternions (normalised first, see :func:`quaternion_to_matrix`;
+    q and -q give the same angles)."""
     return decompose(quaternion_to_matrix(quat, scalar_first=scalar_first), seq, degrees=degrees, lock=lock)

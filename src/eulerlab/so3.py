@@ -12,8 +12,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _backend
+from . import _args
+from ._validation import invalid_rows
 from .conventions import Convention, convention
+from .rotations import ORTHOGONALITY_TOL
 
 __all__ = [
     "exp",
@@ -32,22 +34,23 @@ Array = Any
 _SMALL = 1e-3
 
 
-def _xp_of(x: Array) -> Any:
-    if _backend.is_jax(x):
-        import jax.numpy as jnp
-
-        return jnp
-    return np
+#: The default orthogonality tolerance of the functions that need rotations (decompose's).
+_TOL = ORTHOGONALITY_TOL
 
 
 def _input(x: Array, name: str, tail: tuple[int, ...]) -> tuple[Any, Array]:
-    xp = _xp_of(x)
-    if xp is np:
-        return np, _backend.as_float_array(x, name, tail)
-    _backend.check_tail(x.shape, name, tail)
-    return xp, x
+    return _args.real_array_xp(name, x, tail)
 
 
+def _rotations(x: Array, name: str, tol: float, invalid: str) -> tuple[Any, Array, Array]:
+    """(xp, array, mask of rows that are not rotations), raising unless ``invalid == "nan"``."""
+    _args.choice("invalid", invalid, ("raise", "nan"))
+    tol = _args.tolerance("tol", tol)
+    xp, r = _input(x, name, (3, 3))
+    return xp, r, invalid_rows(xp, r, tol, invalid, name)
+
+
+@_args.nan_in_nan_out
 def hat(w: Array) -> Array:
     """(..., 3) vectors -> (..., 3, 3) skew-symmetric matrices with hat(w) @ v == cross(w, v)."""
     xp, w = _input(w, "w", (3,))
@@ -57,18 +60,39 @@ def hat(w: Array) -> Array:
     return xp.stack([xp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
+@_args.nan_in_nan_out
 def vee(m: Array) -> Array:
-    """(..., 3, 3) -> (..., 3): the vector of the skew part, vee(hat(w)) == w."""
+    """(..., 3, 3) -> (..., 3): the vector of the skew part, vee(hat(w)) == w (exactly, also for
+    entries near the float limit, where the difference of two entries would overflow)."""
     xp, m = _input(m, "matrix", (3, 3))
-    return 0.5 * xp.stack(
-        [m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], axis=-1
-    )
+
+    def half_diff(a: Array, b: Array) -> Array:
+        d = 0.5 * (a - b)
+        alt = 0.5 * a - 0.5 * b  # differs from d only below the normal range; used where d overflowed
+        return xp.where(xp.isinf(d) & xp.isfinite(alt), alt, d)
+
+    return xp.stack([half_diff(m[..., 2, 1], m[..., 1, 2]), half_diff(m[..., 0, 2], m[..., 2, 0]),
+                     half_diff(m[..., 1, 0], m[..., 0, 1])], axis=-1)
 
 
+@_args.nan_in_nan_out
 def exp(w: Array) -> Array:
     """Rotation matrices exp(hat(w)) for (..., 3) rotation vectors w (radians), Rodrigues' formula
-    ``I + A K + B K^2`` with ``A = sin t / t`` and ``B = 2 sin^2(t/2) / t^2`` (no cancellation)."""
+    ``I + A K + B K^2`` with ``A = sin t / t`` and ``B = 2 sin^2(t/2) / t^2`` (no cancellation).
+
+    Any finite w is accepted: on the numpy path a vector so long that |w|^2 nears overflow
+    (|w| > 1e153 in float64, 4e18 in float32) is first reduced to the same rotation with its
+    angle reduced into (-pi, pi] (a norm beyond the float range is a ValueError). NaN or inf
+    give NaN.
+    """
     xp, w = _input(w, "w", (3,))
+    if xp is np:
+        with np.errstate(invalid="ignore", over="ignore"):  # NaN or inf in: NaN out; the series branch of
+            return _exp(np, _reduce_huge(w))  # long vectors may overflow where it is not used
+    return _exp(xp, w)
+
+
+def _exp(xp: Any, w: Array) -> Array:
     t2 = xp.sum(w * w, axis=-1)
     small = t2 < _SMALL**2
     t = xp.sqrt(xp.where(small, 1.0, t2))  # the "double where" keeps gradients finite at 0
@@ -80,15 +104,44 @@ def exp(w: Array) -> Array:
     return eye + a[..., None, None] * k + b[..., None, None] * (k @ k)
 
 
-def log(r: Array) -> Array:
+def _reduce_huge(w: np.ndarray) -> np.ndarray:
+    """``w`` with the rows whose squared norm overflows replaced by ``n * t'`` with t' = |w| reduced into (-pi, pi]."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        huge = (np.sum(w * w, axis=-1) > np.finfo(w.dtype).max / 16) & np.isfinite(w).all(axis=-1)
+    if not huge.any():
+        return w
+    big = w[huge]
+    s = np.max(np.abs(big), axis=-1, keepdims=True)
+    with np.errstate(over="ignore"):
+        t = s * np.sqrt(np.sum((big / s) ** 2, axis=-1, keepdims=True))
+    if not np.isfinite(t).all():
+        i = int(np.flatnonzero(huge)[int(np.flatnonzero(~np.isfinite(t[:, 0]))[0])])
+        raise ValueError(f"w row {i} has a norm beyond the float range ({w.reshape(-1, 3)[i].tolist()}); "
+                         "expected a rotation vector whose length (the angle, radians) is a float")
+    out = w.copy()
+    out[huge] = (big / s) / (t / s) * np.arctan2(np.sin(t), np.cos(t))  # sin/cos reduce t exactly
+    return out
+
+
+def log(r: Array, *, tol: float = _TOL, invalid: str = "raise") -> Array:
     """(..., 3) rotation vectors (radians, norm in [0, pi]) of (..., 3, 3) rotation matrices.
+
+    Rows that are not rotations (a reflection, or further than ``tol`` in max |R R^T - I| from
+    orthogonal: the zero matrix, 1e200 R) raise a ValueError naming the row, or give NaN with
+    ``invalid="nan"``; NaN or inf entries give NaN.
 
     The angle is ``atan2(|v|, (tr R - 1) / 2)`` with v = vee(R - R^T) / 2 = sin(t) n, accurate at
     every angle; for t < pi/2 the axis is v / |v| (series near 0), beyond it the axis comes from
     the symmetric part (R + R^T) / 2 - cos(t) I = (1 - cos t) n n^T, so the log is accurate near
     pi too, where v vanishes.
     """
-    xp, r = _input(r, "matrix", (3, 3))
+    xp, r, bad = _rotations(r, "matrix", tol, invalid)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        w = _log(xp, r)
+    return xp.where(bad[..., None], xp.nan, w)
+
+
+def _log(xp: Any, r: Array) -> Array:
     v = vee(r)
     c = 0.5 * (r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2] - 1)
     s2 = xp.sum(v * v, axis=-1)
@@ -117,11 +170,17 @@ def log(r: Array) -> Array:
 def project(m: Array) -> Array:
     """The nearest rotation (Frobenius norm) to each (..., 3, 3) matrix: the proper SVD
     projection ``U diag(1, 1, det(U V^T)) V^T``. It is the maximum-likelihood rotation under
-    i.i.d. Gaussian entry noise. Rows holding NaN or inf give NaN (numpy path)."""
+    i.i.d. Gaussian entry noise. Any real matrix is accepted: the projection is scale-invariant
+    (1e200 R and 1e-200 R give R; each row is divided by its largest entry first, so the SVD
+    cannot overflow), and where it is not unique (rank-deficient input, e.g. the zero matrix,
+    which gives I) one of the nearest rotations is returned. Rows holding NaN or inf give NaN
+    (numpy path)."""
     xp, m = _input(m, "matrix", (3, 3))
     if xp is np:
         finite = np.isfinite(m).all(axis=(-2, -1))
         m = np.where(finite[..., None, None], m, 0.0)
+        scale = np.max(np.abs(m), axis=(-2, -1), keepdims=True)
+        m = m / np.where(scale > 0, scale, 1.0)
     u, _, vt = xp.linalg.svd(m)
     d = xp.sign(xp.linalg.det(u @ vt))
     d = xp.where(d == 0, 1.0, d)
@@ -132,29 +191,52 @@ def project(m: Array) -> Array:
     return out
 
 
-def geodesic_distance(r1: Array, r2: Array) -> Array:
-    """Rotation angle (radians, in [0, pi]) of R1^T R2 for (..., 3, 3) rotations, computed as
-    ``atan2(|vee(A - A^T)| / 2, (tr A - 1) / 2)``: accurate near 0 and near pi."""
-    xp, r1 = _input(r1, "r1", (3, 3))
-    _, r2 = _input(r2, "r2", (3, 3))
-    a = xp.swapaxes(r1, -1, -2) @ r2
-    v = vee(a)
-    c = 0.5 * (a[..., 0, 0] + a[..., 1, 1] + a[..., 2, 2] - 1)
-    return xp.arctan2(xp.sqrt(xp.sum(v * v, axis=-1)), c)
+def geodesic_distance(r1: Array, r2: Array, *, tol: float = _TOL, invalid: str = "raise") -> Array:
+    """Rotation angle (radians, in [0, pi]) of R1^T R2 for (..., 3, 3) rotations (batch shapes
+    broadcast), computed as ``atan2(|vee(A - A^T)| / 2, (tr A - 1) / 2)``: accurate near 0 and
+    near pi. Rows that are not rotations are refused as by :func:`log` (``tol``, ``invalid``)."""
+    xp, r1, bad1 = _rotations(r1, "r1", tol, invalid)
+    _, r2, bad2 = _rotations(r2, "r2", tol, invalid)
+    try:
+        batch = np.broadcast_shapes(tuple(r1.shape[:-2]), tuple(r2.shape[:-2]))
+    except ValueError:
+        raise ValueError(f"r1 and r2 must have broadcastable batch shapes, got shapes {tuple(r1.shape)} and "
+                         f"{tuple(r2.shape)}") from None
+    with np.errstate(invalid="ignore", over="ignore"):  # rows with NaN/inf (or refused): NaN
+        a = xp.swapaxes(r1, -1, -2) @ r2
+        v = vee(a)
+        c = 0.5 * (a[..., 0, 0] + a[..., 1, 1] + a[..., 2, 2] - 1)
+        d = xp.arctan2(xp.sqrt(xp.sum(v * v, axis=-1)), c)
+    return xp.where(xp.broadcast_to(bad1, batch) | xp.broadcast_to(bad2, batch), xp.nan, d)
 
 
 def random_rotations(
     n: int | tuple[int, ...], seed: int | np.random.Generator | None = None, dtype: Any = np.float64
 ) -> np.ndarray:
-    """Haar-uniform random rotations, shape (*n, 3, 3), from normalised Gaussian quaternions."""
+    """Haar-uniform random rotations, shape (*n, 3, 3), from normalised Gaussian quaternions.
+
+    ``n``: an integer >= 0 or a tuple of them; ``seed``: None, an integer >= 0 or a numpy
+    Generator; ``dtype``: float32 or float64.
+    """
     from .rotations import quaternion_to_matrix
 
+    seed = _args.seed("seed", seed, generator=True)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
-    shape = (n,) if isinstance(n, int) else tuple(n)
+    if isinstance(n, tuple):
+        shape = tuple(_args.count(f"n[{i}]", k, minimum=0) for i, k in enumerate(n))
+    else:
+        shape = (_args.count("n", n, minimum=0),)
+    try:
+        dt = np.dtype(dtype)
+    except TypeError:
+        dt = np.dtype(object)
+    if dt not in (np.float32, np.float64):
+        raise ValueError(f"dtype must be float32 or float64, got {_args.show(dtype)}")
     q = rng.standard_normal((*shape, 4))
-    return quaternion_to_matrix(q).astype(dtype, copy=False)
+    return quaternion_to_matrix(q).astype(dt, copy=False)
 
 
+@_args.nan_in_nan_out
 def haar_density(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """Density of the Haar (uniform) measure on SO(3) in Euler coordinates, on the canonical box.
 
@@ -162,12 +244,13 @@ def haar_density(angles: Array, seq: str | Convention, *, degrees: bool = False)
     (per degree^3 if ``degrees``); it integrates to 1 over the canonical box. Zero at the lock.
     """
     conv = convention(seq)
+    degrees = _args.flag("degrees", degrees)
     if conv.n_axes != 3:
         raise ValueError(
             f"the Haar density needs a three-axis sequence, got {conv.seq!r}: {conv.n_axes} angles "
             "parametrise only a lower-dimensional subset of SO(3)"
         )
-    a = _backend.as_float_array(angles, "angles", (3,))
+    a = _args.real_array("angles", angles, (3,))
     mid = np.deg2rad(a[..., 1]) if degrees else a[..., 1]
     dens = (np.abs(np.cos(mid)) if conv.is_tait_bryan else np.abs(np.sin(mid))) / (8 * math.pi**2)
     return dens * (math.pi / 180) ** 3 if degrees else dens

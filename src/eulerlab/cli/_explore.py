@@ -59,6 +59,9 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     conv = convention(args.seq)
     if conv.n_axes != 3:
         raise ValueError(f"explore needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
+    if not math.isfinite(args.middle):
+        raise ValueError(f"--middle must be a finite angle ({'degrees' if args.degrees else 'radians'}), "
+                         f"got {args.middle!r}")
     middle = math.radians(args.middle) if args.degrees else args.middle
     a = np.array([0.4, middle, -0.7])
     r = compose(a, conv)

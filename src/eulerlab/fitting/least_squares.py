@@ -21,8 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import ambiguity, rotations, so3
+from .. import _args, ambiguity, rotations, so3
 from .._kernels import compose_entries
+from .._validation import NONFINITE, OK, REFLECTION, matrix_status
 from ..conventions import Convention, convention
 
 __all__ = ["FitResult", "concatenate", "fit"]
@@ -82,16 +83,40 @@ class FitResult:
 
 
 def _row_status(m: np.ndarray) -> np.ndarray:
-    status = np.full(m.shape[0], "ok", dtype=object)
-    finite = np.isfinite(m).all(axis=(1, 2))
-    status[~finite] = "non-finite"
-    safe = np.where(finite[:, None, None], m, np.eye(3))
-    det = np.linalg.det(safe)
-    status[finite & (det <= 0)] = "reflection (det <= 0)"
-    dev = np.max(np.abs(safe @ np.swapaxes(safe, -1, -2) - np.eye(3)), axis=(1, 2))
-    status[finite & (det > 0) & (dev > FAR_FROM_ROTATION)] = (
-        f"far from a rotation (max |M M^T - I| > {FAR_FROM_ROTATION})")
+    """(n,) "ok" or why row i of (n, 3, 3) ``m`` is not fitted: "non-finite", "reflection (det <=
+    0)" or "far from a rotation (...)". The checks are those of :func:`eulerlab.decompose` (safe
+    for huge entries: 1e200 R is far from a rotation, not an overflow) with ``FAR_FROM_ROTATION``;
+    a singular matrix (det 0, e.g. the zero matrix) is far from a rotation."""
+    with np.errstate(all="ignore"):
+        code, _, _ = matrix_status(np, m, FAR_FROM_ROTATION)
+    status = np.full(m.shape[0], f"far from a rotation (max |M M^T - I| > {FAR_FROM_ROTATION})", dtype=object)
+    status[code == OK] = "ok"
+    status[code == NONFINITE] = "non-finite"
+    status[code == REFLECTION] = "reflection (det <= 0)"
     return status
+
+
+def measured_matrices(name: str, value: Any, *, single: bool = True) -> np.ndarray:
+    """``value`` as a float64 array of measured matrices, shape (3, 3) (or (n, 3, 3) unless
+    ``single``), with the same dtype and shape checks as everywhere (ValueError naming it)."""
+    m = _args.real_array(name, value, (3, 3), ndim=(2,) if single else (2, 3))
+    return m.astype(np.float64, copy=False)
+
+
+def one_rotation(value: Any, what: str) -> np.ndarray:
+    """One measured (3, 3) matrix for ``what`` (search, posterior): refused, like the rows that
+    :func:`fit` flags, when it is not finite, a reflection, or far from a rotation."""
+    m = _args.real_array("matrix", value)
+    if m.shape != (3, 3):
+        raise ValueError(f"{what} takes one (3, 3) matrix, got shape {m.shape}; fit a batch with fit()")
+    m = m.astype(np.float64, copy=False)
+    status = _row_status(m[None])[0]
+    if status != "ok":
+        raise ValueError(
+            f"{what} needs a measured rotation, but the matrix is {status}: {np.array2string(m, precision=6)}; "
+            f"expected finite entries, det > 0 and max |M M^T - I| <= {FAR_FROM_ROTATION} (as fit flags). "
+            "Fix the sign of a reflection, or fit a batch with fit(), which reports such rows in its status")
+    return m
 
 
 def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float,
@@ -240,20 +265,27 @@ def fit(
         bounds: optional per-angle (lo, hi) radians (a gimbal's limits): each matrix is then fitted
             by :func:`eulerlab.fitting.search` (nlopt, one matrix at a time); standard errors are
             those of the unconstrained curvature at the bounded solution.
-        max_steps, tol: solver limits (steps, and the optimistix rtol = atol).
+        max_steps, tol: solver limits (steps, an integer >= 1, and the optimistix rtol = atol, a
+            finite number > 0).
 
     Returns:
         :class:`FitResult`. Rows that are not finite, reflections, or far from any rotation are
-        not fitted (NaN, with the reason in ``status``); the rest of the batch is.
+        not fitted (NaN, with the reason in ``status``); the rest of the batch is. Huge finite
+        entries (1e200 R) are "far from a rotation" (not rescaled: a measured rotation's entries
+        are at most 1 plus noise).
+
+    Raises:
+        ValueError: a wrong shape ((3, 3) or (n, 3, 3) only; reshape other batches to (-1, 3, 3)),
+            a non-real dtype, or a bad ``sigma``, ``weights``, ``max_steps``, ``tol`` or ``bounds``.
     """
     conv = convention(seq)
-    m = np.asarray(matrices, dtype=float)
+    m = measured_matrices("matrices", matrices, single=False)
     single = m.ndim == 2
-    if m.shape[-2:] != (3, 3):
-        raise ValueError(f"matrices must have shape (3, 3) or (n, 3, 3), got {m.shape}")
     m = m.reshape(-1, 3, 3)
     for name, value in (("sigma", sigma), ("weights", weights)):
-        _check_positive(name, value, len(m))
+        _args.positive_values(name, value, len(m))
+    max_steps = _args.count("max_steps", max_steps)
+    tol = _args.tolerance("tol", tol, zero=False)
     status = _row_status(m)
     good = status == "ok"
     mg = np.where(good[:, None, None], m, np.eye(3))
@@ -276,7 +308,7 @@ def fit(
         angles = np.array([search(mg[i], conv, bounds=bounds).angles for i in range(len(mg))])
         rot = rotations.compose(angles, conv)
         codes = np.zeros(len(mg), dtype=int)
-    rss = np.sum((m - rot) ** 2, axis=(1, 2))
+    rss = np.where(good, np.sum((mg - rot) ** 2, axis=(1, 2)), np.nan)  # rows not fitted (1e200 R too): NaN
     residual = np.sqrt(rss)
     sig = _sigma(rss, 6, sigma, weights)
     cov_t = (sig**2 / 2)[:, None, None] * np.eye(3)
@@ -302,21 +334,6 @@ def fit(
     return _squeeze(res) if single else res
 
 
-def _check_positive(name: str, value: Any, n: int) -> None:
-    """``value`` is None, or a positive finite scalar, or one such number per matrix."""
-    if value is None:
-        return
-    try:
-        v = np.broadcast_to(np.asarray(value, dtype=float), (n,))
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number or one per matrix ({n}), got {value!r}") from None
-    bad = ~(np.isfinite(v) & (v > 0))
-    if bad.any():
-        i = int(np.argmax(bad))
-        where = "" if np.ndim(value) == 0 else f"[{i}]"
-        raise ValueError(f"{name}{where} must be a positive finite number, got {float(v[i])!r}")
-
-
 def _sigma(rss: np.ndarray, dof: int, sigma: Any, weights: Any) -> np.ndarray:
     n = rss.shape[0]
     sig = np.sqrt(rss / dof) if sigma is None else np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
@@ -336,7 +353,7 @@ def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndar
     angles, codes = _solve_tangent(start, mg, max_steps, tol, conv.seq)
     angles = ambiguity.wrap(angles)
     rot = rotations.compose(angles, conv)
-    rss = np.sum((m - rot) ** 2, axis=(1, 2))
+    rss = np.where(good, np.sum((mg - rot) ** 2, axis=(1, 2)), np.nan)  # rows not fitted (1e200 R too): NaN
     sig = _sigma(rss, 9 - k, sigma, weights)
     # J = d vec(R) / d a: |dR/da_j|_F^2 = 2 for a rotation about an axis; cross terms from the product
     b = _body_jacobian(angles, conv)

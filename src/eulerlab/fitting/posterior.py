@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
-from .. import ambiguity, rotations, so3
+from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
+from .least_squares import one_rotation
 
 __all__ = ["PosteriorResult", "posterior"]
 
@@ -99,7 +100,8 @@ class PosteriorResult:
 
 def _tau(chain: np.ndarray) -> float:
     """Integrated autocorrelation time of an (steps, walkers) chain (emcee's estimator; its
-    "chain too short" warning is not raised: the ESS reported says how long the chain was)."""
+    "chain too short" warning is not raised: the ESS reported says how long the chain was).
+    NaN where it is undefined (a walker that never moved in a very short chain)."""
     import logging
 
     import emcee
@@ -108,7 +110,8 @@ def _tau(chain: np.ndarray) -> float:
     level = log.level
     log.setLevel(logging.ERROR)
     try:
-        return float(emcee.autocorr.integrated_time(chain[:, :, None], quiet=True)[0])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return float(emcee.autocorr.integrated_time(chain[:, :, None], quiet=True)[0])
     finally:
         log.setLevel(level)
 
@@ -129,31 +132,41 @@ def posterior(
     """Sample the posterior of the angles of one measured matrix.
 
     Args:
-        matrix: (3, 3) measured matrix.
+        matrix: (3, 3) measured matrix: finite, det > 0, max |M M^T - I| <= 0.25 (the rows
+            :func:`eulerlab.fitting.fit` fits; others raise a ValueError saying which check failed).
         seq: a three-axis sequence.
-        sigma: entry noise (> 0).
+        sigma: entry noise (a finite number > 0).
         prior: ``"haar"`` (uniform on SO(3)), or a function of (n, 3) angles (radians) returning
             their prior density per radian^3 (it need not be normalised).
         log_prior: instead of ``prior``, the log of that density (use it for sharp priors, whose
             density underflows to 0 a few widths away).
-        n_samples: samples kept (after ``burn`` steps per walker).
-        n_walkers: emcee walkers.
-        seed: for reproducibility.
+        n_samples: samples kept (after ``burn`` steps per walker), an integer >= 1 (rounded up
+            to a whole number of steps of all walkers).
+        n_walkers: emcee walkers, an integer >= 6 (twice the dimension, as emcee's moves need).
+        burn: steps per walker discarded, an integer >= 0.
+        seed: None or an integer >= 0, for reproducibility.
         progress: called as ``progress(steps_done, steps_total)`` every few emcee steps.
+
+    Raises:
+        ValueError: naming the bad argument (any of the above).
     """
     import emcee
 
     conv = convention(seq)
     if conv.n_axes != 3:
         raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
-    m = np.asarray(matrix, dtype=float)
-    if m.shape != (3, 3) or not np.isfinite(m).all():
-        raise ValueError(f"matrix must be a finite (3, 3) array, got {m.tolist()!r}")
-    if not (isinstance(sigma, int | float) and sigma > 0 and math.isfinite(sigma)):
-        raise ValueError(f"sigma must be a positive number, got {sigma!r}")
-    if prior != "haar" and not callable(prior):
+    m = one_rotation(matrix, "posterior")
+    sigma = _args.tolerance("sigma", sigma, zero=False)
+    n_samples = _args.count("n_samples", n_samples)
+    n_walkers = _args.count("n_walkers", n_walkers, minimum=6)
+    burn = _args.count("burn", burn, minimum=0)
+    seed = _args.seed("seed", seed)
+    for name, fn in (("log_prior", log_prior), ("progress", progress)):
+        if fn is not None and not callable(fn):
+            raise ValueError(f"{name} must be a function or None, got {_args.show(fn)}")
+    if not (isinstance(prior, str) and prior == "haar") and not callable(prior):
         raise ValueError(f"prior must be 'haar' or a callable density over angles, got {prior!r}")
-    if log_prior is not None and prior != "haar":
+    if log_prior is not None and callable(prior):
         raise ValueError("give prior= or log_prior=, not both")
     if log_prior is None and callable(prior):
         density = prior
@@ -200,5 +213,7 @@ def posterior(
     comb = angles[:, 0] + kappa * angles[:, 2]
     ctau = _tau(comb.reshape(w.shape[:2]))
     n = angles.shape[0]
-    return PosteriorResult(conv.seq, angles, mle, tau, n / tau, float(np.mean(sampler.acceptance_fraction)), kappa,
-                           comb, ctau, n / ctau, n_walkers)
+    with np.errstate(divide="ignore", invalid="ignore"):  # tau NaN or 0 in chains too short to tell
+        ess, cess = n / tau, n / ctau if ctau else math.inf
+    return PosteriorResult(conv.seq, angles, mle, tau, ess, float(np.mean(sampler.acceptance_fraction)), kappa,
+                           comb, ctau, cess, n_walkers)

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import ambiguity, rotations, so3
+from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
 
 __all__ = ["Minimum", "SearchResult", "global_search", "search"]
@@ -76,15 +76,19 @@ class _Box:
         self.hi = np.full(k, np.inf)
         if bounds is None:
             return
-        if len(bounds) != k:
-            raise ValueError(f"bounds must give {k} (lo, hi) pairs for {conv.seq!r}, got {len(bounds)}: {bounds!r}")
+        expected = f"{k} (lo, hi) pairs of finite numbers (radians) for {conv.seq!r}"
+        if isinstance(bounds, str | bytes) or not hasattr(bounds, "__len__") or len(bounds) != k:
+            raise ValueError(f"bounds must give {expected}, got {_args.show(bounds)}")
         periodic = [True] * k
         if k == 3:
             periodic[1] = False  # the middle angle lives on an interval, not a circle
-        for i, (lo, hi) in enumerate(bounds):
-            lo, hi = float(lo), float(hi)
+        for i, pair in enumerate(bounds):
+            if isinstance(pair, str | bytes) or not hasattr(pair, "__len__") or len(pair) != 2:
+                raise ValueError(f"bounds[{i}] must be a (lo, hi) pair, got {_args.show(pair)}; expected {expected}")
+            lo = _args.real_scalar(f"bounds[{i}][0]", pair[0])
+            hi = _args.real_scalar(f"bounds[{i}][1]", pair[1])
             if not lo <= hi:
-                raise ValueError(f"bounds[{i}] = ({lo}, {hi}): expected lo <= hi")
+                raise ValueError(f"bounds[{i}] = ({lo!r}, {hi!r}): expected lo <= hi")
             if periodic[i] and hi - lo >= TWO_PI:
                 continue  # a full turn: no constraint
             self.centre[i] = 0.5 * (lo + hi)
@@ -133,13 +137,13 @@ def _local(f: Callable[[np.ndarray, np.ndarray], float], box: _Box, start: np.nd
     raise RuntimeError(f"nlopt found no minimum from {start.tolist()}: {'; '.join(tried)}")
 
 
-def _matrix(matrix: Any) -> np.ndarray:
-    m = np.asarray(matrix, dtype=float)
-    if m.shape != (3, 3):
-        raise ValueError(f"search takes one (3, 3) matrix, got shape {m.shape}")
-    if not np.isfinite(m).all():
-        raise ValueError(f"the matrix holds NaN or inf: {m.tolist()}")
-    return m
+def _arguments(matrix: Any, constraints: Any, tol: Any, what: str) -> tuple[np.ndarray, tuple[Any, ...], float]:
+    """The checked (matrix, constraints, tol) of :func:`search` / :func:`global_search`."""
+    from .least_squares import one_rotation
+
+    m = one_rotation(matrix, what)
+    cons = _args.callables("constraints", constraints)
+    return m, cons, _args.tolerance("tol", tol, zero=False)
 
 
 def _starts(m: np.ndarray, conv: Convention, box: _Box) -> list[np.ndarray]:
@@ -159,9 +163,15 @@ def _starts(m: np.ndarray, conv: Convention, box: _Box) -> list[np.ndarray]:
 def search(matrix: Any, seq: str | Convention, *, bounds: Sequence[tuple[float, float]] | None = None,
            constraints: Sequence[Callable[[np.ndarray], float]] = (), tol: float = 1e-12) -> SearchResult:
     """The best fit of one matrix under bounds and constraints (local searches from the
-    decomposition of its SVD projection, the other class member, and the box centre)."""
+    decomposition of its SVD projection, the other class member, and the box centre).
+
+    ``matrix``: one (3, 3) measured rotation (finite, det > 0, max |M M^T - I| <= 0.25, as
+    :func:`eulerlab.fitting.fit` requires); ``bounds``: one finite (lo, hi) pair per angle
+    (radians); ``constraints``: functions g(a) <= 0; ``tol``: nlopt's xtol, a finite number > 0.
+    Bad arguments raise a ValueError naming them.
+    """
     conv = convention(seq)
-    m = _matrix(matrix)
+    m, constraints, tol = _arguments(matrix, constraints, tol, "search")
     box = _Box(conv, bounds)
     f = _objective(m, conv)
     found = [_local(f, box, s, constraints, tol) for s in _starts(m, conv, box)]
@@ -174,9 +184,15 @@ def global_search(matrix: Any, seq: str | Convention, *, n_starts: int = 32, see
                   bounds: Sequence[tuple[float, float]] | None = None,
                   constraints: Sequence[Callable[[np.ndarray], float]] = (), tol: float = 1e-12) -> SearchResult:
     """Multi-start search: every distinct local minimum with its misfit, best first. Without bounds
-    a three-axis fit has two global minima, the two members of the non-uniqueness class."""
+    a three-axis fit has two global minima, the two members of the non-uniqueness class.
+
+    ``n_starts``: random starts besides the deterministic ones of :func:`search`, an integer >= 1;
+    ``seed``: an integer >= 0; the other arguments as for :func:`search`.
+    """
     conv = convention(seq)
-    m = _matrix(matrix)
+    m, constraints, tol = _arguments(matrix, constraints, tol, "global_search")
+    n_starts = _args.count("n_starts", n_starts)
+    seed = _args.seed("seed", seed)
     box = _Box(conv, bounds)
     f = _objective(m, conv)
     rng = np.random.default_rng(seed)
