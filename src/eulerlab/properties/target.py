@@ -258,7 +258,8 @@ def _import_file(path: Path) -> Any:
         raise TargetError(f"importing {str(path)!r} failed: {describe(exc)}") from None
 
 
-def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, isolate: bool = True, timeout: float = 5.0) -> Target:
+def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, isolate: bool = True,
+                timeout: float = 5.0) -> Target:
     """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
     built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), or an object.
 
