@@ -419,3 +419,14 @@ def test_atomic_write_keeps_permissions_and_symlinks(tmp_path: Path) -> None:
     assert real.read_text() == "new" and oct(real.stat().st_mode & 0o777) == oct(0o640), \
         f"the file replaced should keep its permissions 0o640, got {oct(real.stat().st_mode & 0o777)}"
     assert _leftovers(tmp_path) == []
+
+
+def test_explore_checks_its_plot_path_before_work(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from eulerlab.cli import main as cli_main
+
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("x")
+    code = cli_main(["explore", "--seq", "ZYX", "--middle", "89.9", "--degrees", "--plot", str(blocker / "e.png")],
+                    console=Console(file=StringIO(), width=200))
+    err = capsys.readouterr().err
+    assert code == 2 and "--plot" in err, f"expected exit 2 naming --plot, got {code}: {err!r}"

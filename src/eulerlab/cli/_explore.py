@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from rich.console import Console
 from rich.table import Table
 
+from .._output import check_outputs, wrote
 from ..conventions import PRESETS, SEQUENCES, convention
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -56,6 +57,7 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     from ..conventions import convention
     from ..fitting.plots import swing_plot
 
+    check_outputs({"--plot": args.plot})
     conv = convention(args.seq)
     if conv.n_axes != 3:
         raise ValueError(f"explore needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
@@ -87,7 +89,7 @@ def explore(args: argparse.Namespace, console: Console) -> int:
                   f"(largest step {math.degrees(float(swing[[0, 2]].max())):.3g} deg per "
                   f"{math.degrees(t[1] - t[0]):.2g} deg of rotation)")
     out = swing_plot(t, angles, conv.seq, args.plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
-    console.print(f"wrote {out}")
+    wrote(console, out)
     return 0
 
 
