@@ -95,11 +95,15 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
 def atomic_write(path: str | Path, data: str | bytes) -> Path:
     """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically; returns the path."""
     with atomic_path(path) as tmp:
-        if isinstance(data, str):
-            tmp.write_text(data, encoding="utf-8")
-        else:
-            tmp.write_bytes(data)
+        _write(tmp, data)
     return Path(path)
+
+
+def _write(path: Path, data: str | bytes) -> None:
+    if isinstance(data, str):
+        path.write_text(data, encoding="utf-8")
+    else:
+        path.write_bytes(data)
 
 
 def atomic_write_many(files: Mapping[str | Path, str | bytes]) -> list[Path]:
@@ -117,10 +121,7 @@ def atomic_write_many(files: Mapping[str | Path, str | bytes]) -> list[Path]:
             dest.parent.mkdir(parents=True, exist_ok=True)
             tmp = _temp_beside(dest)
             temps.append(tmp)
-            if isinstance(data, str):
-                tmp.write_text(data, encoding="utf-8")
-            else:
-                tmp.write_bytes(data)
+            _write(tmp, data)
         for tmp, dest in zip(list(temps), dests, strict=True):
             os.replace(tmp, dest)
             temps.remove(tmp)

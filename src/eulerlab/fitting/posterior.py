@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
-from .least_squares import one_rotation
+from ._measured import one_rotation
 
 __all__ = ["PosteriorResult", "posterior"]
 

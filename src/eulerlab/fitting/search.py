@@ -23,6 +23,7 @@ import numpy as np
 
 from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
+from ._measured import one_rotation
 
 __all__ = ["Minimum", "SearchResult", "global_search", "search"]
 
@@ -139,8 +140,6 @@ def _local(f: Callable[[np.ndarray, np.ndarray], float], box: _Box, start: np.nd
 
 def _arguments(matrix: Any, constraints: Any, tol: Any, what: str) -> tuple[np.ndarray, tuple[Any, ...], float]:
     """The checked (matrix, constraints, tol) of :func:`search` / :func:`global_search`."""
-    from .least_squares import one_rotation
-
     m = one_rotation(matrix, what)
     cons = _args.callables("constraints", constraints)
     return m, cons, _args.tolerance("tol", tol, zero=False)

@@ -19,7 +19,8 @@ import numpy as np
 
 from .. import _args, ambiguity, so3
 from ..conventions import Convention, convention
-from .least_squares import FitResult, _row_status, fit
+from ._measured import row_status
+from .least_squares import FitResult, fit
 
 __all__ = ["SeriesResult", "fit_series"]
 
@@ -105,7 +106,7 @@ def fit_series(
     status = None
     if smooth is not None:
         window = _check_window(smooth)
-        status = _row_status(m)
+        status = row_status(m)
         good = status == "ok"
         m, count, noise = _smooth(m, window, good)
         sig = np.where(noise > 0, noise, np.finfo(float).tiny) if sig is None else sig / np.sqrt(count)

@@ -9,7 +9,8 @@ import pickle
 import struct
 from typing import IO, Any
 
-__all__ = ["PROGRESS_BYTES", "Progress", "read_frame", "write_frame"]
+__all__ = ["PROGRESS_BYTES", "Progress", "pack_argument", "read_frame", "split_frame", "unpack_argument",
+           "write_frame"]
 
 _HEADER = struct.Struct("<Q")
 PROGRESS_BYTES = 16
@@ -26,6 +27,16 @@ def read_frame(inp: IO[bytes]) -> Any:
     """Receive one object (blocking); EOFError when the other side is gone."""
     head = _read_exactly(inp, _HEADER.size)
     return pickle.loads(_read_exactly(inp, _HEADER.unpack(head)[0]))
+
+
+def split_frame(buf: bytes) -> tuple[bytes | None, bytes]:
+    """(the first complete frame's payload or None, the bytes after it) of a receive buffer."""
+    if len(buf) < _HEADER.size:
+        return None, buf
+    end = _HEADER.size + _HEADER.unpack(buf[: _HEADER.size])[0]
+    if len(buf) < end:
+        return None, buf
+    return buf[_HEADER.size : end], buf[end:]
 
 
 def _read_exactly(inp: IO[bytes], n: int) -> bytes:

@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from .. import ambiguity, rotations
+from .._output import strict_json
 from ..conventions import Convention, convention
-from .results import json_safe
 from .target import Target
 
 __all__ = ["LockProfile", "lock_profile"]
@@ -49,7 +49,7 @@ class LockProfile:
 
     def to_json(self) -> dict[str, Any]:
         """Plain strict-JSON-ready lists (an inf error is ``null``, listed in ``error_nonfinite``)."""
-        return json_safe({"target": self.target, "seq": self.seq, "distance": self.distance,
+        return strict_json({"target": self.target, "seq": self.seq, "distance": self.distance,
                           "error": self.error, "raised": self.raised})
 
 

@@ -23,14 +23,6 @@ def hexify(x: Any) -> Any:
     return [hexify(v) for v in arr]
 
 
-def json_safe(x: Any) -> Any:
-    """Plain Python for strict JSON (:func:`eulerlab._output.strict_json`): numpy arrays and scalars
-    become lists and numbers; a non-finite number becomes ``None`` with a sibling field
-    ``<key>_nonfinite`` saying what it was (``"nan"``, ``"inf"``, ``"-inf"``; for arrays, a map from
-    those to the index paths of the ``None`` entries)."""
-    return strict_json(x)
-
-
 def _plain(x: Any) -> Any:
     if x is None:
         return None
@@ -70,7 +62,7 @@ class PropertyResult:
     def to_json(self) -> dict[str, Any]:
         """A dict that ``json.dump(..., allow_nan=False)`` accepts: a non-finite ``max_error`` (or
         counterexample entry) is ``None`` beside ``max_error_nonfinite`` (``"nan"``, ``"inf"``, ...)."""
-        return json_safe(asdict(self))
+        return strict_json(asdict(self))
 
 
 @dataclass
@@ -103,7 +95,7 @@ class CheckReport:
         return strict_json({
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
-            "properties": [r.to_json() for r in self.results],
+            "properties": [asdict(r) for r in self.results],  # made strict once, with the rest
             "notes": self.notes,
             "seconds": self.seconds,
         })

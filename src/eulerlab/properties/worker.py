@@ -20,7 +20,6 @@ import os
 import pickle
 import selectors
 import signal
-import struct
 import subprocess
 import sys
 import tempfile
@@ -32,11 +31,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProtocolError, TargetError, TargetFailure, TargetValueError
-from ._frames import PROGRESS_BYTES, Progress, pack_argument, unpack_argument, write_frame
+from ._frames import PROGRESS_BYTES, Progress, pack_argument, split_frame, unpack_argument, write_frame
 
 __all__ = ["Worker"]
 
-_HEADER = struct.Struct("<Q")
 #: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried;
 #: once a worker has died DEATHS_BEFORE_STRICT times, one death ends a call
 DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
@@ -193,12 +191,9 @@ class Worker:
             sel.close()
 
     def _frame(self) -> tuple[Any, ...] | None:
-        if len(self._buf) < _HEADER.size:
+        data, self._buf = split_frame(self._buf)
+        if data is None:
             return None
-        size = _HEADER.unpack(self._buf[: _HEADER.size])[0]
-        if len(self._buf) < _HEADER.size + size:
-            return None
-        data, self._buf = self._buf[_HEADER.size : _HEADER.size + size], self._buf[_HEADER.size + size :]
         try:
             return tuple(pickle.loads(data))
         except Exception as exc:  # noqa: BLE001 - something wrote on the channel behind our back
