@@ -29,14 +29,16 @@ def read_frame(inp: IO[bytes]) -> Any:
     return pickle.loads(_read_exactly(inp, _HEADER.unpack(head)[0]))
 
 
-def split_frame(buf: bytes) -> tuple[bytes | None, bytes]:
-    """(the first complete frame's payload or None, the bytes after it) of a receive buffer."""
+def split_frame(buf: bytearray) -> bytes | None:
+    """The first complete frame's payload of a receive buffer, removed from it (None: not yet)."""
     if len(buf) < _HEADER.size:
-        return None, buf
+        return None
     end = _HEADER.size + _HEADER.unpack(buf[: _HEADER.size])[0]
     if len(buf) < end:
-        return None, buf
-    return buf[_HEADER.size : end], buf[end:]
+        return None
+    data = bytes(buf[_HEADER.size : end])
+    del buf[:end]
+    return data
 
 
 def _read_exactly(inp: IO[bytes], n: int) -> bytes:

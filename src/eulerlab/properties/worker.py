@@ -16,6 +16,7 @@ called again (its calls fail at once, saying so).
 from __future__ import annotations
 
 import atexit
+import fcntl
 import os
 import pickle
 import selectors
@@ -75,7 +76,7 @@ class Worker:
         self.stats = {"compose": _Stats(), "decompose": _Stats()}
         self.deaths = 0
         self._proc: subprocess.Popen[bytes] | None = None
-        self._buf = b""
+        self._buf = bytearray()  # grows in place: a large reply arrives in many pipe-sized reads
         self._lock = threading.RLock()
         shm = "/dev/shm" if os.access("/dev/shm", os.W_OK) else None
         fd, self._progress_path = tempfile.mkstemp(prefix="eulerlab-progress-", dir=shm)
@@ -92,11 +93,13 @@ class Worker:
         self._progress.set(0, 1)
         self._stderr.seek(0)
         self._stderr.truncate()
-        self._buf = b""
+        self._buf = bytearray()
         self._proc = subprocess.Popen([sys.executable, "-m", "eulerlab.properties._worker_main"],
                                       stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr,
                                       start_new_session=True)
-        assert self._proc.stdin is not None
+        assert self._proc.stdin is not None and self._proc.stdout is not None
+        for pipe in (self._proc.stdin, self._proc.stdout):
+            _widen(pipe.fileno())
         try:
             write_frame(self._proc.stdin, {"spec": self.spec, "seq": self.seq, "sys_path": list(sys.path),
                                            "progress": self._progress_path, "timeout": self.startup_timeout})
@@ -191,7 +194,7 @@ class Worker:
             sel.close()
 
     def _frame(self) -> tuple[Any, ...] | None:
-        data, self._buf = split_frame(self._buf)
+        data = split_frame(self._buf)
         if data is None:
             return None
         try:
@@ -301,6 +304,14 @@ class Worker:
             raise (TargetValueError if is_value_error else TargetFailure)(text)
         stats.answered = True
         return np.asarray(reply[1])
+
+
+def _widen(fd: int) -> None:
+    """Give a pipe 1 MiB of buffer (Linux), so a batch crosses it in a few reads, not hundreds."""
+    try:
+        fcntl.fcntl(fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), 1 << 20)
+    except OSError:
+        pass  # not Linux, or above the system's limit: the default buffer works, a little slower
 
 
 def _write_back(arg: Any, new: Any) -> None:
