@@ -1,16 +1,24 @@
-"""Adapters for libraries in other languages: a small line protocol over a subprocess.
+"""Implementations in other languages: eulerlab's line protocol over a subprocess.
 
-The protocol (one request line in, one response line out, numbers as shortest round-trip
-decimals, ``NaN`` / ``Infinity`` / ``-Infinity`` for non-finite values)::
+The protocol (version 1; the full text is ``docs/PROTOCOL.md``): one request line in, one
+response line out, numbers as shortest round-trip decimals, ``NaN`` / ``Infinity`` /
+``-Infinity`` for non-finite values::
 
     compose <seq> <n> a11 a12 a13 a21 ...        n rows of k angles (k = len(seq))
     decompose <seq> <n> r11 r12 ... r33 ...      n rows of 9 entries, row-major
     -> ok <n> <row> <row> ...                    each row: its values, or one token "!message"
-                                                 (the library raised on that row; no spaces)
+                                                 (the implementation refused that row; no spaces)
+
+A program may first write one line ``hello eulerlab-protocol 1 key=value ...`` declaring its
+``name``, ``version``, ``conventions``, ``ops``, ``degrees`` and ``batch`` (rows per request); a
+program that does not is just as valid. A refused row counts as a ValueError (the right answer
+to bad input), like a Python implementation's.
 
 The adapter process is isolated: a crash, a hang (timeout), a panic or garbage on stdout becomes
 an exception of that call, which the engine turns into a per-row failure of the property with the
 input that caused it (it retries the batch row by row), and the run goes on with a fresh process.
+Built-in adapters (:mod:`eulerlab.adapters.native`) and any program (``exec:COMMAND``, see
+:func:`executable`) go through the same code.
 """
 
 from __future__ import annotations
@@ -18,21 +26,31 @@ from __future__ import annotations
 import atexit
 import math
 import os
-import selectors
+import select
+import shlex
 import shutil
+import signal
 import subprocess
+import tempfile
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import ProtocolError, RowErrors
+from ..conventions import convention
+from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._base import BatchedAdapter
 
-__all__ = ["AdapterProcess", "ProcessAdapter", "ProtocolError", "cache_dir", "format_number", "format_numbers",
-           "parse_response"]
+__all__ = ["HELLO_KEYS", "PROTOCOL_VERSION", "AdapterProcess", "ProcessAdapter", "ProtocolError", "cache_dir",
+           "executable", "format_number", "format_numbers", "parse_hello", "parse_response"]
+
+#: the protocol version this eulerlab speaks (``docs/PROTOCOL.md``)
+PROTOCOL_VERSION = 1
+#: the fields a ``hello`` line may declare
+HELLO_KEYS = ("name", "version", "conventions", "ops", "degrees", "batch")
 
 
 def cache_dir() -> Path:
@@ -69,10 +87,16 @@ def format_numbers(values: np.ndarray) -> str:
 
 
 def parse_response(line: str, n: int, width: int) -> tuple[np.ndarray, list[str | None]]:
-    """Values (n, width) and per-row error texts from one response line."""
+    """Values (n, width) and per-row refusal texts from one response line.
+
+    Raises:
+        ProtocolError: the line is not ``ok <n>`` followed by n rows of ``width`` numbers or
+            ``!message`` tokens; the message says which.
+    """
     toks = line.split()
+    expected = f"'ok {n}' and {n} row(s) of {width} numbers or '!message'"
     if len(toks) < 2 or toks[0] != "ok" or toks[1] != str(n):
-        raise ProtocolError(f"expected 'ok {n} ...', got {line[:200]!r}")
+        raise ProtocolError(f"expected {expected}, got {line[:200]!r}")
     if len(toks) == 2 + n * width and "!" not in line:  # fast path: every row answered
         try:
             return np.array(list(map(float, toks[2:]))).reshape(n, width), [None] * n
@@ -89,33 +113,52 @@ def parse_response(line: str, n: int, width: int) -> tuple[np.ndarray, list[str 
                 continue
             values[i] = [_parse_number(t) for t in toks[pos : pos + width]]
             pos += width
-    except (IndexError, ValueError) as exc:
-        raise ProtocolError(f"malformed response ({exc}): {line[:200]!r}") from None
+    except (IndexError, ValueError):
+        raise ProtocolError(f"expected {expected}, got {len(toks) - 2} value(s) that do not fit: "
+                            f"{line[:200]!r}") from None
     if pos != len(toks):
-        raise ProtocolError(f"{len(toks) - pos} extra tokens in the response: {line[:200]!r}")
+        raise ProtocolError(f"expected {expected}, got {len(toks) - pos} extra value(s): {line[:200]!r}")
     return values, errors
 
 
 class AdapterProcess:
-    """One running adapter process, restarted after a crash or a timeout."""
+    """One running adapter process, restarted after a crash or a timeout.
+
+    Lines are read from the raw pipe with a buffer of our own, so a ``hello`` line and a response
+    that arrive together are both seen (a buffered text reader would hide the second from
+    ``select``). What the program writes on stderr is kept (the last 64 KiB) for error messages.
+    """
 
     def __init__(self, command: list[str], cwd: Path | None = None):
         self.command = command
         self.cwd = cwd
-        self.proc: subprocess.Popen[str] | None = None
+        self.proc: subprocess.Popen[bytes] | None = None
         self.lock = threading.Lock()
+        self.hello: dict[str, str] | None = None
+        self._buf = bytearray()
+        self._stderr = tempfile.TemporaryFile()
 
-    def _start(self) -> subprocess.Popen[str]:
+    def start(self) -> subprocess.Popen[bytes]:
+        """The running process (started now if it is not running)."""
         if self.proc is None or self.proc.poll() is not None:
-            self.proc = subprocess.Popen(self.command, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                         stderr=subprocess.DEVNULL, text=True, bufsize=1)
+            self._buf = bytearray()
+            self._stderr.seek(0)
+            self._stderr.truncate()
+            try:
+                self.proc = subprocess.Popen(self.command, cwd=self.cwd, stdin=subprocess.PIPE,
+                                             stdout=subprocess.PIPE, stderr=self._stderr, start_new_session=True)
+            except OSError as exc:
+                raise ProtocolError(f"cannot start {' '.join(self.command)!r}: {exc.strerror or exc}") from None
         return self.proc
 
     def kill(self) -> None:
         """Stop the process (if running) and close its pipes."""
         if self.proc is not None:
             if self.proc.poll() is None:
-                self.proc.kill()
+                try:
+                    os.killpg(self.proc.pid, signal.SIGKILL)  # the program's own children too
+                except OSError:
+                    self.proc.kill()
                 self.proc.wait()
             for pipe in (self.proc.stdin, self.proc.stdout):
                 if pipe is not None:
@@ -125,31 +168,112 @@ class AdapterProcess:
                         pass
         self.proc = None
 
-    def request(self, line: str, timeout: float) -> str:
-        """Send one line, return the response line; ProtocolError on crash, hang or EOF."""
-        with self.lock:
-            proc = self._start()
-            assert proc.stdin is not None and proc.stdout is not None
+    def last_words(self) -> str:
+        """``; it said on stderr: '...'`` (its last stderr line), or ``""``."""
+        self._stderr.flush()
+        self._stderr.seek(0, os.SEEK_END)
+        size = self._stderr.tell()
+        self._stderr.seek(max(0, size - 4096))
+        lines = [ln.strip() for ln in self._stderr.read().decode("utf-8", "replace").splitlines() if ln.strip()]
+        return f"; it said on stderr: {lines[-1][:200]!r}" if lines else ""
+
+    def exit_text(self, proc: subprocess.Popen[bytes]) -> str:
+        """How ``proc`` ended: ``exit status N`` or ``killed by SIGNAME`` (waits for it)."""
+        code = proc.wait()
+        if code < 0:
             try:
-                proc.stdin.write(line + "\n")
+                return f"killed by {signal.Signals(-code).name}"
+            except ValueError:
+                return f"killed by signal {-code}"
+        return f"exit status {code}"
+
+    def _line(self, proc: subprocess.Popen[bytes], deadline: float) -> str | None:
+        """The next line (without its newline); None when ``deadline`` passes first; ProtocolError on EOF."""
+        assert proc.stdout is not None
+        fd = proc.stdout.fileno()
+        while True:
+            nl = self._buf.find(b"\n")
+            if nl >= 0:
+                line = bytes(self._buf[:nl])
+                del self._buf[: nl + 1]
+                return line.decode("utf-8", "replace").rstrip("\r")
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return None
+            ready, _, _ = select.select([fd], [], [], left)
+            if not ready:
+                return None
+            chunk = os.read(fd, 1 << 20)
+            if not chunk:
+                text = self.exit_text(proc)
+                self.kill()
+                raise ProtocolError(f"the adapter process crashed ({text}){self.last_words()}")
+            self._buf += chunk
+
+    def _take_hello(self, line: str) -> bool:
+        if not line.startswith("hello"):
+            return False
+        self.hello = parse_hello(line)
+        return True
+
+    def greet(self, timeout: float) -> dict[str, str] | None:
+        """Start the process and wait up to ``timeout`` s for its optional ``hello`` line."""
+        with self.lock:
+            proc = self.start()
+            if self.hello is not None:
+                return self.hello
+            line = self._line(proc, time.monotonic() + timeout)
+            if line is None:
+                return None
+            if not self._take_hello(line):
+                self.kill()
+                raise ProtocolError(f"it wrote {line[:200]!r} before any request; expected nothing, or one line "
+                                    "'hello eulerlab-protocol 1 ...'")
+            return self.hello
+
+    def request(self, line: str, timeout: float) -> str:
+        """Send one line, return the response line; ProtocolError on crash, hang or EOF. A ``hello``
+        line before the response is taken as the program's handshake."""
+        with self.lock:
+            proc = self.start()
+            assert proc.stdin is not None
+            try:
+                proc.stdin.write(line.encode() + b"\n")
                 proc.stdin.flush()
             except (BrokenPipeError, OSError):
-                code = proc.poll()
+                text = self.exit_text(proc)
                 self.kill()
-                raise ProtocolError(f"the adapter process died (exit status {code})") from None
-            sel = selectors.DefaultSelector()
-            sel.register(proc.stdout, selectors.EVENT_READ)
-            ready = sel.select(timeout)
-            sel.close()
-            if not ready:
-                self.kill()
-                raise ProtocolError(f"the adapter process did not answer within {timeout:.1f} s (hang)")
-            out = proc.stdout.readline()
-            if not out:
-                code = proc.wait()
-                self.kill()
-                raise ProtocolError(f"the adapter process crashed (exit status {code})")
-            return out
+                raise ProtocolError(f"the adapter process died ({text}){self.last_words()}") from None
+            deadline = time.monotonic() + timeout
+            while True:
+                out = self._line(proc, deadline)
+                if out is None:
+                    self.kill()
+                    raise ProtocolError(f"the adapter process did not answer within {timeout:.1f} s (hang)")
+                if not self._take_hello(out):
+                    return out
+
+
+def parse_hello(line: str) -> dict[str, str]:
+    """The ``key=value`` fields of a ``hello eulerlab-protocol VERSION key=value ...`` line.
+
+    Raises:
+        ProtocolError: not a hello line of a protocol version this eulerlab speaks.
+    """
+    toks = line.split()
+    if len(toks) < 3 or toks[0] != "hello" or toks[1] != "eulerlab-protocol":
+        raise ProtocolError(f"expected 'hello eulerlab-protocol {PROTOCOL_VERSION} key=value ...', got {line[:200]!r}")
+    if toks[2] != str(PROTOCOL_VERSION):
+        raise ProtocolError(f"the program speaks protocol version {toks[2]!r}; this eulerlab speaks "
+                            f"{PROTOCOL_VERSION}")
+    fields: dict[str, str] = {}
+    for tok in toks[3:]:
+        key, eq, value = tok.partition("=")
+        if not eq or key not in HELLO_KEYS:
+            raise ProtocolError(f"hello: unexpected field {tok!r}; expected key=value with a key among "
+                                f"{', '.join(HELLO_KEYS)}")
+        fields[key] = value
+    return fields
 
 
 _PROCESSES: dict[tuple[str, ...], AdapterProcess] = {}
@@ -163,48 +287,72 @@ def _stop_all() -> None:
 
 @dataclass(frozen=True)
 class ProcessAdapter(BatchedAdapter):
-    """A library in another language behind the line protocol.
+    """An implementation in another language behind the line protocol.
 
     Attributes:
-        name: adapter name (``three``, ``glam``, ...).
-        language: ``javascript``, ``rust``, ``c++`` or ``java``.
-        argv: the command that runs the built adapter, relative to its build directory
-            (``{build}`` is replaced by that directory).
-        compose_only / decompose_only: the library offers only one direction.
+        name: adapter name (``three``, ``glam``, ...) or the ``exec:`` spec.
+        language: ``js``, ``rust``, ``cpp``, ``java``, or ``exec`` for any program.
+        argv: the command that runs it; ``{build}`` is replaced by the build directory.
+        compose_only / decompose_only: the implementation offers only one direction.
         timeout: seconds per call, plus ``per_row`` seconds per row of the batch.
+        batch: the most rows per request (0: no limit); larger batches are split.
+        build_dir: where a built-in adapter is built (None: the command runs in ``cwd``).
+        cwd: the working directory of an ``exec:`` program (None: eulerlab's).
     """
 
     name: str = ""
     language: str = ""
     argv: tuple[str, ...] = ()
     compose_only: bool = False
+    decompose_only: bool = False
     timeout: float = 10.0
     per_row: float = 2e-4
+    batch: int = 0
     build_dir: str | None = None
+    cwd: str | None = None
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
 
-    def _build(self) -> Path:
+    def _build(self) -> Path | None:
+        if self.language == "exec":
+            return Path(self.cwd) if self.cwd else None
         return Path(self.build_dir) if self.build_dir else cache_dir() / self.name
 
     def _process(self) -> AdapterProcess:
         build = self._build()
         argv = tuple(a.replace("{build}", str(build)) for a in self.argv)
-        if argv[0] not in _PROCESSES and not (Path(argv[0]).exists() or shutil.which(argv[0])):
+        if self.language != "exec" and argv not in _PROCESSES and not (Path(argv[0]).exists() or shutil.which(argv[0])):
             raise ProtocolError(f"{self.name} is not built: run `eulerlab adapters build {self.name}`")
         if argv not in _PROCESSES:
-            _PROCESSES[argv] = AdapterProcess(list(argv), cwd=build if build.is_dir() else None)
+            _PROCESSES[argv] = AdapterProcess(list(argv), cwd=build if build is not None and build.is_dir() else None)
         return _PROCESSES[argv]
 
     def _call(self, op: str, data: np.ndarray, width_in: int, width_out: int) -> np.ndarray:
         rows = data.reshape(-1, width_in)
         n = rows.shape[0]
+        if self.batch and n > self.batch:  # the program takes at most `batch` rows per request
+            parts: list[np.ndarray] = []
+            errors: list[str | None] = []
+            for i in range(0, n, self.batch):
+                try:
+                    parts.append(self._call(op, rows[i: i + self.batch], width_in, width_out))
+                    errors += [None] * len(parts[-1])
+                except RowErrors as partial:
+                    parts.append(np.asarray(partial.values, dtype=float).reshape(-1, width_out))
+                    errors += partial.errors
+                except (TargetValueError, ProtocolError) as exc:  # a one-row chunk refused or crashed
+                    parts.append(np.full((len(rows[i: i + self.batch]), width_out), np.nan))
+                    errors += [str(exc)] * len(parts[-1])
+            values = np.concatenate(parts)
+            if any(errors):
+                raise RowErrors(values, errors)
+            return values
         line = f"{op} {self.convention} {n} " + format_numbers(rows)
         resp = self._process().request(line, self.timeout + self.per_row * n)
-        values, errors = parse_response(resp, n, width_out)
-        if any(errors):
-            if n == 1:
-                raise ProtocolError(f"{self.name} raised: {errors[0]}")
-            raise RowErrors(values, errors)  # the caller reshapes the (n, width) values
+        values, refused = parse_response(resp, n, width_out)
+        if any(refused):
+            if n == 1:  # a refusal of the one row: the protocol's ValueError
+                raise TargetValueError(f"{self.name} refused it: {refused[0]}")
+            raise RowErrors(values, refused)  # the caller reshapes the (n, width) values
         return values
 
     def compose(self, angles: Any) -> Any:
@@ -220,3 +368,85 @@ class ProcessAdapter(BatchedAdapter):
         k = len(self.convention)
         out = self._call("decompose", m, 9, k)
         return out.reshape(*m.shape[:-2], k)
+
+
+def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_timeout: float = 10.0,
+               ) -> ProcessAdapter:
+    """The program ``command`` (split like a shell would, run in the current directory) as an
+    implementation under test, after its first answers were checked.
+
+    Without ``seq`` the program must declare its conventions in a ``hello`` line. Each direction
+    it offers is asked once (``compose`` of small angles, ``decompose`` of the identity): an answer
+    that is not ``ok 1`` with the right number of values is a usage error, not a finding.
+
+    Raises:
+        TargetError: the command is empty or does not start, the program dies or does not answer
+            in the protocol, its hello is malformed or lacks ``seq``, or a first answer has the
+            wrong width; each message names what was expected and what came back.
+    """
+    try:
+        argv = tuple(shlex.split(command))
+    except ValueError as exc:
+        raise TargetError(f"exec:{command}: cannot split the command ({exc})") from None
+    if not argv:
+        raise TargetError("exec: needs a command, e.g. exec:'./my-adapter --flag' or exec:'node adapter.js'")
+    spec = f"exec:{command}"
+    proc = AdapterProcess(list(argv))
+    try:
+        hello = proc.greet(startup_timeout if seq is None else 0.0) or {}
+    except ProtocolError as exc:
+        proc.kill()
+        raise TargetError(f"{spec}: {exc}") from None
+    declared = tuple(c for c in hello.get("conventions", "").split(",") if c)
+    try:
+        for c in declared:
+            convention(c)
+        if seq is None and not declared:
+            raise TargetError(f"{spec}: pass --seq (the convention it implements), or have the program declare it in "
+                              f"a first line 'hello eulerlab-protocol {PROTOCOL_VERSION} conventions=ZYX'"
+                              + ("" if proc.proc is None or proc.proc.poll() is None
+                                 else f"; it exited ({proc.exit_text(proc.proc)}){proc.last_words()}"))
+        seq = convention(seq).seq if seq is not None else declared[0]
+        if declared and seq not in declared:
+            raise TargetError(f"{spec} declares {', '.join(declared)} in its hello; {seq!r} is not among them")
+        ops = tuple(hello.get("ops", "compose,decompose").split(","))
+        if not set(ops) <= {"compose", "decompose"} or not ops:
+            raise TargetError(f"{spec}: hello ops={hello.get('ops')!r}; expected compose, decompose or both")
+        batch, degrees = _hello_int(spec, hello, "batch", 0), _hello_int(spec, hello, "degrees", 0)
+    except ValueError as exc:
+        proc.kill()
+        raise TargetError(str(exc) if isinstance(exc, TargetError) else f"{spec}: hello: {exc}") from None
+    adapter = ProcessAdapter(convention=seq, conventions=declared or (seq,), name=spec, language="exec", argv=argv,
+                             compose_only="decompose" not in ops, decompose_only="compose" not in ops,
+                             timeout=timeout, batch=batch, degrees=bool(degrees),
+                             extra={"hello": hello})
+    _PROCESSES[argv] = proc
+    _first_answers(adapter, spec)
+    return adapter
+
+
+def _hello_int(spec: str, hello: dict[str, str], key: str, default: int) -> int:
+    text = hello.get(key)
+    if text is None:
+        return default
+    if not text.isdigit():
+        raise TargetError(f"{spec}: hello {key}={text!r}; expected a non-negative whole number")
+    return int(text)
+
+
+def _first_answers(adapter: ProcessAdapter, spec: str) -> None:
+    k = len(adapter.convention)
+    probes = []
+    if not adapter.decompose_only:
+        probes.append(("compose", np.array([[0.1, 0.2, 0.3][:k]]), 9))
+    if not adapter.compose_only:
+        probes.append(("decompose", np.eye(3)[None], k))
+    for op, x, width_out in probes:
+        line = f"{op} {adapter.convention} 1 " + format_numbers(x)
+        try:
+            resp = adapter._process().request(line, adapter.timeout + 10.0)  # the first call may warm a JIT up
+            parse_response(resp, 1, width_out)
+        except ProtocolError as exc:
+            adapter._process().kill()
+            raise TargetError(f"{spec}: asked {line!r}: {exc}") from None
+

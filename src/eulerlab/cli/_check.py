@@ -17,9 +17,15 @@ Command = Callable[[str, str], argparse.ArgumentParser]
 def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
     p = command("check", "run the property catalogue on an Euler implementation")
-    p.add_argument("target", help="a Python file, module, module:attr, or adapter name (eulerlab, scipy, ...)")
+    p.add_argument("target", help="a Python file, module, module:attr, adapter name (eulerlab, scipy, ...), "
+                                  "lib:PATH.so (a C-ABI shared library) or exec:'COMMAND ARGS' (a program "
+                                  "speaking the line protocol of docs/PROTOCOL.md)")
     p.add_argument("--seq", help="the convention to check (default: the declared one, or all an adapter offers)")
     p.add_argument("--degrees", action="store_true", help="the implementation takes and returns degrees")
+    p.add_argument("--compose", metavar="SYMBOL", help="lib: the compose function's symbol (default compose)")
+    p.add_argument("--decompose", metavar="SYMBOL", help="lib: the decompose function's symbol (default decompose)")
+    p.add_argument("--batched", action="store_true",
+                   help="lib: the functions take n rows per call: void f(const double *in, double *out, size_t n)")
     p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
     p.add_argument("--timeout", type=float, default=5.0,
                    help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
@@ -70,7 +76,8 @@ def check(args: argparse.Namespace, console: Console) -> int:
     check_outputs(_outputs(args), inputs={"TARGET": args.target})
     if not args.timeout > 0:
         raise ValueError(f"--timeout must be a positive number of seconds, got {args.timeout!r}")
-    target = load_target(args.target, seq=args.seq, timeout=args.timeout)
+    target = load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
+                         decompose=args.decompose, batched=args.batched)
     if args.html:  # now the figure's name is known: check it too
         from ..html_report import HtmlReport
 

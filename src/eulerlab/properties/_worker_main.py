@@ -134,7 +134,8 @@ def main() -> None:
     worker = _Worker(Progress(init["progress"]))
     try:
         with worker.guard(0, 1, init["timeout"]):
-            worker.targets[None] = load_target(init["spec"], seq=init["seq"], isolate=False)
+            worker.targets[None] = load_target(init["spec"], seq=init["seq"], isolate=False,
+                                                   **init["library"])
         write_frame(proto_out, ("ready", describe_target(worker.targets[None])))
     except BaseException as exc:  # noqa: BLE001 - a failed import is the user's error, reported by the parent
         text = str(exc) if type(exc).__name__ == "TargetError" else f"importing it failed: {describe(exc)}"

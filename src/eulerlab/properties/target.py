@@ -29,7 +29,11 @@ from ._rows import describe, numeric, run_rows
 from .contract import Composer, Decomposer
 from .worker import Worker
 
-__all__ = ["CallResult", "RowErrors", "Target", "TargetError", "describe_target", "load_target"]
+__all__ = ["EXEC_PREFIX", "LIBRARY_PREFIX", "CallResult", "RowErrors", "Target", "TargetError", "describe_target",
+           "load_target"]
+
+#: spec prefixes of a C-ABI shared library and of a program speaking the line protocol
+LIBRARY_PREFIX, EXEC_PREFIX = "lib:", "exec:"
 
 
 @dataclass
@@ -76,6 +80,8 @@ class Target:
         offered: the conventions a multi-convention adapter offers (None: just ``conv``).
         worker: the worker process an isolated target runs in (None: in this process).
         obj: the implementation object itself (in-process targets only).
+        load_options: the keyword arguments of :func:`load_target` beyond the spec and the
+            sequence that loading it again takes (a ``lib:`` target's symbols), for reproductions.
     """
 
     name: str
@@ -90,6 +96,7 @@ class Target:
     notes: list[str] = field(default_factory=list)
     worker: Worker | None = None
     obj: Any = None
+    load_options: dict[str, Any] = field(default_factory=dict)
 
     @property
     def seq(self) -> str:
@@ -111,7 +118,7 @@ class Target:
         return Target(name=self.name, conv=conv, compose_fn=self._function("compose", conv.seq, self.compose_fn),
                       decompose_fn=self._function("decompose", conv.seq, self.decompose_fn), degrees=self.degrees,
                       batched=self.batched, ranges=self.ranges, seq_fixed=True, offered=self.offered,
-                      notes=list(self.notes), worker=self.worker, obj=self.obj)
+                      notes=list(self.notes), worker=self.worker, obj=self.obj, load_options=dict(self.load_options))
 
     def _function(self, which: str, seq: str, fn: Callable[..., Any] | None) -> Callable[..., Any] | None:
         if fn is None or self.worker is None:
@@ -222,7 +229,7 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
     offered = getattr(obj, "conventions", None)
     return Target(
         name=name, conv=conv,
-        compose_fn=compose_fn if callable(compose_fn) else None,
+        compose_fn=compose_fn if callable(compose_fn) and not getattr(obj, "decompose_only", False) else None,
         decompose_fn=decompose_fn if callable(decompose_fn) and not getattr(obj, "compose_only", False) else None,
         degrees=bool(getattr(obj, "degrees", False)), batched=bool(getattr(obj, "batched", False)),
         ranges=ranges, seq_fixed=seq is not None, obj=obj,
@@ -259,15 +266,23 @@ def _import_file(path: Path) -> Any:
 
 
 def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, isolate: bool = True,
-                timeout: float = 5.0) -> Target:
+                timeout: float = 5.0, compose: str | None = None, decompose: str | None = None,
+                batched: bool = False) -> Target:
     """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
-    built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), or an object.
+    built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), a C-ABI shared
+    library (``lib:PATH.so``, see :mod:`eulerlab.adapters.shared_library`), any program that speaks
+    the line protocol (``exec:COMMAND ARGS``, see ``docs/PROTOCOL.md``), or an object.
 
     A target named by a string is imported and run in a worker process of its own (see
     :mod:`eulerlab.properties.worker`) unless ``isolate`` is False; ``timeout`` is then the
     seconds one call may take before it counts as a hang (plus 1 ms per row of a batch). An
-    object is called in this process. The adapters for other languages are isolated already
-    (each library runs in its own process).
+    object is called in this process. The adapters for other languages and ``exec:`` programs
+    are isolated already (each runs in its own process).
+
+    Args:
+        compose, decompose: for ``lib:``, the symbols of the functions (default ``compose`` and
+            ``decompose``).
+        batched: for ``lib:``, the functions take ``size_t n`` rows per call.
 
     Raises:
         TargetError: naming the spec and what was expected.
@@ -277,9 +292,25 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
     from .. import adapters
     from ..adapters.native import NATIVE
 
+    library: dict[str, Any] = {"compose": compose, "decompose": decompose, "batched": batched}
+    if not spec.startswith(LIBRARY_PREFIX) and (compose or decompose or batched):
+        raise TargetError(f"--compose, --decompose and --batched name a shared library's functions; {spec!r} is not "
+                          f"a {LIBRARY_PREFIX}PATH target")
+    if spec.startswith(EXEC_PREFIX):
+        from ..adapters.process import executable
+
+        return _from_object(executable(spec[len(EXEC_PREFIX):], seq, timeout=max(timeout, 1.0)), spec, None)
     if isolate and spec not in NATIVE:
-        worker = Worker(spec, seq, timeout=timeout)
-        return _from_info(worker.info, spec, worker)
+        worker = Worker(spec, seq, timeout=timeout, library=library)
+        target = _from_info(worker.info, spec, worker)
+        target.load_options = {k: v for k, v in library.items() if v}
+        return target
+    if spec.startswith(LIBRARY_PREFIX):
+        from ..adapters.shared_library import load_library
+
+        target = _from_object(load_library(spec[len(LIBRARY_PREFIX):], seq, **library), spec, None)
+        target.load_options = {k: v for k, v in library.items() if v}
+        return target
 
     if spec in adapters.names():
         try:

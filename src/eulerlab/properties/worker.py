@@ -64,14 +64,16 @@ class Worker:
         seq: the sequence imposed on it (``--seq``), or None.
         timeout: seconds a call may take (plus ``per_row`` seconds per row of its batch).
         startup_timeout: seconds the import may take.
+        library: for a ``lib:`` spec, the keyword arguments of
+            :func:`~eulerlab.adapters.shared_library.load_library` (symbols, batched).
 
     Raises:
         TargetError: the target cannot be imported or is not an Euler implementation.
     """
 
     def __init__(self, spec: str, seq: str | None, *, timeout: float = 5.0, per_row: float = 1e-3,
-                 startup_timeout: float = 60.0):
-        self.spec, self.seq = spec, seq
+                 startup_timeout: float = 60.0, library: dict[str, Any] | None = None):
+        self.spec, self.seq, self.library = spec, seq, dict(library or {})
         self.timeout, self.per_row, self.startup_timeout = timeout, per_row, startup_timeout
         self.stats = {"compose": _Stats(), "decompose": _Stats()}
         self.deaths = 0
@@ -101,7 +103,8 @@ class Worker:
         for pipe in (self._proc.stdin, self._proc.stdout):
             _widen(pipe.fileno())
         try:
-            write_frame(self._proc.stdin, {"spec": self.spec, "seq": self.seq, "sys_path": list(sys.path),
+            write_frame(self._proc.stdin, {"spec": self.spec, "seq": self.seq, "library": self.library,
+                                           "sys_path": list(sys.path),
                                            "progress": self._progress_path, "timeout": self.startup_timeout})
             reply = self._recv(lambda count: self.startup_timeout + 2.0)
         except _Died as died:
