@@ -197,10 +197,7 @@ class AdapterProcess:
                 line = bytes(self._buf[:nl])
                 del self._buf[: nl + 1]
                 return line.decode("utf-8", "replace").rstrip("\r")
-            left = deadline - time.monotonic()
-            if left <= 0:
-                return None
-            ready, _, _ = select.select([fd], [], [], left)
+            ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
             if not ready:
                 return None
             chunk = os.read(fd, 1 << 20)
@@ -377,7 +374,8 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
 
     Without ``seq`` the program must declare its conventions in a ``hello`` line. Each direction
     it offers is asked once (``compose`` of small angles, ``decompose`` of the identity): an answer
-    that is not ``ok 1`` with the right number of values is a usage error, not a finding.
+    that is not ``ok 1`` with the right number of values is a usage error, not a finding. With
+    ``seq`` nothing waits for a hello: a hello that arrives before the first answer counts.
 
     Raises:
         TargetError: the command is empty or does not start, the program dies or does not answer
@@ -393,36 +391,83 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
     spec = f"exec:{command}"
     proc = AdapterProcess(list(argv))
     try:
-        hello = proc.greet(startup_timeout if seq is None else 0.0) or {}
-    except ProtocolError as exc:
+        hello = proc.greet(startup_timeout if seq is None else 0.0)
+        first = None
+        if hello is None and seq is not None:  # ask at once; a hello, if any, comes before the answer
+            try:
+                first = _ask(proc, "compose", convention(seq).seq, timeout)
+            except ProtocolError:
+                if proc.hello is not None:  # what its hello says wrong explains more than what came after
+                    _from_hello(spec, argv, seq, proc.hello, timeout)
+                raise
+            hello = proc.hello
+        adapter = _from_hello(spec, argv, seq, hello or {}, timeout)
+        if proc.proc is not None and proc.proc.poll() is not None and seq is None:
+            raise TargetError(f"{spec}: it exited ({proc.exit_text(proc.proc)}) before any request"
+                              f"{proc.last_words()}")
+        _PROCESSES[argv] = proc
+        k = len(adapter.convention)
+        if not adapter.decompose_only:
+            _first_answer(*(first or _ask(proc, "compose", adapter.convention, timeout)), 9)
+        if not adapter.compose_only:
+            _first_answer(*_ask(proc, "decompose", adapter.convention, timeout), k)
+    except (ProtocolError, ValueError) as exc:
         proc.kill()
+        _PROCESSES.pop(argv, None)
+        if isinstance(exc, TargetError):
+            raise
         raise TargetError(f"{spec}: {exc}") from None
+    return adapter
+
+
+_PROBES = {"compose": [0.1, 0.2, 0.3], "decompose": np.eye(3).ravel().tolist()}
+
+
+def _ask(proc: AdapterProcess, op: str, seq: str, timeout: float) -> tuple[str, str]:
+    """(request, answer) of the first call of ``op``: a plain input, with time for a JIT to warm up."""
+    values = _PROBES[op][: len(seq)] if op == "compose" else _PROBES[op]
+    line = f"{op} {seq} 1 " + format_numbers(np.array(values))
+    try:
+        return line, proc.request(line, 2 * timeout + 2.0)
+    except ProtocolError as exc:
+        raise ProtocolError(f"asked {line!r}: {exc}") from None
+
+
+def _first_answer(line: str, answer: str, width: int) -> None:
+    """ProtocolError unless ``answer`` is ``ok 1`` and one row of ``width`` values (or a refusal)."""
+    try:
+        parse_response(answer, 1, width)
+    except ProtocolError as exc:
+        raise ProtocolError(f"asked {line!r}: {exc}") from None
+
+
+def _from_hello(spec: str, argv: tuple[str, ...], seq: str | None, hello: dict[str, str],
+                timeout: float) -> ProcessAdapter:
+    """The adapter the hello (possibly empty) and ``--seq`` describe; TargetError where they conflict."""
     declared = tuple(c for c in hello.get("conventions", "").split(",") if c)
     try:
         for c in declared:
             convention(c)
         if seq is None and not declared:
             raise TargetError(f"{spec}: pass --seq (the convention it implements), or have the program declare it in "
-                              f"a first line 'hello eulerlab-protocol {PROTOCOL_VERSION} conventions=ZYX'"
-                              + ("" if proc.proc is None or proc.proc.poll() is None
-                                 else f"; it exited ({proc.exit_text(proc.proc)}){proc.last_words()}"))
+                              f"a first line 'hello eulerlab-protocol {PROTOCOL_VERSION} conventions=ZYX'")
         seq = convention(seq).seq if seq is not None else declared[0]
-        if declared and seq not in declared:
-            raise TargetError(f"{spec} declares {', '.join(declared)} in its hello; {seq!r} is not among them")
-        ops = tuple(hello.get("ops", "compose,decompose").split(","))
-        if not set(ops) <= {"compose", "decompose"} or not ops:
-            raise TargetError(f"{spec}: hello ops={hello.get('ops')!r}; expected compose, decompose or both")
-        batch, degrees = _hello_int(spec, hello, "batch", 0), _hello_int(spec, hello, "degrees", 0)
+    except TargetError:
+        raise
     except ValueError as exc:
-        proc.kill()
-        raise TargetError(str(exc) if isinstance(exc, TargetError) else f"{spec}: hello: {exc}") from None
-    adapter = ProcessAdapter(convention=seq, conventions=declared or (seq,), name=spec, language="exec", argv=argv,
-                             compose_only="decompose" not in ops, decompose_only="compose" not in ops,
-                             timeout=timeout, batch=batch, degrees=bool(degrees),
-                             extra={"hello": hello})
-    _PROCESSES[argv] = proc
-    _first_answers(adapter, spec)
-    return adapter
+        raise TargetError(f"{spec}: hello conventions: {exc}") from None
+    if declared and seq not in declared:
+        raise TargetError(f"{spec} declares {', '.join(declared)} in its hello; {seq!r} is not among them")
+    ops = tuple(hello.get("ops", "compose,decompose").split(","))
+    if not ops or not set(ops) <= {"compose", "decompose"}:
+        raise TargetError(f"{spec}: hello ops={hello.get('ops')!r}; expected compose, decompose or compose,decompose")
+    degrees = _hello_int(spec, hello, "degrees", 0)
+    if degrees not in (0, 1):
+        raise TargetError(f"{spec}: hello degrees={degrees}; expected 0 (radians) or 1 (degrees)")
+    return ProcessAdapter(convention=seq, conventions=declared or (seq,), name=spec, language="exec", argv=argv,
+                          compose_only="decompose" not in ops, decompose_only="compose" not in ops,
+                          timeout=timeout, batch=_hello_int(spec, hello, "batch", 0), degrees=bool(degrees),
+                          extra={"hello": hello})
 
 
 def _hello_int(spec: str, hello: dict[str, str], key: str, default: int) -> int:
@@ -432,21 +477,3 @@ def _hello_int(spec: str, hello: dict[str, str], key: str, default: int) -> int:
     if not text.isdigit():
         raise TargetError(f"{spec}: hello {key}={text!r}; expected a non-negative whole number")
     return int(text)
-
-
-def _first_answers(adapter: ProcessAdapter, spec: str) -> None:
-    k = len(adapter.convention)
-    probes = []
-    if not adapter.decompose_only:
-        probes.append(("compose", np.array([[0.1, 0.2, 0.3][:k]]), 9))
-    if not adapter.compose_only:
-        probes.append(("decompose", np.eye(3)[None], k))
-    for op, x, width_out in probes:
-        line = f"{op} {adapter.convention} 1 " + format_numbers(x)
-        try:
-            resp = adapter._process().request(line, adapter.timeout + 10.0)  # the first call may warm a JIT up
-            parse_response(resp, 1, width_out)
-        except ProtocolError as exc:
-            adapter._process().kill()
-            raise TargetError(f"{spec}: asked {line!r}: {exc}") from None
-

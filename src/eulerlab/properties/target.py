@@ -108,6 +108,11 @@ class Target:
         """True when the implementation runs in a worker process."""
         return self.worker is not None
 
+    def load_expression(self) -> str:
+        """The Python call that loads this target again: ``load_target('spec', seq='ZYX', ...)``."""
+        options = "".join(f", {k}={v!r}" for k, v in self.load_options.items())
+        return f"load_target({self.name!r}, seq={self.seq!r}{options})"
+
     def for_seq(self, seq: str) -> Target:
         """The same implementation declared for another sequence (for multi-convention adapters)."""
         if self.worker is not None and self.offered is not None:
