@@ -11,6 +11,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from . import ambiguity, conventions, oracle, so3
 from .conventions import PRESETS, SEQUENCES, Convention, convention
+from .identification import identify
 from .rotations import (
     LOCK_POLICIES,
     ORTHOGONALITY_TOL,
@@ -41,6 +42,7 @@ __all__ = [
     "conventions",
     "decompose",
     "decompose_quaternion",
+    "identify",
     "matrix_to_quaternion",
     "oracle",
     "quaternion_to_matrix",

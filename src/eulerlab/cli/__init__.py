@@ -15,7 +15,7 @@ from rich.console import Console
 from rich.text import Text
 
 from .. import __version__
-from . import _check, _explore, _fit
+from . import _check, _explore, _fit, _identify
 
 __all__ = ["build_parser", "main"]
 
@@ -38,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     def command(name: str, text: str) -> argparse.ArgumentParser:  # every command also takes --debug
         return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", parents=[common])
 
-    for module in (_check, _fit, _explore):
+    for module in (_check, _fit, _identify, _explore):
         module.add_commands(command)
     return parser
 

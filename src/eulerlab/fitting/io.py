@@ -16,6 +16,9 @@
   files stream. Not-an-npy files, pickled object arrays, structured, complex, boolean or string
   dtypes, other shapes, a corrupt header and truncated or over-long data are errors.
 
+Other numeric tables (angles, quaternions: rows of a few numbers) are read by :func:`read_table`
+with the same rules and messages.
+
 Every error is one ``ValueError`` whose message starts with the file name. NaN and infinite
 entries are kept: the fit reports those rows as bad.
 """
@@ -35,7 +38,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["Chunk", "MatrixReader", "iter_matrices", "read_matrices"]
+__all__ = ["Chunk", "MatrixReader", "Table", "iter_matrices", "read_matrices", "read_table"]
 
 #: Rows per chunk by default: a size class of the fit (2**14, no padding, compiled once).
 DEFAULT_CHUNK = 16384
@@ -228,13 +231,15 @@ class _CsvParser:
     """Turns blocks of raw lines into (values (k, width), line numbers (k,)), keeping the state
     between blocks: the line count, the header and the width."""
 
-    def __init__(self, path: Path):
+    def __init__(self, path: Path, widths: tuple[int, ...] = (9, 10), widths_text: str = _CSV_WIDTHS):
         self.path = path
+        self.widths, self.widths_text = widths, widths_text  # the allowed numbers of columns, and how to say so
         self.lineno = 0  # lines consumed so far
         self.offset = 0  # bytes consumed so far
         self.width: int | None = None
         self.width_line = 0
         self.header_line: int | None = None
+        self.header: tuple[str, ...] | None = None  # the header's cells, stripped (never used as numbers)
         self.lines_seen = False
 
     def parse(self, block: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
@@ -313,6 +318,7 @@ class _CsvParser:
             cells = body.decode("utf-8", errors="replace").split(",")
             if all(_number(c) is None for c in cells):
                 self.header_line = lineno
+                self.header = tuple(c.strip(" \t\r\n\f\v\ufeff").strip('"').strip() for c in cells)
                 return None
         try:
             text = body.decode("utf-8")
@@ -329,12 +335,12 @@ class _CsvParser:
                 raise ValueError(f"{p}: line {lineno}, column {col}: {_why_not_a_number(cell)}")
             values.append(v)
         if self.width is None:
-            if len(values) not in (9, 10):
-                raise ValueError(f"{p}: line {lineno}: {len(values)} columns; {_CSV_WIDTHS}")
+            if len(values) not in self.widths:
+                raise ValueError(f"{p}: line {lineno}: {len(values)} columns; {self.widths_text}")
             self.width, self.width_line = len(values), lineno
         elif len(values) != self.width:
             raise ValueError(f"{p}: line {lineno}: {len(values)} columns, but line {self.width_line} has "
-                             f"{self.width}; {_CSV_WIDTHS}")
+                             f"{self.width}; {self.widths_text}")
         return values
 
 
@@ -357,7 +363,9 @@ def _short(s: str, n: int = 40) -> str:
 
 
 # --------------------------------------------------------------------------------------- JSON
-def _read_json(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
+def _load_json(p: Path, expected: str = "a list of 3 x 3 matrices") -> Any:
+    """The parsed JSON of ``p`` (integers read as floats); a ValueError naming the file, the line and
+    the column (or the byte) for text that is not UTF-8 JSON. ``expected`` says what the file should hold."""
     raw = p.read_bytes()
     try:
         text = raw.decode(json.detect_encoding(raw))
@@ -367,14 +375,18 @@ def _read_json(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
     if text.startswith("\ufeff"):
         text = text[1:]
     try:
-        data = json.loads(text, parse_int=float)
+        return json.loads(text, parse_int=float)
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: line {exc.lineno}, column {exc.colno}: invalid JSON ({exc.msg})") from None
     except RecursionError:
         raise ValueError(f"{p}: JSON nested too deeply (over {sys.getrecursionlimit()} levels); "
-                         "expected a list of 3 x 3 matrices") from None
+                         f"expected {expected}") from None
     except ValueError as exc:  # e.g. a number the float parser refuses
         raise ValueError(f"{p}: invalid JSON ({str(exc).splitlines()[0][:100]})") from None
+
+
+def _read_json(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
+    data = _load_json(p)
     stamps: Any = None
     if isinstance(data, dict):
         unknown = sorted(set(data) - {"matrices", "timestamps"})
@@ -493,16 +505,24 @@ def _npy_header(p: Path) -> tuple[tuple[int, ...], bool, np.dtype[Any], int]:
     return shape, fortran, dtype, start + hlen
 
 
-def _npy_check(p: Path, shape: tuple[int, ...], dtype: np.dtype[Any], offset: int) -> None:
+def _npy_check(p: Path, shape: tuple[int, ...], dtype: np.dtype[Any], offset: int, *,
+               widths: tuple[int, ...] | None = None, what: str = "3 x 3 matrices") -> None:
+    """Refuse a .npy array that is not a plain real array of ``what`` of the right shape and size:
+    (n, 3, 3), (n, 9) or (3, 3) matrices, or with ``widths`` a table (n, w) with w in ``widths``
+    ((n,) too when 1 is in ``widths``)."""
     if dtype.hasobject:
         raise ValueError(f"{p}: holds Python objects (pickled, dtype {dtype}), expected a float array")
     if dtype.names is not None or dtype.subdtype is not None:
-        raise ValueError(f"{p}: a structured array (dtype {dtype}); expected a plain float array of 3 x 3 matrices")
+        raise ValueError(f"{p}: a structured array (dtype {dtype}); expected a plain float array of {what}")
     if dtype.kind not in "fiu":
         names = {"c": "complex", "b": "boolean", "U": "string", "S": "bytes", "M": "datetime", "m": "timedelta",
                  "V": "raw bytes"}
         raise ValueError(f"{p}: a {names.get(dtype.kind, dtype.kind)} array (dtype {dtype}); expected a float array")
-    if not (shape == (3, 3) or (len(shape) == 3 and shape[1:] == (3, 3)) or (len(shape) == 2 and shape[1] == 9)):
+    if widths is not None:
+        if not ((len(shape) == 2 and shape[1] in widths) or (len(shape) == 1 and 1 in widths)):
+            raise ValueError(f"{p}: array of shape {shape}; expected (n, w) with w in {', '.join(map(str, widths))}"
+                             f" ({what})")
+    elif not (shape == (3, 3) or (len(shape) == 3 and shape[1:] == (3, 3)) or (len(shape) == 2 and shape[1] == 9)):
         raise ValueError(f"{p}: array of shape {shape}; expected (n, 3, 3), (n, 9) or (3, 3)")
     expected = offset + math.prod(shape) * dtype.itemsize
     size = p.stat().st_size
@@ -512,3 +532,143 @@ def _npy_check(p: Path, shape: tuple[int, ...], dtype: np.dtype[Any], offset: in
     if size > expected:
         raise ValueError(f"{p}: {size - expected} bytes after the array data (shape {shape} of {dtype}); "
                          "the header and the data disagree")
+
+
+# --------------------------------------------------------------------------------------- tables
+class Table(NamedTuple):
+    """The rows of a numeric table file, read by :func:`read_table`.
+
+    Attributes:
+        values: (n, width) float64: every column of the file, in file order (NaN and inf kept).
+        timestamps: (n,) float64 from a JSON object's ``"timestamps"``, or None (CSV and .npy
+            timestamps are a column of ``values``: the caller knows the widths that carry one).
+        lines: (n,) int: the 1-based line of each row (CSV), or None (JSON, .npy).
+        header: the CSV header's cells (stripped), or None.
+        header_line: the CSV header's line, or None.
+        path: the file read.
+    """
+
+    values: np.ndarray
+    timestamps: np.ndarray | None
+    lines: np.ndarray | None
+    header: tuple[str, ...] | None
+    header_line: int | None
+    path: Path
+
+    def describe(self, noun: str = "rows") -> str:
+        """E.g. ``read 500 rows of 4 columns from a.csv (lines 2-501; header on line 1)``."""
+        n, w = self.values.shape
+        parts = []
+        if self.lines is not None:
+            parts.append(f"lines {int(self.lines[0])}-{int(self.lines[-1])}")
+        if self.header_line is not None:
+            parts.append(f"header on line {self.header_line}")
+        if self.timestamps is not None:
+            parts.append("with timestamps")
+        extra = f" ({'; '.join(parts)})" if parts else ""
+        return f"read {n} {noun} of {w} column{'s' if w != 1 else ''} from {self.path}{extra}"
+
+
+def read_table(path: str | Path, *, widths: tuple[int, ...], name: str, expected: str) -> Table:
+    """A numeric table (rows of ``w`` numbers, the same ``w`` for every row, ``w`` in ``widths``)
+    from a CSV, JSON or ``.npy`` file, with the checks and messages of the matrix readers.
+
+    * CSV: ``w`` comma-separated numbers per line; header, comments, BOM, CRLF and quotes as for
+      matrices (see the module docstring).
+    * JSON: a list of rows (lists of ``w`` numbers; a bare number is a row of one when 1 is in
+      ``widths``), or ``{name: [...], "timestamps": [...]}``.
+    * ``.npy``: a real array of shape (n, w) (or (n,) when 1 is in ``widths``).
+
+    Args:
+        path: the file (``.csv``, ``.txt``, ``.json`` or ``.npy``).
+        widths: the allowed numbers of columns.
+        name: what the rows are, plural (``"angles"``): the JSON object's key and the noun of the
+            messages.
+        expected: the end of the message for a wrong number of columns (``"expected 1 to 3 angles"``).
+
+    Raises:
+        ValueError: one line naming the file and the problem (line and column, row and entry, shape).
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise ValueError(f"{str(p)!r} is a folder; expected a .npy, .csv or .json file of {name}")
+    if not p.is_file():
+        raise ValueError(f"no such file: {str(p)!r}; expected a .npy, .csv or .json file of {name}")
+    suffix = p.suffix.lower()
+    if suffix not in (".npy", ".json", ".csv", ".txt"):
+        raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
+    if suffix == ".npy":
+        return _npy_table(p, widths, name)
+    if suffix == ".json":
+        return _json_table(p, widths, name, expected)
+    return _csv_table(p, widths, name, expected)
+
+
+def _csv_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> Table:
+    parser = _CsvParser(p, widths, expected)
+    values: list[np.ndarray] = []
+    lines: list[np.ndarray] = []
+    with open(p, "rb") as fh:
+        while block := list(islice(fh, DEFAULT_CHUNK)):
+            v, ln = parser.parse(block)
+            if len(v):
+                values.append(v)
+                lines.append(ln)
+    if not values:
+        why = (f"only a header, on line {parser.header_line}" if parser.header_line is not None
+               else "only blank and comment lines" if parser.lines_seen else "the file is empty")
+        raise ValueError(f"{p}: no {name} found ({why})")
+    return Table(np.concatenate(values), None, np.concatenate(lines), parser.header, parser.header_line, p)
+
+
+def _json_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> Table:
+    data = _load_json(p, f"a list of rows of {name}")
+    stamps: Any = None
+    if isinstance(data, dict):
+        unknown = sorted(set(data) - {name, "timestamps"})
+        if unknown:
+            raise ValueError(f"{p}: unknown key {unknown[0]!r}; a JSON object holds {name!r} and optionally "
+                             "'timestamps'")
+        if name not in data:
+            raise ValueError(f"{p}: a JSON object needs a {name!r} list (and optionally 'timestamps')")
+        stamps = data.get("timestamps")
+        data = data[name]
+    if not isinstance(data, list):
+        raise ValueError(f"{p}: the {name} are {_kind(data)}; expected a list of rows of numbers")
+    if not data:
+        raise ValueError(f"{p}: no {name} found (an empty list)")
+    rows: list[list[float]] = []
+    for i, row in enumerate(data):
+        if type(row) is float and 1 in widths:
+            row = [row]
+        if not isinstance(row, list):
+            raise ValueError(f"{p}: row {i} is {_kind(row)}; expected a list of numbers")
+        if i == 0 and len(row) not in widths:
+            raise ValueError(f"{p}: row 0 has {len(row)} numbers; {expected}")
+        if i and len(row) != len(rows[0]):
+            raise ValueError(f"{p}: row {i} has {len(row)} numbers, but row 0 has {len(rows[0])}; {expected}")
+        for j, x in enumerate(row):
+            if type(x) is not float:
+                raise ValueError(f"{p}: row {i}, entry {j}: {_kind(x)}; expected a number")
+        rows.append(row)
+    ts = None
+    if stamps is not None:
+        if not isinstance(stamps, list):
+            raise ValueError(f"{p}: 'timestamps' is {_kind(stamps)}; expected a list of {len(rows)} numbers")
+        if len(stamps) != len(rows):
+            raise ValueError(f"{p}: {len(stamps)} timestamps for {len(rows)} rows of {name}")
+        for i, t in enumerate(stamps):
+            if type(t) is not float:
+                raise ValueError(f"{p}: timestamp {i} is {_kind(t)}; expected a number")
+        ts = np.array(stamps, dtype=np.float64)
+    return Table(np.array(rows, dtype=np.float64).reshape(len(rows), -1), ts, None, None, None, p)
+
+
+def _npy_table(p: Path, widths: tuple[int, ...], name: str) -> Table:
+    shape, fortran, dtype, offset = _npy_header(p)
+    _npy_check(p, shape, dtype, offset, widths=widths, what=name)
+    if shape[0] == 0:
+        raise ValueError(f"{p}: no {name} found (an array of shape {shape})")
+    data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+    values = np.array(data, dtype=np.float64).reshape(shape[0], -1)
+    return Table(values, None, None, None, None, p)

@@ -18,9 +18,12 @@ from .. import rotations
 from ..conventions import Convention, convention
 from .target import Target
 
-__all__ = ["Identified", "identify_compose", "identify_decompose"]
+__all__ = ["UNIT_SCALES", "Identified", "candidates", "compose_candidate", "describe_candidate", "identify_compose",
+           "identify_decompose"]
 
 _UNITS = {"radians": 1.0, "degrees": math.pi / 180, "radians read as degrees": 180 / math.pi}
+#: The angle units searched: name -> the factor that turns the given numbers into radians.
+UNIT_SCALES: dict[str, float] = dict(_UNITS)
 
 
 @dataclass(frozen=True)
@@ -34,17 +37,22 @@ class Identified:
 
     def describe(self, declared: Convention) -> str:
         """A sentence naming what the implementation really does, against what it ``declared``."""
-        conv = convention(self.seq)
-        kind = "intrinsic" if conv.intrinsic else "extrinsic"
-        parts = [f"implements {kind} {self.seq}"]
-        if self.order != tuple(range(len(self.order))):
-            parts.append(f"with the angles in the order ({', '.join(f'a{i + 1}' for i in self.order)})")
-        if self.transposed:
-            parts.append("transposed (a passive rotation)")
-        if self.unit != "radians":
-            parts.append(f"({'angles scaled pi/180' if self.unit == 'degrees' else 'angles scaled 180/pi'})")
         dk = "intrinsic" if declared.intrinsic else "extrinsic"
-        return " ".join(parts) + f", not {dk} {declared.seq}"
+        return f"implements {describe_candidate(self)}, not {dk} {declared.seq}"
+
+
+def describe_candidate(c: Identified) -> str:
+    """The convention ``c`` stands for, as a phrase: e.g. ``intrinsic ZYX with the angles in the order
+    (a3, a2, a1) transposed (a passive rotation) (angles scaled pi/180)``."""
+    kind = "intrinsic" if convention(c.seq).intrinsic else "extrinsic"
+    parts = [f"{kind} {c.seq}"]
+    if c.order != tuple(range(len(c.order))):
+        parts.append(f"with the angles in the order ({', '.join(f'a{i + 1}' for i in c.order)})")
+    if c.transposed:
+        parts.append("transposed (a passive rotation)")
+    if c.unit != "radians":
+        parts.append(f"({'angles scaled pi/180' if c.unit == 'degrees' else 'angles scaled 180/pi'})")
+    return " ".join(parts)
 
 
 def _candidate_seqs(n_axes: int) -> list[str]:
@@ -67,6 +75,21 @@ def _candidates(conv: Convention) -> list[Identified]:
         for transposed in (False, True)
         for unit in _UNITS
     ]
+
+
+def candidates(n_axes: int) -> list[Identified]:
+    """Every candidate with ``n_axes`` (1 to 3) angles: each sequence of that many axes (both kinds)
+    x the orders of the angles x transposed or not x each unit of :data:`UNIT_SCALES`."""
+    if n_axes not in (1, 2, 3):
+        raise ValueError(f"n_axes must be 1, 2 or 3, got {n_axes!r}")
+    return _candidates(convention("XYZ"[:n_axes]))
+
+
+def compose_candidate(c: Identified, angles: np.ndarray) -> np.ndarray:
+    """(n, 3, 3): the rotation matrices candidate ``c`` makes of ``angles`` (n, number of axes):
+    columns reordered by ``c.order``, scaled to radians by ``c.unit``, composed in ``c.seq``,
+    transposed if ``c.transposed``."""
+    return _compose_candidate(c, np.asarray(angles, dtype=np.float64))
 
 
 def _compose_candidate(c: Identified, angles: np.ndarray) -> np.ndarray:
