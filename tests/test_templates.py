@@ -1,0 +1,284 @@
+"""``eulerlab adapters template LANG``: each template builds with its own build file and speaks the
+line protocol (or, for C, the C ABI); ``eulerlab check`` passes a correct ZYX body (tests/templates/
+<lang>/correct.*) in every family, catches a buggy one (buggy.*) in the family its bug belongs to,
+and fails the template as shipped.
+
+A language whose toolchain is missing skips with the reason, unless ``EULERLAB_REQUIRE_TOOLCHAINS``
+is set (CI sets it: there a missing toolchain is a failure). Each build is made once per session.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import io
+import json
+import os
+import shlex
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+import eulerlab
+from eulerlab.adapters import templates
+from eulerlab.cli import main
+from eulerlab.properties.catalogue import FAMILIES
+
+BODIES = Path(__file__).parent / "templates"
+EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescript": "ts", "java": "java", "go": "go"}
+#: language -> (id, the bug in tests/templates/<lang>/buggy.*, the family that must catch it)
+BUGS = {
+    "c": ("lock-threshold", "a gimbal-lock threshold of 1e-7", "round-trip"),
+    "cpp": ("unclamped-asin", "an unclamped asin for the middle angle", "round-trip"),
+    "rust": ("swapped-atan2", "atan2 arguments swapped for the third angle", "round-trip"),
+    "javascript": ("no-lock-branch", "no lock branch (0 / 0 at the exact lock)", "round-trip"),
+    "typescript": ("lock-side-sign", "the notes' lock formula on both sides of the lock", "round-trip"),
+    "java": ("no-rotation-check", "no check that the matrix is a rotation", "robustness"),
+    "go": ("range-0-to-2pi", "outer angles in [0, 2 pi)", "range"),
+}
+REQUIRE_TOOLCHAINS = bool(os.environ.get("EULERLAB_REQUIRE_TOOLCHAINS"))
+CHECK_OPTIONS = ("--budget", "2", "--timeout", "20")  # a generous timeout: the machine may be busy
+
+
+def test_every_language_has_bodies_and_a_bug() -> None:
+    assert set(EXTENSIONS) == set(templates.LANGUAGES) == set(BUGS), (
+        f"test tables cover {sorted(EXTENSIONS)}, but templates.LANGUAGES is {sorted(templates.LANGUAGES)}")
+    for lang, ext in EXTENSIONS.items():
+        for variant in ("correct", "buggy"):
+            assert (BODIES / lang / f"{variant}.{ext}").is_file(), f"tests/templates/{lang}/{variant}.{ext} is missing"
+
+
+def _splice(source: Path, body: str) -> None:
+    """Replace the lines between the template's markers in ``source`` with ``body``."""
+    lines = source.read_text(encoding="utf-8").splitlines(keepends=True)
+    begin = [i for i, line in enumerate(lines) if templates.BEGIN_MARKER in line]
+    end = [i for i, line in enumerate(lines) if templates.END_MARKER in line]
+    assert len(begin) == 1 and len(end) == 1 and begin[0] < end[0], (
+        f"{source}: expected one marked region, found begin markers at {begin} and end markers at {end}")
+    source.write_text("".join(lines[: begin[0] + 1]) + body + "".join(lines[end[0]:]), encoding="utf-8")
+
+
+class Workshop:
+    """Renders, splices and builds each (language, variant) once per test session: the builds live in
+    a folder shared by the xdist workers, and a lock file per build makes the others wait for it."""
+
+    def __init__(self, root: Path):
+        self.root = root
+        root.mkdir(parents=True, exist_ok=True)
+
+    def build(self, lang: str, variant: str) -> templates.Template:
+        """The built template for ``lang`` with the ``variant`` body ("shipped", "correct", "buggy");
+        skips (or, with EULERLAB_REQUIRE_TOOLCHAINS, fails) where the toolchain is missing."""
+        folder = self.root / f"{lang}-{variant}"
+        record = self.root / f"{lang}-{variant}.outcome.json"
+        with open(self.root / f"{lang}-{variant}.lock", "w") as lock:
+            fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+            if not record.exists():
+                record.write_text(json.dumps(self._build(lang, variant, folder)))
+        outcome = json.loads(record.read_text())
+        if "skip" in outcome:
+            pytest.skip(outcome["skip"])
+        if "fail" in outcome:
+            pytest.fail(outcome["fail"])
+        return templates.describe(lang, "ZYX", folder)
+
+    @staticmethod
+    def _build(lang: str, variant: str, folder: Path) -> dict[str, str]:
+        """Render and build; ``{}`` when built, else ``{"skip": reason}`` or ``{"fail": reason}``."""
+        info = templates.render(lang, "ZYX", folder)
+        missing = info.missing_tools()
+        if missing:
+            reason = f"{lang}: the toolchain is missing: {', '.join(missing)} not on PATH"
+            if REQUIRE_TOOLCHAINS:
+                return {"fail": f"{reason} (EULERLAB_REQUIRE_TOOLCHAINS is set)"}
+            return {"skip": reason}
+        if variant != "shipped":
+            _splice(info.source, (BODIES / lang / f"{variant}.{EXTENSIONS[lang]}").read_text(encoding="utf-8"))
+        for step in info.build_steps:
+            proc = subprocess.run(step, cwd=info.path, capture_output=True, text=True, timeout=600)
+            output = (proc.stdout + proc.stderr)[-3000:]
+            if proc.returncode == 0:
+                continue
+            if step[:2] == ("npm", "install") and not REQUIRE_TOOLCHAINS:
+                return {"skip": f"{lang}: `npm install` failed (is the npm registry reachable?):\n{output}"}
+            return {"fail": f"building the {lang} template ({variant}): `{' '.join(step)}` exited {proc.returncode}, "
+                            f"expected 0:\n{output}"}
+        return {}
+
+
+@pytest.fixture(scope="module")
+def workshop(tmp_path_factory: pytest.TempPathFactory) -> Workshop:
+    base = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):  # each worker has its own basetemp below a shared one
+        base = base.parent
+    return Workshop(base / "eulerlab-templates")
+
+
+def _check(info: templates.Template, tmp_path: Path) -> tuple[int, dict[str, Any], str]:
+    """``eulerlab check`` of a built template: exit status, JSON report, printed output."""
+    report = tmp_path / "report.json"
+    out = io.StringIO()
+    code = main([*info.check_args, *CHECK_OPTIONS, "--json", str(report)], console=Console(file=out, width=200))
+    assert report.exists(), f"eulerlab check {info.target} exited {code} without a report:\n{out.getvalue()[-3000:]}"
+    return code, json.loads(report.read_text()), out.getvalue()
+
+
+def _failures(data: dict[str, Any]) -> list[dict[str, Any]]:
+    return [p for p in data["properties"] if p["status"] == "fail"]
+
+
+def _summary(failures: list[dict[str, Any]]) -> str:
+    return "; ".join(f"{p['name']} ({p['family']}): {p['detail'][:160]}" for p in failures) or "none"
+
+
+@pytest.mark.parametrize("lang", templates.LANGUAGES)
+def test_correct_body_passes_every_family(lang: str, workshop: Workshop, tmp_path: Path) -> None:
+    info = workshop.build(lang, "correct")
+    code, data, out = _check(info, tmp_path)
+    failures = _failures(data)
+    assert not failures and code == 0, (
+        f"{lang}: the correct ZYX body should pass every property; exit {code}, failed: {_summary(failures)}")
+    passed = {p["family"] for p in data["properties"] if p["status"] == "pass"}
+    assert passed == set(FAMILIES), f"{lang}: families with a passing property: {sorted(passed)}, expected all of " \
+                                    f"{sorted(FAMILIES)}"
+
+
+@pytest.mark.parametrize("lang, bug, family", [
+    pytest.param(lang, *BUGS[lang][1:], id=f"{lang}-{BUGS[lang][0]}") for lang in templates.LANGUAGES])
+def test_buggy_body_is_caught(lang: str, bug: str, family: str, workshop: Workshop, tmp_path: Path) -> None:
+    info = workshop.build(lang, "buggy")
+    code, data, out = _check(info, tmp_path)
+    families = {p["family"] for p in _failures(data)}
+    assert code == 1, f"{lang} with {bug}: eulerlab check exited {code}, expected 1 (a property fails)"
+    assert family in families, (
+        f"{lang} with {bug}: expected a failure in the {family!r} family, got failures in {sorted(families)}: "
+        f"{_summary(_failures(data))}")
+
+
+@pytest.mark.parametrize("lang", templates.LANGUAGES)
+def test_shipped_template_builds_and_fails_honestly(lang: str, workshop: Workshop, tmp_path: Path) -> None:
+    info = workshop.build(lang, "shipped")
+    code, data, out = _check(info, tmp_path)
+    failures = _failures(data)
+    assert code == 1 and failures, f"{lang}: the template as shipped should fail the check; exit {code}"
+    round_trip = [p for p in failures if p["name"].startswith("round-trip[")]
+    assert round_trip, f"{lang}: expected round-trip failures, got: {_summary(failures)}"
+    if lang == "c":  # a C function refuses by writing NaN: it cannot say why
+        for p in round_trip:
+            cx = p["counterexample"]
+            assert cx["output_nonfinite"] == {"nan": [[0], [1], [2]]}, (
+                f"{lang}: {p['name']}: expected the refusal's three NaN angles, got {cx['output']} ({cx})")
+    else:
+        details = " ".join(p["detail"] for p in round_trip)
+        assert "not implemented" in details, f"{lang}: expected 'not implemented' in the failures, got: " \
+                                             f"{_summary(round_trip)}"
+
+
+_PROBES = {  # name -> (request line, the first tokens of the response, its number of tokens or None)
+    "other-sequence-refused": ("decompose XYZ 1 1 0 0 0 1 0 0 0 1",
+                               ["ok", "1", "!this_program_implements_ZYX,_not_XYZ"], 3),
+    "one-row-of-a-batch-refused": ("compose ZYX 2 NaN 0 0 0.5 -0.25 1", ["ok", "2", "!angles_must_be_finite"], 12),
+    "malformed-request": ("compose ZYX 2 0.1", ["error"], None),
+}
+
+
+@pytest.mark.parametrize("probe", list(_PROBES))
+@pytest.mark.parametrize("lang", [lang for lang in templates.LANGUAGES if lang != "c"])
+def test_the_program_speaks_the_protocol(lang: str, probe: str, workshop: Workshop) -> None:
+    info = workshop.build(lang, "correct")
+    line, head, count = _PROBES[probe]
+    command = shlex.split(info.target.removeprefix("exec:"))
+    proc = subprocess.run(command, input=line + "\n", capture_output=True, text=True, timeout=60)
+    hello, *answers = proc.stdout.splitlines() or [""]
+    assert hello.startswith("hello eulerlab-protocol 1 ") and "conventions=ZYX" in hello.split(), (
+        f"{lang}: expected a hello line declaring ZYX first, got {hello!r}")
+    toks = answers[0].split() if len(answers) == 1 else []
+    assert toks[: len(head)] == head and (count is None or len(toks) == count), (
+        f"{lang}, {probe}: sent {line!r}, got {answers!r}; expected one line starting {' '.join(head)!r}"
+        + (f" with {count} tokens" if count else ""))
+    if count == 12:  # the row after the refusal: the rotation, to a few ulps
+        got = np.array([float(t) for t in toks[3:]]).reshape(3, 3)
+        err = float(np.max(np.abs(got - eulerlab.compose([0.5, -0.25, 1.0], "ZYX"))))
+        assert err <= 1e-15, f"{lang}: compose(0.5, -0.25, 1) is off by {err:.3g} from eulerlab.compose"
+
+
+# --- rendering and the command line (no toolchain needed) ---------------------------------------
+
+@pytest.mark.parametrize("lang", templates.LANGUAGES)
+def test_render_substitutes_the_sequence(lang: str, tmp_path: Path) -> None:
+    info = templates.render(lang, "zxz", tmp_path / "t")
+    assert info.path == (tmp_path / "t").absolute() and info.source in info.files, info
+    left = [str(f) for f in info.files if "{{" in f.read_text(encoding="utf-8")]
+    assert not left, f"{lang}: placeholders left in {left}"
+    text = info.source.read_text(encoding="utf-8")
+    assert text.count(templates.BEGIN_MARKER) == 1 and text.count(templates.END_MARKER) == 1, (
+        f"{lang}: expected one marked region in {info.source.name}")
+    assert "zxz" in text and "extrinsic proper Euler" in text and "a2 in [0, pi]" in text, (
+        f"{lang}: the sequence, its kind and its ranges should be in {info.source.name}")
+    assert (info.path / "README.md").is_file(), f"{lang}: no README.md in the template"
+    assert info.check_args[-2:] == ("--seq", "zxz") and info.target.startswith("lib:" if lang == "c" else "exec:")
+
+
+def _run(argv: list[str]) -> tuple[int, str]:
+    out = io.StringIO()
+    code = main(argv, console=Console(file=out, width=300))
+    return code, out.getvalue()
+
+
+def test_cli_writes_the_template_and_prints_its_commands(tmp_path: Path) -> None:
+    dest = tmp_path / "mine"
+    code, out = _run(["adapters", "template", "go", "--seq", "XYZ", "-o", str(dest)])
+    info_path = dest.absolute()
+    assert code == 0, f"exit {code}, expected 0: {out}"
+    assert (info_path / "main.go").is_file() and 'seqImplemented = "XYZ"' in (info_path / "main.go").read_text()
+    assert f"cd {info_path} && go build -o eulerlab-adapter ." in out, out
+    assert f"eulerlab check exec:{info_path}/eulerlab-adapter --seq XYZ" in out, out
+
+
+def test_cli_default_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, out = _run(["adapters", "template", "c"])
+    assert code == 0 and (tmp_path / "eulerlab-c-ZYX" / "euler.c").is_file(), f"exit {code}: {out}"
+    assert f"lib:{tmp_path}/eulerlab-c-ZYX/libeuler.so --seq ZYX" in out, out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["adapters", "template", "fortran"], "expected one of c, cpp, rust, javascript, typescript, java, go"),
+    (["adapters", "template", "rust", "--seq", "XZ"], "expected one of XYZ, XZY"),
+    (["adapters", "template", "rust", "--seq", "ZYY"], "expected one of XYZ, XZY"),
+    (["adapters", "template"], "takes one language"),
+    (["adapters", "template", "go", "rust"], "takes one language"),
+    (["adapters", "list", "--seq", "ZYX"], "belong to `eulerlab adapters template LANG`"),
+], ids=["unknown-language", "two-axis-seq", "bad-seq", "no-language", "two-languages", "seq-without-template"])
+def test_cli_usage_errors(argv: list[str], message: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                          capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.chdir(tmp_path)
+    code = main(argv, console=Console(file=io.StringIO()))
+    err = capsys.readouterr().err
+    assert code == 2 and message in " ".join(err.split()), f"{argv}: exit {code}, stderr {err!r}; expected 2 and " \
+                                                           f"{message!r}"
+    assert not list(tmp_path.iterdir()), f"{argv}: a usage error wrote {list(tmp_path.iterdir())}"
+
+
+@pytest.mark.parametrize("existing", ["non-empty folder", "file"])
+def test_cli_refuses_to_overwrite(existing: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    dest = tmp_path / "taken"
+    if existing == "file":
+        dest.write_text("keep me")
+    else:
+        dest.mkdir()
+        (dest / "main.go").write_text("keep me")
+    code = main(["adapters", "template", "go", "-o", str(dest)], console=Console(file=io.StringIO()))
+    err = " ".join(capsys.readouterr().err.split())
+    assert code == 2 and ("not empty" in err if existing != "file" else "is a file" in err), (
+        f"exit {code}, stderr {err!r}; expected 2 and a message that the {existing} is there")
+    kept = dest.read_text() if existing == "file" else (dest / "main.go").read_text()
+    assert kept == "keep me", f"the {existing} was overwritten: {kept[:80]!r}"
+
+
+def test_render_into_an_empty_folder(tmp_path: Path) -> None:
+    info = templates.render("javascript", "ZYX", tmp_path)
+    assert (tmp_path / "adapter.js").is_file() and info.build_steps == (), info
