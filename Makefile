@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation accuracy lint clean
+.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -40,6 +40,9 @@ bench-cli: $(STAMP)
 
 bench-isolation: $(STAMP)
 	$(PY) benchmarks/bench_isolation.py
+
+bench-languages: $(STAMP)
+	$(PY) benchmarks/bench_languages.py
 
 bench-suites: $(STAMP)
 	$(PY) benchmarks/bench_suites.py

@@ -51,16 +51,6 @@ def test_every_language_has_bodies_and_a_bug() -> None:
             assert (BODIES / lang / f"{variant}.{ext}").is_file(), f"tests/templates/{lang}/{variant}.{ext} is missing"
 
 
-def _splice(source: Path, body: str) -> None:
-    """Replace the lines between the template's markers in ``source`` with ``body``."""
-    lines = source.read_text(encoding="utf-8").splitlines(keepends=True)
-    begin = [i for i, line in enumerate(lines) if templates.BEGIN_MARKER in line]
-    end = [i for i, line in enumerate(lines) if templates.END_MARKER in line]
-    assert len(begin) == 1 and len(end) == 1 and begin[0] < end[0], (
-        f"{source}: expected one marked region, found begin markers at {begin} and end markers at {end}")
-    source.write_text("".join(lines[: begin[0] + 1]) + body + "".join(lines[end[0]:]), encoding="utf-8")
-
-
 class Workshop:
     """Renders, splices and builds each (language, variant) once per test session: the builds live in
     a folder shared by the xdist workers, and a lock file per build makes the others wait for it."""
@@ -96,7 +86,7 @@ class Workshop:
                 return {"fail": f"{reason} (EULERLAB_REQUIRE_TOOLCHAINS is set)"}
             return {"skip": reason}
         if variant != "shipped":
-            _splice(info.source, (BODIES / lang / f"{variant}.{EXTENSIONS[lang]}").read_text(encoding="utf-8"))
+            templates.fill(info.source, (BODIES / lang / f"{variant}.{EXTENSIONS[lang]}").read_text(encoding="utf-8"))
         for step in info.build_steps:
             proc = subprocess.run(step, cwd=info.path, capture_output=True, text=True, timeout=600)
             output = (proc.stdout + proc.stderr)[-3000:]

@@ -5,8 +5,8 @@ The library exports plain C functions; by default, one row per call, radians, ro
     void compose(const double *in, double *out);    /* k angles, in argument order -> 9 entries */
     void decompose(const double *in, double *out);  /* 9 entries -> k angles */
 
-or, batched (``batched=True``), ``void SYMBOL(const double *in, double *out, size_t n)`` for ``n``
-rows at once. A function refuses a row (bad input) by writing NaN into that row's outputs.
+or, with ``batched=True`` (``--batched``), ``void SYMBOL(const double *in, double *out, size_t n)``
+for ``n`` rows at once. A function refuses a row (bad input) by writing NaN into that row's outputs.
 
 It is loaded with :mod:`ctypes` inside eulerlab's isolated worker process (``load_target``
 does that for every ``lib:`` spec), so a segfault, an ``abort()`` or an endless loop is a
@@ -48,17 +48,23 @@ def _unwritten(buf: np.ndarray) -> np.ndarray:
 class SharedLibrary:
     """One convention of a C-ABI library (see the module docstring for the signatures).
 
+    The engine hands it whole batches (``batched`` is True for every library): a one-row-per-call
+    library is called in a loop here, each row writing into its own marked slot with a guard zone
+    behind it, so an unwritten entry or an overrun is caught on the row that did it. A crash in the
+    middle of a batch makes the worker retry the batch one row at a time, which names the row.
+
     Attributes:
         path: the shared library file.
         convention: the sequence its functions implement (``--seq``).
         symbols: ``{"compose": name or None, "decompose": name or None}``, the functions found.
-        batched: the functions take ``size_t n`` and n rows at once.
+        takes_n: the C functions take ``size_t n`` and n rows per call (``--batched``).
     """
 
     path: str
     convention: str
     symbols: dict[str, str | None] = field(default_factory=dict)
-    batched: bool = False
+    takes_n: bool = False
+    batched: bool = True
     _functions: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -79,26 +85,35 @@ class SharedLibrary:
         fn = self._functions.get(which)
         if fn is None:
             raise TargetError(f"{self.path} has no {which}")
-        rows = np.ascontiguousarray(np.asarray(data, dtype=np.float64).reshape(-1, width_in))
+        # a copy: `const double *` is a promise C does not enforce, and the input must survive
+        rows = np.array(np.asarray(data, dtype=np.float64).reshape(-1, width_in), order="C")
         n = rows.shape[0]
-        if not self.batched and n != 1:  # the engine calls a per-row library one row at a time
-            return np.stack([self._call(which, r, width_in, width_out)[0] for r in rows])
-        rows = rows.copy()  # the library sees a copy: `const double *` is a promise C does not enforce
-        out = _marked(n * width_out)
-        double_p = ctypes.POINTER(ctypes.c_double)
-        args: list[Any] = [rows.ctypes.data_as(double_p), out.ctypes.data_as(double_p)]
-        if self.batched:
-            args.append(ctypes.c_size_t(n))
-        fn(*args)
-        if _unwritten(out[n * width_out:]).sum() != _GUARD:
-            raise RuntimeError(f"{self.symbols[which]} wrote past its {n * width_out} output entries")
-        values = out[: n * width_out].reshape(n, width_out)
+        name = self.symbols[which]
+        if self.takes_n:
+            out = _marked(n * width_out)
+            fn(rows.ctypes.data, out.ctypes.data, n)
+            if _unwritten(out[n * width_out:]).sum() != _GUARD:
+                raise RuntimeError(f"{name} wrote past its {n * width_out} output entries")
+            values = out[: n * width_out].reshape(n, width_out)
+        else:  # one slot of width_out entries plus a guard zone per row
+            slot = width_out + _GUARD
+            out = _marked(n * slot - _GUARD)
+            src, dst = rows.ctypes.data, out.ctypes.data
+            step_in, step_out = 8 * width_in, 8 * slot
+            for i in range(n):
+                fn(src + i * step_in, dst + i * step_out)
+            slots = out.reshape(n, slot)
+            overrun = _unwritten(slots[:, width_out:]).sum(axis=1) != _GUARD
+            if overrun.any():
+                row = int(np.argmax(overrun))
+                raise RuntimeError(f"{name} wrote past its {width_out} output entries (on row {row})")
+            values = slots[:, :width_out]
         missing = _unwritten(values)
         if missing.any():
             row, col = (int(v) for v in np.argwhere(missing)[0])
-            raise RuntimeError(f"{self.symbols[which]} left output entry {col} of row {row} unwritten "
+            raise RuntimeError(f"{name} left output entry {col} of row {row} unwritten "
                                f"(it must write all {width_out}; NaN refuses a row)")
-        return values.copy()
+        return np.array(values)
 
     def compose(self, angles: Any) -> np.ndarray:
         """(k,) or (n, k) radians -> (3, 3) or (n, 3, 3), computed by the library."""
@@ -147,14 +162,14 @@ def load_library(path: str, seq: str | None, *, compose: str | None = None, deco
                                   ) from None
             functions[which], symbols[which] = None, None
             continue
-        fn.restype = None
-        fn.argtypes = [ctypes.POINTER(ctypes.c_double)] * 2 + ([ctypes.c_size_t] if batched else [])
+        fn.restype = None  # addresses as plain integers: no ctypes pointer object per row
+        fn.argtypes = [ctypes.c_void_p] * 2 + ([ctypes.c_size_t] if batched else [])
         functions[which], symbols[which] = fn, symbol
     if not any(functions.values()):
         raise TargetError(f"lib:{path} exports neither {DEFAULT_SYMBOLS['compose']!r} nor "
                           f"{DEFAULT_SYMBOLS['decompose']!r}; name its functions with --compose SYMBOL / "
                           "--decompose SYMBOL")
-    library = SharedLibrary(path=path, convention=seq, symbols=symbols, batched=batched, _functions=functions)
+    library = SharedLibrary(path=path, convention=seq, symbols=symbols, takes_n=batched, _functions=functions)
     _first_answer(library)
     return library
 
@@ -168,7 +183,7 @@ def _first_answer(library: SharedLibrary) -> None:
         if library.symbols.get(which) is None:
             continue
         try:
-            getattr(library, which)(x[None] if library.batched else x)
+            getattr(library, which)(x)
         except RuntimeError as exc:
             width = 9 if which == "compose" else k
             raise TargetError(f"lib:{library.path}: the first call of {library.symbols[which]} did not match the "

@@ -24,7 +24,7 @@ from typing import Literal
 
 from ..conventions import SEQUENCES, Convention, convention
 
-__all__ = ["BEGIN_MARKER", "END_MARKER", "LANGUAGES", "Template", "describe", "render"]
+__all__ = ["BEGIN_MARKER", "END_MARKER", "LANGUAGES", "Template", "describe", "fill", "render"]
 
 SOURCES = Path(__file__).resolve().parent.parent / "templates"
 
@@ -189,3 +189,20 @@ def render(lang: str, seq: str = "ZYX", dest: str | Path | None = None) -> Templ
         target.write_text(text, encoding="utf-8")
         target.chmod(f.stat().st_mode & 0o777 | 0o600)
     return info
+
+
+def fill(source: str | Path, body: str) -> None:
+    """Replace the lines between the markers of a rendered template's ``source`` file with ``body``
+    (what a user does by hand; the tests and benchmarks splice in known bodies).
+
+    Raises:
+        ValueError: the file does not hold exactly one marked region.
+    """
+    path = Path(source)
+    lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
+    begin = [i for i, line in enumerate(lines) if BEGIN_MARKER in line]
+    end = [i for i, line in enumerate(lines) if END_MARKER in line]
+    if len(begin) != 1 or len(end) != 1 or begin[0] > end[0]:
+        raise ValueError(f"{path}: expected one marked region ({BEGIN_MARKER!r} ... {END_MARKER!r}), found begin "
+                         f"markers on lines {[i + 1 for i in begin]} and end markers on lines {[i + 1 for i in end]}")
+    path.write_text("".join(lines[: begin[0] + 1]) + body + "".join(lines[end[0]:]), encoding="utf-8")

@@ -263,6 +263,9 @@ class Worker:
                     if died.count != 1 or not 0 <= died.row < pending.size:  # not on one row: go row by row
                         whole = False
                         continue
+                    # row by row, the rows before the one it died on came back: it does answer (their
+                    # answers died with the worker and are asked again)
+                    stats.answered = stats.answered or died.row > 0
                     bad = int(pending[died.row])
                     errors[bad] = died.reason
                     pending = pending[pending != bad]

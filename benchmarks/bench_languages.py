@@ -1,0 +1,117 @@
+"""Samples per second through each way in: in-process Python, the isolated Python worker, a C-ABI
+shared library (``lib:``) and programs speaking the line protocol (``exec:``), for the same correct
+implementation (intrinsic ZYX by eulerlab's threshold-free algorithm: ``eulerlab`` itself in Python,
+and the correct template bodies of ``tests/templates/`` in C, C++, Rust and JavaScript).
+
+Per way: rows per second of ``decompose`` and ``compose`` on a batch (20,000 rows; 2,000 for scalar
+Python; best of 3), and a whole ``check --seq ZYX`` (budget 4 s for scalar Python; a C library is
+always handed whole batches, looped over in its worker): wall time and sampled inputs per second.
+Every way must report the same failing families (none). Run: ``make bench-languages``.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import eulerlab
+from eulerlab import adapters, so3
+from eulerlab.adapters import templates
+from eulerlab.properties import CheckOptions, Target, check, load_target
+
+ROOT = Path(__file__).resolve().parent.parent
+BODIES = ROOT / "tests" / "templates"
+EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js"}
+# n rows per call for the C library: the same row functions, looped in C
+BATCHED_C = """
+#include <stddef.h>
+EULERLAB_EXPORT void compose_n(const double *in, double *out, size_t n) {
+    for (size_t i = 0; i < n; i++) compose_row(in + 3 * i, out + 9 * i);
+}
+EULERLAB_EXPORT void decompose_n(const double *in, double *out, size_t n) {
+    for (size_t i = 0; i < n; i++) decompose_row(in + 9 * i, out + 3 * i);
+}
+"""
+
+
+class OneRowPython:
+    """eulerlab's ZYX called one row at a time: what a scalar Python implementation costs."""
+
+    convention = "ZYX"
+
+    def compose(self, angles: Any) -> Any:
+        return eulerlab.compose(angles, "ZYX")
+
+    def decompose(self, matrix: Any) -> Any:
+        return eulerlab.decompose(matrix, "ZYX")
+
+
+def _build(lang: str, root: Path) -> templates.Template:
+    info = templates.render(lang, "ZYX", root / lang)
+    templates.fill(info.source, (BODIES / lang / f"correct.{EXTENSIONS[lang]}").read_text(encoding="utf-8"))
+    if lang == "c":
+        with open(info.source, "a", encoding="utf-8") as f:
+            f.write(BATCHED_C)
+    for step in info.build_steps:
+        subprocess.run(step, cwd=info.path, check=True, capture_output=True)
+    return info
+
+
+def _best(fn: Callable[[], object], repeat: int = 3) -> float:
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return float(best)
+
+
+def _ways(root: Path) -> list[tuple[str, Callable[[], Target]]]:
+    built = {lang: _build(lang, root) for lang in EXTENSIONS}
+    lib = built["c"].target
+    return [
+        ("python in-process, batched", lambda: load_target(adapters.load("eulerlab"), seq="ZYX")),
+        ("python in-process, one row", lambda: load_target(OneRowPython())),
+        ("python worker (eulerlab)", lambda: load_target("eulerlab", seq="ZYX")),
+        ("lib: C, one row per call", lambda: load_target(lib, seq="ZYX")),
+        ("lib: C, --batched", lambda: load_target(lib, seq="ZYX", batched=True, compose="compose_n",
+                                                  decompose="decompose_n")),
+        ("exec: C++", lambda: load_target(built["cpp"].target, seq="ZYX")),
+        ("exec: Rust", lambda: load_target(built["rust"].target, seq="ZYX")),
+        ("exec: JavaScript (node)", lambda: load_target(built["javascript"].target, seq="ZYX")),
+    ]
+
+
+def main() -> None:
+    m = so3.random_rotations(20_000, seed=0)
+    a = np.random.default_rng(0).uniform(-1.5, 1.5, (20_000, 3))
+    print(f"{'way in':<30} {'load':>7} {'decompose rows/s':>17} {'compose rows/s':>15} {'check':>8} "
+          f"{'samples/s':>10}  failing families")
+    check(load_target(OneRowPython()), options=CheckOptions(sweep=200, budget=0.2))  # imports and caches, once
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, load in _ways(Path(tmp)):
+            t0 = time.perf_counter()
+            target = load()
+            t_load = time.perf_counter() - t0
+            n = 20_000 if target.batched else 2_000
+            rates = [n / _best(lambda: getattr(target, which)(x[:n])) for which, x in  # noqa: B023
+                     (("decompose", m), ("compose", a))]
+            t0 = time.perf_counter()
+            report = check(target, options=CheckOptions(budget=4.0))
+            t_check = time.perf_counter() - t0
+            samples = sum(r.samples for r in report.results)
+            failing = ", ".join(sorted(report.failed_families())) or "none"
+            print(f"{label:<30} {t_load:6.2f}s {rates[0]:17,.0f} {rates[1]:15,.0f} {t_check:7.2f}s "
+                  f"{samples / t_check:10,.0f}  {failing}")
+            if target.worker is not None:
+                target.worker.close()
+
+
+if __name__ == "__main__":
+    main()
