@@ -272,3 +272,12 @@ def test_cli_refuses_to_overwrite(existing: str, tmp_path: Path, capsys: pytest.
 def test_render_into_an_empty_folder(tmp_path: Path) -> None:
     info = templates.render("javascript", "ZYX", tmp_path)
     assert (tmp_path / "adapter.js").is_file() and info.build_steps == (), info
+
+
+def test_the_readme_c_example_is_the_template_with_the_correct_body(tmp_path: Path) -> None:
+    info = templates.render("c", "ZYX", tmp_path / "c")
+    templates.fill(info.source, (BODIES / "c" / "correct.c").read_text(encoding="utf-8"))
+    example = (Path(__file__).parents[1] / "examples" / "zyx.c").read_text(encoding="utf-8")
+    body = example.split("\n", 2)[2]  # below its two-line note
+    assert body == info.source.read_text(encoding="utf-8"), (
+        "examples/zyx.c drifted from `eulerlab adapters template c` + tests/templates/c/correct.c: regenerate it")
