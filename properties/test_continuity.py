@@ -8,5 +8,5 @@ from eulerlab.properties.pytest_plugin import assert_holds
 
 @pytest.mark.eulerlab_property("continuity")
 def test_continuity(property_result: PropertyResult) -> None:
-    """Along geodesics through and near the lock, angles move only by class moves, up to what the."""
+    """Along geodesics through and near the lock, angles move only by class moves (non-canonical otherwise)."""
     assert_holds(property_result)

@@ -26,7 +26,7 @@ def test_non_finite(property_result: PropertyResult) -> None:
 
 @pytest.mark.eulerlab_property("non-rotation")
 def test_non_rotation(property_result: PropertyResult) -> None:
-    """Reflections: a ValueError or NaN. Far-from-orthogonal matrices: a ValueError, NaN, or the."""
+    """Reflections: a ValueError or NaN; far-from-orthogonal matrices: a ValueError, NaN or the nearest rotation."""
     assert_holds(property_result)
 
 

@@ -21,3 +21,10 @@ def _matrices(name: str) -> Case:
 CASES: dict[str, Case] = {
     name: _matrices(name) for name in ("haar", "exact-lock", "near-lock", "near-lock-noise", "boundary")
 }
+
+
+#: (adapter, declared sequence) -> the sequence the library really computes, where its documentation
+#: names another one. The adapter declares what the documentation says (and the suite reports the
+#: mismatch as a root cause); tests of the adapter's mapping compare against what it really computes.
+#: PlayCanvas documents setFromEulerAngles as intrinsic XYZ; its code builds qz qy qx (docs/LIBRARIES.md).
+MISLABELLED: dict[tuple[str, str], str] = {("playcanvas", "XYZ"): "xyz"}

@@ -279,7 +279,8 @@ def test_a_multi_convention_program_is_checked_for_each(program: Path, tmp_path:
 @pytest.mark.parametrize("command, message", [
     ("exec:", "needs a command"),
     ("exec:/no/such/program --x", "cannot start '/no/such/program --x'"),
-    (f"exec:{sys.executable} -c 'import sys; sys.exit(\"boom\")'", "crashed (exit status 1); it said on stderr: 'boom'"),
+    (f"exec:{sys.executable} -c 'import sys; sys.exit(\"boom\")'",
+     "crashed (exit status 1); it said on stderr: 'boom'"),
     (f"exec:{sys.executable} -c 'import sys; sys.stdin.readline(); print(\"yes\", flush=True)'",
      "expected 'ok 1' and 1 row(s) of 9 numbers or '!message', got 'yes'"),
     (f"exec:{sys.executable} -c 'import sys; sys.stdin.readline(); print(\"ok 1 1 2 3\", flush=True)'",

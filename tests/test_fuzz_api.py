@@ -460,3 +460,15 @@ def test_every_public_function_is_fuzzed() -> None:
     missing = sorted(n for n in names if f".{n}" not in source and f'"{n}"' not in source)
     assert not missing, f"public functions without a fuzz test: {missing}"
 
+
+
+@NUMPY_SETTINGS
+@given(angles=values((3,)), matrices=_weighted([values((3, 3)), st.none()], [4, 1]),
+       quaternions=_weighted([st.none(), values((4,))], [3, 1]), tol=arg(st.sampled_from([1e-6, 1e-3, 0.0, -1.0])))
+def test_fuzz_identify(angles: Any, matrices: Any, quaternions: Any, tol: Any) -> None:
+    kw = {"angles": angles, "matrices": matrices, "quaternions": quaternions, "tol": tol}
+    out = _call(eulerlab.identify, kw, ("angles", "matrices", "quaternions", "tol", "rows"))
+    if out is not None:
+        for c in out.candidates:  # every candidate names a real convention and fits at least one row
+            assert eulerlab.convention(c.seq).seq == c.seq and c.n_fitted > 0 and c.worst_residual <= tol, (
+                f"a candidate must be a convention fitting some rows within tol={tol}: {c}")

@@ -17,6 +17,8 @@ from eulerlab.adapters import native
 from eulerlab.conventions import convention
 from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
 
+from .cases import MISLABELLED
+
 JS_LIBRARIES = ("babylonjs", "playcanvas", "cannon-es", "cannon-es-compose")
 CASES = [(name, seq) for name in JS_LIBRARIES for seq in native.NATIVE[name].conventions]
 OPTIONS = CheckOptions(sweep=2000, budget=1.0, shrink_examples=20)
@@ -50,8 +52,10 @@ def test_compose_matches_the_reference(name: str, seq: str) -> None:
     a = _angles(seq)
     res = target.compose(a)
     assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
-    err = float(np.max(np.abs(res.values - eulerlab.compose(a, seq))))
-    assert err < 1e-12, f"{name} compose differs from eulerlab.compose(a, {seq!r}) by {err:.3g} (expected < 1e-12)"
+    computes = MISLABELLED.get((name, seq), seq)  # a documented convention the library does not compute
+    err = float(np.max(np.abs(res.values - eulerlab.compose(a, computes))))
+    assert err < 1e-12, (f"{name} compose differs from eulerlab.compose(a, {computes!r}) by {err:.3g} "
+                         "(expected < 1e-12)")
 
 
 @cache
@@ -125,7 +129,7 @@ def test_babylon_alpha_beta_gamma_is_accurate_but_leaves_the_box_and_splits_by_s
 
 def test_playcanvas_get_euler_angles_snaps_inside_a_quarter_degree_band() -> None:
     _require("playcanvas")
-    report = _report("playcanvas")
+    report = _report("playcanvas", declared="xyz")  # read as what its code computes
     row = _row(report, "round-trip[near-lock]", "xyz")  # getEulerAngles' 0.99999 threshold
     _, y, z = _output(row)
     assert 1e-4 < (row.max_error or 0.0) < 9e-3, (
@@ -139,7 +143,11 @@ def test_playcanvas_get_euler_angles_snaps_inside_a_quarter_degree_band() -> Non
 
 def test_playcanvas_documented_intrinsic_xyz_is_extrinsic_xyz() -> None:
     _require("playcanvas")
-    report = _report("playcanvas", declared="XYZ")
+    report = _report("playcanvas")  # registered as documented
+    causes = [(c.kind, c.convention) for c in report.root_causes]
+    assert causes == [("convention", "xyz")], f"expected one root cause, convention xyz; got {causes}"
+    still = {r.name for r in report.as_identified if r.status == "fail"}
+    assert "round-trip[near-lock]" in still, f"read as xyz, the 0.99999 lock band must still fail; failing: {still}"
     for name in ("compose-convention[random]", "decompose-convention[haar]"):
         row = _row(report, name, "XYZ")
         assert row.status == "fail" and "implements extrinsic xyz, not intrinsic XYZ" in row.detail, (

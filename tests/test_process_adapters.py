@@ -14,6 +14,8 @@ from eulerlab.adapters import native
 from eulerlab.adapters.process import ProcessAdapter, parse_response
 from eulerlab.properties import CheckOptions, check, load_target
 
+from .cases import MISLABELLED
+
 FAKE = str(Path(__file__).parent / "fake_adapter.py")
 
 
@@ -67,8 +69,9 @@ def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
     res = target.compose(a)
     assert not any(res.errors), res.errors[:2]
     tol = 1e-6 if name == "gl-matrix" else 1e-12  # gl-matrix stores Float32Array by default
-    err = float(np.max(np.abs(res.values - eulerlab.compose(a, seq))))
-    assert err < tol, f"{name} compose differs from eulerlab.compose(a, {seq!r}) by {err:.3g}"
+    computes = MISLABELLED.get((name, seq), seq)  # a documented convention the library does not compute
+    err = float(np.max(np.abs(res.values - eulerlab.compose(a, computes))))
+    assert err < tol, f"{name} compose differs from eulerlab.compose(a, {computes!r}) by {err:.3g}"
 
 
 def test_matrix_markdown_links_each_failure() -> None:

@@ -3,6 +3,7 @@ every correct one passes everything."""
 
 from __future__ import annotations
 
+import functools
 import importlib
 import json
 from pathlib import Path
@@ -10,14 +11,22 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import eulerlab
 from eulerlab.cli import main
-from eulerlab.properties import CheckOptions, check, load_target
+from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
+from eulerlab.properties.results import SEVERITIES
 from eulerlab.properties.target import TargetError
 
 CORPUS = Path(__file__).parent / "corpus"
 BUGS = sorted(p.stem for p in CORPUS.glob("bug_*.py"))
 CORRECT = sorted(p.stem for p in CORPUS.glob("correct_*.py"))
 FAST = CheckOptions(sweep=4000, budget=3.0, shrink_examples=80)
+
+
+@functools.cache
+def _corpus_report(name: str) -> CheckReport:
+    """The check of corpus member ``name`` with :data:`FAST` options, once per session."""
+    return check(str(CORPUS / f"{name}.py"), options=FAST)
 
 
 def test_the_corpus_is_big_enough() -> None:
@@ -30,13 +39,17 @@ def test_the_corpus_is_big_enough() -> None:
 @pytest.mark.parametrize("name", BUGS)
 def test_bug_is_caught_in_its_family(name: str) -> None:
     module = importlib.import_module(f"tests.corpus.{name}")
-    report = check(str(CORPUS / f"{name}.py"), options=FAST)
+    report = _corpus_report(name)
     families = report.failed_families()
     assert report.exit_code == 1, f"{name}: no property failed, expected a {module.EXPECTED_FAMILY} failure"
     assert module.EXPECTED_FAMILY in families, (
         f"{name}: failed in {sorted(families)}, but should fail in {module.EXPECTED_FAMILY!r}")
-    for r in report.failed:
+    for r in report.failed + [x for x in report.as_identified if x.status == "fail"]:
         assert r.counterexample is not None and r.repro, f"{name}: {r.name} has no counterexample/repro"
+        worst, own = r.max_error, r.counterexample["error"]
+        assert worst is not None and not worst < own, (
+            f"{name}: {r.name} [{r.seq}] says its worst error is {worst}, below its own counterexample's {own}")
+        assert r.severity in SEVERITIES, f"{name}: {r.name} has severity {r.severity!r}"
 
 
 @pytest.mark.parametrize("name", CORRECT)
@@ -134,3 +147,210 @@ def test_seq_override_reaches_multi_convention_adapters() -> None:
     np.testing.assert_allclose(got[0], np.diag([1.0, -1.0, -1.0]), atol=1e-15)  # Rx(pi), not Ry(pi)
     with pytest.raises(TargetError, match="does not offer"):
         load_target("scipy", seq="XZ")
+
+
+# --- severity ---------------------------------------------------------------------------------------
+
+# bug -> (the families looked at, the one severity all their failures must have)
+SEVERITY_OF = {
+    "bug_float32_inside": (None, "imprecise"),  # None: every failing row
+    "bug_first_angle_range": (("range",), "non-canonical"),
+    "bug_proper_negative_middle": (("range", "uniqueness"), "non-canonical"),
+    "bug_random_split": (("uniqueness",), "non-canonical"),
+    "bug_accepts_reflection": (None, "fragile"),
+    "bug_copy_false": (("robustness",), "fragile"),
+    "bug_mutates_input": (("robustness",), "fragile"),
+    "bug_nan_to_zero": (("robustness",), "fragile"),
+    "bug_acos_sign": (("round-trip",), "wrong"),
+    "bug_no_lock_branch": (("round-trip",), "wrong"),
+}
+
+
+@pytest.mark.parametrize("name", SEVERITY_OF, ids=[n.removeprefix("bug_") for n in SEVERITY_OF])
+def test_severity_says_what_kind_of_wrong(name: str) -> None:
+    families, kind = SEVERITY_OF[name]
+    report = _corpus_report(name)
+    rows = [r for r in report.failed if families is None or r.family in families]
+    assert rows, f"{name}: no failures in {families}"
+    got = {(r.name, r.severity) for r in rows if r.severity != kind}
+    assert not got, f"{name}: expected every failure in {families or 'any family'} to be {kind!r}, got {sorted(got)}"
+    assert all(p["severity"] in SEVERITIES for p in report.to_json()["properties"] if p["status"] == "fail")
+
+
+def test_verdict_counts_failures_per_kind(capsys: pytest.CaptureFixture[str]) -> None:
+    bug = str(CORPUS / "bug_acos_sign.py")
+    assert main(["check", bug, "--budget", "1"]) == 1
+    out = " ".join(capsys.readouterr().out.split())
+    report = check(bug, options=CheckOptions(budget=1.0))
+    counts = report.severity_counts()
+    assert counts["wrong"] and counts["fragile"], f"acos-sign fails wrong and fragile: {counts}"
+    expected = "FAIL: " + ", ".join(f"{n} {k}" for k, n in counts.items() if n)
+    assert expected in out, f"expected the verdict {expected!r} in the output:\n{out[-600:]}"
+
+
+FAIL_ON = {
+    "float32-any": ("bug_float32_inside", None, 1),
+    "float32-wrong": ("bug_float32_inside", "wrong", 0),
+    "float32-imprecise": ("bug_float32_inside", "imprecise", 1),
+    "range-wrong-imprecise": ("bug_first_angle_range", "wrong,imprecise", 0),
+    "range-non-canonical": ("bug_first_angle_range", "fragile,non-canonical", 1),
+    "reflection-fragile": ("bug_accepts_reflection", "fragile", 1),
+    "reflection-not-fragile": ("bug_accepts_reflection", "wrong, imprecise ,non-canonical", 0),
+    "correct-any": ("correct_zxz_batched", "any", 0),
+}
+
+
+@pytest.mark.parametrize("name, kinds, code", FAIL_ON.values(), ids=FAIL_ON.keys())
+def test_fail_on_sets_the_exit_status(name: str, kinds: str | None, code: int) -> None:
+    argv = ["check", str(CORPUS / f"{name}.py"), "--budget", "1"] + ([] if kinds is None else ["--fail-on", kinds])
+    assert main(argv) == code, f"eulerlab check {name} --fail-on {kinds}: expected exit {code}"
+
+
+@pytest.mark.parametrize("kinds, bad", [("wrong,bogus", "'bogus'"), ("", "''"), ("wrong,,fragile", "'wrong,,fragile'")],
+                         ids=["unknown", "empty", "empty-item"])
+def test_fail_on_refuses_bad_kinds(kinds: str, bad: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["check", "eulerlab", "--seq", "ZYX", "--fail-on", kinds]) == 2
+    err = capsys.readouterr().err
+    assert "--fail-on" in err and bad in err and "wrong, imprecise, non-canonical, fragile" in err, err
+    with pytest.raises(ValueError, match="expected some of wrong, imprecise, non-canonical, fragile"):
+        CheckReport("t", ["ZYX"]).exit_code_for(["wrong", "sloppy"])
+
+
+# --- one finding, reported once ---------------------------------------------------------------------
+
+def _rows(report: CheckReport, prefix: str) -> list[PropertyResult]:
+    return [r for r in report.results if r.name.split("[")[0] == prefix]
+
+
+class _ShrinkFindsWorse:
+    """Off by 5e-14 everywhere, and by 2e-8 where the matrix has an exact zero: the sweep (Haar
+    samples) never has one, the shrink (toward 0, 1/2, 1 quaternion components) does."""
+
+    convention = "ZYX"
+    batched = True
+
+    def compose(self, a: np.ndarray) -> np.ndarray:
+        return eulerlab.compose(a, "ZYX")
+
+    def decompose(self, m: np.ndarray) -> np.ndarray:
+        exact = (np.asarray(m) == 0).any(axis=(1, 2))
+        return eulerlab.decompose(m, "ZYX") + np.where(exact, 2e-8, 5e-14)[:, None]
+
+
+def test_worst_error_is_never_below_the_counterexample() -> None:
+    report = check(load_target(_ShrinkFindsWorse()), options=FAST)
+    [row] = [r for r in report.failed if r.name == "precision[haar]"]
+    cx = (row.counterexample or {})["error"]
+    assert cx > 1e-9, f"the shrink should find an input with an exact zero (error 2e-8), got {cx}"
+    assert row.max_error >= cx, f"worst error {row.max_error} is below the counterexample's {cx}"
+
+
+class _NanMiddle:
+    """Right, except NaN in the middle angle near the lock (the same NaN every time)."""
+
+    convention = "ZYX"
+    batched = True
+
+    def compose(self, a: np.ndarray) -> np.ndarray:
+        return eulerlab.compose(a, "ZYX")
+
+    def decompose(self, m: np.ndarray) -> np.ndarray:
+        a = eulerlab.decompose(m, "ZYX")
+        a[np.abs(np.asarray(m)[:, 2, 0]) > 1 - 1e-6, 1] = np.nan
+        return a
+
+
+class _FlakyNan:
+    """Right the first time; NaN on a second call of the same batch (so not a function of R)."""
+
+    convention = "ZYX"
+    batched = True
+
+    def __init__(self) -> None:
+        self.seen: set[bytes] = set()
+
+    def compose(self, a: np.ndarray) -> np.ndarray:
+        return eulerlab.compose(a, "ZYX")
+
+    def decompose(self, m: np.ndarray) -> np.ndarray:
+        m = np.asarray(m, dtype=float)
+        key = np.sort(m.reshape(len(m), -1), axis=0).tobytes()
+        a = eulerlab.decompose(m, "ZYX")
+        if key in self.seen and len(m) > 1:
+            a[:, 1] = np.nan
+        self.seen.add(key)
+        return a
+
+
+class _OutOfRange:
+    """Adds ``shift`` to the first angle: 2 pi keeps the rotation (a range finding), 10 does not
+    (a round-trip finding, not a range one)."""
+
+    convention = "ZYX"
+    batched = True
+
+    def __init__(self, shift: float) -> None:
+        self.shift = shift
+
+    def compose(self, a: np.ndarray) -> np.ndarray:
+        return eulerlab.compose(a, "ZYX")
+
+    def decompose(self, m: np.ndarray) -> np.ndarray:
+        return eulerlab.decompose(m, "ZYX") + np.array([self.shift, 0.0, 0.0])
+
+
+def test_nan_is_not_non_determinism() -> None:
+    report = check(load_target(_NanMiddle()), options=FAST)
+    assert any(r.status == "fail" for r in _rows(report, "round-trip")), "NaN near the lock is round-trip's finding"
+    bad = [(r.name, r.detail[:100]) for r in _rows(report, "deterministic") if r.status == "fail"]
+    assert not bad, f"the same NaN twice is not non-determinism: {bad}"
+    precision = [r for r in _rows(report, "precision") if r.status == "fail"]
+    assert not precision, f"NaN is not imprecision: {[(r.name, r.max_error) for r in precision]}"
+
+
+def test_an_answer_that_changes_to_nan_is_non_determinism() -> None:
+    report = check(load_target(_FlakyNan()), options=FAST)
+    bad = [r for r in _rows(report, "deterministic") if r.status == "fail"]
+    got = [(r.name, r.severity) for r in bad]
+    assert bad and all(r.severity == "wrong" for r in bad), \
+        f"a right answer that comes back NaN the second time is not a function of R: {got}"
+
+
+@pytest.mark.parametrize("shift, range_fails, round_trip_fails", [(2 * np.pi, True, False), (10.0, False, True)],
+                         ids=["two-pi", "ten"])
+def test_range_counts_only_right_rotations(shift: float, range_fails: bool, round_trip_fails: bool) -> None:
+    report = check(load_target(_OutOfRange(shift)), options=FAST)
+    got_range = any(r.status == "fail" for r in _rows(report, "range"))
+    got_rt = any(r.status == "fail" for r in _rows(report, "round-trip"))
+    assert (got_range, got_rt) == (range_fails, round_trip_fails), (
+        f"shift {shift}: range fails {got_range}, round-trip fails {got_rt}; expected {range_fails}, "
+        f"{round_trip_fails}")
+
+
+@pytest.mark.parametrize("prop", ["continuity", "non-orthogonal", "input-kinds", "non-rotation", "deterministic"])
+def test_a_wrong_decompose_is_reported_by_round_trip_only(prop: str) -> None:
+    report = _corpus_report("bug_declared_wrong")
+    assert any(r.status == "fail" for r in _rows(report, "round-trip")), "declared-wrong fails round-trip"
+    bad = [(r.name, r.detail[:120]) for r in _rows(report, prop) if r.status == "fail"]
+    assert not bad, f"{prop} repeats round-trip's finding on answers that are wrong rotations: {bad}"
+
+
+def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Renaming every property changes nothing but the names in the report."""
+    from dataclasses import replace
+
+    from eulerlab.properties import runner
+
+    spec = str(CORPUS / "bug_first_angle_range.py")  # range, lock-split (a population property), precision
+
+    def outcome(report: CheckReport) -> list[tuple[object, ...]]:
+        return [(r.status, r.severity, r.max_error, r.detail, r.samples) for r in report.results]
+
+    before = check(spec, options=FAST)
+    monkeypatch.setattr(runner, "PROPERTIES", tuple(replace(p, name=f"x{k}") for k, p in enumerate(runner.PROPERTIES)))
+    monkeypatch.setattr(runner, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
+                                                          for k, p in enumerate(runner.FIXED_PROPERTIES)))
+    monkeypatch.setattr(runner, "CONTINUITY", replace(runner.CONTINUITY, name="z"))
+    after = check(spec, options=FAST)
+    assert [r.name for r in after.results] != [r.name for r in before.results]
+    assert outcome(after) == outcome(before), "renaming the properties changed the findings"

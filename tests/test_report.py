@@ -4,6 +4,7 @@ so there a missing browser fails instead of skipping)."""
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import os
@@ -15,6 +16,7 @@ import pytest
 from rich.console import Console
 
 from eulerlab.cli import main
+from eulerlab.properties import CheckOptions, CheckReport, check
 
 from .chromium import Rendered, chromium_binary, render
 
@@ -141,3 +143,81 @@ def test_chromium_check_sees_broken_pages(tmp_path: Path) -> None:
     assert r.checks["images_decoded"] is False
     with pytest.raises(AssertionError, match="blank"):
         _assert_not_blank(r, min_height=100)
+
+
+# -- root causes and severities in every rendering ------------------------------------------------
+
+@functools.cache
+def _lock_band_report() -> CheckReport:
+    """bug_extrinsic_lock_band: declared ZYX, really zyx, and 1e-3 wrong near the lock as zyx."""
+    return check(str(CORPUS / "bug_extrinsic_lock_band.py"), options=CheckOptions(sweep=3000, shrink_examples=60))
+
+
+def test_terminal_report_leads_with_the_root_cause() -> None:
+    from eulerlab.properties.report import render
+
+    report = _lock_band_report()
+    buf = io.StringIO()
+    render(report, Console(file=buf, width=120))
+    out = buf.getvalue()
+    first = out.index("implements extrinsic zyx, not intrinsic ZYX")
+    assert first < out.index("eulerlab check "), "the root cause must come before the table"
+    assert "read as zyx" in out and "round-trip[near-lock]" in out[:out.index("eulerlab check ")], out[:1500]
+    assert "as identified: round-trip[near-lock] [zyx] (wrong)" in out, "the re-run's failures are shown in detail"
+    declared = [r for r in report.failed if r.family == "round-trip"]
+    assert declared and "round-trip[haar] [ZYX]" not in out, "declared failures the cause explains are not repeated"
+    counts = ", ".join(f"{n} {k}" for k, n in report.severity_counts().items() if n)
+    assert f"FAIL: {counts} (" in " ".join(out.split()), f"the verdict should count {counts}: {out[-400:]}"
+
+
+def test_markdown_leads_with_the_root_cause() -> None:
+    from eulerlab.properties.report import to_markdown
+
+    md = to_markdown(_lock_band_report())
+    assert md.index("## Root causes") < md.index("| family | property |") < md.index("## Failures as declared")
+    assert md.index("## Failures under the identified convention") < md.index("## Failures as declared")
+    assert "### round-trip: as identified: round-trip[near-lock] [zyx] (wrong)" in md
+    assert "(follows from the root cause: convention)" in md, "explained declared failures are marked"
+    assert "| convention | compose-convention | ZYX | fail | wrong |" in md, md[:2000]
+
+
+def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
+    from eulerlab.html_report import HtmlReport
+
+    report = _lock_band_report()
+    page = HtmlReport("t")
+    page.add_conformance([report])
+    page.add_check(report)
+    html = page.to_html()
+    assert "<th>root cause</th>" in html and "convention (1 convention)" in html
+    check_part = html[html.index("<h3>"):]
+    assert check_part.index('class="rootcause"') < check_part.index('class="verdict"') < check_part.index("<table>")
+    assert "as identified (zyx): round-trip: round-trip[near-lock]" in html
+    data = json.loads(page.write(tmp_path / "r.html").with_name("r.data.json").read_text())
+    rep = data[f"check {report.target}"]["report"]
+    assert rep["root_causes"][0]["kind"] == "convention" and rep["as_identified"], rep["root_causes"]
+
+
+def test_matrix_leads_with_the_root_cause() -> None:
+    from eulerlab.properties.matrix import Matrix
+
+    report = _lock_band_report()
+    md = Matrix(reports={"lockband": report}).to_markdown()
+    assert md.index("## Root causes") < md.index("| library | conventions |"), md[:1500]
+    assert "- **lockband** [ZYX] convention: implements extrinsic zyx, not intrinsic ZYX" in md
+    row = md.split("| lockband |")[1].split("\n")[0]
+    assert row.rstrip().endswith("| convention (1 convention) |"), row
+    assert "(wrong) fails on ZYX" in md, "each failure in the matrix says its kind"
+
+
+def test_no_root_cause_section_without_one() -> None:
+    from eulerlab.properties import PropertyResult
+    from eulerlab.properties.report import to_markdown, verdict
+
+    r = PropertyResult("range[haar]", "range", "ZYX", "fail", 0.5, None, "out of the box", severity="non-canonical")
+    report = CheckReport("t", ["ZYX"], [r, PropertyResult("round-trip[haar]", "round-trip", "ZYX", "pass", 1e-16)])
+    assert "Root causes" not in to_markdown(report)
+    assert verdict(report) == "FAIL: 1 non-canonical (1 of 2 property checks failed)", verdict(report)
+    assert PropertyResult("x", "range", "ZYX", "fail").severity == "wrong", "a failure without a kind counts as wrong"
+    with pytest.raises(ValueError, match="unknown severity 'bad'"):
+        PropertyResult("x", "range", "ZYX", "fail", severity="bad")  # type: ignore[arg-type]

@@ -48,6 +48,7 @@ th, td { border: 1px solid #d5dbe2; padding: 0.28em 0.65em; text-align: left; ve
 th { background: #f0f3f6; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .pass { color: #1a7f37; font-weight: 600; } .fail { color: #c62828; font-weight: 700; }
 .skip { color: #8a939d; } .verdict { font-size: 1.1em; }
+.rootcause { border-left: 4px solid #c62828; background: #fdf3f3; padding: 0.2em 1em; margin: 0.8em 0; }
 details { margin: 0.5em 0; border: 1px solid #e3e7ec; border-radius: 6px; padding: 0.4em 0.8em; }
 summary { cursor: pointer; font-weight: 600; } code, pre { font: 0.86em/1.4 ui-monospace, Menlo, monospace; }
 pre { background: #f6f8fa; padding: 0.6em 0.8em; overflow-x: auto; white-space: pre-wrap; word-break: break-all; }
@@ -160,7 +161,7 @@ class HtmlReport:
 
     def add_conformance(self, reports: Sequence[CheckReport]) -> None:
         """One row per checked implementation, one column per property family: pass / fail and the
-        worst error (the conformance-matrix view of several checks)."""
+        worst error (the conformance-matrix view of several checks), led by the root causes."""
         from .properties.catalogue import FAMILIES
         from .properties.matrix import Matrix
 
@@ -171,38 +172,49 @@ class HtmlReport:
             for fam in FAMILIES:
                 status, err, _ = m.cell(r.target, fam)
                 cells.append(_status(status) + (f" {_fmt_err(err)}" if status != "skip" else ""))
-            verdict = _status("fail" if r.failed else "pass")
-            rows.append([_e(r.target), str(len(r.seqs)), verdict, *cells])
-        self.add_table(["implementation", "conventions", "verdict", *FAMILIES], rows, raw=True)
+            verdict = _status("fail" if r.exit_code else "pass")
+            rows.append([_e(r.target), str(len(r.seqs)), verdict, _e(m.root_cause_cell(r.target)), *cells])
+        self.add_table(["implementation", "conventions", "verdict", "root cause", *FAMILIES], rows, raw=True)
 
     def add_check(self, report: CheckReport, profiles: Sequence[LockProfile | None] = (), *, intro: str = "",
                   max_failures: int = 60) -> None:
-        """A check's table (properties merged across conventions where they agree), each failure
-        with its counterexample, exact bits and a reproduction snippet, and the round-trip error
-        against distance to the lock per convention; ``intro`` is a paragraph under the heading."""
-        from .properties.report import summary_rows
+        """A check: its root causes and what is still wrong under the identified convention (when
+        one cause explains many failures), the verdict, the table (properties merged across
+        conventions where they agree), each failure with its counterexample, exact bits and a
+        reproduction snippet (the re-run's first; declared ones a root cause explains are marked),
+        and the round-trip error against distance to the lock per convention; ``intro`` is a
+        paragraph under the heading."""
+        from .properties.report import root_cause_lines, summary_rows, verdict
 
-        n_failed = len(report.failed)
         self._body.append(f"<h3>{_e(report.target)}</h3>")
         if intro:
             self.add_text(intro)
-        self._body.append(f'<p class="verdict">{_status("fail" if n_failed else "pass")}: {n_failed} of '
-                          f'{len(report.results)} property checks failed, {len(report.seqs)} convention(s), '
-                          f'{report.seconds:.1f} s</p>')
-        self.add_table(["family", "property", "convention", "status", "worst error"],
-                       [[_e(f), _e(n), _e(s), _status(st), _e(err)] for f, n, s, st, err in summary_rows(report)],
-                       raw=True)
+        causes = root_cause_lines(report)
+        if causes:
+            self._body.append('<div class="rootcause"><p><strong>Root cause</strong></p><ul>'
+                              + "".join(f"<li>{_e(line)}</li>" for line in causes) + "</ul></div>")
+        head, _, rest = verdict(report).partition(": ")
+        self._body.append(f'<p class="verdict">{_status("fail" if head == "FAIL" else "pass")}: {_e(rest)}; '
+                          f'{len(report.seqs)} convention(s), {report.seconds:.1f} s</p>')
+        self.add_table(["family", "property", "convention", "status", "severity", "worst error"],
+                       [[_e(x.family), _e(x.property), _e(x.seqs), _status(x.status), _e(x.severity), _e(x.error)]
+                        for x in summary_rows(report)], raw=True)
         groups: dict[str, list[PropertyResult]] = {}
+        for r in report.as_identified:
+            if r.status == "fail":
+                groups.setdefault(f"as identified ({r.seq}): {r.family}: {r.name}", []).append(r)
         for r in report.failed:
             groups.setdefault(f"{r.family}: {r.name}", []).append(r)
         for label, rs in list(groups.items())[:max_failures]:
             r = max(rs, key=lambda x: x.max_error if x.max_error is not None else -math.inf)
             seqs = ", ".join(x.seq for x in rs)
             where = f"on {seqs}" if len(rs) <= 6 else f"on {len(rs)} conventions"
+            cause = report.explained_by(r)
+            because = f" (follows from the root cause: {cause.kind})" if cause is not None else ""
             cx = r.counterexample or {}
-            opened = "" if self._opened.get(report.target) else " open"
-            parts = [f"<details{opened}><summary>{_e(label)} &mdash; fails {_e(where)}; worst error "
-                     f"{_e(_fmt_err(r.max_error))} [{_e(r.seq)}]</summary>"
+            opened = "" if self._opened.get(report.target) or cause is not None else " open"
+            parts = [f"<details{opened}><summary>{_e(label)} &mdash; {_e(r.severity or '')}, fails {_e(where)}; "
+                     f"worst error {_e(_fmt_err(r.max_error))} [{_e(r.seq)}]{_e(because)}</summary>"
                      f"<p>{_e(r.detail)}</p>" + (f"<p>conventions: {_e(seqs)}</p>" if len(rs) > 6 else "")]
             if cx:
                 parts.append(f"<p>counterexample [{_e(r.seq)}]:</p><pre><code>{_e(cx.get('input'))}</code></pre>"
@@ -213,7 +225,8 @@ class HtmlReport:
                 parts.append('<p>reproduce:</p><pre><button class="copy" type="button">copy</button>'
                              f"<code>{_e(r.repro)}</code></pre>")
             parts.append("</details>")
-            self._opened[report.target] = True  # the first failure of each check is shown open
+            if opened:
+                self._opened[report.target] = True  # the first failure worth showing of each check is open
             self._body.append("".join(parts))
         if len(groups) > max_failures:
             self.add_text(f"... and {len(groups) - max_failures} more failing properties (all of them are in the "

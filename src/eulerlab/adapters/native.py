@@ -95,9 +95,9 @@ NATIVE: dict[str, ProcessAdapter] = {
         _adapter("gl-matrix", "js", TAIT_BRYAN, compose_only=True, degrees=True),  # quat.fromEuler(.., "zyx")
         # Quaternion.RotationYawPitchRoll / toEulerAngles = Ry Rx Rz; RotationAlphaBetaGamma = Rz(g) Rx(b) Rz(a)
         _adapter("babylonjs", "js", ("YXZ", "zxz")),
-        # Quat.setFromEulerAngles(ex, ey, ez) / getEulerAngles, degrees: computes Rz Ry Rx although its
-        # docs say "intrinsic XYZ" (docs/LIBRARIES.md)
-        _adapter("playcanvas", "js", ("xyz",), degrees=True),
+        # Quat.setFromEulerAngles(ex, ey, ez) / getEulerAngles, degrees, documented as "intrinsic XYZ" (its code
+        # builds qz qy qx, extrinsic xyz: the suite reports that as the root cause; docs/LIBRARIES.md)
+        _adapter("playcanvas", "js", ("XYZ",), degrees=True),
         _adapter("cannon-es", "js", ("YZX",)),  # setFromEuler(x, y, z, "YZX") / toEuler, the only order it decodes
         _adapter("cannon-es-compose", "js", TAIT_BRYAN, compose_only=True),  # setFromEuler(x, y, z, "ABC"): R_A R_B R_C
         _adapter("glam", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # EulerRot::ZYX (intrinsic), ZYXEx

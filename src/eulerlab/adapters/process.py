@@ -168,6 +168,11 @@ class AdapterProcess:
                         pass
         self.proc = None
 
+    def close(self) -> None:
+        """Stop the process and release its stderr file (the object is not used again)."""
+        self.kill()
+        self._stderr.close()
+
     def last_words(self) -> str:
         """``; it said on stderr: '...'`` (its last stderr line), or ``""``."""
         self._stderr.flush()
@@ -279,7 +284,7 @@ _PROCESSES: dict[tuple[str, ...], AdapterProcess] = {}
 @atexit.register
 def _stop_all() -> None:
     for p in _PROCESSES.values():
-        p.kill()
+        p.close()
 
 
 @dataclass(frozen=True)
@@ -405,6 +410,9 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
         if proc.proc is not None and proc.proc.poll() is not None and seq is None:
             raise TargetError(f"{spec}: it exited ({proc.exit_text(proc.proc)}) before any request"
                               f"{proc.last_words()}")
+        previous = _PROCESSES.get(argv)
+        if previous is not None:  # the same command loaded again: one process per command
+            previous.close()
         _PROCESSES[argv] = proc
         k = len(adapter.convention)
         if not adapter.decompose_only:
@@ -412,7 +420,7 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
         if not adapter.compose_only:
             _first_answer(*_ask(proc, "decompose", adapter.convention, timeout), k)
     except (ProtocolError, ValueError) as exc:
-        proc.kill()
+        proc.close()
         _PROCESSES.pop(argv, None)
         if isinstance(exc, TargetError):
             raise

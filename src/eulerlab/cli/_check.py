@@ -30,6 +30,9 @@ def add_commands(command: Command) -> None:
     p.add_argument("--timeout", type=float, default=5.0,
                    help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
                         "per row of a batch (default 5)")
+    p.add_argument("--fail-on", metavar="KINDS", default="any",
+                   help="the kinds of failure that make the exit status 1, comma-separated: wrong, imprecise, "
+                        "non-canonical, fragile (default: any)")
     p.add_argument("--json", metavar="PATH", help="write the results as JSON")
     p.add_argument("--markdown", metavar="PATH", help="write the results as a Markdown table")
     p.add_argument("--html", metavar="PATH", help="write an HTML report (a directory, or a file ending in .html) "
@@ -40,17 +43,12 @@ def add_commands(command: Command) -> None:
     p.add_argument("--markdown", metavar="PATH", help="write the matrix and the counterexamples as Markdown")
     p.add_argument("--only", nargs="*", metavar="NAME", help="only these adapters")
     p.set_defaults(func=matrix)
-    p = command("adapters", "list the built-in adapters (`list`) or build the native ones (`build`)")
-    p.add_argument("action", choices=["list", "build"], nargs="?", default="list")
-    p.add_argument("names", nargs="*", help="native adapters to build (default: all)")
+    p = command("adapters", "list (`list`) or build (`build`) adapters, or write a template (`template LANG`)")
+    p.add_argument("action", choices=["list", "build", "template"], nargs="?", default="list")
+    p.add_argument("names", nargs="*", help="native adapters to build (default: all), or the template's language")
+    p.add_argument("--seq", help="template: the sequence it implements (default ZYX)")
+    p.add_argument("-o", "--output", metavar="PATH", help="template: the folder to write (default ./eulerlab-LANG-SEQ)")
     p.set_defaults(func=adapters)
-
-
-def _steps(n_seqs: int) -> int:
-    from ..properties.catalogue import PROPERTIES
-    from ..properties.fixed import FIXED_PROPERTIES
-
-    return n_seqs * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1)
 
 
 def _outputs(args: argparse.Namespace, figures: Sequence[str] = ()) -> dict[str, str | Path | None]:
@@ -71,9 +69,10 @@ def check(args: argparse.Namespace, console: Console) -> int:
     from ..properties import CheckOptions, load_target
     from ..properties import check as run_check
     from ..properties.report import render, to_markdown
-    from ..properties.runner import default_seqs
+    from ..properties.runner import default_seqs, steps_per_convention
 
     check_outputs(_outputs(args), inputs={"TARGET": args.target})
+    fail_on = _fail_on(args.fail_on)
     if not args.timeout > 0:
         raise ValueError(f"--timeout must be a positive number of seconds, got {args.timeout!r}")
     target = load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
@@ -87,8 +86,15 @@ def check(args: argparse.Namespace, console: Console) -> int:
     seqs = default_seqs(target)
     options = CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
     with progress_bar(console) as bar:
-        task = bar.add_task("checking", total=_steps(len(seqs)) + (len(seqs) if args.html else 0))
-        report = run_check(target, seqs, options, progress=lambda d: bar.update(task, advance=1, description=d))
+        total = len(seqs) * (steps_per_convention() + bool(args.html))
+        task = bar.add_task("checking", total=total)
+        done = [0]
+
+        def advance(text: str) -> None:  # a re-run under an identified convention adds its steps
+            done[0] += 1
+            bar.update(task, advance=1, description=text, total=max(total, done[0] + 1))
+
+        report = run_check(target, seqs, options, progress=advance)
         profiles = []
         if args.html:
             from ..properties.profile import lock_profile
@@ -112,7 +118,17 @@ def check(args: argparse.Namespace, console: Console) -> int:
         page.write(args.html)
         figures = f" and {len(written) - 2} figure(s)" if len(written) > 2 else ""
         say(console, f"wrote {written[0]} (with {written[1]}{figures})")
-    return report.exit_code
+    return report.exit_code_for(fail_on)
+
+
+def _fail_on(text: str) -> frozenset[str]:
+    """``--fail-on`` as a set of kinds; ValueError (a usage error) naming a bad one."""
+    from ..properties.results import parse_severities
+
+    try:
+        return frozenset(parse_severities(text))
+    except ValueError as exc:
+        raise ValueError(f"--fail-on: {exc}") from None
 
 
 def matrix(args: argparse.Namespace, console: Console) -> int:
@@ -153,6 +169,10 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
     from .. import adapters as registry
     from ..adapters import native
 
+    if args.action == "template":
+        return _template(args, console)
+    if args.seq is not None or args.output is not None:
+        raise ValueError(f"--seq and --output belong to `eulerlab adapters template LANG`, not to {args.action!r}")
     if args.action == "build":
         names = list(native.NATIVE) if args.names == ["all"] or not args.names else args.names
         for name in names:
@@ -187,4 +207,20 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
         count = str(len(obj.conventions)) if obj is not None else "?"
         table.add_row(*map(Text, (name, "python", count, state)))  # messages may hold [brackets]
     console.print(table)
+    return 0
+
+
+def _template(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab adapters template LANG [--seq SEQ] [-o PATH]``: write the template, print its commands."""
+    from ..adapters import templates
+
+    if len(args.names) != 1:
+        raise ValueError(f"adapters template takes one language, got {' '.join(args.names) or 'none'}; expected "
+                         f"one of {', '.join(templates.LANGUAGES)}")
+    info = templates.render(args.names[0], args.seq or "ZYX", args.output)
+    say(console, f"wrote the {info.language} template for {info.seq} to {info.path}")
+    say(console, f"fill in: {info.source} (between the lines '{templates.BEGIN_MARKER}' and "
+                 f"'{templates.END_MARKER}')")
+    say(console, f"build:   {info.build_command}")
+    say(console, f"check:   {info.check_command}")
     return 0

@@ -9,12 +9,13 @@
 from . import strategies
 from .catalogue import FAMILIES, PROPERTIES, Property
 from .contract import Composer, Decomposer, Implementation
-from .results import CheckReport, PropertyResult
+from .results import SEVERITIES, CheckReport, PropertyResult, RootCause, parse_severities
 from .runner import CheckOptions, check, check_convention
 from .target import Target, TargetError, load_target
 
 __all__ = [
     "FAMILIES",
+    "SEVERITIES",
     "PROPERTIES",
     "CheckOptions",
     "CheckReport",
@@ -23,10 +24,12 @@ __all__ = [
     "Implementation",
     "Property",
     "PropertyResult",
+    "RootCause",
     "Target",
     "TargetError",
     "check",
     "check_convention",
     "load_target",
+    "parse_severities",
     "strategies",
 ]

@@ -9,6 +9,35 @@ are not already gross ``round-trip`` failures). Fixed-input properties (``robust
 * round-trip, convention: 1e-6 (a different rotation, not rounding);
 * precision: 4e-15 (about 18 ulps of 1) up to 1e-6;
 * range: 4 ulps of pi outside the declared box.
+
+One finding is reported once. A row whose answer is not the input's rotation (above 1e-6, NaN,
+or raised) is round-trip's: ``range``, ``deterministic``, ``lock-split`` and ``precision`` do
+not count it, ``non-orthogonal`` does not count inputs whose nearest rotation the
+implementation already gets wrong, and the fixed properties compare against the
+implementation's own answer on the plain input where they can.
+
+Severity: every failing row says what kind of wrong it is (:data:`~.results.SEVERITIES`), from
+data on its property (``severity``, refined per row by ``classify``) and, for the fixed
+properties, on each failure of their findings:
+
+* *wrong* (the rotation is not the input's): the convention properties, ``round-trip``,
+  ``round-trip-angles``; ``orthonormal``, ``non-orthogonal`` and ``input-kinds`` where the error
+  is above 1e-6 (or the matrix is a reflection); ``deterministic`` where the second answer is
+  not a rotation of the input;
+* *imprecise* (the right rotation, off by more than the precision bound): ``precision``,
+  ``compose-precision``; ``range`` rows outside by at most 1e-6; ``orthonormal``,
+  ``non-orthogonal`` and ``input-kinds`` where the error is at most 1e-6 (float32 storage: 4e-7
+  is imprecise, not wrong);
+* *non-canonical* (a valid member of the class, but outside the declared ranges or split
+  inconsistently): ``range`` (imprecise instead where no failing sample of the row is more than
+  1e-6 outside: rounding at the edge of the box, as float32's pi/2 + 4e-8), ``lock-split``,
+  ``continuity``, and ``deterministic`` where both answers are rotations of the input;
+* *fragile* (bad input accepted or good input refused): any sampled row where the implementation
+  raised on its valid input; ``non-finite``, ``non-rotation``, ``no-mutation``, and
+  ``input-kinds`` where an input kind is refused.
+
+A row with failures of several kinds takes the first of wrong, fragile, imprecise,
+non-canonical (:data:`~.results.WORST_FIRST`), and its counterexample is one of that kind.
 """
 
 from __future__ import annotations
@@ -20,17 +49,20 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .. import ambiguity, rotations, so3
+from .. import ambiguity, oracle, rotations, so3
 from ..conventions import Convention
 from .cases import ANGLE_CASES, MATRIX_CASES
+from .results import Severity
 from .target import CallResult, Target, declared_ranges
 
-__all__ = ["FAMILIES", "PROPERTIES", "Probe", "Property", "ROUND_TRIP_TOL", "PRECISION_TOL"]
+__all__ = ["FAMILIES", "NON_ORTHOGONAL_TOL", "PRECISION_TOL", "PROPERTIES", "ROUND_TRIP_TOL", "Probe", "Property",
+           "split_policy_errors"]
 
 FAMILIES = ("convention", "validity", "round-trip", "range", "uniqueness", "continuity", "robustness", "precision")
 ROUND_TRIP_TOL = 1e-6
 PRECISION_TOL = 4e-15
 RANGE_SLACK = 4 * float(np.spacing(math.pi))
+NON_ORTHOGONAL_TOL = 1e-9
 
 Needs = Literal["compose", "decompose", "both"]
 
@@ -47,6 +79,12 @@ def _max_abs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(d), d, np.inf)
 
 
+def _angles_error(angles: np.ndarray, matrices: np.ndarray, conv: Convention) -> np.ndarray:
+    """Row-wise max |compose(angles) - matrices| with the reference compose; inf where an angle
+    is not finite."""
+    return _max_abs(_ref_compose(angles, conv), matrices) + np.where(np.isfinite(angles).all(axis=1), 0.0, np.inf)
+
+
 class Probe:
     """Calls the target once per (case, direction) and caches the outputs, so that several
     properties can measure the same calls (round trip, precision and range share decompositions)."""
@@ -55,15 +93,36 @@ class Probe:
         self.target = target
         self.conv = target.conv
         self.inputs = inputs
-        self._out: dict[tuple[str, str], CallResult] = {}
+        self._out: dict[tuple[str, str, str], CallResult] = {}
+        self._memo: dict[tuple[str, str], np.ndarray] = {}
 
     def call(self, direction: str, case: str) -> CallResult:
         """The target's outputs on the inputs of ``case`` (``"compose"`` or ``"decompose"``), computed once."""
-        key = (direction, case)
+        return self.extra(direction, case, "", lambda: self.inputs[case])
+
+    def extra(self, direction: str, case: str, tag: str, make: Callable[[], np.ndarray]) -> CallResult:
+        """The target's outputs on ``make()`` (inputs derived from those of ``case``, named by
+        ``tag``), computed once: a property's extra call that its severity can look at again."""
+        key = (direction, case, tag)
         if key not in self._out:
-            x = self.inputs[case]
+            x = make()
             self._out[key] = self.target.decompose(x) if direction == "decompose" else self.target.compose(x)
         return self._out[key]
+
+    def memo(self, what: str, case: str, compute: Callable[[], np.ndarray]) -> np.ndarray:
+        """``compute()`` once per (``what``, ``case``): a quantity several properties derive from
+        the same calls (e.g. the round-trip error that range and uniqueness exclude rows by)."""
+        key = (what, case)
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
+
+#: ``(probe, case, errors) -> severities``: one :data:`~.results.Severity` per row (an object array).
+Classify = Callable[[Probe, str, np.ndarray], np.ndarray]
+#: ``(probe, case, x, out) -> text``: detail for a pass (``x`` and ``out`` None: the whole detail)
+#: or a failure (``x`` the counterexample, ``out`` its output: text appended to the detail).
+Explain = Callable[[Probe, str, np.ndarray | None, np.ndarray | None], str]
 
 
 @dataclass(frozen=True)
@@ -78,8 +137,14 @@ class Property:
         kind: whether its cases are ``"matrix"`` or ``"angles"``.
         measure: ``(probe, case) -> errors`` (one per input row).
         threshold: fail where an error exceeds it.
-        upper: errors above this are not counted (they belong to another property).
         description: one line for reports.
+        upper: errors above this are not counted (they belong to another property).
+        severity: what kind of wrong a failure is (see the module docstring).
+        classify: refines ``severity`` per row (e.g. by magnitude, or refusals as fragile).
+        population: a property of the whole sample (e.g. one split policy throughout): the
+            sweep's worst row is reported as it is, not shrunk on its own.
+        explain: adds detail to a pass or a failure.
+        extra_calls: target calls per case beyond the one the probe shares (for the time budget).
     """
 
     name: str
@@ -91,6 +156,11 @@ class Property:
     threshold: float
     description: str
     upper: float = math.inf
+    severity: Severity = "wrong"
+    classify: Classify | None = None
+    population: bool = False
+    explain: Explain | None = None
+    extra_calls: int = 0
 
     def applies(self, target: Target) -> str | None:
         """None if the property can run on ``target``, else the reason to skip."""
@@ -108,6 +178,12 @@ class Property:
         counted = ~(errors > self.upper)
         return counted & ~(errors <= self.threshold)
 
+    def severities(self, probe: Probe, case: str, errors: np.ndarray) -> np.ndarray:
+        """(n,) object array: the severity each row would have if it failed."""
+        if self.classify is None:
+            return np.full(len(errors), self.severity, dtype=object)
+        return np.asarray(self.classify(probe, case, errors), dtype=object)
+
 
 # --- measures ------------------------------------------------------------------------------------
 
@@ -117,16 +193,28 @@ def _compose_error(probe: Probe, case: str) -> np.ndarray:
 
 
 def _decompose_round_trip(probe: Probe, case: str) -> np.ndarray:
-    res = probe.call("decompose", case)
-    return _max_abs(_ref_compose(res.values, probe.conv), probe.inputs[case]) + np.where(
-        np.isfinite(res.values).all(axis=1), 0.0, np.inf)
+    return probe.memo("round-trip", case, lambda: _angles_error(probe.call("decompose", case).values,
+                                                                probe.inputs[case], probe.conv))
+
+
+def _right_rotation(probe: Probe, case: str) -> np.ndarray:
+    """Rows whose decomposition is the input's rotation (the others are round-trip's findings)."""
+    return _decompose_round_trip(probe, case) <= ROUND_TRIP_TOL
+
+
+def _of_compose(probe: Probe, case: str) -> CallResult:
+    """decompose of the target's own compose outputs (identity where compose failed)."""
+    def make() -> np.ndarray:
+        composed = probe.call("compose", case)
+        ok = np.isfinite(composed.values).all(axis=(1, 2))
+        return np.where(ok[:, None, None], composed.values, np.eye(3))
+    return probe.extra("decompose", case, "of-compose", make)
 
 
 def _compose_decompose(probe: Probe, case: str) -> np.ndarray:
     composed = probe.call("compose", case)
     ok = np.isfinite(composed.values).all(axis=(1, 2))
-    m = np.where(ok[:, None, None], composed.values, np.eye(3))
-    back = probe.target.decompose(m)
+    back = _of_compose(probe, case)
     err = _max_abs(_ref_compose(back.values, probe.conv), _ref_compose(probe.inputs[case], probe.conv))
     return np.where(ok & np.isfinite(back.values).all(axis=1), err, np.inf)
 
@@ -145,18 +233,23 @@ def _range_excess(probe: Probe, case: str) -> np.ndarray:
     for k, (lo, hi) in enumerate(declared_ranges(probe.target)):
         with np.errstate(invalid="ignore"):
             excess = np.maximum(excess, np.maximum(lo - out[:, k], out[:, k] - hi))
-    return np.where(np.isfinite(out).all(axis=1), np.maximum(excess, 0.0), 0.0)  # NaN: round-trip's
+    return np.where(_right_rotation(probe, case), np.maximum(excess, 0.0), 0.0)
+
+
+def _reversed(probe: Probe, case: str) -> CallResult:
+    """decompose called again on the same inputs, in reversed batch order (outputs un-reversed)."""
+    res = probe.extra("decompose", case, "reversed", lambda: probe.inputs[case][::-1].copy())
+    return CallResult(res.values[::-1], res.errors[::-1], res.seconds)
 
 
 def _determinism(probe: Probe, case: str) -> np.ndarray:
-    """Same R -> same angles: called again, in reversed batch order (batched targets)."""
+    """Same R -> same angles: called again, in reversed batch order (batched targets). Rows whose
+    first answer is not R's rotation (NaN included) are round-trip's, not counted here."""
     first = probe.call("decompose", case).values
-    x = probe.inputs[case]
-    again = probe.target.decompose(x[::-1].copy()).values[::-1]
+    again = _reversed(probe, case).values
     with np.errstate(invalid="ignore"):
         d = np.max(np.abs(ambiguity.wrap(first - again)), axis=1)
-    both_nan = np.isnan(first).all(axis=1) & np.isnan(again).all(axis=1)
-    return np.where(both_nan, 0.0, np.where(np.isfinite(d), d, np.inf))
+    return np.where(_right_rotation(probe, case), np.where(np.isfinite(d), d, np.inf), 0.0)
 
 
 def split_policy_errors(conv: Convention, angles: np.ndarray) -> tuple[np.ndarray, str]:
@@ -173,14 +266,94 @@ def split_policy_errors(conv: Convention, angles: np.ndarray) -> tuple[np.ndarra
 
 def _split_policy(probe: Probe, case: str) -> np.ndarray:
     out = probe.call("decompose", case).values
-    good = _decompose_round_trip(probe, case) <= ROUND_TRIP_TOL  # wrong rotations are round-trip's
     errs, _ = split_policy_errors(probe.conv, np.where(np.isfinite(out), out, 0.0))
-    return np.where(good, errs, 0.0)
+    return np.where(_right_rotation(probe, case), errs, 0.0)  # wrong rotations are round-trip's
 
 
 def _non_orthogonal(probe: Probe, case: str) -> np.ndarray:
-    res = probe.call("decompose", case)
-    return _max_abs(_ref_compose(res.values, probe.conv), so3.project(probe.inputs[case]))
+    """Error of the angles of a slightly non-orthogonal R against its nearest rotation, counted
+    where the implementation gets that nearest rotation itself right (else: round-trip's; asked
+    only for the rows above the threshold)."""
+    nearest = so3.project(probe.inputs[case])
+    err = _angles_error(probe.call("decompose", case).values, nearest, probe.conv)
+    suspect = np.flatnonzero(~(err <= NON_ORTHOGONAL_TOL))
+    if suspect.size:
+        again = probe.extra("decompose", case, "nearest", lambda: nearest[suspect])
+        wrong_anyway = _angles_error(again.values, nearest[suspect], probe.conv) > ROUND_TRIP_TOL
+        err = err.copy()
+        err[suspect[wrong_anyway]] = 0.0
+    return err
+
+
+# --- severities ------------------------------------------------------------------------------------
+
+def _refusals(*calls: Callable[[Probe, str], CallResult]) -> Classify:
+    """Wrong, except rows where one of ``calls`` raised on valid input: fragile."""
+    def classify(probe: Probe, case: str, errors: np.ndarray) -> np.ndarray:
+        out = np.full(len(errors), "wrong", dtype=object)
+        for call in calls:
+            out[call(probe, case).failed] = "fragile"
+        return out
+    return classify
+
+
+def _by_magnitude(call: Callable[[Probe, str], CallResult]) -> Classify:
+    """Imprecise where the error is at most 1e-6, wrong above; fragile where ``call`` raised."""
+    def classify(probe: Probe, case: str, errors: np.ndarray) -> np.ndarray:
+        out = np.where(errors <= ROUND_TRIP_TOL, "imprecise", "wrong").astype(object)
+        out[call(probe, case).failed] = "fragile"
+        return out
+    return classify
+
+
+def _range_severity(probe: Probe, case: str, errors: np.ndarray) -> np.ndarray:
+    """Non-canonical; imprecise where no failing row of the sample is more than 1e-6 outside the
+    box (rounding at its edge, as float32's pi/2 + 4e-8). Decided for the whole sample: near the
+    lock the other triple of the class is outside by as little as rounding is."""
+    failing = errors[errors > RANGE_SLACK]
+    rounding = failing.size > 0 and float(np.max(failing)) <= ROUND_TRIP_TOL
+    return np.full(len(errors), "imprecise" if rounding else "non-canonical", dtype=object)
+
+
+def _determinism_severity(probe: Probe, case: str, errors: np.ndarray) -> np.ndarray:
+    """Non-canonical where the second answer is a rotation of R too, fragile where it raised,
+    wrong otherwise."""
+    again = _reversed(probe, case)
+    right = _angles_error(again.values, probe.inputs[case], probe.conv) <= ROUND_TRIP_TOL
+    out = np.where(right, "non-canonical", "wrong").astype(object)
+    out[again.failed] = "fragile"
+    return out
+
+
+def _compose_call(probe: Probe, case: str) -> CallResult:
+    return probe.call("compose", case)
+
+
+def _decompose_call(probe: Probe, case: str) -> CallResult:
+    return probe.call("decompose", case)
+
+
+# --- explanations ----------------------------------------------------------------------------------
+
+def _split_rule(probe: Probe, case: str, x: np.ndarray | None, out: np.ndarray | None) -> str:
+    values = probe.call("decompose", case).values
+    _, rule = split_policy_errors(probe.conv, np.where(np.isfinite(values), values, 0.0))
+    return f"split policy: {rule}" if x is None else f"; most samples follow '{rule}', this one does not"
+
+
+def _ulps(direction: str) -> Explain:
+    """On failure: the counterexample's error in ulps against the mpmath oracle."""
+    def explain(probe: Probe, case: str, x: np.ndarray | None, out: np.ndarray | None) -> str:
+        conv = probe.conv
+        if x is None or out is None or conv.n_axes != 3 or not np.isfinite(out).all():
+            return ""
+        if direction == "compose":
+            ulps = oracle.matrix_error_ulps(out, oracle.compose_exact(x.tolist(), conv))
+            return f"; {ulps:.1f} ulps of 1 from the mpmath oracle"
+        exact = [float(v) for v in oracle.decompose_exact(x, conv)]
+        ulps = oracle.matrix_error_ulps(rotations.compose(out, conv), oracle.compose_exact(exact, conv))
+        return f"; the decomposed rotation is {ulps:.1f} ulps of 1 from the exact one"
+    return explain
 
 
 # --- the catalogue -------------------------------------------------------------------------------
@@ -190,26 +363,36 @@ _A_ROUND = ("random", "lock", "near-lock", "boundary")
 
 PROPERTIES: tuple[Property, ...] = (
     Property("compose-convention", "convention", "compose", ("random",), "angles", _compose_error,
-             ROUND_TRIP_TOL, "compose(a) is the rotation of the declared sequence (else: name the one it is)"),
+             ROUND_TRIP_TOL, "compose(a) is the rotation of the declared sequence (else: name the one it is)",
+             classify=_refusals(_compose_call)),
     Property("decompose-convention", "convention", "decompose", ("haar", "family"), "matrix",
              _decompose_round_trip, ROUND_TRIP_TOL,
-             "decompose(R) gives angles of the declared sequence (else: name the one it gives)"),
+             "decompose(R) gives angles of the declared sequence (else: name the one it gives)",
+             classify=_refusals(_decompose_call)),
     Property("orthonormal", "validity", "compose", _A_ROUND, "angles", _orthonormality, 1e-9,
-             "compose(a) is orthonormal with det +1"),
+             "compose(a) is orthonormal with det +1", classify=_by_magnitude(_compose_call)),
     Property("round-trip", "round-trip", "decompose", _M_ROUND, "matrix", _decompose_round_trip,
-             ROUND_TRIP_TOL, "compose(decompose(R)) == R (reference compose), to 1e-6"),
+             ROUND_TRIP_TOL, "compose(decompose(R)) == R (reference compose), to 1e-6",
+             classify=_refusals(_decompose_call)),
     Property("round-trip-angles", "round-trip", "both", _A_ROUND, "angles", _compose_decompose,
-             ROUND_TRIP_TOL, "decompose(compose(a)) is in the class of a (compared as rotations)"),
+             ROUND_TRIP_TOL, "decompose(compose(a)) is in the class of a (compared as rotations)",
+             classify=_refusals(_compose_call, _of_compose), extra_calls=1),
     Property("range", "range", "decompose", _M_ROUND, "matrix", _range_excess, RANGE_SLACK,
-             "outputs lie in the declared ranges (default: the canonical box)"),
+             "outputs lie in the declared ranges (default: the canonical box)", severity="non-canonical",
+             classify=_range_severity),
     Property("deterministic", "uniqueness", "decompose", ("haar", "family", "exact-lock", "near-lock"), "matrix",
-             _determinism, 1e-9, "decompose is a function of R only (same R, same angles, any batch order)"),
+             _determinism, 1e-9, "decompose is a function of R only (same R, same angles, any batch order)",
+             classify=_determinism_severity, extra_calls=1),
     Property("lock-split", "uniqueness", "decompose", ("exact-lock",), "matrix", _split_policy, 0.5,
-             "at the exact lock one split policy is applied consistently"),
+             "at the exact lock one split policy is applied consistently", severity="non-canonical",
+             population=True, explain=_split_rule),
     Property("non-orthogonal", "robustness", "decompose", ("non-orthogonal",), "matrix", _non_orthogonal,
-             1e-9, "1e-12 non-orthogonality gives finite angles of the nearest rotation"),
+             NON_ORTHOGONAL_TOL, "1e-12 non-orthogonality gives finite angles of the nearest rotation",
+             classify=_by_magnitude(_decompose_call), extra_calls=1),
     Property("precision", "precision", "decompose", _M_ROUND, "matrix", _decompose_round_trip,
-             PRECISION_TOL, "round-trip error within 4e-15 (counted where it is below 1e-6)", ROUND_TRIP_TOL),
+             PRECISION_TOL, "round-trip error within 4e-15 (counted where it is below 1e-6)", ROUND_TRIP_TOL,
+             severity="imprecise", explain=_ulps("decompose")),
     Property("compose-precision", "precision", "compose", _A_ROUND, "angles", _compose_error, PRECISION_TOL,
-             "compose within 4e-15 of the exact rotation (counted where below 1e-6)", ROUND_TRIP_TOL),
+             "compose within 4e-15 of the exact rotation (counted where below 1e-6)", ROUND_TRIP_TOL,
+             severity="imprecise", explain=_ulps("compose")),
 )

@@ -1,9 +1,17 @@
 """Properties on fixed, hand-made inputs: robustness to input kinds, non-finite values,
-non-rotations and mutation, and continuity along geodesics through and near the lock."""
+non-rotations and mutation, and continuity along geodesics through and near the lock.
+
+Each failure of a :class:`Finding` carries its severity (see :mod:`.catalogue`): input handling
+(refusals, non-finite or non-rotation input accepted, mutated inputs) is *fragile*; an input kind
+whose answer differs from the plain array's is *wrong* above 1e-6, *imprecise* below; a jump
+along a lock path that is not a class move (both answers being rotations of their inputs) is
+*non-canonical*.
+"""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -11,24 +19,69 @@ import numpy as np
 
 from .. import ambiguity, rotations, so3
 from ._rows import describe as _describe
+from .catalogue import ROUND_TRIP_TOL
+from .results import Severity
 from .target import Target
 
-__all__ = ["Finding", "FIXED_PROPERTIES", "continuity", "input_kinds", "no_mutation", "non_finite",
-           "non_rotation"]
+__all__ = ["CONTINUITY", "FIXED_PROPERTIES", "Failure", "Finding", "FixedProperty", "continuity", "input_kinds",
+           "no_mutation", "non_finite", "non_rotation"]
+
+
+@dataclass(frozen=True)
+class Failure:
+    """One failure of a fixed-input property.
+
+    Attributes:
+        input: what the implementation was given (angles in radians, or matrices).
+        output: what it answered (None where it raised).
+        message: one sentence for reports.
+        severity: what kind of wrong it is.
+        error: how far off the answer is (inf where there is no measure: a refusal, a mutation).
+        direction: the function called, ``"compose"`` or ``"decompose"`` (for the reproduction).
+    """
+
+    input: Any
+    output: Any
+    message: str
+    severity: Severity
+    error: float = math.inf
+    direction: str = "decompose"
 
 
 @dataclass
 class Finding:
-    """What a fixed-input property found: ``failures`` are (input, output, message) triples."""
+    """What a fixed-input property found."""
 
     name: str
     family: str
     description: str
-    failures: list[tuple[Any, Any, str]] = field(default_factory=list)
+    failures: list[Failure] = field(default_factory=list)
     max_error: float | None = None
     notes: list[str] = field(default_factory=list)
     skip: str | None = None
     samples: int = 0
+
+    def fail(self, x: Any, out: Any, message: str, severity: Severity, error: float = math.inf, *,
+             direction: str = "decompose") -> None:
+        """Record a failure."""
+        self.failures.append(Failure(x, out, message, severity, error, direction))
+
+
+@dataclass(frozen=True)
+class FixedProperty:
+    """A fixed-input property as data, for the engine and the pytest plugin.
+
+    Attributes:
+        name: its id in reports (the name of the :class:`Finding` that ``run`` returns).
+        family: its family.
+        description: one line.
+        run: ``(target, rng) -> Finding``.
+    """
+
+    name: str
+    family: str
+    description: str
+    run: Callable[[Target, np.random.Generator], Finding]
 
 
 def _one_or_batch(target: Target, x: np.ndarray) -> Any:
@@ -53,7 +106,8 @@ def _variants(base: np.ndarray) -> list[tuple[str, Any]]:
 
 
 def input_kinds(target: Target) -> Finding:
-    """Lists, float32, Fortran-ordered, read-only and strided arrays give the same answers."""
+    """Lists, float32, Fortran-ordered, read-only and strided arrays give the same answers as the
+    plain float64 array (whether that answer is right is round-trip's business)."""
     f = Finding("input-kinds", "robustness", "lists, float32, Fortran-order, read-only and strided arrays work")
     checks: list[tuple[str, np.ndarray]] = []
     if target.decompose_fn is not None:
@@ -64,19 +118,31 @@ def input_kinds(target: Target) -> Finding:
         a = np.degrees(a) if target.degrees else a
         checks.append(("compose", a if target.batched else a[0]))
     for which, base in checks:
+        plain = _plain_answer(target, which, base)
         for label, value in _variants(base):
             f.samples += 1
             try:
                 got = np.asarray(target.call_raw(which, value))
             except Exception as exc:  # noqa: BLE001
-                f.failures.append((base, None, f"{which} raised on a {label} input: {_describe(exc)}"))
+                f.fail(base, None, f"{which} raised on a {label} input: {_describe(exc)}", "fragile", direction=which)
                 continue
             if label == "float32" and got.dtype == np.float64:
                 f.notes.append(f"{which} returns float64 for float32 input")
-            err = _kind_error(target, which, base, got)
+            err = _kind_error(target, which, base, got, plain)
             if not err <= (1e-5 if label == "float32" else 1e-9):
-                f.failures.append((base, got.tolist(), f"{which} on a {label} input is off by {err:.3g}"))
+                against = "the plain array's answer" if plain is not None else "the right answer"
+                f.fail(base, got.tolist(), f"{which} on a {label} input is off by {err:.3g} from {against}",
+                       "imprecise" if err <= ROUND_TRIP_TOL else "wrong", err, direction=which)
     return f
+
+
+def _plain_answer(target: Target, which: str, base: np.ndarray) -> np.ndarray | None:
+    """The answer on the plain float64 C-ordered array, or None where it raised or is not finite."""
+    try:
+        out = np.asarray(target.call_raw(which, base.copy()), dtype=float)
+    except Exception:  # noqa: BLE001 - a refusal of valid input is round-trip's finding
+        return None
+    return out if np.isfinite(out).all() else None
 
 
 def _family_matrix(target: Target) -> np.ndarray:
@@ -86,8 +152,9 @@ def _family_matrix(target: Target) -> np.ndarray:
     return rotations.compose(np.array([[0.3, -0.5, 1.1][: conv.n_axes]] * 3), conv)
 
 
-def _kind_error(target: Target, which: str, base: np.ndarray, got: np.ndarray) -> float:
-    """How far the answer for ``base`` is from right (inf if not finite or the wrong shape)."""
+def _kind_error(target: Target, which: str, base: np.ndarray, got: np.ndarray, plain: np.ndarray | None) -> float:
+    """How far the answer for ``base`` is from the ``plain`` array's answer (from the right one
+    where there is none); inf if not finite or the wrong shape."""
     conv = target.conv
     with np.errstate(all="ignore"):
         if which == "decompose":
@@ -96,10 +163,17 @@ def _kind_error(target: Target, which: str, base: np.ndarray, got: np.ndarray) -
                 return math.inf
             out = out.reshape(-1, conv.n_axes)
             out = np.radians(out) if target.degrees else out
-            return float(np.max(np.abs(rotations.compose(out, conv) - base.reshape(-1, 3, 3))))
+            if plain is None:
+                ref = base.reshape(-1, 3, 3)
+            else:
+                ref_angles = plain.reshape(-1, conv.n_axes)
+                ref = rotations.compose(np.radians(ref_angles) if target.degrees else ref_angles, conv)
+            if ref.shape[0] != out.shape[0]:
+                return math.inf
+            return float(np.max(np.abs(rotations.compose(out, conv) - ref)))
         a = np.radians(base) if target.degrees else base
         m = np.asarray(got, dtype=float)
-        ref = rotations.compose(a, conv)
+        ref = rotations.compose(a, conv) if plain is None else plain
         if m.shape != ref.shape or not np.isfinite(m).all():
             return math.inf
         return float(np.max(np.abs(m - ref)))
@@ -127,16 +201,19 @@ def non_finite(target: Target) -> Finding:
         except ValueError:
             continue
         except Exception as exc:  # noqa: BLE001
-            f.failures.append((x, None, f"{which} raised {_describe(exc)}; expected NaN or a ValueError"))
+            f.fail(x, None, f"{which} raised {_describe(exc)}; expected NaN or a ValueError", "fragile",
+                   direction=which)
             continue
         if np.isfinite(out).all():
-            f.failures.append((x, out.tolist(), f"{which} returned finite values for non-finite input"))
+            f.fail(x, out.tolist(), f"{which} returned finite values for non-finite input", "fragile",
+                   direction=which)
     return f
 
 
 def non_rotation(target: Target) -> Finding:
     """Reflections: a ValueError or NaN. Far-from-orthogonal matrices: a ValueError, NaN, or the
-    angles of the nearest rotation. Anything else is a silent wrong answer."""
+    angles of the nearest rotation. Anything else is a silent wrong answer (not counted where the
+    implementation gets the nearest rotation itself wrong: that is round-trip's finding)."""
     f = Finding("non-rotation", "robustness", "reflections and far-from-orthogonal matrices are rejected")
     if target.decompose_fn is None:
         f.skip = "no decompose"
@@ -153,19 +230,30 @@ def non_rotation(target: Target) -> Finding:
         except ValueError:
             continue
         except Exception as exc:  # noqa: BLE001
-            f.failures.append((m, None, f"{label}: raised {_describe(exc)}; expected a ValueError or NaN"))
+            f.fail(m, None, f"{label}: raised {_describe(exc)}; expected a ValueError or NaN", "fragile")
             continue
         if not np.isfinite(out).all():
             continue
         if reflection:
-            f.failures.append((m, out.tolist(), f"{label}: returned finite angles for a reflection"))
+            f.fail(m, out.tolist(), f"{label}: returned finite angles for a reflection", "fragile")
             continue
         out = np.radians(out) if target.degrees else out
-        err = float(np.max(np.abs(rotations.compose(out, conv) - so3.project(m))))
+        nearest = so3.project(m)
+        if not _right_on(target, nearest):
+            continue
+        err = float(np.max(np.abs(rotations.compose(out, conv) - nearest)))
         if not err <= 1e-6:
-            f.failures.append((m, out.tolist(), f"{label}: angles are neither an error nor those of the nearest "
-                                                f"rotation (off by {err:.3g})"))
+            f.fail(m, out.tolist(), f"{label}: angles are neither an error nor those of the nearest rotation "
+                                    f"(off by {err:.3g})", "fragile", err)
     return f
+
+
+def _right_on(target: Target, rotation: np.ndarray) -> bool:
+    """True when the implementation decomposes the (3, 3) ``rotation`` right (to 1e-6)."""
+    out = target.decompose(rotation[None]).values
+    if not np.isfinite(out).all():
+        return False
+    return bool(np.max(np.abs(rotations.compose(out, target.conv)[0] - rotation)) <= ROUND_TRIP_TOL)
 
 
 def no_mutation(target: Target) -> Finding:
@@ -186,14 +274,16 @@ def no_mutation(target: Target) -> Finding:
         except Exception:  # noqa: BLE001 - exceptions are other properties' business
             pass
         if not np.array_equal(x, keep, equal_nan=True):
-            f.failures.append((keep, x.tolist(), f"{which} modified its input array"))
+            f.fail(keep, x.tolist(), f"{which} modified its input array", "fragile", direction=which)
     return f
 
 
 def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half: int = 100) -> Finding:
     """Along geodesics through and near the lock, angles move only by class moves, up to what the
     rotation resolves: the middle angle and the identifiable combination change by at most
-    8 steps, and the free combination by at most 8 steps / sin(distance to the lock)."""
+    8 steps, and the free combination by at most 8 steps / sin(distance to the lock). Only
+    neighbours whose answers are both rotations of their inputs count (a wrong or NaN answer is
+    round-trip's finding)."""
     f = Finding("continuity", "continuity", "geodesics through/near the lock: angles jump only by class moves")
     conv = target.conv
     if target.decompose_fn is None:
@@ -217,24 +307,44 @@ def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half
         path = center @ so3.exp(t[:, None] * axis)
         res = target.decompose(path)
         f.samples += path.shape[0]
-        a = res.values
-        if not np.isfinite(a).all():
-            continue  # failures to decompose are round-trip's findings
+        finite = np.isfinite(res.values).all(axis=1)
+        a = np.where(finite[:, None], res.values, 0.0)
+        with np.errstate(all="ignore"):
+            right = finite & (np.max(np.abs(rotations.compose(a, conv) - path), axis=(1, 2)) <= ROUND_TRIP_TOL)
+        pair = right[:-1] & right[1:]
+        if not pair.any():
+            continue
         prev, nxt = a[:-1], ambiguity.nearest(a[1:], conv, a[:-1])
         kappa = ambiguity.identifiable_sign(prev[:, 1], conv)
         d = np.minimum(ambiguity.lock_distance(prev, conv), ambiguity.lock_distance(nxt, conv))
         delta = nxt - prev
         fixed = np.abs(delta[:, 0] + kappa * delta[:, 2])
         free = np.abs(delta[:, 0] - kappa * delta[:, 2]) * np.sin(d)
-        score = np.maximum(np.maximum(np.abs(delta[:, 1]), fixed), free) - 8 * step
+        score = np.where(pair, np.maximum(np.maximum(np.abs(delta[:, 1]), fixed), free) - 8 * step, -np.inf)
         k = int(np.argmax(score))
         worst = max(worst, float(score[k]))
         if score[k] > 1e-6:
-            f.failures.append((path[k : k + 2], a[k : k + 2].tolist(),
-                               f"a jump of {score[k] + 8 * step:.3g} rad between neighbouring samples "
-                               f"{step:.0e} apart, {d[k]:.2g} from the lock, that is not a class move"))
+            f.fail(path[k : k + 2], a[k : k + 2].tolist(),
+                   f"a jump of {score[k] + 8 * step:.3g} rad between neighbouring samples {step:.0e} apart, "
+                   f"{d[k]:.2g} from the lock, that is not a class move", "non-canonical", float(score[k]))
     f.max_error = worst
     return f
 
 
-FIXED_PROPERTIES = (input_kinds, non_finite, non_rotation, no_mutation)
+def _no_rng(fn: Callable[[Target], Finding]) -> Callable[[Target, np.random.Generator], Finding]:
+    return lambda target, rng: fn(target)
+
+
+#: The robustness properties on fixed inputs (the engine runs :data:`CONTINUITY` after them).
+FIXED_PROPERTIES: tuple[FixedProperty, ...] = (
+    FixedProperty("input-kinds", "robustness", "lists, float32, Fortran-order, read-only and strided arrays work",
+                  _no_rng(input_kinds)),
+    FixedProperty("non-finite", "robustness", "NaN/inf input gives NaN or a ValueError, never a finite answer",
+                  _no_rng(non_finite)),
+    FixedProperty("non-rotation", "robustness", "reflections and far-from-orthogonal matrices are rejected",
+                  _no_rng(non_rotation)),
+    FixedProperty("no-mutation", "robustness", "input arrays are not modified", _no_rng(no_mutation)),
+)
+#: Continuity along lock paths (it draws the paths from the check's random generator).
+CONTINUITY = FixedProperty("continuity", "continuity",
+                           "geodesics through/near the lock: angles jump only by class moves", continuity)

@@ -1,5 +1,6 @@
 """The conformance matrix: every available adapter x property family, over all the conventions
-each adapter offers, with the worst error and a link to each minimal counterexample."""
+each adapter offers, with the worst error and a link to each minimal counterexample. Root causes
+(a library that implements another convention than it declares) lead the page."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from typing import Any
 
 from .._output import atomic_write, strict_json, write_json
 from .catalogue import FAMILIES
+from .report import root_cause_lines
 from .results import CheckReport, PropertyResult
 from .runner import CheckOptions, check
 
@@ -38,6 +40,15 @@ class Matrix:
         errs = [r.max_error for r in considered if r.max_error is not None]
         return status, (max(errs) if errs else None), failed
 
+    def root_cause_cell(self, library: str) -> str:
+        """The kinds of root cause found for ``library``, with the number of conventions, e.g.
+        ``"convention (12 conventions)"``; empty without one."""
+        causes = self.reports[library].root_causes
+        kinds: dict[str, set[str]] = {}
+        for c in causes:
+            kinds.setdefault(c.kind, set()).add(c.seq)
+        return ", ".join(f"{k} ({len(v)} convention{'s' if len(v) > 1 else ''})" for k, v in kinds.items())
+
     def to_json(self) -> dict[str, Any]:
         """Every report and the adapters that could not run, as strict-JSON-ready data."""
         return strict_json({
@@ -62,8 +73,15 @@ class Matrix:
                "family. A cell shows the worst error measured; a failing cell links to the minimal "
                "counterexample of each failing property below. Findings come from the properties alone: "
                "no property knows any library.", ""]
-        out += ["| library | conventions | " + " | ".join(FAMILIES) + " |",
-                "|---|---|" + "---|" * len(FAMILIES)]
+        causes = {lib: root_cause_lines(rep) for lib, rep in self.reports.items()}
+        if any(causes.values()):
+            out += ["## Root causes", "", "One cause explains many failures of these libraries (the rest of each "
+                    "line: what is still wrong under the identified convention).", ""]
+            for lib, lines in causes.items():
+                out += [f"- **{lib}** {line}" for line in lines]
+            out.append("")
+        out += ["| library | conventions | " + " | ".join(FAMILIES) + " | root cause |",
+                "|---|---|" + "---|" * len(FAMILIES) + "---|"]
         for lib, rep in self.reports.items():
             cells = []
             for fam in FAMILIES:
@@ -73,7 +91,7 @@ class Matrix:
                     cells.append(f"[**FAIL**{e}](#{_anchor(lib, fam)})")
                 else:
                     cells.append(status + (e if status == "pass" else ""))
-            out.append(f"| {lib} | {len(rep.seqs)} | " + " | ".join(cells) + " |")
+            out.append(f"| {lib} | {len(rep.seqs)} | " + " | ".join(cells) + f" | {self.root_cause_cell(lib)} |")
         if self.unavailable:
             out += ["", "Not run here: " + "; ".join(f"{k} ({v})" for k, v in self.unavailable.items())]
         out += ["", "## Failures", ""]
@@ -90,7 +108,7 @@ class Matrix:
                     r = max(rs, key=lambda x: x.max_error if x.max_error is not None else 0.0)
                     seqs = ", ".join(x.seq for x in rs)
                     cx = r.counterexample or {}
-                    out += [f"- **{name}** fails on {seqs}; worst in {r.seq}: {r.detail}",
+                    out += [f"- **{name}** ({r.severity}) fails on {seqs}; worst in {r.seq}: {r.detail}",
                             f"  - counterexample: `{cx.get('input')}` -> `{cx.get('output')}` "
                             f"(error {cx.get('error')})"]
                     if r.repro:

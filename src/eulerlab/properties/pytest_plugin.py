@@ -10,23 +10,23 @@ with a marker and asks for the ``property_result`` fixture::
         assert_holds(property_result)
 
 The whole catalogue runs once per convention (cached for the session); each test reports its row.
+A failure that a root cause explains (the implementation follows another convention than it
+declares; see :mod:`eulerlab.properties.root_causes`) says so first.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import pytest
 
-from .catalogue import PROPERTIES
-from .fixed import FIXED_PROPERTIES
-from .results import PropertyResult
-from .runner import CheckOptions, check_convention, default_seqs
+from .catalogue import Property
+from .results import CheckReport, PropertyResult
+from .runner import CheckOptions, catalogue_entry, check, default_seqs
 from .target import Target, TargetError, load_target
 
 __all__ = ["assert_holds"]
-
-_FIXED_NAMES = {f.__name__.replace("_", "-"): f for f in FIXED_PROPERTIES} | {"continuity": None}
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -67,6 +67,10 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     if marker is None:
         raise pytest.UsageError(f"{metafunc.definition.nodeid} needs @pytest.mark.eulerlab_property(name)")
     name = marker.args[0]
+    try:
+        entry = catalogue_entry(name)
+    except ValueError as exc:
+        raise pytest.UsageError(f"{metafunc.definition.nodeid}: {exc}") from None
     target = _target(metafunc.config)
     if target is None:
         metafunc.parametrize("property_result", [pytest.param(None, marks=pytest.mark.skip(
@@ -75,14 +79,13 @@ def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
     params, ids = [], []
     for seq in default_seqs(target):
         conv = target.for_seq(seq).conv if seq != target.seq else target.conv
-        if name in _FIXED_NAMES:
-            params.append((seq, name))
+        if not isinstance(entry, Property):  # a fixed-input property: one row per convention
+            params.append((seq, entry.name))
             ids.append(seq)
             continue
-        [prop] = [p for p in PROPERTIES if p.name == name]
-        for case_name in prop.cases:
-            if prop.case_table()[case_name].applies_to(conv):
-                params.append((seq, f"{name}[{case_name}]"))
+        for case_name in entry.cases:
+            if entry.case_table()[case_name].applies_to(conv):
+                params.append((seq, f"{entry.name}[{case_name}]"))
                 ids.append(f"{seq}-{case_name}")
     metafunc.parametrize("property_result", params, ids=ids, indirect=True)
 
@@ -98,8 +101,21 @@ def property_result(request: pytest.FixtureRequest) -> PropertyResult:
     if seq not in cache:
         opts = CheckOptions(sweep=config.getoption("--impl-sweep"), budget=config.getoption("--impl-budget"))
         t = target if seq == target.seq else target.for_seq(seq)
-        cache[seq] = {r.name: r for r in check_convention(t, opts)}
+        cache[seq] = {r.name: _with_root_cause(report, r) for report in [check(t, [seq], opts)] for r in report.results}
     return cache[seq][label]
+
+
+def _with_root_cause(report: CheckReport, r: PropertyResult) -> PropertyResult:
+    """A failing row, its detail led by the root cause of its convention (if one was found)."""
+    causes = [c for c in report.root_causes if c.seq == r.seq and c.kind != "disagree"] or \
+        [c for c in report.root_causes if c.seq == r.seq]
+    if r.status != "fail" or not causes:
+        return r
+    c = causes[0]
+    outcome = "passes" if r.family in c.families else "still fails"
+    said = "" if c.detail in r.detail else f": {c.detail}"  # the convention rows name it already
+    return replace(r, detail=f"root cause: {c.kind}{said}; read as {c.convention or r.seq}, the {r.family} family "
+                             f"{outcome}. {r.detail}")
 
 
 def assert_holds(result: Any) -> None:
@@ -109,7 +125,7 @@ def assert_holds(result: Any) -> None:
     if result.status == "fail":
         cx = result.counterexample or {}
         pytest.fail(
-            f"{result.family}/{result.name} [{result.seq}]: {result.detail}\n"
+            f"{result.family}/{result.name} [{result.seq}] ({result.severity}): {result.detail}\n"
             f"  counterexample: {cx.get('input')}\n  output: {cx.get('output')}, error {cx.get('error')}\n"
             f"  reproduce: {result.repro}",
             pytrace=False,

@@ -1,18 +1,30 @@
-"""Results of a check: one :class:`PropertyResult` per property, case and convention."""
+"""Results of a check: one :class:`PropertyResult` per property, case and convention, the
+:class:`RootCause` objects that explain many failures at once, and the severities of failures."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import numpy as np
 
 from .._output import strict_json, write_json
 
-__all__ = ["CheckReport", "PropertyResult", "hexify"]
+__all__ = ["SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult", "RootCause", "hexify", "parse_severities"]
 
 Status = Literal["pass", "fail", "skip"]
+Severity = Literal["wrong", "imprecise", "non-canonical", "fragile"]
+
+#: The kinds of failure, in the order reports count them (see :mod:`eulerlab.properties.catalogue`):
+#: *wrong*: the rotation is not the input's; *imprecise*: the right rotation, but off by more than
+#: the precision bound; *non-canonical*: a valid member of the class, but outside the declared
+#: ranges or split inconsistently; *fragile*: bad input accepted or good input refused.
+SEVERITIES: tuple[Severity, ...] = get_args(Severity)
+
+#: When one row holds failures of several kinds, the row takes the first of them in this order.
+WORST_FIRST: tuple[Severity, ...] = ("wrong", "fragile", "imprecise", "non-canonical")
 
 
 def hexify(x: Any) -> Any:
@@ -30,6 +42,27 @@ def _plain(x: Any) -> Any:
     return arr.tolist()
 
 
+def parse_severities(text: str | Iterable[str] | None) -> frozenset[Severity]:
+    """The kinds named by ``text``: ``"wrong,imprecise"`` (comma-separated), an iterable of names,
+    or ``"any"`` / None for all of them.
+
+    Raises:
+        ValueError: naming the unknown kind and listing the allowed ones.
+    """
+    if text is None:
+        return frozenset(SEVERITIES)
+    names = [t.strip() for t in text.split(",")] if isinstance(text, str) else [str(t).strip() for t in text]
+    if names == ["any"]:
+        return frozenset(SEVERITIES)
+    allowed = ", ".join(SEVERITIES)
+    if not names or any(not n for n in names):
+        raise ValueError(f"expected failure kinds separated by commas (some of {allowed}, or any), got {text!r}")
+    bad = [n for n in names if n not in SEVERITIES]
+    if bad:
+        raise ValueError(f"unknown failure kind {bad[0]!r}; expected some of {allowed} (comma-separated), or any")
+    return frozenset(n for n in SEVERITIES if n in names)
+
+
 @dataclass
 class PropertyResult:
     """One row of a report.
@@ -39,13 +72,16 @@ class PropertyResult:
         family: the property family.
         seq: the convention it ran on.
         status: ``"pass"``, ``"fail"`` or ``"skip"``.
-        max_error: the largest error measured (None where the property has none).
+        max_error: the largest error measured (None where the property has none); for a failure
+            never smaller than its counterexample's error.
         counterexample: for failures, the minimal input found: ``{"input", "input_hex", "output",
             "error"}`` (angles in radians, matrices as nested lists).
         detail: what was measured / why it failed / why skipped.
         repro: a one-line Python snippet reproducing the counterexample.
         samples: inputs tried.
         seconds: time spent.
+        severity: for failures, what kind of wrong it is (one of :data:`SEVERITIES`; a failure
+            made without one counts as ``"wrong"``); None for passes and skips.
     """
 
     name: str
@@ -58,6 +94,13 @@ class PropertyResult:
     repro: str | None = None
     samples: int = 0
     seconds: float = 0.0
+    severity: Severity | None = None
+
+    def __post_init__(self) -> None:
+        if self.status == "fail" and self.severity is None:
+            self.severity = "wrong"
+        if self.severity is not None and self.severity not in SEVERITIES:
+            raise ValueError(f"unknown severity {self.severity!r}; expected one of {', '.join(SEVERITIES)}")
 
     def to_json(self) -> dict[str, Any]:
         """A dict that ``json.dump(..., allow_nan=False)`` accepts: a non-finite ``max_error`` (or
@@ -65,37 +108,124 @@ class PropertyResult:
         return strict_json(asdict(self))
 
 
+@dataclass(kw_only=True)
+class RootCause:
+    """One cause that explains several failures: the implementation is right (or closer to right)
+    under another reading of its convention.
+
+    One object per kind: a compose that is both transposed and in degrees gives a ``"transpose"``
+    and a ``"degrees"`` object. The objects found on one convention share ``convention`` and
+    ``families``: the families are explained by all of them applied together (the catalogue is
+    re-run once, under the whole identified reading).
+
+    Attributes:
+        kind: ``"convention"`` (another sequence, e.g. extrinsic for intrinsic), ``"order"`` (the
+            angles permuted), ``"transpose"`` (a passive rotation), ``"degrees"`` (the angle unit)
+            or ``"disagree"`` (compose and decompose follow different conventions: they are not
+            inverses of each other).
+        detail: one sentence for reports.
+        convention: the sequence the implementation really follows (None for ``"disagree"``).
+        families: the failing families this cause explains: those that fail as declared and pass
+            under the identified convention.
+        seq: the declared convention the cause was found on.
+        direction: ``"compose"``, ``"decompose"`` or ``"both"``.
+    """
+
+    kind: str
+    detail: str
+    convention: str | None
+    families: list[str]
+    seq: str
+    direction: Literal["compose", "decompose", "both"]
+
+
 @dataclass
 class CheckReport:
-    """All results of ``eulerlab check TARGET``."""
+    """All results of ``eulerlab check TARGET``.
+
+    Attributes:
+        target: the target's name.
+        seqs: the conventions checked.
+        results: one row per property, case and convention, as declared.
+        notes: remarks from passing properties.
+        seconds: time spent (the re-runs included).
+        root_causes: causes that explain many failures at once, in the order found.
+        as_identified: the catalogue re-run under each identified convention (rows of the same
+            schema as ``results``, their ``seq`` the identified sequence); empty without a root cause.
+    """
 
     target: str
     seqs: list[str]
     results: list[PropertyResult] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    root_causes: list[RootCause] = field(default_factory=list)
+    as_identified: list[PropertyResult] = field(default_factory=list)
 
     @property
     def failed(self) -> list[PropertyResult]:
-        """The failing results."""
+        """The failing results (as declared)."""
         return [r for r in self.results if r.status == "fail"]
 
     @property
     def exit_code(self) -> int:
-        """1 when any property fails, else 0."""
-        return 1 if self.failed else 0
+        """1 when any property fails (as declared or as identified), else 0."""
+        return self.exit_code_for(None)
+
+    def counted_severity(self, r: PropertyResult) -> Severity:
+        """The kind a failing row counts as in the verdict and the exit status: its own, except
+        that a declared failure a root cause explains counts as ``"wrong"`` (read as declared, the
+        rotations are not the inputs'; what is left of it is in :attr:`as_identified`)."""
+        return "wrong" if self.explained_by(r) is not None else (r.severity or "wrong")
+
+    def exit_code_for(self, kinds: str | Iterable[str] | None) -> int:
+        """1 when a failure of one of ``kinds`` (see :func:`parse_severities`; None: any) is found,
+        as declared (see :meth:`counted_severity`) or under an identified convention (a re-run's
+        failures are real defects too), else 0.
+
+        Raises:
+            ValueError: for an unknown kind, listing the allowed ones.
+        """
+        wanted = parse_severities(kinds)
+        if any(self.counted_severity(r) in wanted for r in self.failed):
+            return 1
+        return 1 if any((r.severity or "wrong") in wanted for r in self.as_identified if r.status == "fail") else 0
+
+    def severity_counts(self, results: Iterable[PropertyResult] | None = None) -> dict[Severity, int]:
+        """Failures per kind, every kind present, in :data:`SEVERITIES` order: of the declared
+        results (each as :meth:`counted_severity` says) unless ``results`` is given (each as its
+        own ``severity`` says)."""
+        counts: dict[Severity, int] = dict.fromkeys(SEVERITIES, 0)
+        if results is None:
+            for r in self.failed:
+                counts[self.counted_severity(r)] += 1
+            return counts
+        for r in results:
+            if r.status == "fail":
+                counts[r.severity or "wrong"] += 1
+        return counts
 
     def failed_families(self) -> set[str]:
         """The families with at least one failing property."""
         return {r.family for r in self.failed}
 
+    def explained_by(self, r: PropertyResult) -> RootCause | None:
+        """The root cause that explains the failing row ``r`` (as declared), if any."""
+        if r.status != "fail":
+            return None
+        return next((c for c in self.root_causes if c.seq == r.seq and r.family in c.families), None)
+
     def to_json(self) -> dict[str, Any]:
         """The report as strict-JSON-ready data (non-finite numbers as ``None`` plus a
-        ``<key>_nonfinite`` field saying what they were; see :mod:`eulerlab._output`)."""
+        ``<key>_nonfinite`` field saying what they were; see :mod:`eulerlab._output`):
+        ``target``, ``seq``, ``root_causes`` (:class:`RootCause` objects; ``[]`` without one),
+        ``properties``, ``as_identified`` (same schema as ``properties``), ``notes``, ``seconds``."""
         return strict_json({
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
+            "root_causes": [asdict(c) for c in self.root_causes],
             "properties": [asdict(r) for r in self.results],  # made strict once, with the rest
+            "as_identified": [asdict(r) for r in self.as_identified],
             "notes": self.notes,
             "seconds": self.seconds,
         })
