@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _timing import best
 
 from eulerlab import so3
 from eulerlab.properties import CheckOptions, check, load_target
@@ -19,15 +20,6 @@ from eulerlab.properties import CheckOptions, check, load_target
 ROOT = Path(__file__).resolve().parent.parent
 TARGETS = [("eulerlab", "ZYX"), ("scipy", "ZYX"), (str(ROOT / "tests/corpus/correct_zxz_batched.py"), None),
            (str(ROOT / "tests/corpus/correct_zyx_scalar.py"), None)]
-
-
-def _best(fn, repeat: int = 5) -> float:  # type: ignore[no-untyped-def]
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return float(best)
 
 
 def main() -> None:
@@ -42,8 +34,8 @@ def main() -> None:
         local = load_target(spec, seq=seq, isolate=False)
         n = 20_000 if local.batched else 2_000
         for which, x in (("decompose", m[:n]), ("compose", a[:n])):
-            t_local = _best(lambda: getattr(local, which)(x))  # noqa: B023
-            t_iso = _best(lambda: getattr(isolated, which)(x))  # noqa: B023
+            t_local = best(lambda: getattr(local, which)(x))  # noqa: B023
+            t_iso = best(lambda: getattr(isolated, which)(x))  # noqa: B023
             print(f"{label:<28} {which + f' {n}':<10} {t_local * 1e3:10.2f}ms {t_iso * 1e3:10.2f}ms "
                   f"{t_iso / t_local:6.2f}x")
         opts = CheckOptions(sweep=20_000, budget=4.0)

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _timing import best
 
 import eulerlab
 from eulerlab import adapters, so3
@@ -63,15 +64,6 @@ def _build(lang: str, root: Path) -> templates.Template:
     return info
 
 
-def _best(fn: Callable[[], object], repeat: int = 3) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return float(best)
-
-
 def _ways(root: Path) -> list[tuple[str, Callable[[], Target]]]:
     built = {lang: _build(lang, root) for lang in EXTENSIONS}
     lib = built["c"].target
@@ -100,7 +92,7 @@ def main() -> None:
             target = load()
             t_load = time.perf_counter() - t0
             n = 20_000 if target.batched else 2_000
-            rates = [n / _best(lambda: getattr(target, which)(x[:n])) for which, x in  # noqa: B023
+            rates = [n / best(lambda: getattr(target, which)(x[:n]), 3) for which, x in  # noqa: B023
                      (("decompose", m), ("compose", a))]
             t0 = time.perf_counter()
             report = check(target, options=CheckOptions(budget=4.0))

@@ -1,7 +1,8 @@
 """``eulerlab adapters template LANG``: each template builds with its own build file and speaks the
 line protocol (or, for C, the C ABI); ``eulerlab check`` passes a correct ZYX body (tests/templates/
-<lang>/correct.*) in every family, catches a buggy one (buggy.*) in the family its bug belongs to,
-and fails the template as shipped.
+<lang>/correct.*) in every family, catches a buggy one in the family its bug belongs to, and fails the
+template as shipped. The buggy body is the correct one with the substitutions of tests/templates/<lang>/
+bug.toml applied (see ``plant``), so it follows the correct body as that changes.
 
 A language whose toolchain is missing skips with the reason, unless ``EULERLAB_REQUIRE_TOOLCHAINS``
 is set (CI sets it: there a missing toolchain is a failure). Each build is made once per session.
@@ -15,6 +16,8 @@ import json
 import os
 import shlex
 import subprocess
+import tomllib
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -29,26 +32,141 @@ from eulerlab.properties.catalogue import FAMILIES
 
 BODIES = Path(__file__).parent / "templates"
 EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescript": "ts", "java": "java", "go": "go"}
-#: language -> (id, the bug in tests/templates/<lang>/buggy.*, the family that must catch it)
-BUGS = {
-    "c": ("lock-threshold", "a gimbal-lock threshold of 1e-7", "round-trip"),
-    "cpp": ("unclamped-asin", "an unclamped asin for the middle angle", "round-trip"),
-    "rust": ("swapped-atan2", "atan2 arguments swapped for the third angle", "round-trip"),
-    "javascript": ("no-lock-branch", "no lock branch (0 / 0 at the exact lock)", "round-trip"),
-    "typescript": ("lock-side-sign", "the notes' lock formula on both sides of the lock", "round-trip"),
-    "java": ("no-rotation-check", "no check that the matrix is a rotation", "robustness"),
-    "go": ("range-0-to-2pi", "outer angles in [0, 2 pi)", "range"),
-}
 REQUIRE_TOOLCHAINS = bool(os.environ.get("EULERLAB_REQUIRE_TOOLCHAINS"))
 CHECK_OPTIONS = ("--budget", "2", "--timeout", "20")  # a generous timeout: the machine may be busy
 
 
+@dataclass(frozen=True, kw_only=True)
+class Bug:
+    """A bug planted on purpose in a correct body, as tests/templates/<lang>/bug.toml describes it."""
+
+    lang: str
+    id: str  #: the end of the test id, e.g. "lock-threshold"
+    summary: str  #: a few words for assertion messages
+    family: str  #: the property family (one of FAMILIES) that must catch it
+    comment: tuple[str, ...]  #: the lines of the BUG comment, without comment markers
+    substitutions: tuple[tuple[str, str], ...]  #: (find, replace) pairs, applied in order
+
+
+def _load_bug(lang: str) -> Bug:
+    """Read and check tests/templates/``lang``/bug.toml; ValueError naming the file if it is malformed."""
+    path = BODIES / lang / "bug.toml"
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: not valid TOML: {exc}") from exc
+    keys = {"id", "summary", "family", "comment", "substitutions"}
+    if set(data) != keys:
+        raise ValueError(f"{path}: has the keys {sorted(data)}, expected {sorted(keys)}")
+    if data["family"] not in FAMILIES:
+        raise ValueError(f"{path}: family {data['family']!r}, expected one of {sorted(FAMILIES)}")
+    subs = data["substitutions"]
+    if not subs or any(set(sub) != {"find", "replace"} or not sub["find"] or not isinstance(sub["replace"], str)
+                       for sub in subs):
+        raise ValueError(f"{path}: expected [[substitutions]] tables, each with a non-empty `find` and a `replace` "
+                         f"string, got {subs!r}")
+    comment = tuple(data["comment"].splitlines())
+    if not comment:
+        raise ValueError(f"{path}: the comment is empty, expected the BUG comment's lines")
+    return Bug(lang=lang, id=data["id"], summary=data["summary"], family=data["family"], comment=comment,
+               substitutions=tuple((sub["find"], sub["replace"]) for sub in subs))
+
+
+def _bug_comment(bug: Bug, first_line: str) -> str:
+    """``bug.comment`` as source lines, in the comment style and indentation of ``first_line`` (// or /* */)."""
+    indent = first_line[: len(first_line) - len(first_line.lstrip())]
+    text = first_line.strip()
+    if text.startswith("//"):
+        return "".join(f"{indent}// {line}\n" for line in bug.comment)
+    if text.startswith("/*") and text.endswith("*/"):
+        lines = [f"{indent}/* {bug.comment[0]}", *(f"{indent} * {line}" for line in bug.comment[1:])]
+        return "\n".join(lines) + " */\n"
+    raise AssertionError(f"{bug.lang}: the first line of correct.{EXTENSIONS[bug.lang]} should be a // or /* */ "
+                         f"comment, for the BUG comment to replace; got {first_line!r}")
+
+
+def plant(bug: Bug, correct: str) -> str:
+    """The buggy body: ``correct`` with its first line (a comment) replaced by ``bug.comment`` and
+    ``bug.substitutions`` applied, in order, to the lines below it.
+
+    Each ``find`` must occur exactly once in the text as it stands when it is applied, so that an edit of
+    the correct body that the bug no longer fits fails here, loudly, instead of testing a correct body.
+    """
+    first, newline, rest = correct.partition("\n")
+    assert newline, f"{bug.lang}: correct.{EXTENSIONS[bug.lang]} is one line, expected a comment and a body"
+    planted = rest
+    for i, (find, replace) in enumerate(bug.substitutions, 1):
+        count = planted.count(find)
+        assert count == 1, (
+            f"{bug.lang}: substitution {i} of tests/templates/{bug.lang}/bug.toml expects its `find` text exactly once "
+            f"in correct.{EXTENSIONS[bug.lang]} (below the first line), found it {count} times: {find!r}")
+        planted = planted.replace(find, replace)
+    assert planted != rest, f"{bug.lang}: the substitutions of bug.toml leave correct.{EXTENSIONS[bug.lang]} unchanged"
+    return _bug_comment(bug, first) + planted
+
+
+#: language -> its bug (tests/templates/<lang>/bug.toml); test_every_language_has_bodies_and_a_bug checks that
+#: every language has one
+BUGS = {lang: _load_bug(lang) for lang in EXTENSIONS if (BODIES / lang / "bug.toml").is_file()}
+
+
 def test_every_language_has_bodies_and_a_bug() -> None:
     assert set(EXTENSIONS) == set(templates.LANGUAGES) == set(BUGS), (
-        f"test tables cover {sorted(EXTENSIONS)}, but templates.LANGUAGES is {sorted(templates.LANGUAGES)}")
-    for lang, ext in EXTENSIONS.items():
-        for variant in ("correct", "buggy"):
-            assert (BODIES / lang / f"{variant}.{ext}").is_file(), f"tests/templates/{lang}/{variant}.{ext} is missing"
+        f"test tables cover {sorted(EXTENSIONS)} and bug.toml files {sorted(BUGS)}, but templates.LANGUAGES is "
+        f"{sorted(templates.LANGUAGES)}")
+    missing = [f"tests/templates/{lang}/correct.{ext}" for lang, ext in EXTENSIONS.items()
+               if not (BODIES / lang / f"correct.{ext}").is_file()]
+    assert not missing, f"expected a correct body for every language, missing: {missing}"
+
+
+def _body(lang: str, variant: str) -> str:
+    """The ZYX body for ``lang``: ``variant`` "correct" is tests/templates/<lang>/correct.*, "buggy" is
+    that with the bug of bug.toml planted."""
+    correct = (BODIES / lang / f"correct.{EXTENSIONS[lang]}").read_text(encoding="utf-8")
+    if variant == "correct":
+        return correct
+    if variant == "buggy":
+        return plant(BUGS[lang], correct)
+    raise ValueError(f"variant {variant!r}, expected 'correct' or 'buggy'")
+
+
+@pytest.mark.parametrize("lang", templates.LANGUAGES)
+def test_the_bug_plants_into_the_correct_body(lang: str) -> None:
+    """Toolchain-free, so a bug.toml that no longer fits correct.* fails even where the build would skip."""
+    bug, ext = BUGS[lang], EXTENSIONS[lang]
+    correct, buggy = _body(lang, "correct"), _body(lang, "buggy")
+    head = buggy.splitlines()[: len(bug.comment)]
+    assert len(head) == len(bug.comment) and all(line in got for line, got in zip(bug.comment, head)), (
+        f"{lang}: expected the buggy body to open with the BUG comment {bug.comment}, got {head}")
+    assert buggy.split("\n", len(bug.comment))[-1] != correct.split("\n", 1)[1], (
+        f"{lang}: the buggy body below its comment is correct.{ext} unchanged")
+    absent = [replace for _, replace in bug.substitutions if replace not in buggy]
+    assert not absent, f"{lang}: the replacement texts {absent} are not in the buggy body"
+
+
+_TOY = "/* the correct body */\nx = 1;\ny = 1;\ny = 1;\n"
+
+
+@pytest.mark.parametrize("find, count", [("z = 1;", 0), ("y = 1;", 2)], ids=["absent", "twice"])
+def test_plant_fails_loudly_when_a_find_text_is_not_there_once(find: str, count: int) -> None:
+    bug = Bug(lang="c", id="toy", summary="a toy", family="round-trip", comment=("BUG",),
+              substitutions=(("x = 1;", "x = 2;"), (find, "")))
+    with pytest.raises(AssertionError) as caught:
+        plant(bug, _TOY)
+    message = str(caught.value)
+    expected = ["c: substitution 2 of tests/templates/c/bug.toml", f"found it {count} times: {find!r}"]
+    assert all(part in message for part in expected), f"expected a message with {expected}, got {message!r}"
+
+
+@pytest.mark.parametrize("first, expected", [
+    ("/* one */", "/* BUG: a\n * b */\n"),
+    ("    // one", "    // BUG: a\n    // b\n"),
+], ids=["block-comment", "indented-line-comment"])
+def test_plant_writes_the_comment_in_the_body_s_style(first: str, expected: str) -> None:
+    bug = Bug(lang="c", id="toy", summary="a toy", family="round-trip", comment=("BUG: a", "b"),
+              substitutions=(("x = 1;", "x = 2;"),))
+    got = plant(bug, f"{first}\nx = 1;\n")
+    assert got == expected + "x = 2;\n", f"expected {expected + 'x = 2;'!r}, got {got!r}"
 
 
 class Workshop:
@@ -86,7 +204,7 @@ class Workshop:
                 return {"fail": f"{reason} (EULERLAB_REQUIRE_TOOLCHAINS is set)"}
             return {"skip": reason}
         if variant != "shipped":
-            templates.fill(info.source, (BODIES / lang / f"{variant}.{EXTENSIONS[lang]}").read_text(encoding="utf-8"))
+            templates.fill(info.source, _body(lang, variant))
         for step in info.build_steps:
             proc = subprocess.run(step, cwd=info.path, capture_output=True, text=True, timeout=600)
             output = (proc.stdout + proc.stderr)[-3000:]
@@ -136,16 +254,17 @@ def test_correct_body_passes_every_family(lang: str, workshop: Workshop, tmp_pat
                                     f"{sorted(FAMILIES)}"
 
 
-@pytest.mark.parametrize("lang, bug, family", [
-    pytest.param(lang, *BUGS[lang][1:], id=f"{lang}-{BUGS[lang][0]}") for lang in templates.LANGUAGES])
-def test_buggy_body_is_caught(lang: str, bug: str, family: str, workshop: Workshop, tmp_path: Path) -> None:
+@pytest.mark.parametrize("bug", [
+    pytest.param(BUGS[lang], id=f"{lang}-{BUGS[lang].id}") for lang in templates.LANGUAGES if lang in BUGS])
+def test_buggy_body_is_caught(bug: Bug, workshop: Workshop, tmp_path: Path) -> None:
+    lang = bug.lang
     info = workshop.build(lang, "buggy")
     code, data, out = _check(info, tmp_path)
     families = {p["family"] for p in _failures(data)}
-    assert code == 1, f"{lang} with {bug}: eulerlab check exited {code}, expected 1 (a property fails)"
-    assert family in families, (
-        f"{lang} with {bug}: expected a failure in the {family!r} family, got failures in {sorted(families)}: "
-        f"{_summary(_failures(data))}")
+    assert code == 1, f"{lang} with {bug.summary}: eulerlab check exited {code}, expected 1 (a property fails)"
+    assert bug.family in families, (
+        f"{lang} with {bug.summary}: expected a failure in the {bug.family!r} family, got failures in "
+        f"{sorted(families)}: {_summary(_failures(data))}")
 
 
 @pytest.mark.parametrize("lang", templates.LANGUAGES)

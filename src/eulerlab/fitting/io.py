@@ -404,17 +404,21 @@ def _read_json(p: Path) -> tuple[np.ndarray, np.ndarray | None]:
     flat = np.empty((len(data), 9))
     for i, m in enumerate(data):
         flat[i] = _json_matrix(p, i, m)
-    ts = None
-    if stamps is not None:
-        if not isinstance(stamps, list):
-            raise ValueError(f"{p}: 'timestamps' is {_kind(stamps)}; expected a list of {len(data)} numbers")
-        if len(stamps) != len(data):
-            raise ValueError(f"{p}: {len(stamps)} timestamps for {len(data)} matrices")
-        for i, t in enumerate(stamps):
-            if type(t) is not float:
-                raise ValueError(f"{p}: timestamp {i} is {_kind(t)}; expected a number")
-        ts = np.array(stamps, dtype=np.float64)
-    return flat.reshape(-1, 3, 3), ts
+    return flat.reshape(-1, 3, 3), _json_stamps(p, stamps, len(data), "matrices")
+
+
+def _json_stamps(p: Path, stamps: Any, n: int, what: str) -> np.ndarray | None:
+    """The ``timestamps`` list of a JSON file (None when absent): n numbers, one per row of ``what``."""
+    if stamps is None:
+        return None
+    if not isinstance(stamps, list):
+        raise ValueError(f"{p}: 'timestamps' is {_kind(stamps)}; expected a list of {n} numbers")
+    if len(stamps) != n:
+        raise ValueError(f"{p}: {len(stamps)} timestamps for {n} {what}")
+    for i, t in enumerate(stamps):
+        if type(t) is not float:
+            raise ValueError(f"{p}: timestamp {i} is {_kind(t)}; expected a number")
+    return np.array(stamps, dtype=np.float64)
 
 
 def _json_matrix(p: Path, i: int, m: Any) -> list[float]:
@@ -651,16 +655,7 @@ def _json_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> T
             if type(x) is not float:
                 raise ValueError(f"{p}: row {i}, entry {j}: {_kind(x)}; expected a number")
         rows.append(row)
-    ts = None
-    if stamps is not None:
-        if not isinstance(stamps, list):
-            raise ValueError(f"{p}: 'timestamps' is {_kind(stamps)}; expected a list of {len(rows)} numbers")
-        if len(stamps) != len(rows):
-            raise ValueError(f"{p}: {len(stamps)} timestamps for {len(rows)} rows of {name}")
-        for i, t in enumerate(stamps):
-            if type(t) is not float:
-                raise ValueError(f"{p}: timestamp {i} is {_kind(t)}; expected a number")
-        ts = np.array(stamps, dtype=np.float64)
+    ts = _json_stamps(p, stamps, len(rows), f"rows of {name}")
     return Table(np.array(rows, dtype=np.float64).reshape(len(rows), -1), ts, None, None, None, p)
 
 
