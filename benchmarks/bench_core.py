@@ -3,7 +3,9 @@
 Run with ``make bench`` (or ``python benchmarks/bench_core.py [--n N] [--repeat K]``). Each
 contender is timed ``repeat`` times, interleaved, and the best time is kept; ratios are
 scipy_time / eulerlab_time (higher is better). eulerlab is timed with its default thread pool and
-with ``EULERLAB_NUM_THREADS=1`` semantics (one thread) so both numbers are visible.
+with ``EULERLAB_NUM_THREADS=1`` semantics (one thread) so both numbers are visible. The limit is
+printed beside them: a memory copy of the matrices (``np.copyto`` into a preallocated array, the
+72 MB that decompose reads and compose writes for 1e6 rotations), as eulerlab_time / copy_time.
 """
 
 from __future__ import annotations
@@ -56,7 +58,9 @@ def main() -> None:
     angles[:, 1] *= 0.5
     matrices = Rotation.random(args.n, random_state=1).as_matrix()
     seq = args.seq
+    copy_target = np.empty_like(matrices)
     fns = {
+        "memory copy (the matrices)": lambda: np.copyto(copy_target, matrices),
         "scipy compose": lambda: Rotation.from_euler(seq, angles).as_matrix(),
         "eulerlab compose": lambda: eulerlab.compose(angles, seq),
         "eulerlab compose (1 thread)": single_threaded(lambda: eulerlab.compose(angles, seq)),
@@ -75,9 +79,13 @@ def main() -> None:
         ratios[f"{op} (1 thread)"] = t[f"scipy {op}"] / t[f"eulerlab {op} (1 thread)"]
     for k, v in ratios.items():
         print(f"  ratio scipy / eulerlab, {k:22s} {v:6.1f}x")
+    copy = t["memory copy (the matrices)"]
+    limits = {op: t[f"eulerlab {op}"] / copy for op in ("compose", "decompose")}
+    for k, v in limits.items():
+        print(f"  {'eulerlab ' + k + ' / memory copy':39s} {v:6.1f}x  (the limit is ~1x)")
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"n": args.n, "seq": seq, "seconds": t, "ratios": ratios}, fh, indent=2)
+            json.dump({"n": args.n, "seq": seq, "seconds": t, "ratios": ratios, "over_copy": limits}, fh, indent=2)
 
 
 if __name__ == "__main__":
