@@ -1,12 +1,26 @@
-"""1e4 three-axis fits, side by side in one run: eulerlab.fitting.fit (optimistix, vmapped) against a
-``scipy.optimize.least_squares`` loop on the same tangent residual and start, and against the
-closed-form SVD projection (numpy, batched). Printed as ratios (``make bench-fit``)."""
+"""1e4 three-axis fits, side by side (``make bench-fit``): eulerlab.fitting.fit in closed form (the
+default, numpy) and iterative (optimistix, vmapped), against a ``scipy.optimize.least_squares`` loop on
+the same tangent residual and start and against the bare SVD projection + decompose; plus the
+first-call costs in fresh processes (``python -c``, timed after ``import eulerlab``) and the wall time
+of ``eulerlab fit`` on a 1,000-row CSV including the interpreter start. Every measurement is repeated
+(``--repeat``, default 3) and printed as min .. max, with the ratios of the medians.
+
+Targets (issue 13): first closed-form fit of 1e4 < 0.3 s; steady scipy loop / fit >= 100x; fit / SVD
+<= 2x; ``eulerlab fit`` 1,000 rows < 2.5 s; first iterative fit with a warm jax cache < 1 s.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
 import time
 import warnings
+from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -15,6 +29,20 @@ from scipy.spatial.transform import Rotation
 import eulerlab
 from eulerlab import so3
 from eulerlab.fitting import fit
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_cli import run_cli, write_csv  # noqa: E402
+
+_FIRST = """
+import time, numpy as np
+import eulerlab
+from eulerlab.fitting import fit
+rng = np.random.default_rng(0)
+m = eulerlab.so3.random_rotations({n}, rng) + {sigma} * rng.standard_normal(({n}, 3, 3))
+t0 = time.perf_counter()
+fit(m, "ZYX", method="{method}")
+print(time.perf_counter() - t0)
+"""
 
 
 def scipy_loop(m: np.ndarray, seq: str) -> np.ndarray:
@@ -32,35 +60,84 @@ def scipy_loop(m: np.ndarray, seq: str) -> np.ndarray:
     return out
 
 
+def first_call(n: int, sigma: float, method: str, cache: Path | None) -> float:
+    """Seconds of the first fit() in a fresh interpreter (after ``import eulerlab``); ``cache``: the
+    EULERLAB_CACHE folder to use (None: the jax cache switched off)."""
+    env = dict(os.environ)
+    env.pop("EULERLAB_NO_JAX_CACHE", None)
+    if cache is None:
+        env["EULERLAB_NO_JAX_CACHE"] = "1"
+    else:
+        env["EULERLAB_CACHE"] = str(cache)
+    code = _FIRST.format(n=n, sigma=sigma, method=method)
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.split()[-1])
+
+
+def steady(fn: Callable[[], object]) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def show(name: str, times: list[float], n: int | None = None, target: str = "") -> None:
+    per = f"  {statistics.median(times) / n * 1e6:8.2f} us/fit" if n else " " * 17
+    print(f"  {name:46s} {min(times):8.3f} .. {max(times):7.3f} s{per}  {target}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=10_000)
     parser.add_argument("--sigma", type=float, default=0.01)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--csv-rows", type=int, default=1000)
     args = parser.parse_args()
+    n, k = args.n, args.repeat
     rng = np.random.default_rng(0)
-    m = so3.random_rotations(args.n, rng) + args.sigma * rng.standard_normal((args.n, 3, 3))
-    t0 = time.perf_counter()
-    fit(m, "ZYX", sigma=args.sigma)  # the first call of a size class compiles: timed apart
-    print(f"  first call (jit compile + fit)  {time.perf_counter() - t0:8.3f} s")
-    times = {}
-    t0 = time.perf_counter()
-    res = fit(m, "ZYX", sigma=args.sigma)
-    times["eulerlab fit"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    svd = eulerlab.decompose(so3.project(m), "ZYX")
-    times["SVD projection + decompose"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    ref = scipy_loop(m, "ZYX")
-    times["scipy least_squares loop"] = time.perf_counter() - t0
-    for k, v in times.items():
-        print(f"  {k:30s} {v:8.3f} s  {v / args.n * 1e6:8.1f} us/fit")
-    print(f"  ratio scipy loop / eulerlab        {times['scipy least_squares loop'] / times['eulerlab fit']:6.1f}x"
-          "  (target >= 50x)")
-    print(f"  ratio eulerlab / SVD               {times['eulerlab fit'] / times['SVD projection + decompose']:6.1f}x"
-          "  (target <= 10x)")
-    agree = np.max(np.abs(eulerlab.compose(res.angles, "ZYX") - eulerlab.compose(svd, "ZYX")))
-    print(f"  max |R_fit - R_svd| = {agree:.2e}; scipy vs svd: "
-          f"{np.max(np.abs(eulerlab.compose(ref, 'ZYX') - eulerlab.compose(svd, 'ZYX'))):.2e}")
+    m = so3.random_rotations(n, rng) + args.sigma * rng.standard_normal((n, 3, 3))
+
+    print(f"fresh processes (python -c, timed after import eulerlab), {n} matrices, {k} runs each:")
+    with tempfile.TemporaryDirectory(prefix="bench-fit-") as tmp:
+        first = {
+            "closed form (default)": [first_call(n, args.sigma, "auto", Path(tmp)) for _ in range(k)],
+            "iterative, no jax cache": [first_call(n, args.sigma, "iterative", None) for _ in range(k)],
+        }
+        first_call(n, args.sigma, "iterative", Path(tmp))  # fills the persistent cache
+        first["iterative, warm persistent jax cache"] = [first_call(n, args.sigma, "iterative", Path(tmp))
+                                                         for _ in range(k)]
+        csv = Path(tmp) / "rows.csv"
+        write_csv(csv, args.csv_rows)
+        cli = [run_cli(csv, Path(tmp) / "out.json")[0] for _ in range(k)]
+    show("first fit(), closed form (default)", first["closed form (default)"], target="(target < 0.3 s)")
+    show("first fit(), iterative, no jax cache", first["iterative, no jax cache"])
+    show("first fit(), iterative, warm jax cache", first["iterative, warm persistent jax cache"],
+         target="(target < 1 s)")
+    show(f"eulerlab fit {args.csv_rows}-row CSV (wall, with start)", cli, target="(target < 2.5 s)")
+
+    fit(m, "ZYX", sigma=args.sigma, method="iterative")  # compile this size class before timing
+    runs: dict[str, list[float]] = {
+        "eulerlab fit, closed form": [steady(lambda: fit(m, "ZYX", sigma=args.sigma)) for _ in range(k)],
+        "eulerlab fit, iterative": [steady(lambda: fit(m, "ZYX", sigma=args.sigma, method="iterative"))
+                                    for _ in range(k)],
+        "SVD projection + decompose": [steady(lambda: eulerlab.decompose(so3.project(m), "ZYX"))
+                                       for _ in range(k)],
+        "scipy least_squares loop": [steady(lambda: scipy_loop(m, "ZYX")) for _ in range(k)],
+    }
+    print(f"steady state (same process, after a first call), {n} matrices, {k} runs each:")
+    for name, times in runs.items():
+        show(name, times, n)
+    med = {name: statistics.median(times) for name, times in runs.items()}
+    cf, it, svd, sp = (med[x] for x in runs)
+    print(f"  ratio scipy loop / closed form    {sp / cf:8.1f}x  (target >= 100x)")
+    print(f"  ratio scipy loop / iterative      {sp / it:8.1f}x")
+    print(f"  ratio closed form / SVD           {cf / svd:8.2f}x  (target <= 2x)")
+    print(f"  ratio iterative / closed form     {it / cf:8.1f}x")
+    res, ite = fit(m, "ZYX", sigma=args.sigma), fit(m, "ZYX", sigma=args.sigma, method="iterative")
+    ref, svd_angles = scipy_loop(m[:200], "ZYX"), eulerlab.decompose(so3.project(m), "ZYX")
+    print(f"  max |R_closed - R_iterative| = {np.max(np.abs(res.rotation - ite.rotation)):.2e}, "
+          f"|R_closed - R_svd| = {np.max(np.abs(res.rotation - eulerlab.compose(svd_angles, 'ZYX'))):.2e}, "
+          f"|R_scipy - R_svd| (200 rows) = "
+          f"{np.max(np.abs(eulerlab.compose(ref, 'ZYX') - so3.project(m[:200]))):.2e}")
 
 
 if __name__ == "__main__":

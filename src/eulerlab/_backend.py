@@ -13,6 +13,9 @@ import numpy as np
 
 Array = Any
 
+#: set to "1" to keep eulerlab from turning on jax's persistent compilation cache
+NO_JAX_CACHE_ENV = "EULERLAB_NO_JAX_CACHE"
+
 #: Rows per chunk on the numpy path: big enough to amortise numpy's per-call overhead and the
 #: GIL hand-offs between worker threads, small enough that a chunk's temporaries stay in cache
 #: (measured on the 2-core CI machine: 4096 .. 65536 rows, best at 32768 for both directions).
@@ -104,3 +107,36 @@ def chunked(fn: Callable[[slice], None], n_rows: int, threads: bool = True) -> N
     else:
         for _ in pool.map(fn, slices):
             pass
+
+
+@lru_cache(maxsize=1)
+def jax_compilation_cache() -> str | None:
+    """Point jax's persistent compilation cache at ``<eulerlab cache>/jax`` (once per process,
+    before eulerlab's first jit), so that a fresh process loads eulerlab's compiled solvers from
+    disk instead of compiling them again. Returns the folder in use, or None.
+
+    Leaves jax alone when the user has configured the cache themselves (``jax_compilation_cache_dir``
+    set, e.g. by ``JAX_COMPILATION_CACHE_DIR``, or ``jax_enable_compilation_cache`` off), or when
+    ``EULERLAB_NO_JAX_CACHE=1``. When it does set the folder it also lowers jax's minimum compile
+    time for an entry to 0 s (eulerlab's solvers compile in well under jax's default 1 s); both
+    settings are global to jax, so the user's own programs are then cached there too. jax's x64
+    mode is not touched (eulerlab scopes it per call). Programs compiled before the first call are
+    not cached (checked with jax 0.10: the cache is still taken up after earlier compilations).
+    """
+    if os.environ.get(NO_JAX_CACHE_ENV, "") == "1":
+        return None
+    import jax
+
+    settings: Any = jax.config  # its options are dynamic attributes (not in jax's type stubs)
+    if not settings.jax_enable_compilation_cache or settings.jax_compilation_cache_dir:
+        return None
+    from ._cache import cache_root
+
+    folder = cache_root() / "jax"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:  # a read-only home: compile every time, as without the cache
+        return None
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    return str(folder)

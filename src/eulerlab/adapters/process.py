@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from .._cache import cache_root
 from ..conventions import convention
 from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._base import BatchedAdapter
@@ -54,8 +55,9 @@ HELLO_KEYS = ("name", "version", "conventions", "ops", "degrees", "batch")
 
 
 def cache_dir() -> Path:
-    """Where native adapters are built: ``EULERLAB_CACHE`` or ``~/.cache/eulerlab``."""
-    return Path(os.environ.get("EULERLAB_CACHE", Path.home() / ".cache" / "eulerlab")) / "adapters"
+    """Where native adapters are built: ``adapters/`` in the cache folder (``EULERLAB_CACHE`` or
+    ``~/.cache/eulerlab``, see :func:`eulerlab._cache.cache_root`)."""
+    return cache_root() / "adapters"
 
 
 def format_number(x: float) -> str:

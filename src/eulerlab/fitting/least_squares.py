@@ -1,15 +1,18 @@
-"""Euler angles from noisy measured rotation matrices: least squares on SO(3) with optimistix.
+"""Euler angles from noisy measured rotation matrices: least squares on SO(3).
 
-Three-axis sequences: Gauss–Newton (Levenberg–Marquardt for the rows it does not converge) on the
-tangent parametrisation R = R0 exp(hat(w)), jit-compiled and vmapped over the batch with
-``throw=False`` (a result code per item), then the
-rotation is decomposed into the requested convention. The minimiser of sum |R - M|^2 over SO(3) is
-the proper SVD projection (the MLE under i.i.d. Gaussian entry noise), which the fit reproduces to
-1e-9 and better. Uncertainties follow from the Fisher information: (2 / sigma^2) I in the tangent
-space, mapped to the angles through the body-frame Jacobian B of compose (cov_a = sigma^2 / 2
-(B^T B)^-1, singular at the lock); near the lock the identifiable combination ``a1 + kappa a3``
-keeps a finite standard error. Sequences with fewer axes express only a 1- or 2-parameter family:
-they are fitted in angle space, and the residual says how far the data are from the family.
+Three-axis sequences (the default ``method="auto"``): the minimiser of sum |R - M|^2 over SO(3) is
+the proper SVD projection (the MLE under i.i.d. Gaussian entry noise), computed in closed form,
+batched in numpy (:mod:`._closed_form`: no jax, nothing to compile). ``method="iterative"`` (and
+``bounds``) solve the same problem numerically: Gauss–Newton (Levenberg–Marquardt for the rows it
+does not converge) on the tangent parametrisation R = R0 exp(hat(w)) with optimistix, jit-compiled
+and vmapped over the batch with ``throw=False`` (a result code per item), then the rotation is
+decomposed into the requested convention; it reproduces the projection to 1e-15. Both paths share
+the uncertainties: the Fisher information (2 / sigma^2) I in the tangent space, mapped to the angles
+through the body-frame Jacobian B of compose (cov_a = sigma^2 / 2 (B^T B)^-1, in closed form; at the
+exact lock only a1 and a3 get infinite variances); near the lock the identifiable combination
+``a1 + kappa a3`` keeps a finite standard error. Sequences with fewer axes express only a 1- or
+2-parameter family: they are fitted in angle space (iteratively), and the residual says how far the
+data are from the family.
 """
 
 from __future__ import annotations
@@ -21,12 +24,17 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, ambiguity, rotations, so3
+from .. import _args, _backend, ambiguity, rotations, so3
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
+from ._closed_form import angle_covariance, combination_stderr, proper_projection
 from ._measured import FAR_FROM_ROTATION, measured_matrices, row_status
 
-__all__ = ["FitResult", "concatenate", "fit"]
+__all__ = ["METHODS", "FitResult", "concatenate", "fit"]
+
+#: ``fit(method=...)``: "auto" (closed form where it is the same problem, else iterative),
+#: "closed-form" (three axes, no bounds; else ValueError), "iterative" (optimistix everywhere)
+METHODS = ("auto", "closed-form", "iterative")
 
 
 @dataclass
@@ -42,14 +50,16 @@ class FitResult:
         sigma: (B,) entry noise used: as given, or estimated from the residuals.
         residual: (B,) the root-sum-square misfit |M - R_hat|_F.
         rotation: (B, 3, 3) the fitted rotation R_hat.
-        converged: (B,) the solver reached its tolerance (``result == "successful"``).
+        converged: (B,) the solver reached its tolerance (``result == "successful"``; always, for
+            the rows the closed form fitted).
         status: (B,) "ok" or why the row was not fitted ("non-finite", "reflection", ...).
         lock_distance: (B,) radians from R_hat to the nearest locked rotation.
         locked: (B,) the data cannot tell R_hat from a locked rotation (distance < 3 sd).
         combination: (B,) the identifiable combination a1 + kappa * a3 (radians), three axes only.
         kappa: (B,) +1 (sum) or -1 (difference).
         combination_stderr: (B,) its standard error.
-        result: (B,) the optimistix result name per row ("successful", "max_steps_reached", ...).
+        result: (B,) the optimistix result name per row ("successful", "max_steps_reached", ...);
+            "successful" for the rows the closed form fitted, "" for rows not fitted.
     """
 
     seq: str
@@ -121,6 +131,7 @@ def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = N
     tangent vector w (``seq=None``), or of compose(a, seq) ~ M over the angles a starting at y0."""
     key = (method, max_steps, tol, seq)
     if key not in _SOLVERS:
+        _backend.jax_compilation_cache()
         import jax
         import jax.numpy as jnp
         import optimistix as optx
@@ -158,6 +169,7 @@ _BODY: dict[str, Any] = {}
 
 def _body_jacobian_fn(conv: Convention) -> Any:
     if conv.seq not in _BODY:
+        _backend.jax_compilation_cache()
         import jax
         import jax.numpy as jnp
 
@@ -178,21 +190,6 @@ def _combination(angles: np.ndarray, conv: Convention) -> tuple[np.ndarray, np.n
     return ambiguity.wrap(angles[:, 0] + kappa * angles[:, 2]), kappa
 
 
-def _combination_gradient(rot: np.ndarray, conv: Convention, kappa: np.ndarray, h: float = 1e-6) -> np.ndarray:
-    """(n, 3): d(a1 + kappa a3)/dw by central differences: the combination is smooth at and near
-    the lock even where a1 and a3 are not."""
-    grads = []
-    for j in range(3):
-        e = np.zeros(3)
-        e[j] = h
-        plus = rotations.decompose(rot @ so3.exp(e), conv, invalid="nan")
-        minus = rotations.decompose(rot @ so3.exp(-e), conv, invalid="nan")
-        cp = plus[:, 0] + kappa * plus[:, 2]
-        cm = minus[:, 0] + kappa * minus[:, 2]
-        grads.append(ambiguity.wrap(cp - cm) / (2 * h))
-    return np.stack(grads, axis=1)
-
-
 def concatenate(parts: list[FitResult]) -> FitResult:
     """One :class:`FitResult` of the rows of several batched ones (same convention), in order."""
     if not parts:
@@ -211,6 +208,7 @@ def fit(
     sigma: float | Any | None = None,
     weights: Any | None = None,
     bounds: Any | None = None,
+    method: str = "auto",
     max_steps: int = 64,
     tol: float = 1e-13,
 ) -> FitResult:
@@ -221,12 +219,17 @@ def fit(
         seq: the convention of the angles.
         sigma: entry noise (scalar or one per matrix); None: estimated per matrix from the residual
             (sum of squares / degrees of freedom, 6 for three axes).
-        weights: optional relative weights per matrix (sigma_i = sigma / sqrt(w_i)).
+        weights: optional relative weights per matrix (sigma_i = sigma / sqrt(w_i)); each matrix is
+            fitted on its own, so weights scale its uncertainties, not its solution.
         bounds: optional per-angle (lo, hi) radians (a gimbal's limits): each matrix is then fitted
             by :func:`eulerlab.fitting.search` (nlopt, one matrix at a time); standard errors are
             those of the unconstrained curvature at the bounded solution.
-        max_steps, tol: solver limits (steps, an integer >= 1, and the optimistix rtol = atol, a
-            finite number > 0).
+        method: one of :data:`METHODS`. "auto" (default): three-axis fits without ``bounds`` in
+            closed form (the SVD projection, numpy, nothing compiled), the rest iteratively;
+            "closed-form": insist on it (ValueError for fewer axes or with ``bounds``);
+            "iterative": the optimistix solver (jax, compiled once per size class).
+        max_steps, tol: solver limits of the iterative path (steps, an integer >= 1, and the
+            optimistix rtol = atol, a finite number > 0); checked always, used only there.
 
     Returns:
         :class:`FitResult`. Rows that are not finite, reflections, or far from any rotation are
@@ -236,9 +239,11 @@ def fit(
 
     Raises:
         ValueError: a wrong shape ((3, 3) or (n, 3, 3) only; reshape other batches to (-1, 3, 3)),
-            a non-real dtype, or a bad ``sigma``, ``weights``, ``max_steps``, ``tol`` or ``bounds``.
+            a non-real dtype, or a bad ``sigma``, ``weights``, ``method``, ``max_steps``, ``tol``
+            or ``bounds``, or ``method="closed-form"`` where it does not apply.
     """
     conv = convention(seq)
+    method = _args.choice("method", method, METHODS)
     m = measured_matrices("matrices", matrices, single=False)
     single = m.ndim == 2
     m = m.reshape(-1, 3, 3)
@@ -246,19 +251,28 @@ def fit(
         _args.positive_values(name, value, len(m))
     max_steps = _args.count("max_steps", max_steps)
     tol = _args.tolerance("tol", tol, zero=False)
+    closed = method != "iterative" and conv.n_axes == 3 and bounds is None
+    if method == "closed-form" and not closed:
+        why = f"{conv.seq!r} has {conv.n_axes} axes" if conv.n_axes < 3 else "bounds are given"
+        raise ValueError(f"method='closed-form' needs a three-axis sequence and no bounds, but {why}; "
+                         "use method='auto' or 'iterative'")
     status = row_status(m)
     good = status == "ok"
     mg = np.where(good[:, None, None], m, np.eye(3))
     if conv.n_axes < 3:
         return _fit_family(m, mg, good, status, conv, sigma, weights, max_steps, tol, single)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        start = rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION)
-    r0: np.ndarray = rotations.compose(np.nan_to_num(start), conv)
-    no_start = ~np.isfinite(start).all(axis=1)  # rows decompose refused
-    if no_start.any():
-        r0[no_start] = so3.project(mg[no_start])
-    if bounds is None:
+    if closed:
+        rot = proper_projection(mg)
+        angles = rotations.decompose(rot, conv)
+        codes = np.zeros(len(mg), dtype=int)
+    elif bounds is None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            start = rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION)
+        r0: np.ndarray = rotations.compose(np.nan_to_num(start), conv)
+        no_start = ~np.isfinite(start).all(axis=1)  # rows decompose refused
+        if no_start.any():
+            r0[no_start] = so3.project(mg[no_start])
         w, codes = _solve_tangent(r0, mg, max_steps, tol)
         rot = r0 @ so3.exp(w)
         angles = rotations.decompose(rot, conv)
@@ -272,17 +286,10 @@ def fit(
     residual = np.sqrt(rss)
     sig = _sigma(rss, 6, sigma, weights)
     cov_t = (sig**2 / 2)[:, None, None] * np.eye(3)
-    b = _body_jacobian(angles, conv)
-    btb = np.einsum("nik,nil->nkl", b, b)
-    det = np.linalg.det(btb)
-    ok_inv = det > 1e-24
-    inv = np.linalg.inv(np.where(ok_inv[:, None, None], btb, np.eye(3)))
-    cov = np.where(ok_inv[:, None, None], (sig**2 / 2)[:, None, None] * inv, np.inf)
-    stderr = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
+    cov, stderr = angle_covariance(angles, conv, sig)
     dist = ambiguity.lock_distance_matrix(rot, conv)
     comb, kappa = _combination(angles, conv)
-    g = _combination_gradient(rot, conv, kappa)
-    comb_se = np.sqrt(np.einsum("ni,nij,nj->n", g, cov_t, g))
+    comb_se = combination_stderr(angles, conv, sig)
     locked = dist < 3 * sig / math.sqrt(2)
     bad = ~good
     for arr in (angles, stderr, rot, comb, comb_se, dist):
@@ -335,10 +342,15 @@ def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndar
 
 def _result_names(codes: np.ndarray, good: np.ndarray) -> np.ndarray:
     """optimistix result names per row ("successful", "max_steps_reached", ...); "" where not fitted."""
-    import optimistix as optx
+    names = {0: "successful"}  # optimistix's code 0: the closed form needs no optimistix (nor jax) import
+    if (codes[good] != 0).any():
+        import optimistix as optx
 
-    names = {int(item._value): name for name, item in optx.RESULTS._name_to_item.items()}
-    return np.array([names.get(int(c), str(int(c))) if g else "" for c, g in zip(codes, good)], dtype=object)
+        names = {int(item._value): name for name, item in optx.RESULTS._name_to_item.items()}
+    out = np.full(len(codes), "", dtype=object)
+    for code in np.unique(codes[good]):
+        out[good & (codes == code)] = names.get(int(code), str(int(code)))
+    return out
 
 
 def _squeeze(res: FitResult) -> FitResult:

@@ -1,0 +1,15 @@
+"""eulerlab's cache folder (built native adapters, jax's compiled programs): one place that reads
+``EULERLAB_CACHE``, so every user of the folder agrees on it."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+__all__ = ["cache_root"]
+
+
+def cache_root() -> Path:
+    """``$EULERLAB_CACHE`` if set and not empty, else ``~/.cache/eulerlab`` (not created here)."""
+    env = os.environ.get("EULERLAB_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "eulerlab"

@@ -1,0 +1,84 @@
+"""The three-axis least-squares fit in closed form (numpy, batched, no jax), and the covariance
+mapping that both of :func:`~eulerlab.fitting.fit`'s paths share.
+
+Solution: for i.i.d. entry noise the minimiser of |M - R|_F^2 over SO(3) is the proper SVD
+projection R_hat = U diag(1, 1, det(U V^T)) V^T of M = U S V^T (:func:`eulerlab.so3.project`).
+
+Curvature: on R = R_hat exp(hat(w)) the cost is const - 2 tr(A exp(hat(w))) with A = R_hat^T M =
+V S' V^T symmetric (S' = S with the last singular value's sign flipped when det(U V^T) < 0), so
+
+* the exact Hessian of the cost is 2 (tr(A) I - A): eigenvalues 2 (s_j + s_k) along the body-frame
+  directions V e_l (l the third index), the *observed* information (s_j + s_k) / sigma^2;
+* the Gauss–Newton matrix J^T J of the residual M - R_hat exp(hat(w)) is exactly 2 I, the
+  *expected* (Fisher) information 2 / sigma^2 I, whose inverse is the Cramér–Rao bound.
+
+The two differ by O(sigma) relative (s_j = 1 + O(sigma)). ``FitResult.cov_tangent`` is documented
+as, and stays, the Fisher one, sigma^2 / 2 I, in both paths.
+
+Angles: the body-frame Jacobian B of compose has unit columns b1, b2, b3 with b2 orthogonal to b1
+and b3 for every Euler sequence, and b1 . b3 = c = cos(a2) (proper Euler) or parity * sin(a2)
+(Tait–Bryan), so B^T B = [[1, 0, c], [0, 1, 0], [c, 0, 1]] and cov_a = sigma^2 / 2 (B^T B)^-1 has
+var(a2) = sigma^2 / 2 everywhere, also at the lock, where only a1 and a3 (not their combination)
+become unidentifiable. The identifiable combination a1 + kappa a3 (kappa = sign(c)) has variance
+sigma^2 / (1 + |c|).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import so3
+from ..conventions import Convention
+
+__all__ = ["LOCK_DET", "angle_covariance", "combination_stderr", "lock_cosine", "proper_projection"]
+
+#: det(B^T B) = 1 - c^2 at or below this counts as the exact lock (|a2 - lock| <~ 1e-12 rad):
+#: there the outer angles' variances are inf (signed in their covariance), the rest stays finite
+LOCK_DET = 1e-24
+
+
+def proper_projection(m: np.ndarray) -> np.ndarray:
+    """(n, 3, 3): the least-squares rotation of each (n, 3, 3) measured matrix (the proper SVD
+    projection, scale-invariant, NaN for rows that are not finite)."""
+    out: np.ndarray = so3.project(m)
+    return out
+
+
+def lock_cosine(middle: np.ndarray, conv: Convention) -> tuple[np.ndarray, np.ndarray]:
+    """(c, 1 - c^2) for middle angles (radians, any shape): c = b1 . b3, the cosine between the
+    first and third rotation axes seen in one frame (+-1 at the lock). 1 - c^2 is computed as
+    sin^2 or cos^2 directly, so it keeps full relative accuracy next to the lock."""
+    if conv.is_tait_bryan:
+        return conv.parity * np.sin(middle), np.cos(middle) ** 2
+    return np.cos(middle), np.sin(middle) ** 2
+
+
+def angle_covariance(angles: np.ndarray, conv: Convention, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(cov (n, 3, 3), stderr (n, 3)) of three-axis angles (n, 3) radians given the tangent covariance
+    sigma^2 / 2 I (sigma (n,)): sigma^2 / 2 (B^T B)^-1 in closed form. At the exact lock (1 - c^2 <=
+    ``LOCK_DET``) the a1/a3 block is +-inf (the direction that moves a1 and a3 against each other
+    is free) while var(a2) = sigma^2 / 2 and the cross terms with a2 (0) stay finite."""
+    c, q = lock_cosine(angles[:, 1], conv)
+    q = np.where(q > LOCK_DET, q, 0.0)
+    half = sigma**2 / 2
+    n = len(angles)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        outer = np.where(q > 0, half / np.where(q > 0, q, 1.0), np.inf)
+        cross = np.where(q > 0, -c * outer, -np.sign(c) * np.inf)
+    cov = np.zeros((n, 3, 3))
+    cov[:, 0, 0] = cov[:, 2, 2] = outer
+    cov[:, 0, 2] = cov[:, 2, 0] = cross
+    cov[:, 1, 1] = half
+    bad = ~np.isfinite(c) | ~np.isfinite(half)
+    cov[bad] = np.nan
+    stderr = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
+    return cov, stderr
+
+
+def combination_stderr(angles: np.ndarray, conv: Convention, sigma: np.ndarray) -> np.ndarray:
+    """(n,) standard error of a1 + kappa a3 (kappa = sign(c), as
+    :func:`eulerlab.ambiguity.identifiable_sign`): sigma / sqrt(1 + |c|), from sigma / sqrt(2) at
+    the lock to sigma at |c| = 0. Its gradient in w is (b1 + kappa b3) / (1 + |c|)."""
+    c, _ = lock_cosine(angles[:, 1], conv)
+    out: np.ndarray = sigma / np.sqrt(1 + np.abs(c))
+    return out
