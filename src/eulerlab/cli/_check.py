@@ -42,6 +42,9 @@ def add_commands(command: Command) -> None:
     p.add_argument("--json", metavar="PATH", help="write all reports as JSON")
     p.add_argument("--markdown", metavar="PATH", help="write the matrix and the counterexamples as Markdown")
     p.add_argument("--only", nargs="*", metavar="NAME", help="only these adapters")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="run the (adapter, convention) cells in N processes at once (default: the number of CPU "
+                        "cores; 1: one after another in this process)")
     p.set_defaults(func=matrix)
     p = command("adapters", "list (`list`) or build (`build`) adapters, or write a template (`template LANG`)")
     p.add_argument("action", choices=["list", "build", "template"], nargs="?", default="list")
@@ -132,33 +135,30 @@ def _fail_on(text: str) -> frozenset[str]:
 
 
 def matrix(args: argparse.Namespace, console: Console) -> int:
-    """``eulerlab matrix``: every available adapter. Output paths are checked first."""
+    """``eulerlab matrix``: every available adapter, one job per (adapter, convention) cell in
+    ``--workers`` processes. Output paths are checked first. Exit 1 when a cell could not be run
+    (its process died twice; the others are reported), else 0."""
     from .. import adapters as registry
     from ..properties.matrix import run_matrix
 
     check_outputs(_outputs(args))
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers must be a positive number of processes, got {args.workers}")
     names = args.only or [n for n in registry.names() if n != "eulerlab"]
     with progress_bar(console) as bar:
-        task = bar.add_task("matrix", total=len(names))
-        current: list[str] = []
+        task = bar.add_task("matrix: loading the adapters", total=None)
 
-        def progress(text: str) -> None:  # the runner reports "<library> <seq>: <property>"
-            lib = text.split(" ")[0]
-            if current and lib != current[-1]:
-                bar.update(task, advance=1)
-            if not current or lib != current[-1]:
-                current.append(lib)
-            bar.update(task, description=text)
+        def progress(text: str, done: int, total: int) -> None:  # "<library> <seq>[ <property>]", cells done
+            bar.update(task, completed=done, total=total, description=text)
 
-        m = run_matrix(names, progress=progress)
-        bar.update(task, completed=len(names))
+        m = run_matrix(names, progress=progress, workers=args.workers)
     text = m.to_markdown()
     console.print(text.split("## Failures")[0], markup=False, highlight=False)
     if args.markdown:
         wrote(console, m.write_markdown(args.markdown))
     if args.json:
         wrote(console, m.write_json(args.json))
-    return 0
+    return 1 if m.failed_cells else 0
 
 
 def adapters(args: argparse.Namespace, console: Console) -> int:

@@ -5,26 +5,42 @@ each adapter offers, with the worst error and a link to each minimal counterexam
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import multiprocessing
+import os
+from collections import deque
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from .._output import atomic_write, strict_json, write_json
+from ._rows import describe
 from .catalogue import FAMILIES
 from .report import root_cause_lines
 from .results import CheckReport, PropertyResult
-from .runner import CheckOptions, check
+from .runner import CheckOptions, check, default_seqs
+from .target import TargetError, load_target
 
-__all__ = ["Matrix", "run_matrix"]
+__all__ = ["Matrix", "MatrixProgress", "run_matrix"]
 
 
 @dataclass
 class Matrix:
-    """Reports per adapter, and the adapters that could not run (with the reason)."""
+    """Reports per adapter, the adapters that could not run (with the reason), and the cells
+    (adapter -> convention -> reason) whose job never came back (its process died twice): those
+    conventions are missing from the adapter's report."""
 
     reports: dict[str, CheckReport] = field(default_factory=dict)
     unavailable: dict[str, str] = field(default_factory=dict)
+    failed_cells: dict[str, dict[str, str]] = field(default_factory=dict)
+
+    def throughput(self, library: str) -> tuple[int, float]:
+        """(samples, seconds) of ``library``: the inputs its rows tried (re-runs under an identified
+        convention included) and the seconds its cells took, summed over its conventions."""
+        rep = self.reports[library]
+        return sum(r.samples for r in (*rep.results, *rep.as_identified)), rep.seconds
 
     def cell(self, library: str, family: str) -> tuple[str, float | None, list[PropertyResult]]:
         """(status, worst error, failing results) of one library x family cell."""
@@ -54,6 +70,7 @@ class Matrix:
         return strict_json({
             "libraries": {name: rep.to_json() for name, rep in self.reports.items()},
             "unavailable": self.unavailable,
+            "failed_cells": self.failed_cells,
         })
 
     def write_json(self, path: str | Path) -> Path:
@@ -94,6 +111,10 @@ class Matrix:
             out.append(f"| {lib} | {len(rep.seqs)} | " + " | ".join(cells) + f" | {self.root_cause_cell(lib)} |")
         if self.unavailable:
             out += ["", "Not run here: " + "; ".join(f"{k} ({v})" for k, v in self.unavailable.items())]
+        if self.failed_cells:
+            out += ["", "Did not complete (missing from the row above): " + "; ".join(
+                f"{lib} {seq} ({why})" for lib, cells in self.failed_cells.items() for seq, why in cells.items())]
+        out += self._throughput_table()
         out += ["", "## Failures", ""]
         for lib in self.reports:
             for fam in FAMILIES:
@@ -116,28 +137,265 @@ class Matrix:
                 out.append("")
         return "\n".join(out) + "\n"
 
-
-def _prefixed(progress: Callable[[str], None], name: str) -> Callable[[str], None]:
-    return lambda text: progress(f"{name} {text}")
+    def _throughput_table(self) -> list[str]:
+        """Samples per second per library (they vary from run to run: timings)."""
+        if not self.reports:
+            return []
+        out = ["", "Throughput (inputs tried per second of checking, summed over the conventions):", "",
+               "| library | samples | seconds | samples/s |", "|---|---|---|---|"]
+        for lib in self.reports:
+            samples, seconds = self.throughput(lib)
+            rate = f"{samples / seconds:,.0f}" if seconds > 0 else "-"
+            out.append(f"| {lib} | {samples:,} | {seconds:.1f} | {rate} |")
+        return out
 
 
 def _anchor(lib: str, fam: str) -> str:
     return f"{lib}-{fam}".replace(" ", "-").lower()
 
 
-def run_matrix(names: list[str], options: CheckOptions | None = None,
-               progress: Callable[[str], None] | None = None) -> Matrix:
-    """Check every adapter in ``names`` that can run here; the others are listed with the reason.
-    ``progress`` gets ``"<adapter> <seq> <property>"`` as each property starts."""
-    from ..adapters import MissingLibrary, load
-    from .target import TargetError
+# --- running the cells ------------------------------------------------------------------------------------------
 
-    m = Matrix()
-    for name in names:
+#: ``progress(text, cells_done, cells_total)``: text ``"<adapter> <seq>"`` as a cell finishes (run serially,
+#: also ``"<adapter> <seq> <property>"`` as each property starts)
+MatrixProgress = Callable[[str, int, int], None]
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Plan:
+    """What a matrix needs to know of an adapter before running it: its conventions, and whether it
+    is batched (scalar ones spend their whole time budget per convention: they are scheduled first)."""
+
+    name: str
+    seqs: tuple[str, ...]
+    batched: bool
+
+
+@dataclass(frozen=True, kw_only=True)
+class _CellFailure:
+    """A job that did not come back with a report: its worker process died twice, or it raised."""
+
+    reason: str
+
+
+def _plan(name: str) -> _Plan | str:
+    """The adapter's conventions as :func:`~.runner.check` would run them, or why it cannot run here
+    (a string). Loads it in this process (the worker a check starts does the same)."""
+    from ..adapters import MissingLibrary, load
+
+    try:
+        load(name)
+    except (MissingLibrary, TargetError) as exc:
+        return str(exc)
+    target = load_target(name, isolate=False)
+    return _Plan(name=name, seqs=tuple(default_seqs(target)), batched=target.batched)
+
+
+def _run_cell(name: str, seq: str, options: CheckOptions) -> CheckReport:
+    """One (adapter, convention) cell: the adapter loaded for ``seq`` alone and checked on it.
+    Runs in a pool process; the report is plain data (it pickles)."""
+    target = load_target(name, seq=seq) if options.timeout is None else \
+        load_target(name, seq=seq, timeout=options.timeout)
+    try:
+        return check(target, [seq], options)
+    finally:
+        if target.worker is not None:
+            target.worker.close()
+
+
+@dataclass(kw_only=True)
+class _Job:
+    """``fn(*args)`` to run in a pool process; ``key`` names it (``(adapter, seq)``); ``deaths``:
+    how many times a process it ran in died."""
+
+    key: tuple[str, str]
+    fn: Callable[..., Any]
+    args: tuple[Any, ...]
+    deaths: int = 0
+
+
+class _Pool:
+    """Runs jobs in at most ``workers`` spawned processes at once. A process that dies breaks the
+    shared pool: each job that was in it is re-run alone in a fresh process of its own, so a second
+    death is surely its own, and it is reported as failed (a :class:`_CellFailure`); the rest go on."""
+
+    def __init__(self, workers: int):
+        self.workers = workers
+        self.context = multiprocessing.get_context("spawn")  # never fork a parent that may hold jax or threads
+        self._shared: ProcessPoolExecutor | None = None
+
+    def _executor(self) -> ProcessPoolExecutor:
+        if self._shared is None:
+            self._shared = ProcessPoolExecutor(self.workers, mp_context=self.context)
+        return self._shared
+
+    def close(self) -> None:
+        """Stop the pool's processes (jobs still queued are cancelled)."""
+        if self._shared is not None:
+            self._shared.shutdown(wait=True, cancel_futures=True)
+            self._shared = None
+
+    def run(self, jobs: list[_Job], done: Callable[[_Job, Any], None]) -> None:
+        """Run ``jobs`` in their order (longest first is the caller's choice); ``done(job, result)``
+        gets each one's return value, or a :class:`_CellFailure`, as it finishes."""
+        queue, alone = deque(jobs), deque[_Job]()
+        # future -> (job, the executor it runs in, whether that executor is the job's own)
+        running: dict[Future[Any], tuple[_Job, ProcessPoolExecutor, bool]] = {}
         try:
-            load(name)
-        except (MissingLibrary, TargetError) as exc:
-            m.unavailable[name] = str(exc)
+            while queue or alone or running:
+                while len(running) < self.workers and (queue or alone):
+                    if alone:
+                        job = alone.popleft()
+                        single = ProcessPoolExecutor(1, mp_context=self.context)
+                        running[single.submit(job.fn, *job.args)] = (job, single, True)
+                    else:
+                        job = queue.popleft()
+                        shared = self._executor()
+                        running[shared.submit(job.fn, *job.args)] = (job, shared, False)
+                finished, _ = wait(running, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    job, executor, own = running.pop(future)
+                    if own:
+                        executor.shutdown(wait=False)
+                    exc = future.exception()
+                    if exc is None:
+                        done(job, future.result())
+                        continue
+                    if not isinstance(exc, BrokenProcessPool):
+                        done(job, _CellFailure(reason=f"the job raised {describe(exc)}"))
+                        continue
+                    job.deaths += 1
+                    if executor is self._shared:  # broken: the other jobs in it fail too (suspects as well)
+                        executor.shutdown(wait=False, cancel_futures=True)
+                        self._shared = None
+                    if job.deaths >= 2:
+                        done(job, _CellFailure(reason=f"its process died twice ({exc})"))
+                    else:
+                        alone.append(job)
+        except BaseException:  # e.g. KeyboardInterrupt: stop every process still at work
+            for future, (_, left, own) in running.items():
+                future.cancel()
+                if own:
+                    left.shutdown(wait=False, cancel_futures=True)
+            self.close()
+            raise
+
+
+def _merge(name: str, seqs: Sequence[str], cells: dict[str, CheckReport]) -> CheckReport:
+    """One adapter's report from its cells, in ``seqs`` order: what :func:`~.runner.check` over all
+    of them returns (``seconds``: the cells' total)."""
+    report = CheckReport(target=name, seqs=list(seqs))
+    for seq in seqs:
+        if seq not in cells:
             continue
-        m.reports[name] = check(name, options=options, progress=None if progress is None else _prefixed(progress, name))
+        cell = cells[seq]
+        report.results += cell.results
+        report.root_causes += cell.root_causes
+        report.as_identified += cell.as_identified
+        report.seconds += cell.seconds
+    report.notes = sorted({n for c in cells.values() for n in c.notes})
+    return report
+
+
+def _longest_first(plans: list[_Plan]) -> list[tuple[str, str]]:
+    """The cells, scalar adapters' first (each spends its time budget; those with many conventions
+    first), then the batched ones; ties in the adapters' and conventions' order."""
+    order = sorted(range(len(plans)), key=lambda i: (plans[i].batched, -len(plans[i].seqs), i))
+    return [(plans[i].name, seq) for i in order for seq in plans[i].seqs]
+
+
+def run_matrix(names: list[str], options: CheckOptions | None = None, progress: MatrixProgress | None = None,
+               workers: int | None = None) -> Matrix:
+    """Check every adapter in ``names`` that can run here, over all its conventions; the others are
+    listed with the reason.
+
+    Each (adapter, convention) cell runs as a job of its own in one of ``workers`` processes (default
+    ``os.cpu_count()``), the longest first; ``workers=1`` runs them one after another in this process,
+    each adapter in one worker. The results are the same either way (and in the same order), apart
+    from timings and, for scalar adapters, the number of samples their time budget buys. A cell whose
+    process dies twice is reported in :attr:`Matrix.failed_cells`; the others still are.
+
+    Raises:
+        ValueError: ``workers`` is not a positive integer, or a name is not an adapter's.
+    """
+    opts = options or CheckOptions()
+    n_workers = (os.cpu_count() or 1) if workers is None else workers
+    if isinstance(n_workers, bool) or not isinstance(n_workers, int) or n_workers < 1:
+        raise ValueError(f"workers must be a positive integer (processes), got {workers!r}")
+    from ..adapters import names as adapter_names
+
+    unknown = [n for n in names if n not in adapter_names()]
+    if unknown:
+        raise ValueError(f"unknown adapter {unknown[0]!r}; expected one of {', '.join(adapter_names())}")
+    if n_workers == 1:
+        return _serial(names, opts, progress)
+    m = Matrix()
+    pool = _Pool(n_workers)
+    plans: list[_Plan] = []
+    try:
+        found: dict[str, _Plan | str | _CellFailure] = {}
+        pool.run([_Job(key=(n, ""), fn=_plan, args=(n,)) for n in names],
+                 lambda job, result: found.__setitem__(job.key[0], result))
+        for name in names:
+            plan = found[name]
+            if isinstance(plan, _Plan):
+                plans.append(plan)
+            else:
+                m.unavailable[name] = plan if isinstance(plan, str) else plan.reason
+        total = sum(len(p.seqs) for p in plans)
+        cells: dict[str, dict[str, CheckReport]] = {p.name: {} for p in plans}
+        count = [0]
+
+        def finished(job: _Job, result: CheckReport | _CellFailure) -> None:
+            name, seq = job.key
+            if isinstance(result, _CellFailure):
+                m.failed_cells.setdefault(name, {})[seq] = result.reason
+            else:
+                cells[name][seq] = result
+            count[0] += 1
+            if progress is not None:
+                progress(f"{name} {seq}", count[0], total)
+
+        pool.run([_Job(key=cell, fn=_run_cell, args=(*cell, opts)) for cell in _longest_first(plans)], finished)
+    finally:
+        pool.close()
+    for p in plans:
+        m.reports[p.name] = _merge(p.name, p.seqs, cells[p.name])
+    m.failed_cells = {p.name: {s: m.failed_cells[p.name][s] for s in p.seqs if s in m.failed_cells[p.name]}
+                      for p in plans if p.name in m.failed_cells}
     return m
+
+
+def _serial(names: list[str], opts: CheckOptions, progress: MatrixProgress | None) -> Matrix:
+    """The matrix one cell after another, in this process: each adapter loaded once, in one worker."""
+    m = Matrix()
+    plans: list[_Plan] = []
+    for name in names:
+        plan = _plan(name)
+        if isinstance(plan, str):
+            m.unavailable[name] = plan
+        else:
+            plans.append(plan)
+    total, count = sum(len(p.seqs) for p in plans), 0
+    for p in plans:
+        base = load_target(p.name) if opts.timeout is None else load_target(p.name, timeout=opts.timeout)
+        cells: dict[str, CheckReport] = {}
+        try:
+            for seq in p.seqs:
+                target = base if seq == base.seq else base.for_seq(seq)
+                cells[seq] = check(target, [seq], opts, progress=_per_property(progress, p.name, count, total))
+                count += 1
+                if progress is not None:
+                    progress(f"{p.name} {seq}", count, total)
+        finally:
+            if base.worker is not None:
+                base.worker.close()
+        m.reports[p.name] = _merge(p.name, p.seqs, cells)
+    return m
+
+
+def _per_property(progress: MatrixProgress | None, name: str, done: int, total: int) -> Callable[[str], None] | None:
+    """The runner's per-property messages (``"<seq> <property>"``) as matrix progress."""
+    if progress is None:
+        return None
+    return lambda text: progress(f"{name} {text}", done, total)

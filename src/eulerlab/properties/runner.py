@@ -210,6 +210,7 @@ def _check_convention(target: Target, opts: CheckOptions,
         for kind in ("matrix", "angles")
     }
     rows: list[tuple[Property, PropertyResult]] = []
+    measured: dict[tuple[Callable[[Probe, str], np.ndarray], str, str], np.ndarray] = {}
     for prop in PROPERTIES:
         if progress:
             progress(f"{conv.seq} {prop.name}")
@@ -223,9 +224,12 @@ def _check_convention(target: Target, opts: CheckOptions,
                 rows.append((prop, PropertyResult(label, prop.family, conv.seq, "skip", detail=skip)))
                 continue
             t1 = time.perf_counter()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                errors = prop.measure(probes[prop.kind], name)
+            key = (prop.measure, prop.kind, name)
+            if key not in measured:  # properties sharing a measure share its errors (read-only)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    measured[key] = prop.measure(probes[prop.kind], name)
+            errors = measured[key]
             rows.append((prop, _evaluate(target, prop, case, params[(prop.kind, name)], probes[prop.kind], name,
                                          errors, opts, time.perf_counter() - t1)))
     reading = _name_conventions(target, rows, rng)
