@@ -9,6 +9,7 @@ import json
 import os
 import select
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -122,13 +123,14 @@ def render(path: Path, *, width: int = 1280, checks: dict[str, str] | None = Non
     cmd_r, cmd_w = (_high_fd(fd) for fd in os.pipe())
     res_r, res_w = (_high_fd(fd) for fd in os.pipe())
 
-    with tempfile.TemporaryDirectory() as profile:
+    # its helper processes may still write to the profile for a moment after the main one is killed
+    with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as profile:
         # Chromium reads commands on fd 3 and writes replies on fd 4; bash moves the pipe there
         # (no preexec_fn: forking by hand would run JAX's at-fork warning in this process)
         script = f'exec "$0" "$@" 3<&{cmd_r} 4>&{res_w}'
         proc = subprocess.Popen(["bash", "-c", script, binary, *FLAGS, f"--user-data-dir={profile}", "about:blank"],
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                pass_fds=(cmd_r, res_w))
+                                pass_fds=(cmd_r, res_w), start_new_session=True)
         os.close(cmd_r)
         os.close(res_w)
         pipe = _Pipe(proc, cmd_w, res_r, timeout)
@@ -155,5 +157,8 @@ def render(path: Path, *, width: int = 1280, checks: dict[str, str] | None = Non
         finally:
             os.close(cmd_w)
             os.close(res_r)
-            proc.kill()
+            try:
+                os.killpg(proc.pid, signal.SIGKILL)  # chromium and its renderer, GPU and zygote processes
+            except OSError:
+                proc.kill()
             proc.wait(timeout=30)

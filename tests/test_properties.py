@@ -177,12 +177,15 @@ def test_severity_says_what_kind_of_wrong(name: str) -> None:
     assert all(p["severity"] in SEVERITIES for p in report.to_json()["properties"] if p["status"] == "fail")
 
 
-def test_verdict_counts_failures_per_kind(capsys: pytest.CaptureFixture[str]) -> None:
+def test_verdict_counts_failures_per_kind(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     bug = str(CORPUS / "bug_acos_sign.py")
-    assert main(["check", bug, "--budget", "1"]) == 1
+    report_path = tmp_path / "report.json"
+    assert main(["check", bug, "--budget", "1", "--json", str(report_path)]) == 1
     out = " ".join(capsys.readouterr().out.split())
-    report = check(bug, options=CheckOptions(budget=1.0))
-    counts = report.severity_counts()
+    # the same run's report (a scalar target's sample count follows the machine's load); no root cause here,
+    # so each failure counts as its own severity
+    rows = json.loads(report_path.read_text())["properties"]
+    counts = {k: sum(1 for r in rows if r["status"] == "fail" and r["severity"] == k) for k in SEVERITIES}
     assert counts["wrong"] and counts["fragile"], f"acos-sign fails wrong and fragile: {counts}"
     expected = "FAIL: " + ", ".join(f"{n} {k}" for k, n in counts.items() if n)
     assert expected in out, f"expected the verdict {expected!r} in the output:\n{out[-600:]}"

@@ -23,7 +23,7 @@ from .results import CheckReport, PropertyResult
 from .runner import CheckOptions, check, default_seqs
 from .target import TargetError, load_target
 
-__all__ = ["Matrix", "MatrixProgress", "run_matrix"]
+__all__ = ["Matrix", "run_matrix"]
 
 
 @dataclass
