@@ -6,7 +6,8 @@ temporary folder; the CLI runs as a subprocess (wall time including the interpre
 JIT compile; peak RSS of that process alone, via ``getrusage(RUSAGE_CHILDREN)`` in a wrapper
 process), then the file is read in this process with ``np.loadtxt``, with ``np.fromstring`` on the
 whole text, with ``np.genfromtxt`` (1e5 rows only: it is slow), and with eulerlab's own reader
-(:func:`eulerlab.fitting.io.read_matrices`). Targets (issue 11): 1e6 rows in under 60 s and 1 GB.
+(:func:`eulerlab.fitting.io.read_matrices`); the CLI's own ``--profile`` line says where its time
+went (start and import, read, fit, write, table). Targets (issue 11): 1e6 rows in under 60 s and 1 GB.
 
 Usage: ``python benchmarks/bench_cli.py [--rows 100000,1000000] [--keep DIR]``
 """
@@ -55,7 +56,7 @@ def run_cli(path: Path, out: Path) -> tuple[float, float, int, float, str]:
     """(wall seconds, peak RSS MiB, exit status, CPU seconds, output tail) of ``eulerlab fit`` as a
     subprocess (CPU well below wall x cores means the machine was busy with other work)."""
     exe = Path(sys.executable).parent / "eulerlab"
-    cmd = [str(exe), "fit", str(path), "--seq", "ZYX", "--json", str(out)]
+    cmd = [str(exe), "fit", str(path), "--seq", "ZYX", "--json", str(out), "--profile"]
     proc = subprocess.run([sys.executable, "-c", _WRAPPER, *cmd], capture_output=True, text=True)
     wall, peak, rc, cpu = proc.stdout.split()
     return float(wall), int(peak) / 1024, int(rc), float(cpu), proc.stderr
@@ -94,6 +95,8 @@ def main() -> None:
             if len(written["rows"]) != n:
                 raise SystemExit(f"--json holds {len(written['rows'])} rows, expected {n}")
             del written
+            profile = next((ln for ln in tail.splitlines() if ln.startswith("profile: ")), "profile: (none)")
+            print(f"{n:>9} rows: eulerlab fit --profile: {profile.removeprefix('profile: ')}", flush=True)
             t_loadtxt = timed(np.loadtxt, path, delimiter=",", skiprows=1)
             t_fromstring = timed(fromstring, path)
             t_genfromtxt = timed(np.genfromtxt, path, delimiter=",", skip_header=1) if n <= 100_000 else float("nan")

@@ -179,3 +179,15 @@ def test_markup_like_file_name_is_shown_as_is(tmp_path: Path) -> None:
     assert code == 0, out
     flat = "".join(out.split())  # a long temporary path may wrap inside the table's title
     assert flat.count("x[bold]y.csv") >= 2, f"the title and the summary should name the file as is:\n{out}"
+
+
+def test_profile_says_where_the_time_went(noisy: Path, tmp_path: Path) -> None:
+    code, out = _run(["fit", str(noisy), "--seq", "ZYX", "--table", "none", "--json", str(tmp_path / "p.json"),
+                      "--profile"])
+    assert code == 0, out
+    [line] = [ln for ln in out.splitlines() if ln.startswith("profile: ")]
+    phases = dict(re.findall(r"([a-z][a-z ]*?) (\d+\.\d+) s", line.split("(total")[0].removeprefix("profile: ")))
+    for phase in ("read", "fit", "write", "table", "other"):
+        assert phase in phases, f"expected a {phase!r} phase in {line!r}"
+    total = float(re.search(r"\(total (\d+\.\d+) s\)", line).group(1))  # type: ignore[union-attr]
+    assert sum(map(float, phases.values())) <= total + 0.02, f"the phases add up to more than the total: {line!r}"

@@ -25,6 +25,7 @@ from rich.text import Text
 from .._output import atomic_path, check_outputs, say, strict_json, write_json, wrote
 from .._progress import progress_bar
 from ..conventions import convention
+from ._profile import Profile
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -53,6 +54,8 @@ def add_commands(command: Command) -> None:
     p.add_argument("--degrees", action="store_true", help="print degrees")
     p.add_argument("--json", metavar="PATH", help="write every row as JSON (strict: null, never NaN)")
     p.add_argument("--table", type=_table_option, default="auto", metavar="{auto,all,none,N}", help=_TABLE_HELP)
+    p.add_argument("--profile", action="store_true",
+                   help="print where the time went: start and import, read, fit, write, table (seconds)")
     p.set_defaults(func=fit)
     p = command("posterior", "sample the posterior of the angles of one measured matrix (emcee)")
     p.add_argument("file", help="matrices (.npy, .csv, .json); --row picks one")
@@ -237,6 +240,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
     check_outputs({"--json": args.json}, inputs={"FILE": args.file})
+    profile = Profile()
     reader = MatrixReader(args.file, chunk=CHUNK)
     unit = "deg" if args.degrees else "rad"
     scale = 180 / math.pi if args.degrees else 1.0
@@ -255,16 +259,23 @@ def fit(args: argparse.Namespace, console: Console) -> int:
             out.write(json.dumps(head, allow_nan=False)[:-1] + ', "rows": [\n')
         with progress_bar(console) as bar:
             task = bar.add_task(f"fitting {Path(args.file).name}", total=None)
-            for ch in reader:
+            chunks = iter(reader)
+            while True:
+                with profile.phase("read"):
+                    ch = next(chunks, None)
+                if ch is None:
+                    break
                 n = len(ch.matrices)
                 m = ch.matrices
-                if ch.start and n < CHUNK:  # the last chunk of a long file: pad it, so nothing recompiles
-                    m = m[np.arange(CHUNK) % n]
-                res = _head(run_fit(m, seq, sigma=args.sigma), n)
-                rows.add(res, ch.start, ch.timestamps)
+                if ch.start and n < CHUNK and k < 3:  # the last chunk of a long file: padded, so nothing
+                    m = m[np.arange(CHUNK) % n]  # recompiles (three axes are fitted in closed form)
+                with profile.phase("fit"):
+                    res = _head(run_fit(m, seq, sigma=args.sigma), n)
+                    rows.add(res, ch.start, ch.timestamps)
                 if out is not None:
-                    out.write((",\n" if ch.start else "") + ",\n".join(_json_rows(res, ch.start, ch.lines,
-                                                                                   ch.timestamps, scale)))
+                    with profile.phase("write"):
+                        out.write((",\n" if ch.start else "") + ",\n".join(_json_rows(res, ch.start, ch.lines,
+                                                                                       ch.timestamps, scale)))
                 if plain is not None:
                     plain.print([rows.cells(res, j, ch.start + j, ch.timestamps) for j in range(n)],
                                 _columns(k, ch.timestamps is not None))
@@ -276,12 +287,15 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                        "reasons": {r: c for r, (c, _) in rows.reasons.items()}, "near_lock": rows.locked,
                        "not_converged": rows.unconverged}
             out.write('\n], "summary": ' + json.dumps(summary, allow_nan=False) + "}\n")
-    if mode != "all" and mode != "none" and mode != 0:
-        _print_table(console, args, rows, seq, unit, k)
-    for line in rows.summary(reader):
-        say(console, line)
+    with profile.phase("table"):
+        if mode != "all" and mode != "none" and mode != 0:
+            _print_table(console, args, rows, seq, unit, k)
+        for line in rows.summary(reader):
+            say(console, line)
     if args.json:
         wrote(console, args.json)
+    if args.profile:
+        say(console, profile.line())
     return 0
 
 

@@ -1,0 +1,53 @@
+"""Where a command's time went (``eulerlab fit --profile``): seconds per phase, and the time since
+the process started (interpreter start and imports are the rest)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from collections.abc import Iterator
+
+__all__ = ["Profile", "process_age"]
+
+
+def process_age() -> float | None:
+    """Seconds since this process started (Linux ``/proc``), None where that cannot be read."""
+    try:
+        with open("/proc/self/stat", encoding="ascii") as f:
+            start_ticks = int(f.read().rpartition(")")[2].split()[19])  # field 22: starttime
+        with open("/proc/uptime", encoding="ascii") as f:
+            uptime = float(f.read().split()[0])
+        return uptime - start_ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+class Profile:
+    """Accumulates wall seconds per named phase; :meth:`line` says how they add up."""
+
+    def __init__(self) -> None:
+        self.began = time.perf_counter()
+        self.age_at_start = process_age()
+        self.seconds: dict[str, float] = {}
+
+    @contextlib.contextmanager
+    def phase(self, name: str) -> Iterator[None]:
+        """Time the block as (part of) phase ``name``."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - t0
+
+    def line(self) -> str:
+        """``profile: start and import 0.31 s, read 0.02 s, fit 0.01 s, ... (total 0.40 s)``."""
+        parts = []
+        total = time.perf_counter() - self.began
+        if self.age_at_start is not None:
+            parts.append(f"start and import {self.age_at_start:.2f} s")
+            total += self.age_at_start
+        counted = sum(self.seconds.values())
+        parts += [f"{name} {sec:.2f} s" for name, sec in self.seconds.items()]
+        parts.append(f"other {max(0.0, time.perf_counter() - self.began - counted):.2f} s")
+        return f"profile: {', '.join(parts)} (total {total:.2f} s)"
