@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from .._cache import cache_root
+from .._subprocess import last_stderr_line, signal_name
 from ..conventions import convention
 from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._base import BatchedAdapter
@@ -177,22 +178,13 @@ class AdapterProcess:
 
     def last_words(self) -> str:
         """``; it said on stderr: '...'`` (its last stderr line), or ``""``."""
-        self._stderr.flush()
-        self._stderr.seek(0, os.SEEK_END)
-        size = self._stderr.tell()
-        self._stderr.seek(max(0, size - 4096))
-        lines = [ln.strip() for ln in self._stderr.read().decode("utf-8", "replace").splitlines() if ln.strip()]
-        return f"; it said on stderr: {lines[-1][:200]!r}" if lines else ""
+        line = last_stderr_line(self._stderr)
+        return f"; it said on stderr: {line!r}" if line else ""
 
     def exit_text(self, proc: subprocess.Popen[bytes]) -> str:
         """How ``proc`` ended: ``exit status N`` or ``killed by SIGNAME`` (waits for it)."""
         code = proc.wait()
-        if code < 0:
-            try:
-                return f"killed by {signal.Signals(-code).name}"
-            except ValueError:
-                return f"killed by signal {-code}"
-        return f"exit status {code}"
+        return f"killed by {signal_name(-code)}" if code < 0 else f"exit status {code}"
 
     def _line(self, proc: subprocess.Popen[bytes], deadline: float) -> str | None:
         """The next line (without its newline); None when ``deadline`` passes first; ProtocolError on EOF."""

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from .._subprocess import last_stderr_line, signal_name
 from ..errors import ProtocolError, TargetError, TargetFailure, TargetValueError
 from ._frames import PROGRESS_BYTES, Progress, pack_argument, split_frame, unpack_argument, write_frame
 
@@ -146,21 +147,13 @@ class Worker:
             self._stderr.close()
 
     def _stderr_tail(self) -> str:
-        self._stderr.flush()
-        self._stderr.seek(0, os.SEEK_END)
-        size = self._stderr.tell()
-        self._stderr.seek(max(0, size - 2000))
-        lines = [ln.strip() for ln in self._stderr.read().decode("utf-8", "replace").splitlines() if ln.strip()]
-        return f"; its last words: {lines[-1][:200]!r}" if lines else ""
+        line = last_stderr_line(self._stderr)
+        return f"; its last words: {line!r}" if line else ""
 
     def _death(self, proc: subprocess.Popen[bytes]) -> str:
         code = proc.wait()
         if code < 0:
-            try:
-                name = signal.Signals(-code).name
-            except ValueError:
-                name = f"signal {-code}"
-            return f"the worker process was killed by {name}{self._stderr_tail()}"
+            return f"the worker process was killed by {signal_name(-code)}{self._stderr_tail()}"
         return f"the worker process exited with status {code}{self._stderr_tail()}"
 
     def _recv(self, allowed: Any) -> tuple[Any, ...]:
