@@ -14,10 +14,16 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
-demo: $(STAMP)
+# The C kernels are compiled by the install (hatch_build.py); again here when kernels.c changes.
+# Without a compiler eulerlab runs its numpy kernels (and says so): the rule then does not fail.
+CKERNELS := src/eulerlab/_ckernels/libeulerlab_kernels.so
+$(CKERNELS): src/eulerlab/_ckernels/kernels.c src/eulerlab/_ckernels/build.py | $(STAMP)
+	$(PY) src/eulerlab/_ckernels/build.py || echo "eulerlab: numpy kernels only"
+
+demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
-test: $(STAMP)
+test: $(STAMP) $(CKERNELS)
 	$(PY) -m pytest -n auto --dist loadgroup
 
 adapters: $(STAMP)
@@ -26,7 +32,7 @@ adapters: $(STAMP)
 matrix: adapters
 	$(VENV)/bin/eulerlab matrix --markdown docs/CONFORMANCE.md
 
-bench: $(STAMP)
+bench: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_core.py
 
 bench-fit: $(STAMP)
@@ -47,12 +53,12 @@ bench-languages: $(STAMP)
 bench-suites: $(STAMP)
 	$(PY) benchmarks/bench_suites.py
 
-accuracy: $(STAMP)
+accuracy: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/accuracy_core.py
 
 lint: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[lint]"
-	$(PY) -m ruff check src tests benchmarks properties fitting
+	$(PY) -m ruff check src tests benchmarks properties fitting hatch_build.py
 	$(PY) -m mypy src
 
 clean:

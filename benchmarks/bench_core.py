@@ -3,7 +3,8 @@
 Run with ``make bench`` (or ``python benchmarks/bench_core.py [--n N] [--repeat K]``). Each
 contender is timed ``repeat`` times, interleaved, and the best time is kept; ratios are
 scipy_time / eulerlab_time (higher is better). eulerlab is timed with its default thread pool and
-with ``EULERLAB_NUM_THREADS=1`` semantics (one thread) so both numbers are visible. The limit is
+with ``EULERLAB_NUM_THREADS=1`` semantics (one thread) so both numbers are visible, and with its
+numpy kernels (``EULERLAB_KERNELS=numpy``: what runs without the compiled library). The limit is
 printed beside them: a memory copy of the matrices (``np.copyto`` into a preallocated array, the
 72 MB that decompose reads and compose writes for 1e6 rotations), as eulerlab_time / copy_time.
 """
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from collections.abc import Callable
 
@@ -19,7 +21,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 import eulerlab
-from eulerlab import _backend
+from eulerlab import _backend, _ckernels
 
 
 def best_of(fns: dict[str, Callable[[], object]], repeat: int) -> dict[str, float]:
@@ -45,6 +47,23 @@ def single_threaded(f: Callable[[], object]) -> Callable[[], object]:
     return run
 
 
+def numpy_kernels(f: Callable[[], object]) -> Callable[[], object]:
+    """``f`` with eulerlab's numpy kernels (``EULERLAB_KERNELS=numpy``): the path without the C library."""
+
+    def run() -> object:
+        before = os.environ.get(_ckernels.KERNELS_ENV)
+        os.environ[_ckernels.KERNELS_ENV] = "numpy"
+        try:
+            return f()
+        finally:
+            if before is None:
+                del os.environ[_ckernels.KERNELS_ENV]
+            else:
+                os.environ[_ckernels.KERNELS_ENV] = before
+
+    return run
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1_000_000, help="rotations per call")
@@ -64,25 +83,28 @@ def main() -> None:
         "scipy compose": lambda: Rotation.from_euler(seq, angles).as_matrix(),
         "eulerlab compose": lambda: eulerlab.compose(angles, seq),
         "eulerlab compose (1 thread)": single_threaded(lambda: eulerlab.compose(angles, seq)),
+        "eulerlab compose (numpy kernels)": numpy_kernels(lambda: eulerlab.compose(angles, seq)),
         "scipy decompose": lambda: Rotation.from_matrix(matrices).as_euler(seq),
         "eulerlab decompose": lambda: eulerlab.decompose(matrices, seq),
         "eulerlab decompose (1 thread)": single_threaded(lambda: eulerlab.decompose(matrices, seq)),
+        "eulerlab decompose (numpy kernels)": numpy_kernels(lambda: eulerlab.decompose(matrices, seq)),
     }
     t = best_of(fns, args.repeat)
     print(f"{args.n:.0e} float64 rotations, seq {seq!r}, best of {args.repeat}, "
-          f"{_backend.num_threads()} thread(s) by default")
+          f"{_backend.num_threads()} thread(s) by default; {_ckernels.describe()}")
     for k, v in t.items():
-        print(f"  {k:32s} {v * 1e3:9.1f} ms")
+        print(f"  {k:36s} {v * 1e3:9.1f} ms")
     ratios = {}
     for op in ("compose", "decompose"):
         ratios[op] = t[f"scipy {op}"] / t[f"eulerlab {op}"]
         ratios[f"{op} (1 thread)"] = t[f"scipy {op}"] / t[f"eulerlab {op} (1 thread)"]
+        ratios[f"{op} (numpy kernels)"] = t[f"scipy {op}"] / t[f"eulerlab {op} (numpy kernels)"]
     for k, v in ratios.items():
-        print(f"  ratio scipy / eulerlab, {k:22s} {v:6.1f}x")
+        print(f"  ratio scipy / eulerlab, {k:26s} {v:6.1f}x")
     copy = t["memory copy (the matrices)"]
     limits = {op: t[f"eulerlab {op}"] / copy for op in ("compose", "decompose")}
     for k, v in limits.items():
-        print(f"  {'eulerlab ' + k + ' / memory copy':39s} {v:6.1f}x  (the limit is ~1x)")
+        print(f"  {'eulerlab ' + k + ' / memory copy':43s} {v:6.1f}x  (the limit is ~1x)")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"n": args.n, "seq": seq, "seconds": t, "ratios": ratios, "over_copy": limits}, fh, indent=2)

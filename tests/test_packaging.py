@@ -1,5 +1,6 @@
 """``pip install .`` without the Makefile: the wheel holds the package, its typing marker, the
-native adapters' sources and the examples, and the installed copy runs on its own."""
+native adapters' sources, the examples and the compiled kernels (a py3-none platform wheel: one
+ctypes library for every Python), and the installed copy runs on its own, on those kernels."""
 
 from __future__ import annotations
 
@@ -16,20 +17,23 @@ def test_wheel_installs_and_runs(tmp_path: Path) -> None:
                             str(ROOT)], capture_output=True, text=True, timeout=600)
     assert build.returncode == 0, build.stderr[-3000:]
     (wheel,) = (tmp_path / "dist").glob("eulerlab-*.whl")
+    assert "-py3-none-" in wheel.name, f"expected a py3-none platform wheel, got {wheel.name}"
     site = tmp_path / "site"
     install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site),
                               str(wheel)], capture_output=True, text=True, timeout=600)
     assert install.returncode == 0, install.stderr[-3000:]
     for part in ("eulerlab/py.typed", "eulerlab/adapters/native/rust/src/main.rs", "eulerlab/examples/notes_formula.py",
-                 "eulerlab/cli/__main__.py"):
+                 "eulerlab/cli/__main__.py", "eulerlab/_ckernels/kernels.c",
+                 "eulerlab/_ckernels/libeulerlab_kernels.so"):
         assert (site / part).exists(), f"the wheel lacks {part}"
-    probe = ("import eulerlab, importlib.metadata as m; print(eulerlab.__file__); print(eulerlab.__version__ == "
-             "m.version('eulerlab'))")
+    probe = ("import eulerlab, importlib.metadata as m; from eulerlab import _ckernels; print(eulerlab.__file__); "
+             "print(eulerlab.__version__ == m.version('eulerlab')); print(_ckernels.describe())")
     env = dict(os.environ, PYTHONPATH=str(site))
     run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=env, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
-    where, same_version = run.stdout.split()
+    where, same_version, kernels = run.stdout.splitlines()
     assert where.startswith(str(site)) and same_version == "True", run.stdout
+    assert kernels.startswith("compiled kernels from " + str(site)), f"the installed copy runs {kernels}"
     cli = subprocess.run([sys.executable, "-m", "eulerlab.cli", "check", "eulerlab.examples.notes_formula", "--budget",
                           "1"], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
     assert cli.returncode == 1 and "round-trip" in cli.stdout, cli.stdout[-2000:] + cli.stderr[-2000:]

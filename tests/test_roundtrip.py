@@ -11,13 +11,22 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 import eulerlab
-from eulerlab import ambiguity, oracle
+from eulerlab import _ckernels, ambiguity, oracle
 from eulerlab.conventions import SEQUENCES, convention
 
 from .cases import CASES
 
 N = 20_000
 BUDGET = {np.float64: 1.5e-15, np.float32: 1e-6}
+
+
+@pytest.fixture(params=["compiled", "numpy"])
+def kernels(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """Each accuracy test twice: with the compiled kernels (the default) and the numpy fallback."""
+    if request.param == "compiled" and not _ckernels.available():
+        pytest.skip(_ckernels.describe())
+    monkeypatch.setenv(_ckernels.KERNELS_ENV, request.param)
+    return str(request.param)
 
 
 def _recon_error(matrices: np.ndarray, seq: str) -> tuple[float, int]:
@@ -29,13 +38,13 @@ def _recon_error(matrices: np.ndarray, seq: str) -> tuple[float, int]:
 @pytest.mark.parametrize("dtype", [np.float64, np.float32], ids=["f64", "f32"])
 @pytest.mark.parametrize("case", list(CASES))
 @pytest.mark.parametrize("seq", SEQUENCES)
-def test_round_trip_accuracy(seq: str, case: str, dtype: type) -> None:
+def test_round_trip_accuracy(seq: str, case: str, dtype: type, kernels: str) -> None:
     rng = np.random.default_rng(zlib.crc32(f"{seq}-{case}".encode()))
     matrices = CASES[case](convention(seq), rng, N).astype(dtype)
     worst, at = _recon_error(matrices, seq)
     assert worst <= BUDGET[dtype], (
         f"max |compose(decompose(R)) - R| = {worst:.3g}, but should be <= {BUDGET[dtype]:g} "
-        f"[decompose(seq={seq!r}), case {case}, {np.dtype(dtype).name}, "
+        f"[decompose(seq={seq!r}), case {case}, {np.dtype(dtype).name}, {kernels} kernels, "
         f"R = {matrices[at].astype(float).tolist()!r}]"
     )
 
@@ -55,7 +64,7 @@ def test_output_dtype_and_range(seq: str) -> None:
 
 
 @pytest.mark.parametrize("seq", SEQUENCES)
-def test_compose_matches_scipy_and_oracle(seq: str) -> None:
+def test_compose_matches_scipy_and_oracle(seq: str, kernels: str) -> None:
     rng = np.random.default_rng(2)
     a = rng.uniform(-np.pi, np.pi, (2000, 3))
     ours = eulerlab.compose(a, seq)
@@ -67,7 +76,7 @@ def test_compose_matches_scipy_and_oracle(seq: str) -> None:
 
 
 @pytest.mark.parametrize("seq", SEQUENCES)
-def test_decompose_matches_oracle_in_ulps(seq: str) -> None:
+def test_decompose_matches_oracle_in_ulps(seq: str, kernels: str) -> None:
     """Away from the lock (where the angles are well conditioned) the angles are within a few
     ulps of the exact angles of the (exactly orthonormalised) input matrix."""
     rng = np.random.default_rng(3)
@@ -112,7 +121,7 @@ def test_round_trip_near_lock_property(seq: str, draw: tuple[float, float, float
 
 
 @pytest.mark.parametrize("seq", ["XZ", "xz", "ZY", "yx", "X", "z"])
-def test_fewer_axes_round_trip(seq: str) -> None:
+def test_fewer_axes_round_trip(seq: str, kernels: str) -> None:
     conv = convention(seq)
     a = np.random.default_rng(5).uniform(-np.pi, np.pi, (1000, conv.n_axes))
     back = eulerlab.decompose(eulerlab.compose(a, seq), seq)
@@ -122,7 +131,7 @@ def test_fewer_axes_round_trip(seq: str) -> None:
 
 
 @pytest.mark.parametrize("seq", SEQUENCES)
-def test_subnormal_small_entries_at_the_lock(seq: str) -> None:
+def test_subnormal_small_entries_at_the_lock(seq: str, kernels: str) -> None:
     """Locked matrices whose vanishing entries are subnormal (5e-324) and whose locked combination
     is tiny: the cos-scaled pair must not underflow in the products that recover the combination."""
     conv = convention(seq)

@@ -29,7 +29,7 @@ LOCK_POLICIES: tuple[str, ...] = ("third", "first", "split")
 Array = Any
 
 
-def _canonical(conv: Convention) -> tuple[tuple[int, int, int], tuple[int, int, int], int]:
+def canonical(conv: Convention) -> tuple[tuple[int, int, int], tuple[int, int, int], int]:
     """(perm, signs, eps) mapping ``conv``'s intrinsic axes onto XYZ / XYX (see module doc).
 
     ``M[p, q] = signs[p] * signs[q] * R[perm[p], perm[q]]`` is a proper rotation of R's frame;
@@ -61,7 +61,7 @@ def compose_entries(
 ) -> list[list[Array]]:
     """``conv.n_axes`` angle arrays (argument order) -> the 3 x 3 entries of R, each that shape."""
     a = list(angles) if conv.intrinsic else list(angles)[::-1]
-    perm, signs, eps = _canonical(conv)
+    perm, signs, eps = canonical(conv)
     trig = [_sincos(xp, v, degrees) for v in a]
     zero, one = xp.zeros_like(a[0]), xp.ones_like(a[0])
     trig += [(zero, one)] * (3 - len(a))  # two- and one-axis sequences: zero angles, exactly
@@ -94,7 +94,7 @@ def _signed(entry: Array, sign: int) -> Array:
 def family_residual(xp: Any, matrix: Array, conv: Convention) -> Array:
     """For one- and two-axis sequences: per row, the largest entry that vanishes on the family of
     rotations the sequence can express (0 for members, up to 1 far from it)."""
-    perm, _, _ = _canonical(conv)
+    perm, _, _ = canonical(conv)
     i, j, k = perm
     if conv.n_axes == 2:  # in canonical form M = Rx(b1) Ry(b2), whose entry M[0, 1] is 0
         return xp.abs(matrix[..., i, j])
@@ -113,7 +113,7 @@ def decompose_angles(
     ``"third"`` sets the last angle of the argument order to 0, ``"first"`` the first, ``"split"``
     shares the determined combination equally between the two outer angles.
     """
-    perm, signs, eps = _canonical(conv)
+    perm, signs, eps = canonical(conv)
 
     def e(p: int, q: int) -> Array:
         return _signed(matrix[..., perm[p], perm[q]], signs[p] * signs[q])

@@ -32,8 +32,14 @@ def matrix_status(xp: Any, m: Array, tol: float) -> tuple[Array, Array, Array]:
     ``tol`` and a REFLECTION when det < 0 (checked first: a reflection is never "slightly off").
     NONFINITE means an entry is NaN or inf. The checks are safe for huge finite entries (1e200
     R): the sign of det is taken from the matrix scaled by its largest entry, so it cannot
-    overflow, and a deviation that overflows to inf (or NaN) is "far from orthogonal".
+    overflow, and a deviation that overflows to inf (or NaN) is "far from orthogonal". No
+    floating-point warnings: NaN, inf and overflow are what this function classifies.
     """
+    with np.errstate(invalid="ignore", over="ignore"):
+        return _matrix_status(xp, m, tol)
+
+
+def _matrix_status(xp: Any, m: Array, tol: float) -> tuple[Array, Array, Array]:
     r = [[m[..., i, j] for j in range(3)] for i in range(3)]
 
     def dot(i: int, k: int) -> Array:

@@ -9,7 +9,8 @@ goes through jax, so numpy float64 is always computed in float64.
 Accuracy (float64, measured by the test-suite over all 24 three-axis sequences, Haar-random, exact
 locks, 1e-17 .. 1e-2 from the lock, and near-lock matrices whose small entries are rounding
 noise): max |compose(decompose(R)) - R| <= 1.5e-15; float32: <= 1e-6. There is no threshold: see
-:mod:`eulerlab._kernels` for the method.
+:mod:`eulerlab._kernels` for the method. numpy float64 batches run on its compiled twin,
+:mod:`eulerlab._ckernels` (the same method in one pass of C), when that was built.
 
 Bad input (checked by :mod:`eulerlab._args`, by dtype and shape only, so the checks cost O(1) per
 call): complex, object, text and float128 arrays, wrong shapes, non-bool flags and tolerances
@@ -26,7 +27,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import _args, _backend, _kernels
+from . import _args, _backend, _ckernels, _kernels
 from ._kernels import LOCK_POLICIES, LockPolicy
 from ._validation import OK, invalid_rows, matrix_status, raise_for_rows, surely_ok
 from .conventions import Convention, convention
@@ -82,8 +83,14 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
     batch = a.shape[:-1]
     flat = a.reshape(-1, conv.n_axes)
     out = np.empty((flat.shape[0], 3, 3), dtype=a.dtype)
+    compiled = a.dtype == np.float64 and _ckernels.available()
+    if compiled:
+        flat = np.ascontiguousarray(flat)
 
     def run(rows: slice) -> None:
+        if compiled:  # the same matrices, bit for bit, in one pass (see eulerlab._ckernels)
+            _ckernels.compose(flat[rows], conv, degrees, out[rows])
+            return
         chunk = np.ascontiguousarray(flat[rows].T)  # angle-major: each angle contiguous
         ent = _kernels.compose_entries(np, list(chunk), conv, degrees)
         o = out[rows]
@@ -166,8 +173,14 @@ def _decompose_numpy(
     out = np.empty((n, conv.n_axes), dtype=m.dtype)
     screened = np.empty(n, dtype=bool)
     screen_tol = min(tol, _warn_level(m.dtype))  # rows between the two get the exact check
+    compiled = m.dtype == np.float64 and conv.n_axes == 3 and _ckernels.available()
+    if compiled:
+        flat = np.ascontiguousarray(flat)
 
     def run(rows: slice) -> None:
+        if compiled:  # screen and angles in one pass (see eulerlab._ckernels)
+            _ckernels.decompose(flat[rows], conv, lock, screen_tol, out[rows], screened[rows])
+            return
         chunk = _backend.entry_major(flat[rows])
         screened[rows] = surely_ok(np, chunk, screen_tol)
         ang = _kernels.decompose_angles(np, chunk, conv, lock)
