@@ -144,3 +144,23 @@ def test_rotations_outside_a_short_sequence_warn(seq: str) -> None:
         eulerlab.decompose(eulerlab.compose(np.full(len(seq), 0.4), seq), seq)
     with pytest.warns(UserWarning, match=f"not rotations of the {len(seq)}-axis sequence"):
         eulerlab.decompose(so3.random_rotations(3, seed=1), seq)
+
+
+CHECK_OPTION_ERRORS = {
+    "nan-budget": ({"budget": float("nan")}, "budget .* must be a finite real number > 0, got nan"),
+    "negative-budget": ({"budget": -1.0}, "got -1.0"),
+    "zero-sweep": ({"sweep": 0}, "sweep must be an integer >= 1, got 0"),
+    "float-sweep": ({"sweep": 1e4}, "sweep must be an integer >= 1, got 10000.0"),
+    "zero-min-samples": ({"min_samples": 0}, "min_samples must be an integer >= 1"),
+    "negative-shrink": ({"shrink_examples": -1}, "shrink_examples must be an integer >= 0"),
+    "negative-seed": ({"seed": -5}, "seed must be None, an integer >= 0"),
+    "zero-timeout": ({"timeout": 0.0}, "timeout .* must be a finite real number > 0, got 0.0"),
+}
+
+
+@pytest.mark.parametrize(("kwargs", "message"), CHECK_OPTION_ERRORS.values(), ids=CHECK_OPTION_ERRORS.keys())
+def test_check_options_refuse_values_that_would_run_silently_wrong(kwargs: dict, message: str) -> None:
+    from eulerlab.properties import CheckOptions
+
+    with pytest.raises(ValueError, match=message):
+        CheckOptions(**kwargs)

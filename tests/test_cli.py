@@ -84,6 +84,10 @@ USAGE_ERRORS = {
     "adapters-unknown": (["adapters", "build", "no-such-adapter"], "no-such-adapter"),
     "demo-unknown-library": (["demo", "--library", "no-such-lib", "--out", "{d}/r"], "no-such-lib"),
     "check-html-unwritable": (["check", "eulerlab", "--seq", "ZYX", "--html", "/proc/eulerlab/r.html"], "/proc"),
+    "check-nan-budget": (["check", "eulerlab", "--budget", "nan"], "--budget (seconds per convention) must be"),
+    "check-negative-budget": (["check", "eulerlab", "--budget", "-3"], "got -3.0"),
+    "matrix-zero-budget": (["matrix", "--only", "scipy", "--budget", "0"], "--budget (seconds per convention)"),
+    "matrix-inf-budget": (["matrix", "--only", "scipy", "--budget", "inf"], "got inf"),
 }
 
 

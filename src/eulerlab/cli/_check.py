@@ -5,11 +5,15 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rich.console import Console
 
 from .._output import atomic_write, check_outputs, say, wrote
 from .._progress import progress_bar
+
+if TYPE_CHECKING:  # imported when a command runs: the properties pull in Hypothesis
+    from ..properties import CheckOptions
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -45,6 +49,7 @@ def add_commands(command: Command) -> None:
     p.add_argument("--workers", type=int, metavar="N",
                    help="run the (adapter, convention) cells in N processes at once (default: the number of CPU "
                         "cores; 1: one after another in this process)")
+    p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
     p.set_defaults(func=matrix)
     p = command("adapters", "list (`list`) or build (`build`) adapters, or write a template (`template LANG`)")
     p.add_argument("action", choices=["list", "build", "template"], nargs="?", default="list")
@@ -69,13 +74,14 @@ def _outputs(args: argparse.Namespace, figures: Sequence[str] = ()) -> dict[str,
 def check(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab check TARGET``: exit 1 when a property fails. Every output path is checked
     before the target is loaded (see :func:`eulerlab._output.check_outputs`)."""
-    from ..properties import CheckOptions, load_target
     from ..properties import check as run_check
+    from ..properties import load_target
     from ..properties.report import render, to_markdown
     from ..properties.runner import default_seqs, steps_per_convention
 
     check_outputs(_outputs(args), inputs={"TARGET": args.target})
     fail_on = _fail_on(args.fail_on)
+    options = _check_options(args)
     if not args.timeout > 0:
         raise ValueError(f"--timeout must be a positive number of seconds, got {args.timeout!r}")
     target = load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
@@ -87,7 +93,6 @@ def check(args: argparse.Namespace, console: Console) -> int:
     if args.degrees:
         target.degrees = True
     seqs = default_seqs(target)
-    options = CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
     with progress_bar(console) as bar:
         total = len(seqs) * (steps_per_convention() + bool(args.html))
         task = bar.add_task("checking", total=total)
@@ -134,6 +139,16 @@ def _fail_on(text: str) -> frozenset[str]:
         raise ValueError(f"--fail-on: {exc}") from None
 
 
+def _check_options(args: argparse.Namespace) -> CheckOptions:
+    """The check's knobs from ``--budget``, refused before anything runs (naming the option)."""
+    from ..properties import CheckOptions
+
+    try:
+        return CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
+    except ValueError as exc:
+        raise ValueError(f"--{exc}") from None
+
+
 def matrix(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab matrix``: every available adapter, one job per (adapter, convention) cell in
     ``--workers`` processes. Output paths are checked first. Exit 1 when a cell could not be run
@@ -141,6 +156,7 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
     from .. import adapters as registry
     from ..properties.matrix import run_matrix
 
+    options = _check_options(args)
     check_outputs(_outputs(args))
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be a positive number of processes, got {args.workers}")
@@ -151,7 +167,7 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
         def progress(text: str, done: int, total: int) -> None:  # "<library> <seq>[ <property>]", cells done
             bar.update(task, completed=done, total=total, description=text)
 
-        m = run_matrix(names, progress=progress, workers=args.workers)
+        m = run_matrix(names, options, progress=progress, workers=args.workers)
     text = m.to_markdown()
     console.print(text.split("## Failures")[0], markup=False, highlight=False)
     if args.markdown:

@@ -24,6 +24,7 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, find, settings
 from hypothesis.errors import Flaky, NoSuchExample, Unsatisfiable
 
+from .. import _args
 from .cases import MATRIX_CASES, Case
 from .catalogue import FAMILIES, PROPERTIES, Probe, Property
 from .fixed import CONTINUITY, FIXED_PROPERTIES, Finding, FixedProperty
@@ -58,6 +59,17 @@ class CheckOptions:
     shrink_examples: int = 150
     seed: int = 0
     timeout: float | None = None
+
+    def __post_init__(self) -> None:
+        """Refuse values that would run a check silently wrong (a negative budget used to run the
+        minimum, NaN to fail deep inside with "cannot convert float NaN to integer")."""
+        _args.count("sweep", self.sweep)
+        _args.tolerance("budget (seconds per convention)", self.budget, zero=False)
+        _args.count("min_samples", self.min_samples)
+        _args.count("shrink_examples", self.shrink_examples, minimum=0)
+        _args.seed("seed", self.seed)
+        if self.timeout is not None:
+            _args.tolerance("timeout (seconds)", self.timeout, zero=False)
 
 
 def catalogue_entry(name: str) -> Property | FixedProperty:
