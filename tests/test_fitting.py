@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -150,3 +151,15 @@ def test_concatenate_equals_one_fit() -> None:
                                        else (a == b).all()), f"{name}: {a} vs {b}"
     with pytest.raises(ValueError, match="different conventions"):
         concatenate([fit(m[:3], "ZYX"), fit(m[:3], "XYZ")])
+
+
+def test_a_solve_cut_short_is_named_with_optimistix_result() -> None:
+    """The iterative path names what optimistix returned: one step is not enough to fit a
+    two-axis sequence to a rotation off its family (XYZ angles, all far from zero)."""
+    m = eulerlab.compose(np.array([[0.9, 0.7, -0.8], [0.0, 0.0, 0.0]]), "XYZ")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = fit(m, "XZ", max_steps=1, method="iterative")
+    assert list(res.result) == ["nonlinear_max_steps_reached", "successful"], (
+        f"expected the first row cut short and the identity fitted, got {list(res.result)}")
+    assert not res.converged[0] and res.converged[1], f"converged flags {res.converged} do not match the results"

@@ -125,6 +125,11 @@ def _pad(x: np.ndarray, n: int) -> np.ndarray:
 
 _SOLVERS: dict[tuple[str, int, float, str | None], Any] = {}
 
+#: optimistix's result names (members of ``optimistix.RESULTS``); a fit's result code is the index
+#: here (0: successful, also for the closed form), len(RESULT_NAMES) for a member not listed
+RESULT_NAMES = ("successful", "max_steps_reached", "nonlinear_max_steps_reached", "nonlinear_divergence",
+                "singular", "breakdown", "stagnation", "conlim", "nonfinite_input", "nonfinite")
+
 
 def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = None) -> Any:
     """A jitted, vmapped optimistix least-squares solve (cached): of R0 exp(hat(w)) ~ M over the
@@ -149,7 +154,11 @@ def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = N
         def one(start: Any, m: Any) -> Any:
             y0 = jnp.zeros(3, dtype=m.dtype) if conv is None else start
             sol: Any = optx.least_squares(residual, solver, y0, args=(start, m), max_steps=max_steps, throw=False)
-            return sol.value, sol.result._value  # the optimistix result code of this lane
+            code = jnp.int32(len(RESULT_NAMES))  # by name, with optimistix's public RESULTS members
+            for i, name in reversed(list(enumerate(RESULT_NAMES))):
+                if hasattr(optx.RESULTS, name):
+                    code = jnp.where(sol.result == getattr(optx.RESULTS, name), i, code)
+            return sol.value, code
 
         _SOLVERS[key] = jax.jit(jax.vmap(one))
     return _SOLVERS[key]
@@ -342,14 +351,9 @@ def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndar
 
 def _result_names(codes: np.ndarray, good: np.ndarray) -> np.ndarray:
     """optimistix result names per row ("successful", "max_steps_reached", ...); "" where not fitted."""
-    names = {0: "successful"}  # optimistix's code 0: the closed form needs no optimistix (nor jax) import
-    if (codes[good] != 0).any():
-        import optimistix as optx
-
-        names = {int(item._value): name for name, item in optx.RESULTS._name_to_item.items()}
     out = np.full(len(codes), "", dtype=object)
     for code in np.unique(codes[good]):
-        out[good & (codes == code)] = names.get(int(code), str(int(code)))
+        out[good & (codes == code)] = RESULT_NAMES[code] if code < len(RESULT_NAMES) else "unknown"
     return out
 
 
