@@ -37,6 +37,7 @@ _FIRST = """
 import time, numpy as np
 import eulerlab
 from eulerlab.fitting import fit
+{preload}
 rng = np.random.default_rng(0)
 m = eulerlab.so3.random_rotations({n}, rng) + {sigma} * rng.standard_normal(({n}, 3, 3))
 t0 = time.perf_counter()
@@ -60,17 +61,25 @@ def scipy_loop(m: np.ndarray, seq: str) -> np.ndarray:
     return out
 
 
-def first_call(n: int, sigma: float, method: str, cache: Path | None) -> float:
-    """Seconds of the first fit() in a fresh interpreter (after ``import eulerlab``); ``cache``: the
-    EULERLAB_CACHE folder to use (None: the jax cache switched off)."""
+def first_call(n: int, sigma: float, method: str, cache: Path | None, preload_jax: bool = False) -> float:
+    """Seconds of the first fit() in a fresh interpreter (after ``import eulerlab``, and with
+    ``preload_jax`` after ``import jax`` too); ``cache``: the EULERLAB_CACHE folder to use (None:
+    the jax caches switched off)."""
     env = dict(os.environ)
     env.pop("EULERLAB_NO_JAX_CACHE", None)
     if cache is None:
         env["EULERLAB_NO_JAX_CACHE"] = "1"
     else:
         env["EULERLAB_CACHE"] = str(cache)
-    code = _FIRST.format(n=n, sigma=sigma, method=method)
+    code = _FIRST.format(n=n, sigma=sigma, method=method, preload="import jax" if preload_jax else "")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return float(out.stdout.split()[-1])
+
+
+def import_seconds(module: str) -> float:
+    """Seconds of ``import module`` in a fresh interpreter."""
+    code = f"import time; t0 = time.perf_counter(); import {module}; print(time.perf_counter() - t0)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     return float(out.stdout.split()[-1])
 
 
@@ -105,6 +114,9 @@ def main() -> None:
         first_call(n, args.sigma, "iterative", Path(tmp))  # fills the persistent cache
         first["iterative, warm persistent jax cache"] = [first_call(n, args.sigma, "iterative", Path(tmp))
                                                          for _ in range(k)]
+        first["iterative, warm caches, jax imported first"] = [
+            first_call(n, args.sigma, "iterative", Path(tmp), preload_jax=True) for _ in range(k)]
+        jax_import = [import_seconds("jax") for _ in range(k)]
         csv = Path(tmp) / "rows.csv"
         write_csv(csv, args.csv_rows)
         cli = [run_cli(csv, Path(tmp) / "out.json")[0] for _ in range(k)]
@@ -112,6 +124,8 @@ def main() -> None:
     show("first fit(), iterative, no jax cache", first["iterative, no jax cache"])
     show("first fit(), iterative, warm jax cache", first["iterative, warm persistent jax cache"],
          target="(target < 1 s)")
+    show("  the same, jax imported before the call", first["iterative, warm caches, jax imported first"])
+    show("  import jax alone (fresh process)", jax_import)
     show(f"eulerlab fit {args.csv_rows}-row CSV (wall, with start)", cli, target="(target < 2.5 s)")
 
     fit(m, "ZYX", sigma=args.sigma, method="iterative")  # compile this size class before timing

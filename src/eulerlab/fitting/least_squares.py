@@ -28,6 +28,7 @@ from .. import _args, _backend, ambiguity, rotations, so3
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
 from ._closed_form import angle_covariance, combination_stderr, proper_projection
+from ._exported import exported
 from ._measured import FAR_FROM_ROTATION, measured_matrices, row_status
 
 __all__ = ["METHODS", "FitResult", "concatenate", "fit"]
@@ -100,7 +101,9 @@ def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float,
     def run(method: str, r: np.ndarray, mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = len(r)
         rp, mp = _pad(r, n), _pad(mm, n)
-        w, code = _tangent_solver(method, max_steps, tol, seq)(jnp.asarray(rp), jnp.asarray(mp))
+        solve = exported(f"tangent-solver:{method}:{max_steps}:{tol!r}:{seq}",
+                         lambda: _tangent_solver(method, max_steps, tol, seq), _shapes(rp, mp))
+        w, code = solve(jnp.asarray(rp), jnp.asarray(mp))
         return np.array(w)[:n], np.array(code)[:n]
 
     with jax.enable_x64(True):
@@ -170,7 +173,16 @@ def _body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
     import jax.numpy as jnp
 
     with jax.enable_x64(True):
-        return np.asarray(_body_jacobian_fn(conv)(jnp.asarray(_pad(angles, len(angles)))))[: len(angles)]
+        a = _pad(angles, len(angles))
+        body = exported(f"body-jacobian:{conv.seq}", lambda: _body_jacobian_fn(conv), _shapes(a))
+        return np.asarray(body(jnp.asarray(a)))[: len(angles)]
+
+
+def _shapes(*arrays: np.ndarray) -> list[Any]:
+    """The jax argument specs of float64 numpy arrays (for :func:`._exported.exported`)."""
+    import jax
+
+    return [jax.ShapeDtypeStruct(a.shape, np.float64) for a in arrays]
 
 
 _BODY: dict[str, Any] = {}
