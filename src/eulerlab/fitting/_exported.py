@@ -2,11 +2,12 @@
 runs them without tracing them again (nor importing optimistix, whose solver they hold).
 
 jax's persistent compilation cache (``_backend.jax_compilation_cache``) spares XLA's compile but
-not the Python tracing before it: for an optimistix solve that is most of a fresh process's first
-call (with jax imported: 1.4 .. 1.6 s here before, 0.34 .. 0.49 s with this module). Here the traced program itself is serialised the first time, under
-``<eulerlab cache>/jax-export/``, keyed by the program's name and arguments, the input shapes, the
-versions of jax, jaxlib, optimistix and eulerlab's own fitting sources; later processes deserialise
-it (~0.06 s) and jit the result, which the persistent cache then compiles from disk.
+not the Python tracing before it, which for an optimistix solve is most of a fresh process's first
+call (with jax imported: 1.4 .. 1.6 s here before this module, 0.34 .. 0.49 s with it). Here the
+traced program itself is serialised the first time, under ``<eulerlab cache>/jax-export/``, keyed
+by the program's name and arguments, the input shapes, the versions of jax, jaxlib, optimistix and
+eulerlab's own fitting sources; later processes deserialise it (~0.06 s) and jit the result, which
+the persistent cache then compiles from disk.
 
 The serialised programs are only ever read back by the same versions that wrote them, so custom
 calls without jax's cross-version guarantee (the LAPACK ones lineax's QR uses on CPU) are allowed.
