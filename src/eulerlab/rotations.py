@@ -88,7 +88,7 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
         flat = np.ascontiguousarray(flat)
 
     def run(rows: slice) -> None:
-        if compiled:  # the same matrices, bit for bit, in one pass (see eulerlab._ckernels)
+        if compiled:  # the same method in one pass of C, to 2 ulps (see eulerlab._ckernels)
             _ckernels.compose(flat[rows], conv, degrees, out[rows])
             return
         chunk = np.ascontiguousarray(flat[rows].T)  # angle-major: each angle contiguous
