@@ -1,6 +1,7 @@
 """Fitting Euler angles to noisy measured rotation matrices (least squares on SO(3)).
 
 * :func:`fit`: one matrix or a batch, with standard errors and the lock diagnosis;
+* :func:`fit_vectors`: the same from vector observations (Wahba's problem, Shuster's covariance);
 * :func:`fit_series`: a time series with continuity through the lock;
 * :func:`search` / :func:`global_search` (nlopt): gimbal limits, constraints, every class member;
 * :func:`posterior` (emcee): what the data can and cannot say about the angles near the lock;
@@ -12,6 +13,7 @@ from .least_squares import FitResult, fit
 from .posterior import PosteriorResult, posterior
 from .search import Minimum, SearchResult, global_search, search
 from .series import SeriesResult, fit_series
+from .vectors import fit_vectors
 
 __all__ = ["FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult", "fit", "fit_series",
-           "global_search", "posterior", "read_matrices", "search"]
+           "fit_vectors", "global_search", "posterior", "read_matrices", "search"]

@@ -1,0 +1,233 @@
+"""Euler angles from vector observations (Wahba's problem), in closed form with Shuster's covariance.
+
+A sensor measures k directions ``body[i]`` in its own frame whose world directions ``reference[i]``
+are known (gravity and the magnetic field for an accelerometer + magnetometer, stars for a star
+tracker). The attitude R with ``reference ~ R @ body`` (scipy's ``Rotation.align_vectors(reference,
+body)``) minimises sum_i w_i |r_i - R b_i|^2 over SO(3); with the attitude profile matrix
+B = sum_i w_i r_i b_i^T that is the proper SVD projection of B (Markley's SVD method), the same
+projection :func:`~eulerlab.fitting.fit` uses for measured matrices.
+
+Noise model (Shuster's QUEST model): each measured direction is the true one plus isotropic noise of
+sd ``sigma_i = sigma / sqrt(w_i)`` per component (radians, for unit vectors); the component along
+the direction carries no information. On R = R_hat exp(hat(w)) the Fisher information of the
+body-frame tangent vector w is F = sum_i (I - b_i b_i^T) / sigma_i^2, and its inverse is Shuster's
+attitude covariance. It is propagated to the angles by the body-frame Jacobian J = [b1 b2 b3] of the
+sequence (columns vee(R^T dR/da_j)): cov_a = J^-1 F^-1 J^-T. Because b2 is orthogonal to b1 and b3
+for every Euler sequence, the middle angle's gradient in w is b2 and the identifiable combination
+a1 + kappa a3 has gradient (b1 + kappa b3) / (1 + |c|), c = b1 . b3: both stay finite at the lock,
+where only a1 and a3 become unidentifiable, as :func:`~eulerlab.fitting.fit` reports.
+
+Degenerate sets are fitted, not refused: when all the (weighted) directions are parallel, the
+rotation about them is free (F has a null direction u); every angle whose gradient has a component
+along u gets an infinite standard error, and the row's status names the free axis.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .. import _args, ambiguity, rotations, so3
+from ..conventions import Convention, convention
+from ._closed_form import LOCK_DET, lock_cosine
+from .least_squares import FitResult, _squeeze
+
+__all__ = ["LOSSES", "fit_vectors", "body_jacobian"]
+
+#: ``fit_vectors(loss=...)``: the least-squares loss (robust losses are not available yet)
+LOSSES = ("l2",)
+
+#: a direction of the Fisher information whose eigenvalue is below this fraction of the largest is
+#: free (parallel vectors give exactly rank 2; rounding leaves ~1e-16 of the largest)
+FREE_AXIS = 1e-10
+
+
+def fit_vectors(
+    body: Any,
+    reference: Any,
+    seq: str | Convention,
+    *,
+    sigma: float | Any | None = None,
+    weights: Any | None = None,
+    loss: str = "l2",
+    degrees: bool = False,
+) -> FitResult:
+    """Fit Euler angles to vector observations: the rotation R with ``reference ~ R @ body``.
+
+    Args:
+        body: (k, 3) or (n, k, 3) directions measured in the sensor frame (any nonzero length;
+            normalised here), k >= 1 per row.
+        reference: the same shape: the world-frame directions they correspond to.
+        seq: a three-axis convention of the angles.
+        sigma: direction noise, sd per component of a unit vector (radians; scalar or one per row);
+            None: estimated per row from the residuals (sum of w_i |r_i - R b_i|^2 over 2 k - 3
+            degrees of freedom; NaN for a row of one vector, where nothing is left to estimate it).
+        weights: relative weights of the directions, (k,) or (n, k), finite and >= 0 (sigma_i =
+            sigma / sqrt(w_i)); a zero weight drops that direction.
+        loss: ``"l2"`` (least squares).
+        degrees: return angles, standard errors, covariances and the combination in degrees.
+
+    Returns:
+        :class:`~eulerlab.fitting.FitResult` as :func:`~eulerlab.fitting.fit` gives it, with
+        ``residual`` the root of sum_i w_i |r_i - R b_i|^2 and ``cov_tangent`` Shuster's covariance
+        (+-inf along a free axis). ``status`` per row: "ok"; "underdetermined (...)" for a fitted row
+        whose rotation about one axis is free (parallel vectors, one vector); or why the row was not
+        fitted ("non-finite", "zero-length vector", "no direction with weight > 0").
+
+    Raises:
+        ValueError: mismatched or wrong shapes, a non-real dtype, negative or non-finite weights, a
+            bad ``sigma``, ``loss`` or ``seq`` (one- and two-axis sequences are not supported yet).
+    """
+    conv = convention(seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"fit_vectors needs a three-axis sequence, got {conv.seq!r}; fit the rotation with a "
+                         "three-axis sequence and read the angles you need from it")
+    loss = _args.choice("loss", loss, LOSSES)
+    degrees = _args.flag("degrees", degrees)
+    b, r, single = _directions(body, reference)
+    n, k = b.shape[:2]
+    w = _weights(weights, n, k)
+    _args.positive_values("sigma", sigma, n)
+
+    finite = np.isfinite(b).all(axis=(1, 2)) & np.isfinite(r).all(axis=(1, 2))
+    with np.errstate(invalid="ignore", over="ignore"):
+        nb, nr = np.linalg.norm(b, axis=2), np.linalg.norm(r, axis=2)
+    zero = ((nb == 0) | (nr == 0)).any(axis=1) & finite
+    empty = ~(w > 0).any(axis=1)
+    good = finite & ~zero & ~empty
+    with np.errstate(invalid="ignore", divide="ignore"):
+        bu = np.where(good[:, None, None], b / nb[..., None], 0.0)
+        ru = np.where(good[:, None, None], r / nr[..., None], 0.0)
+    wg = np.where(good[:, None], w, 0.0)
+
+    profile = np.einsum("nk,nki,nkj->nij", wg, ru, bu)
+    rot = so3.project(np.where(good[:, None, None], profile, np.eye(3)))
+    resid = ru - np.einsum("nij,nkj->nki", rot, bu)
+    rss = np.einsum("nk,nki,nki->n", wg, resid, resid)
+    info = np.einsum("nk,ij->nij", wg, np.eye(3)) - np.einsum("nk,nki,nkj->nij", wg, bu, bu)
+    lam, axes = np.linalg.eigh(np.where(good[:, None, None], info, np.eye(3)))
+    free = lam <= FREE_AXIS * lam[:, -1:]  # (n, 3): eigh sorts ascending, so only the first can be free
+    n_free = free.sum(axis=1)
+    used = (wg > 0).sum(axis=1)
+    dof = 2 * used - (3 - n_free)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sig = np.where(dof > 0, np.sqrt(rss / np.maximum(dof, 1)), np.nan) if sigma is None else \
+            np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+
+    angles = rotations.decompose(rot, conv)
+    jac = body_jacobian(angles, conv)
+    cov, stderr, cov_t, comb_se = _covariances(angles, conv, jac, lam, axes, free, sig)
+    kappa = ambiguity.identifiable_sign(angles[:, 1], conv)
+    comb = ambiguity.wrap(angles[:, 0] + kappa * angles[:, 2])
+    dist = ambiguity.lock_distance_matrix(rot, conv)
+    locked = good & (dist < 3 * stderr[:, 1])  # as fit: the data cannot tell R_hat from a locked rotation
+
+    status = np.full(n, "ok", dtype=object)
+    for row in np.flatnonzero(good & (n_free > 0)):
+        u = np.round(axes[row][:, 0], 6) + 0.0
+        status[row] = (f"underdetermined ({'one direction' if used[row] == 1 else 'parallel directions'}): "
+                       f"the rotation about {u.tolist()} (sensor frame) is free")
+    status[~finite] = "non-finite"
+    status[zero] = "zero-length vector"
+    status[finite & ~zero & empty] = "no direction with weight > 0"
+    bad = ~good
+    for arr in (angles, stderr, comb, comb_se, dist):
+        arr[bad] = np.nan
+    for arr in (rot, cov, cov_t):
+        arr[bad] = np.nan
+    residual = np.where(good, np.sqrt(rss), np.nan)
+    sig = np.where(good, sig, np.nan)
+    if degrees:
+        scale = 180 / math.pi
+        angles, stderr, comb, comb_se, cov = angles * scale, stderr * scale, comb * scale, comb_se * scale, \
+            cov * scale**2
+    result = np.where(good, "successful", "").astype(object)
+    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, good.copy(), status, dist, locked,
+                    comb, kappa, comb_se, result)
+    return _squeeze(res) if single else res
+
+
+def _directions(body: Any, reference: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(n, k, 3) float64 body and reference directions, and whether one set (k, 3) was given."""
+    b = _args.real_array("body", body, (3,), ndim=(2, 3)).astype(np.float64, copy=False)
+    r = _args.real_array("reference", reference, (3,), ndim=(2, 3)).astype(np.float64, copy=False)
+    if b.shape != r.shape:
+        raise ValueError(f"body and reference must have the same shape ((k, 3) or (n, k, 3)), got {b.shape} "
+                         f"and {r.shape}")
+    if b.shape[-2] == 0:
+        raise ValueError(f"body must hold at least one direction per row, got shape {b.shape}")
+    single = b.ndim == 2
+    return (b[None], r[None], True) if single else (b, r, False)
+
+
+def _weights(weights: Any, n: int, k: int) -> np.ndarray:
+    """(n, k) weights >= 0 from None, (k,) or (n, k); ValueError naming the first bad one."""
+    if weights is None:
+        return np.ones((n, k))
+    w = _args.real_array("weights", weights).astype(np.float64, copy=False)
+    if w.shape not in ((k,), (n, k)):
+        raise ValueError(f"weights must have shape ({k},) or ({n}, {k}) (one per direction), got {w.shape}")
+    bad = ~(np.isfinite(w) & (w >= 0))
+    if bad.any():
+        idx = np.unravel_index(int(np.argmax(bad)), w.shape)
+        raise ValueError(f"weights[{', '.join(map(str, idx))}] must be a finite number >= 0, got {float(w[idx])!r}")
+    return np.broadcast_to(w, (n, k)).copy()
+
+
+def body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
+    """(n, 3, 3): column j is vee(R^T dR/da_j) for three-axis angles (n, 3) radians, argument order.
+
+    With R the product of the elementary rotations in multiplication order, the column of the
+    rotation at position m is (product of the rotations from m on)^T times its axis: exact, numpy.
+    """
+    order = list(range(3)) if conv.intrinsic else [2, 1, 0]  # argument index at each position
+    axes = conv.intrinsic_axes
+    elementary = [rotations.compose(angles[:, order[m], None], "XYZ"[axes[m]]) for m in range(3)]
+    out = np.empty((len(angles), 3, 3))
+    tail = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
+    for m in (2, 1, 0):
+        tail = elementary[m] @ tail
+        out[:, :, order[m]] = tail[:, axes[m], :]  # row axes[m] of tail = tail^T e_axis
+    return out
+
+
+def _covariances(angles: np.ndarray, conv: Convention, jac: np.ndarray, lam: np.ndarray, axes: np.ndarray,
+                 free: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(cov (n, 3, 3), stderr (n, 3), cov_tangent (n, 3, 3), combination stderr (n,)).
+
+    Each quantity is a linear function of w near the fit with gradient g; its variance is
+    g^T P g over the identified directions (P = sigma^2 sum 1/lam u u^T) and inf when g has a
+    component along a free direction. Angle gradients are the rows of J^-1; at the exact lock
+    (1 - c^2 <= LOCK_DET) a1 and a3 are free and only a2 (gradient b2) and the combination keep
+    finite variances; their cross terms with a1 and a3 are NaN there (undefined)."""
+    c, q = lock_cosine(angles[:, 1], conv)
+    at_lock = ~(q > LOCK_DET)
+    kappa = np.where(c >= 0, 1.0, -1.0)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        inv_lam = np.where(free, 0.0, 1.0 / lam)
+        p_fin = np.einsum("nij,nj,nkj->nik", axes, inv_lam, axes) * (sigma**2)[:, None, None]
+        jsafe = np.where(at_lock[:, None, None], np.eye(3), jac)
+        grads = np.linalg.inv(jsafe)  # rows: gradients of a1, a2, a3 in w
+        grads[:, 1, :] = jac[:, :, 1]  # a2: exactly b2 (also at the lock)
+        comb_grad = (jac[:, :, 0] + kappa[:, None] * jac[:, :, 2]) / (1 + np.abs(c))[:, None]
+        cov = np.einsum("nai,nij,nbj->nab", grads, p_fin, grads)
+        free_axes = np.where(free[:, None, :], axes, 0.0)  # (n, 3, 3): the free directions as columns, else 0
+        along = np.einsum("nai,nil->nal", grads, free_axes)
+        moved = np.abs(along) > 1e-9 * np.linalg.norm(grads, axis=2, keepdims=True)
+        coupling = np.einsum("nal,nbl->nab", np.where(moved, along, 0.0), np.where(moved, along, 0.0))
+        cov = np.where(coupling != 0, np.sign(coupling) * np.inf, cov)
+        lock_cov = cov.copy()
+        lock_cov[:, [0, 2], :] = np.nan
+        lock_cov[:, :, [0, 2]] = np.nan
+        lock_cov[:, 0, 0] = lock_cov[:, 2, 2] = np.inf
+        lock_cov[:, 0, 2] = lock_cov[:, 2, 0] = -kappa * np.inf
+        cov = np.where(at_lock[:, None, None], lock_cov, cov)
+        stderr = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
+        comb_var = np.einsum("ni,nij,nj->n", comb_grad, p_fin, comb_grad)
+        comb_free = (np.abs(np.einsum("ni,nil->nl", comb_grad, free_axes)) > 1e-9).any(1)
+        comb_se = np.where(comb_free, np.inf, np.sqrt(comb_var))
+        outer = np.einsum("nil,njl->nij", free_axes, free_axes)
+        cov_t = p_fin + np.where(np.abs(outer) > 1e-12, np.sign(outer) * np.inf, 0.0)
+    return cov, stderr, cov_t, comb_se
