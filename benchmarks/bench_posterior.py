@@ -59,6 +59,8 @@ def main() -> None:
         print(f"eulerlab  n={n:6d}: {dt:5.2f} s, ESS (combination, middle) = ({p.combination_ess:.0f}, "
               f"{p.ess[1]:.0f}), {ess / dt:6.0f} ESS/s; sd ratio to exact: combination {ratio_c:.3f}, "
               f"middle {ratio_m:.3f}")
+        print(f"  rounds to the default target_ess: {len(p.samples)} samples, smallest ESS of the angles and the "
+              f"combination {min(p.ess.min(), p.combination_ess):.0f}, converged {p.converged}")
         if ess >= 1000:
             print(f"  -> >= 1000 effective samples in {dt:.2f} s (target <= 10 s)")
             break

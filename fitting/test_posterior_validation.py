@@ -88,7 +88,8 @@ def test_interval_coverage_is_nominal(case: str, study_out: Path) -> None:
     k = 120
     for i in range(k):
         m = eulerlab.compose(truth, "ZYX") + SIGMA * rng.standard_normal((3, 3))
-        post = posterior(m, "ZYX", sigma=SIGMA, n_samples=3200, seed=1000 + i)
+        # 240 short chains (ESS ~100 each, no ESS target): coverage, not precision, is what is tested
+        post = posterior(m, "ZYX", sigma=SIGMA, n_samples=3200, seed=1000 + i, target_ess=0)
         s = post.summary(level=0.90)
         t = ambiguity.nearest(truth, "ZYX", post.mle)  # the truth as the class member the samples use
         lo, hi = s["angles"][1]["interval"]

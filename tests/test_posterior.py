@@ -24,7 +24,9 @@ def near_lock() -> np.ndarray:
 
 def test_result_and_summary(near_lock: np.ndarray) -> None:
     p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=8000, seed=1)
-    assert p.samples.shape == (8000, 3) and p.tau.shape == p.ess.shape == (3,)
+    assert p.samples.shape[0] >= 8000 and p.samples.shape[0] % p.n_walkers == 0 and p.tau.shape == p.ess.shape == (3,)
+    assert p.converged and min(p.ess.min(), p.combination_ess) >= 2000, (p.ess, p.combination_ess)
+    assert p.samples.shape[0] / p.n_walkers > 50 * max(p.tau.max(), p.combination_tau), "chain shorter than 50 tau"
     assert 0.2 < p.acceptance < 0.9
     s = p.summary()
     assert s["identifiable"]["combination"] == "a1 - a3"
@@ -73,7 +75,7 @@ def test_bad_arguments(kwargs: dict, fragment: str) -> None:  # type: ignore[typ
 
 
 def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys: pytest.CaptureFixture[str]) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=1)
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=1, target_ess=0)
     png = corner_plot(p, tmp_path / "corner.png")
     assert png.stat().st_size > 10_000
     np.save(tmp_path / "m.npy", near_lock)
@@ -87,7 +89,7 @@ def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys:
 
 
 def test_to_arviz_names_the_package(near_lock: np.ndarray) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1)  # 100 draws per walker
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1, target_ess=0)  # 100 draws per walker
     try:
         import arviz  # noqa: F401
     except ImportError:
@@ -95,3 +97,21 @@ def test_to_arviz_names_the_package(near_lock: np.ndarray) -> None:
             p.to_arviz()
     else:
         assert p.to_arviz() is not None
+
+
+def test_the_time_limit_returns_what_it_has_and_says_so(near_lock: np.ndarray) -> None:
+    with pytest.warns(RuntimeWarning, match=r"max_seconds=0.05 ran out .*the ESS (is \d+|cannot be estimated yet) "
+                                            r"\(target 2000\)"):
+        p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=1, max_seconds=0.05)
+    assert not p.converged and len(p.samples) >= p.n_walkers and p.seconds >= 0.05, (p.converged, p.seconds)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"target_ess": -1.0}, "target_ess must be a finite real number >= 0, got -1.0"),
+    ({"target_ess": float("nan")}, "target_ess must be"),
+    ({"max_seconds": 0.0}, "max_seconds must be a finite real number > 0, got 0.0"),
+    ({"max_seconds": float("inf")}, "max_seconds must be a finite"),
+], ids=["negative-ess", "nan-ess", "zero-seconds", "inf-seconds"])
+def test_bad_convergence_settings_are_named(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        posterior(np.eye(3), "ZYX", sigma=0.01, **kwargs)

@@ -62,7 +62,10 @@ def add_commands(command: Command) -> None:
     p.add_argument("--seq", required=True, help="a three-axis sequence")
     p.add_argument("--sigma", type=float, required=True, help="entry noise")
     p.add_argument("--row", type=int, default=0, help="which matrix of the file (default 0)")
-    p.add_argument("--samples", type=int, default=20_000, help="posterior samples (default 20000)")
+    p.add_argument("--samples", type=int, default=20_000, help="the least posterior samples (default 20000)")
+    p.add_argument("--target-ess", type=float, default=2000.0,
+                   help="sample in rounds until every angle and the combination reach this ESS (default 2000)")
+    p.add_argument("--max-seconds", type=float, default=60.0, help="time limit of the rounds (default 60)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--plot", metavar="PATH", help="write the corner plot (PNG)")
     p.add_argument("--json", metavar="PATH", help="write the summary as JSON")
@@ -369,8 +372,10 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
         raise ValueError(f"--row {args.row} is out of range: {args.file} holds {reader.rows} matrices "
                          f"(rows 0-{reader.rows - 1})")
     with progress_bar(console) as bar:
-        task = bar.add_task(f"sampling {args.samples} draws (emcee steps)", total=None)
+        task = bar.add_task(f"sampling (at least {args.samples} draws, ESS {args.target_ess:g}; emcee steps)",
+                            total=None)
         post = sample(matrix, args.seq, sigma=args.sigma, n_samples=args.samples, seed=args.seed,
+                      target_ess=args.target_ess, max_seconds=args.max_seconds,
                       progress=lambda done, total: bar.update(task, completed=done, total=total))
     s = post.summary()
     deg = 180 / math.pi
@@ -381,6 +386,9 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     console.print(f"identifiable {ident['combination']} = {ident['mean'] * deg:+.4f} deg, sd {ident['sd'] * deg:.3g}, "
                   f"ESS {ident['ess']:.0f}; ridge (a1, a3) direction {s['ridge']['direction (a1, a3)']}, "
                   f"acceptance {post.acceptance:.2f}")
+    console.print(f"{len(post.samples)} samples in {post.seconds:.1f} s, "
+                  + ("converged (ESS target and 50 autocorrelation times met)" if post.converged
+                     else "NOT converged: --max-seconds ran out"), markup=False)
     if args.plot:
         corner_plot(post, args.plot)
         wrote(console, args.plot)

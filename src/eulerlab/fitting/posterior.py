@@ -13,6 +13,8 @@ radians^-3) replaces the Haar prior through the factor prior(a) / haar_density(a
 from __future__ import annotations
 
 import math
+import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -47,6 +49,10 @@ class PosteriorResult:
         acceptance: mean acceptance fraction of the walkers.
         kappa: the identifiable combination is ``a1 + kappa * a3`` near the lock on the MLE's side.
         combination: (n,) samples of that combination; ``combination_tau``, ``combination_ess``.
+        n_walkers: emcee walkers (``samples`` holds whole steps of all of them, step-major).
+        converged: every angle and the combination reached ``target_ess`` and the chain is longer
+            than 50 integrated autocorrelation times (False: ``max_seconds`` ran out first).
+        seconds: wall time spent sampling.
     """
 
     seq: str
@@ -60,6 +66,8 @@ class PosteriorResult:
     combination_tau: float
     combination_ess: float
     n_walkers: int
+    converged: bool = True
+    seconds: float = 0.0
 
     def summary(self, level: float = 0.95) -> dict[str, Any]:
         """Circular means, central intervals at ``level``, the ridge direction (the principal axis
@@ -128,6 +136,8 @@ def posterior(
     burn: int = 200,
     seed: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    target_ess: float = 2000.0,
+    max_seconds: float = 60.0,
 ) -> PosteriorResult:
     """Sample the posterior of the angles of one measured matrix.
 
@@ -140,12 +150,20 @@ def posterior(
             their prior density per radian^3 (it need not be normalised).
         log_prior: instead of ``prior``, the log of that density (use it for sharp priors, whose
             density underflows to 0 a few widths away).
-        n_samples: samples kept (after ``burn`` steps per walker), an integer >= 1 (rounded up
-            to a whole number of steps of all walkers).
+        n_samples: the least samples kept (after ``burn`` steps per walker), an integer >= 1
+            (rounded up to a whole number of steps of all walkers); more are drawn, in rounds, until
+            ``target_ess`` is met.
         n_walkers: emcee walkers, an integer >= 6 (twice the dimension, as emcee's moves need).
         burn: steps per walker discarded, an integer >= 0.
         seed: None or an integer >= 0, for reproducibility.
-        progress: called as ``progress(steps_done, steps_total)`` every few emcee steps.
+        progress: called as ``progress(steps_done, steps_planned)`` every few emcee steps (the plan
+            grows when a round shows that more are needed).
+        target_ess: the effective sample size every angle and the identifiable combination must
+            reach (a number >= 0; 0: stop after ``n_samples``), together with a chain longer than 50
+            of their integrated autocorrelation times (emcee's reliability rule for the estimate).
+        max_seconds: wall-time limit of the rounds (a number > 0; the burn-in and one kept step
+            always run); when it runs out first, the samples so far are returned with
+            ``converged=False`` and a RuntimeWarning.
 
     Raises:
         ValueError: naming the bad argument (any of the above).
@@ -161,6 +179,8 @@ def posterior(
     n_walkers = _args.count("n_walkers", n_walkers, minimum=6)
     burn = _args.count("burn", burn, minimum=0)
     seed = _args.seed("seed", seed)
+    target_ess = _args.tolerance("target_ess", target_ess)
+    max_seconds = _args.tolerance("max_seconds", max_seconds, zero=False)
     for name, fn in (("log_prior", log_prior), ("progress", progress)):
         if fn is not None and not callable(fn):
             raise ValueError(f"{name} must be a function or None, got {_args.show(fn)}")
@@ -199,13 +219,63 @@ def posterior(
         start[~finite] = pick + rng.normal(0.0, 1e-3 * sigma, pick.shape)
     sampler = emcee.EnsembleSampler(n_walkers, 3, log_prob, vectorize=True)
     sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
-    steps = burn + -(-n_samples // n_walkers)
-    for i, _ in enumerate(sampler.sample(start, iterations=steps)):
-        if progress is not None and ((i + 1) % 25 == 0 or i + 1 == steps):
-            progress(i + 1, steps)
+    t0 = time.perf_counter()
+    planned = burn + -(-n_samples // n_walkers)
+    done, state = 0, start
+    while True:
+        for stepped in sampler.sample(state, iterations=planned - done):
+            state = stepped  # where the next round starts
+            done += 1
+            if progress is not None and (done % 25 == 0 or done == planned):
+                progress(done, planned)
+            if done > burn and time.perf_counter() - t0 > max_seconds:  # burn-in and one kept step first
+                break
+        draws = _draws(sampler, burn, r_hat, conv, mle)
+        need = _steps_needed(draws, target_ess, n_walkers)
+        out_of_time = time.perf_counter() - t0 > max_seconds
+        if need <= draws.steps or out_of_time:
+            break
+        planned = burn + math.ceil(1.2 * need)  # a little more than the estimate: tau grows with the chain
+    seconds = time.perf_counter() - t0
+    converged = need <= draws.steps
+    if not converged:
+        known = math.isfinite(draws.min_ess) and math.isfinite(draws.max_tau)
+        where = (f"the ESS is {draws.min_ess:.0f} (target {target_ess:g}) and the chain is "
+                 f"{draws.steps / max(draws.max_tau, 1e-300):.0f} autocorrelation times long (want 50)" if known
+                 else f"the ESS cannot be estimated yet (target {target_ess:g})")
+        warnings.warn(f"posterior: max_seconds={max_seconds:g} ran out after {draws.steps} steps of {n_walkers} "
+                      f"walkers after burn-in; {where}: raise max_seconds, or lower target_ess", RuntimeWarning,
+                      stacklevel=2)
+    return PosteriorResult(conv.seq, draws.angles, mle, draws.tau, draws.ess,
+                           float(np.mean(sampler.acceptance_fraction)), draws.kappa, draws.combination,
+                           draws.combination_tau, draws.combination_ess, n_walkers, converged, seconds)
+
+
+@dataclass(kw_only=True)
+class _Draws:
+    """The chain after burn-in, as angles, with its autocorrelation diagnostics."""
+
+    angles: np.ndarray
+    steps: int
+    tau: np.ndarray
+    ess: np.ndarray
+    kappa: int
+    combination: np.ndarray
+    combination_tau: float
+    combination_ess: float
+
+    @property
+    def min_ess(self) -> float:
+        return float(min(np.min(self.ess), self.combination_ess))
+
+    @property
+    def max_tau(self) -> float:
+        return float(max(np.max(self.tau), self.combination_tau))
+
+
+def _draws(sampler: Any, burn: int, r_hat: np.ndarray, conv: Convention, mle: np.ndarray) -> _Draws:
     w = sampler.get_chain(discard=burn)  # (steps, walkers, 3)
-    flat = w.reshape(-1, 3)
-    angles = rotations.decompose(r_hat @ so3.exp(flat), conv)
+    angles = rotations.decompose(r_hat @ so3.exp(w.reshape(-1, 3)), conv)
     angles = ambiguity.nearest(angles, conv, np.broadcast_to(mle, angles.shape))
     chain = angles.reshape(w.shape)
     tau = np.array([_tau(chain[:, :, k]) for k in range(3)])
@@ -215,5 +285,15 @@ def posterior(
     n = angles.shape[0]
     with np.errstate(divide="ignore", invalid="ignore"):  # tau NaN or 0 in chains too short to tell
         ess, cess = n / tau, n / ctau if ctau else math.inf
-    return PosteriorResult(conv.seq, angles, mle, tau, ess, float(np.mean(sampler.acceptance_fraction)), kappa,
-                           comb, ctau, cess, n_walkers)
+    return _Draws(angles=angles, steps=w.shape[0], tau=tau, ess=ess, kappa=kappa, combination=comb,
+                  combination_tau=ctau, combination_ess=cess)
+
+
+def _steps_needed(draws: _Draws, target_ess: float, n_walkers: int) -> int:
+    """Steps (after burn-in) the chain needs for ``target_ess`` in every angle and the combination
+    and a length of 50 autocorrelation times, from the current estimates (inf while undefined)."""
+    taus = np.append(draws.tau, draws.combination_tau)
+    if not np.isfinite(taus).all():
+        return draws.steps * 2
+    tau = float(np.max(taus))
+    return max(math.ceil(target_ess * tau / n_walkers), math.ceil(50 * tau))
