@@ -1,7 +1,7 @@
-"""Posterior near the lock: eulerlab's tangent-space emcee against naive emcee in Euler
-coordinates, side by side in one run (``make bench-posterior``). Reports effective samples per
-second, the time to >= 1000 effective samples of the identifiable combination and of the middle
-angle, and both samplers' widths against an exact importance-sampling reference."""
+"""Posterior near the lock: eulerlab's tangent-space emcee, its exact i.i.d. sampler
+(``method="exact"``) and naive emcee in Euler coordinates, side by side in one run
+(``make bench-posterior``). Reports effective samples per second, the time to the default ESS
+target, and every sampler's widths against an exact importance-sampling reference."""
 
 from __future__ import annotations
 
@@ -64,6 +64,13 @@ def main() -> None:
         if ess >= 1000:
             print(f"  -> >= 1000 effective samples in {dt:.2f} s (target <= 10 s)")
             break
+    t0 = time.perf_counter()
+    p = posterior(m, "ZYX", sigma=SIGMA, n_samples=200_000, seed=0, method="exact")
+    dt = time.perf_counter() - t0
+    s = p.summary()
+    print(f"exact     n=200000: {dt:5.2f} s, i.i.d. (ESS = n), {len(p.samples) / dt:8.0f} ESS/s, acceptance "
+          f"{p.acceptance:.2f}; sd ratio to exact: combination {s['identifiable']['sd'] / exact['combination']:.3f}, "
+          f"middle {s['angles'][1]['sd'] / exact['middle']:.3f}")
     for n in (20_000, 80_000):
         t0 = time.perf_counter()
         chain, acc = naive(m, n)

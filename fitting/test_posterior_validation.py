@@ -2,7 +2,9 @@
 lock. The reference is self-normalised importance sampling of the exact density
 exp(tr(M^T R) / sigma^2) (Haar prior) from a wide Gaussian in the tangent space at the MLE, mapped
 to angles the same way. The widths of the identifiable combination and of the middle angle must
-agree within 5%. Writes ``posterior_validation.csv``.
+agree within 5% (emcee) and 3% (the exact sampler, ``method="exact"``), and emcee's draws must pass a
+two-sample test against the exact sampler's. Writes ``posterior_validation.csv`` and
+``posterior_exact_sampler.csv``.
 """
 
 from __future__ import annotations
@@ -103,3 +105,55 @@ def test_interval_coverage_is_nominal(case: str, study_out: Path) -> None:
             fh.write(f"{q},0.90,{h / k:.3f},{k}\n")
     for q, h in hits.items():
         assert 0.82 <= h / k <= 0.97, f"{case}: the 90% interval of the {q} covered the truth in {h}/{k} datasets"
+
+
+@pytest.fixture(scope="module")
+def exact_rows(study_out: Path) -> dict[str, dict[str, float]]:
+    """The exact sampler (``method="exact"``) against the same importance-sampling reference, and
+    against emcee by a two-sample Kolmogorov-Smirnov test on thinned (independent) emcee draws."""
+    from scipy.stats import ks_2samp
+
+    out = {}
+    for i, (name, mid) in enumerate(CASES.items()):
+        rng = np.random.default_rng(200 + i)
+        m = eulerlab.compose([0.4, mid, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
+        exact = posterior(m, "ZYX", sigma=SIGMA, n_samples=200_000, seed=i, method="exact")
+        chain = posterior(m, "ZYX", sigma=SIGMA, seed=i)
+        a, wt, kappa = _reference(m, 400_000, rng)
+        thin = int(np.ceil(2 * max(chain.tau.max(), chain.combination_tau)))
+        steps = chain.samples.reshape(-1, chain.n_walkers, 3)[::thin].reshape(-1, 3)
+        s = exact.summary()
+        out[name] = {
+            "middle_ratio": s["angles"][1]["sd"] / _weighted_sd(a[:, 1], wt),
+            "combination_ratio": s["identifiable"]["sd"] / _weighted_sd(a[:, 0] + kappa * a[:, 2], wt),
+            "acceptance": exact.acceptance,
+            "ks_middle_p": float(ks_2samp(exact.samples[:, 1], steps[:, 1]).pvalue),
+            "ks_combination_p": float(ks_2samp(exact.combination, steps[:, 0] + chain.kappa * steps[:, 2]).pvalue),
+            "emcee_independent_draws": float(len(steps)),
+        }
+    with open(study_out / "posterior_exact_sampler.csv", "w") as fh:
+        keys = list(next(iter(out.values())))
+        fh.write("case," + ",".join(keys) + "\n")
+        for name, r in out.items():
+            fh.write(name + "," + ",".join(f"{r[k]:.6g}" for k in keys) + "\n")
+    return out
+
+
+@pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.parametrize("quantity", ["middle", "combination"])
+def test_exact_sampler_widths_match_the_reference(exact_rows: dict[str, dict[str, float]], case: str,
+                                                  quantity: str) -> None:
+    ratio = exact_rows[case][f"{quantity}_ratio"]
+    assert abs(ratio - 1) < 0.03, f"{quantity} width at {case}: exact sampler / importance sampling = {ratio:.4f}"
+    assert exact_rows[case]["acceptance"] > 0.3, f"acceptance {exact_rows[case]['acceptance']:.2f} at {case}"
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_emcee_and_the_exact_sampler_draw_the_same_distribution(exact_rows: dict[str, dict[str, float]],
+                                                                case: str) -> None:
+    """Two-sample KS tests, emcee thinned to about independent draws (2 tau apart); six tests at
+    level 0.001 each, so a false alarm has probability < 1%."""
+    r = exact_rows[case]
+    for q in ("middle", "combination"):
+        assert r[f"ks_{q}_p"] > 1e-3, (f"{q} at {case}: KS p = {r[f'ks_{q}_p']:.2g} between emcee "
+                                       f"({r['emcee_independent_draws']:.0f} thinned draws) and the exact sampler")

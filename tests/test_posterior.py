@@ -115,3 +115,22 @@ def test_the_time_limit_returns_what_it_has_and_says_so(near_lock: np.ndarray) -
 def test_bad_convergence_settings_are_named(kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         posterior(np.eye(3), "ZYX", sigma=0.01, **kwargs)
+
+
+def test_the_exact_sampler_is_iid_and_reproducible(near_lock: np.ndarray) -> None:
+    a = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=5000, seed=4, method="exact")
+    b = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=5000, seed=4, method="exact")
+    np.testing.assert_array_equal(a.samples, b.samples)
+    assert a.samples.shape == (5000, 3) and a.n_walkers == 1 and a.converged, (a.samples.shape, a.n_walkers)
+    assert np.all(a.ess == 5000) and a.combination_ess == 5000 and 0.3 < a.acceptance <= 1, (a.ess, a.acceptance)
+    assert a.summary()["identifiable"]["combination"] == "a1 - a3"
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"method": "gibbs"}, r"method must be one of \('emcee', 'exact'\), got 'gibbs'"),
+    ({"method": "exact", "prior": lambda a: np.ones(len(a))}, "Haar-prior posterior only"),
+    ({"method": "exact", "log_prior": lambda a: np.zeros(len(a))}, "Haar-prior posterior only"),
+], ids=["unknown-method", "exact-with-prior", "exact-with-log-prior"])
+def test_the_exact_sampler_refuses_what_it_cannot_do(kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        posterior(np.eye(3), "ZYX", sigma=0.01, **kwargs)

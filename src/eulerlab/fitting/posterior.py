@@ -24,8 +24,12 @@ import numpy as np
 from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
 from ._measured import one_rotation
+from .matrix_fisher import sample_matrix_fisher
 
-__all__ = ["PosteriorResult", "posterior"]
+__all__ = ["METHODS", "PosteriorResult", "posterior"]
+
+#: ``posterior(method=...)``: emcee in the tangent space (any prior), or exact i.i.d. draws (Haar prior)
+METHODS = ("emcee", "exact")
 
 
 def _log_haar_jacobian(theta: np.ndarray) -> np.ndarray:
@@ -46,10 +50,11 @@ class PosteriorResult:
         mle: (3,) the maximum-likelihood angles (the SVD projection's).
         tau: (3,) integrated autocorrelation time of each angle (in steps of one walker).
         ess: (3,) effective sample size of each angle.
-        acceptance: mean acceptance fraction of the walkers.
+        acceptance: mean acceptance fraction of the walkers (exact: of the rejection sampler).
         kappa: the identifiable combination is ``a1 + kappa * a3`` near the lock on the MLE's side.
         combination: (n,) samples of that combination; ``combination_tau``, ``combination_ess``.
-        n_walkers: emcee walkers (``samples`` holds whole steps of all of them, step-major).
+        n_walkers: emcee walkers (``samples`` holds whole steps of all of them, step-major; 1 for
+            the exact sampler, whose draws are independent).
         converged: every angle and the combination reached ``target_ess`` and the chain is longer
             than 50 integrated autocorrelation times (False: ``max_seconds`` ran out first).
         seconds: wall time spent sampling.
@@ -138,6 +143,7 @@ def posterior(
     progress: Callable[[int, int], None] | None = None,
     target_ess: float = 2000.0,
     max_seconds: float = 60.0,
+    method: str = "emcee",
 ) -> PosteriorResult:
     """Sample the posterior of the angles of one measured matrix.
 
@@ -164,6 +170,9 @@ def posterior(
         max_seconds: wall-time limit of the rounds (a number > 0; the burn-in and one kept step
             always run); when it runs out first, the samples so far are returned with
             ``converged=False`` and a RuntimeWarning.
+        method: ``"emcee"`` (default; any prior) or ``"exact"``: ``n_samples`` i.i.d. draws of the
+            Haar-prior posterior (matrix-Fisher) by rejection from an angular central Gaussian
+            (:mod:`eulerlab.fitting.matrix_fisher`): ESS = n_samples, tau = 1, no walkers, no burn-in.
 
     Raises:
         ValueError: naming the bad argument (any of the above).
@@ -194,8 +203,13 @@ def posterior(
         def log_prior(a: np.ndarray) -> np.ndarray:
             with np.errstate(divide="ignore"):
                 return np.log(np.asarray(density(a), dtype=float))
+    method = _args.choice("method", method, METHODS)
+    if method == "exact" and (log_prior is not None or callable(prior)):
+        raise ValueError("method='exact' samples the Haar-prior posterior only; use method='emcee' with a prior")
     r_hat = so3.project(m)
     mle = rotations.decompose(r_hat, conv)
+    if method == "exact":
+        return _exact(m, sigma, conv, r_hat, mle, n_samples, np.random.default_rng(seed))
 
     def log_prob(w: np.ndarray) -> np.ndarray:
         theta = np.linalg.norm(w, axis=1)
@@ -249,6 +263,17 @@ def posterior(
     return PosteriorResult(conv.seq, draws.angles, mle, draws.tau, draws.ess,
                            float(np.mean(sampler.acceptance_fraction)), draws.kappa, draws.combination,
                            draws.combination_tau, draws.combination_ess, n_walkers, converged, seconds)
+
+
+def _exact(m: np.ndarray, sigma: float, conv: Convention, r_hat: np.ndarray, mle: np.ndarray, n: int,
+           rng: np.random.Generator) -> PosteriorResult:
+    """``n`` i.i.d. draws of the matrix-Fisher(M / sigma^2) posterior, as angles near the MLE's."""
+    t0 = time.perf_counter()
+    rot, accept = sample_matrix_fisher(m / sigma**2, n, rng)
+    angles = ambiguity.nearest(rotations.decompose(rot, conv), conv, np.broadcast_to(mle, (n, 3)))
+    kappa = int(ambiguity.identifiable_sign(mle[1], conv))
+    return PosteriorResult(conv.seq, angles, mle, np.ones(3), np.full(3, float(n)), accept, kappa,
+                           angles[:, 0] + kappa * angles[:, 2], 1.0, float(n), 1, True, time.perf_counter() - t0)
 
 
 @dataclass(kw_only=True)
