@@ -167,7 +167,8 @@ BAD = {
     "negative-weight": ({"weights": [1.0, -1.0]}, r"weights\[1\] must be a finite number >= 0, got -1.0"),
     "weights-shape": ({"weights": [1.0, 1.0, 1.0]}, r"weights must have shape \(2,\) or \(1, 2\)"),
     "bad-sigma": ({"sigma": -0.1}, "sigma must be a positive finite number"),
-    "robust-loss": ({"loss": "huber"}, "loss must be one of"),
+    "unknown-loss": ({"loss": "tukey"}, r"loss must be one of \('l2', 'huber', 'cauchy'\), got 'tukey'"),
+    "bad-scale": ({"loss": "huber", "scale": 0.0}, "scale must be a finite real number > 0, got 0.0"),
     "two-axis": ({"seq": "XZ"}, "three-axis sequence, got 'XZ'"),
     "complex": ({"body": np.ones((2, 3), dtype=complex)}, "body"),
 }
@@ -188,3 +189,17 @@ def test_degrees_scale_the_angles_only() -> None:
     assert np.allclose(deg.angles, np.degrees(rad.angles), rtol=1e-15)
     assert np.allclose(deg.stderr, np.degrees(rad.stderr), rtol=1e-15)
     assert np.array_equal(deg.rotation, rad.rotation) and np.array_equal(deg.sigma, rad.sigma)
+
+
+@pytest.mark.parametrize("loss", ["huber", "cauchy"])
+def test_a_robust_loss_discounts_a_gross_outlier(loss: str) -> None:
+    rng = np.random.default_rng(12)
+    rot = Rotation.random(200, random_state=12).as_matrix()
+    body, reference = _observations(rot, 8, 1e-3, rng)
+    body[:, 3] = rng.normal(size=(200, 3))  # one direction of every row is garbage
+    plain, robust = fit_vectors(body, reference, "ZYX"), fit_vectors(body, reference, "ZYX", loss=loss)
+    err = {name: np.degrees(np.linalg.norm(eulerlab.so3.log(np.swapaxes(rot, 1, 2) @ r.rotation), axis=1)).max()
+           for name, r in (("l2", plain), (loss, robust))}
+    assert err[loss] < 0.2 and err["l2"] > 5, f"worst attitude error (deg): {err} (noise alone: ~0.06)"
+    assert robust.loss_weights.shape == (200, 8) and np.all(robust.loss_weights[:, 3] < 0.05), robust.loss_weights[:3]
+    assert np.all(plain.loss_weights == 1.0), "least squares weighs every direction 1"

@@ -61,6 +61,9 @@ class FitResult:
         combination_stderr: (B,) its standard error.
         result: (B,) the optimistix result name per row ("successful", "max_steps_reached", ...);
             "successful" for the rows the closed form fitted, "" for rows not fitted.
+        loss_weights: (B, k) for :func:`~eulerlab.fitting.fit_vectors`: the final weight the loss
+            gave each direction (1 under "l2"; small for the outliers a robust loss discounts),
+            times none of the user's ``weights``; empty for :func:`fit`.
     """
 
     seq: str
@@ -79,6 +82,7 @@ class FitResult:
     kappa: np.ndarray = field(default_factory=lambda: np.empty(0))
     combination_stderr: np.ndarray = field(default_factory=lambda: np.empty(0))
     result: np.ndarray = field(default_factory=lambda: np.empty(0))
+    loss_weights: np.ndarray = field(default_factory=lambda: np.empty(0))
 
     def identifiable(self, i: int = 0, *, degrees: bool = False) -> str:
         """A one-line description of what the data fix for item ``i`` (in radians or degrees)."""
@@ -372,7 +376,8 @@ def _result_names(codes: np.ndarray, good: np.ndarray) -> np.ndarray:
 def _squeeze(res: FitResult) -> FitResult:
     """A single matrix in gives unbatched fields out."""
     for name in ("angles", "stderr", "cov", "cov_tangent", "sigma", "residual", "rotation", "converged",
-                 "status", "lock_distance", "locked", "combination", "kappa", "combination_stderr", "result"):
+                 "status", "lock_distance", "locked", "combination", "kappa", "combination_stderr", "result",
+                 "loss_weights"):
         value = getattr(res, name)
         if value.size:
             setattr(res, name, value[0])

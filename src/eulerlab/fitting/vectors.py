@@ -36,8 +36,12 @@ from .least_squares import FitResult, _squeeze
 
 __all__ = ["LOSSES", "fit_vectors", "body_jacobian"]
 
-#: ``fit_vectors(loss=...)``: the least-squares loss (robust losses are not available yet)
-LOSSES = ("l2",)
+#: ``fit_vectors(loss=...)``: least squares, or a robust loss of the standardised residual norm
+LOSSES = ("l2", "huber", "cauchy")
+#: the default scale of a robust loss, in units of sigma: the classical 95%-efficiency constants
+TUNING = {"huber": 1.345, "cauchy": 2.385}
+#: the median of the norm of a 2-D isotropic Gaussian error of sd 1 per component (Rayleigh)
+_RAYLEIGH_MEDIAN = math.sqrt(2 * math.log(2))
 
 #: a direction of the Fisher information whose eigenvalue is below this fraction of the largest is
 #: free (parallel vectors give exactly rank 2; rounding leaves ~1e-16 of the largest)
@@ -52,6 +56,7 @@ def fit_vectors(
     sigma: float | Any | None = None,
     weights: Any | None = None,
     loss: str = "l2",
+    scale: float | None = None,
     degrees: bool = False,
 ) -> FitResult:
     """Fit Euler angles to vector observations: the rotation R with ``reference ~ R @ body``.
@@ -66,7 +71,13 @@ def fit_vectors(
             degrees of freedom; NaN for a row of one vector, where nothing is left to estimate it).
         weights: relative weights of the directions, (k,) or (n, k), finite and >= 0 (sigma_i =
             sigma / sqrt(w_i)); a zero weight drops that direction.
-        loss: ``"l2"`` (least squares).
+        loss: ``"l2"`` (least squares), or ``"huber"`` / ``"cauchy"`` of the residual norms
+            |r_i - R b_i| / sigma_i, solved by iteratively reweighted least squares (each step the
+            exact weighted Wahba solution; the final weights are ``loss_weights``). Their covariance
+            is Shuster's with those weights (the usual IRLS approximation).
+        scale: the robust loss's scale in radians (a number > 0); None: ``TUNING[loss]`` times
+            sigma (given, or estimated robustly per row from the median residual of the
+            least-squares fit). Ignored for ``"l2"``.
         degrees: return angles, standard errors, covariances and the combination in degrees.
 
     Returns:
@@ -101,9 +112,15 @@ def fit_vectors(
         bu = np.where(good[:, None, None], b / nb[..., None], 0.0)
         ru = np.where(good[:, None, None], r / nr[..., None], 0.0)
     wg = np.where(good[:, None], w, 0.0)
+    if scale is not None:
+        scale = _args.tolerance("scale", scale, zero=False)
 
-    profile = np.einsum("nk,nki,nkj->nij", wg, ru, bu)
-    rot = so3.project(np.where(good[:, None, None], profile, np.eye(3)))
+    rot = _wahba(wg, ru, bu, good)
+    loss_w = np.where(good[:, None], np.ones_like(wg), np.nan)
+    robust_sigma = None
+    if loss != "l2":
+        rot, loss_w, robust_sigma = _reweighted(rot, wg, ru, bu, good, loss, sigma, scale)
+        wg = wg * np.where(good[:, None], loss_w, 0.0)
     resid = ru - np.einsum("nij,nkj->nki", rot, bu)
     rss = np.einsum("nk,nki,nki->n", wg, resid, resid)
     info = np.einsum("nk,ij->nij", wg, np.eye(3)) - np.einsum("nk,nki,nkj->nij", wg, bu, bu)
@@ -113,8 +130,12 @@ def fit_vectors(
     used = (wg > 0).sum(axis=1)
     dof = 2 * used - (3 - n_free)
     with np.errstate(invalid="ignore", divide="ignore"):
-        sig = np.where(dof > 0, np.sqrt(rss / np.maximum(dof, 1)), np.nan) if sigma is None else \
-            np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+        if sigma is not None:
+            sig = np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+        elif robust_sigma is not None:  # the residual sum is not a variance estimate under a robust loss
+            sig = robust_sigma
+        else:
+            sig = np.where(dof > 0, np.sqrt(rss / np.maximum(dof, 1)), np.nan)
 
     angles = rotations.decompose(rot, conv)
     jac = body_jacobian(angles, conv)
@@ -145,8 +166,56 @@ def fit_vectors(
             cov * scale**2
     result = np.where(good, "successful", "").astype(object)
     res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, good.copy(), status, dist, locked,
-                    comb, kappa, comb_se, result)
+                    comb, kappa, comb_se, result, loss_w)
     return _squeeze(res) if single else res
+
+
+def _wahba(w: np.ndarray, ru: np.ndarray, bu: np.ndarray, good: np.ndarray) -> np.ndarray:
+    """(n, 3, 3): argmin sum_i w_i |r_i - R b_i|^2 over SO(3), the proper projection of the attitude
+    profile matrix sum_i w_i r_i b_i^T (identity for rows not fitted)."""
+    profile = np.einsum("nk,nki,nkj->nij", w, ru, bu)
+    out: np.ndarray = so3.project(np.where(good[:, None, None], profile, np.eye(3)))
+    return out
+
+
+def _reweighted(rot: np.ndarray, w: np.ndarray, ru: np.ndarray, bu: np.ndarray, good: np.ndarray, loss: str,
+                sigma: Any, scale: float | None, max_steps: int = 100) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Iteratively reweighted Wahba fits for a robust ``loss``, from the least-squares ``rot``:
+    (rotation, the loss's weight per direction, the robust sigma estimate per row).
+
+    The standardised residual of direction i is u_i = |r_i - R b_i| sqrt(w_i) / c, c the scale;
+    Huber's weight is min(1, 1 / u), Cauchy's 1 / (1 + u^2). Each step solves the weighted problem
+    exactly; the loop stops when no rotation moves by more than 1e-15 (or after ``max_steps``)."""
+    n = len(rot)
+
+    def norms(r: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(ru - np.einsum("nij,nkj->nki", r, bu), axis=2) * np.sqrt(w)
+
+    used = w > 0
+
+    def robust_sigma(r: np.ndarray) -> np.ndarray:  # the median residual norm, as a Rayleigh's
+        with np.errstate(invalid="ignore"):
+            e = np.where(used & good[:, None], norms(r), np.nan)
+            return np.nanmedian(np.where(good[:, None], e, 0.0), axis=1) / _RAYLEIGH_MEDIAN
+
+    given = None if sigma is None else np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+    lw = np.ones_like(w)
+    # Huber first (convex: it converges from the least-squares start), then the loss asked for;
+    # without sigma the scale follows the current fit's median residual (M-estimation with
+    # concurrent scale), so the outliers of the least-squares start do not inflate it.
+    for stage in ("huber", loss) if loss != "huber" else ("huber",):
+        for _ in range(max_steps):
+            sig = robust_sigma(rot) if given is None else given
+            c = np.full(n, scale) if scale is not None else TUNING[stage] * sig
+            c = np.where(c > 0, c, np.finfo(float).tiny)  # an exact fit: every residual 0, every weight 1
+            u = norms(rot) / c[:, None]
+            lw = np.minimum(1.0, 1 / np.maximum(u, 1e-300)) if stage == "huber" else 1 / (1 + u * u)
+            new = _wahba(w * lw, ru, bu, good)
+            moved = float(np.max(np.abs(new - rot), initial=0.0))
+            rot = new
+            if moved <= 1e-15:
+                break
+    return rot, np.where(good[:, None], lw, np.nan), robust_sigma(rot)
 
 
 def _directions(body: Any, reference: Any) -> tuple[np.ndarray, np.ndarray, bool]:
