@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -134,3 +135,41 @@ def test_the_exact_sampler_is_iid_and_reproducible(near_lock: np.ndarray) -> Non
 def test_the_exact_sampler_refuses_what_it_cannot_do(kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         posterior(np.eye(3), "ZYX", sigma=0.01, **kwargs)
+
+
+def _two_directions(truth: np.ndarray, sigma: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gravity and a magnetic field (world frame), measured in the body frame with noise."""
+    reference = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8]])
+    body = reference @ eulerlab.compose(truth, "ZYX")  # rows: R^T r_i
+    return body + sigma * np.random.default_rng(seed).normal(size=body.shape), reference
+
+
+@pytest.mark.parametrize("middle", [0.4, math.pi / 2 - 0.002], ids=["away", "near-lock"])
+def test_posterior_from_vectors_agrees_between_samplers_and_with_the_fit(middle: float) -> None:
+    from eulerlab.fitting import fit_vectors, posterior_vectors
+
+    sigma = 0.005
+    body, reference = _two_directions(np.array([0.4, middle, -0.3]), sigma, 1)
+    chain = posterior_vectors(body, reference, "ZYX", sigma=sigma, seed=1)
+    exact = posterior_vectors(body, reference, "ZYX", sigma=sigma, seed=1, method="exact", n_samples=100_000)
+    fitted = fit_vectors(body, reference, "ZYX", sigma=sigma)
+    sc, se = chain.summary(), exact.summary()
+    ratio = sc["identifiable"]["sd"] / se["identifiable"]["sd"]
+    assert abs(ratio - 1) < 0.05, f"combination sd: emcee / exact = {ratio:.3f}"
+    ratio = se["identifiable"]["sd"] / float(fitted.combination_stderr)
+    assert abs(ratio - 1) < 0.05, f"combination sd: exact posterior / fit_vectors stderr = {ratio:.3f}"
+    if middle < 1:  # away from the lock the posterior is Gaussian: every angle's width is the fit's
+        widths = np.array([a["sd"] for a in se["angles"]]) / fitted.stderr
+        assert np.all(np.abs(widths - 1) < 0.05), f"posterior sd / fit stderr per angle: {widths}"
+
+
+@pytest.mark.parametrize(("body", "reference", "message"), [
+    ([[0.0, 0.0, 1.0], [0.0, 0.0, 2.0]], [[1.0, 0.0, 0.0], [3.0, 0.0, 0.0]], "all parallel"),
+    ([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], r"body\[0\] = \[0.0, 0.0, 0.0\]"),
+    (np.ones((2, 2, 3)), np.ones((2, 2, 3)), "one set of directions"),
+], ids=["parallel", "zero-vector", "batch"])
+def test_posterior_from_vectors_refuses_what_it_cannot_sample(body: Any, reference: Any, message: str) -> None:
+    from eulerlab.fitting import posterior_vectors
+
+    with pytest.raises(ValueError, match=message):
+        posterior_vectors(body, reference, "ZYX", sigma=0.01)

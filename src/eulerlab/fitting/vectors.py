@@ -34,7 +34,7 @@ from ..conventions import Convention, convention
 from ._closed_form import LOCK_DET, lock_cosine
 from .least_squares import FitResult, _squeeze
 
-__all__ = ["LOSSES", "fit_vectors", "body_jacobian"]
+__all__ = ["LOSSES", "TUNING", "attitude_profile", "body_jacobian", "fit_vectors"]
 
 #: ``fit_vectors(loss=...)``: least squares, or a robust loss of the standardised residual norm
 LOSSES = ("l2", "huber", "cauchy")
@@ -168,6 +168,37 @@ def fit_vectors(
     res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, good.copy(), status, dist, locked,
                     comb, kappa, comb_se, result, loss_w)
     return _squeeze(res) if single else res
+
+
+def attitude_profile(body: Any, reference: Any, weights: Any | None = None) -> np.ndarray:
+    """B = sum_i w_i r_i b_i^T (3, 3) of one set of directions (k, 3) (normalised here), the matrix
+    whose proper projection is the attitude and that the matrix-Fisher likelihood is built on.
+
+    Raises:
+        ValueError: bad shapes or weights (as :func:`fit_vectors`), non-finite or zero-length
+            directions, no direction with weight > 0, or directions that leave a rotation free.
+    """
+    b, r, single = _directions(body, reference)
+    if not single:
+        raise ValueError(f"one set of directions (k, 3) is expected here, got shape {b.shape}; "
+                         "loop over the rows of a batch")
+    w = _weights(weights, 1, b.shape[1])[0]
+    nb, nr = np.linalg.norm(b[0], axis=1), np.linalg.norm(r[0], axis=1)
+    for name, norm, arr in (("body", nb, b[0]), ("reference", nr, r[0])):
+        bad = ~np.isfinite(norm) | (norm == 0)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"{name}[{i}] = {arr[i].tolist()} is not a direction: expected a finite nonzero vector")
+    if not (w > 0).any():
+        raise ValueError("every direction has weight 0: nothing is observed")
+    bu, ru = b[0] / nb[:, None], r[0] / nr[:, None]
+    info = w.sum() * np.eye(3) - np.einsum("k,ki,kj->ij", w, bu, bu)
+    lam = np.linalg.eigvalsh(info)
+    if lam[0] <= FREE_AXIS * lam[-1]:
+        raise ValueError("the directions are all parallel: the rotation about them is free and the posterior is "
+                         "improper; add a direction that is not parallel (fit_vectors reports such sets instead)")
+    out: np.ndarray = np.einsum("k,ki,kj->ij", w, ru, bu)
+    return out
 
 
 def _wahba(w: np.ndarray, ru: np.ndarray, bu: np.ndarray, good: np.ndarray) -> np.ndarray:
