@@ -11,8 +11,9 @@ TRIAD trusts the accelerometer fully, scipy gets the same weights. Reported: the
 each estimator (RMS over all frames and within 5 deg of the lock), the ZYX angles' largest frame-to-
 frame jump (what a user plotting angles sees at the lock: the canonical angles flip yaw and roll by
 ~180 deg there) and the same after ``ambiguity.unwrap`` (each frame the class member nearest the
-previous one; what is left is the free combination a1 - a3 wandering with the noise), and eulerlab's standard errors against the spread over 200 noise realisations
-(within 10%). ``ahrs`` is a test extra, not a dependency.
+previous one; what is left is the free combination a1 - a3 wandering with the noise), and
+eulerlab's standard errors against the spread over 200 noise realisations (within 10%). ``ahrs`` is
+a test extra, not a dependency.
 Writes ``sensor_study.csv`` and ``sensor_study.png``.
 """
 
@@ -148,7 +149,7 @@ def study(study_out: Path) -> dict[str, dict[str, float]]:
 def test_eulerlab_is_as_accurate_as_the_optimal_estimators(study: dict[str, dict[str, float]]) -> None:
     ours = study["eulerlab fit_vectors"]
     for name in ("ahrs QUEST", "ahrs Davenport", "scipy align_vectors"):
-        assert ours["rms_deg"] <= 1.02 * study[name]["rms_deg"], f"eulerlab {ours['rms_deg']:.4f} vs {name} {study[name]}"
+        assert ours["rms_deg"] <= 1.02 * study[name]["rms_deg"], f"eulerlab {ours} vs {name} {study[name]}"
     assert ours["rms_deg"] < study["ahrs TRIAD"]["rms_deg"], "weighting both sensors must beat TRIAD"
     assert ours["rms_near_lock_deg"] < 1.5 * ours["rms_deg"], f"the attitude error must not grow at the lock: {ours}"
     # the canonical angles flip by ~180 deg at the lock; unwrapped, what is left is the free combination
