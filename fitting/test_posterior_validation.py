@@ -46,6 +46,15 @@ def _weighted_sd(x: np.ndarray, wt: np.ndarray) -> float:
     return float(np.sqrt(np.sum(wt * d * d)))
 
 
+def _write_rows(path: Path, rows: dict[str, dict[str, float]]) -> None:
+    """One CSV line per case, one column per quantity."""
+    keys = list(next(iter(rows.values())))
+    with open(path, "w") as fh:
+        fh.write("case," + ",".join(keys) + "\n")
+        for name, r in rows.items():
+            fh.write(name + "," + ",".join(f"{r[k]:.6g}" for k in keys) + "\n")
+
+
 @pytest.fixture(scope="module")
 def rows(study_out: Path) -> dict[str, dict[str, float]]:
     out = {}
@@ -62,11 +71,7 @@ def rows(study_out: Path) -> dict[str, dict[str, float]]:
             "ess_combination": post.combination_ess, "ess_middle": float(post.ess[1]),
             "reference_ess": float(1 / np.sum(wt**2)),
         }
-    with open(study_out / "posterior_validation.csv", "w") as fh:
-        keys = list(next(iter(out.values())))
-        fh.write("case," + ",".join(keys) + "\n")
-        for name, r in out.items():
-            fh.write(name + "," + ",".join(f"{r[k]:.6g}" for k in keys) + "\n")
+    _write_rows(study_out / "posterior_validation.csv", out)
     return out
 
 
@@ -131,11 +136,7 @@ def exact_rows(study_out: Path) -> dict[str, dict[str, float]]:
             "ks_combination_p": float(ks_2samp(exact.combination, steps[:, 0] + chain.kappa * steps[:, 2]).pvalue),
             "emcee_independent_draws": float(len(steps)),
         }
-    with open(study_out / "posterior_exact_sampler.csv", "w") as fh:
-        keys = list(next(iter(out.values())))
-        fh.write("case," + ",".join(keys) + "\n")
-        for name, r in out.items():
-            fh.write(name + "," + ",".join(f"{r[k]:.6g}" for k in keys) + "\n")
+    _write_rows(study_out / "posterior_exact_sampler.csv", out)
     return out
 
 

@@ -177,70 +177,10 @@ def posterior(
     Raises:
         ValueError: naming the bad argument (any of the above).
     """
-    conv = _three_axis(seq, "posterior")
-    return _sample(one_rotation(matrix, "posterior"), conv, sigma=sigma, prior=prior, log_prior=log_prior,
-                   n_samples=n_samples, n_walkers=n_walkers, burn=burn, seed=seed, progress=progress,
-                   target_ess=target_ess, max_seconds=max_seconds, method=method)
-
-
-def posterior_vectors(
-    body: Any,
-    reference: Any,
-    seq: str | Convention,
-    *,
-    sigma: float,
-    weights: Any | None = None,
-    **options: Any,
-) -> PosteriorResult:
-    """The posterior of the angles from one set of vector observations (as
-    :func:`~eulerlab.fitting.fit_vectors` takes them: body (k, 3) in the sensor frame, reference
-    (k, 3) in the world frame, reference ~ R @ body), for isotropic direction noise ``sigma`` per
-    component (radians) and relative ``weights`` (k,).
-
-    The likelihood exp(-sum_i w_i |r_i - R b_i|^2 / (2 sigma^2)) is matrix-Fisher again, with the
-    attitude profile matrix B = sum_i w_i r_i b_i^T in the place of the measured matrix, so every
-    option of :func:`posterior` applies (``options``: prior, log_prior, n_samples, n_walkers, burn,
-    seed, progress, target_ess, max_seconds, method).
-
-    Raises:
-        ValueError: as :func:`~eulerlab.fitting.fit_vectors` for the vectors (shapes, NaN, zero-length
-            vectors, weights), as :func:`posterior` for the rest; also when the directions do not fix
-            the attitude (all parallel), where the posterior is improper along the free axis.
-    """
-    from .vectors import attitude_profile
-
-    conv = _three_axis(seq, "posterior_vectors")
-    sigma = _args.tolerance("sigma", sigma, zero=False)
-    profile = attitude_profile(body, reference, weights)
-    return _sample(profile, conv, sigma=sigma, **options)
-
-
-def _three_axis(seq: str | Convention, what: str) -> Convention:
-    conv = convention(seq)
-    if conv.n_axes != 3:
-        raise ValueError(f"{what} needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
-    return conv
-
-
-def _sample(
-    m: np.ndarray,
-    conv: Convention,
-    *,
-    sigma: float,
-    prior: str | Callable[[np.ndarray], np.ndarray] = "haar",
-    log_prior: Callable[[np.ndarray], np.ndarray] | None = None,
-    n_samples: int = 20_000,
-    n_walkers: int = 32,
-    burn: int = 200,
-    seed: int | None = None,
-    progress: Callable[[int, int], None] | None = None,
-    target_ess: float = 2000.0,
-    max_seconds: float = 60.0,
-    method: str = "emcee",
-) -> PosteriorResult:
-    """The posterior p(R) ~ exp(tr(M^T R) / sigma^2) * prior, sampled (see :func:`posterior`)."""
     import emcee
 
+    conv = _three_axis(seq, "posterior")
+    m = matrix.matrix if isinstance(matrix, _Profile) else one_rotation(matrix, "posterior")
     sigma = _args.tolerance("sigma", sigma, zero=False)
     n_samples = _args.count("n_samples", n_samples)
     n_walkers = _args.count("n_walkers", n_walkers, minimum=6)
@@ -321,6 +261,50 @@ def _sample(
     return PosteriorResult(conv.seq, draws.angles, mle, draws.tau, draws.ess,
                            float(np.mean(sampler.acceptance_fraction)), draws.kappa, draws.combination,
                            draws.combination_tau, draws.combination_ess, n_walkers, converged, seconds)
+
+
+def posterior_vectors(
+    body: Any,
+    reference: Any,
+    seq: str | Convention,
+    *,
+    sigma: float,
+    weights: Any | None = None,
+    **options: Any,
+) -> PosteriorResult:
+    """The posterior of the angles from one set of vector observations (as
+    :func:`~eulerlab.fitting.fit_vectors` takes them: body (k, 3) in the sensor frame, reference
+    (k, 3) in the world frame, reference ~ R @ body), for isotropic direction noise ``sigma`` per
+    component (radians) and relative ``weights`` (k,).
+
+    The likelihood exp(-sum_i w_i |r_i - R b_i|^2 / (2 sigma^2)) is matrix-Fisher again, with the
+    attitude profile matrix B = sum_i w_i r_i b_i^T in the place of the measured matrix, so every
+    option of :func:`posterior` applies (``options``: prior, log_prior, n_samples, n_walkers, burn,
+    seed, progress, target_ess, max_seconds, method).
+
+    Raises:
+        ValueError: as :func:`~eulerlab.fitting.fit_vectors` for the vectors (shapes, NaN, zero-length
+            vectors, weights), as :func:`posterior` for the rest; also when the directions do not fix
+            the attitude (all parallel), where the posterior is improper along the free axis.
+    """
+    from .vectors import attitude_profile
+
+    _three_axis(seq, "posterior_vectors")
+    return posterior(_Profile(attitude_profile(body, reference, weights)), seq, sigma=sigma, **options)
+
+
+@dataclass(frozen=True)
+class _Profile:
+    """An attitude profile matrix standing in for the measured matrix (posterior_vectors)."""
+
+    matrix: np.ndarray
+
+
+def _three_axis(seq: str | Convention, what: str) -> Convention:
+    conv = convention(seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"{what} needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
+    return conv
 
 
 def _exact(m: np.ndarray, sigma: float, conv: Convention, r_hat: np.ndarray, mle: np.ndarray, n: int,
