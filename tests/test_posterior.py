@@ -173,3 +173,9 @@ def test_posterior_from_vectors_refuses_what_it_cannot_sample(body: Any, referen
 
     with pytest.raises(ValueError, match=message):
         posterior_vectors(body, reference, "ZYX", sigma=0.01)
+
+
+def test_no_ess_target_stops_at_n_samples(near_lock: np.ndarray) -> None:
+    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1, target_ess=0)
+    assert len(p.samples) == 3200, f"target_ess=0 must keep exactly n_samples, got {len(p.samples)}"
+    assert p.converged == (3200 / p.n_walkers > 50 * max(p.tau.max(), p.combination_tau)), (p.converged, p.tau)

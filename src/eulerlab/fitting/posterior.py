@@ -165,8 +165,10 @@ def posterior(
         progress: called as ``progress(steps_done, steps_planned)`` every few emcee steps (the plan
             grows when a round shows that more are needed).
         target_ess: the effective sample size every angle and the identifiable combination must
-            reach (a number >= 0; 0: stop after ``n_samples``), together with a chain longer than 50
-            of their integrated autocorrelation times (emcee's reliability rule for the estimate).
+            reach (a number >= 0), together with a chain longer than 50 of their integrated
+            autocorrelation times (emcee's reliability rule for the estimate). 0: stop after
+            ``n_samples``, whatever the chain looks like (``converged`` then says whether it is
+            50 autocorrelation times long).
         max_seconds: wall-time limit of the rounds (a number > 0; the burn-in and one kept step
             always run); when it runs out first, the samples so far are returned with
             ``converged=False`` and a RuntimeWarning.
@@ -245,12 +247,12 @@ def posterior(
         draws = _draws(sampler, burn, r_hat, conv, mle)
         need = _steps_needed(draws, target_ess, n_walkers)
         out_of_time = time.perf_counter() - t0 > max_seconds
-        if need <= draws.steps or out_of_time:
+        if need <= draws.steps or out_of_time or target_ess == 0:
             break
         planned = burn + math.ceil(1.2 * need)  # a little more than the estimate: tau grows with the chain
     seconds = time.perf_counter() - t0
     converged = need <= draws.steps
-    if not converged:
+    if not converged and target_ess > 0:  # target_ess=0 asked for n_samples and no more: no warning
         known = math.isfinite(draws.min_ess) and math.isfinite(draws.max_tau)
         where = (f"the ESS is {draws.min_ess:.0f} (target {target_ess:g}) and the chain is "
                  f"{draws.steps / max(draws.max_tau, 1e-300):.0f} autocorrelation times long (want 50)" if known
