@@ -78,7 +78,8 @@ def fit_vectors(
         scale: the robust loss's scale in radians (a number > 0); None: ``TUNING[loss]`` times
             sigma (given, or estimated robustly per row from the median residual of the
             least-squares fit). Ignored for ``"l2"``.
-        degrees: return angles, standard errors, covariances and the combination in degrees.
+        degrees: return angles, standard errors, covariances and the combination in degrees
+            (sigma, cov_tangent and lock_distance stay in radians).
 
     Returns:
         :class:`~eulerlab.fitting.FitResult` as :func:`~eulerlab.fitting.fit` gives it, with
@@ -161,9 +162,9 @@ def fit_vectors(
     residual = np.where(good, np.sqrt(rss), np.nan)
     sig = np.where(good, sig, np.nan)
     if degrees:
-        scale = 180 / math.pi
-        angles, stderr, comb, comb_se, cov = angles * scale, stderr * scale, comb * scale, comb_se * scale, \
-            cov * scale**2
+        to_deg = 180 / math.pi
+        angles, stderr, comb, comb_se = angles * to_deg, stderr * to_deg, comb * to_deg, comb_se * to_deg
+        cov = cov * to_deg**2
     result = np.where(good, "successful", "").astype(object)
     res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, good.copy(), status, dist, locked,
                     comb, kappa, comb_se, result, loss_w)
