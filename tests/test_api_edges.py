@@ -245,7 +245,8 @@ def test_fit_series_smooth_flags_a_bad_row_and_keeps_it_out_of_the_windows(bad: 
 
 
 def test_posterior_accepts_numpy_scalars() -> None:
-    res = posterior(R, "ZYX", sigma=np.float32(0.05), n_samples=np.int64(64), n_walkers=np.int32(8), burn=0, seed=1)
+    res = posterior(R, "ZYX", sigma=np.float32(0.05), n_samples=np.int64(64), n_walkers=np.int32(8), burn=0, seed=1,
+                    target_ess=np.float32(0), max_seconds=np.int64(30))
     assert res.samples.shape == (64, 3), f"expected 64 samples, got {res.samples.shape}"
 
 

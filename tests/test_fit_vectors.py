@@ -4,6 +4,7 @@ observed spread (away from, near and at the lock), degenerate sets, and bad inpu
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -203,3 +204,16 @@ def test_a_robust_loss_discounts_a_gross_outlier(loss: str) -> None:
     assert err[loss] < 0.2 and err["l2"] > 5, f"worst attitude error (deg): {err} (noise alone: ~0.06)"
     assert robust.loss_weights.shape == (200, 8) and np.all(robust.loss_weights[:, 3] < 0.05), robust.loss_weights[:3]
     assert np.all(plain.loss_weights == 1.0), "least squares weighs every direction 1"
+
+
+@pytest.mark.parametrize("length", [1e-300, 1e-150, 1e150, 1e300], ids=lambda v: f"{v:g}")
+def test_directions_of_any_length_are_directions(length: float) -> None:
+    """Vectors are normalised without overflow or underflow (the fuzz test found 1e200 overflowing
+    the norm): any finite nonzero length gives the same fit, with no floating-point warning."""
+    rng = np.random.default_rng(13)
+    body, reference = _observations(Rotation.random(3, random_state=13).as_matrix(), 3, 0.01, rng)
+    unit = fit_vectors(body, reference, "ZYX")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        scaled = fit_vectors(body * length, reference / length, "ZYX")
+    assert np.allclose(scaled.rotation, unit.rotation, rtol=0, atol=1e-15), f"length {length:g} changed the fit"

@@ -438,13 +438,50 @@ def test_fuzz_global_search(matrix: Any, n_starts: Any, seed: Any) -> None:
 
 @SLOW_SETTINGS
 @given(matrix=values((3, 3), single=True), sigma=arg(st.just(0.05)), n_samples=arg(st.integers(1, 64)),
-       n_walkers=arg(st.just(8)), burn=arg(st.integers(0, 5)), seed=arg(st.just(1)))
-def test_fuzz_posterior(matrix: Any, sigma: Any, n_samples: Any, n_walkers: Any, burn: Any, seed: Any) -> None:
+       n_walkers=arg(st.just(8)), burn=arg(st.integers(0, 5)), seed=arg(st.just(1)),
+       target_ess=arg(st.sampled_from([0.0, 20.0])), max_seconds=arg(st.just(2.0)),
+       method=arg(st.sampled_from(["emcee", "exact"])))
+def test_fuzz_posterior(matrix: Any, sigma: Any, n_samples: Any, n_walkers: Any, burn: Any, seed: Any,
+                        target_ess: Any, max_seconds: Any, method: Any) -> None:
     if isinstance(n_samples, int | np.integer) and not isinstance(n_samples, bool) and n_samples > 64:
         n_samples = 64  # keep each example cheap: junk ints reach 70
-    res = _call(fitting_pkg.posterior, {"matrix": matrix, "seq": "ZYX", "sigma": sigma, "n_samples": n_samples,
-                                        "n_walkers": n_walkers, "burn": burn, "seed": seed},
-                ("matrix", "sigma", "n_samples", "n_walkers", "burn", "seed"))
+    if isinstance(max_seconds, int | float) and not isinstance(max_seconds, bool) and max_seconds > 2:
+        max_seconds = 2.0
+    kwargs = {"matrix": matrix, "seq": "ZYX", "sigma": sigma, "n_samples": n_samples, "n_walkers": n_walkers,
+              "burn": burn, "seed": seed, "target_ess": target_ess, "max_seconds": max_seconds, "method": method}
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "posterior: max_seconds", RuntimeWarning)  # a short limit, on purpose
+        res = _call(fitting_pkg.posterior, kwargs, ("matrix", "sigma", "n_samples", "n_walkers", "burn", "seed",
+                                                    "target_ess", "max_seconds", "method"))
+    if res is not None:
+        assert res.samples.shape[1] == 3 and np.isfinite(res.samples).all()
+
+
+@NUMPY_SETTINGS
+@given(body=values((3,)), reference=values((3,)), seq=SEQ, sigma=arg(st.sampled_from([None, 0.01])),
+       weights=_weighted([st.none(), values(())], [3, 1]), loss=arg(st.sampled_from(["l2", "huber", "cauchy"])),
+       degrees=FLAG)
+def test_fuzz_fit_vectors(body: Any, reference: Any, seq: Any, sigma: Any, weights: Any, loss: Any,
+                          degrees: Any) -> None:
+    res = _call(fitting_pkg.fit_vectors, {"body": body, "reference": reference, "seq": seq, "sigma": sigma,
+                                          "weights": weights, "loss": loss, "degrees": degrees},
+                ("body", "reference", "seq", "Euler sequence", "three-axis", "sigma", "weights", "loss", "degrees"))
+    if res is not None:
+        status = np.atleast_1d(res.status)
+        fitted = np.array([s == "ok" or s.startswith("underdetermined") for s in status])
+        angles = np.atleast_2d(res.angles)
+        assert np.isfinite(angles[fitted]).all(), f"fitted rows must have finite angles: {status}"
+        assert np.isnan(angles[~fitted]).all(), f"rows not fitted must have NaN angles: {status}"
+
+
+@SLOW_SETTINGS
+@given(body=values((3,)), reference=values((3,)), sigma=arg(st.just(0.05)), weights=_weighted(
+       [st.none(), values(())], [3, 1]), method=arg(st.sampled_from(["emcee", "exact"])))
+def test_fuzz_posterior_vectors(body: Any, reference: Any, sigma: Any, weights: Any, method: Any) -> None:
+    res = _call(fitting_pkg.posterior_vectors,
+                {"body": body, "reference": reference, "seq": "ZYX", "sigma": sigma, "weights": weights,
+                 "method": method, "n_samples": 64, "n_walkers": 8, "burn": 2, "seed": 0, "target_ess": 0.0},
+                ("body", "reference", "sigma", "weights", "method", "direction", "parallel", "one set"))
     if res is not None:
         assert res.samples.shape[1] == 3 and np.isfinite(res.samples).all()
 

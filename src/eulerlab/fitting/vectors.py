@@ -104,14 +104,13 @@ def fit_vectors(
     _args.positive_values("sigma", sigma, n)
 
     finite = np.isfinite(b).all(axis=(1, 2)) & np.isfinite(r).all(axis=(1, 2))
-    with np.errstate(invalid="ignore", over="ignore"):
-        nb, nr = np.linalg.norm(b, axis=2), np.linalg.norm(r, axis=2)
-    zero = ((nb == 0) | (nr == 0)).any(axis=1) & finite
+    bu, b_ok = _unit(b)
+    ru, r_ok = _unit(r)
+    zero = ~(b_ok & r_ok).all(axis=1) & finite
     empty = ~(w > 0).any(axis=1)
     good = finite & ~zero & ~empty
-    with np.errstate(invalid="ignore", divide="ignore"):
-        bu = np.where(good[:, None, None], b / nb[..., None], 0.0)
-        ru = np.where(good[:, None, None], r / nr[..., None], 0.0)
+    bu = np.where(good[:, None, None], bu, 0.0)
+    ru = np.where(good[:, None, None], ru, 0.0)
     wg = np.where(good[:, None], w, 0.0)
     if scale is not None:
         scale = _args.tolerance("scale", scale, zero=False)
@@ -184,15 +183,14 @@ def attitude_profile(body: Any, reference: Any, weights: Any | None = None) -> n
         raise ValueError(f"one set of directions (k, 3) is expected here, got shape {b.shape}; "
                          "loop over the rows of a batch")
     w = _weights(weights, 1, b.shape[1])[0]
-    nb, nr = np.linalg.norm(b[0], axis=1), np.linalg.norm(r[0], axis=1)
-    for name, norm, arr in (("body", nb, b[0]), ("reference", nr, r[0])):
-        bad = ~np.isfinite(norm) | (norm == 0)
-        if bad.any():
-            i = int(np.argmax(bad))
+    (bu,), (b_ok,) = _unit(b)
+    (ru,), (r_ok,) = _unit(r)
+    for name, ok, arr in (("body", b_ok, b[0]), ("reference", r_ok, r[0])):
+        if not ok.all():
+            i = int(np.argmin(ok))
             raise ValueError(f"{name}[{i}] = {arr[i].tolist()} is not a direction: expected a finite nonzero vector")
     if not (w > 0).any():
         raise ValueError("every direction has weight 0: nothing is observed")
-    bu, ru = b[0] / nb[:, None], r[0] / nr[:, None]
     info = w.sum() * np.eye(3) - np.einsum("k,ki,kj->ij", w, bu, bu)
     lam = np.linalg.eigvalsh(info)
     if lam[0] <= FREE_AXIS * lam[-1]:
@@ -200,6 +198,18 @@ def attitude_profile(body: Any, reference: Any, weights: Any | None = None) -> n
                          "improper; add a direction that is not parallel (fit_vectors reports such sets instead)")
     out: np.ndarray = np.einsum("k,ki,kj->ij", w, ru, bu)
     return out
+
+
+def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(unit vectors, ok) of (..., 3) ``v``: each divided by its largest component first, so that
+    1e-300 and 1e300 long vectors neither underflow nor overflow; ok is False (and the vector 0)
+    for a zero, NaN or inf vector."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        scale = np.max(np.abs(v), axis=-1, keepdims=True)
+        ok = (np.isfinite(scale) & (scale > 0))[..., 0]
+        scaled = np.where(ok[..., None], v / np.where(ok[..., None], scale, 1.0), 0.0)
+        norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
+        return np.where(ok[..., None], scaled / np.where(ok[..., None], norm, 1.0), 0.0), ok
 
 
 def _wahba(w: np.ndarray, ru: np.ndarray, bu: np.ndarray, good: np.ndarray) -> np.ndarray:
