@@ -35,22 +35,22 @@ matrix: adapters
 bench: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_core.py
 
-bench-fit: $(STAMP)
+bench-fit: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_fit.py
 
-bench-posterior: $(STAMP)
+bench-posterior: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_posterior.py
 
-bench-cli: $(STAMP)
+bench-cli: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_cli.py
 
-bench-isolation: $(STAMP)
+bench-isolation: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_isolation.py
 
-bench-languages: $(STAMP)
+bench-languages: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_languages.py
 
-bench-suites: $(STAMP)
+bench-suites: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_suites.py
 
 accuracy: $(STAMP) $(CKERNELS)

@@ -25,8 +25,8 @@ from eulerlab.fitting import fit_vectors
 N, K, SIGMA = 2000, 10, 0.01
 
 
-def _attitude_error_deg(truth: np.ndarray, fitted: np.ndarray) -> np.ndarray:
-    return np.degrees(np.linalg.norm(so3.log(np.swapaxes(truth, 1, 2) @ fitted), axis=1))
+def _attitude_error_deg(truth: np.ndarray, est: np.ndarray) -> np.ndarray:
+    return np.degrees(so3.geodesic_distance(truth, est))
 
 
 @pytest.fixture(scope="module")

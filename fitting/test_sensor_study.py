@@ -74,7 +74,7 @@ def _estimators(acc: np.ndarray, mag: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def _attitude_error_deg(truth: np.ndarray, est: np.ndarray) -> np.ndarray:
-    return np.degrees(np.linalg.norm(so3.log(np.swapaxes(truth, 1, 2) @ est), axis=1))
+    return np.degrees(so3.geodesic_distance(truth, est))
 
 
 def test_every_estimator_reads_the_noise_free_data_exactly() -> None:

@@ -166,6 +166,18 @@ def test_compose_agrees_with_the_numpy_kernels(seq: str, degrees: bool, numpy_ke
         assert np.array_equal(got[::7] == 0, want[::7] == 0), f"exact zeros differ at multiples of 90 deg [{seq}]"
 
 
+def test_compose_of_huge_degree_angles_is_libms(numpy_kernels: Callable) -> None:
+    """Past ~1e16 deg, a / 90 is no longer exact and the remainder leaves [-45, 45] deg: those rows
+    go through libm as in the numpy path (they used to give entries of 1e162)."""
+    rng = np.random.default_rng(14)
+    a = np.column_stack([10.0 ** rng.uniform(10, 300, 5000) * rng.choice([-1, 1], 5000), rng.uniform(-90, 90, 5000),
+                         10.0 ** rng.uniform(0, 30, 5000)])
+    got = eulerlab.compose(a, "ZYX", degrees=True)
+    want = numpy_kernels(lambda: eulerlab.compose(a, "ZYX", degrees=True))
+    diff = float(np.max(np.abs(got - want)))
+    assert diff <= 2 * EPS, f"huge degree angles: compiled compose differs from numpy by {diff:.3g}"
+
+
 def test_compose_beyond_the_fast_reduction_is_libms(numpy_kernels: Callable) -> None:
     """Angles past 2^19 pi/2 go through libm's sin and cos (Payne-Hanek), as the numpy path does:
     rows of only such angles are bit for bit the numpy path's; inf and NaN give NaN."""
@@ -212,7 +224,7 @@ def test_the_result_does_not_depend_on_chunks_threads_or_memory_layout() -> None
     m = eulerlab.compose(np.random.default_rng(4).uniform(-3, 3, (100_003, 3)), "XYZ")
     whole = np.empty((m.shape[0], 3))
     screened = np.empty(m.shape[0], dtype=bool)
-    _ckernels.decompose(m, convention("XYZ"), "third", 1e-6, whole, screened)
+    _ckernels.decompose(_ckernels.library(), m, convention("XYZ"), "third", 1e-6, whole, screened)
     assert screened.all(), "every composed matrix passes the screen"
     fortran = np.asfortranarray(m)
     before = fortran.copy()

@@ -104,8 +104,30 @@ def test_at_and_near_the_lock_the_combination_and_middle_angle_are_honest(offset
         assert res.locked.mean() > 0.98, f"{(~res.locked).sum()} rows at {offset} rad from the lock not flagged"
     else:  # 10 sd away: only rows whose geometry leaves the middle angle that uncertain
         assert res.locked.mean() < 0.1, f"{res.locked.mean():.3f} flagged locked at {offset} rad (sigma {sigma})"
-    if offset == 0.0:
-        assert np.array_equal(np.isinf(res.stderr[:, 0]), np.isinf(res.stderr[:, 2])), "a1 and a3 are free together"
+
+
+def test_at_the_exact_lock_a1_and_a3_are_free_and_the_rest_is_not() -> None:
+    truth = np.array([[0.3, math.pi / 2, -0.2], [1.0, -math.pi / 2, 0.5]])  # exactly locked, noise-free
+    rot = eulerlab.compose(truth, "ZYX")
+    body = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 1.0, 0.0]])
+    res = fit_vectors(np.broadcast_to(body, (2, 3, 3)), np.einsum("nij,kj->nki", rot, body), "ZYX", sigma=0.01,
+                      weights=[1.0, 0.5, 2.0])
+    assert np.isinf(res.stderr[:, [0, 2]]).all() and np.isfinite(res.stderr[:, 1]).all(), res.stderr
+    assert np.isfinite(res.combination_stderr).all() and res.locked.all(), (res.combination_stderr, res.locked)
+
+
+def test_the_combination_error_is_for_the_reported_combination_at_zero_pitch() -> None:
+    """At a2 = 0 exactly either sign describes the combination; its error must be the one of the
+    kappa reported (continuous with a2 = 1e-9, on the same side), with anisotropic information."""
+    body = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 1.0, 0.0]])
+    out = {}
+    for mid in (0.0, 1e-9, -1e-9):
+        rot = eulerlab.compose([0.4, mid, -0.7], "ZYX")
+        res = fit_vectors(body, body @ rot.T, "ZYX", sigma=0.01, weights=[1.0, 0.1, 3.0])
+        out[mid] = (float(res.kappa), float(res.combination_stderr))
+    kappa, err = out[0.0]
+    (same,) = [v for m, v in out.items() if m != 0.0 and v[0] == kappa]  # the side with that sign
+    assert math.isclose(err, same[1], rel_tol=1e-6), f"at a2 = 0: {out[0.0]}, next to it: {out}"
 
 
 def test_parallel_directions_leave_one_axis_free() -> None:
@@ -146,6 +168,10 @@ def test_matrix_fit_and_vector_fit_agree_on_the_columns_of_a_rotation() -> None:
     by_vectors = fit_vectors(basis, np.swapaxes(m, 1, 2), "ZYX")  # reference_i = column i of M = M e_i
     by_matrix = fit(m, "ZYX")
     assert np.max(np.abs(by_vectors.rotation - by_matrix.rotation)) < 1e-14
+    # the basis gives the information 2 I / sigma^2 of a measured matrix: the same uncertainties
+    v, mm = fit_vectors(basis, np.swapaxes(m, 1, 2), "ZYX", sigma=0.01), fit(m, "ZYX", sigma=0.01)
+    np.testing.assert_allclose(v.stderr, mm.stderr, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(v.combination_stderr, mm.combination_stderr, rtol=1e-9, atol=0)
 
 
 def test_bad_rows_are_reported_and_the_batch_goes_on() -> None:
@@ -187,8 +213,8 @@ def test_degrees_scale_the_angles_only() -> None:
     body, reference = _observations(Rotation.random(3, random_state=10).as_matrix(), 3, 0.01, rng)
     rad, deg = fit_vectors(body, reference, "ZYX", sigma=0.01), fit_vectors(body, reference, "ZYX", sigma=0.01,
                                                                              degrees=True)
-    assert np.allclose(deg.angles, np.degrees(rad.angles), rtol=1e-15)
-    assert np.allclose(deg.stderr, np.degrees(rad.stderr), rtol=1e-15)
+    np.testing.assert_allclose(deg.angles, np.degrees(rad.angles), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(deg.stderr, np.degrees(rad.stderr), rtol=1e-15, atol=0)
     assert np.array_equal(deg.rotation, rad.rotation) and np.array_equal(deg.sigma, rad.sigma)
 
 
@@ -204,6 +230,7 @@ def test_a_robust_loss_discounts_a_gross_outlier(loss: str) -> None:
     assert err[loss] < 0.2 and err["l2"] > 5, f"worst attitude error (deg): {err} (noise alone: ~0.06)"
     assert robust.loss_weights.shape == (200, 8) and np.all(robust.loss_weights[:, 3] < 0.05), robust.loss_weights[:3]
     assert np.all(plain.loss_weights == 1.0), "least squares weighs every direction 1"
+    assert robust.converged.all() and set(robust.result) == {"successful"}, set(robust.result)
 
 
 @pytest.mark.parametrize("length", [1e-300, 1e-150, 1e150, 1e300], ids=lambda v: f"{v:g}")

@@ -17,7 +17,8 @@ def test_wheel_installs_and_runs(tmp_path: Path) -> None:
                             str(ROOT)], capture_output=True, text=True, timeout=600)
     assert build.returncode == 0, build.stderr[-3000:]
     (wheel,) = (tmp_path / "dist").glob("eulerlab-*.whl")
-    assert "-py3-none-" in wheel.name, f"expected a py3-none platform wheel, got {wheel.name}"
+    assert "-py3-none-" in wheel.name and not wheel.name.endswith("-any.whl"), (
+        f"expected a py3-none platform wheel (with the compiled kernels), got {wheel.name}")
     site = tmp_path / "site"
     install = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site),
                               str(wheel)], capture_output=True, text=True, timeout=600)

@@ -123,7 +123,10 @@ def test_the_exact_sampler_is_iid_and_reproducible(near_lock: np.ndarray) -> Non
     b = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=5000, seed=4, method="exact")
     np.testing.assert_array_equal(a.samples, b.samples)
     assert a.samples.shape == (5000, 3) and a.n_walkers == 1 and a.converged, (a.samples.shape, a.n_walkers)
-    assert np.all(a.ess == 5000) and a.combination_ess == 5000 and 0.3 < a.acceptance <= 1, (a.ess, a.acceptance)
+    assert 0.3 < a.acceptance <= 1, a.acceptance
+    for x in (*a.samples.T, a.combination):  # independent draws: no lag-1 correlation (sd 0.014 here)
+        lag1 = float(np.corrcoef(x[:-1], x[1:])[0, 1])
+        assert abs(lag1) < 0.06, f"exact draws correlated at lag 1: {lag1:.3f}"
     assert a.summary()["identifiable"]["combination"] == "a1 - a3"
 
 

@@ -83,13 +83,13 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
     batch = a.shape[:-1]
     flat = a.reshape(-1, conv.n_axes)
     out = np.empty((flat.shape[0], 3, 3), dtype=a.dtype)
-    compiled = a.dtype == np.float64 and _ckernels.available()
-    if compiled:
+    lib = _ckernels.library() if a.dtype == np.float64 else None
+    if lib is not None:
         flat = np.ascontiguousarray(flat)
 
     def run(rows: slice) -> None:
-        if compiled:  # the same method in one pass of C, to 2 ulps (see eulerlab._ckernels)
-            _ckernels.compose(flat[rows], conv, degrees, out[rows])
+        if lib is not None:  # the same method in one pass of C, to 2 ulps (see eulerlab._ckernels)
+            _ckernels.compose(lib, flat[rows], conv, degrees, out[rows])
             return
         chunk = np.ascontiguousarray(flat[rows].T)  # angle-major: each angle contiguous
         ent = _kernels.compose_entries(np, list(chunk), conv, degrees)
@@ -173,13 +173,13 @@ def _decompose_numpy(
     out = np.empty((n, conv.n_axes), dtype=m.dtype)
     screened = np.empty(n, dtype=bool)
     screen_tol = min(tol, _warn_level(m.dtype))  # rows between the two get the exact check
-    compiled = m.dtype == np.float64 and conv.n_axes == 3 and _ckernels.available()
-    if compiled:
+    lib = _ckernels.library() if m.dtype == np.float64 and conv.n_axes == 3 else None
+    if lib is not None:
         flat = np.ascontiguousarray(flat)
 
     def run(rows: slice) -> None:
-        if compiled:  # screen and angles in one pass (see eulerlab._ckernels)
-            _ckernels.decompose(flat[rows], conv, lock, screen_tol, out[rows], screened[rows])
+        if lib is not None:  # screen and angles in one pass (see eulerlab._ckernels)
+            _ckernels.decompose(lib, flat[rows], conv, lock, screen_tol, out[rows], screened[rows])
             return
         chunk = _backend.entry_major(flat[rows])
         screened[rows] = surely_ok(np, chunk, screen_tol)

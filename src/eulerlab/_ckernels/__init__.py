@@ -19,13 +19,14 @@ import os
 import warnings
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from .._kernels import canonical
 from ..conventions import Convention
 
-__all__ = ["KERNELS_ENV", "atan2", "available", "compose", "decompose", "describe", "open_library", "sincos"]
+__all__ = ["KERNELS_ENV", "available", "compose", "decompose", "describe", "library", "open_library"]
 
 KERNELS_ENV = "EULERLAB_KERNELS"
 _CHOICES = ("auto", "numpy", "compiled")
@@ -109,20 +110,53 @@ def describe() -> str:
     return why if lib is not None else f"numpy kernels: {why}"
 
 
+class _Tables(NamedTuple):
+    """Addresses of the index tables of one convention, and the arrays that keep them alive."""
+
+    arrays: tuple[np.ndarray, ...]
+    entry: int
+    sign: int
+    source: int
+    source_sign: int
+    flags: int
+
+
 @lru_cache(maxsize=64)
-def _tables(conv: Convention) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+def _tables(conv: Convention) -> _Tables:
     """The signed permutation of :func:`eulerlab._kernels.canonical` as index tables: for decompose
     the input entry (and sign) of each canonical entry, for compose the canonical entry (and sign)
     of each output entry; and the flags word of kernels.c."""
     perm, signs, eps = canonical(conv)
     inv = [perm.index(r) for r in range(3)]
     pairs = [(p, q) for p in range(3) for q in range(3)]
-    entry = np.array([perm[p] * 3 + perm[q] for p, q in pairs], dtype=np.int32)
-    sign = np.array([signs[p] * signs[q] for p, q in pairs], dtype=np.int32)
-    source = np.array([inv[r] * 3 + inv[c] for r, c in pairs], dtype=np.int32)
-    source_sign = np.array([signs[inv[r]] * signs[inv[c]] for r, c in pairs], dtype=np.int32)
+    arrays = tuple(np.array(v, dtype=np.int32) for v in (
+        [perm[p] * 3 + perm[q] for p, q in pairs], [signs[p] * signs[q] for p, q in pairs],
+        [inv[r] * 3 + inv[c] for r, c in pairs], [signs[inv[r]] * signs[inv[c]] for r, c in pairs]))
     flags = int(conv.is_proper) | int(not conv.is_proper and eps < 0) << 1 | int(conv.intrinsic) << 2
-    return entry, sign, source, source_sign, flags
+    entry, sign, source, source_sign = (a.ctypes.data for a in arrays)
+    return _Tables(arrays, entry, sign, source, source_sign, flags)
+
+
+def library() -> ctypes.CDLL | None:
+    """The library to call for this batch (None: use the numpy kernels), resolved once per call of
+    compose / decompose and handed to every chunk."""
+    return _library()
+
+
+def decompose(lib: ctypes.CDLL, m: np.ndarray, conv: Convention, lock: str, screen_tol: float,
+              out: np.ndarray, screened: np.ndarray) -> None:
+    """C-contiguous float64 (n, 3, 3) ``m`` of a three-axis ``conv`` -> ``out`` (n, 3) angles and
+    ``screened`` (n,) bool (rows certainly rotations within ``screen_tol``), both C-contiguous."""
+    t = _tables(conv)
+    lib.eulerlab_decompose(m.ctypes.data, m.shape[0], t.entry, t.sign, t.flags, _LOCKS[lock], float(screen_tol),
+                           out.ctypes.data, screened.ctypes.data)
+
+
+def compose(lib: ctypes.CDLL, angles: np.ndarray, conv: Convention, degrees: bool, out: np.ndarray) -> None:
+    """C-contiguous float64 (n, conv.n_axes) ``angles`` -> ``out`` (n, 3, 3), C-contiguous."""
+    t = _tables(conv)
+    lib.eulerlab_compose(angles.ctypes.data, angles.shape[0], conv.n_axes, t.source, t.source_sign,
+                         t.flags | int(degrees) << 3, out.ctypes.data)
 
 
 def _required() -> ctypes.CDLL:
@@ -132,24 +166,8 @@ def _required() -> ctypes.CDLL:
     return lib
 
 
-def decompose(m: np.ndarray, conv: Convention, lock: str, screen_tol: float,
-              out: np.ndarray, screened: np.ndarray) -> None:
-    """C-contiguous float64 (n, 3, 3) ``m`` of a three-axis ``conv`` -> ``out`` (n, 3) angles and
-    ``screened`` (n,) bool (rows certainly rotations within ``screen_tol``), both C-contiguous."""
-    entry, sign, _, _, flags = _tables(conv)
-    _required().eulerlab_decompose(m.ctypes.data, m.shape[0], entry.ctypes.data, sign.ctypes.data, flags,
-                                   _LOCKS[lock], float(screen_tol), out.ctypes.data, screened.ctypes.data)
-
-
-def compose(angles: np.ndarray, conv: Convention, degrees: bool, out: np.ndarray) -> None:
-    """C-contiguous float64 (n, conv.n_axes) ``angles`` -> ``out`` (n, 3, 3), C-contiguous."""
-    _, _, source, source_sign, flags = _tables(conv)
-    _required().eulerlab_compose(angles.ctypes.data, angles.shape[0], conv.n_axes, source.ctypes.data,
-                                 source_sign.ctypes.data, flags | int(degrees) << 3, out.ctypes.data)
-
-
 def atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """The compiled kernels' arctangent of float64 arrays (for tests and benchmarks)."""
+    """The compiled kernels' arctangent of float64 arrays (a test hook)."""
     y, x = (np.ascontiguousarray(v, dtype=np.float64) for v in np.broadcast_arrays(y, x))
     out = np.empty_like(y)
     _required().eulerlab_atan2(y.ctypes.data, x.ctypes.data, out.ctypes.data, y.size)
@@ -158,7 +176,7 @@ def atan2(y: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 def sincos(x: np.ndarray, degrees: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The sin and cos that the compiled compose uses (radians: |x| <= 2^19 pi/2; beyond, compose
-    itself calls libm), for tests and benchmarks."""
+    itself calls libm; a test hook)."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     s, c = np.empty_like(x), np.empty_like(x)
     _required().eulerlab_sincos(x.ctypes.data, s.ctypes.data, c.ctypes.data, x.size, int(degrees))

@@ -36,7 +36,8 @@
 #define EL_EXPORT __attribute__((visibility("default")))
 #endif
 
-/* Rows per block of decompose: nine planes of BLOCK doubles (36 KiB) stay in L1. */
+/* Rows per block: decompose's nine planes of BLOCK doubles take 36 KiB (L1 here: 48 KiB), compose's
+ * fifteen 60 KiB (L2). */
 #define BLOCK 512
 
 #ifndef EL_SOURCE_HASH
@@ -52,8 +53,10 @@ EL_EXPORT const char *eulerlab_kernels_source(void) { return EL_SOURCE_HASH; }
  * atan(inf), then an odd polynomial), with two changes that make it branch-free and a little more
  * accurate: the interval is chosen by comparing |y| with multiples of |x| (no division first),
  * and the reduced argument is formed from y and x directly, (2|y| - |x|) / (2|x| + |y|) instead of
- * (2t - 1) / (2 + t) with t = |y/x| already rounded; for the middle intervals the numerators are
- * exact by Sterbenz's lemma. Quadrants and signed zeros follow C99's atan2 for finite input.
+ * (2t - 1) / (2 + t) with t = |y/x| already rounded; about 1/2 and 1 the numerators are exact by
+ * Sterbenz's lemma (about 3/2 only up to |y| = 2|x|). Quadrants and signed zeros follow C99's
+ * atan2 for finite input below ~1e307 (the denominators 2|x| + |y| must not overflow; decompose
+ * passes entries of a rotation, and pairs scaled to max-norm 1).
  *
  * The constants are fdlibm's (s_atan.c, e_atan2.c):
  * Copyright (C) 1993 by Sun Microsystems, Inc. All rights reserved.
@@ -156,7 +159,7 @@ static inline int decompose_row(const double *e, int proper, int negate3, int in
     return locked;
 }
 
-/* The screen of validation.surely_ok on the canonical rows (a signed permutation of R's entries,
+/* The screen of _validation.surely_ok on the canonical rows (a signed permutation of R's entries,
  * so max |M M^T - I| = max |R R^T - I|): rows 0 and 1 orthonormal and row 2 their cross product,
  * each to limit. False for NaN. */
 static inline int surely_ok(const double *e, double limit) {
@@ -170,10 +173,10 @@ static inline int surely_ok(const double *e, double limit) {
 }
 
 /* m: n row-major 3 x 3 matrices. entry[p * 3 + q]: the flat index in m's row of canonical entry
- * (p, q), sign[p * 3 + q] its sign (see _kernels._canonical). flags: bit 0 proper Euler, bit 1 the
+ * (p, q), sign[p * 3 + q] its sign (see _kernels.canonical). flags: bit 0 proper Euler, bit 1 the
  * third angle negated (odd Tait-Bryan), bit 2 intrinsic. lock: 0 "third", 1 "first", 2 "split".
  * out: n x 3 angles (radians, argument order). screened[i]: 1 when row i passed the screen at
- * screen_tol / 8, else 0 (those rows need the exact check, rotations.matrix_status). */
+ * screen_tol / 8, else 0 (those rows need the exact check, _validation.matrix_status). */
 EL_CLONES EL_EXPORT void eulerlab_decompose(const double *m, int64_t n, const int32_t *entry, const int32_t *sign,
                                             int32_t flags, int32_t lock, double screen_tol, double *out,
                                             uint8_t *screened) {
@@ -250,6 +253,10 @@ static inline double kernel_cos(double x, double y) {
     return v + (((1.0 - v) - hz) + (z * r - x * y));
 }
 
+/* q mod 4 for an integer-valued double, in double (a conversion to an integer type would be
+ * undefined for the inf, NaN and huge values compose also passes through here). */
+static inline double quadrant(double q) { return q - 4.0 * floor(q * 0.25); }
+
 /* a + b = head + *err exactly, whatever the magnitudes (Knuth's two-sum). */
 static inline double two_sum(double a, double b, double *err) {
     const double s = a + b, bb = s - a;
@@ -268,26 +275,35 @@ static inline void el_sincos(double x, double *s, double *c) {
     const double r3 = two_sum(r2, -(fn * PIO2_3), &e3);
     const double y0 = two_sum(r3, (e2 + e3) - fn * PIO2_3T, &y1);
     const double ks = kernel_sin(y0, y1), kc = kernel_cos(y0, y1);
-    const int64_t n = (int64_t)fn & 3;
+    const double n = quadrant(fn);
     *s = x == 0 ? x : n == 0 ? ks : n == 1 ? kc : n == 2 ? -ks : -kc; /* x == 0: sin(-0) is -0 */
     *c = n == 0 ? kc : n == 1 ? -ks : n == 2 ? -kc : ks;
 }
 
 /* sin and cos of an angle in degrees: the exact reduction of _kernels._sincos to the nearest
- * multiple of 90 (so that cos(90 deg) == 0), then the kernels on |r| <= pi/4. */
-static inline void el_sincos_degrees(double a, double *s, double *c) {
+ * multiple of 90 (so that cos(90 deg) == 0), then the kernels, or libm (as numpy) where the
+ * remainder is not within 45 deg (angles beyond ~1e16 deg, where a / 90 is no longer exact). */
+static inline int el_sincos_degrees(double a, double *s, double *c, int use_libm) {
     const double q = nearbyint(a / 90.0); /* numpy's round: half to even */
-    const double r = (a - 90.0 * q) * (PI / 180.0);
-    const double sr = kernel_sin(r, 0.0), cr = kernel_cos(r, 0.0);
-    const int64_t n = (int64_t)q & 3;
+    const double rd = a - 90.0 * q, r = rd * (PI / 180.0);
+    const int far = !(fabs(rd) <= 45.0); /* also NaN */
+    double sr, cr;
+    if (use_libm)
+        sr = sin(r), cr = cos(r);
+    else
+        sr = kernel_sin(r, 0.0), cr = kernel_cos(r, 0.0);
+    const double n = quadrant(q);
     *s = n == 0 ? sr : n == 1 ? cr : n == 2 ? -sr : -cr;
     *c = n == 0 ? cr : n == 1 ? -sr : n == 2 ? -cr : sr;
+    return far;
 }
 
 /* For the tests: the sin and cos that compose uses, of |x| <= REDUCTION_LIMIT (radians) or any x (degrees). */
 EL_CLONES EL_EXPORT void eulerlab_sincos(const double *x, double *s, double *c, int64_t n, int32_t degrees) {
     if (degrees)
-        for (int64_t i = 0; i < n; i++) el_sincos_degrees(x[i], s + i, c + i);
+        for (int64_t i = 0; i < n; i++) {
+            if (el_sincos_degrees(x[i], s + i, c + i, 0)) el_sincos_degrees(x[i], s + i, c + i, 1);
+        }
     else
         for (int64_t i = 0; i < n; i++) el_sincos(x[i], s + i, c + i);
 }
@@ -309,7 +325,15 @@ EL_CLONES EL_EXPORT void eulerlab_compose(const double *angles, int64_t n, int32
             if (k >= n_axes) { /* two- and one-axis sequences: zero angles, exactly */
                 for (int64_t j = 0; j < nb; j++) S[k][j] = 0.0, C[k][j] = 1.0;
             } else if (degrees) {
-                for (int64_t j = 0; j < nb; j++) el_sincos_degrees(a[n_axes * j + col], &S[k][j], &C[k][j]);
+                int far = 0;
+                for (int64_t j = 0; j < nb; j++)
+                    far |= el_sincos_degrees(a[n_axes * j + col], &S[k][j], &C[k][j], 0);
+                if (far) /* remainders beyond 45 deg: libm, as the numpy path */
+                    for (int64_t j = 0; j < nb; j++) {
+                        const double x = a[n_axes * j + col];
+                        double s0, c0;
+                        if (el_sincos_degrees(x, &s0, &c0, 0)) el_sincos_degrees(x, &S[k][j], &C[k][j], 1);
+                    }
             } else {
                 int far = 0;
                 for (int64_t j = 0; j < nb; j++) {

@@ -209,7 +209,7 @@ def posterior(
     r_hat = so3.project(m)
     mle = rotations.decompose(r_hat, conv)
     if method == "exact":
-        return _exact(m, sigma, conv, r_hat, mle, n_samples, np.random.default_rng(seed))
+        return _exact(m, sigma, conv, mle, n_samples, np.random.default_rng(seed))
 
     def log_prob(w: np.ndarray) -> np.ndarray:
         theta = np.linalg.norm(w, axis=1)
@@ -309,7 +309,7 @@ def _three_axis(seq: str | Convention, what: str) -> Convention:
     return conv
 
 
-def _exact(m: np.ndarray, sigma: float, conv: Convention, r_hat: np.ndarray, mle: np.ndarray, n: int,
+def _exact(m: np.ndarray, sigma: float, conv: Convention, mle: np.ndarray, n: int,
            rng: np.random.Generator) -> PosteriorResult:
     """``n`` i.i.d. draws of the matrix-Fisher(M / sigma^2) posterior, as angles near the MLE's."""
     t0 = time.perf_counter()
@@ -360,7 +360,8 @@ def _draws(sampler: Any, burn: int, r_hat: np.ndarray, conv: Convention, mle: np
 
 def _steps_needed(draws: _Draws, target_ess: float, n_walkers: int) -> int:
     """Steps (after burn-in) the chain needs for ``target_ess`` in every angle and the combination
-    and a length of 50 autocorrelation times, from the current estimates (inf while undefined)."""
+    and a length of 50 autocorrelation times, from the current estimates (while tau is undefined,
+    twice the current length)."""
     taus = np.append(draws.tau, draws.combination_tau)
     if not np.isfinite(taus).all():
         return draws.steps * 2

@@ -32,7 +32,7 @@ import numpy as np
 from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
 from ._closed_form import LOCK_DET, lock_cosine
-from .least_squares import FitResult, _squeeze
+from .least_squares import FitResult, _combination, _squeeze
 
 __all__ = ["LOSSES", "TUNING", "attitude_profile", "body_jacobian", "fit_vectors"]
 
@@ -42,6 +42,8 @@ LOSSES = ("l2", "huber", "cauchy")
 TUNING = {"huber": 1.345, "cauchy": 2.385}
 #: the median of the norm of a 2-D isotropic Gaussian error of sd 1 per component (Rayleigh)
 _RAYLEIGH_MEDIAN = math.sqrt(2 * math.log(2))
+#: a row of the reweighted fit has converged when no entry of its rotation moves by more than this
+STEP_TOL = 1e-12
 
 #: a direction of the Fisher information whose eigenvalue is below this fraction of the largest is
 #: free (parallel vectors give exactly rank 2; rounding leaves ~1e-16 of the largest)
@@ -101,7 +103,6 @@ def fit_vectors(
     b, r, single = _directions(body, reference)
     n, k = b.shape[:2]
     w = _weights(weights, n, k)
-    _args.positive_values("sigma", sigma, n)
 
     finite = np.isfinite(b).all(axis=(1, 2)) & np.isfinite(r).all(axis=(1, 2))
     bu, b_ok = _unit(b)
@@ -115,11 +116,12 @@ def fit_vectors(
     if scale is not None:
         scale = _args.tolerance("scale", scale, zero=False)
 
+    given = _args.positive_values("sigma", sigma, n)
     rot = _wahba(wg, ru, bu, good)
     loss_w = np.where(good[:, None], np.ones_like(wg), np.nan)
-    robust_sigma = None
+    robust_sigma, converged = None, good
     if loss != "l2":
-        rot, loss_w, robust_sigma = _reweighted(rot, wg, ru, bu, good, loss, sigma, scale)
+        rot, loss_w, robust_sigma, converged = _reweighted(rot, wg, ru, bu, good, loss, given, scale)
         wg = wg * np.where(good[:, None], loss_w, 0.0)
     resid = ru - np.einsum("nij,nkj->nki", rot, bu)
     rss = np.einsum("nk,nki,nki->n", wg, resid, resid)
@@ -130,8 +132,8 @@ def fit_vectors(
     used = (wg > 0).sum(axis=1)
     dof = 2 * used - (3 - n_free)
     with np.errstate(invalid="ignore", divide="ignore"):
-        if sigma is not None:
-            sig = np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+        if given is not None:
+            sig = given.copy()
         elif robust_sigma is not None:  # the residual sum is not a variance estimate under a robust loss
             sig = robust_sigma
         else:
@@ -139,9 +141,8 @@ def fit_vectors(
 
     angles = rotations.decompose(rot, conv)
     jac = body_jacobian(angles, conv)
-    cov, stderr, cov_t, comb_se = _covariances(angles, conv, jac, lam, axes, free, sig)
-    kappa = ambiguity.identifiable_sign(angles[:, 1], conv)
-    comb = ambiguity.wrap(angles[:, 0] + kappa * angles[:, 2])
+    comb, kappa = _combination(angles, conv)
+    cov, stderr, cov_t, comb_se = _covariances(angles, conv, kappa, jac, lam, axes, free, sig)
     dist = ambiguity.lock_distance_matrix(rot, conv)
     locked = good & (dist < 3 * stderr[:, 1])  # as fit: the data cannot tell R_hat from a locked rotation
 
@@ -164,9 +165,9 @@ def fit_vectors(
         to_deg = 180 / math.pi
         angles, stderr, comb, comb_se = angles * to_deg, stderr * to_deg, comb * to_deg, comb_se * to_deg
         cov = cov * to_deg**2
-    result = np.where(good, "successful", "").astype(object)
-    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, good.copy(), status, dist, locked,
-                    comb, kappa, comb_se, result, loss_w)
+    result = np.where(converged, "successful", np.where(good, "max_steps_reached", "")).astype(object)
+    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, converged & good, status, dist,
+                    locked, comb, kappa, comb_se, result, loss_w)
     return _squeeze(res) if single else res
 
 
@@ -221,43 +222,52 @@ def _wahba(w: np.ndarray, ru: np.ndarray, bu: np.ndarray, good: np.ndarray) -> n
 
 
 def _reweighted(rot: np.ndarray, w: np.ndarray, ru: np.ndarray, bu: np.ndarray, good: np.ndarray, loss: str,
-                sigma: Any, scale: float | None, max_steps: int = 100) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                sigma: np.ndarray | None, scale: float | None,
+                max_steps: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Iteratively reweighted Wahba fits for a robust ``loss``, from the least-squares ``rot``:
-    (rotation, the loss's weight per direction, the robust sigma estimate per row).
+    (rotation, the loss's weight per direction, the robust sigma estimate, converged) per row.
 
     The standardised residual of direction i is u_i = |r_i - R b_i| sqrt(w_i) / c, c the scale;
     Huber's weight is min(1, 1 / u), Cauchy's 1 / (1 + u^2). Each step solves the weighted problem
-    exactly; the loop stops when no rotation moves by more than 1e-15 (or after ``max_steps``)."""
-    n = len(rot)
-
-    def norms(r: np.ndarray) -> np.ndarray:
-        return np.linalg.norm(ru - np.einsum("nij,nkj->nki", r, bu), axis=2) * np.sqrt(w)
-
-    used = w > 0
-
-    def robust_sigma(r: np.ndarray) -> np.ndarray:  # the median residual norm, as a Rayleigh's
-        with np.errstate(invalid="ignore"):
-            e = np.where(used & good[:, None], norms(r), np.nan)
-            return np.nanmedian(np.where(good[:, None], e, 0.0), axis=1) / _RAYLEIGH_MEDIAN
-
-    given = None if sigma is None else np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
-    lw = np.ones_like(w)
+    exactly, for the rows still moving: a row stops when its rotation moves by at most
+    ``STEP_TOL``; one still moving after ``max_steps`` is reported as not converged."""
+    rot, lw = rot.copy(), np.ones_like(w)
+    converged = good.copy()
     # Huber first (convex: it converges from the least-squares start), then the loss asked for;
     # without sigma the scale follows the current fit's median residual (M-estimation with
     # concurrent scale), so the outliers of the least-squares start do not inflate it.
     for stage in ("huber", loss) if loss != "huber" else ("huber",):
+        rows = np.flatnonzero(good)
         for _ in range(max_steps):
-            sig = robust_sigma(rot) if given is None else given
-            c = np.full(n, scale) if scale is not None else TUNING[stage] * sig
-            c = np.where(c > 0, c, np.finfo(float).tiny)  # an exact fit: every residual 0, every weight 1
-            u = norms(rot) / c[:, None]
-            lw = np.minimum(1.0, 1 / np.maximum(u, 1e-300)) if stage == "huber" else 1 / (1 + u * u)
-            new = _wahba(w * lw, ru, bu, good)
-            moved = float(np.max(np.abs(new - rot), initial=0.0))
-            rot = new
-            if moved <= 1e-15:
+            if rows.size == 0:
                 break
-    return rot, np.where(good[:, None], lw, np.nan), robust_sigma(rot)
+            wr, rr, br = w[rows], ru[rows], bu[rows]
+            e = _residual_norms(rot[rows], wr, rr, br)
+            sig = _median_sigma(e, wr) if sigma is None else sigma[rows]
+            c = np.full(rows.size, scale) if scale is not None else TUNING[stage] * sig
+            u = e / np.where(c > 0, c, np.finfo(float).tiny)[:, None]  # an exact fit: residuals 0, weights 1
+            lw[rows] = np.minimum(1.0, 1 / np.maximum(u, 1e-300)) if stage == "huber" else 1 / (1 + u * u)
+            new = _wahba(wr * lw[rows], rr, br, np.ones(rows.size, dtype=bool))
+            moving = np.max(np.abs(new - rot[rows]), axis=(1, 2)) > STEP_TOL
+            rot[rows] = new
+            rows = rows[moving]
+        converged[rows] = False
+    with np.errstate(invalid="ignore"):
+        final = _median_sigma(_residual_norms(rot, w, ru, bu), w)
+    return rot, np.where(good[:, None], lw, np.nan), np.where(good, final, np.nan), converged
+
+
+def _residual_norms(rot: np.ndarray, w: np.ndarray, ru: np.ndarray, bu: np.ndarray) -> np.ndarray:
+    """(n, k): |r_i - R b_i| sqrt(w_i), the residuals in units of the base sigma."""
+    out: np.ndarray = np.linalg.norm(ru - np.einsum("nij,nkj->nki", rot, bu), axis=2) * np.sqrt(w)
+    return out
+
+
+def _median_sigma(e: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """(n,): sigma from the median residual norm of the directions with weight > 0 (a 2-D
+    isotropic error's norm is Rayleigh distributed, median sigma sqrt(2 ln 2))."""
+    with np.errstate(invalid="ignore"):
+        return np.nanmedian(np.where(w > 0, e, np.nan), axis=1) / _RAYLEIGH_MEDIAN
 
 
 def _directions(body: Any, reference: Any) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -304,8 +314,9 @@ def body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
     return out
 
 
-def _covariances(angles: np.ndarray, conv: Convention, jac: np.ndarray, lam: np.ndarray, axes: np.ndarray,
-                 free: np.ndarray, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _covariances(angles: np.ndarray, conv: Convention, kappa: np.ndarray, jac: np.ndarray, lam: np.ndarray,
+                 axes: np.ndarray, free: np.ndarray,
+                 sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(cov (n, 3, 3), stderr (n, 3), cov_tangent (n, 3, 3), combination stderr (n,)).
 
     Each quantity is a linear function of w near the fit with gradient g; its variance is
@@ -315,7 +326,6 @@ def _covariances(angles: np.ndarray, conv: Convention, jac: np.ndarray, lam: np.
     finite variances; their cross terms with a1 and a3 are NaN there (undefined)."""
     c, q = lock_cosine(angles[:, 1], conv)
     at_lock = ~(q > LOCK_DET)
-    kappa = np.where(c >= 0, 1.0, -1.0)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         inv_lam = np.where(free, 0.0, 1.0 / lam)
         p_fin = np.einsum("nij,nj,nkj->nik", axes, inv_lam, axes) * (sigma**2)[:, None, None]
