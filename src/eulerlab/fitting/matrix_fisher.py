@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .. import rotations
 
@@ -60,6 +59,8 @@ def bingham_matrix(f: np.ndarray) -> np.ndarray:
 
 def sample_matrix_fisher(f: np.ndarray, n: int, rng: np.random.Generator) -> tuple[np.ndarray, float]:
     """``n`` i.i.d. rotations (n, 3, 3) from p(R) ~ exp(tr(F^T R)), and the acceptance rate."""
+    from scipy.optimize import brentq  # here, not at the top: scipy.optimize costs ~40 MB and 0.1 s to import
+
     k = bingham_matrix(f)
     lam, vecs = np.linalg.eigh(k)
     a_eig = lam[-1] - lam  # eigenvalues of A = l_max I - K, >= 0, the last 0
