@@ -47,10 +47,21 @@ _TABLE_HELP = ("which rows to show: 'auto' (default: every row up to 200 rows; p
 
 def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
-    p = command("fit", "fit Euler angles to measured matrices (.npy, .csv, .json) with standard errors")
-    p.add_argument("file", help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON")
+    p = command("fit", "fit Euler angles to measured matrices or vector observations, with standard errors")
+    p.add_argument("file", nargs="?",
+                   help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON")
+    p.add_argument("--vectors", metavar="FILE",
+                   help="fit vector observations instead (Wahba's problem): CSV or .npy rows of 6 numbers per "
+                        "direction (body x y z, reference x y z), optional timestamp first; .npy (n, k, 2, 3); "
+                        'JSON {"body": (n, k, 3), "reference": ..., "weights": ..., "timestamps": ...}')
     p.add_argument("--seq", required=True, help="the convention of the angles (e.g. ZYX, xyz, XZ)")
-    p.add_argument("--sigma", type=float, help="entry noise (default: estimated per matrix from the residual)")
+    p.add_argument("--sigma", type=float,
+                   help="entry noise of matrices, or direction noise (rad) of vectors (default: estimated per row)")
+    p.add_argument("--weights", type=_weights_option, metavar="W1,W2,...",
+                   help="--vectors: relative weight of each direction (e.g. 1,0.0625), the same for every row")
+    p.add_argument("--loss", choices=("l2", "huber", "cauchy"), default="l2",
+                   help="least squares (default) or a robust loss (outlying entries or directions count less)")
+    p.add_argument("--scale", type=float, help="the robust loss's scale (default: 1.345 or 2.385 sigma)")
     p.add_argument("--degrees", action="store_true", help="print degrees")
     p.add_argument("--json", metavar="PATH", help="write every row as JSON (strict: null, never NaN)")
     p.add_argument("--table", type=_table_option, default="auto", metavar="{auto,all,none,N}", help=_TABLE_HELP)
@@ -85,6 +96,17 @@ def _table_option(text: str) -> str | int:
     return n
 
 
+def _weights_option(text: str) -> list[float]:
+    """``--weights``: comma-separated finite numbers >= 0."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(f"expected comma-separated weights >= 0 (e.g. 1,0.0625), got {text!r}")
+    return values
+
+
 def _check_sigma(sigma: float | None) -> None:
     if sigma is not None and not (math.isfinite(sigma) and sigma > 0):
         raise ValueError(f"--sigma must be a positive finite number, got {sigma!r}")
@@ -97,7 +119,7 @@ class _Rows:
 
     def __init__(self, first: int, keep: int, scale: float, degrees: bool):
         self.first_limit, self.keep, self.scale, self.degrees = first, keep, scale, degrees
-        self.n = self.ok = self.locked = self.unconverged = 0
+        self.n = self.ok = self.flagged_count = self.locked = self.unconverged = 0
         self.reasons: dict[str, list[Any]] = {}  # reason -> [count, first row numbers]
         self.unconverged_rows: list[int] = []
         self.first: dict[int, list[str]] = {}
@@ -109,27 +131,30 @@ class _Rows:
 
     def cells(self, res: Any, j: int, row: int, stamps: np.ndarray | None) -> list[str]:
         """The table's cells of row ``j`` of the chunk's fit ``res`` (file row ``row``)."""
-        ok = res.status[j] == "ok"
+        ok = bool(np.isfinite(res.residual[j]))  # fitted (an underdetermined vector set is fitted too)
         s = self.scale
         angles = [f"{a * s:+.4f} +- {e * s:.2g}" if ok else "" for a, e in zip(res.angles[j], res.stderr[j])]
         near = ok and res.kappa.size and res.locked[j]
         lock = f"near lock: {res.identifiable(j, degrees=self.degrees)}" if near else ""
         t = [f"{stamps[j]:g}"] if stamps is not None else []
-        return [str(row), *t, str(res.status[j]), *angles, f"{res.residual[j]:.2g}" if ok else "", lock]
+        status = str(res.status[j]).split(":")[0]  # the details (a free axis) are in --json
+        return [str(row), *t, status, *angles, f"{res.residual[j]:.2g}" if ok else "", lock]
 
     def add(self, res: Any, start: int, stamps: np.ndarray | None) -> None:
         """Count the chunk's fit ``res`` (rows ``start``...) and keep the rows the table may show."""
         k = len(res.status)
         self.has_t = stamps is not None
-        ok = res.status == "ok"
+        ok = fitted(res)
         self.n += k
         self.ok += int(ok.sum())
+        self.flagged_count += int((res.status != "ok").sum())
         self.locked += int((res.locked & ok).sum())
         bad = np.flatnonzero(ok & ~res.converged)
         self.unconverged += len(bad)
         self.unconverged_rows += [start + int(j) for j in bad[: SUMMARY_ROWS - len(self.unconverged_rows)]]
-        for f in np.flatnonzero(~ok).tolist():
-            entry = self.reasons.setdefault(str(res.status[f]), [0, []])
+        for f in np.flatnonzero(res.status != "ok").tolist():
+            # the reason without its details (an underdetermined row names its free axis after a colon)
+            entry = self.reasons.setdefault(str(res.status[f]).split(":")[0], [0, []])
             entry[0] += 1
             if len(entry[1]) < SUMMARY_ROWS:
                 entry[1].append(start + f)
@@ -159,8 +184,7 @@ class _Rows:
     def summary(self, reader: Any) -> list[str]:
         """The lines printed after the table: what was read, fitted, flagged and why."""
         lines = [reader.describe()]
-        flagged = self.n - self.ok
-        text = f"fitted {self.ok}, flagged {flagged}"
+        text = f"fitted {self.ok}, flagged {self.flagged_count}"
         if self.reasons:
             text += ": " + "; ".join(f"{reason} {count} ({_rows(rows, count)})"
                                      for reason, (count, rows) in self.reasons.items())
@@ -171,6 +195,13 @@ class _Rows:
                          f"{self.locked} near the lock; {self.unconverged} not converged"
                          + (f" ({_rows(self.unconverged_rows, self.unconverged)})" if self.unconverged else ""))
         return lines
+
+
+def fitted(res: Any) -> np.ndarray:
+    """(n,) the rows of a FitResult that were fitted: a finite residual ("ok", and the
+    underdetermined vector sets, which are fitted with infinite standard errors)."""
+    out: np.ndarray = np.isfinite(res.residual)
+    return out
 
 
 def _rows(rows: list[int], count: int) -> str:
@@ -197,7 +228,7 @@ def _json_rows(res: Any, start: int, lines: np.ndarray | None, stamps: np.ndarra
     null angles (``status`` says why); a non-finite value of a fitted row (an infinite standard
     error at the lock) is null with a ``<key>_nonfinite`` sibling (:func:`eulerlab._output.strict_json`)."""
     encode = json.JSONEncoder(allow_nan=False, separators=(", ", ": ")).encode
-    ok = res.status == "ok"
+    ok = fitted(res)
     angles = (res.angles * scale).tolist()
     stderr = (res.stderr * scale).tolist()
     residual = res.residual.tolist()
@@ -205,7 +236,7 @@ def _json_rows(res: Any, start: int, lines: np.ndarray | None, stamps: np.ndarra
     locked, converged, status = res.locked.tolist(), res.converged.tolist(), res.status.tolist()
     line = lines.tolist() if lines is not None else None
     t = stamps.tolist() if stamps is not None else None
-    fast = finite & ~res.locked
+    fast = finite & ~res.locked & (res.status == "ok")
     if stamps is not None:
         fast &= np.isfinite(stamps)
     out = []
@@ -238,13 +269,44 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab fit FILE --seq SEQ``: a table of angles +- standard errors per row, a summary,
     and every row in ``--json``."""
     from ..fitting import fit as run_fit
-    from ..fitting.io import MatrixReader
+    from ..fitting import fit_vectors
+    from ..fitting.io import MatrixReader, read_vectors
 
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
-    check_outputs({"--json": args.json}, inputs={"FILE": args.file})
+    if (args.file is None) == (args.vectors is None):
+        raise ValueError("give either FILE (measured matrices) or --vectors FILE (vector observations), "
+                         + ("not both" if args.file else "got neither"))
+    if args.weights is not None and args.vectors is None:
+        raise ValueError("--weights weighs the directions of --vectors; matrices are weighted by --sigma")
+    if args.scale is not None and not (math.isfinite(args.scale) and args.scale > 0):
+        raise ValueError(f"--scale must be a positive finite number, got {args.scale!r}")
+    source = args.file if args.vectors is None else args.vectors
+    check_outputs({"--json": args.json}, inputs={"FILE": source})
     profile = Profile()
-    reader = MatrixReader(args.file, chunk=CHUNK)
+    reader: Any
+    if args.vectors is None:
+        reader = MatrixReader(args.file, chunk=CHUNK)
+        chunks = iter(reader)
+
+        def fit_chunk(ch: Any) -> Any:
+            m = ch.matrices
+            if ch.start and ch.size < CHUNK and k < 3:  # the last chunk of a long file: padded, so nothing
+                m = m[np.arange(CHUNK) % ch.size]  # recompiles (three axes are fitted in closed form)
+            return run_fit(m, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
+    else:
+        with profile.phase("read"):
+            reader = read_vectors(args.vectors)
+        n_dir = reader.body.shape[1]
+        if args.weights is not None and len(args.weights) != n_dir:
+            raise ValueError(f"--weights has {len(args.weights)} values but {args.vectors} holds {n_dir} "
+                             f"direction{'s' if n_dir != 1 else ''} per row; give one weight per direction")
+        chunks = reader.chunks(CHUNK)
+
+        def fit_chunk(ch: Any) -> Any:
+            w = ch.weights if ch.weights is not None else args.weights
+            return fit_vectors(ch.body, ch.reference, seq, sigma=args.sigma, weights=w, loss=args.loss,
+                               scale=args.scale)
     unit = "deg" if args.degrees else "rad"
     scale = 180 / math.pi if args.degrees else 1.0
     mode = args.table
@@ -258,22 +320,19 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         if args.json:
             tmp = stack.enter_context(atomic_path(args.json))
             out = stack.enter_context(open(tmp, "w", encoding="utf-8"))
-            head = {"file": str(args.file), "seq": seq, "unit": unit, "sigma": args.sigma}
+            head = {"file": str(source), "kind": "matrices" if args.vectors is None else "vectors", "seq": seq,
+                    "unit": unit, "sigma": args.sigma, "loss": args.loss}
             out.write(json.dumps(head, allow_nan=False)[:-1] + ', "rows": [\n')
         with progress_bar(console) as bar:
-            task = bar.add_task(f"fitting {Path(args.file).name}", total=None)
-            chunks = iter(reader)
+            task = bar.add_task(f"fitting {Path(source).name}", total=None)
             while True:
                 with profile.phase("read"):
                     ch = next(chunks, None)
                 if ch is None:
                     break
-                n = len(ch.matrices)
-                m = ch.matrices
-                if ch.start and n < CHUNK and k < 3:  # the last chunk of a long file: padded, so nothing
-                    m = m[np.arange(CHUNK) % n]  # recompiles (three axes are fitted in closed form)
+                n = ch.size
                 with profile.phase("fit"):
-                    res = _head(run_fit(m, seq, sigma=args.sigma), n)
+                    res = _head(fit_chunk(ch), n)
                     rows.add(res, ch.start, ch.timestamps)
                 if out is not None:
                     with profile.phase("write"):
@@ -286,7 +345,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                 estimate = read if ch.done >= ch.total else max(read + 1, round(read * ch.total / max(ch.done, 1)))
                 bar.update(task, completed=read, total=estimate)
         if out is not None:
-            summary = {"read": rows.n, "fitted": rows.ok, "flagged": rows.n - rows.ok,
+            summary = {"read": rows.n, "fitted": rows.ok, "flagged": rows.flagged_count,
                        "reasons": {r: c for r, (c, _) in rows.reasons.items()}, "near_lock": rows.locked,
                        "not_converged": rows.unconverged}
             out.write('\n], "summary": ' + json.dumps(summary, allow_nan=False) + "}\n")
@@ -319,7 +378,8 @@ def _print_table(console: Console, args: argparse.Namespace, rows: _Rows, seq: s
             parts.append(f"the first {len(rows.flagged)} flagged")
         note = (f"{len(shown)} of {rows.n} rows: {', '.join(parts)}; --table all shows every row"
                 if len(shown) < rows.n else "")
-    title = Text(f"eulerlab fit {args.file} --seq {seq} ({unit}, +- one standard error)")
+    what = args.file if args.vectors is None else f"--vectors {args.vectors}"
+    title = Text(f"eulerlab fit {what} --seq {seq} ({unit}, +- one standard error)")
     table = Table(title=title, caption=Text(note) if note else None)
     for col in _columns(k, rows.has_t):
         table.add_column(col, justify="right" if col.startswith("a") else "left")

@@ -27,14 +27,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import so3
+from .. import rotations, so3
 from ..conventions import Convention
 
-__all__ = ["LOCK_DET", "angle_covariance", "combination_stderr", "lock_cosine", "proper_projection"]
+__all__ = ["FREE_AXIS", "LOCK_DET", "angle_covariance", "body_jacobian", "combination_stderr",
+           "information_covariances", "information_eigen", "lock_cosine", "proper_projection"]
 
 #: det(B^T B) = 1 - c^2 at or below this counts as the exact lock (|a2 - lock| <~ 1e-12 rad):
 #: there the outer angles' variances are inf (signed in their covariance), the rest stays finite
 LOCK_DET = 1e-24
+#: a direction of the Fisher information whose eigenvalue is below this fraction of the largest is
+#: free (parallel vectors give exactly rank 2; rounding leaves ~1e-16 of the largest)
+FREE_AXIS = 1e-10
 
 
 def proper_projection(m: np.ndarray) -> np.ndarray:
@@ -82,3 +86,68 @@ def combination_stderr(angles: np.ndarray, conv: Convention, sigma: np.ndarray) 
     c, _ = lock_cosine(angles[:, 1], conv)
     out: np.ndarray = sigma / np.sqrt(1 + np.abs(c))
     return out
+
+
+def body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
+    """(n, 3, 3): column j is vee(R^T dR/da_j) for three-axis angles (n, 3) radians, argument order.
+
+    With R the product of the elementary rotations in multiplication order, the column of the
+    rotation at position m is (product of the rotations from m on)^T times its axis: exact, numpy.
+    """
+    order = list(range(3)) if conv.intrinsic else [2, 1, 0]  # argument index at each position
+    axes = conv.intrinsic_axes
+    elementary = [rotations.compose(angles[:, order[m], None], "XYZ"[axes[m]]) for m in range(3)]
+    out = np.empty((len(angles), 3, 3))
+    tail = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
+    for m in (2, 1, 0):
+        tail = elementary[m] @ tail
+        out[:, :, order[m]] = tail[:, axes[m], :]  # row axes[m] of tail = tail^T e_axis
+    return out
+
+
+def information_eigen(info: np.ndarray, good: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(eigenvalues (n, 3) ascending, eigenvectors (n, 3, 3) as columns, free (n, 3)) of the
+    tangent-space information matrices (n, 3, 3) (identity for the rows not ``good``); a direction
+    is free when its eigenvalue is at most ``FREE_AXIS`` of the largest."""
+    lam, axes = np.linalg.eigh(np.where(good[:, None, None], info, np.eye(3)))
+    return lam, axes, lam <= FREE_AXIS * lam[:, -1:]
+
+
+def information_covariances(angles: np.ndarray, conv: Convention, kappa: np.ndarray, jac: np.ndarray, lam: np.ndarray,
+                 axes: np.ndarray, free: np.ndarray,
+                 sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(cov (n, 3, 3), stderr (n, 3), cov_tangent (n, 3, 3), combination stderr (n,)).
+
+    Each quantity is a linear function of w near the fit with gradient g; its variance is
+    g^T P g over the identified directions (P = sigma^2 sum 1/lam u u^T) and inf when g has a
+    component along a free direction. Angle gradients are the rows of J^-1; at the exact lock
+    (1 - c^2 <= LOCK_DET) a1 and a3 are free and only a2 (gradient b2) and the combination keep
+    finite variances; their cross terms with a1 and a3 are NaN there (undefined)."""
+    c, q = lock_cosine(angles[:, 1], conv)
+    at_lock = ~(q > LOCK_DET)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        inv_lam = np.where(free, 0.0, 1.0 / lam)
+        p_fin = np.einsum("nij,nj,nkj->nik", axes, inv_lam, axes) * (sigma**2)[:, None, None]
+        jsafe = np.where(at_lock[:, None, None], np.eye(3), jac)
+        grads = np.linalg.inv(jsafe)  # rows: gradients of a1, a2, a3 in w
+        grads[:, 1, :] = jac[:, :, 1]  # a2: exactly b2 (also at the lock)
+        comb_grad = (jac[:, :, 0] + kappa[:, None] * jac[:, :, 2]) / (1 + np.abs(c))[:, None]
+        cov = np.einsum("nai,nij,nbj->nab", grads, p_fin, grads)
+        free_axes = np.where(free[:, None, :], axes, 0.0)  # (n, 3, 3): the free directions as columns, else 0
+        along = np.einsum("nai,nil->nal", grads, free_axes)
+        moved = np.abs(along) > 1e-9 * np.linalg.norm(grads, axis=2, keepdims=True)
+        coupling = np.einsum("nal,nbl->nab", np.where(moved, along, 0.0), np.where(moved, along, 0.0))
+        cov = np.where(coupling != 0, np.sign(coupling) * np.inf, cov)
+        lock_cov = cov.copy()
+        lock_cov[:, [0, 2], :] = np.nan
+        lock_cov[:, :, [0, 2]] = np.nan
+        lock_cov[:, 0, 0] = lock_cov[:, 2, 2] = np.inf
+        lock_cov[:, 0, 2] = lock_cov[:, 2, 0] = -kappa * np.inf
+        cov = np.where(at_lock[:, None, None], lock_cov, cov)
+        stderr = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
+        comb_var = np.einsum("ni,nij,nj->n", comb_grad, p_fin, comb_grad)
+        comb_free = (np.abs(np.einsum("ni,nil->nl", comb_grad, free_axes)) > 1e-9).any(1)
+        comb_se = np.where(comb_free, np.inf, np.sqrt(comb_var))
+        outer = np.einsum("nil,njl->nij", free_axes, free_axes)
+        cov_t = p_fin + np.where(np.abs(outer) > 1e-12, np.sign(outer) * np.inf, 0.0)
+    return cov, stderr, cov_t, comb_se

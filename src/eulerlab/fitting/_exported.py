@@ -33,7 +33,7 @@ from .._cache import cache_root
 __all__ = ["exported"]
 
 #: the sources whose code ends up in the exported programs: a change to any of them is a new key
-_SOURCES = ("fitting/least_squares.py", "so3.py", "_kernels.py", "conventions.py")
+_SOURCES = ("fitting/least_squares.py", "fitting/_robust.py", "so3.py", "_kernels.py", "conventions.py")
 _MEMORY: dict[str, Callable[..., Any]] = {}
 
 

@@ -17,7 +17,7 @@
   dtypes, other shapes, a corrupt header and truncated or over-long data are errors.
 
 Other numeric tables (angles, quaternions: rows of a few numbers) are read by :func:`read_table`
-with the same rules and messages.
+with the same rules and messages, and vector observations by :func:`read_vectors`.
 
 Every error is one ``ValueError`` whose message starts with the file name. NaN and infinite
 entries are kept: the fit reports those rows as bad.
@@ -38,7 +38,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-__all__ = ["Chunk", "MatrixReader", "Table", "iter_matrices", "read_matrices", "read_table"]
+__all__ = ["Chunk", "MatrixReader", "Table", "VectorChunk", "VectorFile", "iter_matrices", "read_matrices",
+           "read_table", "read_vectors"]
 
 #: Rows per chunk by default: a size class of the fit (2**14, no padding, compiled once).
 DEFAULT_CHUNK = 16384
@@ -66,6 +67,11 @@ class Chunk(NamedTuple):
     start: int
     done: int
     total: int
+
+    @property
+    def size(self) -> int:
+        """The number of rows in the block."""
+        return len(self.matrices)
 
 
 class MatrixReader:
@@ -667,3 +673,160 @@ def _npy_table(p: Path, widths: tuple[int, ...], name: str) -> Table:
     data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
     values = np.array(data, dtype=np.float64).reshape(shape[0], -1)
     return Table(values, None, None, None, None, p)
+
+
+# ------------------------------------------------------------------------------ vector observations
+#: the most directions per row a vector file may hold
+MAX_DIRECTIONS = 256
+_VECTOR_WIDTHS = tuple(w for k in range(1, MAX_DIRECTIONS + 1) for w in (6 * k, 6 * k + 1))
+_VECTOR_EXPECTED = ("expected 6 numbers per direction (body x, y, z, then reference x, y, z), optionally a "
+                    "timestamp first: 6 k or 6 k + 1 columns")
+
+
+class VectorChunk(NamedTuple):
+    """A block of consecutive rows of a vector file: body and reference (m, k, 3), weights (m, k)
+    or None, timestamps (m,) or None, lines (m,) (CSV) or None, the index of the first row, and
+    progress (``done`` of ``total`` rows)."""
+
+    body: np.ndarray
+    reference: np.ndarray
+    weights: np.ndarray | None
+    timestamps: np.ndarray | None
+    lines: np.ndarray | None
+    start: int
+    done: int
+    total: int
+
+    @property
+    def size(self) -> int:
+        """The number of rows in the block."""
+        return len(self.body)
+
+
+class VectorFile(NamedTuple):
+    """The vector observations of a file (:func:`read_vectors`): ``body`` and ``reference``
+    (n, k, 3) float64, ``weights`` (n, k) (JSON only) or None, ``timestamps`` (n,) or None,
+    ``lines`` (CSV) or None, the CSV header's line or None, and the path."""
+
+    body: np.ndarray
+    reference: np.ndarray
+    weights: np.ndarray | None
+    timestamps: np.ndarray | None
+    lines: np.ndarray | None
+    header_line: int | None
+    path: Path
+
+    def chunks(self, size: int) -> Iterator[VectorChunk]:
+        """The rows in blocks of ``size``."""
+        n = len(self.body)
+        for start in range(0, n, size):
+            stop = min(n, start + size)
+            part = slice(start, stop)
+            yield VectorChunk(self.body[part], self.reference[part],
+                              None if self.weights is None else self.weights[part],
+                              None if self.timestamps is None else self.timestamps[part],
+                              None if self.lines is None else self.lines[part], start, stop, n)
+
+    def describe(self) -> str:
+        """E.g. ``read 400 rows of 2 directions from imu.csv (lines 2-401; header on line 1)``."""
+        n, k = self.body.shape[:2]
+        parts = []
+        if self.lines is not None:
+            parts.append(f"lines {int(self.lines[0])}-{int(self.lines[-1])}")
+        if self.header_line is not None:
+            parts.append(f"header on line {self.header_line}")
+        if self.timestamps is not None:
+            parts.append("with timestamps")
+        extra = f" ({'; '.join(parts)})" if parts else ""
+        return f"read {n} rows of {k} direction{'s' if k != 1 else ''} from {self.path}{extra}"
+
+
+def read_vectors(path: str | Path) -> VectorFile:
+    """Vector observations (body directions and the reference directions they correspond to) for
+    :func:`~eulerlab.fitting.fit_vectors`, from a CSV, JSON or ``.npy`` file. The file is read whole.
+
+    * CSV (and ``.npy`` of shape (n, 6 k) or (n, 6 k + 1)): one row per time, 6 numbers per
+      direction (``b_x, b_y, b_z, r_x, r_y, r_z``), optionally a timestamp first; header, comments,
+      BOM, CRLF and quotes as for matrices.
+    * ``.npy`` of shape (n, k, 2, 3): ``[..., 0, :]`` body, ``[..., 1, :]`` reference.
+    * JSON: ``{"body": [[[x, y, z], ...], ...], "reference": [...], "weights": [...],
+      "timestamps": [...]}`` (body and reference (n, k, 3); weights optional, (k,) or (n, k)).
+
+    Raises:
+        ValueError: one line naming the file and the problem (line and column, entry, shape).
+    """
+    p = Path(path)
+    name = "vector observations"
+    if p.suffix.lower() == ".json" and p.is_file():
+        return _json_vectors(p)
+    if p.suffix.lower() == ".npy" and p.is_file():
+        shape, fortran, dtype, offset = _npy_header(p)
+        if len(shape) == 4 and shape[2:] == (2, 3):
+            _npy_check(p, (shape[0], 6 * shape[1]), dtype, offset, widths=(6 * shape[1],), what=name)
+            if shape[0] == 0 or shape[1] == 0:
+                raise ValueError(f"{p}: no {name} found (an array of shape {shape})")
+            data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+            both = np.array(data, dtype=np.float64)
+            return VectorFile(both[:, :, 0].copy(), both[:, :, 1].copy(), None, None, None, None, p)
+        if not (len(shape) == 2 and shape[1] in _VECTOR_WIDTHS):
+            raise ValueError(f"{p}: array of shape {shape}; expected (n, k, 2, 3) (body, reference) or (n, 6 k) / "
+                             f"(n, 6 k + 1) rows as in CSV, k = 1 .. {MAX_DIRECTIONS}")
+    table = read_table(p, widths=_VECTOR_WIDTHS, name=name, expected=_VECTOR_EXPECTED)
+    values = table.values
+    stamps = values[:, 0].copy() if values.shape[1] % 6 == 1 else None
+    groups = values[:, values.shape[1] % 6:].reshape(len(values), -1, 2, 3)
+    return VectorFile(groups[:, :, 0].copy(), groups[:, :, 1].copy(), None, stamps, table.lines,
+                      table.header_line, p)
+
+
+def _json_vectors(p: Path) -> VectorFile:
+    data = _load_json(p, "an object with 'body' and 'reference' lists")
+    if not isinstance(data, dict):
+        raise ValueError(f"{p}: the file holds {_kind(data)}; expected an object with 'body' and 'reference' "
+                         "((n, k, 3) lists) and optionally 'weights' and 'timestamps'")
+    unknown = sorted(set(data) - {"body", "reference", "weights", "timestamps"})
+    if unknown:
+        raise ValueError(f"{p}: unknown key {unknown[0]!r}; expected 'body', 'reference', 'weights', 'timestamps'")
+    for key in ("body", "reference"):
+        if key not in data:
+            raise ValueError(f"{p}: a vector file needs a {key!r} list ((n, k, 3): n rows of k directions)")
+    body = _json_array(p, "body", data["body"], 3)
+    reference = _json_array(p, "reference", data["reference"], 3)
+    if body.shape != reference.shape:
+        raise ValueError(f"{p}: 'body' has shape {body.shape} but 'reference' {reference.shape}; expected the same")
+    if len(body) == 0 or body.shape[1] == 0:
+        raise ValueError(f"{p}: no vector observations found ('body' has shape {body.shape})")
+    weights = None
+    if "weights" in data:
+        weights = _json_array(p, "weights", data["weights"], 2 if isinstance(data["weights"], list) and
+                              data["weights"] and isinstance(data["weights"][0], list) else 1)
+        if weights.shape not in ((body.shape[1],), body.shape[:2]):
+            raise ValueError(f"{p}: 'weights' has shape {weights.shape}; expected ({body.shape[1]},) or "
+                             f"{body.shape[:2]} (one per direction)")
+        weights = np.broadcast_to(weights, body.shape[:2]).copy()
+    stamps = _json_stamps(p, data.get("timestamps"), len(body), "rows")
+    return VectorFile(body, reference, weights, stamps, None, None, p)
+
+
+def _json_array(p: Path, key: str, value: Any, depth: int) -> np.ndarray:
+    """A JSON value as a float64 array: nested lists ``depth`` deep (3: (n, k, 3), 2: (n, k), 1: (k,)),
+    rectangular, of numbers; a ValueError naming the first bad entry, e.g. ``body[4][1][2]``."""
+    def walk(x: Any, where: str, level: int) -> Any:
+        if level == 0:
+            if type(x) is not float:
+                raise ValueError(f"{p}: {where} is {_kind(x)}; expected a number")
+            return x
+        if not isinstance(x, list):
+            raise ValueError(f"{p}: {where} is {_kind(x)}; expected a list")
+        return [walk(v, f"{where}[{i}]", level - 1) for i, v in enumerate(x)]
+
+    nested = walk(value, key, depth)
+    try:
+        out = np.array(nested, dtype=np.float64)
+    except ValueError:
+        out = None
+    if out is None or out.ndim != depth or (depth == 3 and out.shape[2:] != (3,)):
+        shape = "ragged" if out is None else f"shape {out.shape}"
+        raise ValueError(f"{p}: {key!r} is {shape}; expected " + {3: "(n, k, 3): n rows of k directions",
+                                                                 2: "(n, k)", 1: "(k,)"}[depth])
+    return out

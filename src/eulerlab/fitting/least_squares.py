@@ -27,9 +27,17 @@ import numpy as np
 from .. import _args, _backend, ambiguity, rotations, so3
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
-from ._closed_form import angle_covariance, combination_stderr, proper_projection
+from ._closed_form import (
+    angle_covariance,
+    body_jacobian,
+    combination_stderr,
+    information_covariances,
+    information_eigen,
+    proper_projection,
+)
 from ._exported import exported
 from ._measured import FAR_FROM_ROTATION, measured_matrices, row_status
+from ._robust import ENTRY_MAD, LOSSES, TUNING, loss_weights, rho
 
 __all__ = ["METHODS", "FitResult", "concatenate", "fit"]
 
@@ -100,37 +108,62 @@ def _solve_tangent(r0: np.ndarray, m: np.ndarray, max_steps: int, tol: float,
     solution, so it converges quadratically: 2 steps on average); rows it does not bring to its
     tolerance are redone with Levenberg–Marquardt. Returns (w, optimistix result code per row)."""
     import jax
-    import jax.numpy as jnp
-
-    def run(method: str, r: np.ndarray, mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        n = len(r)
-        rp, mp = _pad(r, n), _pad(mm, n)
-        solve = exported(f"tangent-solver:{method}:{max_steps}:{tol!r}:{seq}",
-                         lambda: _tangent_solver(method, max_steps, tol, seq), _shapes(rp, mp))
-        w, code = solve(jnp.asarray(rp), jnp.asarray(mp))
-        return np.array(w)[:n], np.array(code)[:n]
 
     with jax.enable_x64(True):
-        w, code = run("gauss-newton", r0, m)
+        w, code = _run_solver("gauss-newton", max_steps, tol, seq, "l2", r0, m)
         if (code != 0).any():
             redo = np.flatnonzero(code != 0)
-            w[redo], code[redo] = run("levenberg-marquardt", r0[redo], m[redo])
+            w[redo], code[redo] = _run_solver("levenberg-marquardt", max_steps, tol, seq, "l2", r0[redo], m[redo])
         return w, code
 
 
-def _pad(x: np.ndarray, n: int) -> np.ndarray:
-    """Pad the batch with identity rows to a size class (>= 64, eight classes per octave: at most
-    12.5% padding), so that jit compiles once per class instead of once per batch size."""
+def _solve_robust(r0: np.ndarray, m: np.ndarray, scale: np.ndarray, loss: str, max_steps: int,
+                  tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """min over w of c^2 sum rho((R0 exp(hat(w)) - M) / c) for every row at once (BFGS, then Newton
+    on the gradient: see :mod:`._robust`). Returns (w, optimistix result code per row)."""
+    import jax
+
+    with jax.enable_x64(True):
+        return _run_solver("bfgs-newton", max_steps, tol, None, loss, r0, m, scale)
+
+
+def _run_solver(method: str, max_steps: int, tol: float, seq: str | None, loss: str, r0: np.ndarray,
+                m: np.ndarray, scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    import jax.numpy as jnp
+
+    n = len(r0)
+    args = [_pad(r0, n), _pad(m, n)] + ([] if scale is None else [_pad(scale, n, fill=1.0)])
+    solve = exported(f"tangent-solver:{method}:{max_steps}:{tol!r}:{seq}:{loss}",
+                     lambda: _tangent_solver(method, max_steps, tol, seq, loss), _shapes(*args))
+    w, code = solve(*map(jnp.asarray, args))
+    return np.array(w)[:n], np.array(code)[:n]
+
+
+def _pad(x: np.ndarray, n: int, fill: float = 0.0) -> np.ndarray:
+    """Pad the batch with identity rows (matrices) or ``fill`` to a size class (>= 64, eight classes
+    per octave: at most 12.5% padding), so that jit compiles once per class instead of once per batch
+    size."""
     top = 1 << max(0, n - 1).bit_length()
     step = max(8, top // 8)
     size = max(64, -(-n // step) * step)
     if size == n:
         return x
-    fill = np.broadcast_to(np.eye(3) if x.shape[1:] == (3, 3) else np.zeros(x.shape[1:]), (size - n, *x.shape[1:]))
-    return np.concatenate([x, fill])
+    pad = np.broadcast_to(np.eye(3) if x.shape[1:] == (3, 3) else np.full(x.shape[1:], fill), (size - n, *x.shape[1:]))
+    return np.concatenate([x, pad])
 
 
-_SOLVERS: dict[tuple[str, int, float, str | None], Any] = {}
+_SOLVERS: dict[tuple[str, int, float, str | None, str], Any] = {}
+
+#: ``fit(loss=...)`` without sigma: the concurrent scale is frozen once no row's sigma estimate
+#: changes by more than this (relative) between two solves
+SCALE_RTOL = 1e-2
+
+#: the smallest scale of a robust fit (entry units): measured matrices exact to rounding give an
+#: estimated sigma of ~1e-16, below which the loss would no longer be smooth at any float step
+SCALE_FLOOR = 1e-12
+
+#: the BFGS stage of a robust fit stops here (Newton then converges to ``tol`` in a few steps)
+BFGS_TOL = 1e-10
 
 #: optimistix's result names (members of ``optimistix.RESULTS``); a fit's result code is the index
 #: here (0: successful, also for the closed form), len(RESULT_NAMES) for a member not listed
@@ -138,34 +171,63 @@ RESULT_NAMES = ("successful", "max_steps_reached", "nonlinear_max_steps_reached"
                 "singular", "breakdown", "stagnation", "conlim", "nonfinite_input", "nonfinite")
 
 
-def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = None) -> Any:
-    """A jitted, vmapped optimistix least-squares solve (cached): of R0 exp(hat(w)) ~ M over the
-    tangent vector w (``seq=None``), or of compose(a, seq) ~ M over the angles a starting at y0."""
-    key = (method, max_steps, tol, seq)
+def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = None, loss: str = "l2") -> Any:
+    """A jitted, vmapped optimistix solve (cached): least squares of R0 exp(hat(w)) ~ M over the
+    tangent vector w (``seq=None``) or of compose(a, seq) ~ M over the angles a starting at y0
+    (``method`` "gauss-newton" or "levenberg-marquardt"); or ("bfgs-newton") the robust ``loss``
+    of the entries over each row's scale, over w."""
+    key = (method, max_steps, tol, seq, loss)
     if key not in _SOLVERS:
         _backend.jax_compilation_cache()
         import jax
         import jax.numpy as jnp
         import optimistix as optx
 
-        solver: Any = (optx.GaussNewton if method == "gauss-newton" else optx.LevenbergMarquardt)(rtol=tol, atol=tol)
         conv = convention(seq) if seq is not None else None
 
         def residual(y: Any, args: Any) -> Any:
-            start, m = args
+            start, m = args[:2]
             if conv is None:
                 return (start @ so3.exp(y) - m).ravel()
             ent = compose_entries(jnp, [y[i] for i in range(conv.n_axes)], conv)
             return (jnp.stack([jnp.stack(row) for row in ent]) - m).ravel()
 
-        def one(start: Any, m: Any) -> Any:
-            y0 = jnp.zeros(3, dtype=m.dtype) if conv is None else start
-            sol: Any = optx.least_squares(residual, solver, y0, args=(start, m), max_steps=max_steps, throw=False)
+        def cost(y: Any, args: Any) -> Any:
+            c = args[2]
+            return c * c * jnp.sum(rho(jnp, residual(y, args) / c, loss))
+
+        def code_of(result: Any) -> Any:
             code = jnp.int32(len(RESULT_NAMES))  # by name, with optimistix's public RESULTS members
             for i, name in reversed(list(enumerate(RESULT_NAMES))):
                 if hasattr(optx.RESULTS, name):
-                    code = jnp.where(sol.result == getattr(optx.RESULTS, name), i, code)
-            return sol.value, code
+                    code = jnp.where(result == getattr(optx.RESULTS, name), i, code)
+            return code
+
+        def one(start: Any, m: Any, *scale: Any) -> Any:
+            args = (start, m, *scale)
+            y0 = jnp.zeros(3, dtype=m.dtype) if conv is None else start
+            if method != "bfgs-newton":
+                solver: Any = (optx.GaussNewton if method == "gauss-newton" else optx.LevenbergMarquardt)(
+                    rtol=tol, atol=tol)
+                sol: Any = optx.least_squares(residual, solver, y0, args=args, max_steps=max_steps, throw=False)
+                return sol.value, code_of(sol.result)
+            # Newton on the gradient from the start (often already in its basin: the robust start is within
+            # the noise) and from where BFGS got to (its own, looser tolerance: it only has to reach the
+            # basin); a converged Newton point is kept unless its cost is higher (by more than the rounding of
+            # a cost that the outliers' nearly constant terms dominate: 3e-11 relative measured), else BFGS's
+            near: Any = optx.minimise(cost, optx.BFGS(rtol=BFGS_TOL, atol=BFGS_TOL), y0, args=args,
+                                      max_steps=4 * max_steps, throw=False)
+            best, best_cost, code = near.value, cost(near.value, args), code_of(near.result)
+            best_cost = jnp.where(jnp.isfinite(best_cost), best_cost, jnp.inf)  # a BFGS run that broke down
+            for origin in (y0, near.value):
+                polish: Any = optx.root_find(jax.grad(cost), optx.Newton(rtol=tol, atol=tol), origin, args=args,
+                                             max_steps=max_steps, throw=False)
+                after = cost(polish.value, args)
+                keep = (polish.result == optx.RESULTS.successful) & jnp.isfinite(after) & (
+                    (after <= best_cost + 1e-8 * jnp.abs(best_cost)) | ~jnp.isfinite(best_cost))
+                best, best_cost = jnp.where(keep, polish.value, best), jnp.where(keep, after, best_cost)
+                code = jnp.where(keep, 0, code)
+            return best, code
 
         _SOLVERS[key] = jax.jit(jax.vmap(one))
     return _SOLVERS[key]
@@ -234,6 +296,8 @@ def fit(
     weights: Any | None = None,
     bounds: Any | None = None,
     method: str = "auto",
+    loss: str = "l2",
+    scale: float | None = None,
     max_steps: int = 64,
     tol: float = 1e-13,
 ) -> FitResult:
@@ -253,6 +317,15 @@ def fit(
             closed form (the SVD projection, numpy, nothing compiled), the rest iteratively;
             "closed-form": insist on it (ValueError for fewer axes or with ``bounds``);
             "iterative": the optimistix solver (jax, compiled once per size class).
+        loss: ``"l2"`` (least squares, the MLE under Gaussian entry noise), or ``"huber"`` /
+            ``"cauchy"`` of the entries of M - R over the scale: a few corrupted entries of a
+            matrix (a glitched channel) do not drag the fit. Solved with the iterative solver
+            (optimistix, three-axis sequences, no ``bounds``) from the least-squares rotation,
+            Cauchy after Huber; the final weight of each entry is ``loss_weights`` (B, 3, 3) and
+            the covariance is the Fisher information with those weights (the IRLS approximation).
+        scale: the robust loss's scale (entry units, a number > 0); None: ``TUNING[loss]`` times
+            sigma (given, or estimated per matrix from the median |entry| of the residual,
+            re-estimated until the fit stops moving). Ignored for ``"l2"``.
         max_steps, tol: solver limits of the iterative path (steps, an integer >= 1, and the
             optimistix rtol = atol, a finite number > 0); checked always, used only there.
 
@@ -265,10 +338,14 @@ def fit(
     Raises:
         ValueError: a wrong shape ((3, 3) or (n, 3, 3) only; reshape other batches to (-1, 3, 3)),
             a non-real dtype, or a bad ``sigma``, ``weights``, ``method``, ``max_steps``, ``tol``
-            or ``bounds``, or ``method="closed-form"`` where it does not apply.
+            or ``bounds``, ``loss`` or ``scale``, or ``method="closed-form"`` where it does not apply
+            (fewer axes, ``bounds``, a robust loss).
     """
     conv = convention(seq)
     method = _args.choice("method", method, METHODS)
+    loss = _args.choice("loss", loss, LOSSES)
+    if scale is not None:
+        scale = _args.tolerance("scale", scale, zero=False)
     m = measured_matrices("matrices", matrices, single=False)
     single = m.ndim == 2
     m = m.reshape(-1, 3, 3)
@@ -276,14 +353,22 @@ def fit(
         _args.positive_values(name, value, len(m))
     max_steps = _args.count("max_steps", max_steps)
     tol = _args.tolerance("tol", tol, zero=False)
-    closed = method != "iterative" and conv.n_axes == 3 and bounds is None
-    if method == "closed-form" and not closed:
+    if loss != "l2" and (conv.n_axes < 3 or bounds is not None):
         why = f"{conv.seq!r} has {conv.n_axes} axes" if conv.n_axes < 3 else "bounds are given"
-        raise ValueError(f"method='closed-form' needs a three-axis sequence and no bounds, but {why}; "
+        raise ValueError(f"loss={loss!r} needs a three-axis sequence and no bounds, but {why}; fit the rotation "
+                         "with a three-axis sequence and read the angles you need from it, or use loss='l2'")
+    closed = method != "iterative" and conv.n_axes == 3 and bounds is None and loss == "l2"
+    if method == "closed-form" and not closed:
+        why = (f"{conv.seq!r} has {conv.n_axes} axes" if conv.n_axes < 3 else "bounds are given"
+               if bounds is not None else f"loss={loss!r} is iterative")
+        raise ValueError(f"method='closed-form' needs a three-axis sequence, no bounds and loss='l2', but {why}; "
                          "use method='auto' or 'iterative'")
     status = row_status(m)
     good = status == "ok"
     mg = np.where(good[:, None, None], m, np.eye(3))
+    if loss != "l2":
+        given = None if sigma is None else _sigma(np.zeros(len(m)), 6, sigma, weights)
+        return _fit_robust(mg, good, status, conv, loss, scale, given, weights, max_steps, tol, single)
     if conv.n_axes < 3:
         return _fit_family(m, mg, good, status, conv, sigma, weights, max_steps, tol, single)
     if closed:
@@ -324,6 +409,83 @@ def fit(
     res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, (codes == 0) & good, status,
                     dist, locked & good, comb, kappa, comb_se, _result_names(codes, good))
     return _squeeze(res) if single else res
+
+
+def _fit_robust(mg: np.ndarray, good: np.ndarray, status: np.ndarray, conv: Convention, loss: str,
+                scale: float | None, given: np.ndarray | None, weights: Any, max_steps: int, tol: float,
+                single: bool, rounds: int = 5) -> FitResult:
+    """``fit(loss="huber" | "cauchy")``: optimistix on the root residuals from the least-squares
+    rotation; Huber first (convex: it converges from there), then Cauchy if asked. Without sigma or
+    scale, sigma is re-estimated from the median |entry| of each new residual (M-estimation with
+    concurrent scale) until it changes by less than ``SCALE_RTOL`` for every row (at most ``rounds``
+    solves), then frozen for a last solve; ``converged`` is that solve's optimistix result. Every
+    solve is of the whole batch (one compiled program per stage, not one per shrinking subset)."""
+    n = len(mg)
+    rot = _robust_start(mg)
+
+    def sigma_now(r: np.ndarray) -> np.ndarray:
+        return given if given is not None else np.median(np.abs(mg - r).reshape(n, 9), axis=1) / ENTRY_MAD
+
+    def scale_of(sig: np.ndarray, stage: str) -> np.ndarray:
+        c = np.full(n, scale) if scale is not None else TUNING[stage] * sig
+        return np.maximum(c, SCALE_FLOOR)  # data exact to rounding: a scale of 0 would make the loss a step
+
+    codes = np.zeros(n, dtype=int)
+    sig = sigma_now(rot)
+    for stage in ("huber",) if loss == "huber" else ("huber", loss):
+        moving = good.copy()  # rows whose sigma estimate is still changing
+        for _ in range(rounds if given is None and scale is None else 0):
+            w, _code = _solve_robust(rot, mg, scale_of(sig, stage), stage, max_steps, tol)
+            rot = rot @ so3.exp(w)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                new = sigma_now(rot)
+                moving &= np.abs(new - sig) > SCALE_RTOL * sig
+            sig = np.where(moving, new, sig)  # a settled row keeps its scale
+            if not moving.any():
+                break
+        w, codes = _solve_robust(rot, mg, scale_of(sig, stage), stage, max_steps, tol)
+        rot = rot @ so3.exp(w)
+    c = scale_of(sig, loss)
+    if weights is not None and given is None:
+        sig = sig / np.sqrt(np.broadcast_to(np.asarray(weights, dtype=float), (n,)))
+    lw = loss_weights(np.abs(mg - rot) / c[:, None, None], loss)
+    # Fisher information with the final weights: J_k = R hat(e_k), info_kl = sum_ij W_ij J_k,ij J_l,ij
+    jk = np.einsum("nij,kjl->knil", rot, so3.hat(np.eye(3)))
+    info = np.einsum("nij,knij,lnij->nkl", lw, jk, jk)
+    lam, axes, free = information_eigen(info, good)
+    angles = rotations.decompose(rot, conv)
+    comb, kappa = _combination(angles, conv)
+    cov, stderr, cov_t, comb_se = information_covariances(angles, conv, kappa, body_jacobian(angles, conv), lam,
+                                                          axes, free, sig)
+    rss = np.where(good, np.sum((mg - rot) ** 2, axis=(1, 2)), np.nan)
+    dist = ambiguity.lock_distance_matrix(rot, conv)
+    locked = good & (dist < 3 * stderr[:, 1])
+    bad = ~good
+    for arr in (angles, stderr, rot, comb, comb_se, dist, cov, cov_t, lw, sig):
+        arr[bad] = np.nan
+    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, np.sqrt(rss), rot, (codes == 0) & good, status,
+                    dist, locked, comb, kappa, comb_se, _result_names(codes, good), lw)
+    return _squeeze(res) if single else res
+
+
+def _robust_start(m: np.ndarray) -> np.ndarray:
+    """(n, 3, 3): a start for a robust fit that no single bad entry drags: of the six rotations
+    built from two columns (or two rows) of M and their cross product, projected, the one with the
+    smallest sum of the 7 smallest squared entries of M - R (least trimmed squares). A bad entry
+    corrupts one row and one column; some pair avoids both."""
+    candidates = []
+    for mm in (m, m.transpose(0, 2, 1)):
+        for k in range(3):  # rebuild column k from the other two: c_k = c_(k+1) x c_(k+2)
+            c = mm.copy()
+            c[:, :, k] = np.cross(mm[:, :, (k + 1) % 3], mm[:, :, (k + 2) % 3])
+            r = proper_projection(c)
+            candidates.append(r if mm is m else r.transpose(0, 2, 1))
+    cand = np.stack(candidates, axis=1)  # (n, 6, 3, 3)
+    with np.errstate(invalid="ignore"):
+        spread = np.sort(((m[:, None] - cand) ** 2).reshape(len(m), 6, 9), axis=2)[:, :, :7].sum(axis=2)
+    best = np.argmin(np.where(np.isfinite(spread), spread, np.inf), axis=1)
+    out: np.ndarray = cand[np.arange(len(m)), best]
+    return out
 
 
 def _sigma(rss: np.ndarray, dof: int, sigma: Any, weights: Any) -> np.ndarray:

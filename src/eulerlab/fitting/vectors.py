@@ -31,24 +31,11 @@ import numpy as np
 
 from .. import _args, ambiguity, rotations, so3
 from ..conventions import Convention, convention
-from ._closed_form import LOCK_DET, lock_cosine
+from ._closed_form import FREE_AXIS, body_jacobian, information_covariances, information_eigen
+from ._robust import LOSSES, RAYLEIGH_MEDIAN, STEP_TOL, TUNING, loss_weights
 from .least_squares import FitResult, _combination, _squeeze
 
 __all__ = ["LOSSES", "TUNING", "attitude_profile", "body_jacobian", "fit_vectors"]
-
-#: ``fit_vectors(loss=...)``: least squares, or a robust loss of the standardised residual norm
-LOSSES = ("l2", "huber", "cauchy")
-#: the default scale of a robust loss, in units of sigma: the classical 95%-efficiency constants
-TUNING = {"huber": 1.345, "cauchy": 2.385}
-#: the median of the norm of a 2-D isotropic Gaussian error of sd 1 per component (Rayleigh)
-_RAYLEIGH_MEDIAN = math.sqrt(2 * math.log(2))
-#: a row of the reweighted fit has converged when no entry of its rotation moves by more than this
-STEP_TOL = 1e-12
-
-#: a direction of the Fisher information whose eigenvalue is below this fraction of the largest is
-#: free (parallel vectors give exactly rank 2; rounding leaves ~1e-16 of the largest)
-FREE_AXIS = 1e-10
-
 
 def fit_vectors(
     body: Any,
@@ -126,8 +113,7 @@ def fit_vectors(
     resid = ru - np.einsum("nij,nkj->nki", rot, bu)
     rss = np.einsum("nk,nki,nki->n", wg, resid, resid)
     info = np.einsum("nk,ij->nij", wg, np.eye(3)) - np.einsum("nk,nki,nkj->nij", wg, bu, bu)
-    lam, axes = np.linalg.eigh(np.where(good[:, None, None], info, np.eye(3)))
-    free = lam <= FREE_AXIS * lam[:, -1:]  # (n, 3): eigh sorts ascending, so only the first can be free
+    lam, axes, free = information_eigen(info, good)  # eigh sorts ascending: only the first can be free
     n_free = free.sum(axis=1)
     used = (wg > 0).sum(axis=1)
     dof = 2 * used - (3 - n_free)
@@ -142,7 +128,7 @@ def fit_vectors(
     angles = rotations.decompose(rot, conv)
     jac = body_jacobian(angles, conv)
     comb, kappa = _combination(angles, conv)
-    cov, stderr, cov_t, comb_se = _covariances(angles, conv, kappa, jac, lam, axes, free, sig)
+    cov, stderr, cov_t, comb_se = information_covariances(angles, conv, kappa, jac, lam, axes, free, sig)
     dist = ambiguity.lock_distance_matrix(rot, conv)
     locked = good & (dist < 3 * stderr[:, 1])  # as fit: the data cannot tell R_hat from a locked rotation
 
@@ -246,7 +232,7 @@ def _reweighted(rot: np.ndarray, w: np.ndarray, ru: np.ndarray, bu: np.ndarray, 
             sig = _median_sigma(e, wr) if sigma is None else sigma[rows]
             c = np.full(rows.size, scale) if scale is not None else TUNING[stage] * sig
             u = e / np.where(c > 0, c, np.finfo(float).tiny)[:, None]  # an exact fit: residuals 0, weights 1
-            lw[rows] = np.minimum(1.0, 1 / np.maximum(u, 1e-300)) if stage == "huber" else 1 / (1 + u * u)
+            lw[rows] = loss_weights(u, stage)
             new = _wahba(wr * lw[rows], rr, br, np.ones(rows.size, dtype=bool))
             moving = np.max(np.abs(new - rot[rows]), axis=(1, 2)) > STEP_TOL
             rot[rows] = new
@@ -267,7 +253,7 @@ def _median_sigma(e: np.ndarray, w: np.ndarray) -> np.ndarray:
     """(n,): sigma from the median residual norm of the directions with weight > 0 (a 2-D
     isotropic error's norm is Rayleigh distributed, median sigma sqrt(2 ln 2))."""
     with np.errstate(invalid="ignore"):
-        return np.nanmedian(np.where(w > 0, e, np.nan), axis=1) / _RAYLEIGH_MEDIAN
+        return np.nanmedian(np.where(w > 0, e, np.nan), axis=1) / RAYLEIGH_MEDIAN
 
 
 def _directions(body: Any, reference: Any) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -295,60 +281,3 @@ def _weights(weights: Any, n: int, k: int) -> np.ndarray:
         idx = np.unravel_index(int(np.argmax(bad)), w.shape)
         raise ValueError(f"weights[{', '.join(map(str, idx))}] must be a finite number >= 0, got {float(w[idx])!r}")
     return np.broadcast_to(w, (n, k)).copy()
-
-
-def body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
-    """(n, 3, 3): column j is vee(R^T dR/da_j) for three-axis angles (n, 3) radians, argument order.
-
-    With R the product of the elementary rotations in multiplication order, the column of the
-    rotation at position m is (product of the rotations from m on)^T times its axis: exact, numpy.
-    """
-    order = list(range(3)) if conv.intrinsic else [2, 1, 0]  # argument index at each position
-    axes = conv.intrinsic_axes
-    elementary = [rotations.compose(angles[:, order[m], None], "XYZ"[axes[m]]) for m in range(3)]
-    out = np.empty((len(angles), 3, 3))
-    tail = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
-    for m in (2, 1, 0):
-        tail = elementary[m] @ tail
-        out[:, :, order[m]] = tail[:, axes[m], :]  # row axes[m] of tail = tail^T e_axis
-    return out
-
-
-def _covariances(angles: np.ndarray, conv: Convention, kappa: np.ndarray, jac: np.ndarray, lam: np.ndarray,
-                 axes: np.ndarray, free: np.ndarray,
-                 sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(cov (n, 3, 3), stderr (n, 3), cov_tangent (n, 3, 3), combination stderr (n,)).
-
-    Each quantity is a linear function of w near the fit with gradient g; its variance is
-    g^T P g over the identified directions (P = sigma^2 sum 1/lam u u^T) and inf when g has a
-    component along a free direction. Angle gradients are the rows of J^-1; at the exact lock
-    (1 - c^2 <= LOCK_DET) a1 and a3 are free and only a2 (gradient b2) and the combination keep
-    finite variances; their cross terms with a1 and a3 are NaN there (undefined)."""
-    c, q = lock_cosine(angles[:, 1], conv)
-    at_lock = ~(q > LOCK_DET)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        inv_lam = np.where(free, 0.0, 1.0 / lam)
-        p_fin = np.einsum("nij,nj,nkj->nik", axes, inv_lam, axes) * (sigma**2)[:, None, None]
-        jsafe = np.where(at_lock[:, None, None], np.eye(3), jac)
-        grads = np.linalg.inv(jsafe)  # rows: gradients of a1, a2, a3 in w
-        grads[:, 1, :] = jac[:, :, 1]  # a2: exactly b2 (also at the lock)
-        comb_grad = (jac[:, :, 0] + kappa[:, None] * jac[:, :, 2]) / (1 + np.abs(c))[:, None]
-        cov = np.einsum("nai,nij,nbj->nab", grads, p_fin, grads)
-        free_axes = np.where(free[:, None, :], axes, 0.0)  # (n, 3, 3): the free directions as columns, else 0
-        along = np.einsum("nai,nil->nal", grads, free_axes)
-        moved = np.abs(along) > 1e-9 * np.linalg.norm(grads, axis=2, keepdims=True)
-        coupling = np.einsum("nal,nbl->nab", np.where(moved, along, 0.0), np.where(moved, along, 0.0))
-        cov = np.where(coupling != 0, np.sign(coupling) * np.inf, cov)
-        lock_cov = cov.copy()
-        lock_cov[:, [0, 2], :] = np.nan
-        lock_cov[:, :, [0, 2]] = np.nan
-        lock_cov[:, 0, 0] = lock_cov[:, 2, 2] = np.inf
-        lock_cov[:, 0, 2] = lock_cov[:, 2, 0] = -kappa * np.inf
-        cov = np.where(at_lock[:, None, None], lock_cov, cov)
-        stderr = np.sqrt(np.diagonal(cov, axis1=1, axis2=2))
-        comb_var = np.einsum("ni,nij,nj->n", comb_grad, p_fin, comb_grad)
-        comb_free = (np.abs(np.einsum("ni,nil->nl", comb_grad, free_axes)) > 1e-9).any(1)
-        comb_se = np.where(comb_free, np.inf, np.sqrt(comb_var))
-        outer = np.einsum("nil,njl->nij", free_axes, free_axes)
-        cov_t = p_fin + np.where(np.abs(outer) > 1e-12, np.sign(outer) * np.inf, 0.0)
-    return cov, stderr, cov_t, comb_se
