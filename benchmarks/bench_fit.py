@@ -5,6 +5,9 @@ first-call costs in fresh processes (``python -c``, timed after ``import eulerla
 of ``eulerlab fit`` on a 1,000-row CSV including the interpreter start. Every measurement is repeated
 (``--repeat``, default 3) and printed as min .. max, with the ratios of the medians.
 
+Robust fits (``loss="huber" | "cauchy"``, issue 14) of 2,000 matrices with a glitched entry each are timed
+against a ``scipy.optimize.least_squares(loss=...)`` loop with the same fixed scale (sigma given).
+
 Targets (issue 13): first closed-form fit of 1e4 < 0.3 s; steady scipy loop / fit >= 100x; fit / SVD
 <= 2x; ``eulerlab fit`` 1,000 rows < 2.5 s; first iterative fit with a warm jax cache < 1 s.
 """
@@ -61,6 +64,53 @@ def scipy_loop(m: np.ndarray, seq: str) -> np.ndarray:
     return out
 
 
+def scipy_robust_loop(m: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
+    """The peer of a robust fit with a fixed scale: one scipy least_squares(loss=...) (trust region)
+    per matrix on R = R0 exp(hat(w)) from the least-squares rotation R0. Returns the rotations."""
+    r0 = so3.project(m)
+    out = np.empty_like(r0)
+    for i in range(len(m)):
+        def residual(w: np.ndarray, i: int = i) -> np.ndarray:
+            return (r0[i] @ Rotation.from_rotvec(w).as_matrix() - m[i]).ravel()
+
+        w = least_squares(residual, np.zeros(3), loss=loss, f_scale=f_scale, xtol=1e-13, ftol=1e-13,
+                          gtol=1e-13).x
+        out[i] = r0[i] @ Rotation.from_rotvec(w).as_matrix()
+    return out
+
+
+def robust_section(n: int, k: int) -> None:
+    """Robust fits of n matrices with one entry in each off by 10 to 60 sigma (sigma 0.002)."""
+    from eulerlab.fitting._robust import TUNING
+
+    sigma = 0.002
+    rng = np.random.default_rng(1)
+    m = so3.random_rotations(n, rng) + sigma * rng.standard_normal((n, 3, 3))
+    m[np.arange(n), rng.integers(0, 3, n), rng.integers(0, 3, n)] += rng.choice([-1, 1], n) * rng.uniform(
+        10, 60, n) * sigma
+    print(f"robust fits, {n} matrices with one glitched entry each, {k} runs each (after a first call):")
+    med = {}
+    for loss in ("huber", "cauchy"):
+        fit(m, "ZYX", loss=loss)
+        fit(m, "ZYX", loss=loss, sigma=sigma)
+        est = [steady(lambda loss=loss: fit(m, "ZYX", loss=loss)) for _ in range(k)]
+        given = [steady(lambda loss=loss: fit(m, "ZYX", loss=loss, sigma=sigma)) for _ in range(k)]
+        sub = m[: n // 10]
+        peer = [steady(lambda loss=loss, sub=sub: scipy_robust_loop(sub, loss, TUNING[loss] * sigma)) * 10
+                for _ in range(k)]
+        show(f"eulerlab fit loss={loss}, sigma estimated", est, n)
+        show(f"eulerlab fit loss={loss}, sigma given", given, n)
+        show(f"scipy least_squares(loss={loss}) loop (x10 of {len(sub)})", peer, n)
+        med[loss] = statistics.median(peer) / statistics.median(given)
+        ours = fit(sub, "ZYX", loss=loss, sigma=sigma).rotation
+        theirs = scipy_robust_loop(sub, loss, TUNING[loss] * sigma)
+        dist = so3.geodesic_distance(ours, theirs)
+        fitted = np.isfinite(dist)  # rows fit flags (far from a rotation) are not compared
+        print(f"  ratio scipy loop / eulerlab (sigma given), {loss}: {med[loss]:.1f}x; "
+              f"|R_eulerlab - R_scipy| over {int(fitted.sum())} rows fitted: median {np.median(dist[fitted]):.1e} "
+              f"rad, max {dist[fitted].max():.1e}; rows over 1e-6 rad: {int((dist[fitted] > 1e-6).sum())}")
+
+
 def first_call(n: int, sigma: float, method: str, cache: Path | None, preload_jax: bool = False) -> float:
     """Seconds of the first fit() in a fresh interpreter (after ``import eulerlab``, and with
     ``preload_jax`` after ``import jax`` too); ``cache``: the EULERLAB_CACHE folder to use (None:
@@ -100,6 +150,7 @@ def main() -> None:
     parser.add_argument("--sigma", type=float, default=0.01)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--csv-rows", type=int, default=1000)
+    parser.add_argument("--robust-n", type=int, default=2000)
     args = parser.parse_args()
     n, k = args.n, args.repeat
     rng = np.random.default_rng(0)
@@ -152,6 +203,7 @@ def main() -> None:
           f"|R_closed - R_svd| = {np.max(np.abs(res.rotation - eulerlab.compose(svd_angles, 'ZYX'))):.2e}, "
           f"|R_scipy - R_svd| (200 rows) = "
           f"{np.max(np.abs(eulerlab.compose(ref, 'ZYX') - so3.project(m[:200]))):.2e}")
+    robust_section(args.robust_n, k)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 """Study: an accelerometer + magnetometer recording whose pitch passes +90 deg, fitted frame by frame
-by eulerlab's ``fit_vectors`` and, on the same data, by ``ahrs``'s TRIAD, QUEST and Davenport
+by eulerlab's ``fit_vectors`` and as a series by ``fit_series_vectors`` (continuity through the
+lock, 5-frame smoothing) and, on the same data, by ``ahrs``'s TRIAD, QUEST and Davenport
 estimators and scipy's ``Rotation.align_vectors``.
 
 The body pitches from 30 to 150 deg (so the ZYX pitch rises to +90 deg and comes back, while yaw
@@ -12,8 +13,10 @@ each estimator (RMS over all frames and within 5 deg of the lock), the ZYX angle
 frame jump (what a user plotting angles sees at the lock: the canonical angles flip yaw and roll by
 ~180 deg there) and the same after ``ambiguity.unwrap`` (each frame the class member nearest the
 previous one; what is left is the free combination a1 - a3 wandering with the noise), and
-eulerlab's standard errors against the spread over 200 noise realisations (within 10%). ``ahrs`` is
-a test extra, not a dependency.
+eulerlab's standard errors against the spread over 200 noise realisations (within 10%). The series
+fit's angles are continuous where the canonical ones flip (pitch moves by under 1 deg a frame; what
+moves a1 and a3 more near the lock is the free combination, which the data do not fix) and its
+smoothing divides the attitude error by ~sqrt(5). ``ahrs`` is a test extra, not a dependency.
 Writes ``sensor_study.csv`` and ``sensor_study.png``.
 """
 
@@ -29,7 +32,7 @@ from scipy.spatial.transform import Rotation
 
 import eulerlab
 from eulerlab import ambiguity, so3
-from eulerlab.fitting import fit_vectors
+from eulerlab.fitting import fit_series_vectors, fit_vectors
 
 ahrs = pytest.importorskip("ahrs", reason="the sensor study compares with ahrs (pip install ahrs, a test extra)")
 
@@ -104,6 +107,15 @@ def study(study_out: Path) -> dict[str, dict[str, float]]:
                       "rms_near_lock_deg": float(np.sqrt(np.mean(err[near] ** 2))),
                       "max_deg": float(err.max()), "largest_zyx_step_deg": float(jump),
                       "largest_step_unwrapped_deg": float(smooth_jump)}
+    series = fit_series_vectors(np.stack([acc, mag], 1), np.broadcast_to(np.stack([GRAVITY, FIELD]), (T, 2, 3)), "ZYX",
+                                weights=WEIGHTS, sigma=SIGMA_ACC, smooth=5)
+    err = _attitude_error_deg(rot, series.fit.rotation)
+    errors["eulerlab fit_series_vectors, smooth 5"] = err
+    steps = np.degrees(np.abs(np.diff(series.angles, axis=0))).max(axis=0)
+    rows["eulerlab fit_series_vectors, smooth 5"] = {
+        "rms_deg": float(np.sqrt(np.mean(err**2))), "rms_near_lock_deg": float(np.sqrt(np.mean(err[near] ** 2))),
+        "max_deg": float(err.max()), "largest_step_a1_deg": float(steps[0]), "largest_step_a2_deg": float(steps[1]),
+        "largest_step_a3_deg": float(steps[2])}
     # eulerlab's standard errors against the spread over noise realisations
     runs = 200
     rng = np.random.default_rng(4)
@@ -162,3 +174,13 @@ def test_eulerlab_is_as_accurate_as_the_optimal_estimators(study: dict[str, dict
 def test_standard_errors_match_the_spread(study: dict[str, dict[str, float]], quantity: str) -> None:
     ratio = study["eulerlab stderr / spread"][quantity]
     assert abs(ratio - 1) < 0.10, f"{quantity}: reported stderr / observed spread = {ratio:.3f} (want within 10%)"
+
+
+def test_the_series_is_continuous_and_smoothing_divides_the_error(study: dict[str, dict[str, float]]) -> None:
+    frames, series = study["eulerlab fit_vectors"], study["eulerlab fit_series_vectors, smooth 5"]
+    ratio = frames["rms_deg"] / series["rms_deg"]
+    assert 1.8 < ratio < 2.6, f"5-frame smoothing divided the RMS error by {ratio:.2f}, expected ~sqrt(5) = 2.24"
+    assert series["largest_step_a2_deg"] < 1.0, f"pitch must move smoothly: largest step {series}"
+    # no flips of ~180 deg (the canonical angles' steps); a1 and a3 move with the free combination near the lock
+    assert max(series["largest_step_a1_deg"], series["largest_step_a3_deg"]) < 30, series
+    assert frames["largest_zyx_step_deg"] > 150, f"the canonical angles flip at the lock: {frames}"

@@ -122,3 +122,26 @@ def test_bad_loss_arguments(kwargs: dict, message: str) -> None:
 def test_fewer_axes_are_refused_with_the_way_out() -> None:
     with pytest.raises(ValueError, match="three-axis sequence"):
         fit(np.eye(3), "ZY", loss="huber")
+
+
+@pytest.mark.parametrize("loss", LOSSES)
+def test_agrees_with_scipy_least_squares_with_the_same_loss(loss: str) -> None:
+    """scipy's rho is twice ours (same minimiser): with the same fixed scale and start both find the
+    same rotation (to scipy's tolerance)."""
+    from scipy.optimize import least_squares
+
+    from eulerlab.fitting._robust import TUNING
+
+    sigma = 0.002
+    _, m, _ = _glitched(30, sigma, seed=8, size=0.06)
+    ours = fit(m, "ZYX", loss=loss, sigma=sigma).rotation
+    r0 = so3.project(m)
+    for i in range(len(m)):
+        def residual(w: np.ndarray, i: int = i) -> np.ndarray:
+            return (r0[i] @ Rotation.from_rotvec(w).as_matrix() - m[i]).ravel()
+
+        w = least_squares(residual, np.zeros(3), loss=loss, f_scale=TUNING[loss] * sigma, xtol=1e-14, ftol=1e-14,
+                          gtol=1e-14).x
+        theirs = r0[i] @ Rotation.from_rotvec(w).as_matrix()
+        dist = float(so3.geodesic_distance(ours[i], theirs))
+        assert dist < 1e-8, f"row {i}: {dist:.3g} rad from scipy least_squares(loss={loss!r})"

@@ -47,7 +47,7 @@ _TABLE_HELP = ("which rows to show: 'auto' (default: every row up to 200 rows; p
 
 def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
-    p = command("fit", "fit Euler angles to measured matrices or vector observations, with standard errors")
+    p = command("fit", "fit Euler angles, with standard errors, to measured matrices or --vectors")
     p.add_argument("file", nargs="?",
                    help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON")
     p.add_argument("--vectors", metavar="FILE",

@@ -1,4 +1,4 @@
-"""Time series of noisy matrices: fits with continuity through the lock.
+"""Time series of noisy matrices or vector observations: fits with continuity through the lock.
 
 Each sample is fitted (:func:`eulerlab.fitting.fit`); then, in time order, each solution is
 replaced by the member of its class nearest the previous one (class moves and whole turns), and
@@ -8,6 +8,10 @@ data. Optional smoothing fits one rotation to a centred window of samples (the c
 MLE of a constant rotation). Samples near the lock are flagged. A sample that :func:`fit` would
 not fit (NaN or inf, a reflection, far from a rotation) is reported in ``fit.status`` with NaN
 angles, and never enters its neighbours' windows.
+
+:func:`fit_series_vectors` does the same for vector observations (:func:`fit_vectors` per frame);
+its smoothing fits one rotation to all the directions of a window (the MLE of a constant attitude,
+with Shuster's covariance of all of them and the robust loss, if any, over all of them).
 """
 
 from __future__ import annotations
@@ -21,8 +25,9 @@ from .. import _args, ambiguity, so3
 from ..conventions import Convention, convention
 from ._measured import row_status
 from .least_squares import FitResult, fit
+from .vectors import _directions, fit_vectors
 
-__all__ = ["SeriesResult", "fit_series"]
+__all__ = ["SeriesResult", "fit_series", "fit_series_vectors"]
 
 
 @dataclass
@@ -93,15 +98,7 @@ def fit_series(
     conv = convention(seq)
     m = _args.real_array("matrices", matrices, (3, 3), ndim=(3,)).astype(np.float64, copy=False)
     n = len(m)
-    stamps = None
-    if timestamps is not None:
-        stamps = _args.real_array("timestamps", timestamps).astype(np.float64)
-        if stamps.shape != (n,):
-            raise ValueError(f"timestamps must have one time per matrix: shape ({n},) for {n} matrices, "
-                             f"got shape {stamps.shape}")
-        if not np.isfinite(stamps).all():
-            i = int(np.flatnonzero(~np.isfinite(stamps))[0])
-            raise ValueError(f"timestamps[{i}] is {float(stamps[i])!r}; expected finite times")
+    stamps = _timestamps(timestamps, n)
     sig = _args.positive_values("sigma", sigma, n)
     status = None
     if smooth is not None:
@@ -113,8 +110,90 @@ def fit_series(
     res = fit(m, conv, sigma=sig)
     if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
         res.status = np.where(status == "ok", res.status, status)
+    return _continuous(res, conv, stamps)
+
+
+def fit_series_vectors(
+    body: Any, reference: Any, seq: str | Convention, *, sigma: float | Any | None = None,
+    weights: Any | None = None, loss: str = "l2", scale: float | None = None, smooth: int | None = None,
+    timestamps: Any | None = None,
+) -> SeriesResult:
+    """Fit a time-ordered series of vector observations with continuity through the lock.
+
+    Args:
+        body, reference: (N, k, 3) directions in the sensor and world frames, in time order (as
+            :func:`~eulerlab.fitting.fit_vectors`).
+        seq: a three-axis convention.
+        sigma: direction noise (radians), scalar or (N,) (None: estimated per frame, or per window).
+        weights: relative weights of the directions, (k,) or (N, k).
+        loss, scale: as :func:`~eulerlab.fitting.fit_vectors` (over each window's directions).
+        smooth: odd window length (frames) for smoothing, an integer >= 1 (None: none): each frame
+            is fitted to the directions of the frames in its centred window that fit_vectors would
+            fit (shorter at the ends); a frame it would not fit keeps its status and NaN angles.
+        timestamps: optional (N,) finite real times, carried along.
+
+    Raises:
+        ValueError: as :func:`~eulerlab.fitting.fit_vectors`, or a shape other than (N, k, 3), a bad
+            ``smooth`` or timestamps.
+    """
+    conv = convention(seq)
+    b, r, single = _directions(body, reference)
+    if single:
+        raise ValueError(f"a series needs (N, k, 3) directions (N frames of k), got shape {b.shape[1:]}; "
+                         "use fit_vectors for one set")
+    n, k = b.shape[:2]
+    stamps = _timestamps(timestamps, n)
+    frames = fit_vectors(b, r, conv, sigma=sigma, weights=weights, loss=loss, scale=scale)
+    if smooth is None:
+        return _continuous(frames, conv, stamps)
+    window = _check_window(smooth)
+    w = np.broadcast_to(np.ones(k) if weights is None else np.asarray(weights, dtype=float), (n, k))
+    sig = _args.positive_values("sigma", sigma, n)
+    if sig is not None:  # per-frame noise as weights: sigma_i = 1 / sqrt(w_i / sigma_t^2) exactly
+        w, sig = w / sig[:, None] ** 2, np.ones(1)
+    ok = np.isfinite(frames.residual)  # the frames fit_vectors fits
+    dummy = np.array([1.0, 0.0, 0.0])  # a valid direction of weight 0 for the frames left out
+    half = window // 2
+    pad = [(half, half), (0, 0), (0, 0)]
+    bp = np.pad(np.where(ok[:, None, None], b, dummy), pad, constant_values=1.0)
+    rp = np.pad(np.where(ok[:, None, None], r, dummy), pad, constant_values=1.0)
+    wp = np.pad(np.where(ok[:, None], w, 0.0), pad[:2])
+    idx = np.arange(n)[:, None] + np.arange(window)[None, :]  # frame t's window: padded rows t .. t + window - 1
+    res = fit_vectors(bp[idx].reshape(n, window * k, 3), rp[idx].reshape(n, window * k, 3), conv,
+                      sigma=None if sig is None else float(sig[0]), weights=wp[idx].reshape(n, window * k), loss=loss,
+                      scale=scale)
+    for name in ("angles", "stderr", "cov", "cov_tangent", "rotation", "combination", "combination_stderr",
+                 "lock_distance", "residual", "sigma"):
+        value = getattr(res, name)
+        value[~ok] = np.nan
+    res.status = np.where(ok, res.status, frames.status)
+    res.locked &= ok
+    res.converged &= ok
+    res.result = np.where(ok, res.result, frames.result)
+    res.loss_weights = np.where(ok[:, None], res.loss_weights[:, half * k:(half + 1) * k], np.nan)  # the frame's own
+    return _continuous(res, conv, stamps)
+
+
+def _timestamps(timestamps: Any, n: int) -> np.ndarray | None:
+    """(n,) finite float64 times, or None; ValueError naming the first bad one."""
+    if timestamps is None:
+        return None
+    stamps = _args.real_array("timestamps", timestamps).astype(np.float64)
+    if stamps.shape != (n,):
+        raise ValueError(f"timestamps must have one time per sample: shape ({n},) for {n} samples, "
+                         f"got shape {stamps.shape}")
+    if not np.isfinite(stamps).all():
+        i = int(np.flatnonzero(~np.isfinite(stamps))[0])
+        raise ValueError(f"timestamps[{i}] is {float(stamps[i])!r}; expected finite times")
+    return stamps
+
+
+def _continuous(res: FitResult, conv: Convention, stamps: np.ndarray | None) -> SeriesResult:
+    """In time order, each fitted sample's angles replaced by the member of its class nearest the
+    previous sample's (class moves and whole turns); where ``locked``, the unidentifiable
+    combination is carried over from the previous sample and the identifiable one kept."""
     out = res.angles.copy()
-    locked = res.locked if conv.n_axes == 3 else np.zeros(len(m), dtype=bool)
+    locked = res.locked if conv.n_axes == 3 else np.zeros(len(out), dtype=bool)
     prev = None
     for t in range(len(out)):
         if not np.isfinite(out[t]).all():
