@@ -406,6 +406,36 @@ def test_fuzz_fit(matrices: Any, seq: Any, sigma: Any, weights: Any, max_steps: 
 
 
 @SLOW_SETTINGS
+@given(matrices=values((3, 3)), seq=arg(st.sampled_from(["ZYX", "XZ"])), sigma=arg(st.sampled_from([None, 0.01])),
+       loss=arg(st.sampled_from(["huber", "cauchy"])), scale=arg(st.sampled_from([None, 0.01])))
+def test_fuzz_fit_robust(matrices: Any, seq: Any, sigma: Any, loss: Any, scale: Any) -> None:
+    res = _call(fitting_pkg.fit, {"matrices": matrices, "seq": seq, "sigma": sigma, "loss": loss, "scale": scale},
+                ("matrices", "seq", "Euler sequence", "three-axis", "sigma", "loss", "scale"))
+    if res is not None:
+        ok = np.atleast_1d(res.status) == "ok"
+        lw = res.loss_weights.reshape(-1, 3, 3)
+        assert np.isfinite(np.atleast_2d(res.angles)[ok]).all(), "rows with status ok must have finite angles"
+        assert np.isnan(np.atleast_2d(res.angles)[~ok]).all(), "rows not fitted must have NaN angles"
+        assert ((lw[ok] > 0) & (lw[ok] <= 1)).all(), f"loss weights must lie in (0, 1]: {lw[ok].min()}"
+
+
+@SLOW_SETTINGS
+@given(body=values((3,)), reference=values((3,)), smooth=arg(st.sampled_from([None, 1, 3])),
+       sigma=arg(st.sampled_from([None, 0.01])), loss=arg(st.sampled_from(["l2", "huber"])),
+       timestamps=_weighted([st.none(), values(())], [3, 1]))
+def test_fuzz_fit_series_vectors(body: Any, reference: Any, smooth: Any, sigma: Any, loss: Any,
+                                 timestamps: Any) -> None:
+    res = _call(fitting_pkg.fit_series_vectors,
+                {"body": body, "reference": reference, "seq": "ZYX", "smooth": smooth, "sigma": sigma, "loss": loss,
+                 "timestamps": timestamps},
+                ("body", "reference", "smooth", "sigma", "loss", "timestamps", "series needs", "direction"))
+    if res is not None:
+        fitted = np.isfinite(res.fit.residual)
+        assert np.isnan(res.angles[~fitted]).all(), "frames not fitted must have NaN angles"
+        assert np.isfinite(res.angles[fitted]).all(), f"fitted frames must have finite angles: {res.fit.status}"
+
+
+@SLOW_SETTINGS
 @given(matrices=values((3, 3)), smooth=arg(st.sampled_from([None, 1, 3])),
        timestamps=_weighted([st.none(), values(())], [3, 1]), sigma=arg(st.sampled_from([None, 0.01])))
 def test_fuzz_fit_series(matrices: Any, smooth: Any, timestamps: Any, sigma: Any) -> None:

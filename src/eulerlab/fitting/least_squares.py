@@ -69,9 +69,10 @@ class FitResult:
         combination_stderr: (B,) its standard error.
         result: (B,) the optimistix result name per row ("successful", "max_steps_reached", ...);
             "successful" for the rows the closed form fitted, "" for rows not fitted.
-        loss_weights: (B, k) for :func:`~eulerlab.fitting.fit_vectors`: the final weight the loss
-            gave each direction (1 under "l2"; small for the outliers a robust loss discounts),
-            times none of the user's ``weights``; empty for :func:`fit`.
+        loss_weights: the final weight the loss gave each number, times none of the user's
+            ``weights`` (1 under "l2"; small for the outliers a robust loss discounts): (B, k), one
+            per direction, for :func:`~eulerlab.fitting.fit_vectors`; (B, 3, 3), one per entry, for
+            :func:`fit` with a robust loss; empty for :func:`fit` with ``loss="l2"``.
     """
 
     seq: str
