@@ -244,3 +244,16 @@ def test_directions_of_any_length_are_directions(length: float) -> None:
         warnings.simplefilter("error", RuntimeWarning)
         scaled = fit_vectors(body * length, reference / length, "ZYX")
     assert np.allclose(scaled.rotation, unit.rotation, rtol=0, atol=1e-15), f"length {length:g} changed the fit"
+
+
+@pytest.mark.parametrize("loss", ["huber", "cauchy"])
+def test_a_robust_batch_with_bad_rows_warns_nothing(loss: str) -> None:
+    """Rows that are not fitted are NaN with a status; the robust scale of their empty rows must not
+    leak numpy's "All-NaN slice" RuntimeWarning to the user."""
+    rng = np.random.default_rng(9)
+    body, reference = _observations(Rotation.random(4, random_state=9).as_matrix(), 3, 0.01, rng)
+    body[1, 0, 0] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = fit_vectors(body, reference, "ZYX", loss=loss)
+    assert list(res.status) == ["ok", "non-finite", "ok", "ok"], list(res.status)

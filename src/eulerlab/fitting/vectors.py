@@ -25,6 +25,7 @@ along u gets an infinite standard error, and the row's status names the free axi
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any
 
 import numpy as np
@@ -252,7 +253,8 @@ def _residual_norms(rot: np.ndarray, w: np.ndarray, ru: np.ndarray, bu: np.ndarr
 def _median_sigma(e: np.ndarray, w: np.ndarray) -> np.ndarray:
     """(n,): sigma from the median residual norm of the directions with weight > 0 (a 2-D
     isotropic error's norm is Rayleigh distributed, median sigma sqrt(2 ln 2))."""
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "All-NaN slice", RuntimeWarning)  # rows not fitted: NaN, flagged in status
         return np.nanmedian(np.where(w > 0, e, np.nan), axis=1) / RAYLEIGH_MEDIAN
 
 
