@@ -27,7 +27,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import _args, _backend, _ckernels, _kernels
+from . import _args, _backend, _ckernels, _dask, _kernels
 from ._kernels import LOCK_POLICIES, LockPolicy
 from ._validation import OK, invalid_rows, matrix_status, raise_for_rows, surely_ok
 from .conventions import Convention, convention
@@ -66,6 +66,8 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
     """
     conv = convention(seq)
     degrees = _args.flag("degrees", degrees)
+    if _dask.is_dask(angles):  # lazy, chunk by chunk (eulerlab._dask)
+        return _dask.map_rows(lambda a: compose(a, conv, degrees=degrees), angles, "angles", (conv.n_axes,))
     if _backend.is_jax(angles):
         import jax.numpy as jnp
 
@@ -146,6 +148,13 @@ def decompose(
     _args.choice("invalid", invalid, ("raise", "nan"))
     degrees = _args.flag("degrees", degrees)
     tol = _args.tolerance("tol", tol)
+    if _dask.is_dask(matrix):  # lazy, chunk by chunk (eulerlab._dask); reference rows chunked alike
+        def run(m: np.ndarray, *ref: np.ndarray) -> np.ndarray:
+            return decompose(m, conv, degrees=degrees, lock=lock, reference=ref[0] if ref else None,
+                             invalid=invalid, tol=tol)
+
+        others = () if reference is None else ((reference, "reference", (conv.n_axes,)),)
+        return _dask.map_rows(run, matrix, "matrix", (3, 3), *others)
     if _backend.is_jax(matrix):
         out = _decompose_jax(matrix, conv, lock, invalid, tol)
     else:

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _args
+from . import _args, _dask
 from ._validation import invalid_rows
 from .conventions import Convention, convention
 from .rotations import ORTHOGONALITY_TOL
@@ -174,7 +174,9 @@ def project(m: Array) -> Array:
     (1e200 R and 1e-200 R give R; each row is divided by its largest entry first, so the SVD
     cannot overflow), and where it is not unique (rank-deficient input, e.g. the zero matrix,
     which gives I) one of the nearest rotations is returned. Rows holding NaN or inf give NaN
-    (numpy path)."""
+    (numpy path). A dask array (n, 3, 3) gives a lazy dask result, chunk by chunk."""
+    if _dask.is_dask(m):
+        return _dask.map_rows(project, m, "matrix", (3, 3))
     xp, m = _input(m, "matrix", (3, 3))
     if xp is np:
         finite = np.isfinite(m).all(axis=(-2, -1))

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, _backend, ambiguity, rotations, so3
+from .. import _args, _backend, _dask, ambiguity, rotations, so3
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
 from ._closed_form import (
@@ -93,6 +93,12 @@ class FitResult:
     result: np.ndarray = field(default_factory=lambda: np.empty(0))
     loss_weights: np.ndarray = field(default_factory=lambda: np.empty(0))
 
+    def compute(self, **kwargs: Any) -> FitResult:
+        """This result with every lazy (dask) field computed, in one ``dask.compute`` (keyword
+        arguments go to it, e.g. ``scheduler=``); itself when nothing is lazy."""
+        out: FitResult = _dask.compute_fields(self, **kwargs)
+        return out
+
     def identifiable(self, i: int = 0, *, degrees: bool = False) -> str:
         """A one-line description of what the data fix for item ``i`` (in radians or degrees)."""
         if self.kappa.size == 0:
@@ -130,27 +136,43 @@ def _solve_robust(r0: np.ndarray, m: np.ndarray, scale: np.ndarray, loss: str, m
 
 def _run_solver(method: str, max_steps: int, tol: float, seq: str | None, loss: str, r0: np.ndarray,
                 m: np.ndarray, scale: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    args = [r0, m] + ([] if scale is None else [scale])
+    solve = exported(f"tangent-solver:{method}:{max_steps}:{tol!r}:{seq}:{loss}",
+                     lambda: _tangent_solver(method, max_steps, tol, seq, loss), _shapes(*_blocks(args, 0)))
+    w, code = _in_blocks(solve, args)
+    return w, code
+
+
+#: the iterative programs run on blocks of this many rows (the last padded with identity rows): one
+#: program for every batch size, and a row's bits do not depend on the batch it came in (a dask chunk
+#: and the whole array give the same answer; XLA's code for another batch shape may round differently)
+SOLVER_BLOCK = 256
+
+
+def _blocks(args: list[np.ndarray], start: int) -> list[np.ndarray]:
+    """The block of SOLVER_BLOCK rows from ``start`` of each argument, padded with identity
+    matrices, zero vectors or ones (a scale) past the end."""
+    out = []
+    for x in args:
+        part = x[start:start + SOLVER_BLOCK]
+        short = SOLVER_BLOCK - len(part)
+        if short:
+            fill = np.eye(3) if x.shape[1:] == (3, 3) else np.full(x.shape[1:], 1.0 if x.ndim == 1 else 0.0)
+            part = np.concatenate([part, np.broadcast_to(fill, (short, *x.shape[1:]))])
+        out.append(part)
+    return out
+
+
+def _in_blocks(solve: Any, args: list[np.ndarray]) -> Any:
+    """``solve`` (a program of SOLVER_BLOCK rows) over every block of ``args``: its outputs for the
+    rows of ``args``, concatenated (one output or a tuple of them)."""
     import jax.numpy as jnp
 
-    n = len(r0)
-    args = [_pad(r0, n), _pad(m, n)] + ([] if scale is None else [_pad(scale, n, fill=1.0)])
-    solve = exported(f"tangent-solver:{method}:{max_steps}:{tol!r}:{seq}:{loss}",
-                     lambda: _tangent_solver(method, max_steps, tol, seq, loss), _shapes(*args))
-    w, code = solve(*map(jnp.asarray, args))
-    return np.array(w)[:n], np.array(code)[:n]
-
-
-def _pad(x: np.ndarray, n: int, fill: float = 0.0) -> np.ndarray:
-    """Pad the batch with identity rows (matrices) or ``fill`` to a size class (>= 64, eight classes
-    per octave: at most 12.5% padding), so that jit compiles once per class instead of once per batch
-    size."""
-    top = 1 << max(0, n - 1).bit_length()
-    step = max(8, top // 8)
-    size = max(64, -(-n // step) * step)
-    if size == n:
-        return x
-    pad = np.broadcast_to(np.eye(3) if x.shape[1:] == (3, 3) else np.full(x.shape[1:], fill), (size - n, *x.shape[1:]))
-    return np.concatenate([x, pad])
+    n = len(args[0])
+    outs = [solve(*map(jnp.asarray, _blocks(args, i))) for i in range(0, max(n, 1), SOLVER_BLOCK)]
+    if isinstance(outs[0], tuple | list):
+        return tuple(np.concatenate([np.asarray(o[j]) for o in outs])[:n] for j in range(len(outs[0])))
+    return np.concatenate([np.asarray(o) for o in outs])[:n]
 
 
 _SOLVERS: dict[tuple[str, int, float, str | None, str], Any] = {}
@@ -237,12 +259,11 @@ def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = N
 def _body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
     """(n, 3, k): column j is vee(R^T dR/da_j), the body-frame rotation per unit angle rate."""
     import jax
-    import jax.numpy as jnp
 
     with jax.enable_x64(True):
-        a = _pad(angles, len(angles))
-        body = exported(f"body-jacobian:{conv.seq}", lambda: _body_jacobian_fn(conv), _shapes(a))
-        return np.asarray(body(jnp.asarray(a)))[: len(angles)]
+        body = exported(f"body-jacobian:{conv.seq}", lambda: _body_jacobian_fn(conv), _shapes(*_blocks([angles], 0)))
+        out: np.ndarray = _in_blocks(body, [angles])
+        return out
 
 
 def _shapes(*arrays: np.ndarray) -> list[Any]:
@@ -342,6 +363,10 @@ def fit(
             or ``bounds``, ``loss`` or ``scale``, or ``method="closed-form"`` where it does not apply
             (fewer axes, ``bounds``, a robust loss).
     """
+    if _dask.is_dask(matrices):  # lazy, one fit per chunk (eulerlab._dask): the fields are dask arrays
+        return _dask.lazy_fit(fit, {"matrices": (matrices, (3, 3))}, {"sigma": (sigma, 1), "weights": (weights, 1)},
+                              {"seq": seq, "bounds": bounds, "method": method, "loss": loss, "scale": scale,
+                               "max_steps": max_steps, "tol": tol})
     conv = convention(seq)
     method = _args.choice("method", method, METHODS)
     loss = _args.choice("loss", loss, LOSSES)
@@ -436,12 +461,15 @@ def _fit_robust(mg: np.ndarray, good: np.ndarray, status: np.ndarray, conv: Conv
     for stage in ("huber",) if loss == "huber" else ("huber", loss):
         moving = good.copy()  # rows whose sigma estimate is still changing
         for _ in range(rounds if given is None and scale is None else 0):
+            # only the rows still moving take the new rotation, so a row's path depends on its own data
+            # alone, not on how long the rest of the batch (or a dask chunk) keeps iterating
             w, _code = _solve_robust(rot, mg, scale_of(sig, stage), stage, max_steps, tol)
-            rot = rot @ so3.exp(w)
+            rot = np.where(moving[:, None, None], rot @ so3.exp(w), rot)
             with np.errstate(invalid="ignore", divide="ignore"):
                 new = sigma_now(rot)
-                moving &= np.abs(new - sig) > SCALE_RTOL * sig
-            sig = np.where(moving, new, sig)  # a settled row keeps its scale
+                still = moving & (np.abs(new - sig) > SCALE_RTOL * sig)
+            sig = np.where(still, new, sig)  # a row that settled keeps the scale its rotation was solved at
+            moving = still
             if not moving.any():
                 break
         w, codes = _solve_robust(rot, mg, scale_of(sig, stage), stage, max_steps, tol)

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, ambiguity, so3
+from .. import _args, _dask, ambiguity, so3
 from ..conventions import Convention, convention
 from ._measured import row_status
 from .least_squares import FitResult, fit
@@ -41,12 +41,22 @@ class SeriesResult:
     fit: FitResult
     timestamps: np.ndarray | None = None
 
+    def compute(self, **kwargs: Any) -> SeriesResult:
+        """This result with every lazy (dask) array computed, its fit's too, in one
+        ``dask.compute`` (keyword arguments go to it); itself when nothing is lazy."""
+        import dataclasses
 
-def _window(n: int, window: int) -> tuple[np.ndarray, np.ndarray]:
-    """[lo, hi) of the centred window of each sample (shorter at the ends)."""
-    half = window // 2
-    idx = np.arange(n)
-    return np.maximum(idx - half, 0), np.minimum(idx + half + 1, n)
+        lazy = {name: getattr(self, name) for name in ("angles", "near_lock", "timestamps")
+                if _dask.is_dask(getattr(self, name))}
+        fit_lazy = {f.name: getattr(self.fit, f.name) for f in dataclasses.fields(self.fit)
+                    if _dask.is_dask(getattr(self.fit, f.name))}
+        if not lazy and not fit_lazy:
+            return self
+        import dask
+
+        done = dask.compute(*lazy.values(), *fit_lazy.values(), **kwargs)
+        own, theirs = dict(zip(lazy, done[: len(lazy)])), dict(zip(fit_lazy, done[len(lazy):]))
+        return dataclasses.replace(self, fit=dataclasses.replace(self.fit, **theirs), **own)
 
 
 def _check_window(smooth: Any) -> int:
@@ -62,16 +72,23 @@ def _smooth(m: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, n
     not good themselves), the number of good samples in each window, and the estimated entry noise
     of that mean: the raw per-sample noise (from each matrix's distance to SO(3), 6 degrees of
     freedom) averaged over the window and divided by sqrt(samples in it). Estimating the noise after
-    smoothing would see almost none and call every near-lock sample identifiable."""
-    lo, hi = _window(len(m), window)
+    smoothing would see almost none and call every near-lock sample identifiable.
+
+    Each window's sums are taken over its own rows (zeros past the ends), not as differences of
+    running sums, so a sample's result does not depend on where the series starts: a dask chunk
+    with its neighbours' rows overlapping gives the same bits as the whole series."""
+    half = window // 2
     clean = np.where(good[:, None, None], m, np.eye(3))
     rss = np.where(good, np.sum((clean - so3.project(clean)) ** 2, axis=(1, 2)), 0.0)
-    csum = np.concatenate([np.zeros((1, 3, 3)), np.cumsum(np.where(good[:, None, None], m, 0.0), axis=0)])
-    cvar = np.concatenate([[0.0], np.cumsum(rss / 6)])
-    cnt = np.concatenate([[0], np.cumsum(good)])
-    count = np.maximum(cnt[hi] - cnt[lo], 1)
-    out = so3.project(csum[hi] - csum[lo])
-    sigma = np.sqrt((cvar[hi] - cvar[lo]) / count) / np.sqrt(count)
+
+    def window_sum(x: np.ndarray) -> np.ndarray:
+        padded = np.pad(x, [(half, half)] + [(0, 0)] * (x.ndim - 1))
+        out: np.ndarray = np.lib.stride_tricks.sliding_window_view(padded, window, axis=0).sum(axis=-1)
+        return out
+
+    count = np.maximum(window_sum(good.astype(np.int64)), 1)
+    out = so3.project(window_sum(np.where(good[:, None, None], m, 0.0)))
+    sigma = np.sqrt(window_sum(rss / 6) / count) / np.sqrt(count)
     return np.where(good[:, None, None], out, np.nan), count, sigma
 
 
@@ -96,6 +113,8 @@ def fit_series(
             finite, or a bad ``sigma``.
     """
     conv = convention(seq)
+    if _dask.is_dask(matrices):
+        return _series_lazy(matrices, conv, sigma, smooth, timestamps)
     m = _args.real_array("matrices", matrices, (3, 3), ndim=(3,)).astype(np.float64, copy=False)
     n = len(m)
     stamps = _timestamps(timestamps, n)
@@ -137,15 +156,27 @@ def fit_series_vectors(
             ``smooth`` or timestamps.
     """
     conv = convention(seq)
+    if smooth is not None:
+        _check_window(smooth)
+    if _dask.is_dask(body) or _dask.is_dask(reference):
+        return _series_vectors_lazy(body, reference, conv, sigma, weights, loss, scale, smooth, timestamps)
     b, r, single = _directions(body, reference)
     if single:
         raise ValueError(f"a series needs (N, k, 3) directions (N frames of k), got shape {b.shape[1:]}; "
                          "use fit_vectors for one set")
+    stamps = _timestamps(timestamps, len(b))
+    res = _vector_frames(b, r, conv, sigma, weights, loss, scale, smooth)
+    return _continuous(res, conv, stamps)
+
+
+def _vector_frames(b: np.ndarray, r: np.ndarray, conv: Convention, sigma: Any, weights: Any, loss: str,
+                   scale: float | None, smooth: int | None) -> FitResult:
+    """The per-frame part of :func:`fit_series_vectors`: each frame fitted alone, or (``smooth``)
+    to the directions of the frames in its centred window that can be fitted alone."""
     n, k = b.shape[:2]
-    stamps = _timestamps(timestamps, n)
     frames = fit_vectors(b, r, conv, sigma=sigma, weights=weights, loss=loss, scale=scale)
     if smooth is None:
-        return _continuous(frames, conv, stamps)
+        return frames
     window = _check_window(smooth)
     w = np.broadcast_to(np.ones(k) if weights is None else np.asarray(weights, dtype=float), (n, k))
     sig = _args.positive_values("sigma", sigma, n)
@@ -171,7 +202,28 @@ def fit_series_vectors(
     res.converged &= ok
     res.result = np.where(ok, res.result, frames.result)
     res.loss_weights = np.where(ok[:, None], res.loss_weights[:, half * k:(half + 1) * k], np.nan)  # the frame's own
-    return _continuous(res, conv, stamps)
+    return res
+
+
+def _series_vectors_lazy(body: Any, reference: Any, conv: Convention, sigma: Any, weights: Any, loss: str,
+                         scale: float | None, smooth: int | None, timestamps: Any) -> SeriesResult:
+    """:func:`fit_series_vectors` of dask arrays: :func:`_vector_frames` chunk by chunk, each chunk
+    with its neighbours' rows overlapping by half a window, then the continuity chain."""
+    import dask.array as da
+
+    if sigma is not None and np.ndim(sigma) or (weights is not None and np.ndim(weights) != 1):
+        raise ValueError("with dask arrays, fit_series_vectors takes a scalar sigma and weights (k,), one per "
+                         "direction; put per-frame noise into the directions' weights of a (k,) pattern, or "
+                         "compute the arrays")
+    b, r = da.asarray(body), da.asarray(reference)
+    if b.ndim != 3 or b.shape != r.shape:
+        raise ValueError(f"a series needs body and reference of one shape (N, k, 3), got {b.shape} and {r.shape}")
+    tail = tuple(b.shape[1:])
+    half = _check_window(smooth) // 2 if smooth is not None else 0
+    res = _dask.lazy_fit(_vector_frames, {"b": (b, tail), "r": (r, tail)}, {},
+                         {"conv": conv, "sigma": sigma, "weights": weights, "loss": loss, "scale": scale,
+                          "smooth": smooth}, overlap=half)
+    return _lazy_continuous(res, conv, _lazy_timestamps(timestamps, b.shape[0]))
 
 
 def _timestamps(timestamps: Any, n: int) -> np.ndarray | None:
@@ -192,9 +244,16 @@ def _continuous(res: FitResult, conv: Convention, stamps: np.ndarray | None) -> 
     """In time order, each fitted sample's angles replaced by the member of its class nearest the
     previous sample's (class moves and whole turns); where ``locked``, the unidentifiable
     combination is carried over from the previous sample and the identifiable one kept."""
-    out = res.angles.copy()
-    locked = res.locked if conv.n_axes == 3 else np.zeros(len(out), dtype=bool)
-    prev = None
+    locked = res.locked if conv.n_axes == 3 else np.zeros(len(res.angles), dtype=bool)
+    out, _ = _carry(res.angles, locked, conv, None)
+    return SeriesResult(conv.seq, out, locked.copy(), res, stamps)
+
+
+def _carry(angles: np.ndarray, locked: np.ndarray, conv: Convention,
+           prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
+    """The continuity pass over ``angles`` (m, k) after the sample ``prev`` (None: the series'
+    start): (continuous angles, the last finite sample, to carry into the next chunk)."""
+    out = angles.copy()
     for t in range(len(out)):
         if not np.isfinite(out[t]).all():
             continue
@@ -203,4 +262,72 @@ def _continuous(res: FitResult, conv: Convention, stamps: np.ndarray | None) -> 
             out[t] = ambiguity.nearest(out[t], conv, prev, lock_tol=tol) if conv.n_axes == 3 else \
                 prev + ambiguity.wrap(out[t] - prev)
         prev = out[t]
-    return SeriesResult(conv.seq, out, locked.copy(), res, stamps)
+    return out, prev
+
+
+def _series_lazy(matrices: Any, conv: Convention, sigma: Any, smooth: Any, timestamps: Any) -> SeriesResult:
+    """:func:`fit_series` of a dask array: the per-sample fits lazily chunk by chunk (smoothing
+    windows reach into the neighbouring chunks by an overlap of half a window), then the continuity
+    pass as a chain of one task per chunk, each starting from the previous chunk's last sample."""
+    import dask.array as da
+
+    m = _dask.rows_of(matrices, "matrices", (3, 3)).astype(np.float64)
+    n = m.shape[0]
+    stamps = _lazy_timestamps(timestamps, n)
+    status = None
+    sig = sigma
+    if smooth is not None:
+        window = _check_window(smooth)
+        status = _dask.map_rows(row_status, m, "matrices", (3, 3))
+
+        half = window // 2
+        m = m.rechunk({0: _dask.at_least(m.chunks[0], half)})  # a window reaches at most one chunk over
+        last = len(m.chunks[0]) - 1
+
+        def smoothed(block: np.ndarray, block_info: Any = None) -> np.ndarray:  # (rows, 11): 9 entries, count, noise
+            i = block_info[None]["chunk-location"][0] if block_info else 0
+            mean, count, noise = _smooth(block, window, row_status(block) == "ok")
+            packed = np.concatenate([mean.reshape(-1, 9), count[:, None], noise[:, None]], axis=1)
+            return packed[(half if i > 0 else 0): len(packed) - (half if i < last else 0)]
+
+        ext = da.overlap.overlap(m, depth={0: half, 1: 0, 2: 0}, boundary="none") if half else m
+        packed = da.map_blocks(smoothed, ext, chunks=(m.chunks[0], (11,)), drop_axis=2, dtype=np.float64,
+                               meta=np.empty((0, 0), dtype=np.float64))
+        count, noise = packed[:, 9], packed[:, 10]
+        m = packed[:, :9].reshape(n, 3, 3)
+        if sigma is None:
+            sig = da.where(noise > 0, noise, np.finfo(float).tiny)
+        else:
+            given = sigma if _dask.is_dask(sigma) else np.broadcast_to(np.asarray(sigma, dtype=float), (n,))
+            sig = da.asarray(given) / da.sqrt(count)
+    res = fit(m, conv, sigma=sig)
+    if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
+        res.status = da.where(status == "ok", res.status, status)
+    return _lazy_continuous(res, conv, stamps)
+
+
+def _lazy_continuous(res: FitResult, conv: Convention, stamps: Any) -> SeriesResult:
+    """:func:`_continuous` of a lazy fit: a chain of one task per chunk, each starting from the
+    previous chunk's last fitted sample."""
+    import dask
+    import dask.array as da
+
+    angles: Any = res.angles  # dask arrays (FitResult's fields are typed as numpy's)
+    chunks = angles.chunks[0]
+    locked: Any = res.locked if conv.n_axes == 3 else da.zeros(angles.shape[0], dtype=bool, chunks=chunks)
+    prev: Any = None
+    parts = []
+    for a, lk, c in zip(angles.to_delayed().ravel(), locked.rechunk({0: chunks}).to_delayed().ravel(), chunks):
+        out, prev = dask.delayed(_carry, nout=2, pure=True)(a, lk, conv, prev)
+        parts.append(da.from_delayed(out, shape=(c, conv.n_axes), dtype=np.float64))
+    return SeriesResult(conv.seq, da.concatenate(parts, axis=0), locked, res, stamps)
+
+
+def _lazy_timestamps(timestamps: Any, n: int) -> Any:
+    """Timestamps for a lazy series: numpy ones checked now, dask ones checked for their shape."""
+    if timestamps is None or not _dask.is_dask(timestamps):
+        return _timestamps(timestamps, n)
+    if timestamps.shape != (n,):
+        raise ValueError(f"timestamps must have one time per sample: shape ({n},) for {n} samples, "
+                         f"got shape {timestamps.shape}")
+    return timestamps

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, ambiguity, rotations, so3
+from .. import _args, _dask, ambiguity, rotations, so3
 from ..conventions import Convention, convention
 from ._closed_form import FREE_AXIS, body_jacobian, information_covariances, information_eigen
 from ._robust import LOSSES, RAYLEIGH_MEDIAN, STEP_TOL, TUNING, loss_weights
@@ -82,6 +82,14 @@ def fit_vectors(
         ValueError: mismatched or wrong shapes, a non-real dtype, negative or non-finite weights, a
             bad ``sigma``, ``loss`` or ``seq`` (one- and two-axis sequences are not supported yet).
     """
+    if _dask.is_dask(body) or _dask.is_dask(reference):  # lazy, one fit per chunk (eulerlab._dask)
+        import dask.array as da
+
+        b, r = da.asarray(body), da.asarray(reference)
+        tail = tuple(b.shape[1:])
+        return _dask.lazy_fit(fit_vectors, {"body": (b, tail), "reference": (r, tail)},
+                              {"sigma": (sigma, 1), "weights": (weights, 2)},
+                              {"seq": seq, "loss": loss, "scale": scale, "degrees": degrees})
     conv = convention(seq)
     if conv.n_axes != 3:
         raise ValueError(f"fit_vectors needs a three-axis sequence, got {conv.seq!r}; fit the rotation with a "

@@ -1,0 +1,166 @@
+"""Dask arrays in, dask arrays out, on a real ``distributed.LocalCluster`` (two worker processes):
+lazy results equal to the numpy path bit for bit wherever the chunk edges fall (at the lock too),
+bad rows as per-row statuses, errors that name the chunk, nothing computed before ``.compute()``, and
+a worker killed mid-run costs retried tasks, never a row."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from collections.abc import Iterator
+from dataclasses import fields
+from typing import Any
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab import so3
+from eulerlab.fitting import fit, fit_series, fit_series_vectors, fit_vectors
+
+da = pytest.importorskip("dask.array", reason="the Dask paths need the dask extra (pip install 'eulerlab[dask]')")
+distributed = pytest.importorskip("distributed")
+
+N = 600
+LOCK = 300  # the row whose pitch is +90 deg exactly
+CHUNKINGS = {
+    "one-chunk": (N,),
+    "edge-at-the-lock": (LOCK, N - LOCK),
+    "edge-after-the-lock": (LOCK + 1, N - LOCK - 1),
+    "uneven": (1, 13, 250, 36, 200, 100),
+    "rows-of-7": (7,) * 85 + (5,),
+}
+pytestmark = pytest.mark.xdist_group("dask-cluster")  # one cluster per xdist worker, not one per test
+
+
+@pytest.fixture(scope="module")
+def client() -> Iterator[Any]:
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                       silence_logs=40)
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+@pytest.fixture(scope="module")
+def data() -> dict[str, np.ndarray]:
+    """A trajectory through pitch = +90 deg (row LOCK exactly): noisy matrices (row 40 NaN, row 41 a
+    reflection) and vector observations (row 50 NaN)."""
+    rng = np.random.default_rng(1)
+    t = np.linspace(-1, 1, N)
+    angles = np.column_stack([0.3 + 0.5 * t, np.pi / 2 - 0.4 * np.abs(t) * np.sign(t), -0.2 + 0.1 * t])
+    angles[LOCK, 1] = np.pi / 2
+    rot = eulerlab.compose(angles, "ZYX")
+    m = rot + 1e-3 * rng.normal(size=rot.shape)
+    m[40, 0, 0] = np.nan
+    m[41] = -m[41]
+    ref = np.array([[0.0, 0.0, 1.0], [0.5, 0.0, 0.75**0.5], [0.0, 1.0, 0.0]])
+    body = np.einsum("nji,kj->nki", rot, ref) + 1e-3 * rng.normal(size=(N, 3, 3))
+    body[50, 1, 2] = np.nan
+    return {"angles": angles, "matrices": m, "body": body, "reference": np.broadcast_to(ref, (N, 3, 3)).copy()}
+
+
+def _lazy(x: np.ndarray, chunks: tuple[int, ...]) -> Any:
+    return da.from_array(x, chunks=(chunks, *x.shape[1:]))
+
+
+def _same(got: Any, want: Any, what: str) -> None:
+    """Every array field of two results equal bit for bit (NaN where NaN)."""
+    if isinstance(want, np.ndarray):
+        same = (got == want).all() if want.dtype == object else np.array_equal(got, want, equal_nan=True)
+        diff = "-" if want.dtype == object else f"{np.nanmax(np.abs(got - want)):.3g}"
+        assert same, f"{what}: differs from the numpy path (max diff {diff})"
+        return
+    for f in fields(want):
+        w = getattr(want, f.name)
+        if isinstance(w, np.ndarray) or hasattr(w, "__dataclass_fields__"):
+            _same(getattr(got, f.name), w, f"{what}.{f.name}")
+
+
+CASES = {
+    "compose": lambda d, lz: eulerlab.compose(lz(d["angles"]), "ZYX"),
+    "decompose": lambda d, lz: eulerlab.decompose(lz(d["matrices"]), "ZYX", invalid="nan", tol=0.01),
+    "decompose-reference": lambda d, lz: eulerlab.decompose(lz(d["matrices"]), "ZYX", invalid="nan", tol=0.01,
+                                                             reference=lz(d["angles"])),
+    "project": lambda d, lz: so3.project(lz(d["matrices"])),
+    "fit": lambda d, lz: fit(lz(d["matrices"]), "ZYX"),
+    "fit-sigma-per-row": lambda d, lz: fit(lz(d["matrices"]), "ZYX", sigma=np.linspace(1e-3, 2e-3, N)),
+    "fit-huber": lambda d, lz: fit(lz(d["matrices"]), "ZYX", loss="huber", sigma=1e-3),
+    "fit_vectors": lambda d, lz: fit_vectors(lz(d["body"]), lz(d["reference"]), "ZYX", weights=[1.0, 0.5, 2.0]),
+    "fit_series": lambda d, lz: fit_series(lz(d["matrices"]), "ZYX"),
+    "fit_series-smooth": lambda d, lz: fit_series(lz(d["matrices"]), "ZYX", smooth=5),
+    "fit_series_vectors-smooth": lambda d, lz: fit_series_vectors(lz(d["body"]), lz(d["reference"]), "ZYX",
+                                                                  smooth=7, sigma=1e-3),
+}
+
+
+def _numpy(case: str, d: dict[str, np.ndarray]) -> Any:
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # decompose warns of rows not orthogonal to 1e-6: the same both ways
+        return CASES[case](d, lambda x: x)
+
+
+@pytest.mark.parametrize("chunking", list(CHUNKINGS))
+@pytest.mark.parametrize("case", list(CASES))
+def test_dask_results_equal_the_numpy_path(client: Any, data: dict[str, np.ndarray], case: str, chunking: str) -> None:
+    lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
+    got = lazy.compute() if not isinstance(lazy, da.Array) else lazy.compute()
+    _same(got, _numpy(case, data), f"{case} [{chunking}]")
+
+
+def test_results_are_lazy(data: dict[str, np.ndarray]) -> None:
+    """Nothing runs before compute: an input whose chunks would raise when loaded passes through."""
+    import dask
+
+    def boom() -> np.ndarray:
+        raise RuntimeError("loaded before compute")
+
+    poisoned = da.from_delayed(dask.delayed(boom)(), shape=(N, 3, 3), dtype=np.float64)
+    res = fit(poisoned, "ZYX")
+    assert isinstance(res.angles, da.Array) and isinstance(res.status, da.Array)
+    assert isinstance(fit_series(poisoned, "ZYX", smooth=3).angles, da.Array)
+    assert isinstance(eulerlab.decompose(poisoned, "ZYX"), da.Array)
+    with pytest.raises(RuntimeError, match="loaded before compute"):
+        res.compute(scheduler="sync")
+
+
+def test_bad_rows_stay_per_row_statuses(data: dict[str, np.ndarray]) -> None:
+    res = fit(_lazy(data["matrices"], (37,) * 16 + (8,)), "ZYX").compute(scheduler="threads")
+    assert res.status[40] == "non-finite" and res.status[41] == "reflection (det <= 0)"
+    assert (res.status == "ok").sum() == N - 2
+
+
+def test_an_error_names_the_chunk_and_the_row_in_the_whole_array(data: dict[str, np.ndarray]) -> None:
+    lazy = eulerlab.decompose(_lazy(data["matrices"], (30,) * 20), "ZYX", tol=0.01)  # invalid="raise"
+    with pytest.raises(ValueError, match=r"in the dask chunk of rows 30\.\.59: matrix\[41\] is a reflection"):
+        lazy.compute(scheduler="sync")
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda x: eulerlab.compose(x.reshape(2, N // 2, 3), "ZYX"), r"shape \(n, 3\)"),
+    (lambda x: eulerlab.compose(x.astype(bool), "ZYX"), "real numbers"),
+], ids=["batch-not-on-axis-0", "boolean"])
+def test_bad_dask_input_is_refused_before_any_work(data: dict[str, np.ndarray], call: Any, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        call(_lazy(data["angles"], (100,) * 6))
+
+
+def test_a_worker_killed_mid_run_loses_nothing(client: Any, data: dict[str, np.ndarray]) -> None:
+    """One worker process exits in the middle of a fit of 60 chunks: its tasks are rerun on the
+    other (and the restarted) worker, and every row comes back equal to the numpy path."""
+    big = np.concatenate([data["matrices"]] * 20)  # 12,000 rows
+    lazy = fit(_lazy(big, (200,) * 60), "ZYX", loss="huber", sigma=1e-3)
+    future = client.compute(lazy.angles)
+    deadline = time.monotonic() + 60
+    while not any(client.processing().values()) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    victim = next(w for w, tasks in client.processing().items() if tasks)
+    with contextlib.suppress(distributed.comm.CommClosedError):  # it dies before it can answer
+        client.run(os._exit, 1, workers=[victim])  # the process exits at once, as a crashing adapter would
+    got = future.result(timeout=300)
+    want = fit(big, "ZYX", loss="huber", sigma=1e-3).angles
+    assert np.array_equal(got, want, equal_nan=True), "rows lost or changed when a worker died"
+    assert victim not in client.scheduler_info()["workers"], "the worker was not killed: the test proves nothing"
