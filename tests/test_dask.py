@@ -164,3 +164,119 @@ def test_a_worker_killed_mid_run_loses_nothing(client: Any, data: dict[str, np.n
     want = fit(big, "ZYX", loss="huber", sigma=1e-3).angles
     assert np.array_equal(got, want, equal_nan=True), "rows lost or changed when a worker died"
     assert victim not in client.scheduler_info()["workers"], "the worker was not killed: the test proves nothing"
+
+
+# ---------------------------------------------------------------------------------------- the CLI
+def _cli(argv: list[str]) -> tuple[int, str]:
+    import io
+
+    from rich.console import Console
+
+    from eulerlab.cli import main
+
+    buf = io.StringIO()
+    code = main(argv, console=Console(file=buf, width=200))
+    return code, buf.getvalue()
+
+
+@pytest.fixture(scope="module")
+def stores(tmp_path_factory: pytest.TempPathFactory, data: dict[str, np.ndarray]) -> dict[str, Any]:
+    """The matrices as .npy, as a Zarr group (with timestamps) and as Parquet (4 row groups); the
+    vectors as a Zarr group."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    import zarr
+
+    tmp = tmp_path_factory.mktemp("stores")
+    m, t = data["matrices"], np.arange(N) * 0.01
+    np.save(tmp / "m.npy", m)
+    group = zarr.open_group(str(tmp / "m.zarr"), mode="w")
+    group.create_array("matrices", shape=m.shape, chunks=(128, 3, 3), dtype="f8")[:] = m
+    group.create_array("timestamps", shape=(N,), chunks=(128,), dtype="f8")[:] = t
+    cols = {"t": t, **{f"m{i}{j}": m[:, i, j] for i in range(3) for j in range(3)}}
+    pq.write_table(pa.table(cols), str(tmp / "m.parquet"), row_group_size=150)
+    vec = zarr.open_group(str(tmp / "v.zarr"), mode="w")
+    vec.create_array("body", shape=data["body"].shape, chunks=(100, 3, 3), dtype="f8")[:] = data["body"]
+    vec.create_array("reference", shape=data["body"].shape, chunks=(100, 3, 3), dtype="f8")[:] = data["reference"]
+    return {"dir": tmp, "t": t}
+
+
+def _json_rows(path: Any) -> list[dict[str, Any]]:
+    import json
+
+    return [{k: v for k, v in row.items() if k != "line"} for row in json.loads(path.read_text())["rows"]]
+
+
+@pytest.mark.parametrize("name", ["m.zarr", "m.parquet"])
+def test_cli_reads_zarr_and_parquet_as_the_npy_file(stores: dict[str, Any], tmp_path: Any, name: str) -> None:
+    code, out = _cli(["fit", str(stores["dir"] / "m.npy"), "--seq", "ZYX", "--json", str(tmp_path / "npy.json"),
+                      "--table", "none"])
+    assert code == 0, out
+    code, out = _cli(["fit", str(stores["dir"] / name), "--seq", "ZYX", "--json", str(tmp_path / "lazy.json"),
+                      "--table", "none"])
+    assert code == 0, out
+    assert "fitted with dask's threads; with timestamps" in out and "flagged 2" in out, out
+    lazy, eager = _json_rows(tmp_path / "lazy.json"), _json_rows(tmp_path / "npy.json")
+    assert [r["t"] for r in lazy] == stores["t"].tolist()
+    assert [{k: v for k, v in r.items() if k != "t"} for r in lazy] == eager, f"{name}: rows differ from the .npy fit"
+
+
+@pytest.mark.parametrize("out", ["r.zarr", "r.parquet"])
+def test_cli_out_holds_every_row_as_fit_gives_it(stores: dict[str, Any], data: dict[str, np.ndarray], tmp_path: Any,
+                                                 out: str) -> None:
+    import pyarrow.parquet as pq
+    import zarr
+
+    code, text = _cli(["fit", str(stores["dir"] / "m.zarr"), "--seq", "ZYX", "--out", str(tmp_path / out),
+                       "--table", "none"])
+    assert code == 0, text
+    want = fit(data["matrices"], "ZYX")
+    if out.endswith(".zarr"):
+        z = zarr.open_group(str(tmp_path / out), mode="r")
+        angles, status, stamps = z["angles"][:], z["status"][:], z["timestamps"][:]
+    else:
+        table = pq.read_table(str(tmp_path / out))
+        angles = np.column_stack([table[f"a{j}"].to_numpy() for j in (1, 2, 3)])
+        status, stamps = np.array(table["status"].to_pylist()), table["t"].to_numpy()
+    assert np.array_equal(angles, want.angles, equal_nan=True), f"{out}: angles differ from fit()"
+    assert (status == want.status.astype(str)).all() and np.array_equal(stamps, stores["t"])
+    assert not list(tmp_path.glob(".*tmp")), "a temporary output was left behind"
+
+
+def test_cli_on_a_scheduler(client: Any, stores: dict[str, Any], tmp_path: Any) -> None:
+    address = client.scheduler.address
+    code, out = _cli(["fit", str(stores["dir"] / "m.npy"), "--seq", "ZYX", "--scheduler", address, "--json",
+                      str(tmp_path / "d.json"), "--table", "none"])
+    assert code == 0, out
+    assert f"fitted on {address}" in out, out
+    code, _ = _cli(["fit", str(stores["dir"] / "m.npy"), "--seq", "ZYX", "--json", str(tmp_path / "e.json"),
+                    "--table", "none"])
+    assert _json_rows(tmp_path / "d.json") == _json_rows(tmp_path / "e.json")
+
+
+def test_cli_vectors_from_zarr(stores: dict[str, Any], data: dict[str, np.ndarray], tmp_path: Any) -> None:
+    code, out = _cli(["fit", "--vectors", str(stores["dir"] / "v.zarr"), "--seq", "ZYX", "--weights", "1,0.5,2",
+                      "--out", str(tmp_path / "v.parquet"), "--table", "none"])
+    assert code == 0, out
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(str(tmp_path / "v.parquet"))
+    want = fit_vectors(data["body"], data["reference"], "ZYX", weights=[1.0, 0.5, 2.0])
+    assert np.array_equal(table["a2"].to_numpy(), want.angles[:, 1], equal_nan=True)
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["fit", "EMPTY", "--seq", "ZYX"], "needs a 'matrices' array"),
+    (["fit", "MZARR", "--seq", "ZYX", "--out", "r.hdf5"], "expected a path ending in .zarr or .parquet"),
+    (["fit", "MNPY", "--seq", "ZYX", "--scheduler", "tcp://127.0.0.1:9"], "no dask scheduler answers there"),
+], ids=["group-without-matrices", "bad-out", "no-scheduler"])
+def test_cli_store_errors_are_one_line(stores: dict[str, Any], tmp_path: Any, capsys: pytest.CaptureFixture[str],
+                                       argv: list[str], message: str) -> None:
+    import zarr
+
+    zarr.open_group(str(tmp_path / "empty.zarr"), mode="w").create_array("x", shape=(3,), dtype="f8")
+    paths = {"EMPTY": str(tmp_path / "empty.zarr"), "MZARR": str(stores["dir"] / "m.zarr"),
+             "MNPY": str(stores["dir"] / "m.npy")}
+    code, out = _cli([paths.get(a, a) for a in argv])
+    text = out + capsys.readouterr().err
+    assert code != 0 and message in text, f"expected {message!r}, got {text!r}"

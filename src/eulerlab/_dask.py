@@ -18,13 +18,13 @@ from __future__ import annotations
 
 import re
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import fields, replace
 from typing import Any
 
 import numpy as np
 
-__all__ = ["at_least", "compute_fields", "is_dask", "lazy_fit", "map_rows", "rows_of"]
+__all__ = ["at_least", "compute_fields", "is_dask", "iter_chunks", "lazy_fit", "map_rows", "rows_of"]
 
 
 def is_dask(x: object) -> bool:
@@ -192,3 +192,49 @@ def compute_fields(obj: Any, **kwargs: Any) -> Any:
 
     done = dask.compute(*lazy.values(), **kwargs)
     return replace(obj, **dict(zip(lazy, done)))
+
+
+def iter_chunks(obj: Any, stamps: Any = None, *, client: Any = None,
+                ahead: int = 4) -> Iterator[tuple[int, Any, np.ndarray | None]]:
+    """(first row, the chunk's result as numpy, its timestamps or None) for each chunk of the lazy
+    result ``obj`` in row order, computing ``ahead`` chunks at a time (with a dask.distributed
+    ``client``: that many in flight on the cluster, the next submitted as each arrives), so memory
+    holds a few chunks, never the whole result."""
+    import collections
+
+    import dask
+
+    lazy = [f.name for f in fields(obj) if is_dask(getattr(obj, f.name))]
+    chunks = getattr(obj, lazy[0]).chunks[0]
+    edges = np.cumsum((0, *chunks)).tolist()
+    times = None if stamps is None else (stamps if is_dask(stamps) else _as_dask(stamps)).rechunk({0: chunks})
+
+    def graph(i: int) -> list[Any]:
+        return [getattr(obj, name).blocks[i] for name in lazy] + ([] if times is None else [times.blocks[i]])
+
+    def done(i: int, values: Any) -> tuple[int, Any, np.ndarray | None]:
+        values = list(values)
+        t = values.pop() if times is not None else None
+        return edges[i], replace(obj, **dict(zip(lazy, values))), t
+
+    if client is not None:
+        pending: collections.deque[Any] = collections.deque()
+        for i in range(len(chunks)):
+            pending.append((i, client.compute(graph(i))))
+            if len(pending) >= ahead:
+                j, fut = pending.popleft()
+                yield done(j, [f.result() for f in fut])
+        while pending:
+            j, fut = pending.popleft()
+            yield done(j, [f.result() for f in fut])
+        return
+    for start in range(0, len(chunks), ahead):
+        group = list(range(start, min(len(chunks), start + ahead)))
+        for i, values in zip(group, dask.compute(*[graph(i) for i in group])):
+            yield done(i, values)
+
+
+def _as_dask(x: Any) -> Any:
+    import dask.array as da
+
+    return da.asarray(x)

@@ -16,7 +16,7 @@ import math
 from collections.abc import Callable
 from dataclasses import fields
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, NamedTuple
 
 import numpy as np
 from rich.console import Console
@@ -25,6 +25,7 @@ from rich.text import Text
 from .._output import atomic_path, check_outputs, say, strict_json, write_json, wrote
 from .._progress import progress_bar
 from ..conventions import convention
+from ..fitting.stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter
 from ._profile import Profile
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -62,6 +63,12 @@ def add_commands(command: Command) -> None:
     p.add_argument("--loss", choices=("l2", "huber", "cauchy"), default="l2",
                    help="least squares (default) or a robust loss (outlying entries or directions count less)")
     p.add_argument("--scale", type=float, help="the robust loss's scale (default: 1.345 or 2.385 sigma)")
+    p.add_argument("--out", metavar="PATH",
+                   help="write every row's results to a Zarr store (.zarr) or a Parquet file (.parquet), chunk by "
+                        "chunk (the dask extra)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="fit on a running dask.distributed scheduler (e.g. tcp://host:8786); Zarr and Parquet "
+                        "inputs are fitted chunk by chunk with dask's threads without it")
     p.add_argument("--degrees", action="store_true", help="print degrees")
     p.add_argument("--json", metavar="PATH", help="write every row as JSON (strict: null, never NaN)")
     p.add_argument("--table", type=_table_option, default="auto", metavar="{auto,all,none,N}", help=_TABLE_HELP)
@@ -282,10 +289,22 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     if args.scale is not None and not (math.isfinite(args.scale) and args.scale > 0):
         raise ValueError(f"--scale must be a positive finite number, got {args.scale!r}")
     source = args.file if args.vectors is None else args.vectors
-    check_outputs({"--json": args.json}, inputs={"FILE": source})
+    if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
+        raise ValueError(f"--out {args.out!r}: expected a path ending in {' or '.join(OUT_SUFFIXES)}")
+    replace_store = args.out is not None and Path(args.out).suffix.lower() == ".zarr" and Path(args.out).is_dir()
+    check_outputs({"--json": args.json, "--out": None if replace_store else args.out}, inputs={"FILE": source})
     profile = Profile()
     reader: Any
-    if args.vectors is None:
+    lazy = args.scheduler is not None or Path(source).suffix.lower() in LAZY_SUFFIXES
+    k = convention(seq).n_axes
+    writer: ResultWriter | None = None
+    if lazy:  # dask arrays: fitted chunk by chunk by dask's threads or a cluster's workers
+        reader = _LazySource(args, seq)
+        chunks = iter(reader)
+
+        def fit_chunk(ch: Any) -> Any:
+            return ch.res
+    elif args.vectors is None:
         reader = MatrixReader(args.file, chunk=CHUNK)
         chunks = iter(reader)
 
@@ -314,7 +333,6 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     first = TABLE_ALL_UP_TO if mode == "auto" else keep
     rows = _Rows(first, keep, scale, args.degrees)
     plain = _PlainTable(console) if mode == "all" else None
-    k = convention(seq).n_axes
     with contextlib.ExitStack() as stack:
         out: IO[str] | None = None
         if args.json:
@@ -334,6 +352,13 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                 with profile.phase("fit"):
                     res = _head(fit_chunk(ch), n)
                     rows.add(res, ch.start, ch.timestamps)
+                if args.out:
+                    with profile.phase("write"):
+                        if writer is None:
+                            writer = ResultWriter(args.out, _total_rows(reader, ch), k, ch.timestamps is not None,
+                                                  CHUNK)
+                            stack.callback(writer.abort)  # a no-op once closed
+                        writer.write(res, ch.timestamps)
                 if out is not None:
                     with profile.phase("write"):
                         out.write((",\n" if ch.start else "") + ",\n".join(_json_rows(res, ch.start, ch.lines,
@@ -349,6 +374,8 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                        "reasons": {r: c for r, (c, _) in rows.reasons.items()}, "near_lock": rows.locked,
                        "not_converged": rows.unconverged}
             out.write('\n], "summary": ' + json.dumps(summary, allow_nan=False) + "}\n")
+        if writer is not None:
+            writer.close()
     with profile.phase("table"):
         if mode != "all" and mode != "none" and mode != 0:
             _print_table(console, args, rows, seq, unit, k)
@@ -356,9 +383,88 @@ def fit(args: argparse.Namespace, console: Console) -> int:
             say(console, line)
     if args.json:
         wrote(console, args.json)
+    if args.out:
+        wrote(console, args.out)
     if args.profile:
         say(console, profile.line())
     return 0
+
+
+def _total_rows(reader: Any, ch: Any) -> int:
+    """The number of rows of the input (for sizing ``--out``), as the reader knows it."""
+    if isinstance(reader, _LazySource):
+        return reader.n
+    if hasattr(reader, "body"):  # a vector file, read whole
+        return len(reader.body)
+    if reader.kind == "npy":  # rows are the progress unit of .npy
+        return int(ch.total)
+    raise ValueError("--out needs the number of rows up front: use it with .npy, Zarr, Parquet or vector files "
+                     "(or --json for CSV and JSON matrices)")
+
+
+class _LazySource:
+    """The input as dask arrays (Zarr, Parquet, or .npy with --scheduler), fitted lazily and
+    computed chunk by chunk in row order (:func:`eulerlab._dask.iter_chunks`)."""
+
+    def __init__(self, args: argparse.Namespace, seq: str):
+        from ..fitting import fit as run_fit
+        from ..fitting import fit_vectors
+        from ..fitting.stores import lazy_matrices, lazy_vectors
+
+        self.client = None
+        if args.scheduler is not None:
+            import distributed
+
+            try:
+                self.client = distributed.Client(args.scheduler, timeout="10s", set_as_default=False)
+            except OSError as exc:
+                raise ValueError(f"--scheduler {args.scheduler}: no dask scheduler answers there ({exc})") from None
+            self.address = self.client.scheduler.address
+        if args.vectors is None:
+            m, self.stamps = lazy_matrices(args.file, CHUNK)
+            self.res = run_fit(m, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
+            self.what, self.n = "matrices", m.shape[0]
+        else:
+            body, reference, self.stamps = lazy_vectors(args.vectors, CHUNK)
+            if args.weights is not None and len(args.weights) != body.shape[1]:
+                raise ValueError(f"--weights has {len(args.weights)} values but {args.vectors} holds {body.shape[1]} "
+                                 "directions per row; give one weight per direction")
+            self.res = fit_vectors(body, reference, seq, sigma=args.sigma, weights=args.weights, loss=args.loss,
+                                   scale=args.scale)
+            self.what, self.n = "rows of vector observations", body.shape[0]
+        self.path = args.file if args.vectors is None else args.vectors
+        angles: Any = self.res.angles  # a dask array
+        self.n_chunks = len(angles.chunks[0])
+
+    def __iter__(self) -> Any:
+        from .._dask import iter_chunks
+
+        try:
+            for start, res, stamps in iter_chunks(self.res, self.stamps, client=self.client):
+                yield _Fitted(res, stamps, start, start + len(res.status), self.n)
+        finally:
+            if self.client is not None:
+                self.client.close()
+
+    def describe(self) -> str:
+        where = f"on {self.address}" if self.client is not None else "with dask's threads"
+        return (f"read {self.n} {self.what} from {self.path} ({self.n_chunks} chunks, fitted {where}"
+                + ("; with timestamps" if self.stamps is not None else "") + ")")
+
+
+class _Fitted(NamedTuple):
+    """A chunk of a lazy input, already fitted (the loop of :func:`fit` reads its fields)."""
+
+    res: Any
+    timestamps: np.ndarray | None
+    start: int
+    done: int
+    total: int
+    lines: None = None
+
+    @property
+    def size(self) -> int:
+        return len(self.res.status)
 
 
 def _print_table(console: Console, args: argparse.Namespace, rows: _Rows, seq: str, unit: str, k: int) -> None:
