@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages accuracy lint clean
+.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -37,6 +37,9 @@ bench: $(STAMP) $(CKERNELS)
 
 bench-fit: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_fit.py
+
+bench-dask: $(STAMP) $(CKERNELS)
+	$(PY) benchmarks/bench_dask.py
 
 bench-posterior: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_posterior.py

@@ -280,3 +280,62 @@ def test_cli_store_errors_are_one_line(stores: dict[str, Any], tmp_path: Any, ca
     code, out = _cli([paths.get(a, a) for a in argv])
     text = out + capsys.readouterr().err
     assert code != 0 and message in text, f"expected {message!r}, got {text!r}"
+
+
+# ------------------------------------------------------------------------- the matrix on the cluster
+def _die_first(marker: str, name: str, seq: str, options: Any) -> Any:
+    """The real cell, except that the ("pyglm", "xyz") cell's worker process exits the first time
+    (``marker`` absent; "always": every time)."""
+    from pathlib import Path
+
+    from eulerlab.properties import matrix as matrix_module
+
+    if (name, seq) == ("pyglm", "xyz") and (marker == "always" or not Path(marker).exists()):
+        if marker != "always":
+            Path(marker).write_text("died once")
+        os._exit(3)
+    return matrix_module._run_cell(name, seq, options)
+
+
+def test_matrix_on_the_cluster_finds_what_the_serial_run_finds(client: Any) -> None:
+    from eulerlab.properties.matrix import run_matrix
+    from tests.test_matrix_parallel import NAMES, SMALL, _rows, _timeless_markdown
+
+    serial = run_matrix(NAMES, SMALL, workers=1)
+    seen: list[int] = []
+    on_cluster = run_matrix(NAMES, SMALL, client=client, progress=lambda text, done, total: seen.append(done))
+    assert list(on_cluster.reports) == NAMES and not on_cluster.failed_cells, (on_cluster.failed_cells,)
+    for name in NAMES:
+        assert _rows(serial.reports[name]) == _rows(on_cluster.reports[name]), f"{name}: findings differ"
+    assert _timeless_markdown(serial) == _timeless_markdown(on_cluster)
+    assert seen == list(range(1, len(seen) + 1)) and len(seen) == sum(len(r.seqs) for r in serial.reports.values())
+
+
+@pytest.mark.parametrize("once", [True, False], ids=["dies-once", "dies-every-time"])
+def test_matrix_survives_a_worker_that_dies(client: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Any,
+                                            once: bool) -> None:
+    """The dying cell's worker exits; the scheduler reruns the task on a worker (the nanny restarts
+    the dead one): dying once costs nothing, dying every time costs that cell only."""
+    import functools
+    import sys
+
+    import cloudpickle
+
+    from eulerlab.properties import matrix as matrix_module
+    from tests.test_matrix_parallel import SMALL
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this test module
+    marker = str(tmp_path / "marker") if once else "always"
+    monkeypatch.setattr(matrix_module, "_run_cell", functools.partial(_die_first, marker))
+    names = ["pyglm", "numpy-quaternion"]
+    m = matrix_module.run_matrix(names, SMALL, client=client)
+    assert m.reports["numpy-quaternion"].results, "the other adapter's cells must come back"
+    if once:
+        assert (tmp_path / "marker").exists(), "the cell was expected to kill its worker once"
+        assert not m.failed_cells and {r.seq for r in m.reports["pyglm"].results} == {"xyz"}, m.failed_cells
+    else:
+        reason = m.failed_cells["pyglm"]["xyz"]
+        assert "killed the workers it ran on" in reason, reason
+    deadline = time.monotonic() + 60
+    while len(client.scheduler_info()["workers"]) < 2 and time.monotonic() < deadline:  # the nannies restart them
+        time.sleep(0.2)

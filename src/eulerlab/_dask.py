@@ -194,17 +194,20 @@ def compute_fields(obj: Any, **kwargs: Any) -> Any:
     return replace(obj, **dict(zip(lazy, done)))
 
 
-def iter_chunks(obj: Any, stamps: Any = None, *, client: Any = None,
-                ahead: int = 4) -> Iterator[tuple[int, Any, np.ndarray | None]]:
+def iter_chunks(obj: Any, stamps: Any = None, *, client: Any = None, ahead: int = 4,
+                only: tuple[str, ...] | None = None) -> Iterator[tuple[int, Any, np.ndarray | None]]:
     """(first row, the chunk's result as numpy, its timestamps or None) for each chunk of the lazy
     result ``obj`` in row order, computing ``ahead`` chunks at a time (with a dask.distributed
     ``client``: that many in flight on the cluster, the next submitted as each arrives), so memory
-    holds a few chunks, never the whole result."""
+    holds a few chunks, never the whole result. ``only``: the fields to compute (the others come
+    back empty: nothing is sent back from the workers that the caller does not read)."""
     import collections
 
     import dask
 
-    lazy = [f.name for f in fields(obj) if is_dask(getattr(obj, f.name))]
+    lazy = [f.name for f in fields(obj) if is_dask(getattr(obj, f.name)) and (only is None or f.name in only)]
+    skipped = {f.name: np.empty(0) for f in fields(obj) if is_dask(getattr(obj, f.name)) and f.name not in lazy}
+    obj = replace(obj, **skipped)
     chunks = getattr(obj, lazy[0]).chunks[0]
     edges = np.cumsum((0, *chunks)).tolist()
     times = None if stamps is None else (stamps if is_dask(stamps) else _as_dask(stamps)).rechunk({0: chunks})

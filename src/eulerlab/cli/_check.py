@@ -50,6 +50,9 @@ def add_commands(command: Command) -> None:
                    help="run the (adapter, convention) cells in N processes at once (default: the number of CPU "
                         "cores; 1: one after another in this process)")
     p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run the cells as tasks on a dask.distributed scheduler (e.g. tcp://host:8786), or 'local' "
+                        "for a local cluster of --workers processes (the dask extra)")
     p.set_defaults(func=matrix)
     p = command("adapters", "list (`list`) or build (`build`) adapters, or write a template (`template LANG`)")
     p.add_argument("action", choices=["list", "build", "template"], nargs="?", default="list")
@@ -167,7 +170,18 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
         def progress(text: str, done: int, total: int) -> None:  # "<library> <seq>[ <property>]", cells done
             bar.update(task, completed=done, total=total, description=text)
 
-        m = run_matrix(names, options, progress=progress, workers=args.workers)
+        if args.scheduler is None:
+            m = run_matrix(names, options, progress=progress, workers=args.workers)
+        else:
+            from ..properties._distributed import connect
+
+            client, cluster = connect(args.scheduler, args.workers)
+            try:
+                m = run_matrix(names, options, progress=progress, client=client)
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
     text = m.to_markdown()
     console.print(text.split("## Failures")[0], markup=False, highlight=False)
     if args.markdown:

@@ -402,6 +402,11 @@ def _total_rows(reader: Any, ch: Any) -> int:
                      "(or --json for CSV and JSON matrices)")
 
 
+#: the FitResult fields that the table, the summary, --json and --out read
+_SHOWN = ("angles", "stderr", "residual", "status", "locked", "converged", "kappa", "combination",
+          "combination_stderr")
+
+
 class _LazySource:
     """The input as dask arrays (Zarr, Parquet, or .npy with --scheduler), fitted lazily and
     computed chunk by chunk in row order (:func:`eulerlab._dask.iter_chunks`)."""
@@ -440,7 +445,7 @@ class _LazySource:
         from .._dask import iter_chunks
 
         try:
-            for start, res, stamps in iter_chunks(self.res, self.stamps, client=self.client):
+            for start, res, stamps in iter_chunks(self.res, self.stamps, client=self.client, only=_SHOWN):
                 yield _Fitted(res, stamps, start, start + len(res.status), self.n)
         finally:
             if self.client is not None:

@@ -305,7 +305,7 @@ def _longest_first(plans: list[_Plan]) -> list[tuple[str, str]]:
 
 
 def run_matrix(names: list[str], options: CheckOptions | None = None, progress: MatrixProgress | None = None,
-               workers: int | None = None) -> Matrix:
+               workers: int | None = None, client: Any = None) -> Matrix:
     """Check every adapter in ``names`` that can run here, over all its conventions; the others are
     listed with the reason.
 
@@ -313,7 +313,10 @@ def run_matrix(names: list[str], options: CheckOptions | None = None, progress: 
     ``os.cpu_count()``), the longest first; ``workers=1`` runs them one after another in this process,
     each adapter in one worker. The results are the same either way (and in the same order), apart
     from timings and, for scalar adapters, the number of samples their time budget buys. A cell whose
-    process dies twice is reported in :attr:`Matrix.failed_cells`; the others still are.
+    process dies twice is reported in :attr:`Matrix.failed_cells`; the others still are. With a
+    dask.distributed ``client`` the cells are tasks on its cluster instead (``workers`` is ignored;
+    the native adapters are built once per worker; a task that keeps killing its workers is a failed
+    cell, see :mod:`._distributed`).
 
     Raises:
         ValueError: ``workers`` is not a positive integer, or a name is not an adapter's.
@@ -327,10 +330,17 @@ def run_matrix(names: list[str], options: CheckOptions | None = None, progress: 
     unknown = [n for n in names if n not in adapter_names()]
     if unknown:
         raise ValueError(f"unknown adapter {unknown[0]!r}; expected one of {', '.join(adapter_names())}")
-    if n_workers == 1:
+    if n_workers == 1 and client is None:
         return _serial(names, opts, progress)
     m = Matrix()
-    pool = _Pool(n_workers)
+    pool: Any
+    if client is not None:
+        from ..adapters.native import NATIVE
+        from ._distributed import DaskPool
+
+        pool = DaskPool(client, [n for n in names if n in NATIVE])
+    else:
+        pool = _Pool(n_workers)
     plans: list[_Plan] = []
     try:
         found: dict[str, _Plan | str | _CellFailure] = {}
