@@ -68,9 +68,11 @@ def _lazy(x: np.ndarray, chunks: tuple[int, ...]) -> Any:
 def _same(got: Any, want: Any, what: str) -> None:
     """Every array field of two results equal bit for bit (NaN where NaN)."""
     if isinstance(want, np.ndarray):
-        same = (got == want).all() if want.dtype == object else np.array_equal(got, want, equal_nan=True)
-        diff = "-" if want.dtype == object else f"{np.nanmax(np.abs(got - want)):.3g}"
-        assert same, f"{what}: differs from the numpy path (max diff {diff})"
+        same = (got == want).all() if want.dtype.kind in "OUb" else np.array_equal(got, want, equal_nan=True)
+        if not same:
+            numeric = want.dtype.kind in "fiuc" and got.shape == want.shape
+            diff = f"max diff {np.nanmax(np.abs(got - want)):.3g}" if numeric else f"{got!r} vs {want!r}"
+            raise AssertionError(f"{what}: differs from the numpy path ({diff})")
         return
     for f in fields(want):
         w = getattr(want, f.name)

@@ -142,14 +142,18 @@ def _same(a: Any, b: Any) -> bool:
         return repr(a) == repr(b)
 
 
-def _call(fn: Callable[..., Any], kwargs: dict[str, Any], names: tuple[str, ...]) -> Any:
+def _call(fn: Callable[..., Any], kwargs: dict[str, Any], names: tuple[str, ...], *,
+          allow: tuple[str, ...] = ()) -> Any:
     """``fn(**kwargs)``: its result, or None after exactly one ValueError naming one of ``names``.
-    numpy warnings are errors; eulerlab's own UserWarnings (loose matrices) are allowed."""
+    numpy warnings are errors; eulerlab's own UserWarnings (loose matrices) are allowed, and the
+    RuntimeWarnings whose message starts with one of ``allow`` (eulerlab's own, asked for)."""
     before = {k: _snapshot(v) for k, v in kwargs.items()}
     out = None
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)  # overflow, invalid value, ComplexWarning, ...
         warnings.simplefilter("ignore", UserWarning)
+        for message in allow:
+            warnings.filterwarnings("ignore", message, RuntimeWarning)
         try:
             out = fn(**kwargs)
         except ValueError as exc:
@@ -479,10 +483,11 @@ def test_fuzz_posterior(matrix: Any, sigma: Any, n_samples: Any, n_walkers: Any,
         max_seconds = 2.0
     kwargs = {"matrix": matrix, "seq": "ZYX", "sigma": sigma, "n_samples": n_samples, "n_walkers": n_walkers,
               "burn": burn, "seed": seed, "target_ess": target_ess, "max_seconds": max_seconds, "method": method}
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", "posterior: max_seconds", RuntimeWarning)  # a short limit, on purpose
-        res = _call(fitting_pkg.posterior, kwargs, ("matrix", "sigma", "n_samples", "n_walkers", "burn", "seed",
-                                                    "target_ess", "max_seconds", "method"))
+    # a short time limit, on purpose: its warning is allowed (_call's own filters decide: an outer filter
+    # here was overridden by them, and the test failed whenever a loaded machine ran out of the 2 s)
+    res = _call(fitting_pkg.posterior, kwargs, ("matrix", "sigma", "n_samples", "n_walkers", "burn", "seed",
+                                                "target_ess", "max_seconds", "method"),
+                allow=("posterior: max_seconds",))
     if res is not None:
         assert res.samples.shape[1] == 3 and np.isfinite(res.samples).all()
 

@@ -103,3 +103,13 @@ def test_bad_arguments(kwargs: dict, message: str) -> None:
 def test_one_set_is_refused_with_the_way_out() -> None:
     with pytest.raises(ValueError, match="use fit_vectors for one set"):
         fit_series_vectors(REF, REF, "ZYX")
+
+
+@pytest.mark.parametrize("smooth", [None, 1, 5])
+def test_empty_series_give_empty_results(smooth: int | None) -> None:
+    """Found by the fuzz tests: the windowed sums of an empty series raised numpy's "window shape
+    cannot be larger than input array shape"."""
+    from eulerlab.fitting import fit_series
+
+    res = fit_series(np.empty((0, 3, 3)), "ZYX", smooth=smooth)
+    assert res.angles.shape == (0, 3) and res.fit.status.shape == (0,)

@@ -78,6 +78,8 @@ def _smooth(m: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, n
     running sums, so a sample's result does not depend on where the series starts: a dask chunk
     with its neighbours' rows overlapping gives the same bits as the whole series."""
     half = window // 2
+    if len(m) == 0:  # no windows (sliding_window_view needs at least one)
+        return np.empty((0, 3, 3)), np.empty(0, dtype=np.int64), np.empty(0)
     clean = np.where(good[:, None, None], m, np.eye(3))
     rss = np.where(good, np.sum((clean - so3.project(clean)) ** 2, axis=(1, 2)), 0.0)
 
