@@ -65,7 +65,7 @@ def map_rows(fn: Callable[..., np.ndarray], x: Any, name: str, tail: tuple[int, 
     probe = fn(_sample(tail, x.dtype), *(_sample(t, m.dtype) for (_, _, t), m in zip(others, more)))
     out_tail = probe.shape[1:]
     edges = np.cumsum((0, *x.chunks[0])).tolist()
-    parts = [da.from_delayed(dask_delayed(_located)(fn, edges[i], edges[i + 1], *blocks), shape=(c, *out_tail),
+    parts = [da.from_delayed(_delayed(_located)(fn, edges[i], edges[i + 1], *blocks), shape=(c, *out_tail),
                              dtype=probe.dtype, meta=np.empty((0,) * (1 + len(out_tail)), dtype=probe.dtype))
              for i, (c, *blocks) in enumerate(zip(x.chunks[0], *(list(a.to_delayed().ravel()) for a in (x, *more))))]
     return da.concatenate(parts, axis=0)
@@ -82,7 +82,7 @@ def _located(fn: Callable[..., Any], start: int, stop: int, *blocks: np.ndarray)
         raise ValueError(f"in the dask chunk of rows {start}..{stop - 1}: {text}") from None
 
 
-def dask_delayed(fn: Callable[..., Any]) -> Any:
+def _delayed(fn: Callable[..., Any]) -> Any:
     """``dask.delayed(fn)`` (pure: the same inputs are the same task)."""
     import dask
 

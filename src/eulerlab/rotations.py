@@ -62,7 +62,8 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
         degrees: angles in degrees; multiples of 90 are then exact (cos(90 deg) == 0).
 
     Returns:
-        (..., 3, 3) rotation matrices, numpy or jax like the input, same float dtype.
+        (..., 3, 3) rotation matrices, numpy or jax like the input, same float dtype (a dask array
+        (n, n_axes) gives a lazy dask array (n, 3, 3), chunk by chunk).
     """
     conv = convention(seq)
     degrees = _args.flag("degrees", degrees)
@@ -137,7 +138,8 @@ def decompose(
 
     Returns:
         (..., n) angles in ``seq``'s argument order: outer angles in [-pi, pi], the middle one in
-        [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler).
+        [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler); lazy, chunk by chunk, for a dask
+        array (n, 3, 3).
 
     Raises:
         ValueError: wrong shape or dtype, or (``invalid="raise"``) a reflection or a matrix

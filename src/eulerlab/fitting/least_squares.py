@@ -326,7 +326,8 @@ def fit(
     """Fit Euler angles to measured rotation matrices by least squares on SO(3).
 
     Args:
-        matrices: (3, 3) or (n, 3, 3) measured matrices (noisy, not exactly orthogonal).
+        matrices: (3, 3) or (n, 3, 3) measured matrices (noisy, not exactly orthogonal); a dask array
+            (n, 3, 3) gives a lazy result, one fit per chunk (:meth:`FitResult.compute`).
         seq: the convention of the angles.
         sigma: entry noise (scalar or one per matrix); None: estimated per matrix from the residual
             (sum of squares / degrees of freedom, 6 for three axes).

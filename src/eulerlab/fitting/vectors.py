@@ -53,7 +53,7 @@ def fit_vectors(
 
     Args:
         body: (k, 3) or (n, k, 3) directions measured in the sensor frame (any nonzero length;
-            normalised here), k >= 1 per row.
+            normalised here), k >= 1 per row; dask arrays (n, k, 3) give a lazy result, one fit per chunk.
         reference: the same shape: the world-frame directions they correspond to.
         seq: a three-axis convention of the angles.
         sigma: direction noise, sd per component of a unit vector (radians; scalar or one per row);
