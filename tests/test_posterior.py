@@ -110,12 +110,40 @@ def test_the_time_limit_returns_what_it_has_and_says_so(near_lock: np.ndarray) -
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"target_ess": -1.0}, "target_ess must be a finite real number >= 0, got -1.0"),
     ({"target_ess": float("nan")}, "target_ess must be"),
-    ({"max_seconds": 0.0}, "max_seconds must be a finite real number > 0, got 0.0"),
-    ({"max_seconds": float("inf")}, "max_seconds must be a finite"),
-], ids=["negative-ess", "nan-ess", "zero-seconds", "inf-seconds"])
+    ({"max_seconds": 0.0}, r"max_seconds must be a real number > 0, got 0.0"),
+    ({"max_seconds": -1.0}, r"max_seconds must be a real number > 0, got -1.0"),
+    ({"max_seconds": float("nan")}, r"max_seconds must be a real number > 0, got nan"),
+    # what must fit in memory is refused before anything is allocated (a 1e12 target once asked numpy for 738 TiB)
+    ({"target_ess": 1e12}, r"target_ess must be a number in \[0, 8388608\].*got 1000000000000.0"),
+    ({"n_samples": 10**11}, r"n_samples must be <= 8388608.*got 100000000000"),
+    ({"burn": 10**9}, r"n_walkers x burn must be <= 8388608.*got 32 x 1000000000"),
+    ({"n_walkers": 10**9, "burn": 1}, r"n_walkers x burn must be <= 8388608"),
+    # 1 / sigma**2 overflowed a float at sigma = 1e300 (OverflowError) and was inf at 1e-300
+    ({"sigma": 1e300}, r"sigma must be a number in \[1e-07, 1e\+12\] for method='emcee'.*got 1e\+300"),
+    ({"sigma": 1e-300}, r"method='exact' samples down to 1e-12, got 1e-300"),
+    ({"sigma": 1e-13, "method": "exact"}, r"sigma must be a number in \[1e-12, 1e\+12\] for method='exact'"),
+], ids=["negative-ess", "nan-ess", "zero-seconds", "negative-seconds", "nan-seconds", "huge-ess", "huge-samples",
+        "huge-burn", "huge-walkers", "huge-sigma", "tiny-sigma", "tiny-sigma-exact"])
 def test_bad_convergence_settings_are_named(kwargs: dict, message: str) -> None:
+    options = {"sigma": 0.01, **kwargs}
     with pytest.raises(ValueError, match=message):
-        posterior(np.eye(3), "ZYX", sigma=0.01, **kwargs)
+        posterior(np.eye(3), "ZYX", **options)
+
+
+@pytest.mark.parametrize(("sigma", "method"), [(1e-7, "emcee"), (1e-12, "exact"), (1e12, "emcee"), (1e12, "exact")],
+                         ids=["emcee-1e-7", "exact-1e-12", "emcee-1e12", "exact-1e12"])
+def test_the_ends_of_the_sigma_range_sample(sigma: float, method: str, near_lock: np.ndarray) -> None:
+    """At the small end the posterior's widths still match the Cramér–Rao width sigma / sqrt 2 per
+    tangent axis (within 20%; measured 0.70..0.80 sigma in the angles); at the large end it is the
+    prior: the middle angle spreads over a radian, not sigma."""
+    p = posterior(near_lock, "ZYX", sigma=sigma, n_samples=3200, target_ess=0 if method == "emcee" else 2000.0,
+                  seed=3, method=method, max_seconds=float("inf"))
+    spread = p.samples.std(axis=0)
+    assert np.all(np.isfinite(p.samples)), "expected finite samples"
+    if sigma < 1:
+        assert 0.5 * sigma < spread[1] < 1.0 * sigma, f"expected a middle-angle spread near 0.7 sigma, got {spread}"
+    else:
+        assert spread[1] > 0.3, f"expected the prior's spread (radians) in the middle angle, got {spread}"
 
 
 def test_the_exact_sampler_is_iid_and_reproducible(near_lock: np.ndarray) -> None:

@@ -4,8 +4,13 @@ Every file eulerlab writes (JSON, Markdown, HTML, PNG, CSV) goes through this mo
 
 - **atomic**: the bytes go to a temporary file in the destination folder, which is renamed over the
   destination only once it is complete (:func:`atomic_path`, :func:`atomic_write`,
-  :func:`atomic_write_many`). A crash, an exception or a full disk leaves the old file as it was and no
-  temporary file behind, never half a new one.
+  :func:`atomic_write_many`). A crash, an exception, a full disk or a SIGTERM (the CLI turns it into an
+  exception) leaves the old file as it was and no temporary file behind, never half a new one.
+- **in place where a file is not a file**: a destination that is a device (``/dev/null``, a terminal),
+  a FIFO or a socket, or a name of one of this process's open descriptors (``/dev/stdout``,
+  ``/dev/stderr``, ``/dev/fd/N``, ``/proc/self/fd/N``), is never replaced: the complete bytes are
+  written into it (into the descriptor itself, at its offset, so ``--json /dev/stdout > out.json``
+  fills ``out.json``). Only regular files are replaced, and only by their complete new content.
 - **checked before the work starts**: a command hands every output path to :func:`check_outputs`
   first; a path under a regular file, a folder given as a file, a folder nothing can be created in,
   two outputs on one file, or an output on one of the command's inputs is a ``ValueError`` naming the
@@ -30,12 +35,17 @@ named ``a[red]b.csv`` is shown as is.
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import math
 import os
+import re
+import shutil
 import stat
+import sys
 import tempfile
 from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -43,7 +53,7 @@ if TYPE_CHECKING:
     from rich.console import Console
 
 __all__ = ["NONFINITE_SUFFIX", "atomic_path", "atomic_write", "atomic_write_many", "check_outputs", "dumps",
-           "save_figure", "say", "strict_json", "write_json", "wrote"]
+           "names_stdout", "save_figure", "say", "strict_json", "write_json", "wrote"]
 
 #: Suffix of the sibling field that says what a ``null`` stood for (see the module docstring).
 NONFINITE_SUFFIX = "_nonfinite"
@@ -51,8 +61,68 @@ NONFINITE_SUFFIX = "_nonfinite"
 _TMP_SUFFIX = ".tmp"
 
 
+#: A name of an open descriptor of this process: /dev/fd/N, /proc/self/fd/N, /proc/<our pid>/fd/N.
+_FD_NAME = re.compile(r"^/(?:dev/fd|proc/(?:self|thread-self|(?P<pid>\d+))/fd)/(?P<fd>\d+)$")
+#: symlink hops followed before a path is taken as it is (the kernel's own limit is 40)
+_MAX_HOPS = 40
+
+
+@dataclass(frozen=True, kw_only=True)
+class _InPlace:
+    """A destination written into, never replaced: a descriptor of this process (``fd``) or a
+    device, FIFO or socket node (``node``)."""
+
+    fd: int | None = None
+    node: Path | None = None
+
+    def describe(self) -> str:
+        return f"descriptor {self.fd}" if self.fd is not None else f"the {_node_kind(self.node)} {str(self.node)!r}"
+
+
+def _node_kind(path: Path | None) -> str:
+    try:
+        mode = os.stat(path).st_mode if path is not None else 0
+    except OSError:
+        return "file"
+    return ("FIFO" if stat.S_ISFIFO(mode) else "socket" if stat.S_ISSOCK(mode)
+            else "character device" if stat.S_ISCHR(mode) else "block device" if stat.S_ISBLK(mode) else "file")
+
+
+def _in_place(path: str | Path) -> _InPlace | None:
+    """How ``path`` is written in place, or None for a regular (or not yet existing) file.
+
+    Symlinks are followed one hop at a time, so ``/dev/stdout`` (-> ``/proc/self/fd/1`` -> the
+    file the shell redirected to) is recognised as descriptor 1 before the last hop would name
+    the redirect's file, which replacing would detach from the shell's descriptor."""
+    text = os.path.abspath(os.fspath(path))
+    for _ in range(_MAX_HOPS):
+        m = _FD_NAME.match(text)
+        if m and (m["pid"] is None or int(m["pid"]) == os.getpid()):
+            return _InPlace(fd=int(m["fd"]))
+        if not os.path.islink(text):
+            break
+        text = os.path.normpath(os.path.join(os.path.dirname(text), os.readlink(text)))
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    return _InPlace(node=Path(path))
+
+
+def names_stdout(path: str | Path | None) -> bool:
+    """Whether ``path`` names this process's standard output (``/dev/stdout``, ``/dev/fd/1``, ...):
+    a command writing a result there sends its messages to stderr, so the result stays whole."""
+    if path is None or not os.fspath(path).strip():
+        return False
+    where = _in_place(path)
+    return where is not None and where.fd == 1
+
+
 def _destination(path: str | Path) -> Path:
-    """Where the bytes for ``path`` go: the file a symlink points to (the link is kept), else ``path``."""
+    """Where the bytes for a regular file ``path`` go: the file a symlink points to (the link is
+    kept), else ``path``."""
     dest = Path(path)
     if dest.is_symlink():
         dest = dest.resolve()
@@ -70,6 +140,23 @@ def _temp_beside(dest: Path) -> Path:
     return Path(tmp)
 
 
+def _copy_into(src: Path, where: _InPlace) -> None:
+    """Write the bytes of the file ``src`` into a descriptor or node, in place."""
+    for stream in (sys.stdout, sys.stderr):  # what was printed before comes first
+        with contextlib.suppress(Exception):
+            stream.flush()
+    if where.fd is not None:
+        try:
+            out = os.fdopen(os.dup(where.fd), "wb")
+        except OSError as exc:
+            raise OSError(exc.errno, f"cannot write to descriptor {where.fd}: {exc.strerror}") from None
+    else:
+        assert where.node is not None
+        out = open(where.node, "wb")  # noqa: SIM115 - closed below; a device or FIFO is not truncated
+    with out, open(src, "rb") as inp:
+        shutil.copyfileobj(inp, out, 1 << 20)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """A temporary path beside ``path`` to write to (``.NAME.XXXX.tmp`` in the same folder, so the
@@ -77,9 +164,25 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
     exception, removed otherwise. The folder is created if missing; a file replaced keeps its
     permissions, and a symlink is kept (the file it points to is replaced).
 
+    A device, FIFO, socket or descriptor name (see the module docstring) is not replaced: the
+    temporary file is then made in the system's temporary folder, and its complete bytes are
+    written into the destination when the block ends.
+
     Writers that pick the format from the file name (matplotlib's ``savefig``) must be told the
     format explicitly: the temporary name ends in ``.tmp``.
     """
+    where = _in_place(path)
+    if where is not None:
+        fd, name = tempfile.mkstemp(prefix=".eulerlab-out.", suffix=_TMP_SUFFIX)
+        os.close(fd)
+        tmp = Path(name)
+        try:
+            yield tmp
+            _copy_into(tmp, where)
+        finally:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        return
     dest = _destination(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
     tmp = _temp_beside(dest)
@@ -111,19 +214,31 @@ def atomic_write_many(files: Mapping[str | Path, str | bytes]) -> list[Path]:
     written first, and only when all of them are complete are they renamed into place, in the
     given order. If any write fails, no destination is touched and no temporary file remains
     (only a failing rename, after all the writes succeeded, can leave the set half replaced).
-    Returns the destination paths."""
-    dests = [_destination(p) for p in files]
-    if len({d.resolve() for d in dests}) != len(dests):
+    A device, FIFO or descriptor among them is written into in place, in its turn (see
+    :func:`atomic_path`). Returns the destination paths."""
+    places = [_in_place(p) for p in files]
+    dests = [_destination(p) if w is None else Path(p) for p, w in zip(files, places)]
+    regular = [d.resolve() for d, w in zip(dests, places) if w is None]
+    if len(set(regular)) != len(regular):
         raise ValueError(f"two of the files to write are the same file: {[str(d) for d in dests]}")
     temps: list[Path] = []
     try:
-        for dest, data in zip(dests, files.values(), strict=True):
-            dest.parent.mkdir(parents=True, exist_ok=True)
-            tmp = _temp_beside(dest)
+        for dest, where, data in zip(dests, places, files.values(), strict=True):
+            if where is None:
+                dest.parent.mkdir(parents=True, exist_ok=True)
+                tmp = _temp_beside(dest)
+            else:
+                fd, name = tempfile.mkstemp(prefix=".eulerlab-out.", suffix=_TMP_SUFFIX)
+                os.close(fd)
+                tmp = Path(name)
             temps.append(tmp)
             _write(tmp, data)
-        for tmp, dest in zip(list(temps), dests, strict=True):
-            os.replace(tmp, dest)
+        for tmp, dest, where in zip(list(temps), dests, places, strict=True):
+            if where is None:
+                os.replace(tmp, dest)
+            else:
+                _copy_into(tmp, where)
+                os.unlink(tmp)
             temps.remove(tmp)
     except BaseException:
         for tmp in temps:
@@ -171,6 +286,8 @@ def check_outputs(outputs: Mapping[str, str | Path | None], *,
     - no two outputs resolve to the same file (``--json r.json --markdown r.json``);
     - no output is one of ``inputs`` (option name -> path; the files the command reads).
 
+    A device, FIFO or descriptor name (written in place, see the module docstring) must be
+    writable (a descriptor: open for writing); several outputs may share one (``/dev/null``).
     Folders that do not exist yet are not created here (the writers create them).
 
     Raises:
@@ -188,6 +305,10 @@ def check_outputs(outputs: Mapping[str, str | Path | None], *,
         p = Path(text)
         if not text.strip():
             raise ValueError(f"{option} {text!r}: the path is empty")
+        where = _in_place(text)
+        if where is not None:
+            _check_in_place(option, text, where)
+            continue
         if p.is_dir() or text.endswith(("/", os.sep)):
             raise ValueError(f"{option} {text!r} is a folder; expected a file path")
         key = p.resolve()
@@ -200,6 +321,18 @@ def check_outputs(outputs: Mapping[str, str | Path | None], *,
         _probe(option, text, folder)
         if p.exists() and not os.access(p, os.W_OK):
             raise ValueError(f"{option} {text!r} exists and is read-only")
+
+
+def _check_in_place(option: str, text: str, where: _InPlace) -> None:
+    if where.fd is not None:
+        try:
+            flags = fcntl.fcntl(where.fd, fcntl.F_GETFL)
+        except OSError:
+            raise ValueError(f"{option} {text!r} names descriptor {where.fd}, which is not open") from None
+        if flags & os.O_ACCMODE == os.O_RDONLY:
+            raise ValueError(f"{option} {text!r} names descriptor {where.fd}, which is open for reading only")
+    elif not os.access(text, os.W_OK):
+        raise ValueError(f"{option} {text!r} is {where.describe()} that cannot be written (permission denied)")
 
 
 def _existing_parent(option: str, text: str, folder: Path) -> Path:

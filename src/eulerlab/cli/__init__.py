@@ -15,10 +15,13 @@ from rich.console import Console
 from rich.text import Text
 
 from .. import __version__
+from .._output import names_stdout
 from . import _check, _explore, _fit, _identify
 
 __all__ = ["build_parser", "main"]
 
+#: the options (argparse dests) of any command that name a file to write
+_OUTPUT_OPTIONS = ("json", "markdown", "html", "plot", "out")
 _DESCRIPTION = "Property-based verification and fitting toolkit for Euler angles."
 _EPILOG = ("Validate an implementation: eulerlab check TARGET. Fit sensor data: eulerlab fit FILE --seq SEQ. "
            "Explore the lock: eulerlab explore / eulerlab posterior. A tour with an HTML report: eulerlab demo. "
@@ -48,7 +51,9 @@ def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -
     130 interrupted). ``console`` receives the output (default: stdout); errors go to stderr."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    console = console or Console()
+    if console is None:  # a result written to /dev/stdout stays whole: the messages go to stderr then
+        to_stdout = any(names_stdout(getattr(args, option, None)) for option in _OUTPUT_OPTIONS)
+        console = Console(stderr=to_stdout)
     errors = Console(stderr=True)
     try:
         return int(args.func(args, console))

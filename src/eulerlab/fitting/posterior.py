@@ -30,6 +30,15 @@ __all__ = ["METHODS", "PosteriorResult", "posterior", "posterior_vectors"]
 
 #: ``posterior(method=...)``: emcee in the tangent space (any prior), or exact i.i.d. draws (Haar prior)
 METHODS = ("emcee", "exact")
+#: the entry noise a posterior is sampled for, by method. Above 1e12 the posterior is the prior (the
+#: entries of a rotation lie in [-1, 1]). Below, float64 cannot follow it: emcee compares log densities
+#: tr(M^T R) / sigma^2 whose rounding (1e-16 / sigma^2) reaches 1 near sigma = 1e-8 (measured: the
+#: acceptance falls from 0.65 at 1e-7 to 0.2 at 1e-8 and 0.03 at 1e-9, widths off by 40%); the exact
+#: sampler works in the eigenbasis of M / sigma^2 and keeps its widths to 1e-12 (measured)
+SIGMA_RANGE = {"emcee": (1e-7, 1e12), "exact": (1e-12, 1e12)}
+#: the most samples (walkers x kept steps, or i.i.d. draws) held in memory: 2**23 x 3 angles of
+#: float64, with emcee's own chain and log-probabilities beside them, is about 0.5 GB
+MAX_SAMPLES = 2**23
 
 
 def _log_haar_jacobian(theta: np.ndarray) -> np.ndarray:
@@ -37,7 +46,8 @@ def _log_haar_jacobian(theta: np.ndarray) -> np.ndarray:
     half = 0.5 * theta
     small = half < 1e-4
     ratio = np.where(small, 1 - half**2 / 6, np.sin(half) / np.where(small, 1.0, half))
-    return 2 * np.log(ratio)
+    with np.errstate(divide="ignore", invalid="ignore"):  # |w| >= 2 pi (wide walkers): masked by the caller
+        return 2 * np.log(ratio)
 
 
 @dataclass
@@ -151,25 +161,28 @@ def posterior(
         matrix: (3, 3) measured matrix: finite, det > 0, max |M M^T - I| <= 0.25 (the rows
             :func:`eulerlab.fitting.fit` fits; others raise a ValueError saying which check failed).
         seq: a three-axis sequence.
-        sigma: entry noise (a finite number > 0).
+        sigma: entry noise, a number in :data:`SIGMA_RANGE` ([1e-7, 1e12] for emcee, [1e-12, 1e12]
+            exact).
         prior: ``"haar"`` (uniform on SO(3)), or a function of (n, 3) angles (radians) returning
             their prior density per radian^3 (it need not be normalised).
         log_prior: instead of ``prior``, the log of that density (use it for sharp priors, whose
             density underflows to 0 a few widths away).
-        n_samples: the least samples kept (after ``burn`` steps per walker), an integer >= 1
-            (rounded up to a whole number of steps of all walkers); more are drawn, in rounds, until
-            ``target_ess`` is met.
+        n_samples: the least samples kept (after ``burn`` steps per walker), an integer in
+            [1, :data:`MAX_SAMPLES`] (rounded up to a whole number of steps of all walkers); more are
+            drawn, in rounds, until ``target_ess`` is met.
         n_walkers: emcee walkers, an integer >= 6 (twice the dimension, as emcee's moves need).
         burn: steps per walker discarded, an integer >= 0.
         seed: None or an integer >= 0, for reproducibility.
         progress: called as ``progress(steps_done, steps_planned)`` every few emcee steps (the plan
             grows when a round shows that more are needed).
         target_ess: the effective sample size every angle and the identifiable combination must
-            reach (a number >= 0), together with a chain longer than 50 of their integrated
-            autocorrelation times (emcee's reliability rule for the estimate). 0: stop after
+            reach (a number in [0, :data:`MAX_SAMPLES`]), together with a chain longer than 50 of their
+            integrated autocorrelation times (emcee's reliability rule for the estimate); the rounds
+            also stop (``converged=False``, a RuntimeWarning) where the chain would hold more than
+            :data:`MAX_SAMPLES` samples. 0: stop after
             ``n_samples``, whatever the chain looks like (``converged`` then says whether it is
             50 autocorrelation times long).
-        max_seconds: wall-time limit of the rounds (a number > 0; the burn-in and one kept step
+        max_seconds: wall-time limit of the rounds (a number > 0, ``inf`` for none; the burn-in and one kept step
             always run); when it runs out first, the samples so far are returned with
             ``converged=False`` and a RuntimeWarning.
         method: ``"emcee"`` (default; any prior) or ``"exact"``: ``n_samples`` i.i.d. draws of the
@@ -184,12 +197,28 @@ def posterior(
     conv = _three_axis(seq, "posterior")
     m = matrix.matrix if isinstance(matrix, _Profile) else one_rotation(matrix, "posterior")
     sigma = _args.tolerance("sigma", sigma, zero=False)
+    method = _args.choice("method", method, METHODS)
+    lo, hi = SIGMA_RANGE[method]
+    if not lo <= sigma <= hi:
+        hint = "; method='exact' samples down to 1e-12" if method == "emcee" and sigma < lo else ""
+        raise ValueError(f"sigma must be a number in [{lo:g}, {hi:g}] for method={method!r} (the entry noise of a "
+                         f"rotation matrix, whose entries lie in [-1, 1]: below, float64 cannot follow the "
+                         f"posterior; above, it is the prior){hint}, got {sigma!r}")
     n_samples = _args.count("n_samples", n_samples)
+    if n_samples > MAX_SAMPLES:
+        raise ValueError(f"n_samples must be <= {MAX_SAMPLES} (the samples are kept in memory, about 0.5 GB at "
+                         f"that count), got {n_samples!r}")
     n_walkers = _args.count("n_walkers", n_walkers, minimum=6)
     burn = _args.count("burn", burn, minimum=0)
     seed = _args.seed("seed", seed)
     target_ess = _args.tolerance("target_ess", target_ess)
-    max_seconds = _args.tolerance("max_seconds", max_seconds, zero=False)
+    if target_ess > MAX_SAMPLES:
+        raise ValueError(f"target_ess must be a number in [0, {MAX_SAMPLES}] (an effective sample size cannot exceed "
+                         f"the samples, which are kept in memory), got {target_ess!r}")
+    max_seconds = _args.tolerance("max_seconds", max_seconds, zero=False, inf=True)
+    if n_walkers * max(burn, 1) > MAX_SAMPLES:
+        raise ValueError(f"n_walkers x burn must be <= {MAX_SAMPLES} (emcee keeps every step in memory), got "
+                         f"{n_walkers} x {burn}")
     for name, fn in (("log_prior", log_prior), ("progress", progress)):
         if fn is not None and not callable(fn):
             raise ValueError(f"{name} must be a function or None, got {_args.show(fn)}")
@@ -203,7 +232,6 @@ def posterior(
         def log_prior(a: np.ndarray) -> np.ndarray:
             with np.errstate(divide="ignore"):
                 return np.log(np.asarray(density(a), dtype=float))
-    method = _args.choice("method", method, METHODS)
     if method == "exact" and (log_prior is not None or callable(prior)):
         raise ValueError("method='exact' samples the Haar-prior posterior only; use method='emcee' with a prior")
     r_hat = so3.project(m)
@@ -211,10 +239,12 @@ def posterior(
     if method == "exact":
         return _exact(m, sigma, conv, mle, n_samples, np.random.default_rng(seed))
 
+    precision = (1.0 / sigma) ** 2  # not 1 / sigma**2: sigma**2 overflows a float long before 1 / sigma does
+
     def log_prob(w: np.ndarray) -> np.ndarray:
         theta = np.linalg.norm(w, axis=1)
         r = r_hat @ so3.exp(w)
-        lp = np.sum(m * r, axis=(1, 2)) / sigma**2 + _log_haar_jacobian(theta)
+        lp = np.sum(m * r, axis=(1, 2)) * precision + _log_haar_jacobian(theta)
         if log_prior is not None:
             a = rotations.decompose(r, conv)
             with np.errstate(divide="ignore"):
@@ -222,7 +252,10 @@ def posterior(
         return np.where(theta < math.pi, lp, -np.inf)
 
     rng = np.random.default_rng(seed)
-    start = rng.normal(0.0, sigma / math.sqrt(2), (n_walkers, 3))
+    # the walkers start about one posterior width from the MLE (sigma / sqrt 2 per tangent axis), inside
+    # the ball |w| < pi where the map is one to one
+    spread = min(sigma / math.sqrt(2), 0.5)
+    start = rng.normal(0.0, spread, (n_walkers, 3))
     finite = np.isfinite(log_prob(start))
     if not finite.any():
         raise ValueError("the posterior is zero around the maximum-likelihood rotation: the prior excludes "
@@ -230,12 +263,14 @@ def posterior(
     if not finite.all():  # walkers must start where the density is positive: copy good ones, jittered
         good = start[finite]
         pick = good[rng.integers(0, len(good), int((~finite).sum()))]
-        start[~finite] = pick + rng.normal(0.0, 1e-3 * sigma, pick.shape)
+        start[~finite] = pick + rng.normal(0.0, 1e-3 * spread, pick.shape)
     sampler = emcee.EnsembleSampler(n_walkers, 3, log_prob, vectorize=True)
     sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
     t0 = time.perf_counter()
     planned = burn + -(-n_samples // n_walkers)
     done, state = 0, start
+    most_steps = burn + MAX_SAMPLES // n_walkers  # the chain in memory stays within MAX_SAMPLES samples
+    planned = min(planned, most_steps)
     while True:
         for stepped in sampler.sample(state, iterations=planned - done):
             state = stepped  # where the next round starts
@@ -247,9 +282,11 @@ def posterior(
         draws = _draws(sampler, burn, r_hat, conv, mle)
         need = _steps_needed(draws, target_ess, n_walkers)
         out_of_time = time.perf_counter() - t0 > max_seconds
-        if need <= draws.steps or out_of_time or target_ess == 0:
+        full = done >= most_steps
+        if need <= draws.steps or out_of_time or full or target_ess == 0:
             break
-        planned = burn + math.ceil(1.2 * need)  # a little more than the estimate: tau grows with the chain
+        # a little more than the estimate (tau grows with the chain), within the memory bound
+        planned = min(burn + math.ceil(1.2 * need), most_steps)
     seconds = time.perf_counter() - t0
     converged = need <= draws.steps
     if not converged and target_ess > 0:  # target_ess=0 asked for n_samples and no more: no warning
@@ -257,9 +294,12 @@ def posterior(
         where = (f"the ESS is {draws.min_ess:.0f} (target {target_ess:g}) and the chain is "
                  f"{draws.steps / max(draws.max_tau, 1e-300):.0f} autocorrelation times long (want 50)" if known
                  else f"the ESS cannot be estimated yet (target {target_ess:g})")
-        warnings.warn(f"posterior: max_seconds={max_seconds:g} ran out after {draws.steps} steps of {n_walkers} "
-                      f"walkers after burn-in; {where}: raise max_seconds, or lower target_ess", RuntimeWarning,
-                      stacklevel=2)
+        if full:
+            why, fix = f"the chain reached MAX_SAMPLES={MAX_SAMPLES} samples", "lower target_ess"
+        else:
+            why, fix = f"max_seconds={max_seconds:g} ran out", "raise max_seconds, or lower target_ess"
+        warnings.warn(f"posterior: {why} after {draws.steps} steps of {n_walkers} walkers after burn-in; {where}: "
+                      f"{fix}", RuntimeWarning, stacklevel=2)
     return PosteriorResult(conv.seq, draws.angles, mle, draws.tau, draws.ess,
                            float(np.mean(sampler.acceptance_fraction)), draws.kappa, draws.combination,
                            draws.combination_tau, draws.combination_ess, n_walkers, converged, seconds)
@@ -313,7 +353,7 @@ def _exact(m: np.ndarray, sigma: float, conv: Convention, mle: np.ndarray, n: in
            rng: np.random.Generator) -> PosteriorResult:
     """``n`` i.i.d. draws of the matrix-Fisher(M / sigma^2) posterior, as angles near the MLE's."""
     t0 = time.perf_counter()
-    rot, accept = sample_matrix_fisher(m / sigma**2, n, rng)
+    rot, accept = sample_matrix_fisher(m * (1.0 / sigma) ** 2, n, rng)
     angles = ambiguity.nearest(rotations.decompose(rot, conv), conv, np.broadcast_to(mle, (n, 3)))
     kappa = int(ambiguity.identifiable_sign(mle[1], conv))
     return PosteriorResult(conv.seq, angles, mle, np.ones(3), np.full(3, float(n)), accept, kappa,
