@@ -21,7 +21,7 @@ FAULTY = Path(__file__).parent / "faulty"
 
 # (file, exit status, a property that must fail, text its detail must hold, the trigger is NaN)
 FAULTS = [
-    ("hang_always", 1, "orthonormal[random]", "hung", False),
+    ("hang_always", 1, "responsive[decompose]", "hung on each of its", False),
     ("hang_on_nan", 1, "non-finite", "did not return within", True),
     ("hang_unstoppable", 1, "non-finite", "the worker was killed", True),
     ("exit_zero", 1, "non-finite", "SystemExit: 0", True),
@@ -64,6 +64,9 @@ def test_a_misbehaving_target_ends_in_a_report(name: str, status: int, prop: str
     [row] = [p for p in data["properties"] if p["name"] == prop]
     assert row["status"] == "fail", f"{name}: {prop} is {row['status']}, expected a failure naming {text!r}"
     assert text in row["detail"], f"{name}: {prop}'s detail should name the cause {text!r}, got {row['detail']!r}"
+    if prop.startswith("responsive["):  # every call hung, whatever its input: the finding has no one input
+        assert row["rows_failed"] == row["rows_run"] >= 2, f"{name}: expected the hung calls counted, got {row}"
+        return
     cx = row["counterexample"]
     assert cx is not None and cx["input"] is not None, f"{name}: {prop} has no counterexample: {row}"
     if nan_trigger:  # the input that caused it: strict JSON writes its NaN as null and says so

@@ -17,6 +17,7 @@ from rich.console import Console
 
 from eulerlab import _output
 from eulerlab.cli import main
+from eulerlab._text import markdown_cell
 from eulerlab.html_report import HtmlReport
 from eulerlab.properties.results import CheckReport, PropertyResult
 
@@ -319,7 +320,7 @@ def test_check_with_every_output_keeps_them_all(tmp_path: Path, capsys: pytest.C
         "NaN outputs should give max_error null with max_error_nonfinite"
     page_data = _strict_loads(data_file.read_text())
     assert page_data["title"] == f"eulerlab check {target}" and f"check {target}" in page_data, sorted(page_data)
-    assert md.read_text().startswith(f"# eulerlab check {target}")
+    assert md.read_text().startswith(f"# eulerlab check {markdown_cell(str(target))}")
     assert _leftovers(tmp_path) == [], f"temporary files left behind: {_leftovers(tmp_path)}"
     printed = buf.getvalue()
     for f in (json_path, md, page, data_file):

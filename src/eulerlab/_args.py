@@ -27,6 +27,7 @@ __all__ = [
     "choice",
     "count",
     "flag",
+    "noise",
     "positive_values",
     "real_array",
     "real_array_xp",
@@ -201,22 +202,39 @@ def seed(name: str, value: object, *, generator: bool = False) -> Any:
     return int(value)
 
 
+#: noise levels and loss scales (sigma, scale) that a fit squares and inverts: sigma^2 and 1 / sigma^2
+#: stay normal float64 numbers in this range (at 1e308 the covariance was inf, at 1e-308 it was 0)
+NOISE_RANGE = (1e-150, 1e150)
+
+
+def noise(name: str, value: object) -> float:
+    """A noise level or loss scale: a real number in :data:`NOISE_RANGE`, as a float."""
+    lo, hi = NOISE_RANGE
+    v = tolerance(name, value, zero=False)
+    if not lo <= v <= hi:
+        raise ValueError(f"{name} must be a number in [{lo:g}, {hi:g}] (it is squared and inverted), got {v!r}")
+    return v
+
+
 def positive_values(name: str, value: object, n: int) -> np.ndarray | None:
-    """None, or a positive finite real scalar, or n of them: as a float64 (n,) array."""
+    """None, or a noise level (a number in :data:`NOISE_RANGE`), or n of them: as a float64 (n,) array."""
     if value is None:
         return None
-    expected = f"a positive finite number or one per matrix ({n})"
+    lo, hi = NOISE_RANGE
+    expected = f"a number in [{lo:g}, {hi:g}] or one per matrix ({n})"
     if isinstance(value, bool | np.bool_):
         raise ValueError(f"{name} must be {expected}, got {value!r}")
     arr = real_array(name, value)
     if arr.ndim > 1 or (arr.ndim == 1 and arr.shape[0] != n):
         raise ValueError(f"{name} must be {expected}, got shape {arr.shape}")
     v = np.broadcast_to(arr.astype(np.float64, copy=False), (n,))
-    bad = ~(np.isfinite(v) & (v > 0))
+    bad = ~((v >= lo) & (v <= hi))  # NaN fails both
     if bad.any():
         i = int(np.argmax(bad))
         where = "" if arr.ndim == 0 else f"[{i}]"
-        raise ValueError(f"{name}{where} must be a positive finite number, got {float(v[i])!r}")
+        why = "a positive finite number" if not (np.isfinite(v[i]) and v[i] > 0) else \
+            f"a number in [{lo:g}, {hi:g}] (it is squared and inverted)"
+        raise ValueError(f"{name}{where} must be {why}, got {float(v[i])!r}")
     return v
 
 

@@ -29,7 +29,8 @@ Every file eulerlab writes (JSON, Markdown, HTML, PNG, CSV) goes through this mo
   A ``null`` without a ``_nonfinite`` sibling is a plain ``None`` ("not measured", "not applicable").
 
 Messages never interpret markup in user text: :func:`say` prints plain text through rich, so a file
-named ``a[red]b.csv`` is shown as is.
+named ``a[red]b.csv`` is shown as is, with control characters (a terminal escape sequence in a file
+name or a target's message) shown as visible escapes (:func:`eulerlab._text.printable`).
 """
 
 from __future__ import annotations
@@ -48,6 +49,8 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from ._text import printable
 
 if TYPE_CHECKING:
     from rich.console import Console
@@ -461,11 +464,12 @@ def write_json(path: str | Path, data: Any, *, indent: int | None = 1) -> Path:
 
 
 def say(console: Console, *parts: object, style: str | None = None) -> None:
-    """Print ``parts`` (joined by spaces) as plain text: no markup, no highlighting, so user text
-    (file names, target names, details) is shown exactly as given."""
+    """Print ``parts`` (joined by spaces) as plain text on one line: no markup, no highlighting,
+    control characters and bidirectional overrides as visible escapes, so user text (file names,
+    target names, details) is shown as given and cannot drive the terminal."""
     from rich.text import Text
 
-    console.print(Text(" ".join(str(p) for p in parts), style=style or ""), soft_wrap=True)
+    console.print(Text(printable(" ".join(str(p) for p in parts)), style=style or ""), soft_wrap=True)
 
 
 def wrote(console: Console, paths: str | Path | Sequence[str | Path]) -> None:

@@ -28,6 +28,7 @@ import numpy as np
 
 from . import __version__
 from ._output import atomic_write_many, dumps, strict_json
+from ._text import printable
 
 if TYPE_CHECKING:
     from .fitting.least_squares import FitResult
@@ -47,7 +48,7 @@ table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.92em; }
 th, td { border: 1px solid #d5dbe2; padding: 0.28em 0.65em; text-align: left; vertical-align: top; }
 th { background: #f0f3f6; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 .pass { color: #1a7f37; font-weight: 600; } .fail { color: #c62828; font-weight: 700; }
-.skip { color: #8a939d; } .verdict { font-size: 1.1em; }
+.skip { color: #8a939d; } .not-run, .incomplete { color: #9a6700; font-weight: 700; } .verdict { font-size: 1.1em; }
 .rootcause { border-left: 4px solid #c62828; background: #fdf3f3; padding: 0.2em 1em; margin: 0.8em 0; }
 details { margin: 0.5em 0; border: 1px solid #e3e7ec; border-radius: 6px; padding: 0.4em 0.8em; }
 summary { cursor: pointer; font-weight: 600; } code, pre { font: 0.86em/1.4 ui-monospace, Menlo, monospace; }
@@ -70,7 +71,8 @@ document.querySelectorAll("button.copy").forEach(function (b) {
 
 
 def _e(x: object) -> str:
-    return html.escape(str(x), quote=True)
+    """Text as inert HTML: entities for ``<>&"'``, control and bidi characters as visible escapes."""
+    return html.escape(printable(x, single_line=False), quote=True)
 
 
 def _fmt_err(x: float | None) -> str:
@@ -172,7 +174,7 @@ class HtmlReport:
             for fam in FAMILIES:
                 status, err, _ = m.cell(r.target, fam)
                 cells.append(_status(status) + (f" {_fmt_err(err)}" if status != "skip" else ""))
-            verdict = _status("fail" if r.exit_code else "pass")
+            verdict = _status({0: "pass", 1: "fail"}.get(r.exit_code, "incomplete"))
             rows.append([_e(r.target), str(len(r.seqs)), verdict, _e(m.root_cause_cell(r.target)), *cells])
         self.add_table(["implementation", "conventions", "verdict", "root cause", *FAMILIES], rows, raw=True)
 
@@ -184,7 +186,7 @@ class HtmlReport:
         reproduction snippet (the re-run's first; declared ones a root cause explains are marked),
         and the round-trip error against distance to the lock per convention; ``intro`` is a
         paragraph under the heading."""
-        from .properties.report import root_cause_lines, summary_rows, verdict
+        from .properties.report import root_cause_lines, run_lines, summary_rows, verdict
 
         self._body.append(f"<h3>{_e(report.target)}</h3>")
         if intro:
@@ -194,11 +196,12 @@ class HtmlReport:
             self._body.append('<div class="rootcause"><p><strong>Root cause</strong></p><ul>'
                               + "".join(f"<li>{_e(line)}</li>" for line in causes) + "</ul></div>")
         head, _, rest = verdict(report).partition(": ")
-        self._body.append(f'<p class="verdict">{_status("fail" if head == "FAIL" else "pass")}: {_e(rest)}; '
+        shown = {"FAIL": "fail", "INCOMPLETE": "incomplete"}.get(head, "pass")
+        self._body.append(f'<p class="verdict">{_status(shown)}: {_e(rest)}; '
                           f'{len(report.seqs)} convention(s), {report.seconds:.1f} s</p>')
-        self.add_table(["family", "property", "convention", "status", "severity", "worst error"],
-                       [[_e(x.family), _e(x.property), _e(x.seqs), _status(x.status), _e(x.severity), _e(x.error)]
-                        for x in summary_rows(report)], raw=True)
+        self.add_table(["family", "property", "convention", "status", "severity", "worst error", "rows"],
+                       [[_e(x.family), _e(x.property), _e(x.seqs), _status(x.status), _e(x.severity), _e(x.error),
+                         _e(x.rows)] for x in summary_rows(report)], raw=True)
         groups: dict[str, list[PropertyResult]] = {}
         for r in report.as_identified:
             if r.status == "fail":
@@ -221,9 +224,14 @@ class HtmlReport:
                              f"<p>exact bits:</p><pre><code>{_e(cx.get('input_hex'))}</code></pre>"
                              f"<p>output (error {_e(cx.get('error'))}):</p><pre><code>{_e(cx.get('output'))}"
                              "</code></pre>")
+            flaky = r.not_reproduced or {}
+            if flaky:
+                runs = "".join(f"<li>{_e(line)}</li>" for line in run_lines(list(flaky.get("runs") or [])))
+                parts.append(f"<p>not reproduced (flaky) [{_e(r.seq)}]:</p><pre><code>{_e(flaky.get('input'))}"
+                             f"</code></pre><ul>{runs}</ul>")
             if r.repro:
-                parts.append('<p>reproduce:</p><pre><button class="copy" type="button">copy</button>'
-                             f"<code>{_e(r.repro)}</code></pre>")
+                parts.append(f'<p>{"call it again" if flaky else "reproduce"}:</p><pre><button class="copy" '
+                             f'type="button">copy</button><code>{_e(r.repro)}</code></pre>')
             parts.append("</details>")
             if opened:
                 self._opened[report.target] = True  # the first failure worth showing of each check is open

@@ -2,7 +2,9 @@
 
 Validate: ``check``, ``matrix``, ``adapters``; fit: ``fit``, ``posterior``; explore: ``explore``,
 ``conventions``; and ``demo``. Exit status: 0 success, 1 a property failed (``check``), 2 a usage
-error (one line on stderr naming the bad value; ``--debug`` shows the traceback), 130 interrupted.
+error (one line on stderr naming the bad value; ``--debug`` shows the traceback), 3 incomplete (no
+failure found, but inputs were not run: the target's worker died too often), 130 interrupted
+(Ctrl-C, or SIGTERM: 143).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from rich.text import Text
 
 from .. import __version__
 from .._output import names_stdout
+from .._text import printable
 from . import _check, _explore, _fit, _identify
 
 __all__ = ["build_parser", "main"]
@@ -48,7 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -> int:
     """Entry point; returns the exit status (0 success, 1 a property failed, 2 usage error,
-    130 interrupted). ``console`` receives the output (default: stdout); errors go to stderr."""
+    3 incomplete, 130 interrupted, 143 terminated). ``console`` receives the output (default: stdout); errors go to stderr."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if console is None:  # a result written to /dev/stdout stays whole: the messages go to stderr then
@@ -64,7 +67,7 @@ def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -
         if isinstance(exc, OSError) and exc.filename is not None and str(exc.filename) not in message:
             message += f": {exc.filename}"
         # the message holds user text (file names, targets): print it as is, never as markup
-        errors.print(Text.assemble(("error:", "bold red"), " ", message), highlight=False, soft_wrap=True)
+        errors.print(Text.assemble(("error:", "bold red"), " ", printable(message)), highlight=False, soft_wrap=True)
         return 2
     except KeyboardInterrupt:
         errors.print(Text("interrupted"))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -161,8 +162,8 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
 
     options = _check_options(args)
     check_outputs(_outputs(args))
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers must be a positive number of processes, got {args.workers}")
+    if args.workers is not None:
+        _check_workers(args.workers)
     names = args.only or [n for n in registry.names() if n != "eulerlab"]
     with progress_bar(console) as bar:
         task = bar.add_task("matrix: loading the adapters", total=None)
@@ -189,6 +190,15 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
     if args.json:
         wrote(console, m.write_json(args.json))
     return 1 if m.failed_cells else 0
+
+
+def _check_workers(workers: int) -> None:
+    """``--workers``: at least 1, and at most 16 processes per core (more is a typo, not a plan: it
+    once started processes until the machine ran out)."""
+    cores = os.cpu_count() or 1
+    if not 1 <= workers <= 16 * cores:
+        raise ValueError(f"--workers must be a number of processes from 1 to {16 * cores} (16 per core; {cores} "
+                         f"cores here), got {workers}")
 
 
 def adapters(args: argparse.Namespace, console: Console) -> int:

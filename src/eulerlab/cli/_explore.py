@@ -61,9 +61,12 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     conv = convention(args.seq)
     if conv.n_axes != 3:
         raise ValueError(f"explore needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
-    if not math.isfinite(args.middle):
-        raise ValueError(f"--middle must be a finite angle ({'degrees' if args.degrees else 'radians'}), "
-                         f"got {args.middle!r}")
+    turn = 360.0 if args.degrees else 2 * math.pi
+    if not (math.isfinite(args.middle) and abs(args.middle) <= turn):
+        unit = "degrees" if args.degrees else "radians"
+        raise ValueError(f"--middle must be a finite angle within one turn, [-{turn:.6g}, {turn:.6g}] {unit}, "
+                         f"got {args.middle!r}" + ("; for degrees add --degrees" if not args.degrees and
+                                                    abs(args.middle) <= 360 else ""))
     middle = math.radians(args.middle) if args.degrees else args.middle
     a = np.array([0.4, middle, -0.7])
     r = compose(a, conv)

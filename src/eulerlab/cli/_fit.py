@@ -22,6 +22,7 @@ import numpy as np
 from rich.console import Console
 from rich.text import Text
 
+from .. import _args
 from .._output import atomic_path, check_outputs, say, strict_json, write_json, wrote
 from .._progress import progress_bar
 from ..conventions import convention
@@ -115,8 +116,8 @@ def _weights_option(text: str) -> list[float]:
 
 
 def _check_sigma(sigma: float | None) -> None:
-    if sigma is not None and not (math.isfinite(sigma) and sigma > 0):
-        raise ValueError(f"--sigma must be a positive finite number, got {sigma!r}")
+    if sigma is not None:
+        _args.noise("--sigma", sigma)
 
 
 # ------------------------------------------------------------------------------------------ fit
@@ -286,8 +287,8 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                          + ("not both" if args.file else "got neither"))
     if args.weights is not None and args.vectors is None:
         raise ValueError("--weights weighs the directions of --vectors; matrices are weighted by --sigma")
-    if args.scale is not None and not (math.isfinite(args.scale) and args.scale > 0):
-        raise ValueError(f"--scale must be a positive finite number, got {args.scale!r}")
+    if args.scale is not None:
+        _args.noise("--scale", args.scale)
     source = args.file if args.vectors is None else args.vectors
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
         raise ValueError(f"--out {args.out!r}: expected a path ending in {' or '.join(OUT_SUFFIXES)}")

@@ -372,7 +372,7 @@ def fit(
     method = _args.choice("method", method, METHODS)
     loss = _args.choice("loss", loss, LOSSES)
     if scale is not None:
-        scale = _args.tolerance("scale", scale, zero=False)
+        scale = _args.noise("scale", scale)
     m = measured_matrices("matrices", matrices, single=False)
     single = m.ndim == 2
     m = m.reshape(-1, 3, 3)

@@ -110,7 +110,7 @@ def fit_vectors(
     ru = np.where(good[:, None, None], ru, 0.0)
     wg = np.where(good[:, None], w, 0.0)
     if scale is not None:
-        scale = _args.tolerance("scale", scale, zero=False)
+        scale = _args.noise("scale", scale)
 
     given = _args.positive_values("sigma", sigma, n)
     rot = _wahba(wg, ru, bu, good)

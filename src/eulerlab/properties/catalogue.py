@@ -42,8 +42,9 @@ non-canonical (:data:`~.results.WORST_FIRST`), and its counterexample is one of 
 
 from __future__ import annotations
 
+import contextlib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -52,7 +53,7 @@ import numpy as np
 from .. import ambiguity, oracle, rotations, so3
 from ..conventions import Convention
 from .cases import ANGLE_CASES, MATRIX_CASES
-from .results import Severity
+from .results import Severity, is_not_run
 from .target import CallResult, Target, declared_ranges
 
 __all__ = ["FAMILIES", "NON_ORTHOGONAL_TOL", "PRECISION_TOL", "PROPERTIES", "ROUND_TRIP_TOL", "Probe", "Property",
@@ -85,28 +86,46 @@ def _angles_error(angles: np.ndarray, matrices: np.ndarray, conv: Convention) ->
     return _max_abs(_ref_compose(angles, conv), matrices) + np.where(np.isfinite(angles).all(axis=1), 0.0, np.inf)
 
 
+#: A call a probe made: ``(direction, case, tag)``.
+CallKey = tuple[str, str, str]
+
+
 class Probe:
     """Calls the target once per (case, direction) and caches the outputs, so that several
-    properties can measure the same calls (round trip, precision and range share decompositions)."""
+    properties can measure the same calls (round trip, precision and range share decompositions).
+
+    It also knows which rows of a case were not run (a call's ``"not run: ..."`` outcome, see
+    :func:`~.results.is_not_run`): :meth:`recording` collects the calls a measure made, and
+    :meth:`not_run` says which of the case's rows one of them left unrun."""
 
     def __init__(self, target: Target, inputs: dict[str, np.ndarray]):
         self.target = target
         self.conv = target.conv
         self.inputs = inputs
-        self._out: dict[tuple[str, str, str], CallResult] = {}
+        self._out: dict[CallKey, CallResult] = {}
+        self._in: dict[CallKey, np.ndarray] = {}
+        self._rows: dict[CallKey, np.ndarray] = {}
         self._memo: dict[tuple[str, str], np.ndarray] = {}
+        self._memo_keys: dict[tuple[str, str], set[CallKey]] = {}
+        self._used: set[CallKey] | None = None
 
     def call(self, direction: str, case: str) -> CallResult:
         """The target's outputs on the inputs of ``case`` (``"compose"`` or ``"decompose"``), computed once."""
         return self.extra(direction, case, "", lambda: self.inputs[case])
 
-    def extra(self, direction: str, case: str, tag: str, make: Callable[[], np.ndarray]) -> CallResult:
+    def extra(self, direction: str, case: str, tag: str, make: Callable[[], np.ndarray],
+              rows: np.ndarray | None = None) -> CallResult:
         """The target's outputs on ``make()`` (inputs derived from those of ``case``, named by
-        ``tag``), computed once: a property's extra call that its severity can look at again."""
+        ``tag``), computed once: a property's extra call that its severity can look at again.
+        ``rows``: the case's row behind each input row (default: the same rows, in order)."""
         key = (direction, case, tag)
         if key not in self._out:
             x = make()
+            self._in[key] = x
+            self._rows[key] = np.arange(len(x)) if rows is None else np.asarray(rows, dtype=int)
             self._out[key] = self.target.decompose(x) if direction == "decompose" else self.target.compose(x)
+        if self._used is not None:
+            self._used.add(key)
         return self._out[key]
 
     def memo(self, what: str, case: str, compute: Callable[[], np.ndarray]) -> np.ndarray:
@@ -114,8 +133,63 @@ class Probe:
         the same calls (e.g. the round-trip error that range and uniqueness exclude rows by)."""
         key = (what, case)
         if key not in self._memo:
-            self._memo[key] = compute()
+            with self.recording() as used:
+                self._memo[key] = compute()
+            self._memo_keys[key] = used
+        elif self._used is not None:
+            self._used |= self._memo_keys[key]
         return self._memo[key]
+
+    @contextlib.contextmanager
+    def recording(self) -> Iterator[set[CallKey]]:
+        """Collect the calls made (or reused) inside the block, into the set it yields (and into
+        an enclosing recording's)."""
+        outer, self._used = self._used, set()
+        used = self._used
+        try:
+            yield used
+        finally:
+            if outer is not None:
+                outer |= used
+            self._used = outer
+
+    def not_run(self, case: str, keys: Iterable[CallKey] | None = None) -> np.ndarray:
+        """(n,) True for the rows of ``case`` that one of the calls ``keys`` (default: every call
+        made on ``case``) did not run."""
+        mask = np.zeros(len(self.inputs[case]), dtype=bool)
+        for key in self._keys(case, keys):
+            flags = np.array([is_not_run(e) for e in self._out[key].errors], dtype=bool)
+            if flags.any():
+                mask[self._rows[key][flags]] = True
+        return mask
+
+    def not_run_reason(self, case: str, keys: Iterable[CallKey] | None = None) -> str | None:
+        """The first "not run: ..." text of the calls ``keys`` on ``case`` (None: every row ran)."""
+        for key in self._keys(case, keys):
+            reason = next((e for e in self._out[key].errors if is_not_run(e)), None)
+            if reason is not None:
+                return reason
+        return None
+
+    def _keys(self, case: str, keys: Iterable[CallKey] | None) -> list[CallKey]:
+        chosen = [k for k in self._out if k[1] == case] if keys is None else list(keys)
+        return sorted(k for k in chosen if k in self._out)
+
+    def rerun_row(self, case: str, row: int) -> Probe:
+        """A probe on the same inputs whose calls are this one's, except that ``row`` of ``case``
+        is run again, in a fresh call per call made (for a property of the whole sample, whose
+        row fails only among the others)."""
+        fresh = Probe(self.target, self.inputs)
+        for key, res in self._out.items():
+            where = np.flatnonzero(self._rows[key] == row) if key[1] == case else np.array([], dtype=int)
+            values, errors = res.values.copy(), list(res.errors)
+            for j in where:
+                x = self._in[key][j : j + 1]
+                again = self.target.decompose(x) if key[0] == "decompose" else self.target.compose(x)
+                values[j], errors[j] = again.values[0], again.errors[0]
+            fresh._out[key] = CallResult(values, errors, res.seconds)
+            fresh._in[key], fresh._rows[key] = self._in[key], self._rows[key]
+        return fresh
 
 
 #: ``(probe, case, errors) -> severities``: one :data:`~.results.Severity` per row (an object array).
@@ -238,7 +312,9 @@ def _range_excess(probe: Probe, case: str) -> np.ndarray:
 
 def _reversed(probe: Probe, case: str) -> CallResult:
     """decompose called again on the same inputs, in reversed batch order (outputs un-reversed)."""
-    res = probe.extra("decompose", case, "reversed", lambda: probe.inputs[case][::-1].copy())
+    n = len(probe.inputs[case])
+    res = probe.extra("decompose", case, "reversed", lambda: probe.inputs[case][::-1].copy(),
+                      rows=np.arange(n)[::-1])
     return CallResult(res.values[::-1], res.errors[::-1], res.seconds)
 
 
@@ -278,7 +354,7 @@ def _non_orthogonal(probe: Probe, case: str) -> np.ndarray:
     err = _angles_error(probe.call("decompose", case).values, nearest, probe.conv)
     suspect = np.flatnonzero(~(err <= NON_ORTHOGONAL_TOL))
     if suspect.size:
-        again = probe.extra("decompose", case, "nearest", lambda: nearest[suspect])
+        again = probe.extra("decompose", case, "nearest", lambda: nearest[suspect], rows=suspect)
         wrong_anyway = _angles_error(again.values, nearest[suspect], probe.conv) > ROUND_TRIP_TOL
         err = err.copy()
         err[suspect[wrong_anyway]] = 0.0

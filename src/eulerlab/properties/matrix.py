@@ -16,9 +16,10 @@ from pathlib import Path
 from typing import Any
 
 from .._output import atomic_write, strict_json, write_json
+from .._text import markdown_cell, markdown_code
 from ._rows import describe
 from .catalogue import FAMILIES
-from .report import root_cause_lines
+from .report import markdown_line, root_cause_lines
 from .results import CheckReport, PropertyResult
 from .runner import CheckOptions, check, default_seqs
 from .target import TargetError, load_target
@@ -43,11 +44,14 @@ class Matrix:
         return sum(r.samples for r in (*rep.results, *rep.as_identified)), rep.seconds
 
     def cell(self, library: str, family: str) -> tuple[str, float | None, list[PropertyResult]]:
-        """(status, worst error, failing results) of one library x family cell."""
+        """(status, worst error, failing results) of one library x family cell: ``fail`` when a row
+        fails, else ``not-run`` when a row did not run at all, else ``pass`` or ``skip``."""
         rows = [r for r in self.reports[library].results if r.family == family]
         failed = [r for r in rows if r.status == "fail"]
         if failed:
             status = "fail"
+        elif any(r.status == "not-run" for r in rows):  # no failure seen, but not all of it ran: no pass
+            status = "not-run"
         elif any(r.status == "pass" for r in rows):
             status = "pass"
         else:
@@ -95,7 +99,7 @@ class Matrix:
             out += ["## Root causes", "", "One cause explains many failures of these libraries (the rest of each "
                     "line: what is still wrong under the identified convention).", ""]
             for lib, lines in causes.items():
-                out += [f"- **{lib}** {line}" for line in lines]
+                out += [f"- **{markdown_cell(lib)}** {markdown_line(line)}" for line in lines]
             out.append("")
         out += ["| library | conventions | " + " | ".join(FAMILIES) + " | root cause |",
                 "|---|---|" + "---|" * len(FAMILIES) + "---|"]
@@ -108,12 +112,15 @@ class Matrix:
                     cells.append(f"[**FAIL**{e}](#{_anchor(lib, fam)})")
                 else:
                     cells.append(status + (e if status == "pass" else ""))
-            out.append(f"| {lib} | {len(rep.seqs)} | " + " | ".join(cells) + f" | {self.root_cause_cell(lib)} |")
+            out.append(f"| {markdown_cell(lib)} | {len(rep.seqs)} | " + " | ".join(cells)
+                       + f" | {markdown_cell(self.root_cause_cell(lib))} |")
         if self.unavailable:
-            out += ["", "Not run here: " + "; ".join(f"{k} ({v})" for k, v in self.unavailable.items())]
+            out += ["", "Not run here: " + "; ".join(f"{markdown_cell(k)} ({markdown_cell(v)})"
+                                                      for k, v in self.unavailable.items())]
         if self.failed_cells:
             out += ["", "Did not complete (missing from the row above): " + "; ".join(
-                f"{lib} {seq} ({why})" for lib, cells in self.failed_cells.items() for seq, why in cells.items())]
+                f"{markdown_cell(lib)} {markdown_cell(seq)} ({markdown_cell(why)})"
+                for lib, cells in self.failed_cells.items() for seq, why in cells.items())]
         out += self._throughput_table()
         out += ["", "## Failures", ""]
         for lib in self.reports:
@@ -121,7 +128,7 @@ class Matrix:
                 status, _, failed = self.cell(lib, fam)
                 if status != "fail":
                     continue
-                out += [f'<a id="{_anchor(lib, fam)}"></a>', f"### {lib}: {fam}", ""]
+                out += [f'<a id="{_anchor(lib, fam)}"></a>', f"### {markdown_cell(lib)}: {fam}", ""]
                 by_prop: dict[str, list[PropertyResult]] = {}
                 for r in failed:
                     by_prop.setdefault(r.name, []).append(r)
@@ -129,11 +136,14 @@ class Matrix:
                     r = max(rs, key=lambda x: x.max_error if x.max_error is not None else 0.0)
                     seqs = ", ".join(x.seq for x in rs)
                     cx = r.counterexample or {}
-                    out += [f"- **{name}** ({r.severity}) fails on {seqs}; worst in {r.seq}: {r.detail}",
-                            f"  - counterexample: `{cx.get('input')}` -> `{cx.get('output')}` "
-                            f"(error {cx.get('error')})"]
+                    out += [f"- **{name}** ({r.severity}) fails on {seqs}; worst in {r.seq}: {markdown_cell(r.detail)}"]
+                    if cx:
+                        out += [f"  - counterexample: {markdown_code(cx.get('input'))} -> "
+                                f"{markdown_code(cx.get('output'))} (error {markdown_cell(cx.get('error'))})"]
+                    if r.not_reproduced:
+                        out += [f"  - not reproduced (flaky): {markdown_code(r.not_reproduced.get('input'))}"]
                     if r.repro:
-                        out += [f"  - reproduce: `{r.repro}`"]
+                        out += [f"  - {'reproduce' if cx else 'call it again'}: {markdown_code(r.repro)}"]
                 out.append("")
         return "\n".join(out) + "\n"
 
@@ -151,7 +161,8 @@ class Matrix:
 
 
 def _anchor(lib: str, fam: str) -> str:
-    return f"{lib}-{fam}".replace(" ", "-").lower()
+    """An HTML id made of letters, digits, ``-`` and ``_`` only (a name cannot leave the attribute)."""
+    return "".join(c if c.isalnum() or c in "-_" else "-" for c in f"{lib}-{fam}".lower())
 
 
 # --- running the cells ------------------------------------------------------------------------------------------

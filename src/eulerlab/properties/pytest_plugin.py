@@ -119,9 +119,12 @@ def _with_root_cause(report: CheckReport, r: PropertyResult) -> PropertyResult:
 
 
 def assert_holds(result: Any) -> None:
-    """Skip for a skipped property; fail with the counterexample and the reproduction for a failure."""
+    """Skip for a skipped property; fail with the counterexample and the reproduction for a
+    failure, and for a property none of whose rows ran (a not-run property is no pass)."""
     if result.status == "skip":
         pytest.skip(result.detail)
+    if result.status == "not-run":
+        pytest.fail(f"{result.family}/{result.name} [{result.seq}]: not run: {result.detail}", pytrace=False)
     if result.status == "fail":
         cx = result.counterexample or {}
         pytest.fail(

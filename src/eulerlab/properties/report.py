@@ -2,7 +2,16 @@
 
 Every rendering leads with the root causes (when one cause explains many failures) and what is
 still wrong under the identified convention, then the table as declared, then the failures; the
-verdict counts failures per kind ("FAIL: 3 wrong, 12 imprecise, ...")."""
+verdict counts failures per kind ("FAIL: 3 wrong, 12 imprecise, ...").
+
+Rows that ran and rows that did not are counted apart ("3 of 120 run failed, 40 not run"): a
+row not run is neither a pass nor a failure, and a check that found no failure but left rows unrun
+is ``INCOMPLETE``, not ``PASS``. A failure's counterexample is shown only once it failed again
+when re-run; one that did not is shown as not reproduced (flaky), with what each run gave.
+
+Target and user text (names, details, error messages, notes) is escaped for the medium: visible
+escapes for control and bidi characters on the terminal (:func:`eulerlab._text.printable`), and
+inert Markdown (:func:`eulerlab._text.markdown_cell`)."""
 
 from __future__ import annotations
 
@@ -17,13 +26,16 @@ from rich.table import Table
 from rich.text import Text
 
 from .._output import atomic_write
+from .._text import markdown_cell, markdown_code, printable
 from .catalogue import FAMILIES
 from .results import WORST_FIRST, CheckReport, PropertyResult, RootCause
 
-__all__ = ["SummaryRow", "as_identified_rows", "render", "root_cause_lines", "shown_failures", "summary_rows",
-           "to_markdown", "verdict", "write_markdown"]
+__all__ = ["SummaryRow", "as_identified_rows", "render", "markdown_line", "root_cause_lines", "rows_text", "run_lines",
+           "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
 
-_STYLE = {"pass": "green", "fail": "bold red", "skip": "dim"}
+_STYLE = {"pass": "green", "fail": "bold red", "skip": "dim", "not-run": "bold yellow"}
+#: merged rows take the first of these statuses found among their cases
+_PRECEDENCE = ("fail", "not-run", "pass", "skip")
 
 
 def _err(x: float | None) -> str:
@@ -42,6 +54,7 @@ class SummaryRow(NamedTuple):
     status: str
     severity: str
     error: str
+    rows: str = ""
 
 
 def summary_rows(results: CheckReport | list[PropertyResult]) -> list[SummaryRow]:
@@ -61,22 +74,36 @@ def summary_rows(results: CheckReport | list[PropertyResult]) -> list[SummaryRow
             for r in rs:
                 by_seq[r.seq].append(r)
             status_of = {s: _combine([r.status for r in v]) for s, v in by_seq.items()}
-            for status in ("fail", "pass", "skip"):
+            for status in _PRECEDENCE:
                 seqs = [s for s, st in status_of.items() if st == status]
                 if not seqs:
                     continue
-                errs = [r.max_error for s in seqs for r in by_seq[s] if r.max_error is not None]
-                kinds = {r.severity for s in seqs for r in by_seq[s] if r.status == "fail"}
+                merged = [r for s in seqs for r in by_seq[s]]
+                errs = [r.max_error for r in merged if r.max_error is not None]
+                kinds = {r.severity for r in merged if r.status == "fail"}
                 severity = next((k for k in WORST_FIRST if k in kinds), "")
                 label = ", ".join(seqs) if len(seqs) <= 6 else f"{len(seqs)} conventions"
-                rows.append(SummaryRow(family, name, label, status, severity, _err(max(errs) if errs else None)))
+                rows.append(SummaryRow(family, name, label, status, severity, _err(max(errs) if errs else None),
+                                       rows_text(merged)))
     return rows
 
 
 def _combine(statuses: list[str]) -> str:
-    if "fail" in statuses:
-        return "fail"
-    return "pass" if "pass" in statuses else "skip"
+    return next((s for s in _PRECEDENCE if s in statuses), "skip")
+
+
+def rows_text(results: list[PropertyResult]) -> str:
+    """What ran of ``results``: ``"3 of 120 run failed, 40 not run"``, ``"120 run"``,
+    ``"none of 40 run"`` (empty for skips)."""
+    ran = sum(r.rows_run or 0 for r in results if r.status != "skip")
+    failed = sum(r.rows_failed or 0 for r in results if r.status == "fail")
+    unrun = sum(r.rows_not_run for r in results if r.status != "skip")
+    if not ran and not unrun:
+        return ""
+    if not ran:
+        return f"none of {unrun} run"
+    text = f"{failed} of {ran} run failed" if failed else f"{ran} run"
+    return text + (f", {unrun} not run" if unrun else "")
 
 
 def _counts(report: CheckReport, rows: list[PropertyResult] | None = None) -> str:
@@ -137,16 +164,31 @@ def verdict(report: CheckReport) -> str:
     checks failed)`` (kinds as :meth:`~.results.CheckReport.counted_severity` says), plus the root
     causes and what fails under the identified convention."""
     failed = report.failed
+    unrun = _unrun_text(report)
     if not failed and not any(r.status == "fail" for r in report.as_identified):
+        if unrun:
+            return f"INCOMPLETE: 0 of {len(report.results)} property checks failed, but {unrun}"
         return f"PASS: 0 of {len(report.results)} property checks failed"
     text = (f"FAIL: {_counts(report) or 'nothing'} ({len(failed)} of {len(report.results)} property "
-            "checks failed)")
+            "checks failed)" + (f"; {unrun}" if unrun else ""))
     for seq, causes in _causes_by_seq(report).items():
         kinds = ", ".join(dict.fromkeys(c.kind for c in causes))
         still = [r for r in as_identified_rows(report, seq) if r.status == "fail"]
         text += f"; root cause [{seq}]: {kinds}; read as {_reading_of(causes)}: " + (
             _counts(report, still) if still else "all pass")
     return text
+
+
+def _unrun_text(report: CheckReport) -> str:
+    """``"40 inputs of 5 property checks were not run (2 checks not at all)"``; empty when
+    everything ran."""
+    rows = report.not_run
+    if not rows:
+        return ""
+    inputs = sum(r.rows_not_run for r in rows)
+    whole = sum(1 for r in rows if r.status == "not-run")
+    at_all = f" ({whole} check{'s' if whole != 1 else ''} not at all)" if whole else ""
+    return f"{inputs} inputs of {len(rows)} property check{'s' if len(rows) != 1 else ''} were not run{at_all}"
 
 
 def shown_failures(report: CheckReport) -> list[PropertyResult]:
@@ -172,19 +214,20 @@ def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> 
     """Print the root causes (if any), the summary table (a failing row's status is its kind of
     failure), then each failure worth showing (see :func:`shown_failures`) with its
     counterexample and reproduction, and the verdict. User text
-    (the target's name, details, counterexamples, notes) is printed as is, never as markup."""
+    (the target's name, details, counterexamples, notes) is printed as is, never as markup, with
+    control and bidi characters as visible escapes (:func:`eulerlab._text.printable`)."""
     lines = root_cause_lines(report)
     if lines:
-        console.print(Panel(Group(*(Text(line) for line in lines)), title=Text("root cause", style="bold red"),
+        console.print(Panel(Group(*(_text(line) for line in lines)), title=Text("root cause", style="bold red"),
                             title_align="left"))
-    table = Table(title=Text(f"eulerlab check {report.target}  ({len(report.seqs)} convention(s), "
-                             f"{report.seconds:.1f} s)"))
-    for col in ("family", "property", "convention", "status", "worst error"):
+    table = Table(title=_text(f"eulerlab check {report.target}  ({len(report.seqs)} convention(s), "
+                              f"{report.seconds:.1f} s)"))
+    for col in ("family", "property", "convention", "status", "worst error", "rows"):
         table.add_column(col)
     for row in summary_rows(report):  # a failure's status is its kind (wrong, imprecise, ...): 80 columns fit
         status = row.severity if row.status == "fail" else row.status
-        table.add_row(Text(row.family), Text(row.property), Text(row.seqs), Text(status, style=_STYLE[row.status]),
-                      Text(row.error))
+        table.add_row(_text(row.family), _text(row.property), _text(row.seqs),
+                      _text(status, _STYLE.get(row.status, "")), _text(row.error), _text(row.rows))
     console.print(table)
     shown = shown_failures(report)
     for r in shown[:max_failures]:
@@ -197,50 +240,98 @@ def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> 
         console.print(Text(f"{hidden} failures as declared follow from the root cause above: they are in the table "
                            "and in --json"))
     for note in report.notes:
-        console.print(Text(note, style="yellow"), soft_wrap=True)
-    text = verdict(report)
+        console.print(_text(note, "yellow"), soft_wrap=True)
+    text = printable(verdict(report))
     head, _, rest = text.partition(":")
-    console.print(Text.assemble((head, "bold red" if head == "FAIL" else "bold green"), ":" + rest))
+    style = {"FAIL": "bold red", "INCOMPLETE": "bold yellow"}.get(head, "bold green")
+    console.print(Text.assemble((head, style), ":" + rest))
+
+
+def _text(text: object, style: str = "") -> Text:
+    """Plain text for the terminal: no markup, control and bidi characters as visible escapes."""
+    return Text(printable(text), style=style)
+
+
+def run_lines(runs: list[dict[str, object]]) -> list[str]:
+    """One line per run of a counterexample that did not reproduce."""
+    names = ("first run", "re-run")
+    return [f"{names[min(k, 1)]}: " + ", ".join(f"{key} {value}" for key, value in run.items() if value is not None)
+            for k, run in enumerate(runs)]
 
 
 def _failure_panel(report: CheckReport, r: PropertyResult) -> Panel:
-    parts: list[Text | str] = [Text(r.detail)]
+    parts: list[Text | str] = [_text(r.detail)]
     cx = r.counterexample or {}
     if cx:
-        parts.append(Text(f"counterexample: {cx.get('input')}", style="cyan"))
-        parts.append(Text(f"exact bits:     {cx.get('input_hex')}", style="dim"))
-        parts.append(Text(f"output:         {cx.get('output')}   error: {cx.get('error')}"))
+        parts.append(_text(f"counterexample: {cx.get('input')}", "cyan"))
+        parts.append(_text(f"exact bits:     {cx.get('input_hex')}", "dim"))
+        parts.append(_text(f"output:         {cx.get('output')}   error: {cx.get('error')}"))
+        if r.confirmation == "not re-run":
+            parts.append(_text("not confirmed: the re-run could not be made", "yellow"))
+    flaky = r.not_reproduced
+    if flaky:
+        parts.append(_text(f"not reproduced (flaky): {flaky.get('input')}", "yellow"))
+        parts.append(_text(f"exact bits:     {flaky.get('input_hex')}", "dim"))
+        parts += [_text(line) for line in run_lines(list(flaky.get("runs") or []))]
     if r.repro:
-        parts.append(Text("reproduce:", style="bold"))
-        parts.append(Text(r.repro, style="dim"))
-    return Panel(Group(*parts), title=Text.assemble((r.family, "red"), f" {_title(report, r)}"), title_align="left")
+        parts.append(Text("reproduce:" if not flaky else "call it again:", style="bold"))
+        parts.append(_text(r.repro, "dim"))
+    return Panel(Group(*parts), title=Text.assemble((r.family, "red"), f" {printable(_title(report, r))}"),
+                 title_align="left")
 
 
 def _markdown_failure(report: CheckReport, r: PropertyResult, note: str = "") -> list[str]:
     cx = r.counterexample or {}
-    lines = [f"### {r.family}: {_title(report, r)}", "", r.detail + note, ""]
+    lines = [f"### {markdown_cell(r.family)}: {markdown_line(_title(report, r))}", "",
+             markdown_cell(r.detail) + note, ""]
     if cx:
-        lines += [f"- counterexample: `{cx.get('input')}`", f"- exact bits: `{cx.get('input_hex')}`",
-                  f"- output: `{cx.get('output')}`, error {cx.get('error')}"]
+        lines += [f"- counterexample: {markdown_code(cx.get('input'))}",
+                  f"- exact bits: {markdown_code(cx.get('input_hex'))}",
+                  f"- output: {markdown_code(cx.get('output'))}, error {markdown_cell(cx.get('error'))}"]
+        if r.confirmation == "not re-run":
+            lines.append("- not confirmed: the re-run could not be made")
+    if r.not_reproduced:
+        flaky = r.not_reproduced
+        lines += [f"- not reproduced (flaky): {markdown_code(flaky.get('input'))}",
+                  f"- exact bits: {markdown_code(flaky.get('input_hex'))}",
+                  *(f"- {markdown_cell(line)}" for line in run_lines(list(flaky.get("runs") or [])))]
     if r.repro:
-        lines += ["", "```python", r.repro, "```"]
+        lines += ["", *_fenced(r.repro)]
     lines.append("")
     return lines
 
 
+def _fenced(code: str) -> list[str]:
+    """A fenced Python block that no backtick run in ``code`` can close early (control and bidi
+    characters as visible escapes; inside a fence Markdown renders HTML as text)."""
+    text = printable(code)
+    ticks = "`" * max(3, _longest_run(text, "`") + 1)
+    return [f"{ticks}python", text, ticks]
+
+
+def _longest_run(text: str, ch: str) -> int:
+    best = run = 0
+    for c in text:
+        run = run + 1 if c == ch else 0
+        best = max(best, run)
+    return best
+
+
 def _markdown_table(rows: list[SummaryRow]) -> list[str]:
-    lines = ["| family | property | convention | status | severity | worst error |", "|---|---|---|---|---|---|"]
-    return lines + [f"| {r.family} | {r.property} | {r.seqs} | {r.status} | {r.severity} | {r.error} |" for r in rows]
+    lines = ["| family | property | convention | status | severity | worst error | rows |",
+             "|---|---|---|---|---|---|---|"]
+    return lines + ["| " + " | ".join(markdown_cell(c) for c in r) + " |" for r in rows]
 
 
 def to_markdown(report: CheckReport) -> str:
     """The root causes, the verdict, the summary table and the failures as Markdown (failures
-    under an identified convention first; declared failures a root cause explains are marked)."""
-    lines = [f"# eulerlab check {report.target}", ""]
+    under an identified convention first; declared failures a root cause explains are marked).
+    Target and user text is inert there (see :func:`eulerlab._text.markdown_cell`)."""
+    lines = [f"# eulerlab check {markdown_cell(report.target)}", ""]
     causes = root_cause_lines(report)
     if causes:
-        lines += ["## Root causes", "", *(f"- {line}" for line in causes), ""]
-    lines += [f"**{verdict(report)}**", "", *_markdown_table(summary_rows(report))]
+        lines += ["## Root causes", "", *(f"- {markdown_line(line)}" for line in causes), ""]
+    lines += [f"**{markdown_cell(verdict(report))}**", "", *_markdown_table(summary_rows(report))]
     rerun_failed = [r for r in report.as_identified if r.status == "fail"]
     if rerun_failed:
         lines += ["", "## Failures under the identified convention", ""]
@@ -251,8 +342,14 @@ def to_markdown(report: CheckReport) -> str:
     for r in report.failed:
         cause = report.explained_by(r)
         lines += _markdown_failure(report, r, f" (follows from the root cause: {cause.kind})" if cause else "")
-    lines += [f"- {n}" for n in report.notes]
+    lines += [f"- {markdown_cell(n)}" for n in report.notes]
     return "\n".join(lines) + "\n"
+
+
+def markdown_line(line: str) -> str:
+    """A line of eulerlab's own wording with its ``[SEQ]`` tags, as inert Markdown (brackets
+    not followed by ``(`` or ``[`` make no link: they are shown as they are)."""
+    return markdown_cell(line).replace("\\[", "[").replace("\\]", "]").replace("](", "]\\(").replace("][", "]\\[")
 
 
 def write_markdown(report: CheckReport, path: str | Path) -> Path:

@@ -12,9 +12,22 @@ import numpy as np
 
 from .._output import strict_json, write_json
 
-__all__ = ["SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult", "RootCause", "hexify", "parse_severities"]
+__all__ = ["EXIT_INCOMPLETE", "NOT_RUN", "SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult", "RootCause",
+           "hexify", "is_not_run", "parse_severities"]
 
-Status = Literal["pass", "fail", "skip"]
+#: ``not-run``: every row of the property was left unrun (its worker kept dying or hanging): neither
+#: a pass nor a failure.
+Status = Literal["pass", "fail", "skip", "not-run"]
+#: What became of a failure's counterexample when it was run once more, in a fresh call:
+#: ``confirmed`` (it failed again, with the same kind of failure), ``not reproduced`` (the re-run
+#: passed or failed otherwise: flaky; the counterexample is not reported as one), ``not re-run``
+#: (the re-run was not run: the target no longer answers).
+Confirmation = Literal["confirmed", "not reproduced", "not re-run"]
+
+#: The start of every "this row was not run" outcome the engine and the worker write.
+NOT_RUN = "not run:"
+#: The exit status of a check that found no failure but left rows unrun: not a pass.
+EXIT_INCOMPLETE = 3
 Severity = Literal["wrong", "imprecise", "non-canonical", "fragile"]
 
 #: The kinds of failure, in the order reports count them (see :mod:`eulerlab.properties.catalogue`):
@@ -40,6 +53,13 @@ def _plain(x: Any) -> Any:
         return None
     arr = np.asarray(x, dtype=float)
     return arr.tolist()
+
+
+def is_not_run(error: str | None) -> bool:
+    """True when a row's error text says the row was never run (``"not run: ..."``), as opposed to
+    run and failed. Exception texts of the implementation start with its exception's type, so no
+    target can make its own failure read as one."""
+    return error is not None and error.startswith(NOT_RUN)
 
 
 def parse_severities(text: str | Iterable[str] | None) -> frozenset[Severity]:
@@ -71,17 +91,30 @@ class PropertyResult:
         name: property id with its case, e.g. ``"round-trip[near-lock]"``.
         family: the property family.
         seq: the convention it ran on.
-        status: ``"pass"``, ``"fail"`` or ``"skip"``.
+        status: ``"pass"``, ``"fail"``, ``"skip"`` or ``"not-run"`` (every row was left unrun:
+            neither a pass nor a failure). A pass or a failure may have rows not run too (see
+            ``rows_not_run``): it is decided on the rows that ran.
         max_error: the largest error measured (None where the property has none); for a failure
             never smaller than its counterexample's error.
-        counterexample: for failures, the minimal input found: ``{"input", "input_hex", "output",
-            "error"}`` (angles in radians, matrices as nested lists).
+        counterexample: for failures, the minimal input found, once it failed again the same way
+            when run once more in a fresh call: ``{"input", "input_hex", "output", "error"}``
+            (angles in radians, matrices as nested lists; the engine adds ``"confirmation"`` and
+            ``"runs"``, what each run gave). None where it did not reproduce (see ``not_reproduced``).
         detail: what was measured / why it failed / why skipped.
         repro: a one-line Python snippet reproducing the counterexample.
         samples: inputs tried.
         seconds: time spent.
         severity: for failures, what kind of wrong it is (one of :data:`SEVERITIES`; a failure
             made without one counts as ``"wrong"``); None for passes and skips.
+        rows_run: rows (inputs) that ran: answered, raised, crashed or hung (default: all
+            ``samples`` but those not run).
+        rows_failed: rows that ran and failed (default: 0 for a pass, 1 for a failure made
+            without a count).
+        rows_not_run: rows never run (``"not run: ..."``): counted neither as passes nor failures.
+        confirmation: for failures, what the re-run of the counterexample gave (see
+            :data:`Confirmation`); None otherwise.
+        not_reproduced: for failures whose counterexample did not fail again the same way: the
+            input and what each run gave (``{"input", "input_hex", "runs": [...]}``); else None.
     """
 
     name: str
@@ -95,10 +128,19 @@ class PropertyResult:
     samples: int = 0
     seconds: float = 0.0
     severity: Severity | None = None
+    rows_run: int | None = None
+    rows_failed: int | None = None
+    rows_not_run: int = 0
+    confirmation: Confirmation | None = None
+    not_reproduced: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if self.status == "fail" and self.severity is None:
             self.severity = "wrong"
+        if self.rows_run is None:
+            self.rows_run = max(self.samples - self.rows_not_run, 0)
+        if self.rows_failed is None:
+            self.rows_failed = 1 if self.status == "fail" else 0
         if self.severity is not None and self.severity not in SEVERITIES:
             raise ValueError(f"unknown severity {self.severity!r}; expected one of {', '.join(SEVERITIES)}")
 
@@ -168,8 +210,20 @@ class CheckReport:
         return [r for r in self.results if r.status == "fail"]
 
     @property
+    def not_run(self) -> list[PropertyResult]:
+        """The rows (as declared or as identified) that left inputs unrun: ``not-run`` ones and
+        passes or failures with ``rows_not_run``."""
+        return [r for r in (*self.results, *self.as_identified) if r.status == "not-run" or r.rows_not_run]
+
+    @property
+    def incomplete(self) -> bool:
+        """True when some inputs were not run: a check without failures is then no pass."""
+        return bool(self.not_run)
+
+    @property
     def exit_code(self) -> int:
-        """1 when any property fails (as declared or as identified), else 0."""
+        """1 when any property fails (as declared or as identified), else :data:`EXIT_INCOMPLETE`
+        (3) when inputs were left unrun, else 0."""
         return self.exit_code_for(None)
 
     def counted_severity(self, r: PropertyResult) -> Severity:
@@ -181,7 +235,9 @@ class CheckReport:
     def exit_code_for(self, kinds: str | Iterable[str] | None) -> int:
         """1 when a failure of one of ``kinds`` (see :func:`parse_severities`; None: any) is found,
         as declared (see :meth:`counted_severity`) or under an identified convention (a re-run's
-        failures are real defects too), else 0.
+        failures are real defects too); else :data:`EXIT_INCOMPLETE` (3) when inputs were left
+        unrun (:attr:`incomplete`: what did not run may hold the failures asked about, so this
+        is not a pass); else 0.
 
         Raises:
             ValueError: for an unknown kind, listing the allowed ones.
@@ -189,7 +245,9 @@ class CheckReport:
         wanted = parse_severities(kinds)
         if any(self.counted_severity(r) in wanted for r in self.failed):
             return 1
-        return 1 if any((r.severity or "wrong") in wanted for r in self.as_identified if r.status == "fail") else 0
+        if any((r.severity or "wrong") in wanted for r in self.as_identified if r.status == "fail"):
+            return 1
+        return EXIT_INCOMPLETE if self.incomplete else 0
 
     def severity_counts(self, results: Iterable[PropertyResult] | None = None) -> dict[Severity, int]:
         """Failures per kind, every kind present, in :data:`SEVERITIES` order: of the declared
@@ -219,7 +277,9 @@ class CheckReport:
         """The report as strict-JSON-ready data (non-finite numbers as ``None`` plus a
         ``<key>_nonfinite`` field saying what they were; see :mod:`eulerlab._output`):
         ``target``, ``seq``, ``root_causes`` (:class:`RootCause` objects; ``[]`` without one),
-        ``properties``, ``as_identified`` (same schema as ``properties``), ``notes``, ``seconds``."""
+        ``properties``, ``as_identified`` (same schema as ``properties``), ``notes``, ``seconds``,
+        and the totals of rows ``rows_run``, ``rows_failed``, ``rows_not_run`` and ``incomplete``
+        (declared rows). Target text is kept exactly as it came (JSON is data)."""
         return strict_json({
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
@@ -228,6 +288,10 @@ class CheckReport:
             "as_identified": [asdict(r) for r in self.as_identified],
             "notes": self.notes,
             "seconds": self.seconds,
+            "rows_run": sum(r.rows_run or 0 for r in self.results),
+            "rows_failed": sum(r.rows_failed or 0 for r in self.results),
+            "rows_not_run": sum(r.rows_not_run for r in self.results),
+            "incomplete": self.incomplete,
         })
 
     def write_json(self, path: str | Path) -> Path:
