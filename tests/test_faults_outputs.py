@@ -189,3 +189,37 @@ def test_an_unwritable_node_is_refused_before_the_work(tmp_path: Path) -> None:
         pytest.skip("root may write any FIFO")
     with pytest.raises(ValueError, match="cannot be written"):
         check_outputs({"--json": fifo})
+
+
+def _html_check(dest: Path) -> tuple[int, str]:
+    return _run(["check", "eulerlab", "--seq", "ZYX", "--html", str(dest)])
+
+
+@pytest.mark.parametrize(("layout", "foreign"), [
+    ("folder", "index.html"),
+    ("folder", "report.json"),
+    ("file", "site.data.json"),
+], ids=["a-folder's-own-index", "a-folder's-own-json", "a-json-beside-the-page"])
+def test_an_html_report_never_replaces_files_it_did_not_write(layout: str, foreign: str, tmp_path: Path) -> None:
+    """``--html FOLDER`` writes index.html and report.json into it: a user's own files of those
+    names (a web site's index) are refused, and nothing in the folder changes."""
+    folder = tmp_path / "site"
+    folder.mkdir()
+    theirs = folder / foreign
+    theirs.write_text("<html>my thesis</html>" if foreign.endswith(".html") else '{"mine": 1}')
+    (folder / "notes.txt").write_text("keep")
+    before = {p.name: p.read_bytes() for p in folder.iterdir()}
+    code, text = _html_check(folder if layout == "folder" else folder / "site.html")
+    after = {p.name: p.read_bytes() for p in folder.iterdir()}
+    assert code == 2, f"expected exit 2 (refused before the work), got {code}: {text[-400:]}"
+    assert after == before, f"expected the folder untouched, it changed: {sorted(after)} vs {sorted(before)}"
+
+
+@pytest.mark.parametrize("layout", ["folder", "file"])
+def test_an_html_report_replaces_its_own_earlier_report(layout: str, tmp_path: Path) -> None:
+    dest = tmp_path / "rep" if layout == "folder" else tmp_path / "rep.html"
+    for run in range(2):
+        code, text = _html_check(dest)
+        assert code == 0, f"run {run}: expected the report (re)written, got exit {code}: {text[-400:]}"
+    page = dest / "index.html" if layout == "folder" else dest
+    assert 'name=generator content="eulerlab' in page.read_text(), "expected the page to carry eulerlab's mark"

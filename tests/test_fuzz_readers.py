@@ -45,16 +45,14 @@ def _ref_number(cell: str) -> float | None:
 
 
 def reference_csv(data: bytes) -> tuple[np.ndarray, np.ndarray | None]:
-    """The CSV specification of eulerlab.fitting.io, written plainly: lines split at LF, trailing
-    CR/LF dropped, a UTF-8 BOM dropped, blank and '#' lines skipped, the first other line a header
+    """The CSV specification of eulerlab.fitting.io, written plainly: lines split at LF, CRLF or CR,
+    the line end dropped, a UTF-8 BOM dropped, blank and '#' lines skipped, the first other line a header
     iff none of its cells is a number, every other line 9 or 10 numbers (the same count on every
     line), numbers in ASCII. Raises Failed(line) at the first bad line."""
     rows: list[list[float]] = []
     width = None
     header_done = False
-    lines = data.split(b"\n")
-    if lines and lines[-1] == b"":
-        lines.pop()
+    lines = data.splitlines(keepends=True)  # bytes split at LF, CRLF and CR only
     for i, raw in enumerate(lines, start=1):
         if i == 1 and raw.startswith(b"\xef\xbb\xbf"):
             raw = raw[3:]
@@ -202,7 +200,7 @@ NAMED_CSV = {
     "only-header": (b"a,b,c\n", "only a header, on line 1"),
     "only-comments": (b"# nothing\n\n", "only blank and comment lines"),
     "quoted": (b",".join(b'"%s"' % c for c in ROW.split(b",")) + b"\n", 1),
-    "lone-cr": (ROW + b"\r" + ROW + b"\r", "lone CR"),
+    "lone-cr": (ROW + b"\r" + ROW + b"\r", 2),  # an old Mac export: CR-only line ends
     "underscore-digits": (ROW + b"\n" + ROW.replace(b"0.36", b"0.3_6") + b"\n", "line 2, column 1: '0.3_6'"),
     "hex-float": (ROW + b"\n" + ROW.replace(b"0.36", b"0x1p-2") + b"\n", "line 2, column 1"),
     "nul-byte": (ROW + b"\n" + ROW.replace(b"0.36", b"0.36\x00") + b"\n", "line 2, column 1"),

@@ -39,6 +39,53 @@ if TYPE_CHECKING:
 
 __all__ = ["HtmlReport"]
 
+#: the page's generator mark: a page (and the files beside it) is replaced only if it carries it
+_GENERATOR = "eulerlab"
+#: how much of an existing file is read to tell whether it is an earlier eulerlab report's
+_SNIFF_BYTES = 1 << 16
+
+
+def _ours(role: str, path: Path) -> bool:
+    """Whether the existing ``path`` is the ``role`` file of an earlier eulerlab report: a page with
+    the generator mark (or, before the mark, the ``eulerlab VERSION`` line), the JSON behind it
+    (an ``"eulerlab"`` field), or an empty file (nothing to lose)."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(_SNIFF_BYTES)
+    except OSError:
+        return False
+    if not head:
+        return True
+    if role == "page":
+        return head.startswith(b"<!DOCTYPE html>") and (
+            f'<meta name=generator content="{_GENERATOR} '.encode() in head or b'<p class="meta">' in head
+            and b"eulerlab " in head)
+    if role == "data":
+        return head.lstrip().startswith(b"{") and b'"eulerlab": "' in head
+    return False
+
+
+def _refuse_foreign(files: dict[str, Path], *, named: Path, option: str) -> None:
+    """Refuse to replace a file that is not an earlier report's: the page and its JSON are
+    replaced only when they carry eulerlab's mark, a figure only beside an earlier report's page
+    (a figure cannot say who drew it). The file the user named (``NAME.html``) is theirs to
+    replace, as any output path; the ones the report puts beside it or inside a folder are not.
+
+    Raises:
+        ValueError: naming the option, the file and how to go on.
+    """
+    page_ours = files["page"].is_file() and _ours("page", files["page"])
+    for role, path in files.items():
+        if path == named or not (path.exists() or path.is_symlink()):
+            continue
+        kind = role if role in ("page", "data") else "figure"
+        ok = _ours(kind, path) if kind != "figure" else page_ours or path.stat().st_size == 0
+        if not ok or not path.is_file():
+            raise ValueError(f"{option} {str(named)!r}: {str(path)!r} exists and is not part of an earlier eulerlab "
+                             "report, so it is not replaced (nothing was written: choose another folder, or remove "
+                             "it)")
+
+
 _CSS = """
 body { font: 15px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0 auto; max-width: 1180px;
        padding: 1.5em 2em 4em; color: #1d2430; background: #fff; }
@@ -325,6 +372,7 @@ class HtmlReport:
         nav = " ".join(f'<a href="#{a}">{_e(t)}</a>' for a, t in self._toc)
         sub = f"{_e(self.subtitle)} &middot; " if self.subtitle else ""
         return ("<!DOCTYPE html>\n<html lang=en><head><meta charset=utf-8>"
+                f'<meta name=generator content="{_GENERATOR} {_e(__version__)}">'
                 '<meta name=viewport content="width=device-width, initial-scale=1">'
                 f"<title>{_e(self.title)}</title><style>{_CSS}</style></head><body>"
                 f'<h1>{_e(self.title)}</h1><p class="meta">{sub}eulerlab {_e(__version__)} &middot; {stamp}</p>'
@@ -360,6 +408,7 @@ class HtmlReport:
             out, prefix = target, ""
             files = {"page": target / "index.html", "data": target / "report.json"}
         files.update({f"figure {name}": out / f"{prefix}{name}.png" for name in figures})
+        _refuse_foreign(files, named=target, option=option)
         return files
 
     def outputs(self, path: str | Path) -> list[Path]:

@@ -26,7 +26,7 @@ from .. import _args
 from .._output import atomic_path, check_outputs, say, strict_json, write_json, wrote
 from .._progress import progress_bar
 from ..conventions import convention
-from ..fitting.stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter
+from ..fitting.stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output
 from ._profile import Profile
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -292,8 +292,12 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     source = args.file if args.vectors is None else args.vectors
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
         raise ValueError(f"--out {args.out!r}: expected a path ending in {' or '.join(OUT_SUFFIXES)}")
-    replace_store = args.out is not None and Path(args.out).suffix.lower() == ".zarr" and Path(args.out).is_dir()
-    check_outputs({"--json": args.json, "--out": None if replace_store else args.out}, inputs={"FILE": source})
+    # a Zarr store is a folder, which check_outputs refuses as a file path: the stores' own check
+    # decides what --out may replace (nothing but an earlier result, never the input)
+    folder_store = args.out is not None and Path(args.out).suffix.lower() == ".zarr" and Path(args.out).is_dir()
+    check_outputs({"--json": args.json, "--out": None if folder_store else args.out}, inputs={"FILE": source})
+    if args.out is not None:
+        check_output(args.out, inputs=(source,))
     profile = Profile()
     reader: Any
     lazy = args.scheduler is not None or Path(source).suffix.lower() in LAZY_SUFFIXES
@@ -357,7 +361,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                     with profile.phase("write"):
                         if writer is None:
                             writer = ResultWriter(args.out, _total_rows(reader, ch), k, ch.timestamps is not None,
-                                                  CHUNK)
+                                                  CHUNK, inputs=(source,))
                             stack.callback(writer.abort)  # a no-op once closed
                         writer.write(res, ch.timestamps)
                 if out is not None:

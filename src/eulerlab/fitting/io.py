@@ -6,12 +6,17 @@
   naming the line and the column. A UTF-8 byte-order mark and CRLF line ends are accepted; cells
   may be quoted (``"0.5"``). Numbers are ASCII: an empty cell, a non-ASCII character or a byte
   that is not UTF-8 in a data line is an error naming the line, the column (or byte) and the
-  problem. Header and comment lines may hold any bytes (they are never used). Parsed in blocks
-  with numpy's C parser; a block that fails is re-read line by line to name the first bad cell.
+  problem. Header and comment lines may hold any bytes (they are never used). Lines end with LF,
+  CRLF or a lone CR (old Mac exports), mixed freely; each counts as one line end. The file is read
+  in blocks of :data:`CSV_BLOCK` bytes and parsed with numpy's C parser (a block that fails is
+  re-read line by line to name the first bad cell), so memory is bounded by a block and a chunk
+  whatever the line ends; a line longer than :data:`MAX_LINE` bytes is an error naming the line,
+  found without reading the rest of it.
 * JSON: a list of matrices (3 lists of 3 numbers, or 9 numbers each), or
   ``{"matrices": [...], "timestamps": [...]}``. Strings, booleans, nulls, objects, ragged lists,
-  unknown keys and deep nesting are errors naming the entry. Parsed whole (use CSV or .npy for
-  files of millions of rows).
+  unknown keys, a key given twice in one object and deep nesting are errors naming the entry (or
+  the line). Parsed whole, so a file over :data:`MAX_JSON_BYTES` is refused before it is read (use
+  CSV, .npy or Zarr for files of millions of rows).
 * ``.npy``: a float or integer array of shape (n, 3, 3), (n, 9) or (3, 3), memory-mapped so big
   files stream. Not-an-npy files, pickled object arrays, structured, complex, boolean or string
   dtypes, other shapes, a corrupt header and truncated or over-long data are errors.
@@ -32,9 +37,8 @@ import math
 import sys
 import warnings
 from collections.abc import Iterator
-from itertools import islice
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, BinaryIO, NamedTuple
 
 import numpy as np
 
@@ -43,6 +47,19 @@ __all__ = ["Chunk", "MatrixReader", "Table", "VectorChunk", "VectorFile", "iter_
 
 #: Rows per chunk by default: a size class of the fit (2**14, no padding, compiled once).
 DEFAULT_CHUNK = 16384
+#: The longest CSV line accepted, in bytes with its line end (1 MiB). A matrix row is 9 or 10
+#: numbers (under 300 bytes even with 17 digits, quotes and spaces) and a vector row at most
+#: 6 * 256 + 1 numbers (about 40 kB); a longer "line" is not a table of rows (a file with no line
+#: ends, binary data), and holding it would make memory grow with the line.
+MAX_LINE = 1 << 20
+#: Bytes read from a CSV file at a time (1 MiB): memory holds one block of lines plus a chunk of values.
+CSV_BLOCK = 1 << 20
+#: The largest JSON file read, in bytes (16 MiB: about 160 000 matrices of 6-digit numbers). JSON is
+#: parsed whole into Python objects, about 8 times the file's size in memory for such numbers and up
+#: to 30 times for files of small integers (peak RSS of ``eulerlab fit``: about 170 MiB, at worst
+#: about 550 MiB), so a larger file is refused before it is read, with a pointer to the formats that
+#: stream in bounded memory (CSV, .npy, Zarr, Parquet).
+MAX_JSON_BYTES = 16 << 20
 
 _BOM = b"\xef\xbb\xbf"
 _CSV_WIDTHS = "expected 9 (a row-major matrix) or 10 (a timestamp, then the matrix)"
@@ -168,7 +185,7 @@ class MatrixReader:
         values: list[np.ndarray] = []
         lines: list[np.ndarray] = []
         with open(p, "rb") as fh:
-            while block := list(islice(fh, self.chunk)):
+            for block in _csv_blocks(fh, p):
                 done += sum(map(len, block))
                 v, ln = parser.parse(block)
                 self.header_line = parser.header_line
@@ -219,6 +236,38 @@ def read_matrices(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
 
 
 # ---------------------------------------------------------------------------------------- CSV
+def _csv_blocks(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK, max_line: int = MAX_LINE) -> Iterator[list[bytes]]:
+    """The complete lines of the binary file ``fh``, each with its line end (LF, CRLF or a lone CR;
+    the last line may have none), in lists of about ``block`` bytes. Memory is bounded by
+    ``block + max_line`` bytes whatever the line ends: a CR-only file streams like an LF one.
+
+    Raises:
+        ValueError: naming the line and its length (so far) when a line is over ``max_line``
+            bytes; found after reading at most ``block + max_line`` bytes of it.
+    """
+    pending = b""  # the start of a line whose end has not been read yet (or a CR that may be CRLF's)
+    lineno = 0  # complete lines handed out so far
+    while data := fh.read(block):
+        if pending:
+            data = pending + data
+        lines = data.splitlines(keepends=True)  # bytes split at LF, CRLF and CR only
+        pending = b"" if lines[-1].endswith(b"\n") else lines.pop()
+        if len(data) - len(pending) > max_line:  # only then can a complete line be too long
+            for i, line in enumerate(lines):
+                if len(line) > max_line:
+                    raise ValueError(f"{p}: line {lineno + i + 1} is {len(line)} bytes long; expected lines of at "
+                                     f"most {max_line} bytes (rows of a few comma-separated numbers)")
+        if len(pending) > max_line:
+            raise ValueError(f"{p}: line {lineno + len(lines) + 1} is longer than {max_line} bytes ({len(pending)} "
+                             "bytes so far without a line end); expected rows of a few comma-separated numbers, "
+                             "one per line")
+        lineno += len(lines)
+        if lines:
+            yield lines
+    if pending:
+        yield [pending]
+
+
 def _number(cell: str) -> float | None:
     """The value of one CSV cell, or None if it is not an ASCII number (surrounding spaces and
     one pair of double quotes allowed; no underscores, no hex)."""
@@ -295,10 +344,13 @@ class _CsvParser:
         data = b"".join(block)
         if not data.isascii() or b"#" in data or b'"' in data or b"_" in data:
             return None
+        if b"\r" in data:  # CRLF or lone CR line ends (the lines are split already): LF for numpy
+            data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+        text = data.decode("ascii")
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # "input contained no data": a blank piece, handled below
-                values = np.loadtxt(io.StringIO(data.decode("ascii")), delimiter=",", comments=None,
+                values = np.loadtxt(io.StringIO(text), delimiter=",", comments=None,
                                     dtype=np.float64, ndmin=2, quotechar=None)
         except Exception:  # noqa: BLE001 - any failure: the line-by-line parser names it
             return None
@@ -356,8 +408,7 @@ def _why_not_a_number(cell: str) -> str:
         return "empty cell; expected a number"
     odd = next((ch for ch in s if not ch.isascii() or not ch.isprintable()), None)
     if odd is not None:
-        hint = " (lone CR line ends? expected LF or CRLF)" if odd == "\r" else ""
-        return f"{_short(s)} has the character {odd!r} (U+{ord(odd):04X}){hint}; expected an ASCII number"
+        return f"{_short(s)} has the character {odd!r} (U+{ord(odd):04X}); expected an ASCII number"
     hint = ""
     if ";" in s or "\t" in s or " " in s.strip('"'):
         hint = " (cells are separated by ',')"
@@ -369,19 +420,103 @@ def _short(s: str, n: int = 40) -> str:
 
 
 # --------------------------------------------------------------------------------------- JSON
+class _DuplicateKey(Exception):
+    """A JSON object names ``key`` twice (raised by :func:`_unique_keys`)."""
+
+    def __init__(self, key: str, start: int | None = None):
+        super().__init__(key)
+        self.key, self.start = key, start
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """The ``object_pairs_hook`` of the JSON readers: a dict, or :class:`_DuplicateKey` for a key
+    given twice (``json`` would silently keep the last value)."""
+    out = dict(pairs)
+    if len(out) != len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateKey(key)
+            seen.add(key)
+    return out
+
+
+def _duplicate_at(text: str) -> int | None:
+    """The offset of the first object (``{``) of ``text`` that names a key twice; None if it cannot
+    be found. Only run after the fast parse found a duplicate: parses again with the pure-Python
+    scanner (whose object parser sees offsets), handing each array and object to the C scanner
+    first, so only the values that hold the duplicate are parsed in Python."""
+    untyped: Any = json  # the pure-Python parts of json are not in its type stubs
+    plain: Any = json.JSONDecoder(parse_int=float, object_pairs_hook=_unique_keys)
+    fast = plain.scan_once  # the C scanner where there is one
+
+    def parse_object(s_and_end: tuple[str, int], strict: bool, scan_once: Any, object_hook: Any,
+                     pairs_hook: Any, memo: Any = None) -> tuple[Any, int]:
+        start = s_and_end[1] - 1
+        try:
+            result: tuple[Any, int] = fast(s_and_end[0], start)
+            return result
+        except _DuplicateKey:
+            pass
+
+        def hook(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+            try:
+                return _unique_keys(pairs)
+            except _DuplicateKey as exc:
+                raise _DuplicateKey(exc.key, start) from None
+
+        result = untyped.decoder.JSONObject(s_and_end, strict, scan_once, object_hook, hook, memo)
+        return result
+
+    def parse_array(s_and_end: tuple[str, int], scan_once: Any) -> tuple[Any, int]:
+        try:
+            result: tuple[Any, int] = fast(s_and_end[0], s_and_end[1] - 1)
+            return result
+        except _DuplicateKey:
+            pass
+        result = untyped.decoder.JSONArray(s_and_end, scan_once)
+        return result
+
+    decoder: Any = json.JSONDecoder(parse_int=float, object_pairs_hook=_unique_keys)
+    decoder.parse_object, decoder.parse_array = parse_object, parse_array
+    decoder.scan_once = untyped.scanner.py_make_scanner(decoder)
+    try:
+        decoder.decode(text)
+    except _DuplicateKey as exc:
+        return exc.start
+    except (ValueError, RecursionError):
+        return None
+    return None
+
+
 def _load_json(p: Path, expected: str = "a list of 3 x 3 matrices") -> Any:
     """The parsed JSON of ``p`` (integers read as floats); a ValueError naming the file, the line and
-    the column (or the byte) for text that is not UTF-8 JSON. ``expected`` says what the file should hold."""
+    the column (or the byte) for text that is not UTF-8 JSON or an object that names a key twice,
+    and for a file over :data:`MAX_JSON_BYTES` (before reading it). ``expected`` says what the file
+    should hold."""
+    size = p.stat().st_size
+    if size > MAX_JSON_BYTES:
+        raise ValueError(f"{p}: {size} bytes of JSON ({size / 2**20:.0f} MiB); JSON files are read whole, up to "
+                         f"{MAX_JSON_BYTES} bytes ({MAX_JSON_BYTES >> 20} MiB): write larger data as .npy, CSV or "
+                         "Zarr, which are read in chunks")
     raw = p.read_bytes()
     try:
         text = raw.decode(json.detect_encoding(raw))
     except UnicodeDecodeError as exc:
         raise ValueError(f"{p}: byte {exc.start} (0x{raw[exc.start]:02X}) is not {exc.encoding.upper()}; "
                          "expected UTF-8 JSON") from None
+    del raw
     if text.startswith("\ufeff"):
         text = text[1:]
     try:
-        return json.loads(text, parse_int=float)
+        return json.loads(text, parse_int=float, object_pairs_hook=_unique_keys)
+    except _DuplicateKey as exc:
+        start = _duplicate_at(text)
+        where = "a JSON object" if start is None else (
+            f"the JSON object at line {text.count(chr(10), 0, start) + 1}, "
+            f"column {start - text.rfind(chr(10), 0, start)}")
+        raise ValueError(f"{p}: {where} gives the key {_short(exc.key)} twice; expected each key once (a JSON "
+                         "reader would silently keep the last value)") from None
     except json.JSONDecodeError as exc:
         raise ValueError(f"{p}: line {exc.lineno}, column {exc.colno}: invalid JSON ({exc.msg})") from None
     except RecursionError:
@@ -619,7 +754,7 @@ def _csv_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> Ta
     values: list[np.ndarray] = []
     lines: list[np.ndarray] = []
     with open(p, "rb") as fh:
-        while block := list(islice(fh, DEFAULT_CHUNK)):
+        for block in _csv_blocks(fh, p):
             v, ln = parser.parse(block)
             if len(v):
                 values.append(v)
