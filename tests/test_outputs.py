@@ -16,8 +16,8 @@ import pytest
 from rich.console import Console
 
 from eulerlab import _output
-from eulerlab.cli import main
 from eulerlab._text import markdown_cell
+from eulerlab.cli import main
 from eulerlab.html_report import HtmlReport
 from eulerlab.properties.results import CheckReport, PropertyResult
 

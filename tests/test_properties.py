@@ -45,6 +45,9 @@ def test_bug_is_caught_in_its_family(name: str) -> None:
     assert module.EXPECTED_FAMILY in families, (
         f"{name}: failed in {sorted(families)}, but should fail in {module.EXPECTED_FAMILY!r}")
     for r in report.failed + [x for x in report.as_identified if x.status == "fail"]:
+        if r.confirmation == "not reproduced":  # a non-deterministic target: both runs are shown instead
+            assert r.not_reproduced and len(r.not_reproduced["runs"]) == 2, f"{name}: {r.name}: {r.not_reproduced}"
+            continue
         assert r.counterexample is not None and r.repro, f"{name}: {r.name} has no counterexample/repro"
         worst, own = r.max_error, r.counterexample["error"]
         assert worst is not None and not worst < own, (

@@ -17,7 +17,12 @@ to bad input), like a Python implementation's.
 The adapter process is isolated: a crash, a hang (timeout), a panic or garbage on stdout becomes
 an exception of that call, which the engine turns into a per-row failure of the property with the
 input that caused it (it retries the batch row by row), and the run goes on with a fresh process.
-Built-in adapters (:mod:`eulerlab.adapters.native`) and any program (``exec:COMMAND``, see
+Nothing a program does can stall or swamp eulerlab: the request is written and the answer read
+under the call's deadline (a program that stops reading its input is killed with its process
+group when it passes: "stopped reading its input: N bytes of M written within T s"), a reply
+line longer than :data:`REPLY_BYTES` (plus :data:`REPLY_BYTES_PER_ROW` a row) is garbage, only
+the last :data:`STDERR_BYTES` of its stderr are kept, and Ctrl-C stops a call at once (and the
+program). Built-in adapters (:mod:`eulerlab.adapters.native`) and any program (``exec:COMMAND``, see
 :func:`executable`) go through the same code.
 """
 
@@ -31,7 +36,6 @@ import shlex
 import shutil
 import signal
 import subprocess
-import tempfile
 import threading
 import time
 from dataclasses import dataclass, field
@@ -41,13 +45,14 @@ from typing import Any
 import numpy as np
 
 from .._cache import cache_root
-from .._subprocess import last_stderr_line, signal_name
+from .._subprocess import STDERR_TAIL_BYTES, StderrTail, last_line, signal_name
 from ..conventions import convention
 from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._base import BatchedAdapter
 
-__all__ = ["HELLO_KEYS", "PROTOCOL_VERSION", "AdapterProcess", "ProcessAdapter", "ProtocolError", "cache_dir",
-           "executable", "format_number", "format_numbers", "parse_hello", "parse_response"]
+__all__ = ["HELLO_KEYS", "PROTOCOL_VERSION", "REPLY_BYTES", "STDERR_BYTES", "AdapterProcess", "ProcessAdapter",
+           "ProtocolError", "cache_dir", "check_timeout", "executable", "format_number", "format_numbers",
+           "parse_hello", "parse_response"]
 
 #: the protocol version this eulerlab speaks (``docs/PROTOCOL.md``)
 PROTOCOL_VERSION = 1
@@ -124,12 +129,45 @@ def parse_response(line: str, n: int, width: int) -> tuple[np.ndarray, list[str 
     return values, errors
 
 
+#: the longest reply line read, plus REPLY_BYTES_PER_ROW per row asked: a longer one is garbage
+REPLY_BYTES, REPLY_BYTES_PER_ROW = 1 << 20, 1 << 10
+#: how much of a program's stderr is kept (its end) for error messages
+STDERR_BYTES = STDERR_TAIL_BYTES
+#: deaths (crash, hang, input not read, garbage) of a program that has not answered a request since
+#: it was loaded after which its calls fail at once instead of starting it again
+DEATHS_UNANSWERED = 2
+
+
+def check_timeout(name: str, value: object) -> float:
+    """``value`` as seconds: a real number > 0, or ``math.inf`` for no limit.
+
+    Raises:
+        ValueError: naming ``name``, the value and what is allowed (zero, negative, NaN, not a number).
+    """
+    real = isinstance(value, int | float | np.integer | np.floating) and not isinstance(value, bool | np.bool_)
+    seconds = float(value) if real else math.nan  # type: ignore[arg-type]
+    if not seconds > 0:
+        raise ValueError(f"{name} must be a number of seconds > 0 (math.inf: no limit), got {value!r}")
+    return seconds
+
+
+def _wait(deadline: float) -> float | None:
+    """The select() timeout until ``deadline`` (a time.monotonic() value; inf: None, no limit)."""
+    return None if math.isinf(deadline) else max(0.0, deadline - time.monotonic())
+
+
 class AdapterProcess:
     """One running adapter process, restarted after a crash or a timeout.
 
     Lines are read from the raw pipe with a buffer of our own, so a ``hello`` line and a response
     that arrive together are both seen (a buffered text reader would hide the second from
-    ``select``). What the program writes on stderr is kept (the last 64 KiB) for error messages.
+    ``select``). Every write to the program is non-blocking and under the call's deadline (a
+    program that stops reading its input is killed, with its process group, when the deadline
+    passes), and stdout is drained while a request is written, so neither side waits on the
+    other. A reply line longer than its limit is garbage: the program is killed. What it writes
+    on stderr is drained by a thread; the last :data:`STDERR_BYTES` are kept for error messages.
+    A program that died :data:`DEATHS_UNANSWERED` times without answering a request since it was
+    loaded is not started again (its calls fail at once, saying why).
     """
 
     def __init__(self, command: list[str], cwd: Path | None = None):
@@ -139,19 +177,27 @@ class AdapterProcess:
         self.lock = threading.Lock()
         self.hello: dict[str, str] | None = None
         self._buf = bytearray()
-        self._stderr = tempfile.TemporaryFile()
+        self._stderr: StderrTail | None = None
+        self._last_stderr = b""
+        self.deaths = 0  # since the last answer
+        self.answered = False  # a request answered since it was loaded (see executable)
+        self.last_death = ""
 
     def start(self) -> subprocess.Popen[bytes]:
         """The running process (started now if it is not running)."""
         if self.proc is None or self.proc.poll() is not None:
+            if self.proc is not None:
+                self.kill()
             self._buf = bytearray()
-            self._stderr.seek(0)
-            self._stderr.truncate()
             try:
                 self.proc = subprocess.Popen(self.command, cwd=self.cwd, stdin=subprocess.PIPE,
-                                             stdout=subprocess.PIPE, stderr=self._stderr, start_new_session=True)
+                                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
             except OSError as exc:
                 raise ProtocolError(f"cannot start {' '.join(self.command)!r}: {exc.strerror or exc}") from None
+            assert self.proc.stdin is not None and self.proc.stdout is not None and self.proc.stderr is not None
+            os.set_blocking(self.proc.stdin.fileno(), False)
+            self._stderr = StderrTail(os.dup(self.proc.stderr.fileno()))
+            self.proc.stderr.close()
         return self.proc
 
     def kill(self) -> None:
@@ -169,42 +215,95 @@ class AdapterProcess:
                         pipe.close()
                     except OSError:
                         pass
+            if self._stderr is not None:
+                self._stderr.finish()
+                self._last_stderr = self._stderr.data()
+                self._stderr = None
         self.proc = None
 
     def close(self) -> None:
-        """Stop the process and release its stderr file (the object is not used again)."""
+        """Stop the process (the object is not used again)."""
         self.kill()
-        self._stderr.close()
+
+    def stderr_tail(self) -> bytes:
+        """The end (at most :data:`STDERR_BYTES`) of what the current or last process wrote on stderr."""
+        return self._stderr.data() if self._stderr is not None else self._last_stderr
 
     def last_words(self) -> str:
         """``; it said on stderr: '...'`` (its last stderr line), or ``""``."""
-        line = last_stderr_line(self._stderr)
+        if self._stderr is not None:
+            self._stderr.finish(0.2)  # a dying child's last words may be in flight
+        line = last_line(self.stderr_tail()[-4096:])
         return f"; it said on stderr: {line!r}" if line else ""
 
     def exit_text(self, proc: subprocess.Popen[bytes]) -> str:
-        """How ``proc`` ended: ``exit status N`` or ``killed by SIGNAME`` (waits for it)."""
-        code = proc.wait()
+        """How ``proc`` ended: ``exit status N`` or ``killed by SIGNAME`` (waits for it, at most 2 s
+        before it is killed: a program that closed its stdout but lives on)."""
+        try:
+            code = proc.wait(2.0)
+        except subprocess.TimeoutExpired:
+            self.kill()
+            code = proc.wait()
         return f"killed by {signal_name(-code)}" if code < 0 else f"exit status {code}"
 
-    def _line(self, proc: subprocess.Popen[bytes], deadline: float) -> str | None:
-        """The next line (without its newline); None when ``deadline`` passes first; ProtocolError on EOF."""
+    def _died(self, text: str) -> ProtocolError:
+        """Kill the process; the ProtocolError of a death described by ``text`` (counted)."""
+        self.kill()
+        self.deaths += 1
+        self.last_death = text
+        return ProtocolError(text)
+
+    def _read(self, proc: subprocess.Popen[bytes], limit: int) -> None:
+        """Read what stdout holds into the buffer; ProtocolError on EOF or a line past ``limit`` bytes."""
+        assert proc.stdout is not None
+        chunk = os.read(proc.stdout.fileno(), 1 << 20)
+        if not chunk:
+            text = self.exit_text(proc)
+            raise self._died(f"the adapter process crashed ({text}){self.last_words()}")
+        self._buf += chunk
+        if len(self._buf) > limit and self._buf.find(b"\n", 0, limit + 1) < 0:
+            head = bytes(self._buf[:60]).decode("utf-8", "replace")
+            raise self._died(f"the adapter process wrote a line of more than {limit} bytes without a newline "
+                             f"(an endless line?), starting {head!r}; it was stopped")
+
+    def _line(self, proc: subprocess.Popen[bytes], deadline: float, limit: int = REPLY_BYTES) -> str | None:
+        """The next line (without its newline); None when ``deadline`` passes first; ProtocolError on
+        EOF or a line longer than ``limit`` bytes."""
         assert proc.stdout is not None
         fd = proc.stdout.fileno()
         while True:
-            nl = self._buf.find(b"\n")
+            nl = self._buf.find(b"\n", 0, limit + 1)
             if nl >= 0:
                 line = bytes(self._buf[:nl])
                 del self._buf[: nl + 1]
                 return line.decode("utf-8", "replace").rstrip("\r")
-            ready, _, _ = select.select([fd], [], [], max(0.0, deadline - time.monotonic()))
+            ready, _, _ = select.select([fd], [], [], _wait(deadline))
             if not ready:
                 return None
-            chunk = os.read(fd, 1 << 20)
-            if not chunk:
-                text = self.exit_text(proc)
-                self.kill()
-                raise ProtocolError(f"the adapter process crashed ({text}){self.last_words()}")
-            self._buf += chunk
+            self._read(proc, limit)
+
+    def _send(self, proc: subprocess.Popen[bytes], data: bytes, deadline: float, timeout: float,
+              limit: int) -> None:
+        """Write ``data`` before ``deadline``, reading stdout meanwhile (a program may answer, or say
+        hello, before it has read everything); ProtocolError when it dies or stops reading."""
+        assert proc.stdin is not None and proc.stdout is not None
+        out, inp = proc.stdin.fileno(), proc.stdout.fileno()
+        view, done = memoryview(data), 0
+        while done < len(data):
+            readable, writable, _ = select.select([inp], [out], [], _wait(deadline))
+            if not readable and not writable:
+                raise self._died(f"the adapter process stopped reading its input: {done} bytes of {len(data)} "
+                                 f"written within {timeout:.3g} s")
+            if readable:
+                self._read(proc, limit)
+            if writable:
+                try:
+                    done += os.write(out, view[done: done + (1 << 16)])
+                except BlockingIOError:
+                    pass
+                except OSError:  # EPIPE: it closed its input or died
+                    text = self.exit_text(proc)
+                    raise self._died(f"the adapter process died ({text}){self.last_words()}") from None
 
     def _take_hello(self, line: str) -> bool:
         if not line.startswith("hello"):
@@ -218,7 +317,11 @@ class AdapterProcess:
             proc = self.start()
             if self.hello is not None:
                 return self.hello
-            line = self._line(proc, time.monotonic() + timeout)
+            try:
+                line = self._line(proc, time.monotonic() + timeout)
+            except BaseException:
+                self.kill()
+                raise
             if line is None:
                 return None
             if not self._take_hello(line):
@@ -227,27 +330,31 @@ class AdapterProcess:
                                     "'hello eulerlab-protocol 1 ...'")
             return self.hello
 
-    def request(self, line: str, timeout: float) -> str:
-        """Send one line, return the response line; ProtocolError on crash, hang or EOF. A ``hello``
-        line before the response is taken as the program's handshake."""
+    def request(self, line: str, timeout: float, *, limit: int = REPLY_BYTES) -> str:
+        """Send one line, return the response line, both within ``timeout`` s (inf: no limit);
+        ProtocolError on a crash, a hang, input not read, EOF or a reply longer than ``limit``
+        bytes. A ``hello`` line before the response is taken as the program's handshake. Any
+        other exception (a KeyboardInterrupt) kills the process too: its stream is out of step."""
         with self.lock:
+            if not self.answered and self.deaths >= DEATHS_UNANSWERED:
+                raise ProtocolError(f"not run: the adapter process died on its last {self.deaths} requests "
+                                    f"and has answered none since it was loaded (the last: {self.last_death})")
             proc = self.start()
-            assert proc.stdin is not None
-            try:
-                proc.stdin.write(line.encode() + b"\n")
-                proc.stdin.flush()
-            except (BrokenPipeError, OSError):
-                text = self.exit_text(proc)
-                self.kill()
-                raise ProtocolError(f"the adapter process died ({text}){self.last_words()}") from None
             deadline = time.monotonic() + timeout
-            while True:
-                out = self._line(proc, deadline)
-                if out is None:
-                    self.kill()
-                    raise ProtocolError(f"the adapter process did not answer within {timeout:.1f} s (hang)")
-                if not self._take_hello(out):
-                    return out
+            try:
+                self._send(proc, line.encode() + b"\n", deadline, timeout, limit)
+                while True:
+                    out = self._line(proc, deadline, limit)
+                    if out is None:
+                        raise self._died(f"the adapter process did not answer within {timeout:.3g} s (hang)")
+                    if not self._take_hello(out):
+                        self.deaths, self.answered = 0, True
+                        return out
+            except ProtocolError:
+                raise
+            except BaseException:
+                self.kill()
+                raise
 
 
 def parse_hello(line: str) -> dict[str, str]:
@@ -290,7 +397,8 @@ class ProcessAdapter(BatchedAdapter):
         language: ``js``, ``rust``, ``cpp``, ``java``, or ``exec`` for any program.
         argv: the command that runs it; ``{build}`` is replaced by the build directory.
         compose_only / decompose_only: the implementation offers only one direction.
-        timeout: seconds per call, plus ``per_row`` seconds per row of the batch.
+        timeout: seconds per call (writing the request and reading the answer), plus ``per_row``
+            seconds per row of the batch; ``math.inf``: no limit.
         batch: the most rows per request (0: no limit); larger batches are split.
         build_dir: where a built-in adapter is built (None: the command runs in ``cwd``).
         cwd: the working directory of an ``exec:`` program (None: eulerlab's).
@@ -307,6 +415,13 @@ class ProcessAdapter(BatchedAdapter):
     build_dir: str | None = None
     cwd: str | None = None
     extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
+
+    def __post_init__(self) -> None:
+        """Refuse a timeout that would fail every call (zero, negative, NaN) or a negative ``per_row``."""
+        check_timeout(f"{self.name or 'the adapter'}: timeout", self.timeout)
+        if not (self.per_row >= 0 and math.isfinite(self.per_row)):
+            raise ValueError(f"{self.name or 'the adapter'}: per_row must be a finite number of seconds >= 0, "
+                             f"got {self.per_row!r}")
 
     def _build(self) -> Path | None:
         if self.language == "exec":
@@ -343,7 +458,8 @@ class ProcessAdapter(BatchedAdapter):
                 raise RowErrors(values, errors)
             return values
         line = f"{op} {self.convention} {n} " + format_numbers(rows)
-        resp = self._process().request(line, self.timeout + self.per_row * n)
+        resp = self._process().request(line, self.timeout + self.per_row * n,
+                                       limit=REPLY_BYTES + REPLY_BYTES_PER_ROW * n)
         values, refused = parse_response(resp, n, width_out)
         if any(refused):
             if n == 1:  # a refusal of the one row: the protocol's ValueError
@@ -376,11 +492,17 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
     that is not ``ok 1`` with the right number of values is a usage error, not a finding. With
     ``seq`` nothing waits for a hello: a hello that arrives before the first answer counts.
 
+    ``timeout`` is the seconds one call may take (``math.inf``: no limit), ``startup_timeout`` the
+    seconds to wait for the hello when ``seq`` is not given.
+
     Raises:
+        ValueError: ``timeout`` or ``startup_timeout`` is not a number of seconds > 0.
         TargetError: the command is empty or does not start, the program dies or does not answer
             in the protocol, its hello is malformed or lacks ``seq``, or a first answer has the
             wrong width; each message names what was expected and what came back.
     """
+    check_timeout("timeout", timeout)
+    check_timeout("startup_timeout", startup_timeout)
     try:
         argv = tuple(shlex.split(command))
     except ValueError as exc:
@@ -413,6 +535,7 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
             _first_answer(*(first or _ask(proc, "compose", adapter.convention, timeout)), 9)
         if not adapter.compose_only:
             _first_answer(*_ask(proc, "decompose", adapter.convention, timeout), k)
+        proc.answered = False  # the probes do not count: has it answered a request of the run?
     except (ProtocolError, ValueError) as exc:
         proc.close()
         _PROCESSES.pop(argv, None)

@@ -10,14 +10,40 @@ for ``n`` rows at once. A function refuses a row (bad input) by writing NaN into
 
 It is loaded with :mod:`ctypes` inside eulerlab's isolated worker process (``load_target``
 does that for every ``lib:`` spec), so a segfault, an ``abort()`` or an endless loop is a
-failure of the input that caused it, never of the run. Each call gets a fresh output buffer
-filled with a marker value, with a guard zone behind it: a function that leaves an output entry
-unwritten, or writes past its outputs, is caught on that row (a C bug the language does not).
+failure of the input that caused it, never of the run.
+
+A function may write its outputs and nothing else. Every call gets an output area of its own,
+filled with a marker value, in a mapping of its own (:class:`_GuardedArea`): a canary zone before
+the outputs and one behind them fill the rest of its pages, and :data:`GUARD_BYTES` of
+inaccessible (``PROT_NONE``) pages lie on either side. One-row-per-call functions are called on
+such an area row after row (each answer is copied out and the area marked again before the next
+row), batched functions on one area holding all ``n`` rows. So:
+
+- an entry left unwritten is caught on its row ("left output entry 1 of row 0 unwritten");
+- a write into a canary zone is caught after the call, with how far it went ("wrote past its 3
+  output entries: 17 doubles past the end of its 3-double output"; "wrote before ...");
+- a write farther out, up to :data:`GUARD_BYTES` either side, faults: the worker dies of SIGSEGV on
+  that row, which the worker reports as a crash of the row (a crash in a batch is retried row by
+  row, which names the row). Where the platform allows (Linux), the fault handler says on stderr
+  first that the write hit a guard page and how far from the outputs, so the failure reads
+  "killed by SIGSEGV; its last words: 'eulerlab: f faulted writing past the output buffer, 10000
+  doubles past its 3-double output (a guard page)'".
+
+Writes farther than :data:`GUARD_BYTES` from the outputs land in memory no guard can cover. The
+input is copied into a guarded area of the same kind (a row at a time for one-row-per-call
+functions), so neither the caller's array nor the next row's input can be changed by a function
+that writes into its ``const`` input, and a read or write far past the input faults instead of
+reading or corrupting the worker's memory.
 """
 
 from __future__ import annotations
 
 import ctypes
+import mmap
+import os
+import platform
+import sys
+import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -27,31 +53,176 @@ import numpy as np
 from ..conventions import convention
 from ..errors import TargetError
 
-__all__ = ["DEFAULT_SYMBOLS", "SharedLibrary", "load_library"]
+__all__ = ["DEFAULT_SYMBOLS", "GUARD_BYTES", "SharedLibrary", "load_library"]
 
 #: the symbols looked up when none is named
 DEFAULT_SYMBOLS = {"compose": "compose", "decompose": "decompose"}
 #: a NaN with a payload no arithmetic produces ("eulrlab!" in the low bytes): an untouched entry
 _MARKER = np.uint64(0x7FF4_7572_6C61_6221)
-_GUARD = 16  # entries behind the outputs that must stay untouched
+_MARKER_BYTES = _MARKER.tobytes()
+#: the least canary behind the outputs, in bytes (a write this close behind is named, not a fault)
+_CANARY_BYTES = 1024
+#: inaccessible bytes on either side of an output area: a write this far out faults
+GUARD_BYTES = 4 << 20
+_PAGE = mmap.PAGESIZE
+_PROT_NONE = 0
 
 
-def _marked(count: int) -> np.ndarray:
-    return np.full(count + _GUARD, _MARKER, dtype=np.uint64).view(np.float64)
+def _libc() -> Any:
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.mprotect.argtypes = [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int]
+        libc.mprotect.restype = ctypes.c_int
+        return libc
+    except (OSError, AttributeError):  # no mprotect (not POSIX): canaries only
+        return None
 
 
-def _unwritten(buf: np.ndarray) -> np.ndarray:
-    return buf.view(np.uint64) == _MARKER
+_LIBC = _libc()
+
+
+class _GuardedArea:
+    """``count`` doubles (8 bytes each) in pages of their own, marked, with canaries and guard pages.
+
+    Layout, low to high addresses: ``GUARD_BYTES`` inaccessible, the front canary (the rest of the
+    first page, at least one double), the ``count`` doubles, the back canary (``_CANARY_BYTES``,
+    ending on a page boundary), ``GUARD_BYTES`` inaccessible. ``address`` is that of the first
+    double. Only the accessible pages are ever read or written through ``self.map``.
+    """
+
+    def __init__(self, count: int, *, back: int = _CANARY_BYTES):
+        size = 8 * count
+        self.count = count
+        self.rw = -(-(size + back + 8) // _PAGE) * _PAGE  # accessible bytes: whole pages
+        guard = GUARD_BYTES if _LIBC is not None else 0
+        self.map = mmap.mmap(-1, guard + self.rw + guard)
+        self._anchor: Any = ctypes.c_char.from_buffer(self.map)  # type: ignore[arg-type]
+        self.base = ctypes.addressof(self._anchor)
+        self.lo = guard  # offsets into self.map of the accessible pages
+        self.hi = guard + self.rw
+        self.start = self.hi - back - size  # offset of the first double
+        self.end = self.start + size
+        self.address = self.base + self.start
+        self.template = _MARKER_BYTES * (self.rw // 8)
+        self.map[self.lo:self.hi] = self.template
+        self.guarded = guard > 0 and all(
+            _LIBC.mprotect(self.base + off, guard, _PROT_NONE) == 0 for off in (0, self.hi))
+
+    def fill(self, data: bytes) -> None:
+        """Write ``data`` (exactly the area's bytes) into the outputs' place."""
+        self.map[self.start:self.end] = data
+
+    def outputs(self) -> bytes:
+        """The bytes of the ``count`` doubles as they are now."""
+        return self.map[self.start:self.end]
+
+    def stray(self) -> tuple[int, int]:
+        """(doubles written before the outputs, doubles written past them): how far the farthest
+        changed canary entry lies from the outputs, 0 where that canary is intact."""
+        words = np.frombuffer(self.map[self.lo:self.hi], dtype=np.uint64)
+        first, last = (self.start - self.lo) // 8, (self.end - self.lo) // 8
+        changed = np.flatnonzero(words != _MARKER)
+        before = changed[changed < first]
+        after = changed[changed >= last]
+        return (int(first - before[0]) if before.size else 0, int(after[-1] - last + 1) if after.size else 0)
+
+    def region(self) -> tuple[int, int]:
+        """The addresses of the whole mapping, guard pages included: [low, high)."""
+        return self.base, self.base + len(self.map)
+
+    def close(self) -> None:
+        """Unmap the area (its addresses must not be used again)."""
+        _FAULTS.forget(self)
+        self._anchor = None  # releases the buffer export, so the map can close
+        try:
+            self.map.close()
+        except BufferError:  # a view still exported: unmapped when collected
+            pass
+
+
+def _unwritten(values: np.ndarray) -> np.ndarray:
+    return values.view(np.uint64) == _MARKER
+
+
+class _FaultNotes:
+    """Names the guard page a SIGSEGV hit, on stderr, before the worker dies of it (Linux only).
+
+    A C-level handler (installed once, through ctypes ``sigaction``) looks the faulting address up
+    among the areas in use; it writes one line such as ``eulerlab: compose faulted at 80000 bytes
+    past the end of its 3-double output (a guard page)`` and puts the previous handler back, so the
+    fault happens again on return and ends the process as before (or reaches faulthandler).
+    """
+
+    _SA_SIGINFO, _SA_ONSTACK = 0x4, 0x0800_0000
+
+    def __init__(self) -> None:
+        self.areas: dict[int, tuple[int, int, int, int, str, str, int]] = {}
+        self.lock = threading.Lock()
+        self.installed = False
+        self.old: Any = None
+        self.callback: Any = None
+
+    def note(self, area: _GuardedArea, name: str, kind: str) -> None:
+        """Name ``area`` for a fault in its guard pages: the function ``name`` and what the area is
+        to it (``kind``: "output" or "input")."""
+        lo, hi = area.region()
+        with self.lock:
+            self.areas[id(area)] = (lo, hi, area.address, area.address + 8 * area.count, name, kind, area.count)
+        if not self.installed:
+            self._install()
+
+    def forget(self, area: _GuardedArea) -> None:
+        """The area is unmapped: its addresses may be anyone's now."""
+        with self.lock:
+            self.areas.pop(id(area), None)
+
+    def _install(self) -> None:
+        self.installed = True  # one try, whatever its outcome
+        if _LIBC is None or not sys.platform.startswith("linux") or \
+                platform.machine() not in ("x86_64", "aarch64", "i686", "ppc64le", "s390x", "riscv64"):
+            return  # the struct layout and flag values below are Linux's asm-generic ones
+
+        class Sigaction(ctypes.Structure):
+            _fields_ = [("handler", ctypes.c_void_p), ("mask", ctypes.c_ubyte * 128), ("flags", ctypes.c_int),
+                        ("restorer", ctypes.c_void_p)]
+
+        offset = 16 if ctypes.sizeof(ctypes.c_void_p) == 8 else 12  # si_addr in siginfo_t
+        libc = _LIBC
+        old = Sigaction()
+
+        def on_fault(signum: int, info: int, context: int) -> None:
+            libc.sigaction(signum, ctypes.byref(old), None)  # the next fault (on return) goes the old way
+            address = ctypes.c_void_p.from_address(info + offset).value or 0
+            for lo, hi, start, end, name, kind, count in list(self.areas.values()):
+                if lo <= address < hi:
+                    where, gap = ("past", address - end) if address >= end else ("before", start - address)
+                    verb = "writing" if kind == "output" else "reading or writing"
+                    doubles = gap // 8 + 1 if address >= end else -(-gap // 8)
+                    os.write(2, f"\neulerlab: {name} faulted {verb} {where} the {kind} buffer, {doubles} doubles "
+                                f"{where} its {count}-double {kind} (a guard page)\n".encode())
+                    break
+
+        self.callback = ctypes.CFUNCTYPE(None, ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p)(on_fault)
+        new = Sigaction()
+        new.handler = ctypes.cast(self.callback, ctypes.c_void_p).value
+        new.flags = self._SA_SIGINFO | self._SA_ONSTACK
+        libc.sigaction.argtypes = [ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p]
+        if libc.sigaction(11, ctypes.byref(new), ctypes.byref(old)) == 0:  # SIGSEGV
+            self.old = old
+
+
+_FAULTS = _FaultNotes()
 
 
 @dataclass(frozen=True, kw_only=True)
 class SharedLibrary:
-    """One convention of a C-ABI library (see the module docstring for the signatures).
+    """One convention of a C-ABI library (see the module docstring for the signatures and guards).
 
     The engine hands it whole batches (``batched`` is True for every library): a one-row-per-call
-    library is called in a loop here, each row writing into its own marked slot with a guard zone
-    behind it, so an unwritten entry or an overrun is caught on the row that did it. A crash in the
-    middle of a batch makes the worker retry the batch one row at a time, which names the row.
+    library is called in a loop here, every row on the same guarded output area (marked again
+    before each row, its canaries checked after each), so an unwritten entry or a stray write is
+    caught on the row that did it. A crash in the middle of a batch makes the worker retry the
+    batch one row at a time, which names the row.
 
     Attributes:
         path: the shared library file.
@@ -82,32 +253,49 @@ class SharedLibrary:
         return replace(self, convention=convention(seq).seq)
 
     def _call(self, which: str, data: np.ndarray, width_in: int, width_out: int) -> np.ndarray:
+        """(n, width_out) outputs of ``which`` on the (n, width_in) rows of ``data``.
+
+        Raises:
+            RuntimeError: the function wrote outside its outputs, or left an entry unwritten.
+        """
         fn = self._functions.get(which)
         if fn is None:
             raise TargetError(f"{self.path} has no {which}")
-        # a copy: `const double *` is a promise C does not enforce, and the input must survive
-        rows = np.array(np.asarray(data, dtype=np.float64).reshape(-1, width_in), order="C")
+        rows = np.ascontiguousarray(np.asarray(data, dtype=np.float64).reshape(-1, width_in))
         n = rows.shape[0]
-        name = self.symbols[which]
-        if self.takes_n:
-            out = _marked(n * width_out)
-            fn(rows.ctypes.data, out.ctypes.data, n)
-            if _unwritten(out[n * width_out:]).sum() != _GUARD:
-                raise RuntimeError(f"{name} wrote past its {n * width_out} output entries")
-            values = out[: n * width_out].reshape(n, width_out)
-        else:  # one slot of width_out entries plus a guard zone per row
-            slot = width_out + _GUARD
-            out = _marked(n * slot - _GUARD)
-            src, dst = rows.ctypes.data, out.ctypes.data
-            step_in, step_out = 8 * width_in, 8 * slot
-            for i in range(n):
-                fn(src + i * step_in, dst + i * step_out)
-            slots = out.reshape(n, slot)
-            overrun = _unwritten(slots[:, width_out:]).sum(axis=1) != _GUARD
-            if overrun.any():
-                row = int(np.argmax(overrun))
-                raise RuntimeError(f"{name} wrote past its {width_out} output entries (on row {row})")
-            values = slots[:, :width_out]
+        name = str(self.symbols[which])
+        data_bytes = rows.tobytes()
+        # the input is a copy too: `const double *` is a promise C does not enforce, and the input
+        # (the caller's, and the next row's) must survive
+        source = _GuardedArea(n * width_in if self.takes_n else width_in)
+        out = _GuardedArea(n * width_out if self.takes_n else width_out)
+        try:
+            _FAULTS.note(source, name, "input")
+            _FAULTS.note(out, name, "output")
+            if self.takes_n:
+                source.fill(data_bytes)
+                fn(source.address, out.address, n)
+                _check_canaries(out, name, n * width_out, None)
+                answers = out.outputs()
+            else:
+                collected = bytearray()
+                src, dst, step = source.address, out.address, 8 * width_in
+                # the per-row work inlined (slices of the maps, no method calls): ~1 us a row
+                inp, i0, i1, view = source.map, source.start, source.end, memoryview(data_bytes)
+                mm, lo, s0, s1, hi = out.map, out.lo, out.start, out.end, out.hi
+                front, back, blank = out.template[: s0 - lo], out.template[: hi - s1], out.template[: s1 - s0]
+                for i in range(n):
+                    inp[i0:i1] = view[i * step:(i + 1) * step]
+                    fn(src, dst)
+                    if mm[lo:s0] != front or mm[s1:hi] != back:
+                        _check_canaries(out, name, width_out, i if n > 1 else None)
+                    collected += mm[s0:s1]
+                    mm[s0:s1] = blank
+                answers = bytes(collected)
+        finally:
+            source.close()
+            out.close()
+        values = np.frombuffer(answers, dtype=np.float64).reshape(n, width_out)
         missing = _unwritten(values)
         if missing.any():
             row, col = (int(v) for v in np.argwhere(missing)[0])
@@ -125,6 +313,19 @@ class SharedLibrary:
         """(3, 3) or (n, 3, 3) -> (k,) or (n, k) radians, computed by the library."""
         m = np.asarray(matrix, dtype=np.float64)
         return self._call("decompose", m, 9, len(self.convention)).reshape(*m.shape[:-2], len(self.convention))
+
+
+def _check_canaries(area: _GuardedArea, name: str, entries: int, row: int | None) -> None:
+    """RuntimeError naming how far ``name`` wrote outside its ``entries`` outputs (on ``row`` of a
+    one-row-per-call batch, where given); nothing when both canaries are intact."""
+    before, past = area.stray()
+    on = f" (on row {row})" if row is not None else ""
+    if past:
+        raise RuntimeError(f"{name} wrote past its {entries} output entries: {past} double{'s' * (past > 1)} past the "
+                           f"end of its {entries}-double output{on}")
+    if before:
+        raise RuntimeError(f"{name} wrote before its {entries} output entries: {before} double{'s' * (before > 1)} "
+                           f"before the start of its {entries}-double output{on}")
 
 
 def load_library(path: str, seq: str | None, *, compose: str | None = None, decompose: str | None = None,

@@ -18,6 +18,7 @@ from rich.text import Text
 
 from .. import __version__
 from .._output import names_stdout
+from .._subprocess import Terminated, terminate_on_sigterm
 from .._text import printable
 from . import _check, _explore, _fit, _identify
 
@@ -51,7 +52,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -> int:
     """Entry point; returns the exit status (0 success, 1 a property failed, 2 usage error,
-    3 incomplete, 130 interrupted, 143 terminated). ``console`` receives the output (default: stdout); errors go to stderr."""
+    3 incomplete, 130 interrupted, 143 terminated). ``console`` receives the output (default:
+    stdout, or stderr when a result is written to /dev/stdout); errors go to stderr."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if console is None:  # a result written to /dev/stdout stays whole: the messages go to stderr then
@@ -59,7 +61,10 @@ def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -
         console = Console(stderr=to_stdout)
     errors = Console(stderr=True)
     try:
-        return int(args.func(args, console))
+        with terminate_on_sigterm():  # as Ctrl-C: workers ended with their process groups, temp files removed
+            return int(args.func(args, console))
+    except Terminated as exc:
+        return exc.code if isinstance(exc.code, int) else 143
     except (ValueError, OSError) as exc:  # user errors: one clear line, no traceback
         if args.debug:
             raise

@@ -1,18 +1,25 @@
 """The worker process that runs one Python implementation under test, isolated from eulerlab.
 
 Started by :mod:`eulerlab.properties.worker` as ``python -m eulerlab.properties._worker_main``.
-The protocol runs over file descriptors duplicated from stdin/stdout at start; fd 0 and 1 then
-point at /dev/null, so whatever the target prints or reads cannot corrupt it. Each call of the
-target is guarded by an interval timer: a call that does not return in time raises
-:class:`Hang` inside it (a target stuck in C code, or one that swallows the exception, is killed
-by the parent instead). Everything the target raises, ``SystemExit`` and ``KeyboardInterrupt``
-included, is a finding about the row that caused it; SIGINT is ignored (Ctrl-C is the parent's).
+The protocol (:mod:`eulerlab.properties._frames`: authenticated frames, no pickle) runs over file
+descriptors duplicated from stdin/stdout at start; fd 0 and 1 then point at /dev/null, so whatever
+the target prints or reads cannot corrupt it (bytes it writes on the channel's descriptors
+themselves are caught by the parent as bad frames). The first 32 bytes on stdin are the
+channel's key. Each call of the target is guarded by an interval timer: a call that does not
+return in time raises :class:`Hang` inside it (a target stuck in C code, or one that swallows the
+exception, is killed by the parent instead). Everything the target raises, ``SystemExit`` and
+``KeyboardInterrupt`` included, is a finding about the row that caused it; SIGINT is ignored
+(Ctrl-C is the parent's). Before the target is imported the worker becomes a child subreaper
+(Linux), so every process the target starts stays its descendant, even one that double-forks;
+the parent kills them all with the worker, and a worker whose channel closes kills them itself.
 """
 
 from __future__ import annotations
 
 import contextlib
 import copy
+import ctypes
+import math
 import os
 import signal
 import sys
@@ -21,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from ._frames import Progress, pack_argument, read_frame, unpack_argument, write_frame
+from .._subprocess import TOKEN_ENV, kill_tree
+from ._frames import KEY_BYTES, BadFrame, Channel, Progress, pack_argument, read_exactly, unpack_argument
 from ._rows import describe, numeric, run_rows
 
 #: consecutive per-call hangs after which the rest of a call is not tried
@@ -46,7 +54,8 @@ class _Worker:
     def guard(self, first: int, count: int, timeout: float) -> Iterator[None]:
         self.progress.set(first, count)
         self.timeout = timeout
-        signal.setitimer(signal.ITIMER_REAL, timeout)
+        if math.isfinite(timeout):  # inf: no limit (setitimer refuses inf)
+            signal.setitimer(signal.ITIMER_REAL, timeout)
         try:
             yield
         finally:
@@ -87,7 +96,9 @@ class _Worker:
                  whole_first=req["whole_first"], catch=BaseException)
         self.progress.set(inputs.shape[0], 0)
         answered = req["answered_before"] or any(e is None for e in errors)
-        return ("done", values, errors, hangs, answered)
+        # most rows answer: send only the others
+        failed = [] if errors.count(None) == len(errors) else [i for i, e in enumerate(errors) if e is not None]
+        return ("done", values, failed, [errors[i] for i in failed], hangs, answered)
 
     def raw(self, req: dict[str, Any]) -> tuple[Any, ...]:
         t = self.target(req["seq"])
@@ -118,34 +129,65 @@ def _same(a: Any, b: Any) -> bool:
         return bool(a == b)
 
 
+def _become_subreaper() -> None:
+    """Orphans among the target's processes are re-parented to this process, not to init (Linux
+    PR_SET_CHILD_SUBREAPER), so they stay in the tree the parent kills."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+
+
+def _send(channel: Channel, progress: Progress | None, reply: tuple[Any, ...]) -> None:
+    try:
+        channel.send(reply)
+    except ValueError as exc:  # e.g. the target put an object into a list argument it was given
+        channel.send(("error", f"the worker cannot send the answer back: {exc}"))
+    if progress is not None:
+        progress.mark_sent()
+
+
 def main() -> None:
-    proto_in = os.fdopen(os.dup(0), "rb", buffering=0)
-    proto_out = os.fdopen(os.dup(1), "wb", buffering=0)
+    _become_subreaper()
+    in_fd, out_fd = os.dup(0), os.dup(1)
     null = os.open(os.devnull, os.O_RDWR)
     os.dup2(null, 0)
     os.dup2(null, 1)
     sys.stdin = open(os.devnull)  # noqa: SIM115 - lives as long as the process
     sys.stdout = open(os.devnull, "w")  # noqa: SIM115
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    init = read_frame(proto_in)
+    try:
+        channel = Channel(read_exactly(in_fd, KEY_BYTES), in_fd, out_fd, parent=False)
+        _serve(channel)
+    except BadFrame as exc:
+        sys.stderr.write(f"eulerlab worker: bad frame from eulerlab ({exc})\n")
+        sys.stderr.flush()
+        os._exit(3)
+    except (EOFError, BrokenPipeError):
+        pass  # eulerlab is gone or closed the channel
+    finally:  # the target's processes do not outlive it
+        kill_tree(os.getpid(), token=os.environ.get(TOKEN_ENV), spare_root=True)
+
+
+def _serve(channel: Channel) -> None:
+    init = channel.recv()
     sys.path[:] = init["sys_path"]
     from .target import describe_target, load_target
 
-    worker = _Worker(Progress(init["progress"]))
+    progress = Progress(init["progress_fd"])
+    os.close(init["progress_fd"])  # the mapping stays; the target has one descriptor less to find
+    worker = _Worker(progress)
     try:
         with worker.guard(0, 1, init["timeout"]):
             worker.targets[None] = load_target(init["spec"], seq=init["seq"], isolate=False,
                                                    **init["library"])
-        write_frame(proto_out, ("ready", describe_target(worker.targets[None])))
+        ready: tuple[Any, ...] = ("ready", describe_target(worker.targets[None]))
     except BaseException as exc:  # noqa: BLE001 - a failed import is the user's error, reported by the parent
         text = str(exc) if type(exc).__name__ == "TargetError" else f"importing it failed: {describe(exc)}"
-        write_frame(proto_out, ("error", text))
+        _send(channel, worker.progress, ("error", text))
         return
+    _send(channel, worker.progress, ready)
     while True:
-        try:
-            req = read_frame(proto_in)
-        except EOFError:
-            return
+        req = channel.recv()
         try:
             if req["op"] == "describe":
                 reply: tuple[Any, ...] = ("info", describe_target(worker.target(req["seq"])))
@@ -155,7 +197,7 @@ def main() -> None:
                 reply = worker.raw(req)
         except BaseException as exc:  # noqa: BLE001 - e.g. for_seq refused the sequence
             reply = ("error", str(exc) if isinstance(exc, ValueError) else describe(exc))
-        write_frame(proto_out, reply)
+        _send(channel, worker.progress, reply)
 
 
 if __name__ == "__main__":

@@ -84,7 +84,7 @@ class CheckOptions:
         _args.count("shrink_examples", self.shrink_examples, minimum=0)
         _args.seed("seed", self.seed)
         if self.timeout is not None:
-            _args.tolerance("timeout (seconds)", self.timeout, zero=False)
+            _args.tolerance("timeout (seconds)", self.timeout, zero=False, inf=True)
 
 
 def catalogue_entry(name: str) -> Property | FixedProperty:

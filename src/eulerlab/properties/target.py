@@ -280,9 +280,9 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
 
     A target named by a string is imported and run in a worker process of its own (see
     :mod:`eulerlab.properties.worker`) unless ``isolate`` is False; ``timeout`` is then the
-    seconds one call may take before it counts as a hang (plus 1 ms per row of a batch). An
-    object is called in this process. The adapters for other languages and ``exec:`` programs
-    are isolated already (each runs in its own process).
+    seconds one call may take before it counts as a hang (plus 1 ms per row of a batch), and
+    ``math.inf`` means no limit. An object is called in this process. The adapters for other
+    languages and ``exec:`` programs are isolated already (each runs in its own process).
 
     Args:
         compose, decompose: for ``lib:``, the symbols of the functions (default ``compose`` and
@@ -290,8 +290,12 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
         batched: for ``lib:``, the functions take ``size_t n`` rows per call.
 
     Raises:
+        ValueError: ``timeout`` is zero, negative, NaN or not a number.
         TargetError: naming the spec and what was expected.
     """
+    from ..adapters.process import check_timeout
+
+    timeout = check_timeout("timeout", timeout)
     if not isinstance(spec, str):
         return _from_object(spec, getattr(spec, "__name__", repr(spec)), seq)
     from .. import adapters

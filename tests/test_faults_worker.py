@@ -1,0 +1,384 @@
+"""Fault injection against the isolated worker itself: targets that write on eulerlab's channel
+(garbage, a pickle, a forged frame, an absurd length, a truncated frame), flood stderr, leave
+processes behind (setsid, double fork), and a check interrupted by SIGTERM. Whatever the target
+does, eulerlab never crashes, never unpickles, keeps only a bounded stderr tail, and leaves no
+process or temporary file behind. Real worker processes throughout, no mocks."""
+
+from __future__ import annotations
+
+import contextlib
+import hmac
+import json
+import os
+import signal
+import struct
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Iterator
+from hashlib import sha256
+from io import StringIO
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from rich.console import Console
+
+from eulerlab.cli import main
+from eulerlab.properties import load_target
+from eulerlab.properties._frames import MAX_FRAME_BYTES, TO_PARENT, BadFrame, Channel, FrameReader, encode
+
+FAULTY = Path(__file__).parent / "faulty"
+ROOT = Path(__file__).parent.parent
+ROWS = np.stack([np.eye(3), np.full((3, 3), np.nan), np.eye(3)])  # the middle row triggers the faults
+
+# (target, what the failure of the NaN row must say beyond "wrote on eulerlab's channel")
+CHANNEL_FAULTS = [
+    ("channel_garbage", "bad magic"),
+    ("channel_pickle", "bad magic"),
+    ("channel_forged", "the MAC does not match"),
+    ("channel_huge", f"the limit is {MAX_FRAME_BYTES}"),
+    ("channel_truncated", "truncated"),
+]
+
+
+def _alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie, dead but not yet reaped by its new parent, is dead)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state not in "ZX"
+
+
+def _pids(path: Path) -> list[int]:
+    return [int(x) for x in path.read_text().split()] if path.exists() else []
+
+
+def _check(path: Path, tmp_path: Path, *extra: str) -> tuple[int, str, dict[str, Any] | None]:
+    out = StringIO()
+    report = tmp_path / "report.json"
+    code = main(["check", str(path), "--budget", "1", "--timeout", "0.5", "--json", str(report), *extra],
+                console=Console(file=out, width=250))
+    data = json.loads(report.read_text()) if report.exists() else None
+    return code, out.getvalue(), data
+
+
+@pytest.fixture
+def marker(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """The file channel_pickle's payload would create if anything unpickled it."""
+    path = tmp_path / "unpickled-marker"
+    monkeypatch.setenv("EULERLAB_TEST_MARKER", str(path))
+    return path
+
+
+# -- the codec ---------------------------------------------------------------------------------
+
+
+VALUES = [
+    ("none", None), ("bool", True), ("int", -(2**62)), ("float", 2.5), ("nan", float("nan")), ("str", "é\udcff"),
+    ("nested", [1, (2.0, "x"), {"k": [None, False]}]), ("empty-tuple", ()),
+    ("float64-batch", np.random.default_rng(0).standard_normal((1000, 3, 3))),
+    ("float32", np.arange(6, dtype=np.float32).reshape(2, 3)), ("big-endian", np.arange(3, dtype=">i4")),
+    ("zero-rows", np.zeros((0, 3))), ("zero-d", np.array(1.5)), ("bool-array", np.array([True, False])),
+    ("strings", np.array(["ab", "c"])), ("fortran", np.asfortranarray(np.arange(6.0).reshape(2, 3))),
+    ("numpy-scalar", np.float32(0.25)), ("numpy-int", np.int64(-3)),
+]
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, np.ndarray | np.generic):
+        return (type(a) is type(b) and a.dtype == b.dtype and np.shape(a) == np.shape(b)
+                and bool(np.array_equal(a, b, equal_nan=a.dtype.kind in "fc")))
+    if isinstance(a, list | tuple):
+        return type(a) is type(b) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, dict):
+        return type(b) is dict and list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, float) and a != a:
+        return isinstance(b, float) and b != b
+    return type(a) is type(b) and a == b
+
+
+@contextlib.contextmanager
+def _pipe_pair(mac_body: bool) -> Iterator[tuple[Channel, Channel, int, int]]:
+    """(sender in the worker, receiver in eulerlab, read end, write end) of one pipe."""
+    r, w = os.pipe()
+    key = os.urandom(32)
+    try:
+        sender = Channel(key, -1, w, parent=False, mac_body=mac_body)
+        yield sender, Channel(key, r, -1, parent=True, mac_body=mac_body), r, w
+    finally:
+        os.close(r)
+        os.close(w)
+
+
+def _through(value: Any, mac_body: bool) -> Any:
+    with _pipe_pair(mac_body) as (sender, receiver, _, _):
+        thread = threading.Thread(target=sender.send, args=(value,))  # a big value fills the pipe
+        thread.start()
+        got = receiver.recv()
+        thread.join()
+        return got
+
+
+@pytest.mark.parametrize("mac_body", [False, True], ids=["crc-body", "mac-body"])
+@pytest.mark.parametrize("name, value", VALUES, ids=[v[0] for v in VALUES])
+def test_the_protocols_values_cross_the_channel_unchanged(name: str, value: Any, mac_body: bool) -> None:
+    got = _through(value, mac_body)
+    assert _same(value, got), f"{name}: sent {value!r:.200}, received {got!r:.200}"
+    if isinstance(got, np.ndarray) and got.size:
+        assert got.flags.writeable, f"{name}: a received array must be writable (the caller may modify it)"
+
+
+@pytest.mark.parametrize("value, text", [(object(), "cannot send object"), (np.array([None]), "dtype object"),
+                                         ({1: 2}, "only string keys"), ({"a"}, "cannot send set")],
+                         ids=["object", "object-array", "int-key", "set"])
+def test_values_outside_the_protocol_are_refused_when_sent(value: Any, text: str) -> None:
+    with pytest.raises(ValueError) as info:
+        encode(value)
+    assert text in str(info.value), f"the refusal should say {text!r}, got {str(info.value)!r}"
+
+
+def _frame(key: bytes, header: bytes, body: bytes = b"", seq: int = 0) -> bytes:
+    """A frame as the worker would write it (MAC over all of it), from raw header and body bytes."""
+    prefix = struct.pack("<4sIQQII", TO_PARENT, len(header), len(body), seq, 0, 0)
+    return prefix + header + body + hmac.new(key, prefix + header + body, sha256).digest()
+
+
+def _read(data: bytes, key: bytes, mac_body: bool = True) -> Any:
+    r, w = os.pipe()
+    try:
+        reader = FrameReader(key, TO_PARENT, mac_body=mac_body)
+        threading.Thread(target=lambda: (os.write(w, data), os.close(w))).start()
+        return reader.read_frame(r)
+    finally:
+        os.close(r)
+
+
+BAD = [
+    ("pickle", lambda k, good: struct.pack("<Q", 9) + b"\x80\x05\x95garbage", "bad magic"),
+    ("flipped-header-byte", lambda k, good: good[:33] + bytes([good[33] ^ 1]) + good[34:], "MAC does not match"),
+    ("flipped-body-byte", lambda k, good: good[:-40] + bytes([good[-40] ^ 1]) + good[-39:], "MAC does not match"),
+    ("flipped-mac-byte", lambda k, good: good[:-1] + bytes([good[-1] ^ 1]), "MAC does not match"),
+    ("wrong-number", lambda k, good: _frame(k, b'{"$t":[]}      ', seq=5), "frame number 5, expected 0"),
+    ("absurd-length", lambda k, good: struct.pack("<4sIQQII", TO_PARENT, 8, 1 << 40, 0, 0, 0), "the limit is"),
+    ("not-json", lambda k, good: _frame(k, b"\x80\x05not json"), "not JSON"),
+    ("unknown-tag", lambda k, good: _frame(k, b'{"$x":1}'), "unknown value"),
+    ("object-dtype", lambda k, good: _frame(k, b'{"$a":["|O8",[1],0]}', b"\0" * 8), "bad array dtype"),
+    ("array-past-body", lambda k, good: _frame(k, b'{"$a":["<f8",[4],0]}', b"\0" * 8), "does not fit the body"),
+    ("bytes-left-over", lambda k, good: _frame(k, b'{"$a":["<f8",[1],0]}', b"\0" * 16), "body has 16"),
+    ("truncated", lambda k, good: good[:-10], "closed the channel"),
+]
+
+
+@pytest.mark.parametrize("name, make, text", BAD, ids=[b[0] for b in BAD])
+def test_a_bad_frame_is_refused_before_anything_is_decoded(name: str, make: Any, text: str) -> None:
+    key = os.urandom(32)
+    header, pieces = encode(("done", np.arange(4.0)))
+    good = _frame(key, header, b"".join(pieces))
+    assert _same(_read(good, key), ("done", np.arange(4.0))), "the untouched frame must decode"
+    with pytest.raises((BadFrame, EOFError)) as info:
+        _read(make(key, good), key)
+    assert text in str(info.value), f"{name}: the refusal should say {text!r}, got {str(info.value)!r}"
+
+
+def test_without_the_body_mac_a_changed_body_fails_its_crc() -> None:
+    with _pipe_pair(mac_body=False) as (sender, _, r, _):
+        sender.send(("done", np.arange(4.0)))
+        data = bytearray(os.read(r, 1 << 16))
+    assert _same(_read(bytes(data), sender._key, mac_body=False), ("done", np.arange(4.0))), "the frame as sent"
+    data[-40] ^= 1  # a byte of the body
+    with pytest.raises(BadFrame) as info:
+        _read(bytes(data), sender._key, mac_body=False)
+    assert "CRC-32" in str(info.value), f"a changed body must fail its CRC, got {str(info.value)!r}"
+
+
+# -- targets that write on the channel --------------------------------------------------------
+
+
+@pytest.mark.parametrize("name, text", CHANNEL_FAULTS, ids=[c[0] for c in CHANNEL_FAULTS])
+def test_writing_on_the_channel_fails_that_row_and_the_worker_goes_on(name: str, text: str, marker: Path) -> None:
+    target = load_target(str(FAULTY / f"{name}.py"), timeout=0.5)
+    try:
+        res = target.decompose(ROWS)
+        assert res.errors[0] is None and res.errors[2] is None, f"{name}: the rows around it failed: {res.errors}"
+        np.testing.assert_array_equal(res.values[[0, 2]], np.zeros((2, 3)), err_msg=f"{name}: the other rows")
+        detail = res.errors[1] or ""
+        assert "wrote on eulerlab's channel" in detail and text in detail, (
+            f"{name}: the NaN row should fail naming the channel and {text!r}, got {detail!r}")
+        assert target.decompose(ROWS[:1]).errors == [None], f"{name}: a fresh worker answers the next call"
+    finally:
+        assert target.worker is not None
+        target.worker.close()
+    assert not marker.exists(), f"{name}: something unpickled the target's bytes: {marker} exists"
+
+
+@pytest.mark.parametrize("name, text", CHANNEL_FAULTS, ids=[c[0] for c in CHANNEL_FAULTS])
+def test_writing_on_the_channel_ends_in_a_report(name: str, text: str, marker: Path, tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    code, printed, data = _check(FAULTY / f"{name}.py", tmp_path)
+    err = capsys.readouterr().err
+    assert "Traceback" not in err + printed, f"{name}: eulerlab printed a traceback:\n{(err + printed)[-3000:]}"
+    assert data is not None, f"{name}: no JSON report; the output was:\n{printed[-2000:]}"
+    assert code == 1, f"{name}: exit status {code}, expected 1 (a property failed)"
+    [row] = [p for p in data["properties"] if p["name"] == "non-finite"]
+    assert row["status"] == "fail" and "wrote on eulerlab's channel" in row["detail"], (
+        f"{name}: non-finite should fail naming the channel, got {row['status']}: {row['detail']!r}")
+    cx = row["counterexample"]
+    assert cx is not None and "nan" in cx.get("input_nonfinite", {}), f"{name}: not the NaN input: {cx}"
+    assert not marker.exists(), f"{name}: something unpickled the target's bytes: {marker} exists"
+
+
+# -- stderr ---------------------------------------------------------------------------------------
+
+
+def _rss_mib() -> float:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    raise AssertionError("no VmRSS in /proc/self/status")
+
+
+def test_a_target_flooding_stderr_costs_neither_disk_nor_memory(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                                  ) -> None:
+    temp = tmp_path / "temp"
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))
+    target = load_target(str(FAULTY / "flood_stderr.py"), timeout=60)
+    assert target.worker is not None
+    worker = target.worker
+    try:
+        before = _rss_mib()
+        t0 = time.perf_counter()
+        first = target.decompose(ROWS[:1])
+        seconds = time.perf_counter() - t0
+        grew = _rss_mib() - before
+        deadline = time.monotonic() + 10  # the last MiB may still be in the pipe when the call returns
+        while (flooded := worker._stderr.total if worker._stderr is not None else 0) < 200 << 20:
+            if time.monotonic() > deadline:
+                break
+            time.sleep(0.01)
+        assert first.errors == [None], f"the flooding call should still answer: {first.errors}"
+        assert flooded >= 200 << 20, f"the worker wrote 200 MiB on stderr, the parent read {flooded} bytes"
+        assert grew < 32, f"the parent's memory grew by {grew:.0f} MiB while 200 MiB of stderr went by"
+        assert seconds < 60, f"the flood took {seconds:.0f} s: the worker was held up writing stderr"
+        on_disk = sum(f.stat().st_size for f in temp.rglob("*") if f.is_file())
+        assert on_disk == 0, f"{on_disk} bytes of temporary files for the worker's stderr, expected none"
+        progress = os.fstat(worker._progress_fd).st_size
+        assert progress <= 64, f"the progress record is {progress} bytes, expected a few"
+        res = target.decompose(ROWS)
+        assert "exited with status 3" in (res.errors[1] or "") and "these are my last words" in (res.errors[1] or ""), (
+            f"the crash should quote the last words after the flood, got {res.errors[1]!r}")
+    finally:
+        worker.close()
+
+
+# -- processes the target leaves behind ---------------------------------------------------------
+
+
+@pytest.fixture
+def pid_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    path = tmp_path / "pids"
+    path.touch()
+    monkeypatch.setenv("EULERLAB_TEST_PIDS", str(path))
+    return path
+
+
+def _wait_for(pids: Path, count: int, seconds: float = 10.0) -> list[int]:
+    deadline = time.monotonic() + seconds
+    while len(_pids(pids)) < count and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return _pids(pids)
+
+
+def test_no_process_of_the_target_outlives_its_worker(pid_file: Path) -> None:
+    target = load_target(str(FAULTY / "forker.py"), timeout=2)
+    assert target.worker is not None
+    try:
+        assert target.decompose(ROWS[:1]).errors == [None], "forker answers a plain row"
+        first = _wait_for(pid_file, 50)
+        assert len(first) == 50, f"the target should have started 50 processes, {len(first)} wrote their pid"
+        assert all(map(_alive, first)), "the target's processes run while its worker does"
+        res = target.decompose(ROWS)  # the NaN row segfaults the worker, holding the channel open
+        assert "SIGSEGV" in (res.errors[1] or ""), f"the NaN row: {res.errors[1]!r}"
+        still = [p for p in first if _alive(p)]
+        assert not still, f"{len(still)} of the crashed worker's 50 processes still run: {still[:10]}"
+    finally:
+        target.worker.close()
+    every = _pids(pid_file)
+    still = [p for p in every if _alive(p)]
+    assert len(every) > 50 and not still, (
+        f"after close, {len(still)} of the {len(every)} processes the target started still run: {still[:10]}")
+
+
+def test_a_check_of_a_forking_target_leaves_no_process(pid_file: Path, tmp_path: Path) -> None:
+    report = tmp_path / "report.json"
+    done = subprocess.run([sys.executable, "-m", "eulerlab.cli", "check", str(FAULTY / "forker.py"), "--budget", "1",
+                           "--timeout", "0.5", "--json", str(report)], cwd=ROOT, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 1, f"exit status {done.returncode}, expected 1; stderr: {done.stderr[-2000:]}"
+    assert "Traceback" not in done.stderr, f"eulerlab printed a traceback: {done.stderr[-2000:]}"
+    every = _pids(pid_file)
+    still = [p for p in every if _alive(p)]
+    assert every and not still, f"{len(still)} of the {len(every)} processes the target started outlived the check"
+
+
+# -- SIGTERM -----------------------------------------------------------------------------------------
+
+def _workers_of(parent: int) -> list[int]:
+    found = []
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            ppid = int(Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmdline = Path(f"/proc/{name}/cmdline").read_bytes()
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == parent and b"eulerlab.properties._worker_main" in cmdline:
+            found.append(int(name))
+    return found
+
+
+def _progress_file(worker: int) -> str | None:
+    """The path of the worker's progress record as its memory map names it (a memfd's is no path)."""
+    try:
+        maps = Path(f"/proc/{worker}/maps").read_text()
+    except OSError:
+        return None
+    for line in maps.splitlines():
+        if "eulerlab-progress" in line:
+            return line.split(None, 5)[-1].replace(" (deleted)", "")
+    return None
+
+
+def test_sigterm_kills_the_workers_and_removes_their_files(pid_file: Path, tmp_path: Path) -> None:
+    temp = tmp_path / "temp"
+    temp.mkdir()
+    env = {**os.environ, "TMPDIR": str(temp)}
+    proc = subprocess.Popen([sys.executable, "-m", "eulerlab.cli", "check", str(FAULTY / "sleepy_forker.py"),
+                             "--timeout", "60", "--json", str(tmp_path / "report.json")],
+                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        children = _wait_for(pid_file, 6, seconds=120)
+        workers = _workers_of(proc.pid)
+        progress = [p for p in map(_progress_file, workers) if p]
+        assert len(children) == 6 and workers and progress, (
+            f"the check should be running: children {children}, workers {workers}, progress files {progress}")
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, f"exit status {proc.returncode}, expected 143; stderr: {err[-2000:]}"
+    assert err.strip().splitlines()[-1:] == ["eulerlab: terminated by SIGTERM"] and "Traceback" not in err, (
+        f"SIGTERM should end in one line on stderr, got {err[-2000:]!r}")
+    left = [p for p in progress if os.path.exists(p)] + [str(p) for p in temp.glob("eulerlab-progress-*")]
+    assert not left, f"progress files left behind: {left}"
+    survivors = [p for p in workers if _alive(p)] + [p for p in children if _alive(p)]
+    assert not survivors, f"processes of the run still alive after SIGTERM: {survivors}"
