@@ -147,14 +147,14 @@ def test_rotations_outside_a_short_sequence_warn(seq: str) -> None:
 
 
 CHECK_OPTION_ERRORS = {
-    "nan-budget": ({"budget": float("nan")}, "budget .* must be a finite real number > 0, got nan"),
+    "nan-budget": ({"budget": float("nan")}, "budget .* must be a real number > 0, got nan"),
     "negative-budget": ({"budget": -1.0}, "got -1.0"),
     "zero-sweep": ({"sweep": 0}, "sweep must be an integer >= 1, got 0"),
     "float-sweep": ({"sweep": 1e4}, "sweep must be an integer >= 1, got 10000.0"),
     "zero-min-samples": ({"min_samples": 0}, "min_samples must be an integer >= 1"),
     "negative-shrink": ({"shrink_examples": -1}, "shrink_examples must be an integer >= 0"),
     "negative-seed": ({"seed": -5}, "seed must be None, an integer >= 0"),
-    "zero-timeout": ({"timeout": 0.0}, "timeout .* must be a finite real number > 0, got 0.0"),
+    "zero-timeout": ({"timeout": 0.0}, "timeout .* must be a real number > 0, got 0.0"),
 }
 
 

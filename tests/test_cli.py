@@ -87,7 +87,7 @@ USAGE_ERRORS = {
     "check-nan-budget": (["check", "eulerlab", "--budget", "nan"], "--budget (seconds per convention) must be"),
     "check-negative-budget": (["check", "eulerlab", "--budget", "-3"], "got -3.0"),
     "matrix-zero-budget": (["matrix", "--only", "scipy", "--budget", "0"], "--budget (seconds per convention)"),
-    "matrix-inf-budget": (["matrix", "--only", "scipy", "--budget", "inf"], "got inf"),
+    "matrix-nan-budget": (["matrix", "--only", "scipy", "--budget", "nan"], "got nan"),  # inf: no limit
 }
 
 

@@ -14,17 +14,15 @@ import subprocess
 import sys
 import textwrap
 import time
-from io import StringIO
 from pathlib import Path
 
 import numpy as np
 import pytest
-from rich.console import Console
 
 import eulerlab
 from eulerlab.adapters.process import STDERR_BYTES, ProcessAdapter, executable, format_numbers
-from eulerlab.cli import main
 from eulerlab.properties import load_target
+from tests._runs import check_report
 
 # ZYX by the textbook formulas; the bad functions misbehave only on rows whose first entry is
 # exactly -1 (the check's exact-lock and boundary cases have such rows; the probes at load do not).
@@ -70,12 +68,9 @@ def library(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def _cli(*argv: str, tmp_path: Path) -> tuple[int, str, dict | None, float]:
-    out = StringIO()
-    report = tmp_path / "report.json"
     t0 = time.monotonic()
-    code = main(["check", *argv, "--budget", "1", "--json", str(report)], console=Console(file=out, width=200))
-    seconds = time.monotonic() - t0
-    return code, out.getvalue(), json.loads(report.read_text()) if report.exists() else None, seconds
+    code, text, data = check_report(argv[0], tmp_path, *argv[1:], timeout=None)
+    return code, text, data, time.monotonic() - t0
 
 
 def _failures(data: dict) -> list[str]:

@@ -1,5 +1,5 @@
 """Reports after faults: rows not run are neither passes nor failures (counted apart, an
-all-unrun check is INCOMPLETE with exit status 3), a counterexample is reported only once it fails
+a check with rows not run and no failure is INCOMPLETE, exit status 3), a counterexample is reported only once it fails
 again when re-run (else: not reproduced, with what each run gave), and whatever a target says
 reaches the terminal, the Markdown and the HTML escaped, the JSON exactly as said. Real worker
 processes, through the CLI."""
@@ -18,6 +18,8 @@ from rich.console import Console
 
 from eulerlab._text import markdown_cell, markdown_code, printable
 from eulerlab.cli import main
+from eulerlab.properties.report import render
+from eulerlab.properties.results import CheckReport, PropertyResult
 
 FAULTY = Path(__file__).parent / "faulty"
 ESC, BEL, RLO = "\x1b", "\x07", "\u202e"
@@ -69,14 +71,35 @@ def test_rows_after_worker_deaths_are_not_run_not_failures(tmp_path: Path) -> No
     assert "were not run" in flat, f"the verdict says inputs were not run: {flat[-400:]}"
 
 
-def test_a_check_where_nothing_ran_is_incomplete_not_a_pass(tmp_path: Path) -> None:
+def test_a_target_that_never_answers_fails_and_its_rows_are_not_run(tmp_path: Path) -> None:
+    """Every call hangs: the catalogue's rows are not run (no pass, no failure), and the hangs
+    themselves, which did run, are the one finding (``responsive[...]``): exit 1, not a pass."""
     code, printed, data = _check(FAULTY / "hang_always.py", tmp_path)
-    statuses = {p["status"] for p in data["properties"]}
-    assert statuses <= {"not-run", "skip"}, f"no row ran, so none passes or fails; got statuses {statuses}"
-    assert code == 3, f"an incomplete check exits 3 (not 0 as if it passed, not 1: nothing failed), got {code}"
-    assert data["incomplete"] is True and data["rows_run"] == 0, \
-        f"JSON totals: {data['rows_run']} run, incomplete {data['incomplete']}"
-    assert "INCOMPLETE:" in printed and "PASS" not in printed, f"the verdict is INCOMPLETE:\n{printed[-600:]}"
+    catalogue = [p for p in data["properties"] if not p["name"].startswith("responsive[")]
+    statuses = {p["status"] for p in catalogue}
+    assert statuses <= {"not-run", "skip"}, f"no row of the catalogue ran; got statuses {statuses}"
+    assert sum(p["rows_run"] for p in catalogue) == 0, "rows counted as run although none was"
+    hung = [p for p in data["properties"] if p["name"].startswith("responsive[")]
+    assert hung and all(p["status"] == "fail" and p["rows_failed"] == p["rows_run"] >= 2 for p in hung), hung
+    assert code == 1 and data["incomplete"] is True, f"expected exit 1 and incomplete, got {code}, {data['incomplete']}"
+
+
+@pytest.mark.parametrize(("statuses", "code", "verdict"), [
+    (("pass", "not-run"), 3, "INCOMPLETE:"),
+    (("pass", "pass"), 0, "PASS"),
+    (("fail", "not-run"), 1, "FAIL"),
+], ids=["pass-and-not-run", "all-pass", "fail-and-not-run"])
+def test_an_incomplete_check_is_no_pass(statuses: tuple[str, ...], code: int, verdict: str) -> None:
+    """Exit 3 where nothing failed but rows were not run (what did not run may hold failures);
+    a failure still wins (exit 1)."""
+    results = [PropertyResult(name=f"p{i}[case]", family="round-trip", seq="ZYX", status=st,  # type: ignore[arg-type]
+                              detail="not run: the worker died" if st == "not-run" else "", samples=10,
+                              rows_not_run=10 if st == "not-run" else 0) for i, st in enumerate(statuses)]
+    report = CheckReport(target="t", seqs=["ZYX"], results=results)
+    out = StringIO()
+    render(report, Console(file=out, width=200))
+    assert report.exit_code == code, f"expected exit {code} for {statuses}, got {report.exit_code}"
+    assert verdict in out.getvalue(), f"expected the verdict {verdict!r}:\n{out.getvalue()[-500:]}"
 
 
 # -- counterexamples are confirmed ----------------------------------------------------------------

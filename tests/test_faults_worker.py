@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import contextlib
 import hmac
-import json
 import os
 import signal
 import struct
@@ -19,17 +18,15 @@ import threading
 import time
 from collections.abc import Iterator
 from hashlib import sha256
-from io import StringIO
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from rich.console import Console
 
-from eulerlab.cli import main
 from eulerlab.properties import load_target
 from eulerlab.properties._frames import MAX_FRAME_BYTES, TO_PARENT, BadFrame, Channel, FrameReader, encode
+from tests._runs import check_report
 
 FAULTY = Path(__file__).parent / "faulty"
 ROOT = Path(__file__).parent.parent
@@ -56,15 +53,6 @@ def _alive(pid: int) -> bool:
 
 def _pids(path: Path) -> list[int]:
     return [int(x) for x in path.read_text().split()] if path.exists() else []
-
-
-def _check(path: Path, tmp_path: Path, *extra: str) -> tuple[int, str, dict[str, Any] | None]:
-    out = StringIO()
-    report = tmp_path / "report.json"
-    code = main(["check", str(path), "--budget", "1", "--timeout", "0.5", "--json", str(report), *extra],
-                console=Console(file=out, width=250))
-    data = json.loads(report.read_text()) if report.exists() else None
-    return code, out.getvalue(), data
 
 
 @pytest.fixture
@@ -219,7 +207,7 @@ def test_writing_on_the_channel_fails_that_row_and_the_worker_goes_on(name: str,
 @pytest.mark.parametrize("name, text", CHANNEL_FAULTS, ids=[c[0] for c in CHANNEL_FAULTS])
 def test_writing_on_the_channel_ends_in_a_report(name: str, text: str, marker: Path, tmp_path: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
-    code, printed, data = _check(FAULTY / f"{name}.py", tmp_path)
+    code, printed, data = check_report(FAULTY / f"{name}.py", tmp_path)
     err = capsys.readouterr().err
     assert "Traceback" not in err + printed, f"{name}: eulerlab printed a traceback:\n{(err + printed)[-3000:]}"
     assert data is not None, f"{name}: no JSON report; the output was:\n{printed[-2000:]}"

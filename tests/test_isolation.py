@@ -5,17 +5,14 @@ property failed, 0 all passed, 2 usage), never the target's."""
 
 from __future__ import annotations
 
-import json
 import time
-from io import StringIO
 from pathlib import Path
 
 import numpy as np
 import pytest
-from rich.console import Console
 
-from eulerlab.cli import main
 from eulerlab.properties import load_target
+from tests._runs import check_report
 
 FAULTY = Path(__file__).parent / "faulty"
 
@@ -39,20 +36,11 @@ FAULTS = [
 ]
 
 
-def _check(path: Path, tmp_path: Path, *extra: str) -> tuple[int, str, dict | None]:
-    out = StringIO()
-    report = tmp_path / "report.json"
-    code = main(["check", str(path), "--budget", "1", "--timeout", "0.5", "--json", str(report), *extra],
-                console=Console(file=out, width=250))
-    data = json.loads(report.read_text()) if report.exists() else None
-    return code, out.getvalue(), data
-
-
 @pytest.mark.parametrize("name, status, prop, text, nan_trigger", FAULTS, ids=[f[0] for f in FAULTS])
 def test_a_misbehaving_target_ends_in_a_report(name: str, status: int, prop: str | None, text: str | None,
                                                nan_trigger: bool, tmp_path: Path) -> None:
     t0 = time.perf_counter()
-    code, printed, data = _check(FAULTY / f"{name}.py", tmp_path)
+    code, printed, data = check_report(FAULTY / f"{name}.py", tmp_path)
     seconds = time.perf_counter() - t0
     assert data is not None, f"{name}: no JSON report was written; the output was:\n{printed[-2000:]}"
     assert code == status, f"{name}: exit status {code}, expected {status}; failed: " + ", ".join(
@@ -75,7 +63,7 @@ def test_a_misbehaving_target_ends_in_a_report(name: str, status: int, prop: str
 
 
 def test_a_target_that_exits_on_import_is_a_usage_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    code, printed, data = _check(FAULTY / "exit_on_import.py", tmp_path)
+    code, printed, data = check_report(FAULTY / "exit_on_import.py", tmp_path)
     err = capsys.readouterr().err
     assert code == 2, f"exit status {code}, expected 2 (usage error); stderr: {err!r}"
     assert "SystemExit" in err and "exit_on_import.py" in err, f"the error should say what happened: {err!r}"

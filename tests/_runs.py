@@ -1,0 +1,25 @@
+"""What the fault-injection tests share: a check run through the CLI, in this process, that
+returns what a user sees (exit status, printed text) and the JSON report it wrote."""
+
+from __future__ import annotations
+
+import json
+from io import StringIO
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+
+from eulerlab.cli import main
+
+
+def check_report(target: str | Path, tmp_path: Path, *extra: str, budget: str = "1",
+                 timeout: str | None = "0.5") -> tuple[int, str, dict[str, Any] | None]:
+    """``eulerlab check TARGET --budget 1 --timeout 0.5 --json tmp_path/report.json EXTRA...``:
+    (exit status, printed text, the report or None when none was written)."""
+    out = StringIO()
+    report = tmp_path / "report.json"
+    limits = ["--budget", budget] + (["--timeout", timeout] if timeout is not None else [])
+    code = main(["check", str(target), *limits, "--json", str(report), *extra], console=Console(file=out, width=250))
+    data = json.loads(report.read_text()) if report.exists() else None
+    return code, out.getvalue(), data
