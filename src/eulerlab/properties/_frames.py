@@ -24,14 +24,14 @@ come back as writable views of the received buffer (``np.frombuffer``), so a bat
 per direction at most. The MAC stops stray or forged bytes on the channel; it cannot stop a
 target that reads the key out of its own worker's memory, which is why decoding never runs code.
 
-The MAC covers every byte (:data:`MAC_BODY`). HMAC-SHA256 runs at only 170-300 MB/s on CPUs
-without SHA instructions: a 100 000-row call (7.2 MB of matrices out, 2.4 MB of angles back, each
-hashed on both sides) is still no slower than the pickle round trip it replaced (the bytes are
-never copied into a pickle and out again), but hashing is most of its CPU time. With
-``MAC_BODY = False`` (both sides import it) the MAC covers prefix and header and a CRC-32 in the
-prefix binds the body, which halves the round trip; forging a body that keeps its CRC needs a
-genuine header of the current frame number, that is, reading the channel from inside the worker,
-where the key can be read as well.
+By default (:data:`MAC_BODY` False) the MAC covers the prefix and the header, and the prefix's
+CRC-32 binds the body: a frame that passes needs the key (for the header of the current frame
+number), and whoever has the key, having read it out of the worker's memory, could MAC any body as
+well, so hashing the body adds no protection against the target, only cost. Measured on 20,000-row
+calls of eulerlab's own target (best of 15, two runs, 2026-12-17, this 2-core machine): the pickle
+channel 14.8..16.0 ms per call, HMAC over every byte 17.5..22.3 ms (HMAC-SHA256 runs at 170-300 MB/s
+on CPUs without SHA instructions), header MAC + CRC-32 7.5..11.8 ms. ``MAC_BODY = True`` (both
+sides import it) MACs every byte.
 """
 
 from __future__ import annotations
@@ -57,8 +57,8 @@ KEY_BYTES = 32
 #: longer value a ValueError when sent (about 12 million rows of 3x3 float64 matrices)
 MAX_FRAME_BYTES = 1 << 30
 PROGRESS_BYTES = 24
-#: the MAC covers the body too (else a CRC-32 in the authenticated prefix does; see above)
-MAC_BODY = True
+#: the MAC covers the body too (default: a CRC-32 in the authenticated prefix binds it; see above)
+MAC_BODY = False
 TO_WORKER, TO_PARENT = b"ELWp", b"ELWw"
 
 _PREFIX = struct.Struct("<4sIQQII")
