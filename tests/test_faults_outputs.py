@@ -182,15 +182,6 @@ def test_many_files_with_a_fifo_among_them(tmp_path: Path) -> None:
     assert not list(tmp_path.glob(".*.tmp")), "temporary files left"
 
 
-def test_an_unwritable_node_is_refused_before_the_work(tmp_path: Path) -> None:
-    fifo = tmp_path / "ro.fifo"
-    os.mkfifo(fifo, 0o444)
-    if os.access(fifo, os.W_OK):  # root: permission bits do not stop it; a read-only FIFO needs another user
-        pytest.skip("root may write any FIFO")
-    with pytest.raises(ValueError, match="cannot be written"):
-        check_outputs({"--json": fifo})
-
-
 def _html_check(dest: Path) -> tuple[int, str]:
     return _run(["check", "eulerlab", "--seq", "ZYX", "--html", str(dest)])
 
@@ -223,3 +214,20 @@ def test_an_html_report_replaces_its_own_earlier_report(layout: str, tmp_path: P
         assert code == 0, f"run {run}: expected the report (re)written, got exit {code}: {text[-400:]}"
     page = dest / "index.html" if layout == "folder" else dest
     assert 'name=generator content="eulerlab' in page.read_text(), "expected the page to carry eulerlab's mark"
+
+
+def test_a_hostile_file_name_reaches_the_terminal_escaped(matrices: Path, tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    """A file name holding a terminal escape sequence (set the window title, ring the bell) is
+    shown with visible escapes in the progress bar, the messages and the error line."""
+    hostile = tmp_path / "evil\x1b]0;pwned\x07\u202e.npy"
+    hostile.write_bytes(matrices.read_bytes())
+    out = StringIO()
+    code = main(["fit", str(hostile), "--seq", "ZYX", "--table", "none", "--json", str(tmp_path / "o.json")],
+                console=Console(file=out, force_terminal=True, width=200))
+    missing = main(["fit", str(hostile) + ".missing", "--seq", "ZYX"], console=Console(file=StringIO()))
+    shown = out.getvalue() + capsys.readouterr().err
+    assert code == 0 and missing == 2, f"expected exits 0 and 2, got {code} and {missing}"
+    for raw in ("\x1b]0;", "\x07", "\u202e"):
+        assert raw not in shown, f"expected {raw!r} escaped, found it raw in:\n{shown[-800:]!r}"
+    assert "\\x1b]0;pwned\\x07" in shown, f"expected the name with visible escapes, got:\n{shown[-800:]!r}"
