@@ -108,9 +108,13 @@ class _GuardedArea:
         self.guarded = guard > 0 and all(
             _LIBC.mprotect(self.base + off, guard, _PROT_NONE) == 0 for off in (0, self.hi))
 
-    def fill(self, data: bytes) -> None:
+    def fill(self, data: bytes | memoryview) -> None:
         """Write ``data`` (exactly the area's bytes) into the outputs' place."""
         self.map[self.start:self.end] = data
+
+    def mark(self) -> None:
+        """Mark every accessible entry again (before the area is used for another call)."""
+        self.map[self.lo:self.hi] = self.template
 
     def outputs(self) -> bytes:
         """The bytes of the ``count`` doubles as they are now."""
@@ -119,7 +123,10 @@ class _GuardedArea:
     def stray(self) -> tuple[int, int]:
         """(doubles written before the outputs, doubles written past them): how far the farthest
         changed canary entry lies from the outputs, 0 where that canary is intact."""
-        words = np.frombuffer(self.map[self.lo:self.hi], dtype=np.uint64)
+        mm, t = self.map, self.template
+        if mm[self.lo:self.start] == t[: self.start - self.lo] and mm[self.end:self.hi] == t[: self.hi - self.end]:
+            return 0, 0  # both canaries intact (a byte comparison, not a scan of the outputs)
+        words = np.frombuffer(mm[self.lo:self.hi], dtype=np.uint64)
         first, last = (self.start - self.lo) // 8, (self.end - self.lo) // 8
         changed = np.flatnonzero(words != _MARKER)
         before = changed[changed < first]
@@ -237,6 +244,27 @@ class SharedLibrary:
     takes_n: bool = False
     batched: bool = True
     _functions: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+    #: guarded areas kept between calls, by (role, doubles): mapping and protecting fresh pages for
+    #: every call cost more than the call (measured 2.6 ms per 20,000-row area, page faults included)
+    _areas: dict[tuple[str, int], _GuardedArea] = field(default_factory=dict, repr=False, compare=False)
+
+    def _area(self, role: str, count: int) -> _GuardedArea:
+        """A guarded area of ``count`` doubles for ``role`` ("input", "output"), marked; taken out
+        of the cache while in use (a concurrent call makes its own)."""
+        area = self._areas.pop((role, count), None)
+        if area is None:
+            for key in [k for k in self._areas if k[0] == role]:  # one size per role is kept
+                self._areas.pop(key).close()
+            return _GuardedArea(count)
+        if role == "output":  # an input area is overwritten whole; its canaries are not read
+            area.mark()
+        return area
+
+    def _keep(self, role: str, area: _GuardedArea) -> None:
+        old = self._areas.pop((role, area.count), None)
+        if old is not None:
+            old.close()
+        self._areas[(role, area.count)] = area
 
     @property
     def compose_only(self) -> bool:
@@ -264,11 +292,12 @@ class SharedLibrary:
         rows = np.ascontiguousarray(np.asarray(data, dtype=np.float64).reshape(-1, width_in))
         n = rows.shape[0]
         name = str(self.symbols[which])
-        data_bytes = rows.tobytes()
+        data_bytes = memoryview(rows.data).cast("B")  # no copy: rows is C-contiguous
         # the input is a copy too: `const double *` is a promise C does not enforce, and the input
         # (the caller's, and the next row's) must survive
-        source = _GuardedArea(n * width_in if self.takes_n else width_in)
-        out = _GuardedArea(n * width_out if self.takes_n else width_out)
+        source = self._area("input", n * width_in if self.takes_n else width_in)
+        out = self._area("output", n * width_out if self.takes_n else width_out)
+        kept = False
         try:
             _FAULTS.note(source, name, "input")
             _FAULTS.note(out, name, "output")
@@ -292,9 +321,14 @@ class SharedLibrary:
                     collected += mm[s0:s1]
                     mm[s0:s1] = blank
                 answers = bytes(collected)
+            kept = True
         finally:
-            source.close()
-            out.close()
+            if kept:  # a call that wrote outside its output leaves areas not to be trusted again
+                self._keep("input", source)
+                self._keep("output", out)
+            else:
+                source.close()
+                out.close()
         values = np.frombuffer(answers, dtype=np.float64).reshape(n, width_out)
         missing = _unwritten(values)
         if missing.any():
