@@ -113,6 +113,8 @@ def test_a_check_of_a_library_writing_outside_its_outputs_reports_it(library: Pa
 #   endless:     answers every other request with a line that never ends
 #   flood:       a correct program that writes 256 KiB on stderr for every request; exits on a
 #                row whose first angle is exactly 0.5, saying so on stderr last
+#   forker:      a correct program that first starts sleeping processes: a child, one in a session
+#                of its own (setsid) and a double-forked grandchild (reparented away from it)
 PROGRAM = textwrap.dedent(r"""
     import math, os, sys, time
     mode, state = sys.argv[1], sys.argv[2]
@@ -132,6 +134,21 @@ PROGRAM = textwrap.dedent(r"""
         return "ok %d %s" % (n, " ".join(repr(v) for r in rows for v in compose(r)))
     with open(state + ".pid", "a") as f:
         f.write(f"{os.getpid()}\n")
+    if mode == "forker":
+        import subprocess
+        sleep = [sys.executable, "-c", "import time; time.sleep(3600)"]
+        kids = [subprocess.Popen(sleep).pid, subprocess.Popen(sleep, start_new_session=True).pid]
+        r, w = os.pipe()
+        if os.fork() == 0:  # the double fork: the grandchild's parent exits at once
+            os.setsid()
+            if os.fork() == 0:
+                os.write(w, f"{os.getpid()}\n".encode())
+                time.sleep(3600)
+            os._exit(0)
+        os.close(w)
+        kids.append(int(os.read(r, 64)))
+        with open(state + ".pid", "a") as f:
+            f.write("".join(f"{k}\n" for k in kids))
     print("hello eulerlab-protocol 1 conventions=ZYX ops=compose batch=2000", flush=True)
     if mode == "never-reads":
         if not os.path.exists(state):
@@ -194,6 +211,24 @@ def test_a_program_that_stalls_eulerlab_is_reported_within_seconds(program: Path
     assert seconds < 20, f"the check took {seconds:.1f} s, expected a few seconds"
     alive = [p for p in _pids(program, mode) if _alive(p)]
     assert not alive, f"every process of the program must be gone after the check, still running: {alive}"
+
+
+def test_a_program_leaves_no_process_behind(program: Path, tmp_path: Path) -> None:
+    """What an exec: program starts (a child, a setsid one, a double-forked grandchild) ends with
+    it: eulerlab kills the program's whole tree, found by the token every descendant inherits."""
+    proc = subprocess.run([sys.executable, "-m", "eulerlab.cli", "check", _spec(program, "forker"), "--seq", "ZYX",
+                           "--timeout", "5", "--budget", "1", "--json", str(tmp_path / "r.json")],
+                          capture_output=True, text=True, timeout=300)
+    pids = _pids(program, "forker")
+    # (the program takes inf angles without refusing them: a robustness failure, exit 1)
+    assert proc.returncode in (0, 1) and (tmp_path / "r.json").exists(), \
+        f"expected a finished check, got {proc.returncode}: {proc.stderr[-1500:]}"
+    assert len(pids) >= 4, f"expected the program and its 3 sleepers in the pid file, got {pids}"
+    deadline = time.monotonic() + 5
+    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    alive = [p for p in pids if _alive(p)]
+    assert not alive, f"processes of the program outlived the check: {alive} of {pids}"
 
 
 def test_stopped_reading_names_how_much_was_written_and_when(program: Path) -> None:

@@ -21,10 +21,9 @@ import sys
 import threading
 from collections.abc import Iterator
 from types import FrameType
-from typing import IO
 
 __all__ = ["STDERR_TAIL_BYTES", "TOKEN_ENV", "StderrTail", "Terminated", "kill_tree", "last_line",
-           "last_stderr_line", "process_start", "signal_name", "terminate_on_sigterm"]
+           "process_start", "signal_name", "terminate_on_sigterm"]
 
 #: the environment variable that marks every process started under one child (see :func:`kill_tree`)
 TOKEN_ENV = "EULERLAB_CHILD_TOKEN"
@@ -37,14 +36,6 @@ def last_line(data: bytes) -> str | None:
     """The last non-blank line (at most 200 characters) of ``data`` (UTF-8, bad bytes replaced), or None."""
     lines = [ln.strip() for ln in data.decode("utf-8", "replace").splitlines() if ln.strip()]
     return lines[-1][:200] if lines else None
-
-
-def last_stderr_line(stderr: IO[bytes], tail: int = 4096) -> str | None:
-    """The last non-blank line (at most 200 characters) of the file a child's stderr goes to, or None."""
-    stderr.flush()
-    stderr.seek(0, os.SEEK_END)
-    stderr.seek(max(0, stderr.tell() - tail))
-    return last_line(stderr.read())
 
 
 def signal_name(signum: int) -> str:

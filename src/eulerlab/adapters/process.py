@@ -31,10 +31,10 @@ from __future__ import annotations
 import atexit
 import math
 import os
+import secrets
 import select
 import shlex
 import shutil
-import signal
 import subprocess
 import threading
 import time
@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from .._cache import cache_root
-from .._subprocess import STDERR_TAIL_BYTES, StderrTail, last_line, signal_name
+from .._subprocess import STDERR_TAIL_BYTES, TOKEN_ENV, StderrTail, kill_tree, last_line, process_start, signal_name
 from ..conventions import convention
 from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._base import BatchedAdapter
@@ -178,6 +178,8 @@ class AdapterProcess:
         self.hello: dict[str, str] | None = None
         self._buf = bytearray()
         self._stderr: StderrTail | None = None
+        self._token: str | None = None
+        self._since: int | None = None
         self._last_stderr = b""
         self.deaths = 0  # since the last answer
         self.answered = False  # a request answered since it was loaded (see executable)
@@ -189,11 +191,16 @@ class AdapterProcess:
             if self.proc is not None:
                 self.kill()
             self._buf = bytearray()
+            # every process the program starts inherits the token, so kill_tree finds those that
+            # leave its process group (setsid) or its lineage (a double fork) too
+            self._token = secrets.token_hex(16)
             try:
                 self.proc = subprocess.Popen(self.command, cwd=self.cwd, stdin=subprocess.PIPE,
-                                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+                                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                                             env={**os.environ, TOKEN_ENV: self._token})
             except OSError as exc:
                 raise ProtocolError(f"cannot start {' '.join(self.command)!r}: {exc.strerror or exc}") from None
+            self._since = process_start(self.proc.pid)
             assert self.proc.stdin is not None and self.proc.stdout is not None and self.proc.stderr is not None
             os.set_blocking(self.proc.stdin.fileno(), False)
             self._stderr = StderrTail(os.dup(self.proc.stderr.fileno()))
@@ -203,12 +210,11 @@ class AdapterProcess:
     def kill(self) -> None:
         """Stop the process (if running) and close its pipes."""
         if self.proc is not None:
-            if self.proc.poll() is None:
-                try:
-                    os.killpg(self.proc.pid, signal.SIGKILL)  # the program's own children too
-                except OSError:
-                    self.proc.kill()
-                self.proc.wait()
+            # the program and everything it started, before it is reaped (its pid cannot have been
+            # reused then); once reaped, only what carries its token or sits in its group
+            reaped = self.proc.returncode is not None
+            kill_tree(self.proc.pid, token=self._token, since=self._since, spare_root=reaped)
+            self.proc.wait()
             for pipe in (self.proc.stdin, self.proc.stdout):
                 if pipe is not None:
                     try:
