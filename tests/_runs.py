@@ -23,3 +23,20 @@ def check_report(target: str | Path, tmp_path: Path, *extra: str, budget: str = 
     code = main(["check", str(target), *limits, "--json", str(report), *extra], console=Console(file=out, width=250))
     data = json.loads(report.read_text()) if report.exists() else None
     return code, out.getvalue(), data
+
+
+def build_library(folder: Path, name: str, source: str) -> Path:
+    """``source`` (C) compiled with the system's C compiler into ``folder/lib<name>.so``; skips the
+    test where there is none (CI installs gcc)."""
+    import shutil
+    import subprocess
+
+    import pytest
+
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        pytest.skip("no C compiler (cc or gcc) on PATH")
+    (folder / f"{name}.c").write_text(source)
+    subprocess.run([compiler, "-O2", "-shared", "-fPIC", "-o", f"lib{name}.so", f"{name}.c", "-lm"], cwd=folder,
+                   check=True)
+    return folder / f"lib{name}.so"

@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import shutil
 import signal
 import subprocess
 import sys
@@ -22,7 +21,7 @@ import pytest
 import eulerlab
 from eulerlab.adapters.process import STDERR_BYTES, ProcessAdapter, executable, format_numbers
 from eulerlab.properties import load_target
-from tests._runs import check_report
+from tests._runs import build_library, check_report
 
 # ZYX by the textbook formulas; the bad functions misbehave only on rows whose first entry is
 # exactly -1 (the check's exact-lock and boundary cases have such rows; the probes at load do not).
@@ -59,12 +58,7 @@ LIBRARY_IDS = [f"{'batched' if b else 'per-row'}-{s.replace('_', '-')}" for s, b
 
 @pytest.fixture(scope="module")
 def library(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    if shutil.which("cc") is None:
-        pytest.skip("no C compiler (cc) on PATH")
-    folder = tmp_path_factory.mktemp("faulty-lib")
-    (folder / "faulty.c").write_text(C_SOURCE)
-    subprocess.run(["cc", "-O1", "-shared", "-fPIC", "-o", "libfaulty.so", "faulty.c", "-lm"], cwd=folder, check=True)
-    return folder / "libfaulty.so"
+    return build_library(tmp_path_factory.mktemp("faulty-lib"), "faulty", C_SOURCE)
 
 
 def _cli(*argv: str, tmp_path: Path) -> tuple[int, str, dict | None, float]:

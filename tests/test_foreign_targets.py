@@ -20,6 +20,7 @@ import eulerlab
 from eulerlab.adapters.process import format_numbers
 from eulerlab.cli import main
 from eulerlab.properties import TargetError, load_target
+from tests._runs import build_library
 
 # ZYX by the textbook formulas (asin for the middle angle): right away from the lock, and
 # functions that misbehave on purpose on rows whose first entry is exactly -1 (the exact-lock and
@@ -96,12 +97,7 @@ rl.on("line", (line) => {
 
 @pytest.fixture(scope="module")
 def library(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    if shutil.which("gcc") is None:
-        pytest.skip("gcc is not installed (CI installs it)")
-    folder = tmp_path_factory.mktemp("clib")
-    (folder / "zyx.c").write_text(C_SOURCE)
-    subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-o", "libzyx.so", "zyx.c", "-lm"], cwd=folder, check=True)
-    return folder / "libzyx.so"
+    return build_library(tmp_path_factory.mktemp("clib"), "zyx", C_SOURCE)
 
 
 @pytest.fixture(scope="module")
