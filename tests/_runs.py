@@ -1,13 +1,17 @@
 """What the fault-injection tests share: a check run through the CLI, in this process, that
-returns what a user sees (exit status, printed text) and the JSON report it wrote."""
+returns what a user sees (exit status, printed text) and the JSON report it wrote; a C library
+compiled for the ``lib:`` tests."""
 
 from __future__ import annotations
 
 import json
+import shutil
+import subprocess
 from io import StringIO
 from pathlib import Path
 from typing import Any
 
+import pytest
 from rich.console import Console
 
 from eulerlab.cli import main
@@ -28,11 +32,6 @@ def check_report(target: str | Path, tmp_path: Path, *extra: str, budget: str = 
 def build_library(folder: Path, name: str, source: str) -> Path:
     """``source`` (C) compiled with the system's C compiler into ``folder/lib<name>.so``; skips the
     test where there is none (CI installs gcc)."""
-    import shutil
-    import subprocess
-
-    import pytest
-
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         pytest.skip("no C compiler (cc or gcc) on PATH")
