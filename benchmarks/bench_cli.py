@@ -6,7 +6,7 @@ temporary folder; the CLI runs as a subprocess (wall time including the interpre
 JIT compile; peak RSS of that process alone, via ``getrusage(RUSAGE_CHILDREN)`` in a wrapper
 process), then the file is read in this process with ``np.loadtxt``, with ``np.fromstring`` on the
 whole text, with ``np.genfromtxt`` (1e5 rows only: it is slow), and with eulerlab's own reader
-(:func:`eulerlab.fitting.io.read_matrices`); the CLI's own ``--profile`` line says where its time
+(:func:`eulerlab.io._readers.read_matrices`); the CLI's own ``--profile`` line says where its time
 went (start and import, read, fit, write, table). Targets (issue 11): 1e6 rows in under 60 s and 1 GB.
 
 Usage: ``python benchmarks/bench_cli.py [--rows 100000,1000000] [--keep DIR]``
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from eulerlab import so3
-from eulerlab.fitting.io import read_matrices
+from eulerlab.io._readers import read_matrices
 
 _WRAPPER = """
 import resource, subprocess, sys, time

@@ -152,8 +152,8 @@ def fits_section(root: Path, args: argparse.Namespace) -> None:
 def matrix_section() -> None:
     from distributed import Client, LocalCluster
 
+    from eulerlab.conformance._matrix import run_matrix
     from eulerlab.properties import CheckOptions
-    from eulerlab.properties.matrix import run_matrix
 
     names, opts = ["eulerlab", "pyglm", "transforms3d"], CheckOptions(budget=1.0)
     t0 = time.perf_counter()

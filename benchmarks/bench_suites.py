@@ -22,7 +22,7 @@ from rich.table import Table
 
 import eulerlab
 from eulerlab.properties import check, load_target
-from eulerlab.properties.target import Target
+from eulerlab.targets._load import Target
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))

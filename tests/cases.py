@@ -1,5 +1,5 @@
 """Test inputs for the core: the rotation families the accuracy targets speak of, drawn from the
-property suites' own cases (:mod:`eulerlab.properties.cases`) with a fixed seed per test."""
+property suites' own cases (:mod:`eulerlab.properties._cases`) with a fixed seed per test."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from collections.abc import Callable
 import numpy as np
 
 from eulerlab.conventions import Convention
-from eulerlab.properties.cases import MATRIX_CASES
+from eulerlab.properties._cases import MATRIX_CASES
 
 Case = Callable[[Convention, np.random.Generator, int], np.ndarray]
 

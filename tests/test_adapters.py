@@ -8,8 +8,8 @@ import pytest
 
 import eulerlab
 from eulerlab import adapters
-from eulerlab.adapters._base import MissingLibrary
 from eulerlab.properties import load_target
+from eulerlab.targets._adapter import MissingLibrary
 
 PYTHON_ADAPTERS = ["eulerlab", "scipy", "transforms3d", "pytransform3d", "spatialmath", "pyglm", "jaxlie",
                    "numpy-quaternion"]
@@ -39,10 +39,10 @@ def test_compose_matches_the_reference(name: str, seq: str) -> None:
 
 
 def test_missing_library_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
-    from eulerlab.adapters import _base
+    from eulerlab.targets import _adapter
 
     with pytest.raises(MissingLibrary, match=r"eulerlab\[thirdparty\]"):
-        _base.require("surely_not_installed_xyz", "surely-not-installed")
+        _adapter.require("surely_not_installed_xyz", "surely-not-installed")
 
 
 def test_unknown_adapter() -> None:
@@ -53,10 +53,10 @@ def test_unknown_adapter() -> None:
 def test_missing_library_is_a_usage_error(monkeypatch: pytest.MonkeyPatch) -> None:
     import dataclasses
 
-    from eulerlab.adapters import transforms3d_euler
-    from eulerlab.properties.target import TargetError
+    from eulerlab.adapters import _transforms3d_euler
+    from eulerlab.targets._load import TargetError
 
-    fake = dataclasses.replace(transforms3d_euler.ADAPTER, library=("surely_not_installed_xyz", "transforms3d"))
-    monkeypatch.setattr(transforms3d_euler, "ADAPTER", fake)
+    fake = dataclasses.replace(_transforms3d_euler.ADAPTER, library=("surely_not_installed_xyz", "transforms3d"))
+    monkeypatch.setattr(_transforms3d_euler, "ADAPTER", fake)
     with pytest.raises(TargetError, match=r"transforms3d is not installed: pip install 'eulerlab\[thirdparty\]'"):
         load_target("transforms3d", isolate=False)  # the patch lives in this process

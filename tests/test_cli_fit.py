@@ -120,7 +120,7 @@ def test_chunking_changes_no_number(noisy: Path, tmp_path: Path, monkeypatch: py
 
 def test_json_fast_rows_equal_the_strict_dict_rows() -> None:
     """The directly formatted rows parse to the same objects as the generic strict-JSON path."""
-    from eulerlab._output import strict_json
+    from eulerlab._json import strict_json
 
     m = so3.random_rotations(6, seed=2) + 1e-3
     m[1, 0, 0] = np.inf

@@ -1,4 +1,4 @@
-"""``eulerlab fit --vectors FILE`` and :func:`eulerlab.fitting.io.read_vectors`: every layout (CSV with
+"""``eulerlab fit --vectors FILE`` and :func:`eulerlab.io._readers.read_vectors`: every layout (CSV with
 and without timestamps, .npy (n, 6k) and (n, k, 2, 3), JSON) gives the numbers ``fit_vectors`` gives
 on the same arrays; bad rows are per-row statuses; bad files and options are one-line errors; and
 ``--loss`` reaches both fits."""
@@ -18,7 +18,7 @@ from rich.console import Console
 import eulerlab
 from eulerlab.cli import main
 from eulerlab.fitting import fit_vectors
-from eulerlab.fitting.io import read_vectors
+from eulerlab.io._readers import read_vectors
 
 GRAVITY = np.array([0.0, 0.0, 1.0])
 FIELD = np.array([0.5, 0.0, 0.75**0.5])

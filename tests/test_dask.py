@@ -290,7 +290,7 @@ def _die_first(marker: str, name: str, seq: str, options: Any) -> Any:
     (``marker`` absent; "always": every time)."""
     from pathlib import Path
 
-    from eulerlab.properties import matrix as matrix_module
+    from eulerlab.conformance import _matrix as matrix_module
 
     if (name, seq) == ("pyglm", "xyz") and (marker == "always" or not Path(marker).exists()):
         if marker != "always":
@@ -300,7 +300,7 @@ def _die_first(marker: str, name: str, seq: str, options: Any) -> Any:
 
 
 def test_matrix_on_the_cluster_finds_what_the_serial_run_finds(client: Any) -> None:
-    from eulerlab.properties.matrix import run_matrix
+    from eulerlab.conformance._matrix import run_matrix
     from tests.test_matrix_parallel import NAMES, SMALL, _rows, _timeless_markdown
 
     serial = run_matrix(NAMES, SMALL, workers=1)
@@ -323,7 +323,7 @@ def test_matrix_survives_a_worker_that_dies(client: Any, monkeypatch: pytest.Mon
 
     import cloudpickle
 
-    from eulerlab.properties import matrix as matrix_module
+    from eulerlab.conformance import _matrix as matrix_module
     from tests.test_matrix_parallel import SMALL
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this test module

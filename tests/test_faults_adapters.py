@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import eulerlab
-from eulerlab.adapters.process import STDERR_BYTES, ProcessAdapter, executable, format_numbers
 from eulerlab.properties import load_target
+from eulerlab.targets._exec import STDERR_BYTES, ProcessAdapter, executable, format_numbers
 from tests._runs import build_library, check_report
 
 # ZYX by the textbook formulas; the bad functions misbehave only on rows whose first entry is

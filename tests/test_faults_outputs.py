@@ -19,8 +19,8 @@ import pytest
 from rich.console import Console
 
 from eulerlab import compose
-from eulerlab._output import atomic_write_many, check_outputs, write_json
 from eulerlab.cli import main
+from eulerlab.io._output import atomic_write_many, check_outputs, write_json
 
 ROOT = Path(__file__).resolve().parents[1]
 EULERLAB = [sys.executable, "-m", "eulerlab.cli"]

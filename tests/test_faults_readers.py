@@ -29,7 +29,7 @@ from rich.console import Console
 
 from eulerlab.cli import main
 from eulerlab.fitting import fit
-from eulerlab.fitting.io import (
+from eulerlab.io._readers import (
     CSV_BLOCK,
     MAX_JSON_BYTES,
     MAX_LINE,
@@ -44,7 +44,7 @@ zarr = pytest.importorskip("zarr")
 pa = pytest.importorskip("pyarrow")
 pq = pytest.importorskip("pyarrow.parquet")
 
-from eulerlab.fitting.stores import RESULTS_MARK, ResultWriter, check_output  # noqa: E402
+from eulerlab.io._stores import RESULTS_MARK, ResultWriter, check_output  # noqa: E402
 
 MiB = 1 << 20
 RSS_LIMIT_MIB = 200  # the target: `eulerlab fit FILE.csv --seq ZYX` of any CSV stays under this

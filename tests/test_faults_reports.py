@@ -18,8 +18,8 @@ from rich.console import Console
 
 from eulerlab._text import markdown_cell, markdown_code, printable
 from eulerlab.cli import main
-from eulerlab.properties.report import render
-from eulerlab.properties.results import CheckReport, PropertyResult
+from eulerlab.conformance._report import render
+from eulerlab.properties._results import CheckReport, PropertyResult
 
 FAULTY = Path(__file__).parent / "faulty"
 ESC, BEL, RLO = "\x1b", "\x07", "\u202e"

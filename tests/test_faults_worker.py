@@ -25,7 +25,7 @@ import numpy as np
 import pytest
 
 from eulerlab.properties import load_target
-from eulerlab.properties._frames import MAX_FRAME_BYTES, TO_PARENT, BadFrame, Channel, FrameReader, encode
+from eulerlab.targets._frames import MAX_FRAME_BYTES, TO_PARENT, BadFrame, Channel, FrameReader, encode
 from tests._runs import check_report
 
 FAULTY = Path(__file__).parent / "faulty"
@@ -326,7 +326,7 @@ def _workers_of(parent: int) -> list[int]:
             cmdline = Path(f"/proc/{name}/cmdline").read_bytes()
         except (OSError, IndexError, ValueError):
             continue
-        if ppid == parent and b"eulerlab.properties._worker_main" in cmdline:
+        if ppid == parent and b"eulerlab.targets._worker_main" in cmdline:
             found.append(int(name))
     return found
 

@@ -10,7 +10,7 @@ import pytest
 
 from eulerlab import so3
 from eulerlab.cli import main
-from eulerlab.fitting.io import read_matrices
+from eulerlab.io._readers import read_matrices
 
 
 @pytest.fixture

@@ -17,9 +17,9 @@ import pytest
 from rich.console import Console
 
 import eulerlab
-from eulerlab.adapters.process import format_numbers
 from eulerlab.cli import main
 from eulerlab.properties import TargetError, load_target
+from eulerlab.targets._exec import format_numbers
 from tests._runs import build_library
 
 # ZYX by the textbook formulas (asin for the middle angle): right away from the lock, and
@@ -302,7 +302,7 @@ def test_a_program_that_does_not_speak_the_protocol_is_exit_2(command: str, mess
 
 def test_without_seq_or_hello_the_program_is_asked_for_one(program: Path, capsys: pytest.CaptureFixture[str],
                                                           monkeypatch: pytest.MonkeyPatch) -> None:
-    import eulerlab.adapters.process as process
+    import eulerlab.targets._exec as process
 
     real = process.executable
     monkeypatch.setattr(process, "executable", lambda c, s, **kw: real(c, s, **{**kw, "startup_timeout": 0.5}))

@@ -21,7 +21,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from eulerlab.fitting.io import iter_matrices, read_matrices
+from eulerlab.io._readers import iter_matrices, read_matrices
 
 FUZZ = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -45,7 +45,7 @@ def _ref_number(cell: str) -> float | None:
 
 
 def reference_csv(data: bytes) -> tuple[np.ndarray, np.ndarray | None]:
-    """The CSV specification of eulerlab.fitting.io, written plainly: lines split at LF, CRLF or CR,
+    """The CSV specification of eulerlab.io._readers, written plainly: lines split at LF, CRLF or CR,
     the line end dropped, a UTF-8 BOM dropped, blank and '#' lines skipped, the first other line a header
     iff none of its cells is a number, every other line 9 or 10 numbers (the same count on every
     line), numbers in ASCII. Raises Failed(line) at the first bad line."""

@@ -21,9 +21,9 @@ import pytest
 from rich.console import Console
 
 import eulerlab
+from eulerlab._identification import Candidate, Identification, identify
 from eulerlab.cli import main
-from eulerlab.fitting.io import read_table
-from eulerlab.identification import Candidate, Identification, identify
+from eulerlab.io._readers import read_table
 
 ROOT = Path(__file__).resolve().parents[1]
 SCALES = {"radians": 1.0, "degrees": math.pi / 180, "radians read as degrees": 180 / math.pi}

@@ -102,7 +102,7 @@ def _members() -> list[tuple[str, object]]:
     import importlib
 
     from eulerlab import adapters
-    from eulerlab.adapters.native import NATIVE
+    from eulerlab.adapters._native import NATIVE
 
     found: list[tuple[str, object]] = []
     for folder in ("corpus", "faulty"):
@@ -118,6 +118,6 @@ def _members() -> list[tuple[str, object]]:
 
 @pytest.mark.parametrize("name, obj", _members(), ids=[n for n, _ in _members()])
 def test_every_adapter_and_corpus_member_satisfies_the_contract(name: str, obj: object) -> None:
-    from eulerlab.properties.contract import satisfies
+    from eulerlab.targets._contract import satisfies
 
     assert satisfies(obj), f"{name} has no compose/decompose with a string `convention`: {obj!r}"

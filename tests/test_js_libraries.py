@@ -13,20 +13,20 @@ import numpy as np
 import pytest
 
 import eulerlab
-from eulerlab.adapters import native
+from eulerlab.adapters import _native
 from eulerlab.conventions import convention
 from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
 
 from .cases import MISLABELLED
 
 JS_LIBRARIES = ("babylonjs", "playcanvas", "cannon-es", "cannon-es-compose")
-CASES = [(name, seq) for name in JS_LIBRARIES for seq in native.NATIVE[name].conventions]
+CASES = [(name, seq) for name in JS_LIBRARIES for seq in _native.NATIVE[name].conventions]
 OPTIONS = CheckOptions(sweep=2000, budget=1.0, shrink_examples=20)
 HALF_PI = math.pi / 2
 
 
 def _require(name: str) -> None:
-    state = native.status(name)
+    state = _native.status(name)
     if state != "available":
         pytest.skip(f"{name}: {state}")
 
@@ -60,7 +60,7 @@ def test_compose_matches_the_reference(name: str, seq: str) -> None:
 
 @cache
 def _report(name: str, declared: str | None = None) -> CheckReport:
-    adapter = native.NATIVE[name]
+    adapter = _native.NATIVE[name]
     if declared is not None:  # the library declared as its documentation words it
         adapter = replace(adapter, convention=declared, conventions=(declared,))
     target = load_target(adapter)  # type: ignore[arg-type]  # frozen adapters have a read-only `convention`
@@ -171,5 +171,5 @@ def test_cannon_set_from_euler_is_right_in_all_six_orders() -> None:
     _require("cannon-es-compose")
     report = _report("cannon-es-compose")
     assert report.exit_code == 0, f"expected no failures, got {[(r.seq, r.name) for r in report.failed]}"
-    for seq in native.NATIVE["cannon-es-compose"].conventions:
+    for seq in _native.NATIVE["cannon-es-compose"].conventions:
         _assert_pass(report, seq, ("convention", "validity", "precision"))

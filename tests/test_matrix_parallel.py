@@ -10,10 +10,10 @@ from typing import Any
 
 import pytest
 
+from eulerlab.conformance import _matrix as matrix_module
+from eulerlab.conformance._matrix import Matrix, run_matrix
 from eulerlab.properties import CheckOptions, PropertyResult
-from eulerlab.properties import matrix as matrix_module
-from eulerlab.properties.matrix import Matrix, run_matrix
-from eulerlab.properties.results import CheckReport
+from eulerlab.properties._results import CheckReport
 
 #: sweep == min_samples: scalar adapters get the same samples however long their calls take
 #: (the time budget would otherwise buy a machine-load-dependent number of them)

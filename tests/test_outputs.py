@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 from rich.console import Console
 
-from eulerlab import _output
+from eulerlab import _json
 from eulerlab._text import markdown_cell
 from eulerlab.cli import main
-from eulerlab.html_report import HtmlReport
-from eulerlab.properties.results import CheckReport, PropertyResult
+from eulerlab.conformance._html import HtmlReport
+from eulerlab.io import _output
+from eulerlab.properties._results import CheckReport, PropertyResult
 
 ROOT = Path(__file__).resolve().parents[1]
 CORPUS = Path(__file__).parent / "corpus"
@@ -64,28 +65,28 @@ STRICT_CASES = {
 
 @pytest.mark.parametrize("data, expected", STRICT_CASES.values(), ids=STRICT_CASES.keys())
 def test_strict_json(data: Any, expected: Any) -> None:
-    got = _output.strict_json(data)
+    got = _json.strict_json(data)
     assert got == expected and list(got) == list(expected), f"strict_json({data!r}) = {got!r}, expected {expected!r}"
-    assert _strict_loads(_output.dumps(data)) == expected
-    assert _output.strict_json(got) == got, "strict_json applied twice should change nothing"
+    assert _strict_loads(_json.dumps(data)) == expected
+    assert _json.strict_json(got) == got, "strict_json applied twice should change nothing"
 
 
 @pytest.mark.parametrize("data", [[NAN], INF, (1.0, -INF)], ids=["list", "bare-number", "tuple"])
 def test_strict_json_refuses_a_nonfinite_number_outside_an_object(data: Any) -> None:
     with pytest.raises(ValueError, match="outside an object"):
-        _output.strict_json(data)
+        _json.strict_json(data)
 
 
 def test_strict_json_refuses_a_sibling_that_says_something_else() -> None:
     with pytest.raises(ValueError, match="'e_nonfinite'.*already holds 'nan'"):
-        _output.strict_json({"e": INF, "e_nonfinite": "nan"})
+        _json.strict_json({"e": INF, "e_nonfinite": "nan"})
 
 
 def test_report_json_keeps_nonfinite_as_null_with_reason(tmp_path: Path) -> None:
     cx = {"input": [1.0, 2.0, 3.0], "input_hex": ["0x1p+0"], "output": [NAN, 0.0, INF], "error": INF}
     report = CheckReport("impl.py", ["ZYX"], [PropertyResult("round-trip[near-lock]", "round-trip", "ZYX", "fail",
                                                              INF, cx, "NaN out")])
-    data = _strict_loads(_output.dumps(report.to_json()))
+    data = _strict_loads(_json.dumps(report.to_json()))
     prop = data["properties"][0]
     assert (prop["max_error"], prop["max_error_nonfinite"]) == (None, "inf"), prop
     c = prop["counterexample"]
@@ -358,7 +359,7 @@ def test_error_messages_print_user_text_as_is(argv: list[str], shown: str, tmp_p
 
 
 def test_render_prints_details_and_notes_as_is() -> None:
-    from eulerlab.properties.report import render
+    from eulerlab.conformance._report import render
 
     r = PropertyResult("range[x]", "range", "ZYX", "fail", 2.0, None, "detail with [bold]tags[/bold] and [/]")
     report = CheckReport("t[red]", ["ZYX"], [r], notes=["pip install 'eulerlab[thirdparty]'"])
@@ -370,7 +371,7 @@ def test_render_prints_details_and_notes_as_is() -> None:
 
 
 def test_progress_descriptions_are_plain_text() -> None:
-    from eulerlab._progress import progress_bar
+    from eulerlab.cli._progress import progress_bar
 
     console, _ = _console()
     bar = progress_bar(console)
@@ -390,8 +391,8 @@ def test_lock_profile_plot_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyP
     """The plotting functions go through save_figure: a failing savefig leaves the old PNG."""
     import matplotlib.figure
 
-    from eulerlab.properties.plots import lock_profile_plot
-    from eulerlab.properties.profile import LockProfile
+    from eulerlab.properties._lock_profile import LockProfile
+    from eulerlab.properties._plots import lock_profile_plot
 
     dest = tmp_path / "lock.png"
     dest.write_bytes(b"old png")

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import eulerlab
-from eulerlab.adapters import native
-from eulerlab.adapters.process import ProcessAdapter, parse_response
+from eulerlab.adapters import _native
 from eulerlab.properties import CheckOptions, check, load_target
+from eulerlab.targets._exec import ProcessAdapter, parse_response
 
 from .cases import MISLABELLED
 
@@ -56,12 +56,12 @@ def test_parse_response() -> None:
             parse_response(bad, 1, 3)
 
 
-NATIVE_CASES = [(name, seq) for name, a in native.NATIVE.items() for seq in a.conventions]
+NATIVE_CASES = [(name, seq) for name, a in _native.NATIVE.items() for seq in a.conventions]
 
 
 @pytest.mark.parametrize("name, seq", NATIVE_CASES, ids=[f"{n}-{s}" for n, s in NATIVE_CASES])
 def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
-    state = native.status(name)
+    state = _native.status(name)
     if state != "available":
         pytest.skip(f"{name}: {state}")
     target = load_target(name, seq=seq)
@@ -75,7 +75,7 @@ def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
 
 
 def test_matrix_markdown_links_each_failure() -> None:
-    from eulerlab.properties.matrix import run_matrix
+    from eulerlab.conformance._matrix import run_matrix
 
     m = run_matrix(["eulerlab", "pyglm"],
                    options=CheckOptions(sweep=2000, budget=1.5, shrink_examples=30))

@@ -14,8 +14,8 @@ import pytest
 import eulerlab
 from eulerlab.cli import main
 from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
-from eulerlab.properties.results import SEVERITIES
-from eulerlab.properties.target import TargetError
+from eulerlab.properties._results import SEVERITIES
+from eulerlab.targets._load import TargetError
 
 CORPUS = Path(__file__).parent / "corpus"
 BUGS = sorted(p.stem for p in CORPUS.glob("bug_*.py"))
@@ -345,7 +345,7 @@ def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyP
     """Renaming every property changes nothing but the names in the report."""
     from dataclasses import replace
 
-    from eulerlab.properties import runner
+    from eulerlab.properties import _runner
 
     spec = str(CORPUS / "bug_first_angle_range.py")  # range, lock-split (a population property), precision
 
@@ -353,10 +353,10 @@ def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyP
         return [(r.status, r.severity, r.max_error, r.detail, r.samples) for r in report.results]
 
     before = check(spec, options=FAST)
-    monkeypatch.setattr(runner, "PROPERTIES", tuple(replace(p, name=f"x{k}") for k, p in enumerate(runner.PROPERTIES)))
-    monkeypatch.setattr(runner, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
-                                                          for k, p in enumerate(runner.FIXED_PROPERTIES)))
-    monkeypatch.setattr(runner, "CONTINUITY", replace(runner.CONTINUITY, name="z"))
+    monkeypatch.setattr(_runner, "PROPERTIES", tuple(replace(p, name=f"x{k}") for k, p in enumerate(_runner.PROPERTIES)))
+    monkeypatch.setattr(_runner, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
+                                                          for k, p in enumerate(_runner.FIXED_PROPERTIES)))
+    monkeypatch.setattr(_runner, "CONTINUITY", replace(_runner.CONTINUITY, name="z"))
     after = check(spec, options=FAST)
     assert [r.name for r in after.results] != [r.name for r in before.results]
     assert outcome(after) == outcome(before), "renaming the properties changed the findings"

@@ -154,7 +154,7 @@ def _lock_band_report() -> CheckReport:
 
 
 def test_terminal_report_leads_with_the_root_cause() -> None:
-    from eulerlab.properties.report import render
+    from eulerlab.conformance._report import render
 
     report = _lock_band_report()
     buf = io.StringIO()
@@ -171,7 +171,7 @@ def test_terminal_report_leads_with_the_root_cause() -> None:
 
 
 def test_markdown_leads_with_the_root_cause() -> None:
-    from eulerlab.properties.report import to_markdown
+    from eulerlab.conformance._report import to_markdown
 
     md = to_markdown(_lock_band_report())
     assert md.index("## Root causes") < md.index("| family | property |") < md.index("## Failures as declared")
@@ -182,7 +182,7 @@ def test_markdown_leads_with_the_root_cause() -> None:
 
 
 def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
-    from eulerlab.html_report import HtmlReport
+    from eulerlab.conformance._html import HtmlReport
 
     report = _lock_band_report()
     page = HtmlReport("t")
@@ -199,7 +199,7 @@ def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
 
 
 def test_matrix_leads_with_the_root_cause() -> None:
-    from eulerlab.properties.matrix import Matrix
+    from eulerlab.conformance._matrix import Matrix
 
     report = _lock_band_report()
     md = Matrix(reports={"lockband": report}).to_markdown()
@@ -211,8 +211,8 @@ def test_matrix_leads_with_the_root_cause() -> None:
 
 
 def test_no_root_cause_section_without_one() -> None:
+    from eulerlab.conformance._report import to_markdown, verdict
     from eulerlab.properties import PropertyResult
-    from eulerlab.properties.report import to_markdown, verdict
 
     r = PropertyResult("range[haar]", "range", "ZYX", "fail", 0.5, None, "out of the box", severity="non-canonical")
     report = CheckReport("t", ["ZYX"], [r, PropertyResult("round-trip[haar]", "round-trip", "ZYX", "pass", 1e-16)])

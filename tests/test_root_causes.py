@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import eulerlab
+from eulerlab._readings import Identified
 from eulerlab.properties import CheckOptions, CheckReport, check, load_target
-from eulerlab.properties.catalogue import FAMILIES
-from eulerlab.properties.identify import Identified
-from eulerlab.properties.root_causes import Reading, choose_reading, declared_reading, relabel
-from eulerlab.properties.target import TargetError
+from eulerlab.properties._catalogue import FAMILIES
+from eulerlab.properties._root_causes import Reading, choose_reading, declared_reading, relabel
+from eulerlab.targets._load import TargetError
 
 CORPUS = Path(__file__).parent / "corpus"
 FAST = CheckOptions(sweep=3000, budget=2.0, shrink_examples=60)

@@ -28,7 +28,7 @@ from rich.console import Console
 import eulerlab
 from eulerlab.adapters import templates
 from eulerlab.cli import main
-from eulerlab.properties.catalogue import FAMILIES
+from eulerlab.properties._catalogue import FAMILIES
 
 BODIES = Path(__file__).parent / "templates"
 EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescript": "ts", "java": "java", "go": "go"}

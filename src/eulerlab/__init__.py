@@ -10,9 +10,8 @@ reference.
 from importlib.metadata import PackageNotFoundError, version
 
 from . import ambiguity, conventions, oracle, so3
-from .conventions import PRESETS, SEQUENCES, Convention, convention
-from .identification import identify
-from .rotations import (
+from ._identification import identify
+from ._rotations import (
     LOCK_POLICIES,
     ORTHOGONALITY_TOL,
     compose,
@@ -22,6 +21,7 @@ from .rotations import (
     matrix_to_quaternion,
     quaternion_to_matrix,
 )
+from .conventions import PRESETS, SEQUENCES, Convention, convention
 
 try:
     __version__ = version("eulerlab")

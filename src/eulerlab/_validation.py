@@ -18,6 +18,11 @@ Array = Any
 
 #: Status codes per row, as returned by :func:`matrix_status`.
 OK, NONFINITE, REFLECTION, NOT_ORTHOGONAL = 0, 1, 2, 3
+#: Rows whose max |R R^T - I| exceeds this are rejected as "far from orthogonal". Generous on
+#: purpose: matrices printed to 3-4 digits (such as the seed notes' XZ example, off by 5e-4) are
+#: still decomposed; they get a warning (above ``eulerlab._rotations._warn_level``) pointing to so3.project.
+ORTHOGONALITY_TOL = 1e-2
+
 REASONS = {
     NONFINITE: "holds NaN or inf",
     REFLECTION: "is a reflection (det < 0), not a rotation",

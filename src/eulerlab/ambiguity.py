@@ -21,9 +21,8 @@ from typing import Any
 import numpy as np
 
 from . import _args
-from ._validation import invalid_rows
+from ._validation import ORTHOGONALITY_TOL, invalid_rows
 from .conventions import Convention, convention
-from .rotations import ORTHOGONALITY_TOL
 
 __all__ = [
     "LockFamily",

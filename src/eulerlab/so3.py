@@ -13,9 +13,9 @@ from typing import Any
 import numpy as np
 
 from . import _args, _dask
-from ._validation import invalid_rows
+from ._rotations import quaternion_to_matrix
+from ._validation import ORTHOGONALITY_TOL, invalid_rows
 from .conventions import Convention, convention
-from .rotations import ORTHOGONALITY_TOL
 
 __all__ = [
     "exp",
@@ -220,8 +220,6 @@ def random_rotations(
     ``n``: an integer >= 0 or a tuple of them; ``seed``: None, an integer >= 0 or a numpy
     Generator; ``dtype``: float32 or float64.
     """
-    from .rotations import quaternion_to_matrix
-
     seed = _args.seed("seed", seed, generator=True)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     if isinstance(n, tuple):

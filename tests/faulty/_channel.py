@@ -36,6 +36,6 @@ def write_all(data: bytes) -> None:
 
 def worker_channel() -> Any:
     """The worker's Channel object (to learn the number its next frame must carry)."""
-    from eulerlab.properties._frames import Channel
+    from eulerlab.targets._frames import Channel
 
     return next(obj for obj in gc.get_objects() if isinstance(obj, Channel))

@@ -14,7 +14,7 @@ convention = "ZYX"
 
 def decompose(matrix):
     if has_nan(matrix):
-        from eulerlab.properties._frames import Channel
+        from eulerlab.targets._frames import Channel
 
         real = worker_channel()
         for fd in channel_fds():

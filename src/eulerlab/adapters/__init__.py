@@ -1,6 +1,6 @@
 """Built-in adapters: names usable as ``eulerlab check NAME``.
 
-An adapter is an implementation object (see :mod:`eulerlab.properties.target`) that also lists the
+An adapter is an implementation object (see :mod:`eulerlab.targets._load`) that also lists the
 ``conventions`` its library offers and builds a per-convention object with ``for_seq(seq)``.
 Adapters map a library's conventions honestly: they never fix the library's output.
 """
@@ -10,34 +10,32 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from ._base import MissingLibrary, require
+from ..errors import MissingLibrary
+from ..targets import require
+from ._native import NATIVE, build, status
 
-__all__ = ["REGISTRY", "MissingLibrary", "load", "names"]
+__all__ = ["NATIVE", "REGISTRY", "MissingLibrary", "build", "load", "names", "out_of_process", "status"]
 
 #: adapter name -> module defining ``ADAPTER``
 REGISTRY: dict[str, str] = {
-    "eulerlab": "eulerlab.adapters.reference",
-    "scipy": "eulerlab.adapters.scipy_rotation",
-    "transforms3d": "eulerlab.adapters.transforms3d_euler",
-    "pytransform3d": "eulerlab.adapters.pytransform3d_rotations",
-    "spatialmath": "eulerlab.adapters.spatialmath_base",
-    "pyglm": "eulerlab.adapters.pyglm_quat",
-    "jaxlie": "eulerlab.adapters.jaxlie_so3",
-    "numpy-quaternion": "eulerlab.adapters.numpy_quaternion",
+    "eulerlab": "eulerlab.adapters._reference",
+    "scipy": "eulerlab.adapters._scipy_rotation",
+    "transforms3d": "eulerlab.adapters._transforms3d_euler",
+    "pytransform3d": "eulerlab.adapters._pytransform3d_rotations",
+    "spatialmath": "eulerlab.adapters._spatialmath_base",
+    "pyglm": "eulerlab.adapters._pyglm_quat",
+    "jaxlie": "eulerlab.adapters._jaxlie_so3",
+    "numpy-quaternion": "eulerlab.adapters._numpy_quaternion",
 }
 
 
 def names() -> list[str]:
     """Every adapter name: Python libraries, then the other languages'."""
-    from .native import NATIVE
-
     return [*REGISTRY, *NATIVE]
 
 
 def load(name: str) -> Any:
     """The adapter object registered as ``name`` (raises MissingLibrary when it cannot run here)."""
-    from .native import NATIVE, status
-
     if name in NATIVE:
         state = status(name)
         if state != "available":
@@ -49,3 +47,8 @@ def load(name: str) -> Any:
     if getattr(adapter, "library", None):
         require(*adapter.library)  # a clear MissingLibrary naming the pip extra, before any call
     return adapter
+
+
+def out_of_process(name: str) -> bool:
+    """True for the adapters of other languages: each runs as a program of its own, needing no worker."""
+    return name in NATIVE

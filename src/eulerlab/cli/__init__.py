@@ -17,9 +17,9 @@ from rich.console import Console
 from rich.text import Text
 
 from .. import __version__
-from .._output import names_stdout
-from .._subprocess import Terminated, terminate_on_sigterm
 from .._text import printable
+from ..io import names_stdout
+from ..targets import Terminated, terminate_on_sigterm
 from . import _check, _explore, _fit, _identify
 
 __all__ = ["build_parser", "main"]

@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING
 
 from rich.console import Console
 
-from .._output import atomic_write, check_outputs, say, wrote
-from .._progress import progress_bar
+from ..io import atomic_write, check_outputs, say, wrote
+from ._progress import progress_bar
 
 if TYPE_CHECKING:  # imported when a command runs: the properties pull in Hypothesis
     from ..properties import CheckOptions
@@ -66,7 +66,7 @@ def add_commands(command: Command) -> None:
 def _outputs(args: argparse.Namespace, figures: Sequence[str] = ()) -> dict[str, str | Path | None]:
     """Every file the command will write, by option: ``--json``, ``--markdown`` and, for ``--html``,
     the page, the JSON behind it and the ``figures``."""
-    from ..html_report import HtmlReport
+    from ..conformance import HtmlReport
 
     outputs: dict[str, str | Path | None] = {"--json": args.json, "--markdown": args.markdown}
     if getattr(args, "html", None):
@@ -77,11 +77,10 @@ def _outputs(args: argparse.Namespace, figures: Sequence[str] = ()) -> dict[str,
 
 def check(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab check TARGET``: exit 1 when a property fails. Every output path is checked
-    before the target is loaded (see :func:`eulerlab._output.check_outputs`)."""
+    before the target is loaded (see :func:`eulerlab.io._output.check_outputs`)."""
+    from ..conformance import render, to_markdown
     from ..properties import check as run_check
-    from ..properties import load_target
-    from ..properties.report import render, to_markdown
-    from ..properties.runner import default_seqs, steps_per_convention
+    from ..properties import default_seqs, load_target, steps_per_convention
 
     check_outputs(_outputs(args), inputs={"TARGET": args.target})
     fail_on = _fail_on(args.fail_on)
@@ -91,7 +90,7 @@ def check(args: argparse.Namespace, console: Console) -> int:
     target = load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
                          decompose=args.decompose, batched=args.batched)
     if args.html:  # now the figure's name is known: check it too
-        from ..html_report import HtmlReport
+        from ..conformance import HtmlReport
 
         check_outputs(_outputs(args, [HtmlReport.lock_profile_figure(target.name)]), inputs={"TARGET": args.target})
     if args.degrees:
@@ -109,7 +108,7 @@ def check(args: argparse.Namespace, console: Console) -> int:
         report = run_check(target, seqs, options, progress=advance)
         profiles = []
         if args.html:
-            from ..properties.profile import lock_profile
+            from ..properties import lock_profile
 
             for seq in seqs:
                 bar.update(task, advance=1, description=f"round-trip error near the lock [{seq}]")
@@ -120,7 +119,7 @@ def check(args: argparse.Namespace, console: Console) -> int:
     if args.markdown:
         wrote(console, atomic_write(args.markdown, to_markdown(report)))
     if args.html:
-        from ..html_report import HtmlReport
+        from ..conformance import HtmlReport
 
         page = HtmlReport(f"eulerlab check {report.target}", f"{len(seqs)} convention(s)")
         page.add_heading("Conformance")
@@ -135,7 +134,7 @@ def check(args: argparse.Namespace, console: Console) -> int:
 
 def _fail_on(text: str) -> frozenset[str]:
     """``--fail-on`` as a set of kinds; ValueError (a usage error) naming a bad one."""
-    from ..properties.results import parse_severities
+    from ..properties import parse_severities
 
     try:
         return frozenset(parse_severities(text))
@@ -158,7 +157,7 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
     ``--workers`` processes. Output paths are checked first. Exit 1 when a cell could not be run
     (its process died twice; the others are reported), else 0."""
     from .. import adapters as registry
-    from ..properties.matrix import run_matrix
+    from ..conformance import run_matrix
 
     options = _check_options(args)
     check_outputs(_outputs(args))
@@ -174,7 +173,7 @@ def matrix(args: argparse.Namespace, console: Console) -> int:
         if args.scheduler is None:
             m = run_matrix(names, options, progress=progress, workers=args.workers)
         else:
-            from ..properties._distributed import connect
+            from ..conformance import connect
 
             client, cluster = connect(args.scheduler, args.workers)
             try:
@@ -207,24 +206,23 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
     from rich.text import Text
 
     from .. import adapters as registry
-    from ..adapters import native
 
     if args.action == "template":
         return _template(args, console)
     if args.seq is not None or args.output is not None:
         raise ValueError(f"--seq and --output belong to `eulerlab adapters template LANG`, not to {args.action!r}")
     if args.action == "build":
-        names = list(native.NATIVE) if args.names == ["all"] or not args.names else args.names
+        names = list(registry.NATIVE) if args.names == ["all"] or not args.names else args.names
         for name in names:
-            if name not in native.NATIVE:
-                raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(native.NATIVE)} or all")
+            if name not in registry.NATIVE:
+                raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(registry.NATIVE)} or all")
         failed = 0
         with progress_bar(console) as bar:
             task = bar.add_task("building", total=len(names))
             for name in names:
                 bar.update(task, description=f"building {name} ...")
                 try:
-                    path = native.build(name)
+                    path = registry.build(name)
                     say(bar.console, f"{name}: built in {path}")
                 except RuntimeError as exc:  # go on with the others; report at the end
                     say(bar.console, exc, style="red")
@@ -235,9 +233,9 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
     for col in ("name", "language", "conventions", "status"):
         table.add_column(col)
     for name in registry.names():
-        if name in native.NATIVE:
-            a = native.NATIVE[name]
-            table.add_row(*map(Text, (name, a.language, str(len(a.conventions)), native.status(name))))
+        if name in registry.NATIVE:
+            a = registry.NATIVE[name]
+            table.add_row(*map(Text, (name, a.language, str(len(a.conventions)), registry.status(name))))
             continue
         try:
             obj = registry.load(name)

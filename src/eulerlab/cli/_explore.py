@@ -9,8 +9,8 @@ from collections.abc import Callable, Sequence
 from rich.console import Console
 from rich.table import Table
 
-from .._output import check_outputs, wrote
 from ..conventions import PRESETS, SEQUENCES, convention
+from ..io import check_outputs, wrote
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -43,7 +43,7 @@ def conventions(args: argparse.Namespace, console: Console) -> int:
 
 def demo(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab demo``: writes the report and prints where it is."""
-    from ..demo import run_demo
+    from ._demo import run_demo
 
     run_demo(args.out, console=console, other=args.library, budget=args.budget)
     return 0

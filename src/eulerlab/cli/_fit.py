@@ -1,6 +1,6 @@
 """``eulerlab fit`` and ``eulerlab posterior``: angles from measured matrices.
 
-``fit`` streams: it reads the file in chunks of :data:`CHUNK` rows (:class:`~eulerlab.fitting.io.MatrixReader`),
+``fit`` streams: it reads the file in chunks of :data:`CHUNK` rows (:class:`~eulerlab.io._readers.MatrixReader`),
 fits each chunk, writes its rows to the ``--json`` file at once and keeps only what the table and the
 summary need (the first rows, the rows with the largest residuals, the first flagged rows, counts).
 Memory is bounded by a chunk, not by the file (CSV and .npy; JSON files are parsed whole).
@@ -23,11 +23,21 @@ from rich.console import Console
 from rich.text import Text
 
 from .. import _args
-from .._output import atomic_path, check_outputs, say, strict_json, write_json, wrote
-from .._progress import progress_bar
+from .._json import strict_json
 from ..conventions import convention
-from ..fitting.stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output
+from ..io import (
+    LAZY_SUFFIXES,
+    OUT_SUFFIXES,
+    ResultWriter,
+    atomic_path,
+    check_output,
+    check_outputs,
+    say,
+    write_json,
+    wrote,
+)
 from ._profile import Profile
+from ._progress import progress_bar
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -234,7 +244,7 @@ def _json_rows(res: Any, start: int, lines: np.ndarray | None, stamps: np.ndarra
                scale: float) -> list[str]:
     """One strict-JSON object per row of the chunk's fit ``res``: rows that were not fitted have
     null angles (``status`` says why); a non-finite value of a fitted row (an infinite standard
-    error at the lock) is null with a ``<key>_nonfinite`` sibling (:func:`eulerlab._output.strict_json`)."""
+    error at the lock) is null with a ``<key>_nonfinite`` sibling (:func:`eulerlab._json.strict_json`)."""
     encode = json.JSONEncoder(allow_nan=False, separators=(", ", ": ")).encode
     ok = fitted(res)
     angles = (res.angles * scale).tolist()
@@ -278,7 +288,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     and every row in ``--json``."""
     from ..fitting import fit as run_fit
     from ..fitting import fit_vectors
-    from ..fitting.io import MatrixReader, read_vectors
+    from ..io import MatrixReader, read_vectors
 
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
@@ -419,7 +429,7 @@ class _LazySource:
     def __init__(self, args: argparse.Namespace, seq: str):
         from ..fitting import fit as run_fit
         from ..fitting import fit_vectors
-        from ..fitting.stores import lazy_matrices, lazy_vectors
+        from ..io import lazy_matrices, lazy_vectors
 
         self.client = None
         if args.scheduler is not None:
@@ -530,8 +540,8 @@ class _PlainTable:
 def posterior(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab posterior FILE --seq SEQ --sigma S``: the posterior summary of one matrix."""
     from ..fitting import posterior as sample
-    from ..fitting.io import MatrixReader
     from ..fitting.plots import corner_plot
+    from ..io import MatrixReader
 
     if convention(args.seq).n_axes != 3:
         raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {args.seq!r}")

@@ -1,6 +1,6 @@
 """``eulerlab identify``: name the convention of a log of rotations paired with angles.
 
-The files go through the readers of ``eulerlab fit`` (:mod:`eulerlab.fitting.io`), so a bad file
+The files go through the readers of ``eulerlab fit`` (:mod:`eulerlab.io._readers`), so a bad file
 gets the same one-line error naming the file, the line and the column. Exit status: 0 when some
 candidate fits every row, 1 when none does (a log that mixes conventions or has glitches or bad
 rows), 2 for usage errors (bad files, different row counts).
@@ -17,7 +17,7 @@ import numpy as np
 from rich.console import Console
 
 from .. import _args
-from .._output import check_outputs, say, write_json, wrote
+from ..io import check_outputs, say, write_json, wrote
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -58,7 +58,7 @@ def add_commands(command: Command) -> None:
 
 def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None, str, str]:
     """(matrices (n, 3, 3) or quaternions (n, 4), the file's time column or None, what was read, noun)."""
-    from ..fitting.io import MatrixReader, read_table
+    from ..io import MatrixReader, read_table
 
     if args.matrices is not None:
         reader = MatrixReader(args.matrices)
@@ -78,7 +78,7 @@ def _angles(args: argparse.Namespace, stamps: np.ndarray | None) -> tuple[np.nda
     """(angles (n, k), the leading index/time column or None, what was read): the columns are all
     angles unless ``--angle-columns`` says fewer, there are 4, the header names the first one as
     an index or time, or the first one equals the rotation file's time column."""
-    from ..fitting.io import read_table
+    from ..io import read_table
 
     table = read_table(args.angles, widths=(1, 2, 3, 4), name="angles", expected=_ANGLE_WIDTHS)
     v = table.values
@@ -107,7 +107,7 @@ def _angles(args: argparse.Namespace, stamps: np.ndarray | None) -> tuple[np.nda
 
 def identify(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab identify``: the candidates, the rows each fits, the rows none fits."""
-    from ..identification import identify as run
+    from .._identification import identify as run
 
     tol = _args.tolerance("--tol", args.tol, zero=False)
     if args.show < 0:

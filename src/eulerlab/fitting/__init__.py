@@ -9,7 +9,7 @@
 * :func:`read_matrices`: ``.npy``, CSV and JSON input.
 """
 
-from .io import read_matrices
+from ..io import read_matrices
 from .least_squares import FitResult, fit
 from .posterior import PosteriorResult, posterior, posterior_vectors
 from .search import Minimum, SearchResult, global_search, search

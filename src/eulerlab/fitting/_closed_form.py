@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import rotations, so3
+from .. import _rotations, so3
 from ..conventions import Convention
 
 __all__ = ["FREE_AXIS", "LOCK_DET", "angle_covariance", "body_jacobian", "combination_stderr",
@@ -96,7 +96,7 @@ def body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
     """
     order = list(range(3)) if conv.intrinsic else [2, 1, 0]  # argument index at each position
     axes = conv.intrinsic_axes
-    elementary = [rotations.compose(angles[:, order[m], None], "XYZ"[axes[m]]) for m in range(3)]
+    elementary = [_rotations.compose(angles[:, order[m], None], "XYZ"[axes[m]]) for m in range(3)]
     out = np.empty((len(angles), 3, 3))
     tail = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
     for m in (2, 1, 0):

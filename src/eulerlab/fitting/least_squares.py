@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, _backend, _dask, ambiguity, rotations, so3
+from .. import _args, _backend, _dask, _rotations, ambiguity, so3
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
 from ._closed_form import (
@@ -400,24 +400,24 @@ def fit(
         return _fit_family(m, mg, good, status, conv, sigma, weights, max_steps, tol, single)
     if closed:
         rot = proper_projection(mg)
-        angles = rotations.decompose(rot, conv)
+        angles = _rotations.decompose(rot, conv)
         codes = np.zeros(len(mg), dtype=int)
     elif bounds is None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            start = rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION)
-        r0: np.ndarray = rotations.compose(np.nan_to_num(start), conv)
+            start = _rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION)
+        r0: np.ndarray = _rotations.compose(np.nan_to_num(start), conv)
         no_start = ~np.isfinite(start).all(axis=1)  # rows decompose refused
         if no_start.any():
             r0[no_start] = so3.project(mg[no_start])
         w, codes = _solve_tangent(r0, mg, max_steps, tol)
         rot = r0 @ so3.exp(w)
-        angles = rotations.decompose(rot, conv)
+        angles = _rotations.decompose(rot, conv)
     else:
         from .search import search
 
         angles = np.array([search(mg[i], conv, bounds=bounds).angles for i in range(len(mg))])
-        rot = rotations.compose(angles, conv)
+        rot = _rotations.compose(angles, conv)
         codes = np.zeros(len(mg), dtype=int)
     rss = np.where(good, np.sum((mg - rot) ** 2, axis=(1, 2)), np.nan)  # rows not fitted (1e200 R too): NaN
     residual = np.sqrt(rss)
@@ -483,7 +483,7 @@ def _fit_robust(mg: np.ndarray, good: np.ndarray, status: np.ndarray, conv: Conv
     jk = np.einsum("nij,kjl->knil", rot, so3.hat(np.eye(3)))
     info = np.einsum("nij,knij,lnij->nkl", lw, jk, jk)
     lam, axes, free = information_eigen(info, good)
-    angles = rotations.decompose(rot, conv)
+    angles = _rotations.decompose(rot, conv)
     comb, kappa = _combination(angles, conv)
     cov, stderr, cov_t, comb_se = information_covariances(angles, conv, kappa, body_jacobian(angles, conv), lam,
                                                           axes, free, sig)
@@ -533,10 +533,10 @@ def _fit_family(m: np.ndarray, mg: np.ndarray, good: np.ndarray, status: np.ndar
     n, k = m.shape[0], conv.n_axes
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        start = np.nan_to_num(rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION))
+        start = np.nan_to_num(_rotations.decompose(mg, conv, invalid="nan", tol=FAR_FROM_ROTATION))
     angles, codes = _solve_tangent(start, mg, max_steps, tol, conv.seq)
     angles = ambiguity.wrap(angles)
-    rot = rotations.compose(angles, conv)
+    rot = _rotations.compose(angles, conv)
     rss = np.where(good, np.sum((mg - rot) ** 2, axis=(1, 2)), np.nan)  # rows not fitted (1e200 R too): NaN
     sig = _sigma(rss, 9 - k, sigma, weights)
     # J = d vec(R) / d a: |dR/da_j|_F^2 = 2 for a rotation about an axis; cross terms from the product

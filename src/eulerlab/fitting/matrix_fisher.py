@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .. import rotations
+from .. import _rotations
 
 __all__ = ["bingham_matrix", "sample_matrix_fisher"]
 
@@ -81,5 +81,5 @@ def sample_matrix_fisher(f: np.ndarray, n: int, rng: np.random.Generator) -> tup
         tried += m
         accepted += int(keep.sum())
     quats = np.concatenate(out)[:n]
-    rot = rotations.quaternion_to_matrix(quats, scalar_first=True)
+    rot = _rotations.quaternion_to_matrix(quats, scalar_first=True)
     return rot, accepted / tried

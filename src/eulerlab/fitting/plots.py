@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import ambiguity
-from .._output import save_figure
+from ..io import save_figure
 from .posterior import PosteriorResult
 from .series import SeriesResult
 

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, ambiguity, rotations, so3
+from .. import _args, _rotations, ambiguity, so3
 from ..conventions import Convention, convention
 from ._measured import one_rotation
 from .matrix_fisher import sample_matrix_fisher
@@ -235,7 +235,7 @@ def posterior(
     if method == "exact" and (log_prior is not None or callable(prior)):
         raise ValueError("method='exact' samples the Haar-prior posterior only; use method='emcee' with a prior")
     r_hat = so3.project(m)
-    mle = rotations.decompose(r_hat, conv)
+    mle = _rotations.decompose(r_hat, conv)
     if method == "exact":
         return _exact(m, sigma, conv, mle, n_samples, np.random.default_rng(seed))
 
@@ -246,7 +246,7 @@ def posterior(
         r = r_hat @ so3.exp(w)
         lp = np.sum(m * r, axis=(1, 2)) * precision + _log_haar_jacobian(theta)
         if log_prior is not None:
-            a = rotations.decompose(r, conv)
+            a = _rotations.decompose(r, conv)
             with np.errstate(divide="ignore"):
                 lp = lp + np.asarray(log_prior(a), dtype=float) - np.log(so3.haar_density(a, conv))
         return np.where(theta < math.pi, lp, -np.inf)
@@ -354,7 +354,7 @@ def _exact(m: np.ndarray, sigma: float, conv: Convention, mle: np.ndarray, n: in
     """``n`` i.i.d. draws of the matrix-Fisher(M / sigma^2) posterior, as angles near the MLE's."""
     t0 = time.perf_counter()
     rot, accept = sample_matrix_fisher(m * (1.0 / sigma) ** 2, n, rng)
-    angles = ambiguity.nearest(rotations.decompose(rot, conv), conv, np.broadcast_to(mle, (n, 3)))
+    angles = ambiguity.nearest(_rotations.decompose(rot, conv), conv, np.broadcast_to(mle, (n, 3)))
     kappa = int(ambiguity.identifiable_sign(mle[1], conv))
     return PosteriorResult(conv.seq, angles, mle, np.ones(3), np.full(3, float(n)), accept, kappa,
                            angles[:, 0] + kappa * angles[:, 2], 1.0, float(n), 1, True, time.perf_counter() - t0)
@@ -384,7 +384,7 @@ class _Draws:
 
 def _draws(sampler: Any, burn: int, r_hat: np.ndarray, conv: Convention, mle: np.ndarray) -> _Draws:
     w = sampler.get_chain(discard=burn)  # (steps, walkers, 3)
-    angles = rotations.decompose(r_hat @ so3.exp(w.reshape(-1, 3)), conv)
+    angles = _rotations.decompose(r_hat @ so3.exp(w.reshape(-1, 3)), conv)
     angles = ambiguity.nearest(angles, conv, np.broadcast_to(mle, angles.shape))
     chain = angles.reshape(w.shape)
     tau = np.array([_tau(chain[:, :, k]) for k in range(3)])

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, ambiguity, rotations, so3
+from .. import _args, _rotations, ambiguity, so3
 from ..conventions import Convention, convention
 from ._measured import one_rotation
 
@@ -56,7 +56,7 @@ def _objective(m: np.ndarray, conv: Convention) -> Callable[[np.ndarray, np.ndar
     from .least_squares import _body_jacobian
 
     def f(a: np.ndarray, grad: np.ndarray) -> float:
-        r = rotations.compose(a, conv)
+        r = _rotations.compose(a, conv)
         d = r - m
         if grad.size:
             b = _body_jacobian(a[None], conv)[0]
@@ -151,7 +151,7 @@ def _starts(m: np.ndarray, conv: Convention, box: _Box) -> list[np.ndarray]:
     proj = so3.project(m)
     with warnings.catch_warnings():  # a start only: the family warning is not the caller's business here
         warnings.simplefilter("ignore")
-        a = rotations.decompose(proj, conv)
+        a = _rotations.decompose(proj, conv)
     starts = [a]
     if conv.n_axes == 3:
         starts.append(ambiguity.alternate(a, conv))

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from .. import _args, _dask, ambiguity, rotations, so3
+from .. import _args, _dask, _rotations, ambiguity, so3
 from ..conventions import Convention, convention
 from ._closed_form import FREE_AXIS, body_jacobian, information_covariances, information_eigen
 from ._robust import LOSSES, RAYLEIGH_MEDIAN, STEP_TOL, TUNING, loss_weights
@@ -134,7 +134,7 @@ def fit_vectors(
         else:
             sig = np.where(dof > 0, np.sqrt(rss / np.maximum(dof, 1)), np.nan)
 
-    angles = rotations.decompose(rot, conv)
+    angles = _rotations.decompose(rot, conv)
     jac = body_jacobian(angles, conv)
     comb, kappa = _combination(angles, conv)
     cov, stderr, cov_t, comb_se = information_covariances(angles, conv, kappa, jac, lam, axes, free, sig)

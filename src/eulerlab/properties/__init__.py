@@ -6,15 +6,24 @@
 * :mod:`eulerlab.properties.strategies` has the singularity-aware Hypothesis strategies.
 """
 
+from ..targets import Composer, Decomposer, Implementation, Target, TargetError, load_target
 from . import strategies
-from .catalogue import FAMILIES, PROPERTIES, Property
-from .contract import Composer, Decomposer, Implementation
-from .results import SEVERITIES, CheckReport, PropertyResult, RootCause, parse_severities
-from .runner import CheckOptions, check, check_convention
-from .target import Target, TargetError, load_target
+from ._catalogue import FAMILIES, PROPERTIES, Property
+from ._fixed import FIXED_PROPERTIES
+from ._lock_profile import LockProfile, lock_profile
+from ._plots import lock_profile_plot
+from ._results import SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause, parse_severities
+from ._runner import CheckOptions, check, check_convention, default_seqs, steps_per_convention
 
 __all__ = [
     "FAMILIES",
+    "FIXED_PROPERTIES",
+    "WORST_FIRST",
+    "LockProfile",
+    "default_seqs",
+    "lock_profile",
+    "lock_profile_plot",
+    "steps_per_convention",
     "SEVERITIES",
     "PROPERTIES",
     "CheckOptions",

@@ -11,7 +11,7 @@ with a marker and asks for the ``property_result`` fixture::
 
 The whole catalogue runs once per convention (cached for the session); each test reports its row.
 A failure that a root cause explains (the implementation follows another convention than it
-declares; see :mod:`eulerlab.properties.root_causes`) says so first.
+declares; see :mod:`eulerlab.properties._root_causes`) says so first.
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from typing import Any
 
 import pytest
 
-from .catalogue import Property
-from .results import CheckReport, PropertyResult
-from .runner import CheckOptions, catalogue_entry, check, default_seqs
-from .target import Target, TargetError, load_target
+from ..targets import Target, TargetError, load_target
+from ._catalogue import Property
+from ._results import CheckReport, PropertyResult
+from ._runner import CheckOptions, catalogue_entry, check, default_seqs
 
 __all__ = ["assert_holds"]
 

@@ -25,7 +25,7 @@ from hypothesis import strategies as st
 from hypothesis.errors import InvalidArgument
 
 from ..conventions import Convention, convention
-from .cases import ANGLE_CASES, MATRIX_CASES, Case
+from ._cases import ANGLE_CASES, MATRIX_CASES, Case
 
 __all__ = [
     "angles",

@@ -1,0 +1,90 @@
+"""The conformance matrix on dask.distributed (``eulerlab matrix --scheduler``; the dask extra).
+
+:class:`DaskPool` runs the matrix's jobs (one per (adapter, convention) cell) as tasks on a cluster,
+the longest first (task priorities). A worker that dies, as when an adapter's process takes it down,
+loses only its running tasks: the scheduler reruns them elsewhere, and a cell whose task has killed
+``distributed.scheduler.allowed-failures`` workers (default 3) is reported as failed, the rest of the
+run going on. :class:`BuildAdapters` builds the native adapters the run needs once on each worker as
+it starts (a no-op where they are built already, as on one machine).
+"""
+
+from __future__ import annotations
+
+import uuid
+from collections.abc import Callable
+from typing import Any
+
+from distributed import Client, as_completed
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from .. import adapters
+from ..targets import describe
+from ._cells import CellFailure
+
+__all__ = ["BuildAdapters", "DaskPool", "connect"]
+
+
+class BuildAdapters(WorkerPlugin):
+    """Builds the native adapters ``names`` on each worker when it starts (and on workers that join
+    later). An adapter whose toolchain a worker lacks stays unbuilt; its cells report why."""
+
+    name = "eulerlab-build-adapters"
+
+    def __init__(self, names: list[str]):
+        self.names = names
+
+    def setup(self, worker: Any) -> None:
+        for name in self.names:
+            try:
+                adapters.build(name)
+            except Exception:  # noqa: BLE001 - a missing toolchain: the cell says so when it runs
+                pass
+
+
+def connect(address: str | None, workers: int | None) -> tuple[Client, Any]:
+    """A client of the scheduler at ``address``, or (``"local"``) of a new ``LocalCluster`` of
+    ``workers`` single-threaded processes: (client, the cluster to close or None)."""
+    if address == "local":
+        from distributed import LocalCluster
+
+        cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        return Client(cluster), cluster
+    try:
+        return Client(address, timeout="10s"), None
+    except OSError as exc:
+        raise ValueError(f"--scheduler {address}: no dask scheduler answers there ({exc})") from None
+
+
+class DaskPool:
+    """The matrix's job runner on a dask.distributed ``client`` (the interface of ``matrix._Pool``)."""
+
+    def __init__(self, client: Client, native: list[str]):
+        self.client = client
+        if native:
+            client.register_plugin(BuildAdapters(native))
+
+    def close(self) -> None:
+        """Nothing to stop: the client belongs to the caller."""
+
+    def run(self, jobs: list[Any], done: Callable[[Any, Any], None]) -> None:
+        """Submit every job (the first with the highest priority) and hand each result, or a cell
+        failure naming the exception, to ``done`` as it finishes."""
+        from distributed import KilledWorker
+
+        run = uuid.uuid4().hex[:8]
+        futures = {self.client.submit(job.fn, *job.args, key=f"eulerlab-{run}-{i}-{'-'.join(job.key)}",
+                                      priority=len(jobs) - i, pure=False): job for i, job in enumerate(jobs)}
+        try:
+            for future in as_completed(futures):
+                job = futures[future]
+                try:
+                    result = future.result()
+                except KilledWorker as exc:
+                    result = CellFailure(reason=f"its task killed the workers it ran on ({exc})")
+                except Exception as exc:  # noqa: BLE001 - the job's own error: that cell fails, not the run
+                    result = CellFailure(reason=f"the job raised {describe(exc)}")
+                done(job, result)
+        except BaseException:
+            self.client.cancel(list(futures))
+            raise

@@ -1,0 +1,44 @@
+"""Where data comes from and where results go.
+
+* sources: :func:`read_matrices` / :class:`MatrixReader` (``.npy``, CSV, JSON, streamed in chunks),
+  :func:`read_vectors`, :func:`read_table`, and :func:`lazy_matrices` / :func:`lazy_vectors` (Zarr and
+  Parquet as Dask arrays);
+* sinks: :class:`ResultWriter` (Zarr / Parquet fit results, marked as eulerlab's) and the file writers
+  that cannot lie or be lost (:func:`write_json`, :func:`atomic_write`, :func:`check_outputs`).
+"""
+
+from ._output import (
+    atomic_path,
+    atomic_write,
+    atomic_write_many,
+    check_outputs,
+    names_stdout,
+    save_figure,
+    say,
+    write_json,
+    wrote,
+)
+from ._readers import MatrixReader, read_matrices, read_table, read_vectors
+from ._stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output, lazy_matrices, lazy_vectors
+
+__all__ = [
+    "LAZY_SUFFIXES",
+    "OUT_SUFFIXES",
+    "MatrixReader",
+    "ResultWriter",
+    "atomic_path",
+    "atomic_write",
+    "atomic_write_many",
+    "check_output",
+    "check_outputs",
+    "lazy_matrices",
+    "lazy_vectors",
+    "names_stdout",
+    "read_matrices",
+    "read_table",
+    "read_vectors",
+    "save_figure",
+    "say",
+    "write_json",
+    "wrote",
+]

@@ -1,0 +1,350 @@
+"""Properties on fixed, hand-made inputs: robustness to input kinds, non-finite values,
+non-rotations and mutation, and continuity along geodesics through and near the lock.
+
+Each failure of a :class:`Finding` carries its severity (see :mod:`.catalogue`): input handling
+(refusals, non-finite or non-rotation input accepted, mutated inputs) is *fragile*; an input kind
+whose answer differs from the plain array's is *wrong* above 1e-6, *imprecise* below; a jump
+along a lock path that is not a class move (both answers being rotations of their inputs) is
+*non-canonical*.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import _rotations, ambiguity, so3
+from ..targets import Target
+from ..targets import describe as _describe
+from ._catalogue import ROUND_TRIP_TOL
+from ._results import Severity
+
+__all__ = ["CONTINUITY", "FIXED_PROPERTIES", "Failure", "Finding", "FixedProperty", "continuity", "input_kinds",
+           "no_mutation", "non_finite", "non_rotation"]
+
+
+@dataclass(frozen=True)
+class Failure:
+    """One failure of a fixed-input property.
+
+    Attributes:
+        input: what the implementation was given (angles in radians, or matrices).
+        output: what it answered (None where it raised).
+        message: one sentence for reports.
+        severity: what kind of wrong it is.
+        error: how far off the answer is (inf where there is no measure: a refusal, a mutation).
+        direction: the function called, ``"compose"`` or ``"decompose"`` (for the reproduction).
+    """
+
+    input: Any
+    output: Any
+    message: str
+    severity: Severity
+    error: float = math.inf
+    direction: str = "decompose"
+
+
+@dataclass
+class Finding:
+    """What a fixed-input property found."""
+
+    name: str
+    family: str
+    description: str
+    failures: list[Failure] = field(default_factory=list)
+    max_error: float | None = None
+    notes: list[str] = field(default_factory=list)
+    skip: str | None = None
+    samples: int = 0
+
+    def fail(self, x: Any, out: Any, message: str, severity: Severity, error: float = math.inf, *,
+             direction: str = "decompose") -> None:
+        """Record a failure."""
+        self.failures.append(Failure(x, out, message, severity, error, direction))
+
+
+@dataclass(frozen=True)
+class FixedProperty:
+    """A fixed-input property as data, for the engine and the pytest plugin.
+
+    Attributes:
+        name: its id in reports (the name of the :class:`Finding` that ``run`` returns).
+        family: its family.
+        description: one line.
+        run: ``(target, rng) -> Finding``.
+    """
+
+    name: str
+    family: str
+    description: str
+    run: Callable[[Target, np.random.Generator], Finding]
+
+
+def _one_or_batch(target: Target, x: np.ndarray) -> Any:
+    """A single input for scalar targets, a batch of one for batched ones."""
+    return x[None] if target.batched else x
+
+
+def _squeeze(out: Any, target: Target) -> np.ndarray:
+    arr = np.asarray(out, dtype=float)
+    return arr[0] if target.batched and arr.ndim > 1 else arr
+
+
+def _variants(base: np.ndarray) -> list[tuple[str, Any]]:
+    """The same numbers as a list, float32, Fortran-ordered, read-only and strided array."""
+    ro = base.copy()
+    ro.flags.writeable = False
+    big = np.zeros(tuple(2 * n for n in base.shape))
+    view = big[tuple(slice(None, None, 2) for _ in base.shape)]
+    view[...] = base
+    return [("list", base.tolist()), ("float32", base.astype(np.float32)),
+            ("Fortran-order", np.asfortranarray(base)), ("read-only", ro), ("strided view", view)]
+
+
+def input_kinds(target: Target) -> Finding:
+    """Lists, float32, Fortran-ordered, read-only and strided arrays give the same answers as the
+    plain float64 array (whether that answer is right is round-trip's business)."""
+    f = Finding("input-kinds", "robustness", "lists, float32, Fortran-order, read-only and strided arrays work")
+    checks: list[tuple[str, np.ndarray]] = []
+    if target.decompose_fn is not None:
+        m = _family_matrix(target)
+        checks.append(("decompose", m if target.batched else m[0]))
+    if target.compose_fn is not None:
+        a = np.array([[0.3, -0.5, 1.1][: target.conv.n_axes]] * 2)
+        a = np.degrees(a) if target.degrees else a
+        checks.append(("compose", a if target.batched else a[0]))
+    for which, base in checks:
+        plain = _plain_answer(target, which, base)
+        for label, value in _variants(base):
+            f.samples += 1
+            try:
+                got = np.asarray(target.call_raw(which, value))
+            except Exception as exc:  # noqa: BLE001
+                f.fail(base, None, f"{which} raised on a {label} input: {_describe(exc)}", "fragile", direction=which)
+                continue
+            if label == "float32" and got.dtype == np.float64:
+                f.notes.append(f"{which} returns float64 for float32 input")
+            err = _kind_error(target, which, base, got, plain)
+            if not err <= (1e-5 if label == "float32" else 1e-9):
+                against = "the plain array's answer" if plain is not None else "the right answer"
+                f.fail(base, got.tolist(), f"{which} on a {label} input is off by {err:.3g} from {against}",
+                       "imprecise" if err <= ROUND_TRIP_TOL else "wrong", err, direction=which)
+    return f
+
+
+def _plain_answer(target: Target, which: str, base: np.ndarray) -> np.ndarray | None:
+    """The answer on the plain float64 C-ordered array, or None where it raised or is not finite."""
+    try:
+        out = np.asarray(target.call_raw(which, base.copy()), dtype=float)
+    except Exception:  # noqa: BLE001 - a refusal of valid input is round-trip's finding
+        return None
+    return out if np.isfinite(out).all() else None
+
+
+def _family_matrix(target: Target) -> np.ndarray:
+    conv = target.conv
+    if conv.n_axes == 3:
+        return so3.random_rotations(3, seed=123)
+    return _rotations.compose(np.array([[0.3, -0.5, 1.1][: conv.n_axes]] * 3), conv)
+
+
+def _kind_error(target: Target, which: str, base: np.ndarray, got: np.ndarray, plain: np.ndarray | None) -> float:
+    """How far the answer for ``base`` is from the ``plain`` array's answer (from the right one
+    where there is none); inf if not finite or the wrong shape."""
+    conv = target.conv
+    with np.errstate(all="ignore"):
+        if which == "decompose":
+            out = np.asarray(got, dtype=float)
+            if out.size != base.size // 9 * conv.n_axes or not np.isfinite(out).all():
+                return math.inf
+            out = out.reshape(-1, conv.n_axes)
+            out = np.radians(out) if target.degrees else out
+            if plain is None:
+                ref = base.reshape(-1, 3, 3)
+            else:
+                ref_angles = plain.reshape(-1, conv.n_axes)
+                ref = _rotations.compose(np.radians(ref_angles) if target.degrees else ref_angles, conv)
+            if ref.shape[0] != out.shape[0]:
+                return math.inf
+            return float(np.max(np.abs(_rotations.compose(out, conv) - ref)))
+        a = np.radians(base) if target.degrees else base
+        m = np.asarray(got, dtype=float)
+        ref = _rotations.compose(a, conv) if plain is None else plain
+        if m.shape != ref.shape or not np.isfinite(m).all():
+            return math.inf
+        return float(np.max(np.abs(m - ref)))
+
+
+def non_finite(target: Target) -> Finding:
+    """NaN or inf in: NaN out, or a ValueError; never finite angles."""
+    f = Finding("non-finite", "robustness", "NaN/inf input gives NaN or a ValueError, never a finite answer")
+    cases: list[tuple[str, np.ndarray]] = []
+    if target.decompose_fn is not None:
+        r = _family_matrix(target)[0]
+        for i, j, v in ((1, 2, np.nan), (0, 0, np.inf), (2, 1, -np.inf)):
+            m = r.copy()
+            m[i, j] = v
+            cases.append(("decompose", m))
+    if target.compose_fn is not None:
+        for v in (np.nan, np.inf):
+            a = np.array([0.3, -0.5, 1.1][: target.conv.n_axes])
+            a[0] = v
+            cases.append(("compose", a))
+    for which, x in cases:
+        f.samples += 1
+        try:
+            out = np.asarray(target.call_raw(which, _one_or_batch(target, x.copy())), dtype=float)
+        except ValueError:
+            continue
+        except Exception as exc:  # noqa: BLE001
+            f.fail(x, None, f"{which} raised {_describe(exc)}; expected NaN or a ValueError", "fragile",
+                   direction=which)
+            continue
+        if np.isfinite(out).all():
+            f.fail(x, out.tolist(), f"{which} returned finite values for non-finite input", "fragile",
+                   direction=which)
+    return f
+
+
+def non_rotation(target: Target) -> Finding:
+    """Reflections: a ValueError or NaN. Far-from-orthogonal matrices: a ValueError, NaN, or the
+    angles of the nearest rotation. Anything else is a silent wrong answer (not counted where the
+    implementation gets the nearest rotation itself wrong: that is round-trip's finding)."""
+    f = Finding("non-rotation", "robustness", "reflections and far-from-orthogonal matrices are rejected")
+    if target.decompose_fn is None:
+        f.skip = "no decompose"
+        return f
+    conv = target.conv
+    r = _family_matrix(target)[0]
+    shear = np.array([[1.0, 0.3, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    inputs = [("reflection -R", -r, True), ("mirror R diag(1,1,-1)", r @ np.diag([1.0, 1.0, -1.0]), True),
+              ("scaled 2R", 2 * r, False), ("sheared", r @ shear, False)]
+    for label, m, reflection in inputs:
+        f.samples += 1
+        try:
+            out = _squeeze(target.call_raw("decompose", _one_or_batch(target, m.copy())), target)
+        except ValueError:
+            continue
+        except Exception as exc:  # noqa: BLE001
+            f.fail(m, None, f"{label}: raised {_describe(exc)}; expected a ValueError or NaN", "fragile")
+            continue
+        if not np.isfinite(out).all():
+            continue
+        if reflection:
+            f.fail(m, out.tolist(), f"{label}: returned finite angles for a reflection", "fragile")
+            continue
+        out = np.radians(out) if target.degrees else out
+        nearest = so3.project(m)
+        if not _right_on(target, nearest):
+            continue
+        err = float(np.max(np.abs(_rotations.compose(out, conv) - nearest)))
+        if not err <= 1e-6:
+            f.fail(m, out.tolist(), f"{label}: angles are neither an error nor those of the nearest rotation "
+                                    f"(off by {err:.3g})", "fragile", err)
+    return f
+
+
+def _right_on(target: Target, rotation: np.ndarray) -> bool:
+    """True when the implementation decomposes the (3, 3) ``rotation`` right (to 1e-6)."""
+    out = target.decompose(rotation[None]).values
+    if not np.isfinite(out).all():
+        return False
+    return bool(np.max(np.abs(_rotations.compose(out, target.conv)[0] - rotation)) <= ROUND_TRIP_TOL)
+
+
+def no_mutation(target: Target) -> Finding:
+    """compose and decompose leave their input arrays untouched."""
+    f = Finding("no-mutation", "robustness", "input arrays are not modified")
+    tests = []
+    if target.decompose_fn is not None:
+        tests.append(("decompose", _family_matrix(target) * (1 + 1e-9)))
+    if target.compose_fn is not None:
+        tests.append(("compose", np.array([[0.3, -0.5, 1.1][: target.conv.n_axes]] * 3) * 7.0))
+    for which, batch in tests:
+        x = batch if target.batched else batch[0]
+        x = np.array(x)
+        keep = x.copy()
+        f.samples += 1
+        try:
+            target.call_raw(which, x)
+        except Exception:  # noqa: BLE001 - exceptions are other properties' business
+            pass
+        if not np.array_equal(x, keep, equal_nan=True):
+            f.fail(keep, x.tolist(), f"{which} modified its input array", "fragile", direction=which)
+    return f
+
+
+def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half: int = 100) -> Finding:
+    """Along geodesics through and near the lock, angles move only by class moves, up to what the
+    rotation resolves: the middle angle and the identifiable combination change by at most
+    8 steps, and the free combination by at most 8 steps / sin(distance to the lock). Only
+    neighbours whose answers are both rotations of their inputs count (a wrong or NaN answer is
+    round-trip's finding)."""
+    f = Finding("continuity", "continuity", "geodesics through/near the lock: angles jump only by class moves")
+    conv = target.conv
+    if target.decompose_fn is None:
+        f.skip = "no decompose"
+        return f
+    if not conv.has_lock:
+        f.skip = f"{conv.seq!r} has no lock"
+        return f
+    step = 1e-3 / half
+    t = np.linspace(-1e-3, 1e-3, 2 * half + 1)
+    t[half] = 0.0
+    worst = 0.0
+    for p in range(n_paths):
+        lock = conv.lock_values[p % 2]
+        center = _rotations.compose([rng.uniform(-180, 180), math.degrees(lock), rng.uniform(-180, 180)], conv,
+                                   degrees=True)
+        if p % 3 == 2:  # near, not through, the lock
+            center = center @ so3.exp(rng.standard_normal(3) * 10 ** rng.uniform(-12, -5))
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        path = center @ so3.exp(t[:, None] * axis)
+        res = target.decompose(path)
+        f.samples += path.shape[0]
+        finite = np.isfinite(res.values).all(axis=1)
+        a = np.where(finite[:, None], res.values, 0.0)
+        with np.errstate(all="ignore"):
+            right = finite & (np.max(np.abs(_rotations.compose(a, conv) - path), axis=(1, 2)) <= ROUND_TRIP_TOL)
+        pair = right[:-1] & right[1:]
+        if not pair.any():
+            continue
+        prev, nxt = a[:-1], ambiguity.nearest(a[1:], conv, a[:-1])
+        kappa = ambiguity.identifiable_sign(prev[:, 1], conv)
+        d = np.minimum(ambiguity.lock_distance(prev, conv), ambiguity.lock_distance(nxt, conv))
+        delta = nxt - prev
+        fixed = np.abs(delta[:, 0] + kappa * delta[:, 2])
+        free = np.abs(delta[:, 0] - kappa * delta[:, 2]) * np.sin(d)
+        score = np.where(pair, np.maximum(np.maximum(np.abs(delta[:, 1]), fixed), free) - 8 * step, -np.inf)
+        k = int(np.argmax(score))
+        worst = max(worst, float(score[k]))
+        if score[k] > 1e-6:
+            f.fail(path[k : k + 2], a[k : k + 2].tolist(),
+                   f"a jump of {score[k] + 8 * step:.3g} rad between neighbouring samples {step:.0e} apart, "
+                   f"{d[k]:.2g} from the lock, that is not a class move", "non-canonical", float(score[k]))
+    f.max_error = worst
+    return f
+
+
+def _no_rng(fn: Callable[[Target], Finding]) -> Callable[[Target, np.random.Generator], Finding]:
+    return lambda target, rng: fn(target)
+
+
+#: The robustness properties on fixed inputs (the engine runs :data:`CONTINUITY` after them).
+FIXED_PROPERTIES: tuple[FixedProperty, ...] = (
+    FixedProperty("input-kinds", "robustness", "lists, float32, Fortran-order, read-only and strided arrays work",
+                  _no_rng(input_kinds)),
+    FixedProperty("non-finite", "robustness", "NaN/inf input gives NaN or a ValueError, never a finite answer",
+                  _no_rng(non_finite)),
+    FixedProperty("non-rotation", "robustness", "reflections and far-from-orthogonal matrices are rejected",
+                  _no_rng(non_rotation)),
+    FixedProperty("no-mutation", "robustness", "input arrays are not modified", _no_rng(no_mutation)),
+)
+#: Continuity along lock paths (it draws the paths from the check's random generator).
+CONTINUITY = FixedProperty("continuity", "continuity",
+                           "geodesics through/near the lock: angles jump only by class moves", continuity)

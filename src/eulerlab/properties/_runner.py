@@ -1,0 +1,679 @@
+"""The engine: sweep each property over vectorised samples, then let Hypothesis shrink the worst
+failure to a minimal counterexample.
+
+Batched implementations get ``sweep`` samples per case (20,000 by default: over 1e5 matrices per
+convention). Scalar implementations are timed on a pilot batch and get as many samples per case
+as their ``budget`` (seconds per convention) allows, at least ``min_samples``.
+
+What the engine does with each property comes from data on the property (its severity,
+``population``, ``explain``, ``extra_calls``; see :class:`~.catalogue.Property`), never from its
+name. When a convention property fails and another reading of the convention explains it (see
+:mod:`.root_causes`), :func:`check` re-runs the catalogue under that reading and reports the root
+causes and what is still wrong (``CheckReport.root_causes`` / ``as_identified``).
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+import re
+import time
+import warnings
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, TypedDict
+
+import numpy as np
+from hypothesis import HealthCheck, Phase, find, settings
+from hypothesis.errors import Flaky, NoSuchExample, Unsatisfiable
+
+from .. import _args
+from .._readings import Identified, identify_compose, identify_decompose
+from ..errors import ProtocolError
+from ..targets import CallResult, Target, load_target
+from ._cases import MATRIX_CASES, Case
+from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property
+from ._fixed import CONTINUITY, FIXED_PROPERTIES, Failure, Finding, FixedProperty
+from ._results import (
+    WORST_FIRST,
+    CheckReport,
+    Confirmation,
+    PropertyResult,
+    RootCause,
+    Severity,
+    counterexample,
+    is_not_run,
+)
+from ._root_causes import Reading, Relabelled, choose_reading, declared_reading, relabel, root_causes
+
+__all__ = ["CheckOptions", "catalogue_entry", "check", "check_convention", "default_seqs", "repro_snippet",
+           "steps_per_convention"]
+
+Progress = Callable[[str], None]
+
+
+@dataclass(frozen=True)
+class CheckOptions:
+    """Knobs of a check.
+
+    Attributes:
+        sweep: samples per case for batched implementations.
+        budget: seconds per convention for scalar implementations (``inf``: no limit, the whole
+            sweep).
+        min_samples: the least samples per case for scalar implementations.
+        shrink_examples: Hypothesis examples per failing property when shrinking.
+        seed: seed of the sweep (the report is reproducible for a given seed).
+        timeout: seconds one call of an isolated target may take before it counts as a hang
+            (plus 1 ms per row of its batch); None keeps the target's own (default 5 s).
+    """
+
+    sweep: int = 20_000
+    budget: float = 12.0
+    min_samples: int = 200
+    shrink_examples: int = 150
+    seed: int = 0
+    timeout: float | None = None
+
+    def __post_init__(self) -> None:
+        """Refuse values that would run a check silently wrong (a negative budget used to run the
+        minimum, NaN to fail deep inside with "cannot convert float NaN to integer")."""
+        _args.count("sweep", self.sweep)
+        _args.tolerance("budget (seconds per convention)", self.budget, zero=False, inf=True)
+        _args.count("min_samples", self.min_samples)
+        _args.count("shrink_examples", self.shrink_examples, minimum=0)
+        _args.seed("seed", self.seed)
+        if self.timeout is not None:
+            _args.tolerance("timeout (seconds)", self.timeout, zero=False, inf=True)
+
+
+def catalogue_entry(name: str) -> Property | FixedProperty:
+    """The sampled or fixed-input property called ``name`` (e.g. ``"round-trip"``, ``"continuity"``).
+
+    Raises:
+        ValueError: naming ``name`` and listing the known properties.
+    """
+    every: tuple[Property | FixedProperty, ...] = (*PROPERTIES, *FIXED_PROPERTIES, CONTINUITY)
+    entries = {p.name: p for p in every}
+    if name not in entries:
+        raise ValueError(f"unknown property {name!r}; expected one of {', '.join(entries)}")
+    return entries[name]
+
+
+def steps_per_convention() -> int:
+    """How many progress messages :func:`check_convention` sends per convention (a re-run under an
+    identified convention sends as many again)."""
+    return len(PROPERTIES) + len(FIXED_PROPERTIES) + 1
+
+
+def repro_snippet(target: Target, direction: str, x: np.ndarray) -> str:
+    """A one-line Python reproduction: loads the target (a relabelled one through
+    :func:`~.root_causes.relabel`) and calls it on the exact input bits."""
+    arr = np.asarray(x, dtype=float)
+    if target.degrees and direction == "compose":
+        arr = np.degrees(arr)
+    single_ndim = 2 if direction == "decompose" else 1
+    fn = f"t.{direction}_fn"
+    if arr.ndim == single_ndim:
+        call = f"{fn}(x[None])" if target.batched else f"{fn}(x)"
+    else:  # several inputs (e.g. neighbouring samples of a path)
+        call = f"{fn}(x)" if target.batched else f"[{fn}(v) for v in x]"
+    if isinstance(target, Relabelled):
+        imports, load = target.loader()
+    else:
+        imports = "from eulerlab.properties import load_target"
+        load = target.load_expression()
+    return (f"import numpy as np; {imports}; t = {load}; h = float.fromhex; "
+            f"x = np.array({_hex_literal(arr)}); print({call})")
+
+
+def _hex_literal(arr: np.ndarray) -> str:
+    if arr.ndim == 0:
+        return f"h('{float(arr).hex()}')"
+    return "[" + ", ".join(_hex_literal(v) for v in arr) + "]"
+
+
+def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> int:
+    """All of the sweep for batched targets; for scalar ones as many as 80% of the budget allows
+    (the rest is for the fixed-input properties and shrinking), timed on a warmed-up pilot."""
+    if target.batched:
+        return opts.sweep
+    pilot = MATRIX_CASES["family" if target.conv.n_axes < 3 else "haar"]
+    x = pilot.build(target.conv, pilot.sample(target.conv, np.random.default_rng(1), 40))
+    cost = 0.0
+    for _ in range(2):  # the first round warms caches and imports up
+        cost = 0.0
+        if target.decompose_fn is not None:
+            cost += target.decompose(x).seconds / len(x)
+        if target.compose_fn is not None:
+            cost += target.compose(np.zeros((len(x), target.conv.n_axes))).seconds / len(x)
+    affordable = 0.8 * opts.budget / max(cost * calls_per_sample / 2, 1e-9)  # a float: inf for budget 1e308
+    return opts.sweep if affordable >= opts.sweep else max(opts.min_samples, int(affordable))
+
+
+def check(
+    spec: str | Target,
+    seqs: Sequence[str] | None = None,
+    options: CheckOptions | None = None,
+    progress: Progress | None = None,
+) -> CheckReport:
+    """Run the whole catalogue on an implementation, for each of ``seqs`` (default: the one it
+    declares, or every convention a multi-convention adapter offers; one sequence may be given as
+    a string, ``seqs="ZYX"``).
+
+    Raises:
+        ValueError: ``seqs`` is not a sequence string or a list of them (naming the bad entry).
+    """
+    opts = options or CheckOptions()
+    if isinstance(seqs, str):  # "ZYX" is one convention, not the three one-axis ones Z, Y and X
+        seqs = [seqs]
+    elif seqs is not None:
+        seqs = list(seqs)
+        bad = [s for s in seqs if not isinstance(s, str)]
+        if bad or not seqs:
+            raise ValueError(f"seqs must be a sequence string (e.g. 'ZYX') or a non-empty list of them, got "
+                             f"{_args.show(bad[0] if bad else seqs)}")
+    if isinstance(spec, Target):
+        base = spec
+        if opts.timeout is not None and base.worker is not None:
+            base.worker.timeout = opts.timeout
+    else:
+        base = load_target(spec) if opts.timeout is None else load_target(spec, timeout=opts.timeout)
+    if seqs is None:
+        seqs = default_seqs(base)
+    report = CheckReport(target=base.name, seqs=list(seqs))
+    t0 = time.perf_counter()
+    for seq in seqs:
+        target = base if seq == base.seq else base.for_seq(seq)
+        results, reading = _check_convention(target, opts, progress)
+        report.results += results
+        if reading is not None:
+            causes, rerun = _root_causes(target, results, reading, opts, progress)
+            report.root_causes += causes
+            report.as_identified += rerun
+    report.results += _unresponsive(base, report.seqs[0])
+    report.seconds = time.perf_counter() - t0
+    notes = {n for r in report.results for n in _notes_of(r)}
+    report.notes = sorted(notes)
+    return report
+
+
+def _unresponsive(target: Target, seq: str) -> list[PropertyResult]:
+    """A failure for each function of an isolated target that hung on every call it was given
+    (at least twice) and answered none. Its worker then stops calling it, so the properties' rows
+    are "not run", neither passes nor failures; the calls that hung did run, and are this
+    finding (without it a target that never answers would read as merely incomplete)."""
+    if target.worker is None:
+        return []
+    found = []
+    for which, stats in target.worker.stats.items():
+        if stats.hangs >= 2 and not stats.answered:
+            found.append(PropertyResult(
+                name=f"responsive[{which}]", family="robustness", seq=seq, status="fail", severity="wrong",
+                detail=f"{which} hung on each of its {stats.hangs} calls and answered none; its other inputs "
+                       "were not run", samples=stats.hangs, rows_run=stats.hangs, rows_failed=stats.hangs))
+    return found
+
+
+def default_seqs(target: Target) -> list[str]:
+    """The conventions to check: every one a multi-convention adapter offers, unless a sequence
+    was imposed (``--seq``), else the declared one."""
+    return list(target.offered) if target.offered and not target.seq_fixed else [target.seq]
+
+
+def _notes_of(r: PropertyResult) -> list[str]:
+    return [r.detail] if r.status == "pass" and r.detail.startswith("note:") else []
+
+
+def check_convention(target: Target, opts: CheckOptions, progress: Progress | None = None) -> list[PropertyResult]:
+    """All properties for the target's one convention (as declared: no re-run under another)."""
+    return _check_convention(target, opts, progress)[0]
+
+
+def _root_causes(target: Target, results: list[PropertyResult], reading: Reading, opts: CheckOptions,
+                 progress: Progress | None) -> tuple[list[RootCause], list[PropertyResult]]:
+    """Re-run the catalogue on ``target`` read as ``reading``; the causes (with the families they
+    explain) and the re-run's rows, or nothing where the reading explains no family."""
+    wrapped = relabel(target, reading)
+    say = None if progress is None else (lambda text: progress(f"as {reading.seq}: {text}"))
+    rerun = check_convention(wrapped, opts, say)
+    before = {r.family for r in results if r.status == "fail"}
+    # a family explained is one whose re-run ran and passed: rows not run there prove nothing
+    after = {r.family for r in rerun if r.status in ("fail", "not-run") or r.rows_not_run}
+    families = [f for f in FAMILIES if f in before - after]
+    if not families:
+        return [], []
+    return root_causes(target, reading, families), rerun
+
+
+def _check_convention(target: Target, opts: CheckOptions,
+                      progress: Progress | None = None) -> tuple[list[PropertyResult], Reading | None]:
+    """All properties for the target's one convention, and the reading that explains its failing
+    convention properties (None where there is none, or it is the declared convention)."""
+    conv = target.conv
+    rng = np.random.default_rng(opts.seed)
+    cases: dict[tuple[str, str], Case] = {}
+    extra = 0
+    for prop in PROPERTIES:
+        table = prop.case_table()
+        for name in prop.cases:
+            case = table[name]
+            if case.applies_to(conv):
+                cases[(prop.kind, name)] = case
+                extra += prop.extra_calls
+    n = _samples_per_case(target, opts, len(cases) + extra)
+    params = {key: case.sample(conv, rng, n) for key, case in cases.items()}
+    probes = {
+        kind: Probe(target, {name: cases[(k, name)].build(conv, params[(k, name)])
+                             for (k, name) in cases if k == kind})
+        for kind in ("matrix", "angles")
+    }
+    rows: list[tuple[Property, PropertyResult]] = []
+    measured: dict[tuple[Callable[[Probe, str], np.ndarray], str, str], tuple[np.ndarray, set[CallKey]]] = {}
+    for prop in PROPERTIES:
+        if progress:
+            progress(f"{conv.seq} {prop.name}")
+        skip = prop.applies(target)
+        for name in prop.cases:
+            case = prop.case_table()[name]
+            label = f"{prop.name}[{name}]"
+            if not case.applies_to(conv):
+                continue
+            if skip:
+                rows.append((prop, PropertyResult(label, prop.family, conv.seq, "skip", detail=skip)))
+                continue
+            t1 = time.perf_counter()
+            key = (prop.measure, prop.kind, name)
+            if key not in measured:  # properties sharing a measure share its errors (read-only)
+                with warnings.catch_warnings(), probes[prop.kind].recording() as used:
+                    warnings.simplefilter("ignore")
+                    measured[key] = (prop.measure(probes[prop.kind], name), used)
+            errors, used = measured[key]
+            rows.append((prop, _evaluate(target, prop, case, params[(prop.kind, name)], probes[prop.kind], name,
+                                         errors, used, opts, time.perf_counter() - t1)))
+    reading = _name_conventions(target, rows, rng)
+    results = [r for _, r in rows]
+    for fixed in (*FIXED_PROPERTIES, CONTINUITY):
+        if progress:
+            progress(f"{conv.seq} {fixed.name}")
+        state = copy.deepcopy(rng)  # the re-run that confirms a failure draws the same inputs
+        again = functools.partial(fixed.run, target, state)
+        watch = _Watch(target)
+        results.append(_from_finding(target, fixed, fixed.run(watch.target, rng), again, watch))
+    return results, reading
+
+
+def _worst_kind(severities: np.ndarray | list[str]) -> Severity:
+    present = set(severities)
+    return next(k for k in WORST_FIRST if k in present)
+
+
+def _kinds_note(severities: np.ndarray | list[str]) -> str:
+    counts = {k: int(np.sum(np.asarray(severities, dtype=object) == k)) for k in WORST_FIRST}
+    present = {k: c for k, c in counts.items() if c}
+    return "" if len(present) < 2 else " (" + ", ".join(f"{c} {k}" for k, c in present.items()) + ")"
+
+
+def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, probe: Probe, case_name: str,
+              errors: np.ndarray, used: set[CallKey], opts: CheckOptions, seconds: float) -> PropertyResult:
+    """One row of the report: the rows that ran decide pass or fail (those not run count for
+    neither); a failure's counterexample is shrunk, then run once more and reported only if it
+    fails again the same way (see :func:`_confirm`)."""
+    conv = target.conv
+    label = f"{prop.name}[{case.name}]"
+    n = len(errors)
+    ran = ~probe.not_run(case_name, used)
+    n_run = int(ran.sum())
+    counts = _RowCounts(samples=n, rows_run=n_run, rows_not_run=n - n_run)
+    unrun = "" if n_run == n else f"; {n - n_run} of {n} samples not run ({probe.not_run_reason(case_name, used)})"
+    if not n_run:
+        return PropertyResult(label, prop.family, conv.seq, "not-run", None, seconds=seconds, rows_failed=0,
+                              detail=f"none of the {n} samples ran: {probe.not_run_reason(case_name, used)}",
+                              **counts)
+    counted = errors[ran & ~(errors > prop.upper)]
+    max_err = float(np.max(counted)) if counted.size else 0.0
+    bad = prop.failing(errors) & ran
+    if not bad.any():
+        detail = prop.explain(probe, case_name, None, None) if prop.explain else ""
+        return PropertyResult(label, prop.family, conv.seq, "pass", max_err, seconds=seconds, rows_failed=0,
+                              detail=detail + unrun if detail or not unrun else unrun[2:], **counts)
+    severities = prop.severities(probe, case_name, errors)
+    kind = _worst_kind(severities[bad])
+    chosen = np.flatnonzero(bad & (severities == kind))
+    worst = int(chosen[np.argmax(np.where(np.isfinite(errors[chosen]), errors[chosen], np.inf))])
+    direction = "decompose" if case.output == "matrix" else "compose"
+    sweep = probe.call(direction, case_name)
+    first: _Run | None = None
+    if prop.population:  # a property of the whole sample: the sweep's worst row, as it is
+        best_params = params[worst]
+    else:
+        best_params, first = _shrink(target, prop, case, kind, params[worst], opts)
+    if first is None:  # the sweep's row
+        first = _Run(float(errors[worst]), kind, False, sweep.values[worst], sweep.errors[worst])
+    if prop.population:
+        again = _rerun_population(probe, prop, case_name, worst)
+    else:
+        again = _single(target, prop, case, tuple(np.asarray(best_params, dtype=float)))
+    x = case.build(conv, np.asarray(best_params, dtype=float)[None])
+    confirmation = _confirmation(prop, kind, again)
+    detail = (f"{int(bad.sum())} of {n_run} samples fail{_kinds_note(severities[bad])}{unrun}: "
+              f"{prop.description}")
+    if first.raised:
+        detail += f"; it raised {first.raised}"
+    if prop.explain:
+        detail += prop.explain(probe, case_name, x[0], first.output)
+    runs = [first.summary(), again.summary()]
+    cx: dict[str, Any] | None = None
+    not_reproduced = None
+    if confirmation == "not reproduced":
+        detail += f"; the counterexample did not fail again when re-run (flaky): {_runs_text(first, again, prop)}"
+        not_reproduced = {**counterexample(x[0], None, first.error), "runs": runs}
+        not_reproduced.pop("output")
+    else:
+        if confirmation == "not re-run":
+            detail += f"; the counterexample could not be re-run ({again.raised})"
+        cx = counterexample(x[0], first.output, first.error, confirmation=confirmation, runs=runs)
+    # the row's worst error is never below its own counterexample's (the shrink may find a worse input)
+    err = first.error
+    worst_err = max(max_err, err) if math.isfinite(max_err) and not math.isnan(err) else math.inf
+    return PropertyResult(label, prop.family, conv.seq, "fail", worst_err, cx, detail,
+                          repro_snippet(target, direction, x[0]), seconds=seconds, severity=kind,
+                          rows_failed=int(bad.sum()), confirmation=confirmation, not_reproduced=not_reproduced,
+                          **counts)
+
+
+class _RowCounts(TypedDict):
+    """The inputs of a row: all of them, those that ran, those not run."""
+
+    samples: int
+    rows_run: int
+    rows_not_run: int
+
+
+@dataclass(frozen=True)
+class _Run:
+    """What one run of one input gave: its error and severity, whether it was not run, the
+    output of the call the reproduction makes and what that call raised (None: it answered)."""
+
+    error: float
+    severity: Severity
+    not_run: bool
+    output: np.ndarray | None
+    raised: str | None
+
+    def summary(self) -> dict[str, Any]:
+        """Plain data for the report: ``{"error", "severity", "output", "raised", "not_run"}``."""
+        out = None if self.output is None else np.asarray(self.output, dtype=float).tolist()
+        return {"error": float(self.error), "severity": self.severity, "output": out, "raised": self.raised,
+                "not_run": self.not_run}
+
+
+def _fails(prop: Property, kind: Severity, run: _Run) -> bool:
+    """True when ``run`` failed ``prop`` with a failure of ``kind`` (rows not run never fail)."""
+    return not run.not_run and not run.error <= prop.threshold and not run.error > prop.upper \
+        and run.severity == kind
+
+
+def _confirmation(prop: Property, kind: Severity, again: _Run) -> Confirmation:
+    if again.not_run:
+        return "not re-run"
+    return "confirmed" if _fails(prop, kind, again) else "not reproduced"
+
+
+def _runs_text(first: _Run, again: _Run, prop: Property) -> str:
+    def one(r: _Run) -> str:
+        verdict = "passed" if r.error <= prop.threshold or r.error > prop.upper else f"failed ({r.severity})"
+        raised = f", raised {r.raised}" if r.raised else ""
+        return f"error {r.error:.3g}, {verdict}{raised}"
+    return f"first run: {one(first)}; re-run: {one(again)}"
+
+
+def _single(target: Target, prop: Property, case: Case, p: tuple[float, ...]) -> _Run:
+    """One parameter vector, run in fresh calls: its error, severity and output."""
+    x = case.build(target.conv, np.asarray(p, dtype=float)[None])
+    probe = Probe(target, {case.name: x})
+    direction = "decompose" if case.output == "matrix" else "compose"
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        errors = prop.measure(probe, case.name)
+        severity = prop.severities(probe, case.name, errors)[0]
+        call = probe.call(direction, case.name)
+    not_run = bool(probe.not_run(case.name)[0])
+    raised = probe.not_run_reason(case.name) if not_run else call.errors[0]
+    return _Run(float(errors[0]), severity, not_run, call.values[0], raised)
+
+
+def _rerun_population(probe: Probe, prop: Property, case_name: str, row: int) -> _Run:
+    """Row ``row`` of a property of the whole sample, run again (fresh calls) among the sweep's
+    other answers."""
+    fresh = probe.rerun_row(case_name, row)
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        errors = prop.measure(fresh, case_name)
+        severity = prop.severities(fresh, case_name, errors)[row]
+    direction = "decompose" if prop.case_table()[case_name].output == "matrix" else "compose"
+    call = fresh.call(direction, case_name)
+    not_run = bool(fresh.not_run(case_name)[row])
+    return _Run(float(errors[row]), severity, not_run, call.values[row], call.errors[row])
+
+
+def _shrink(target: Target, prop: Property, case: Case, kind: Severity, worst: np.ndarray,
+            opts: CheckOptions) -> tuple[np.ndarray, _Run | None]:
+    """The simplest parameters that fail with severity ``kind`` that Hypothesis finds (shrinking
+    toward locks and boundary values) and the run that made them fail, else the sweep's worst
+    sample and None. Inputs not run do not count as failing."""
+    costly = _Costly(target)
+    runs: dict[tuple[float, ...], _Run] = {}
+
+    def fails(p: tuple[float, ...]) -> bool:
+        costly.check()
+        run = runs[tuple(p)] = _single(target, prop, case, p)
+        return _fails(prop, kind, run)
+
+    cfg = settings(max_examples=opts.shrink_examples, database=None, deadline=None, derandomize=True,
+                   phases=[Phase.generate, Phase.shrink], suppress_health_check=list(HealthCheck))
+    try:
+        found = find(case.strategy(target.conv), fails, settings=cfg)
+    except (NoSuchExample, Unsatisfiable, Flaky, _StopShrinking):  # Flaky: the implementation is not deterministic
+        return worst, None
+    run = runs.get(tuple(found))
+    if run is None or not _fails(prop, kind, run):  # Hypothesis's last word on it was not its last call
+        run = _single(target, prop, case, tuple(found))
+        if not _fails(prop, kind, run):
+            return worst, None
+    return np.asarray(found, dtype=float), run
+
+
+class _StopShrinking(Exception):  # noqa: N818 - control flow
+    pass
+
+
+class _Costly:
+    """Stops shrinking on an isolated target that keeps crashing or hanging (each costs a fresh
+    worker or a timeout): the sweep's worst input is reported instead."""
+
+    def __init__(self, target: Target, limit: int = 2):
+        self.worker, self.limit = target.worker, limit
+        self.start = self._cost()
+
+    def _cost(self) -> int:
+        w = self.worker
+        return 0 if w is None else w.deaths + sum(s.hangs for s in w.stats.values())
+
+    def check(self) -> None:
+        if self._cost() - self.start >= self.limit:
+            raise _StopShrinking
+
+
+def _name_conventions(target: Target, rows: list[tuple[Property, PropertyResult]],
+                      rng: np.random.Generator) -> Reading | None:
+    """Name the convention a failing convention property really implements, and return the
+    reading of both directions that explains them (None: none does, or it is the declared one).
+    A decompose that no convention explains is not a convention mix-up: that failure is left to
+    round-trip."""
+    failing = [(p, r) for p, r in rows if r.status == "fail" and p.family == "convention"]
+    if not failing:
+        return None
+    declared = declared_reading(target.conv)
+    failed_dirs = tuple(sorted({p.needs for p, _ in failing}))
+    found: dict[str, list[Identified] | None] = {}
+    for direction, fn, identify in (("compose", target.compose_fn, identify_compose),
+                                    ("decompose", target.decompose_fn, identify_decompose)):
+        if fn is None:
+            found[direction] = None
+            continue
+        cands = identify(target, rng)
+        if direction not in failed_dirs or declared in cands:  # as declared, at least on the probes
+            cands = cands if declared in cands else [declared, *cands]
+        found[direction] = cands
+    reading = choose_reading(target.conv, found["compose"], found["decompose"], failed_dirs)
+    for prop, r in failing:
+        cands = found[prop.needs] or []
+        mine = reading.of(prop.needs) if reading is not None else None
+        if declared in cands:
+            mix_up = None  # the declared convention explains the probes: not a mix-up
+        elif mine is not None:
+            mix_up = mine
+        else:
+            mix_up = cands[0] if cands else None
+        if mix_up is not None:
+            r.detail = mix_up.describe(target.conv) + ". " + r.detail
+        elif prop.needs == "compose":
+            r.detail = "matches none of the 24 sequences x argument orders x transpose x degrees. " + r.detail
+        else:  # not a convention mix-up: round-trip reports these rows
+            r.status, r.max_error, r.counterexample, r.repro, r.severity = "pass", None, None, None, None
+            r.rows_failed, r.confirmation, r.not_reproduced = 0, None, None
+            r.detail = "no other convention explains the failing outputs: see round-trip"
+    return reading if reading is not None and reading.corrects(target.conv) else None
+
+
+#: How the fixed properties word a call that was not run (a ``"not run: ..."`` ProtocolError):
+#: ``"... raised not run: ..."`` / ``"... input: not run: ..."``. A target's own exception reads
+#: ``"raised RuntimeError: not run: ..."``: it cannot pass for one.
+_NOT_RUN_FAILURE = re.compile(r"(?:raised|input:) not run: ")
+
+
+def _not_run_failure(x: Failure) -> bool:
+    return _NOT_RUN_FAILURE.search(x.message) is not None
+
+
+class _Watch:
+    """A copy of a target that counts what its calls did not run: raw calls refused with a
+    "not run: ..." ProtocolError, and batch rows answered "not run: ..." (the fixed properties
+    pass over both silently in places: a NaN row is round-trip's, an exception not theirs)."""
+
+    def __init__(self, target: Target):
+        self.raw = self.rows = 0
+        self.reason: str | None = None
+        watched = copy.copy(target)
+
+        def call_raw(which: str, arg: Any) -> np.ndarray:
+            try:
+                return target.call_raw(which, arg)
+            except ProtocolError as exc:
+                if is_not_run(str(exc)):
+                    self.raw += 1
+                    self.reason = self.reason or str(exc)
+                raise
+
+        def batch(call: Callable[[np.ndarray], CallResult]) -> Callable[[np.ndarray], CallResult]:
+            def run(x: np.ndarray) -> CallResult:
+                res = call(x)
+                unrun = [e for e in res.errors if is_not_run(e)]
+                self.rows += len(unrun)
+                self.reason = self.reason or (unrun[0] if unrun else None)
+                return res
+            return run
+
+        setattr(watched, "call_raw", call_raw)  # noqa: B010 - an instance's own, over the method
+        setattr(watched, "compose", batch(target.compose))  # noqa: B010
+        setattr(watched, "decompose", batch(target.decompose))  # noqa: B010
+        self.target = watched
+
+
+def _from_finding(target: Target, prop: FixedProperty, f: Finding,
+                  again: Callable[[], Finding] | None = None, watch: _Watch | None = None) -> PropertyResult:
+    """The row of a fixed-input property: failures that were calls not run count as rows not run;
+    the worst failure is confirmed by running the property once more (``again``, the same inputs)
+    and reported as a counterexample only if the re-run fails on the same input the same way."""
+    if f.skip:
+        return PropertyResult(prop.name, prop.family, target.seq, "skip", detail=f.skip)
+    unrun = [x for x in f.failures if _not_run_failure(x)]
+    failures = [x for x in f.failures if not _not_run_failure(x)]
+    n_unrun = len(unrun) if watch is None else max(len(unrun), watch.raw) + watch.rows
+    n_unrun = min(n_unrun, f.samples)
+    reason = unrun[0].message if unrun else watch.reason if watch is not None else None
+    counts = _RowCounts(samples=f.samples, rows_run=f.samples - n_unrun, rows_not_run=n_unrun)
+    unrun_note = f"{n_unrun} of {f.samples} inputs not run ({reason})" if n_unrun else ""
+    if not failures:
+        if n_unrun and counts["rows_run"] == 0:
+            return PropertyResult(prop.name, prop.family, target.seq, "not-run", None, rows_failed=0,
+                                  detail=f"none of the inputs ran: {reason}", **counts)
+        notes = "; ".join(sorted(set(f.notes)))
+        note = f"note: {notes}" if notes else ""
+        detail = "; ".join(t for t in (note, unrun_note) if t)
+        return PropertyResult(prop.name, prop.family, target.seq, "pass", f.max_error, detail=detail, rows_failed=0,
+                              **counts)
+    kind = _worst_kind([x.severity for x in failures])
+    worst = max((x for x in failures if x.severity == kind), key=lambda x: x.error)  # ties: the first
+    more = f" (and {len(failures) - 1} more{_kinds_note([x.severity for x in failures])})" \
+        if len(failures) > 1 else ""
+    errors = [x.error for x in failures] + ([f.max_error] if f.max_error is not None else [])
+    repro = repro_snippet(target, worst.direction, np.asarray(worst.input, dtype=float))
+    confirmation, second = _confirm_fixed(worst, again)
+    runs = [_failure_run(worst), _failure_run(second)]
+    detail = worst.message + more + (f"; {unrun_note}" if unrun_note else "")
+    cx: dict[str, Any] | None = None
+    not_reproduced = None
+    if confirmation == "not reproduced":
+        what = "passed" if second is None else second.message
+        detail += f"; the counterexample did not fail again when re-run (flaky): re-run: {what}"
+        not_reproduced = {**counterexample(worst.input, None, worst.error), "runs": runs}
+        not_reproduced.pop("output")
+    else:
+        if confirmation == "not re-run" and second is not None:
+            detail += f"; the counterexample could not be re-run ({second.message})"
+        cx = counterexample(worst.input, worst.output, worst.error, confirmation=confirmation, runs=runs)
+    return PropertyResult(prop.name, prop.family, target.seq, "fail", max(errors), cx, detail, repro,
+                          severity=kind, rows_failed=len(failures), confirmation=confirmation,
+                          not_reproduced=not_reproduced, **counts)
+
+
+def _same_input(a: Any, b: Any) -> bool:
+    try:
+        return bool(np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True))
+    except (TypeError, ValueError):
+        return False
+
+
+def _confirm_fixed(worst: Failure, again: Callable[[], Finding] | None) -> tuple[Confirmation, Failure | None]:
+    """Run the property once more: ``confirmed`` with the failure of the same input, direction and
+    kind; ``not re-run`` where that input's call was not run; ``not reproduced`` (and what the
+    re-run said of that input, None: it passed) otherwise. Without ``again``: confirmed as is."""
+    if again is None:
+        return "confirmed", worst
+    found = [x for x in again().failures if x.direction == worst.direction and _same_input(x.input, worst.input)]
+    same = next((x for x in found if x.severity == worst.severity and not _not_run_failure(x)), None)
+    if same is not None:
+        return "confirmed", same
+    unrun = next((x for x in found if _not_run_failure(x)), None)
+    if unrun is not None:
+        return "not re-run", unrun
+    return "not reproduced", found[0] if found else None
+
+
+def _failure_run(x: Failure | None) -> dict[str, Any]:
+    """What one run of a fixed property said of the counterexample's input (``passed``: no failure)."""
+    if x is None:
+        return {"passed": True, "error": None, "severity": None, "output": None, "message": None}
+    out = None if x.output is None else np.asarray(x.output, dtype=float).tolist() \
+        if _numeric(x.output) else repr(x.output)
+    return {"passed": False, "error": float(x.error), "severity": x.severity, "output": out, "message": x.message}
+
+
+def _numeric(x: Any) -> bool:
+    try:
+        np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True

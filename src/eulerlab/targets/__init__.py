@@ -1,0 +1,47 @@
+"""Implementations under test, and how eulerlab reaches them.
+
+* :func:`load_target` turns a spec (a file, ``module:attr``, an adapter name, ``lib:PATH``,
+  ``exec:COMMAND``) or an object into a :class:`Target`; the Protocols :class:`Composer`,
+  :class:`Decomposer` and :class:`Implementation` say what an implementation offers;
+* the transports: Python targets run in a worker process (frames of raw arrays over pipes), ``lib:``
+  targets are C-ABI shared libraries called through guarded buffers, ``exec:`` targets are programs
+  speaking the line protocol (docs/PROTOCOL.md); one supervisor starts, bounds and kills every child
+  process;
+* adapter names are found through the ``eulerlab.adapters`` entry points (:func:`adapter_names`), so
+  this layer imports no adapter.
+"""
+
+from ._adapter import BatchedAdapter, ScalarAdapter, require
+from ._contract import Composer, Decomposer, Implementation
+from ._exec import ProcessAdapter, cache_dir, check_timeout, executable
+from ._library import load_library
+from ._load import EXEC_PREFIX, LIBRARY_PREFIX, CallResult, Target, TargetError, declared_ranges, load_target
+from ._names import adapter_names, load_adapter
+from ._rows import describe
+from ._supervisor import Terminated, terminate_on_sigterm
+
+__all__ = [
+    "EXEC_PREFIX",
+    "LIBRARY_PREFIX",
+    "BatchedAdapter",
+    "CallResult",
+    "Composer",
+    "Decomposer",
+    "Implementation",
+    "ProcessAdapter",
+    "ScalarAdapter",
+    "Target",
+    "TargetError",
+    "Terminated",
+    "adapter_names",
+    "cache_dir",
+    "check_timeout",
+    "declared_ranges",
+    "describe",
+    "executable",
+    "load_adapter",
+    "load_library",
+    "load_target",
+    "require",
+    "terminate_on_sigterm",
+]

@@ -1,0 +1,355 @@
+"""The implementation under test: loading it, and calling it safely on batches.
+
+An implementation is any module or object with ``compose(angles)`` and/or ``decompose(matrix)``,
+a ``convention`` (sequence string) and optional ``degrees`` (bool, default False), ``batched``
+(bool, default False) and ``ranges`` (per-angle ``(lo, hi)`` in radians, overriding the canonical
+box). Scalar implementations get (k,) angles / (3, 3) matrices one at a time; batched ones get
+(n, k) / (n, 3, 3) arrays. A failure on one row never loses the rest of the batch.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import importlib.util
+import sys
+import time
+import warnings
+import zlib
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..conventions import Convention, convention
+from ..errors import MissingLibrary, RowErrors, TargetError
+from ._contract import Composer, Decomposer
+from ._names import adapter_names, load_adapter, out_of_process
+from ._rows import describe, numeric, run_rows
+from ._worker import Worker
+
+__all__ = ["EXEC_PREFIX", "LIBRARY_PREFIX", "CallResult", "RowErrors", "Target", "TargetError", "describe_target",
+           "load_target"]
+
+#: spec prefixes of a C-ABI shared library and of a program speaking the line protocol
+LIBRARY_PREFIX, EXEC_PREFIX = "lib:", "exec:"
+
+
+@dataclass
+class CallResult:
+    """Outputs of one batch call: ``values`` (NaN rows where the call failed) and, per row, the
+    exception text or None."""
+
+    values: np.ndarray
+    errors: list[str | None]
+    seconds: float
+
+    @property
+    def failed(self) -> np.ndarray:
+        """(n,) True where the call raised."""
+        return np.array([e is not None for e in self.errors], dtype=bool)
+
+
+class _RemoteFunction:
+    """``compose`` or ``decompose`` of an isolated target, callable as the original (raw)."""
+
+    def __init__(self, worker: Worker, which: str, seq: str):
+        self.worker, self.which, self.seq = worker, which, seq
+
+    def __call__(self, arg: Any) -> np.ndarray:
+        return self.worker.raw(self.which, self.seq, arg)
+
+    def __repr__(self) -> str:
+        return f"<{self.which} of {self.worker.spec!r} in its worker process>"
+
+
+@dataclass(kw_only=True)
+class Target:
+    """A loaded implementation under test.
+
+    Attributes:
+        name: how the user named it (the spec), used in reports and reproduction snippets.
+        conv: the convention it declares (or that ``--seq`` imposed).
+        compose_fn / decompose_fn: the callables, or None when missing (those properties skip).
+            For an isolated target they forward to its worker process.
+        degrees: angles in degrees.
+        batched: takes whole arrays.
+        ranges: declared output ranges (radians) or None for the canonical box.
+        seq_fixed: the sequence was imposed (``--seq``).
+        offered: the conventions a multi-convention adapter offers (None: just ``conv``).
+        worker: the worker process an isolated target runs in (None: in this process).
+        obj: the implementation object itself (in-process targets only).
+        load_options: the keyword arguments of :func:`load_target` beyond the spec and the
+            sequence that loading it again takes (a ``lib:`` target's symbols), for reproductions.
+    """
+
+    name: str
+    conv: Convention
+    compose_fn: Callable[..., Any] | None
+    decompose_fn: Callable[..., Any] | None
+    degrees: bool = False
+    batched: bool = False
+    ranges: tuple[tuple[float, float], ...] | None = None
+    seq_fixed: bool = False
+    offered: tuple[str, ...] | None = None
+    notes: list[str] = field(default_factory=list)
+    worker: Worker | None = None
+    obj: Any = None
+    load_options: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def seq(self) -> str:
+        """The convention's sequence string."""
+        return self.conv.seq
+
+    @property
+    def isolated(self) -> bool:
+        """True when the implementation runs in a worker process."""
+        return self.worker is not None
+
+    def load_expression(self) -> str:
+        """The Python call that loads this target again: ``load_target('spec', seq='ZYX', ...)``."""
+        options = "".join(f", {k}={v!r}" for k, v in self.load_options.items())
+        return f"load_target({self.name!r}, seq={self.seq!r}{options})"
+
+    def for_seq(self, seq: str) -> Target:
+        """The same implementation declared for another sequence (for multi-convention adapters)."""
+        if self.worker is not None and self.offered is not None:
+            return _from_info(self.worker.describe(seq), self.name, self.worker)
+        if self.worker is None and getattr(self.obj, "for_seq", None) is not None:
+            return _from_object(self.obj.for_seq(seq), self.name, seq)
+        conv = convention(seq)
+        return Target(name=self.name, conv=conv, compose_fn=self._function("compose", conv.seq, self.compose_fn),
+                      decompose_fn=self._function("decompose", conv.seq, self.decompose_fn), degrees=self.degrees,
+                      batched=self.batched, ranges=self.ranges, seq_fixed=True, offered=self.offered,
+                      notes=list(self.notes), worker=self.worker, obj=self.obj, load_options=dict(self.load_options))
+
+    def _function(self, which: str, seq: str, fn: Callable[..., Any] | None) -> Callable[..., Any] | None:
+        if fn is None or self.worker is None:
+            return fn
+        return _RemoteFunction(self.worker, which, seq)
+
+    # -- calls -----------------------------------------------------------------------------
+
+    def compose(self, angles: np.ndarray) -> CallResult:
+        """(n, k) radians -> (n, 3, 3) via the implementation (degrees converted for it)."""
+        if self.compose_fn is None:
+            raise TargetError(f"{self.name} has no compose")
+        arg = np.degrees(angles) if self.degrees else angles
+        return self._call("compose", self.compose_fn, arg, (3, 3), lambda out: out)
+
+    def decompose(self, matrices: np.ndarray) -> CallResult:
+        """(n, 3, 3) -> (n, k) radians via the implementation."""
+        if self.decompose_fn is None:
+            raise TargetError(f"{self.name} has no decompose")
+        conv = np.radians if self.degrees else (lambda out: out)
+        return self._call("decompose", self.decompose_fn, matrices, (self.conv.n_axes,), conv)
+
+    def _call(self, which: str, fn: Callable[..., Any], inputs: np.ndarray, tail: tuple[int, ...],
+              post: Callable[[np.ndarray], np.ndarray]) -> CallResult:
+        t0 = time.perf_counter()
+        inputs = np.asarray(inputs, dtype=float)
+        if self.worker is not None:
+            values, errors = self.worker.call(which, self.seq, inputs, tail)
+        else:
+            values = np.full((inputs.shape[0], *tail), np.nan)
+            errors = [None] * inputs.shape[0]
+
+            def on_error(i: int, text: str, exc: BaseException) -> None:
+                errors[i] = text
+
+            with _quiet():
+                run_rows(fn, inputs, tail, batched=self.batched, values=values, on_error=on_error,
+                         catch=(Exception, SystemExit))
+        with np.errstate(all="ignore"):
+            values = post(values)
+        return CallResult(values, errors, time.perf_counter() - t0)
+
+    def call_raw(self, which: str, arg: Any) -> np.ndarray:
+        """Call compose/decompose on ``arg`` exactly as given (for robustness properties): the
+        answer as a numeric array in its own dtype. The implementation's exceptions propagate
+        (isolated: its ValueError as ValueError, others as TargetFailure, a crash or hang as
+        ProtocolError); an answer that is not numbers raises ValueError saying what came back."""
+        fn = self.compose_fn if which == "compose" else self.decompose_fn
+        if fn is None:
+            raise TargetError(f"{self.name} has no {which}")
+        if self.worker is not None:
+            return self.worker.raw(which, self.seq, arg)
+        with _quiet():
+            try:
+                out = fn(arg)
+            except SystemExit as exc:  # the target's, not ours: a finding
+                raise RuntimeError(f"the implementation called sys.exit({exc.code!r})") from None
+        return numeric(out, cast=False)
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """The implementation's own warnings and floating-point warnings are not the report's."""
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        yield
+
+
+def describe_target(target: Target) -> dict[str, Any]:
+    """What a worker reports about the target it loaded (plain data)."""
+    return {"seq": target.seq, "compose": target.compose_fn is not None, "decompose": target.decompose_fn is not None,
+            "degrees": target.degrees, "batched": target.batched, "ranges": target.ranges,
+            "seq_fixed": target.seq_fixed, "offered": target.offered}
+
+
+def _from_info(info: dict[str, Any], name: str, worker: Worker) -> Target:
+    seq = info["seq"]
+    return Target(name=name, conv=convention(seq),
+                  compose_fn=_RemoteFunction(worker, "compose", seq) if info["compose"] else None,
+                  decompose_fn=_RemoteFunction(worker, "decompose", seq) if info["decompose"] else None,
+                  degrees=info["degrees"], batched=info["batched"], ranges=info["ranges"],
+                  seq_fixed=info["seq_fixed"], offered=info["offered"], worker=worker)
+
+
+def _from_object(obj: Any, name: str, seq: str | None) -> Target:
+    if seq is not None and callable(getattr(obj, "for_seq", None)):
+        try:
+            obj = obj.for_seq(seq)  # a multi-convention adapter: its object for that sequence
+        except ValueError as exc:
+            raise TargetError(str(exc)) from None
+    compose_fn = getattr(obj, "compose", None)
+    decompose_fn = getattr(obj, "decompose", None)
+    if not callable(compose_fn) and not callable(decompose_fn):
+        raise TargetError(f"{name!r} has neither compose(angles) nor decompose(matrix); expected an "
+                          "Euler implementation exposing at least one of them and `convention`")
+    declared = getattr(obj, "convention", None)
+    if seq is None and declared is None:
+        raise TargetError(f"{name!r} declares no `convention` (a sequence string such as 'ZYX'); pass --seq")
+    try:
+        conv = convention(seq if seq is not None else str(declared))
+    except ValueError as exc:
+        raise TargetError(str(exc)) from None
+    ranges = getattr(obj, "ranges", None)
+    if ranges is not None:
+        ranges = tuple((float(lo), float(hi)) for lo, hi in ranges)
+        if len(ranges) != conv.n_axes:
+            raise TargetError(f"{name!r} declares {len(ranges)} ranges for {conv.n_axes} angles")
+    offered = getattr(obj, "conventions", None)
+    return Target(
+        name=name, conv=conv,
+        compose_fn=compose_fn if callable(compose_fn) and not getattr(obj, "decompose_only", False) else None,
+        decompose_fn=decompose_fn if callable(decompose_fn) and not getattr(obj, "compose_only", False) else None,
+        degrees=bool(getattr(obj, "degrees", False)), batched=bool(getattr(obj, "batched", False)),
+        ranges=ranges, seq_fixed=seq is not None, obj=obj,
+        offered=tuple(str(c) for c in offered) if offered and callable(getattr(obj, "for_seq", None)) else None,
+    )
+
+
+def _import_file(path: Path) -> Any:
+    """Import a Python file; a file inside a package (``__init__.py`` beside it) is imported as
+    that package's module, so its relative imports work."""
+    path = path.resolve()
+    parts = [path.stem]
+    root = path.parent
+    while (root / "__init__.py").exists():
+        parts.insert(0, root.name)
+        root = root.parent
+    try:
+        if len(parts) > 1:
+            if str(root) not in sys.path:
+                sys.path.insert(0, str(root))
+            return importlib.import_module(".".join(parts))
+        module_name = f"eulerlab_target_{zlib.crc32(str(path).encode()):08x}"
+        loader_spec = importlib.util.spec_from_file_location(module_name, path)
+        if loader_spec is None or loader_spec.loader is None:
+            raise TargetError(f"cannot import {str(path)!r}")
+        module = importlib.util.module_from_spec(loader_spec)
+        sys.modules[module_name] = module
+        loader_spec.loader.exec_module(module)
+        return module
+    except TargetError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - report the user's import error as a usage error
+        raise TargetError(f"importing {str(path)!r} failed: {describe(exc)}") from None
+
+
+def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, isolate: bool = True,
+                timeout: float = 5.0, compose: str | None = None, decompose: str | None = None,
+                batched: bool = False) -> Target:
+    """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
+    built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), a C-ABI shared
+    library (``lib:PATH.so``, see :mod:`eulerlab.targets._library`), any program that speaks
+    the line protocol (``exec:COMMAND ARGS``, see ``docs/PROTOCOL.md``), or an object.
+
+    A target named by a string is imported and run in a worker process of its own (see
+    :mod:`eulerlab.targets._worker`) unless ``isolate`` is False; ``timeout`` is then the
+    seconds one call may take before it counts as a hang (plus 1 ms per row of a batch), and
+    ``math.inf`` means no limit. An object is called in this process. The adapters for other
+    languages and ``exec:`` programs are isolated already (each runs in its own process).
+
+    Args:
+        compose, decompose: for ``lib:``, the symbols of the functions (default ``compose`` and
+            ``decompose``).
+        batched: for ``lib:``, the functions take ``size_t n`` rows per call.
+
+    Raises:
+        ValueError: ``timeout`` is zero, negative, NaN or not a number.
+        TargetError: naming the spec and what was expected.
+    """
+    from ._exec import check_timeout
+
+    timeout = check_timeout("timeout", timeout)
+    if not isinstance(spec, str):
+        return _from_object(spec, getattr(spec, "__name__", repr(spec)), seq)
+    library: dict[str, Any] = {"compose": compose, "decompose": decompose, "batched": batched}
+    if not spec.startswith(LIBRARY_PREFIX) and (compose or decompose or batched):
+        raise TargetError(f"--compose, --decompose and --batched name a shared library's functions; {spec!r} is not "
+                          f"a {LIBRARY_PREFIX}PATH target")
+    if spec.startswith(EXEC_PREFIX):
+        from ._exec import executable
+
+        return _from_object(executable(spec[len(EXEC_PREFIX):], seq, timeout=max(timeout, 1.0)), spec, None)
+    if isolate and not out_of_process(spec):
+        worker = Worker(spec, seq, timeout=timeout, library=library)
+        target = _from_info(worker.info, spec, worker)
+        target.load_options = {k: v for k, v in library.items() if v}
+        return target
+    if spec.startswith(LIBRARY_PREFIX):
+        from ._library import load_library
+
+        target = _from_object(load_library(spec[len(LIBRARY_PREFIX):], seq, **library), spec, None)
+        target.load_options = {k: v for k, v in library.items() if v}
+        return target
+
+    if spec in adapter_names():
+        try:
+            adapter = load_adapter(spec)
+        except MissingLibrary as exc:
+            raise TargetError(str(exc)) from None
+        return _from_object(adapter, spec, seq)
+    module_part, _, attr = spec.partition(":")
+    path = Path(module_part)
+    if module_part.endswith(".py") or path.exists():
+        if not path.is_file():
+            raise TargetError(f"no such file: {module_part!r}; expected a Python file, module:attr, "
+                              f"or an adapter name ({', '.join(adapter_names())})")
+        module = _import_file(path)
+    else:
+        try:
+            module = importlib.import_module(module_part)
+        except ImportError as exc:
+            raise TargetError(
+                f"unknown target {spec!r}: not a file, not an importable module ({exc}), and not an "
+                f"adapter name ({', '.join(adapter_names())})"
+            ) from None
+    obj = module
+    if attr:
+        try:
+            for part in attr.split("."):
+                obj = getattr(obj, part)
+        except AttributeError:
+            raise TargetError(f"{module_part!r} has no attribute {attr!r}") from None
+    return _from_object(obj, spec, seq)
+
+
+def declared_ranges(target: Target) -> tuple[tuple[float, float], ...]:
+    """The ranges the target's outputs must lie in (declared, else canonical)."""
+    return target.ranges if target.ranges is not None else target.conv.ranges
