@@ -353,7 +353,8 @@ def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyP
         return [(r.status, r.severity, r.max_error, r.detail, r.samples) for r in report.results]
 
     before = check(spec, options=FAST)
-    monkeypatch.setattr(_runner, "PROPERTIES", tuple(replace(p, name=f"x{k}") for k, p in enumerate(_runner.PROPERTIES)))
+    monkeypatch.setattr(_runner, "PROPERTIES",
+                        tuple(replace(p, name=f"x{k}") for k, p in enumerate(_runner.PROPERTIES)))
     monkeypatch.setattr(_runner, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
                                                           for k, p in enumerate(_runner.FIXED_PROPERTIES)))
     monkeypatch.setattr(_runner, "CONTINUITY", replace(_runner.CONTINUITY, name="z"))

@@ -215,7 +215,8 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
         names = list(registry.NATIVE) if args.names == ["all"] or not args.names else args.names
         for name in names:
             if name not in registry.NATIVE:
-                raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(registry.NATIVE)} or all")
+                raise ValueError(f"unknown native adapter {name!r}; expected one of {', '.join(registry.NATIVE)} "
+                                 "or all")
         failed = 0
         with progress_bar(console) as bar:
             task = bar.add_task("building", total=len(names))
