@@ -6,7 +6,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
 
-.PHONY: demo test adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask accuracy lint clean
+.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,8 +23,19 @@ $(CKERNELS): src/eulerlab/_ckernels/kernels.c src/eulerlab/_ckernels/build.py | 
 demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
+# `make test`: every behaviour at a quick budget, about 5 min on 2 cores: the quick Hypothesis profile
+# (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps, every language's build;
+# each has a quick variant here). `make test-all`: every test, the slow ones too, under the ci profile
+# with a longer per-test timeout (20-25 min on 2 cores). CI (.ci/run) runs `make test`, then
+# `make test-all TEST_ALL_SELECT="-m slow"`: only what `make test` did not run.
+PYTEST         := $(PY) -m pytest -n auto --dist loadgroup
+TEST_ALL_SELECT ?=
+
 test: $(STAMP) $(CKERNELS)
-	$(PY) -m pytest -n auto --dist loadgroup
+	HYPOTHESIS_PROFILE=$${HYPOTHESIS_PROFILE:-quick} $(PYTEST) -m "not slow"
+
+test-all: $(STAMP) $(CKERNELS)
+	HYPOTHESIS_PROFILE=$${HYPOTHESIS_PROFILE:-ci} $(PYTEST) --timeout 900 $(TEST_ALL_SELECT)
 
 adapters: $(STAMP)
 	$(VENV)/bin/eulerlab adapters build all
@@ -62,7 +73,8 @@ accuracy: $(STAMP) $(CKERNELS)
 lint: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[lint]"
 	$(PY) -m ruff check src tests benchmarks properties fitting hatch_build.py
-	$(PY) -m mypy src
+	$(PY) -m mypy src   # strict (pyproject [tool.mypy])
+	$(VENV)/bin/lint-imports   # the import layers (pyproject [tool.importlinter], docs/ARCHITECTURE.md)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis build dist

@@ -6,8 +6,9 @@ temporary folder; the CLI runs as a subprocess (wall time including the interpre
 JIT compile; peak RSS of that process alone, via ``getrusage(RUSAGE_CHILDREN)`` in a wrapper
 process), then the file is read in this process with ``np.loadtxt``, with ``np.fromstring`` on the
 whole text, with ``np.genfromtxt`` (1e5 rows only: it is slow), and with eulerlab's own reader
-(:func:`eulerlab.io._readers.read_matrices`); the CLI's own ``--profile`` line says where its time
-went (start and import, read, fit, write, table). Targets (issue 11): 1e6 rows in under 60 s and 1 GB.
+(:func:`eulerlab.io.read_matrices`); the CLI's own ``--profile`` line says where its time went (start
+and import, read, fit, write, table). Targets: 1e6 rows in under 60 s and 1 GB (issue 11), and within
+4x the time ``np.loadtxt`` takes to read the same file, measured beside it in the same run (issue 21).
 
 Usage: ``python benchmarks/bench_cli.py [--rows 100000,1000000] [--keep DIR]``
 """
@@ -26,7 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from eulerlab import so3
-from eulerlab.io._readers import read_matrices
+from eulerlab.io import read_matrices
+
+#: the target: ``eulerlab fit`` of a CSV with --json within this many times np.loadtxt reading it
+TARGET = 4.0
 
 _WRAPPER = """
 import resource, subprocess, sys, time
@@ -107,7 +111,8 @@ def main() -> None:
                   f"peak RSS {peak:5.0f} MiB | "
                   f"read: np.loadtxt {t_loadtxt:5.2f} s, np.fromstring {t_fromstring:5.2f} s, "
                   f"np.genfromtxt {t_genfromtxt:5.2f} s, eulerlab reader {t_reader:5.2f} s | "
-                  f"fit / loadtxt {wall / t_loadtxt:4.1f}x, reader / loadtxt {t_reader / t_loadtxt:4.2f}x",
+                  f"fit / loadtxt {wall / t_loadtxt:4.1f}x (target <= {TARGET:g}x), "
+                  f"reader / loadtxt {t_reader / t_loadtxt:4.2f}x",
                   flush=True)
     finally:
         if not args.keep:

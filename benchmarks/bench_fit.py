@@ -81,7 +81,7 @@ def scipy_robust_loop(m: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
 
 def robust_section(n: int, k: int) -> None:
     """Robust fits of n matrices with one entry in each off by 10 to 60 sigma (sigma 0.002)."""
-    from eulerlab.fitting._robust import TUNING
+    from eulerlab.fitting._losses import TUNING
 
     sigma = 0.002
     rng = np.random.default_rng(1)

@@ -15,7 +15,8 @@ import numpy as np
 
 import eulerlab
 from eulerlab import ambiguity, so3
-from eulerlab.fitting.posterior import _tau, posterior
+from eulerlab.fitting import posterior
+from eulerlab.fitting._posterior import autocorrelation_time
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from fitting.test_posterior_validation import _reference, _weighted_sd  # noqa: E402 (one reference)
@@ -77,7 +78,7 @@ def main() -> None:
         dt = time.perf_counter() - t0
         flat = chain.reshape(-1, 3)
         comb = flat[:, 0] - flat[:, 2]
-        tau_c, tau_m = _tau(comb.reshape(chain.shape[:2])), _tau(chain[:, :, 1])
+        tau_c, tau_m = autocorrelation_time(comb.reshape(chain.shape[:2])), autocorrelation_time(chain[:, :, 1])
         ess = min(len(flat) / tau_c, len(flat) / tau_m)
         sd_c = float(np.std(ambiguity.wrap(comb - np.angle(np.mean(np.exp(1j * comb))))))
         sd_m = float(np.std(flat[:, 1]))

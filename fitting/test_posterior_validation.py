@@ -17,7 +17,7 @@ import pytest
 
 import eulerlab
 from eulerlab import ambiguity, so3
-from eulerlab.fitting.posterior import posterior
+from eulerlab.fitting import posterior
 
 SIGMA = 0.01
 CASES = {"at-lock": math.pi / 2, "near-lock": math.pi / 2 - 0.01, "away": 0.5}

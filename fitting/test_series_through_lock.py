@@ -13,8 +13,7 @@ import numpy as np
 
 import eulerlab
 from eulerlab import ambiguity
-from eulerlab.fitting import fit_series
-from eulerlab.fitting.plots import series_plot
+from eulerlab.fitting import fit_series, series_plot
 
 SIGMA = 0.003
 

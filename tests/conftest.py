@@ -1,4 +1,10 @@
-"""Shared pytest configuration: Hypothesis profiles (HYPOTHESIS_PROFILE=ci|dev|thorough)."""
+"""Shared pytest configuration: Hypothesis profiles, picked by HYPOTHESIS_PROFILE.
+
+* ``quick``: ``make test``'s (every behaviour, in minutes): 25 examples a test;
+* ``dev``: the default of a bare ``pytest``: 100 examples;
+* ``ci``: ``make test-all``'s and CI's: 60 examples, derandomized, so a CI failure reproduces;
+* ``thorough``: 2,000 examples, by hand before a release.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +12,7 @@ import os
 
 from hypothesis import HealthCheck, settings
 
+settings.register_profile("quick", max_examples=25, deadline=None)
 settings.register_profile(
     "ci", max_examples=60, deadline=None, derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],

@@ -105,7 +105,7 @@ def test_small_file_shows_every_row_and_bad_rows_with_reasons(tmp_path: Path) ->
 
 
 def test_chunking_changes_no_number(noisy: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Chunks of 64 rows (the last one padded) give the same JSON as one fit of the whole file."""
+    """Chunks of 64 rows (the last one shorter) give the same JSON as one fit of the whole file."""
     monkeypatch.setattr(_fit, "CHUNK", 64)
     out_json = tmp_path / "chunked.json"
     assert _run(["fit", str(noisy), "--seq", "ZYX", "--table", "none", "--json", str(out_json)])[0] == 0
@@ -118,6 +118,27 @@ def test_chunking_changes_no_number(noisy: Path, tmp_path: Path, monkeypatch: py
     np.testing.assert_allclose(got, whole.angles[ok], rtol=0, atol=1e-12, err_msg="chunked angles differ")
 
 
+@pytest.mark.parametrize("seq", ["Z", "XZ", "ZYX"], ids=["one-axis", "two-axis", "three-axis"])
+def test_the_last_chunk_is_fitted_as_it_is(seq: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every chunk goes to the fit with its own rows: the last, shorter one is not padded to a whole
+    chunk (for any number of axes), and every row is fitted once."""
+    sizes: list[int] = []
+    real = run_fit
+
+    def counting(matrices: Any, *args: Any, **kwargs: Any) -> Any:
+        sizes.append(len(matrices))
+        return real(matrices, *args, **kwargs)
+
+    monkeypatch.setattr(_fit, "CHUNK", 64)
+    monkeypatch.setattr(_fit, "run_fit", counting)
+    path = tmp_path / "m.npy"
+    np.save(path, so3.random_rotations(100, seed=3))
+    out_json = tmp_path / "r.json"
+    assert _run(["fit", str(path), "--seq", seq, "--table", "none", "--json", str(out_json)])[0] == 0
+    assert sizes == [64, 36], f"expected chunks of 64 and 36 rows fitted, got {sizes}"
+    assert len(_strict(out_json.read_text())["rows"]) == 100
+
+
 def test_json_fast_rows_equal_the_strict_dict_rows() -> None:
     """The directly formatted rows parse to the same objects as the generic strict-JSON path."""
     from eulerlab._json import strict_json
@@ -127,7 +148,7 @@ def test_json_fast_rows_equal_the_strict_dict_rows() -> None:
     m[3] = so3.project(np.array([[0, 0, 1.0], [0, 1, 0], [-1, 0, 0]]))  # at the lock: infinite stderr
     res = run_fit(m, "ZYX")
     lines, stamps = np.arange(10, 16), np.linspace(0, 1, 6)
-    got = [_strict(t) for t in _fit._json_rows(res, 7, lines, stamps, 1.0)]
+    got = [_strict(t) for t in res.json_rows(7, lines=lines, timestamps=stamps)]
     for j, row in enumerate(got):
         ok = res.status[j] == "ok"
         want = strict_json({"row": 7 + j, "line": int(lines[j]), "t": float(stamps[j]), "status": res.status[j],

@@ -18,7 +18,8 @@ import eulerlab
 from eulerlab import ambiguity, so3
 from eulerlab.conventions import Convention
 from eulerlab.fitting import FitResult, fit
-from eulerlab.fitting._closed_form import angle_covariance, combination_stderr, lock_cosine
+from eulerlab.fitting._closed_form import angle_covariance, combination_stderr, lock_cosine, polar_rotation
+from eulerlab.fitting._jacobian import body_jacobian
 
 SEQS = ["ZYX", "xyz", "XZY", "ZXZ", "yzy", "zxz"]
 SIGMA = 0.01
@@ -144,18 +145,57 @@ def test_at_the_exact_lock_only_the_outer_angles_are_unidentified(seq: str, meth
         f"combination sd {res.combination_stderr}, should be {want} [{seq}]"
 
 
+def _fd_body_jacobian(angles: np.ndarray, conv: Convention, h: float = 1e-6) -> np.ndarray:
+    """(n, 3, k): vee(R^T dR/da_j) by central differences of eulerlab.compose (an independent
+    reference for the body Jacobian)."""
+    r = eulerlab.compose(angles, conv)
+    cols = []
+    for j in range(conv.n_axes):
+        e = np.zeros(conv.n_axes)
+        e[j] = h
+        d = np.swapaxes(r, 1, 2) @ (eulerlab.compose(angles + e, conv) - eulerlab.compose(angles - e, conv)) / (2 * h)
+        cols.append(np.stack([d[:, 2, 1] - d[:, 1, 2], d[:, 0, 2] - d[:, 2, 0], d[:, 1, 0] - d[:, 0, 1]], axis=1) / 2)
+    return np.stack(cols, axis=2)
+
+
+@pytest.mark.parametrize("seq", [*SEQS, "XZ", "zy", "YX", "Z", "x"])
+def test_the_body_jacobian_is_the_derivative_of_compose(seq: str) -> None:
+    """The one body Jacobian (numpy, exact, any number of axes) equals the finite differences of compose."""
+    conv = eulerlab.convention(seq)
+    angles = np.random.default_rng(14).uniform(-3, 3, (25, conv.n_axes))
+    _close("body Jacobian", body_jacobian(angles, conv), _fd_body_jacobian(angles, conv), seq, "central differences",
+           rtol=1e-8)
+
+
+@pytest.mark.parametrize("noise", [0.0, 1e-3, 0.05, 0.12], ids=["exact", "1e-3", "0.05", "0.12"])
+def test_the_polar_rotation_is_the_svd_projection(noise: float) -> None:
+    """Newton's polar iteration (the closed form's projection) gives the SVD projection's rotation
+    to rounding, orthogonal to rounding, and each row's bits do not depend on its batch."""
+    rng = np.random.default_rng(16)
+    m = so3.random_rotations(400, rng) + noise * rng.standard_normal((400, 3, 3))
+    m = m[fit(m, "ZYX").status == "ok"]  # the rows the fit projects: det > 0, near a rotation
+    got, want = polar_rotation(m), so3.project(m)
+    err = float(np.abs(got - want).max())
+    assert err <= 1e-14, f"polar factor and SVD projection differ by {err:.3g}, should be <= 1e-14 [noise {noise}]"
+    orth = float(np.abs(got @ got.transpose(0, 2, 1) - np.eye(3)).max())
+    assert orth <= 1e-15, f"max |R R^T - I| = {orth:.3g}, should be <= 1e-15 [noise {noise}]"
+    before = m.copy()
+    alone = np.concatenate([polar_rotation(m[i:i + 1]) for i in range(0, len(m), 37)])
+    assert np.array_equal(alone, got[::37]), f"a row alone and in its batch differ [noise {noise}]"
+    assert np.array_equal(m, before), f"the input matrices were changed [noise {noise}]"
+
+
 @pytest.mark.parametrize("seq", SEQS)
 def test_closed_form_covariance_is_the_body_jacobian_mapping(seq: str) -> None:
-    """sigma^2 / 2 (B^T B)^-1 with B the (jax) body Jacobian of compose equals the closed form, and
-    the combination's sd equals sqrt(g^T cov_w g) with g its finite-difference gradient in w."""
-    from eulerlab.fitting.least_squares import _body_jacobian
-
+    """sigma^2 / 2 (B^T B)^-1 with B the body Jacobian of compose (checked against finite differences
+    above) equals the closed form, and the combination's sd equals sqrt(g^T cov_w g) with g its
+    finite-difference gradient in w."""
     conv = eulerlab.convention(seq)
     rng = np.random.default_rng(15)
     rot = so3.random_rotations(30, rng)
     angles = eulerlab.decompose(rot, seq)
     sig = rng.uniform(0.001, 0.1, 30)
-    b = _body_jacobian(angles, conv)
+    b = body_jacobian(angles, conv)
     want = (sig**2 / 2)[:, None, None] * np.linalg.inv(np.einsum("nik,nil->nkl", b, b))
     cov, stderr = angle_covariance(angles, conv, sig)
     _close("cov", cov / want.max(axis=(1, 2))[:, None, None], want / want.max(axis=(1, 2))[:, None, None],

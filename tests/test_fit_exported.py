@@ -42,7 +42,7 @@ def first(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict]:
 def test_the_first_process_traces_and_exports(first: tuple[Path, dict]) -> None:
     cache, out = first
     files = sorted((cache / "jax-export").glob("*.bin"))
-    assert out["optimistix"] and len(files) >= 2, f"expected the solver and the Jacobian exported, got {files}"
+    assert out["optimistix"] and len(files) >= 1, f"expected the solver exported, got {files}"
     assert set(out["result"]) == {"successful"}, out["result"]
 
 

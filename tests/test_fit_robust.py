@@ -130,7 +130,7 @@ def test_agrees_with_scipy_least_squares_with_the_same_loss(loss: str) -> None:
     same rotation (to scipy's tolerance)."""
     from scipy.optimize import least_squares
 
-    from eulerlab.fitting._robust import TUNING
+    from eulerlab.fitting._losses import TUNING
 
     sigma = 0.002
     _, m, _ = _glitched(30, sigma, seed=8, size=0.06)

@@ -139,7 +139,7 @@ def test_smoothed_series_reports_the_noise_of_the_mean(given: bool) -> None:
 
 def test_concatenate_equals_one_fit() -> None:
     """The CLI fits large files in chunks; the concatenated result is the fit of all rows."""
-    from eulerlab.fitting.least_squares import concatenate
+    from eulerlab.fitting._results import concatenate
 
     m = eulerlab.compose(np.random.default_rng(4).uniform(-1, 1, (30, 3)), "ZYX")
     m = m + 0.01 * np.random.default_rng(5).standard_normal(m.shape)

@@ -22,6 +22,7 @@ from rich.console import Console
 
 import eulerlab
 from eulerlab._identification import Candidate, Identification, identify
+from eulerlab._readings import Reading
 from eulerlab.cli import main
 from eulerlab.io._readers import read_table
 
@@ -306,6 +307,29 @@ def test_a_candidate_composes_the_data() -> None:
     assert best.scale == SCALES[best.unit]
 
 
+def test_a_candidate_is_a_reading_of_the_data() -> None:
+    values = _rad(12, 3, seed=26)
+    m = _matrices(values, "ZXY", (2, 0, 1), "degrees", False)
+    best = identify(values, matrices=m).complete[0]
+    assert isinstance(best.reading, Reading), f"expected a Reading, got {type(best.reading).__name__}"
+    got = (best.reading.seq, best.reading.order, best.reading.unit, best.reading.transposed, best.reading.layout)
+    assert got == _key(best), f"the candidate's fields {_key(best)} should be its reading's, got {got}"
+    twin = best.reading.counterpart()
+    assert (twin.seq, twin.order) == best.twin, f"twin {best.twin}, but the reading's counterpart is {twin}"
+
+
+def test_identify_loads_neither_hypothesis_nor_the_engine() -> None:
+    code = ("import sys, numpy as np, eulerlab; a = np.random.default_rng(0).uniform(-1, 1, (5, 3)); "
+            "r = eulerlab.identify(a, matrices=eulerlab.compose(a, 'ZYX')); assert r.fits_all; "
+            "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in ('hypothesis', 'eulerlab'))))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120).stdout
+    loaded = out.split()
+    assert "eulerlab._identification" in loaded, f"eulerlab.identify should have run, loaded {loaded}"
+    heavy = [m for m in loaded if m == "hypothesis" or m.startswith(("hypothesis.", "eulerlab.properties",
+                                                                     "eulerlab.targets"))]
+    assert not heavy, f"import eulerlab; eulerlab.identify(...) should load no engine, targets or Hypothesis: {heavy}"
+
+
 # ------------------------------------------------------------------------------------ bad input
 @pytest.mark.parametrize("kwargs, fragment", [
     ({"angles": np.zeros((3, 3)), "matrices": np.tile(np.eye(3), (4, 1, 1))},
@@ -364,7 +388,8 @@ def test_read_table_reads_csv_json_npy_alike(tmp_path: Path) -> None:
         table = read_table(tmp_path / name, widths=(4, 5), name="quaternions", expected="4 or 5")
         np.testing.assert_array_equal(table.values, rows, err_msg=name)
     table = read_table(tmp_path / "q.csv", widths=(4,), name="quaternions", expected="4")
-    assert table.header == ("t", "x", "y", "z") and table.header_line == 1 and list(table.lines) == [2, 3]
+    assert table.header == ("t", "x", "y", "z") and table.header_line == 1
+    assert table.lines is not None and list(table.lines) == [2, 3], table.lines
     np.save(tmp_path / "one.npy", np.arange(3.0))
     assert read_table(tmp_path / "one.npy", widths=(1, 2), name="angles", expected="1").values.shape == (3, 1)
     np.save(tmp_path / "bad.npy", np.zeros((3, 7)))

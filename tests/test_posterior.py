@@ -11,8 +11,7 @@ import pytest
 
 import eulerlab
 from eulerlab.cli import main
-from eulerlab.fitting import posterior
-from eulerlab.fitting.plots import corner_plot
+from eulerlab.fitting import corner_plot, posterior
 
 SIGMA = 0.01
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import functools
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -13,10 +14,9 @@ import numpy as np
 import pytest
 
 import eulerlab
-from eulerlab._readings import Identified
-from eulerlab.properties import CheckOptions, CheckReport, check, load_target
+from eulerlab.properties import CheckOptions, CheckReport, Reading, TargetReading, check, load_target, relabel
 from eulerlab.properties._catalogue import FAMILIES
-from eulerlab.properties._root_causes import Reading, choose_reading, declared_reading, relabel
+from eulerlab.properties._root_causes import choose_reading, declared_reading
 from eulerlab.targets._load import TargetError
 
 CORPUS = Path(__file__).parent / "corpus"
@@ -30,7 +30,8 @@ def _report(name: str) -> CheckReport:
 
 
 def _json(report: CheckReport) -> dict[str, Any]:
-    return json.loads(json.dumps(report.to_json(), allow_nan=False))  # strict JSON, or this raises
+    data: dict[str, Any] = json.loads(json.dumps(report.to_json(), allow_nan=False))  # strict JSON, or this raises
+    return data
 
 
 # name -> (kinds expected, the convention identified, the direction of the non-"disagree" causes)
@@ -105,6 +106,10 @@ def test_as_identified_reproduction_runs() -> None:
     report = _report("bug_extrinsic_lock_band")
     row = next(r for r in report.as_identified if r.status == "fail" and r.name.startswith("round-trip["))
     assert row.repro is not None and "relabel(" in row.repro, row.repro
+    imports = re.findall(r"(?:^|; )(?:from (\S+) )?import ([^;]+)", row.repro)
+    private = [f"{module} -> {name.strip()}" for module, names in imports for name in names.split(",")
+               if any(part.startswith("_") for part in f"{module}.{name.strip()}".split("."))]
+    assert imports and not private, f"the snippet should import only public names, but imports {private}: {row.repro}"
     namespace: dict[str, object] = {}
     exec(row.repro.replace("print(", "result = ("), namespace)  # the one-line snippet runs as printed
     got = np.asarray(namespace["result"]).reshape(-1)
@@ -124,8 +129,8 @@ def test_a_correct_implementation_has_no_root_cause(spec: str) -> None:
 
 # --- the wrapper ---------------------------------------------------------------------------------
 
-PASSIVE_DEGREES = Reading("YZX", Identified("YZX", (0, 1, 2), True, "degrees"), Identified("YZX", (0, 1, 2), True,
-                                                                                          "degrees"))
+PASSIVE_DEGREES = TargetReading(seq="YZX", compose=Reading(seq="YZX", transposed=True, unit="degrees"),
+                                decompose=Reading(seq="YZX", transposed=True, unit="degrees"))
 
 
 @pytest.mark.parametrize("isolate", [False, True], ids=["in-process", "isolated"])
@@ -145,7 +150,7 @@ def test_relabel_maps_the_reading_without_changing_the_implementation(isolate: b
 
 def test_relabel_compose_only_target() -> None:
     inner = load_target(str(CORPUS / "bug_degrees_compose.py"), isolate=False)
-    t = relabel(inner, Reading("ZYX", Identified("ZYX", (0, 1, 2), False, "degrees"), None))
+    t = relabel(inner, TargetReading(seq="ZYX", compose=Reading(seq="ZYX", unit="degrees")))
     a = np.array([[0.3, -0.4, 1.0]])
     assert np.max(np.abs(t.compose(a).values - eulerlab.compose(a, "ZYX"))) < 1e-12
     assert t.decompose_fn is None
@@ -174,7 +179,7 @@ class _MutatingDegrees:
         if isinstance(a, np.ndarray) and a.flags.writeable and a.dtype == np.float64:
             np.radians(a, out=a)
             return eulerlab.compose(a, "ZYX")
-        return eulerlab.compose(np.radians(np.asarray(a, dtype=float)), "ZYX")
+        return np.asarray(eulerlab.compose(np.radians(np.asarray(a, dtype=float)), "ZYX"))
 
 
 def test_decompose_only_target_in_degrees() -> None:
@@ -219,38 +224,42 @@ def test_compose_and_decompose_disagreeing_is_a_finding() -> None:
 
 # --- choosing a reading ----------------------------------------------------------------------------
 
-def _c(seq: str, order: tuple[int, ...] = (0, 1, 2), transposed: bool = False, unit: str = "radians") -> Identified:
-    return Identified(seq, order, transposed, unit)
+def _c(seq: str, order: tuple[int, ...] = (0, 1, 2), transposed: bool = False, unit: str = "radians") -> Reading:
+    return Reading(seq=seq, order=order, transposed=transposed, unit=unit)
+
+
+def _both(seq: str, compose: Reading | None, decompose: Reading | None) -> TargetReading:
+    return TargetReading(seq=seq, compose=compose, decompose=decompose)
 
 
 CHOICES = {
     "reversed-keeps-declared": ("ZYX", [_c("xyz"), _c("ZYX", (2, 1, 0))], [_c("xyz"), _c("ZYX", (2, 1, 0))],
-                                Reading("ZYX", _c("ZYX", (2, 1, 0)), _c("ZYX", (2, 1, 0)))),
+                                _both("ZYX", _c("ZYX", (2, 1, 0)), _c("ZYX", (2, 1, 0)))),
     "fewest-corrections": ("ZYX", [_c("zyx"), _c("XYZ", (2, 1, 0))], [_c("zyx"), _c("XYZ", (2, 1, 0))],
-                           Reading("zyx", _c("zyx"), _c("zyx"))),
+                           _both("zyx", _c("zyx"), _c("zyx"))),
     "covers-both": ("zyz", [_c("zyz", transposed=True)], [_c("zyz"), _c("ZYZ", (2, 1, 0))],
-                    Reading("zyz", _c("zyz", transposed=True), _c("zyz"))),
-    "compose-missing": ("ZYX", None, [_c("ZYX", unit="degrees")], Reading("ZYX", None, _c("ZYX", unit="degrees"))),
+                    _both("zyz", _c("zyz", transposed=True), _c("zyz"))),
+    "compose-missing": ("ZYX", None, [_c("ZYX", unit="degrees")], _both("ZYX", None, _c("ZYX", unit="degrees"))),
 }
 
 
 @pytest.mark.parametrize("declared, compose, decompose, expected", CHOICES.values(), ids=CHOICES.keys())
-def test_choose_reading(declared: str, compose: list[Identified] | None, decompose: list[Identified] | None,
-                        expected: Reading) -> None:
+def test_choose_reading(declared: str, compose: list[Reading] | None, decompose: list[Reading] | None,
+                        expected: TargetReading) -> None:
     got = choose_reading(eulerlab.convention(declared), compose, decompose)
     assert got == expected, f"chose {got}, expected {expected}"
 
 
 def test_the_declared_reading_corrects_nothing() -> None:
     conv = eulerlab.convention("ZYX")
-    reading = Reading("ZYX", declared_reading(conv), declared_reading(conv))
-    assert not reading.corrects(conv) and Reading("zyx", _c("zyx"), None).corrects(conv)
+    reading = _both("ZYX", declared_reading(conv), declared_reading(conv))
+    assert not reading.corrects(conv) and _both("zyx", _c("zyx"), None).corrects(conv)
 
 
 def test_relabel_refuses_a_candidate_of_another_sequence() -> None:
     inner = load_target(str(CORPUS / "bug_angles_reversed.py"), isolate=False)
     with pytest.raises(ValueError, match="does not belong to reading 'ZYX'"):
-        relabel(inner, Reading("ZYX", _c("xyz"), None))
+        relabel(inner, _both("ZYX", _c("xyz"), None))
 
 
 def test_the_pytest_plugin_leads_failures_with_the_root_cause() -> None:

@@ -11,7 +11,7 @@ import pytest
 import eulerlab
 import eulerlab.fitting
 from eulerlab import ambiguity, so3
-from eulerlab.fitting.search import global_search, search
+from eulerlab.fitting import global_search, search
 
 RNG = np.random.default_rng(0)
 

@@ -18,8 +18,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from . import _backend
-
-Array = Any
+from ._typing import NumericArray
 
 __all__ = [
     "nan_in_nan_out",
@@ -112,7 +111,7 @@ def real_array(
     return out
 
 
-def real_array_xp(name: str, value: object, tail: tuple[int, ...] = ()) -> tuple[Any, Array]:
+def real_array_xp(name: str, value: object, tail: tuple[int, ...] = ()) -> tuple[Any, NumericArray]:
     """(array module, array): numpy input through :func:`real_array`; jax input (also under
     jit/vmap/grad: only its static dtype and shape are looked at) with ints and bools cast to
     jax's default float, complex rejected."""

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-Array = Any
+from ._cache import cache_root
 
 #: set to "1" to keep eulerlab from turning on jax's persistent compilation cache
 NO_JAX_CACHE_ENV = "EULERLAB_NO_JAX_CACHE"
@@ -130,8 +130,6 @@ def jax_compilation_cache() -> str | None:
     settings: Any = jax.config  # its options are dynamic attributes (not in jax's type stubs)
     if not settings.jax_enable_compilation_cache or settings.jax_compilation_cache_dir:
         return None
-    from ._cache import cache_root
-
     folder = cache_root() / "jax"
     try:
         folder.mkdir(parents=True, exist_ok=True)

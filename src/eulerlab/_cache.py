@@ -6,10 +6,14 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import platformdirs
+
 __all__ = ["cache_root"]
 
 
 def cache_root() -> Path:
-    """``$EULERLAB_CACHE`` if set and not empty, else ``~/.cache/eulerlab`` (not created here)."""
+    """``$EULERLAB_CACHE`` if set and not empty, else the platform's user cache folder for
+    eulerlab (:func:`platformdirs.user_cache_dir`: ``$XDG_CACHE_HOME/eulerlab``, by default
+    ``~/.cache/eulerlab``, on Linux); not created here."""
     env = os.environ.get("EULERLAB_CACHE")
-    return Path(env) if env else Path.home() / ".cache" / "eulerlab"
+    return Path(env) if env else Path(platformdirs.user_cache_dir("eulerlab", appauthor=False))

@@ -13,9 +13,9 @@ link them and keeps each one that reproduces the rotations from the angles:
 * for quaternions the layout (``wxyz`` or ``xyzw``); q and -q are the same rotation, so the sign
   of each row is free.
 
-This is the candidate space of :mod:`eulerlab._readings` (which names what an
-*implementation* does), applied to data, row by row. Intrinsic ``"ABC"`` on the columns (p0, p1,
-p2) and extrinsic ``"cba"`` on (p2, p1, p0) are the same rotations for every input: both are
+Each candidate is a :class:`~eulerlab._readings.Reading` (the model the property engine's root
+causes use for implementations) with the rows it fits. Intrinsic ``"ABC"`` on the columns (p0,
+p1, p2) and extrinsic ``"cba"`` on (p2, p1, p0) are the same rotations for every input: both are
 listed, and each says which is its twin (:attr:`Candidate.twin`).
 
 The residual of a row is the rotation angle (radians) between the row's rotation and the
@@ -30,26 +30,23 @@ candidate fits every row (all angles zero).
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _args
-from ._json import strict_json
+from ._json import JsonObject, strict_object
+from ._readings import LAYOUTS, UNIT_SCALES, UNITS, Reading, readings
 from ._rotations import matrix_to_quaternion
 from ._validation import NONFINITE, NOT_ORTHOGONAL, REFLECTION, matrix_status
 from .conventions import convention
 
-if TYPE_CHECKING:
-    from ._readings import Identified
-
 __all__ = ["LAYOUTS", "BadRows", "Candidate", "Identification", "identify"]
-
-#: Quaternion layouts searched: the scalar first or last.
-LAYOUTS = ("wxyz", "xyzw")
 
 Ranges = tuple[tuple[int, int], ...]
 Source = Literal["matrices", "quaternions"]
@@ -83,16 +80,13 @@ class BadRows:
 
 @dataclass(frozen=True, kw_only=True)
 class Candidate:
-    """A convention that reproduces the rotations from the angles on ``n_fitted`` rows.
+    """A reading of the data that reproduces the rotations from the angles on ``n_fitted`` rows.
 
     Attributes:
-        seq: the sequence (``"ZYX"`` intrinsic, ``"xyz"`` extrinsic, 1 to 3 axes).
-        order: 0-based angle columns feeding the sequence's first, second, third angle.
-        unit: ``"radians"``, ``"degrees"`` or ``"radians read as degrees"`` (numbers that are
-            radians times pi/180); :attr:`scale` turns them into radians.
-        transposed: the rotations are the transpose of the composed matrices (a passive rotation,
-            a column-major matrix or a conjugated quaternion).
-        layout: ``"wxyz"`` or ``"xyzw"`` for quaternion data, None for matrices.
+        reading: the convention: sequence, order of the angle columns (0-based: the columns
+            feeding the sequence's first, second, third angle), unit, transposed or not, and the
+            quaternion layout (None for matrices). :attr:`seq`, :attr:`order`, :attr:`unit`,
+            :attr:`transposed` and :attr:`layout` are its fields.
         worst_residual: the largest rotation angle (radians) between a fitted row's rotation and
             the candidate's, <= ``tol``.
         n_fitted: the rows it fits; ``n_rows``: all rows of the data.
@@ -101,11 +95,7 @@ class Candidate:
             candidate's that fits as many rows (see :meth:`describe`).
     """
 
-    seq: str
-    order: tuple[int, ...]
-    unit: str
-    transposed: bool
-    layout: str | None
+    reading: Reading
     worst_residual: float
     n_fitted: int
     n_rows: int
@@ -113,6 +103,38 @@ class Candidate:
     missed: Ranges
     weaker: bool = False
     best_residual: float = field(default=0.0, repr=False)  # the best candidate's, for describe()
+
+    @property
+    def seq(self) -> str:
+        """The sequence (``"ZYX"`` intrinsic, ``"xyz"`` extrinsic, 1 to 3 axes)."""
+        return self.reading.seq
+
+    @property
+    def order(self) -> tuple[int, ...]:
+        """0-based angle columns feeding the sequence's first, second, third angle."""
+        return self.reading.order
+
+    @property
+    def unit(self) -> str:
+        """``"radians"``, ``"degrees"`` or ``"radians read as degrees"`` (numbers that are radians
+        times pi/180); :attr:`scale` turns them into radians."""
+        return self.reading.unit
+
+    @property
+    def transposed(self) -> bool:
+        """The rotations are the transpose of the composed matrices (a passive rotation, a
+        column-major matrix or a conjugated quaternion)."""
+        return self.reading.transposed
+
+    @property
+    def layout(self) -> str | None:
+        """``"wxyz"`` or ``"xyzw"`` for quaternion data, None for matrices."""
+        return self.reading.layout
+
+    @property
+    def scale(self) -> float:
+        """The factor that turns the given angles into radians."""
+        return self.reading.scale
 
     @property
     def intrinsic(self) -> bool:
@@ -125,35 +147,21 @@ class Candidate:
         return self.n_fitted == self.n_rows
 
     @property
-    def scale(self) -> float:
-        """The factor that turns the given angles into radians."""
-        from ._readings import UNIT_SCALES
-
-        return UNIT_SCALES[self.unit]
-
-    @property
     def twin(self) -> tuple[str, tuple[int, ...]]:
         """(seq, order) of the same rotations spelled in the other kind: intrinsic ``"ABC"`` on
         columns (p0, p1, p2) is extrinsic ``"cba"`` on (p2, p1, p0)."""
-        return convention(self.seq).counterpart.seq, tuple(reversed(self.order))
+        other = self.reading.counterpart()
+        return other.seq, other.order
 
-    def identified(self) -> Identified:
-        """The candidate as an :class:`eulerlab._readings.Identified` (no layout)."""
-        from ._readings import Identified
-
-        return Identified(self.seq, self.order, self.transposed, self.unit)
-
-    def compose(self, angles: Any) -> np.ndarray:
+    def compose(self, angles: ArrayLike) -> NDArray[np.float64]:
         """(n, 3, 3): the rotation matrices this candidate makes of ``angles`` (n, number of axes)."""
-        from ._readings import compose_candidate
-
-        return compose_candidate(self.identified(), _args.real_array("angles", angles, (len(self.order),), ndim=(2,)))
+        return self.reading.compose(_args.real_array("angles", angles, (len(self.order),), ndim=(2,)))
 
     @property
     def label(self) -> str:
         """A phrase naming the convention, e.g. ``intrinsic ZYX with the angles in the order (a3, a2, a1),
         in degrees``."""
-        return _label(self.seq, self.order, self.unit, self.transposed, self.layout)
+        return _label(self.reading)
 
     def describe(self) -> str:
         """A sentence: the convention, the rows it fits, its worst residual, its twin, and why it
@@ -162,9 +170,8 @@ class Candidate:
             rows = f"fits {_all(self.n_rows)}"
         else:
             rows = f"fits {self.n_fitted} of {self.n_rows} rows (misses {_rows_text(self.missed)})"
-        seq, order = self.twin
         text = (f"{self.label}: {rows}, worst residual {self.worst_residual:.2g} rad; the same rotations as "
-                f"{_label(seq, order, self.unit, self.transposed, self.layout)}")
+                f"{_label(self.reading.counterpart())}")
         if self.weaker:
             text += (f". Weaker: its worst residual is {self.worst_residual / max(self.best_residual, 1e-300):.2g} "
                      f"times the best candidate's ({self.best_residual:.2g} rad); it fits only because the "
@@ -172,17 +179,17 @@ class Candidate:
         return text
 
 
-def _label(seq: str, order: tuple[int, ...], unit: str, transposed: bool, layout: str | None) -> str:
-    from ._readings import Identified, describe_candidate
-
-    text = describe_candidate(Identified(seq, order, False, "radians"))
-    if transposed:
-        text += " conjugated (the inverse rotation: passive, or JPL-style)" if layout else (
+def _label(r: Reading) -> str:
+    """The reading as data identification words it: the unit always, "conjugated" for quaternions,
+    the layout."""
+    text = Reading(seq=r.seq, order=r.order).phrase
+    if r.transposed:
+        text += " conjugated (the inverse rotation: passive, or JPL-style)" if r.layout else (
             " transposed (a passive rotation, or the matrix stored column-major)")
     text += {"radians": ", in radians", "degrees": ", in degrees",
-             "radians read as degrees": ", in radians scaled by pi/180 (converted to radians twice?)"}[unit]
-    if layout:
-        text += f", quaternions stored {', '.join(layout)}"
+             "radians read as degrees": ", in radians scaled by pi/180 (converted to radians twice?)"}[r.unit]
+    if r.layout:
+        text += f", quaternions stored {', '.join(r.layout)}"
     return text
 
 
@@ -263,14 +270,14 @@ class Identification:
                          "those apart")
         return lines
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """Everything as strict-JSON-ready data (lists, numbers, strings; no NaN); ranges are
         inclusive [first, last] pairs, ``order`` 0-based columns."""
 
         def ranges(r: Ranges) -> list[list[int]]:
             return [[a, b] for a, b in r]
 
-        return strict_json({
+        data = strict_object({
             "source": self.source, "rows": self.n_rows, "axes": self.n_axes, "tol": self.tol,
             "fits_all": self.fits_all,
             "candidates": [{
@@ -287,6 +294,7 @@ class Identification:
             "summary": self.summary(),
             "notes": list(self.notes),
         })
+        return data
 
 
 # ------------------------------------------------------------------------------------- ranges
@@ -317,7 +325,8 @@ def _rows_text(r: Ranges) -> str:
 
 
 # -------------------------------------------------------------------------------------- input
-def _inputs(angles: Any, matrices: Any, quaternions: Any, tol: Any) -> tuple[np.ndarray, np.ndarray, Source, float]:
+def _inputs(angles: ArrayLike, matrices: ArrayLike | None, quaternions: ArrayLike | None, tol: float
+            ) -> tuple[np.ndarray, np.ndarray, Source, float]:
     if (matrices is None) == (quaternions is None):
         raise ValueError("give exactly one of matrices= and quaternions= (the rotations paired with the angles), "
                          f"got {'both' if matrices is not None else 'neither'}")
@@ -362,7 +371,7 @@ def _checked(a: np.ndarray, r: np.ndarray, source: Source, tol: float
 
     flag(~np.isfinite(a).all(axis=1), "the angles hold NaN or inf")
     if source == "matrices":
-        status, _, dev = matrix_status(np, r, tol)
+        status, _, dev = (np.asarray(x) for x in matrix_status(np, r, tol))
         flag(status == NONFINITE, "the matrix holds NaN or inf")
         flag(status == REFLECTION, "the matrix is a reflection (det < 0), not a rotation")
         off = status == NOT_ORTHOGONAL
@@ -421,12 +430,8 @@ def _search(a: np.ndarray, quats: list[np.ndarray], good: np.ndarray, tol: float
             ) -> tuple[dict[tuple[str, tuple[int, ...], str, int, bool], _Fit], np.ndarray]:
     """The fits of every intrinsic candidate (seq, order, unit, layout index, transposed) with at
     least one fitted row, and the number of distinct candidates fitting each row."""
-    import itertools
-
-    from ._readings import UNIT_SCALES
-
     n, k = a.shape
-    seqs = sorted({c.seq for c in _candidates(k) if c.seq.isupper()})
+    seqs = sorted({r.seq for r in readings(k) if r.seq.isupper()})
     orders = list(itertools.permutations(range(k)))
     # |q_data . q_cand| >= cos(tol / 2) is a fit; the screen leaves room for the dot's rounding,
     # the exact angle then decides (atan2 of the difference and the sum: accurate at any size)
@@ -489,14 +494,9 @@ def _pair_one(axis: int, c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]
     return (c, *v)
 
 
-def _candidates(k: int) -> list[Identified]:
-    from ._readings import candidates
-
-    return candidates(k)
-
-
 # ---------------------------------------------------------------------------------------- api
-def identify(angles: Any, *, matrices: Any = None, quaternions: Any = None, tol: float = 1e-6) -> Identification:
+def identify(angles: ArrayLike, *, matrices: ArrayLike | None = None, quaternions: ArrayLike | None = None,
+             tol: float = 1e-6) -> Identification:
     """Every convention that turns ``angles`` into the paired rotations, row by row.
 
     Args:
@@ -526,11 +526,11 @@ def identify(angles: Any, *, matrices: Any = None, quaternions: Any = None, tol:
     for (seq, order, unit, li, transposed), fit in fits.items():
         mask = np.unpackbits(fit.mask, count=n).astype(bool)
         fitted, missed = _ranges(mask), _ranges(~mask)
-        twin = convention(seq).counterpart.seq
-        for s, o in ((seq, order), (twin, tuple(reversed(order)))):
-            c = Candidate(seq=s, order=o, unit=unit, transposed=transposed, layout=layouts[li],
-                          worst_residual=fit.worst, n_fitted=fit.count, n_rows=n, fitted=fitted, missed=missed)
-            found.append((c, fit.mask, _simplicity(seq, order, unit, transposed, li) + (s != seq,)))
+        reading = Reading(seq=seq, order=order, unit=unit, transposed=transposed, layout=layouts[li])
+        for spelled in (reading, reading.counterpart()):
+            c = Candidate(reading=spelled, worst_residual=fit.worst, n_fitted=fit.count, n_rows=n, fitted=fitted,
+                          missed=missed)
+            found.append((c, fit.mask, _simplicity(seq, order, unit, transposed, li) + (spelled.seq != seq,)))
     found = _rank(found)
     candidates = tuple(c for c, _, _ in found)
     masks = [m for _, m, _ in found]
@@ -546,8 +546,7 @@ def _simplicity(seq: str, order: tuple[int, ...], unit: str, transposed: bool, l
     """Sort key of a twin pair: columns in order (in either spelling), not transposed, radians,
     degrees, the first layout; then the sequence."""
     identity = tuple(range(len(order)))
-    units = ("radians", "degrees", "radians read as degrees")
-    return (order != identity and tuple(reversed(order)) != identity, transposed, units.index(unit), li, seq, order)
+    return (order != identity and tuple(reversed(order)) != identity, transposed, UNITS.index(unit), li, seq, order)
 
 
 def _rank(found: list[tuple[Candidate, np.ndarray, tuple[Any, ...]]]

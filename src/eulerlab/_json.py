@@ -20,13 +20,20 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeAlias
 
 import numpy as np
+import orjson
+from numpy.typing import ArrayLike
 
-__all__ = ["NONFINITE_SUFFIX", "dumps", "strict_json"]
+__all__ = ["NONFINITE_SUFFIX", "JsonObject", "JsonValue", "dumps", "number_texts", "strict_json", "strict_object"]
 
 NONFINITE_SUFFIX = "_nonfinite"
+
+#: what :func:`strict_json` gives: plain data ``json.dumps(..., allow_nan=False)`` accepts
+JsonValue: TypeAlias = "dict[str, JsonValue] | list[JsonValue] | str | int | float | bool | None"
+#: a JSON object (the form of every document eulerlab writes)
+JsonObject: TypeAlias = dict[str, JsonValue]
 
 
 def _kind(x: float) -> str:
@@ -92,7 +99,7 @@ def _object(x: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def strict_json(data: Any) -> Any:
+def strict_json(data: object) -> JsonValue:
     """``data`` as plain Python that ``json.dumps(..., allow_nan=False)`` accepts: numpy arrays and
     scalars become lists and numbers, tuples lists, paths strings, and every non-finite number
     ``None`` with a sibling ``<key>_nonfinite`` field saying what it was (see the module docstring).
@@ -108,9 +115,56 @@ def strict_json(data: Any) -> Any:
     if "value" + NONFINITE_SUFFIX in wrapped:
         raise ValueError(f"cannot write {plain!r} as strict JSON: a non-finite number outside an object has no "
                          "field to say what it was; put it under a key")
-    return wrapped["value"]
+    value: JsonValue = wrapped["value"]
+    return value
 
 
-def dumps(data: Any, *, indent: int | None = 1) -> str:
+def strict_object(data: Mapping[str, object]) -> JsonObject:
+    """:func:`strict_json` of a mapping: a JSON object (the form of every document eulerlab writes)."""
+    out = strict_json(data)
+    if not isinstance(out, dict):  # strict_json keeps a mapping a mapping
+        raise TypeError(f"expected a mapping, got {type(data).__name__}")
+    return out
+
+
+def dumps(data: object, *, indent: int | None = 1) -> str:
     """``data`` as strict JSON text (:func:`strict_json`, never ``NaN`` / ``Infinity``), newline-terminated."""
     return json.dumps(strict_json(data), indent=indent, allow_nan=False) + "\n"
+
+
+def number_texts(values: ArrayLike, *, sep: str = ", ") -> list[str]:
+    """The JSON text of each row of a numeric array, all rows at once (``orjson`` formats the whole
+    array in C; no Python code runs per number): for (n,) values, n number texts; for (n, k), n texts
+    of the row's ``k`` numbers joined by ``sep`` (the inside of the row's array, without brackets).
+    Integers stay integers (``7``); floats are the shortest text that reads back as the same float64
+    (``0.1``, ``1e-05`` may come out as ``0.00001``); other real dtypes are formatted as float64.
+
+    Strict JSON has no NaN / Infinity and orjson would write ``null`` silently, so a non-finite
+    value is refused: format such rows with :func:`strict_json` (which says what each one was).
+
+    Raises:
+        ValueError: a non-finite value, or an array that is not 1- or 2-dimensional.
+        TypeError: a non-numeric dtype (booleans included).
+    """
+    a = np.asarray(values)
+    if a.dtype.kind in "iu":
+        a = np.ascontiguousarray(a, dtype=np.int64)
+    elif a.dtype.kind == "f":
+        a = np.ascontiguousarray(a, dtype=np.float64)
+        if not np.isfinite(a).all():
+            raise ValueError("number_texts takes finite numbers only (strict JSON has no NaN or Infinity): format "
+                             "rows with non-finite values through strict_json")
+    else:
+        raise TypeError(f"number_texts takes integer or float arrays, got dtype {a.dtype}")
+    if a.ndim not in (1, 2):
+        raise ValueError(f"number_texts takes a 1- or 2-dimensional array, got shape {a.shape}")
+    if len(a) == 0:
+        return []
+    if a.ndim == 2 and a.shape[1] == 0:
+        return [""] * len(a)
+    text = orjson.dumps(a, option=orjson.OPT_SERIALIZE_NUMPY).decode("ascii")
+    if a.ndim == 1:
+        return text[1:-1].split(",")
+    if sep != ",":
+        text = text.replace(",", sep)  # a number's text holds no comma
+    return text[2:-2].split("]" + sep + "[")

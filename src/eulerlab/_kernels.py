@@ -21,12 +21,12 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
+from ._typing import NumericArray
 from .conventions import Convention
 
 LockPolicy = Literal["third", "first", "split"]
 LOCK_POLICIES: tuple[str, ...] = ("third", "first", "split")
 
-Array = Any
 
 
 def canonical(conv: Convention) -> tuple[tuple[int, int, int], tuple[int, int, int], int]:
@@ -43,7 +43,7 @@ def canonical(conv: Convention) -> tuple[tuple[int, int, int], tuple[int, int, i
     return (i, j, k), (1, 1, eps), eps
 
 
-def _sincos(xp: Any, angles: Array, degrees: bool) -> tuple[Array, Array]:
+def _sincos(xp: Any, angles: NumericArray, degrees: bool) -> tuple[NumericArray, NumericArray]:
     """sin and cos of angles; in degrees the quadrant is reduced exactly (cos(90 deg) == 0)."""
     if not degrees:
         return xp.sin(angles), xp.cos(angles)
@@ -57,8 +57,8 @@ def _sincos(xp: Any, angles: Array, degrees: bool) -> tuple[Array, Array]:
 
 
 def compose_entries(
-    xp: Any, angles: list[Array], conv: Convention, degrees: bool = False
-) -> list[list[Array]]:
+    xp: Any, angles: list[NumericArray], conv: Convention, degrees: bool = False
+) -> list[list[NumericArray]]:
     """``conv.n_axes`` angle arrays (argument order) -> the 3 x 3 entries of R, each that shape."""
     a = list(angles) if conv.intrinsic else list(angles)[::-1]
     perm, signs, eps = canonical(conv)
@@ -87,11 +87,11 @@ def compose_entries(
     ]
 
 
-def _signed(entry: Array, sign: int) -> Array:
+def _signed(entry: NumericArray, sign: int) -> NumericArray:
     return -entry if sign < 0 else entry
 
 
-def family_residual(xp: Any, matrix: Array, conv: Convention) -> Array:
+def family_residual(xp: Any, matrix: NumericArray, conv: Convention) -> NumericArray:
     """For one- and two-axis sequences: per row, the largest entry that vanishes on the family of
     rotations the sequence can express (0 for members, up to 1 far from it)."""
     perm, _, _ = canonical(conv)
@@ -105,8 +105,8 @@ def family_residual(xp: Any, matrix: Array, conv: Convention) -> Array:
 
 
 def decompose_angles(
-    xp: Any, matrix: Array, conv: Convention, lock: LockPolicy = "third"
-) -> list[Array]:
+    xp: Any, matrix: NumericArray, conv: Convention, lock: LockPolicy = "third"
+) -> list[NumericArray]:
     """(..., 3, 3) matrices -> the ``conv.n_axes`` angles (radians, argument order), each (...).
 
     ``lock`` picks the split at the exact lock, where only one outer combination is defined:
@@ -115,7 +115,7 @@ def decompose_angles(
     """
     perm, signs, eps = canonical(conv)
 
-    def e(p: int, q: int) -> Array:
+    def e(p: int, q: int) -> NumericArray:
         return _signed(matrix[..., perm[p], perm[q]], signs[p] * signs[q])
 
     if conv.n_axes < 3:

@@ -1,135 +1,177 @@
-"""Name the convention an implementation really implements, when it is not the declared one.
+"""Readings of Euler angles: the one model of "which convention, spelled how".
 
-The search space: the 24 three-axis sequences (or all sequences with the same number of axes) x
-the 6 orders of the arguments x the transpose (passive vs active rotation) x the angle unit
-(radians, degrees read as radians, radians read as degrees). A candidate matches when it
-reproduces the implementation on every probe input to 1e-6.
+A :class:`Reading` says how numbers that claim to be Euler angles turn into rotations: the
+sequence (``"ZYX"`` intrinsic, ``"xyz"`` extrinsic, 1 to 3 axes), the order of the angles (which
+given angle feeds which rotation of the sequence), the unit (radians, degrees, or radians scaled
+by pi/180 once too often), transposed or not (a passive rotation, a column-major matrix, a
+conjugated quaternion) and, for quaternion data, the layout (``"wxyz"`` or ``"xyzw"``).
+
+The same model serves two searches: :func:`eulerlab.identify` names the readings that link logged
+angles to logged rotations (data), and the property engine's root causes name the reading an
+*implementation* really follows when it is not the declared one. :func:`readings` lists the
+search space: every sequence with the same number of axes x the orders x the units x transposed
+or not.
+
+This module is core: it imports only the rotations and the floor (no engine, no targets).
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import _rotations
 from .conventions import Convention, convention
-from .targets._load import Target
 
-__all__ = ["UNIT_SCALES", "Identified", "candidates", "compose_candidate", "describe_candidate", "identify_compose",
-           "identify_decompose"]
+__all__ = ["LAYOUTS", "UNIT_SCALES", "UNITS", "Reading", "readings"]
 
-_UNITS = {"radians": 1.0, "degrees": math.pi / 180, "radians read as degrees": 180 / math.pi}
 #: The angle units searched: name -> the factor that turns the given numbers into radians.
-UNIT_SCALES: dict[str, float] = dict(_UNITS)
+UNIT_SCALES: dict[str, float] = {"radians": 1.0, "degrees": math.pi / 180, "radians read as degrees": 180 / math.pi}
+#: The unit names, simplest first.
+UNITS: tuple[str, ...] = tuple(UNIT_SCALES)
+#: Quaternion layouts: the scalar first or last.
+LAYOUTS: tuple[str, ...] = ("wxyz", "xyzw")
 
 
-@dataclass(frozen=True)
-class Identified:
-    """A candidate that reproduces the implementation."""
+@dataclass(frozen=True, kw_only=True)
+class Reading:
+    """How angles turn into rotations: ``compose(angles[:, order] * scale, seq)``, transposed if
+    ``transposed``.
+
+    Attributes:
+        seq: the sequence (``"ZYX"`` intrinsic, ``"xyz"`` extrinsic, 1 to 3 axes).
+        order: 0-based angle positions feeding the sequence's first, second, third angle
+            (default: in order, ``(0, 1, 2)`` for three axes).
+        unit: a key of :data:`UNIT_SCALES`: ``"radians"``, ``"degrees"`` or
+            ``"radians read as degrees"`` (numbers that are radians times pi/180).
+        transposed: the rotations are the transpose of the composed matrices (a passive
+            rotation, a column-major matrix or a conjugated quaternion).
+        layout: ``"wxyz"`` or ``"xyzw"`` for quaternion data; None for matrices and for
+            implementations.
+
+    Raises:
+        ValueError: an unknown sequence, unit or layout, or an order that is not a permutation
+            of the sequence's angles (naming the bad value).
+    """
 
     seq: str
-    order: tuple[int, ...]
-    transposed: bool
-    unit: str
+    order: tuple[int, ...] = ()
+    unit: str = "radians"
+    transposed: bool = False
+    layout: str | None = None
+
+    def __post_init__(self) -> None:
+        conv = convention(self.seq)  # raises ValueError naming a bad sequence
+        n = conv.n_axes
+        try:
+            order = tuple(operator.index(i) for i in self.order) or tuple(range(n))
+        except (TypeError, ValueError):
+            raise ValueError(f"order must be a permutation of {tuple(range(n))}, got {self.order!r}") from None
+        if sorted(order) != list(range(n)):
+            raise ValueError(f"order must be a permutation of {tuple(range(n))} for {self.seq!r}, got {self.order!r}")
+        if self.unit not in UNIT_SCALES:
+            raise ValueError(f"unknown angle unit {self.unit!r}; expected one of {', '.join(map(repr, UNITS))}")
+        if self.layout is not None and self.layout not in LAYOUTS:
+            raise ValueError(f"unknown quaternion layout {self.layout!r}; expected one of {LAYOUTS} or None")
+        object.__setattr__(self, "seq", conv.seq)  # a preset's name becomes its sequence
+        object.__setattr__(self, "order", order)
+        object.__setattr__(self, "transposed", bool(self.transposed))
+
+    @property
+    def scale(self) -> float:
+        """The factor that turns the given angles into radians."""
+        return UNIT_SCALES[self.unit]
+
+    @property
+    def in_order(self) -> bool:
+        """True when the angles feed the sequence in the order given."""
+        return self.order == tuple(range(len(self.order)))
+
+    @property
+    def plain(self) -> bool:
+        """True when the reading corrects nothing but (perhaps) the sequence's name: the angles
+        in order, in radians, not transposed."""
+        return self.in_order and not self.transposed and self.unit == "radians"
+
+    @property
+    def corrections(self) -> int:
+        """How many corrections the reading makes: angles reordered, transposed, another unit."""
+        return (not self.in_order) + self.transposed + (self.unit != "radians")
+
+    @property
+    def phrase(self) -> str:
+        """The convention this reading stands for, as a phrase: e.g. ``intrinsic ZYX with the
+        angles in the order (a3, a2, a1) transposed (a passive rotation) (angles scaled pi/180)``."""
+        kind = "intrinsic" if convention(self.seq).intrinsic else "extrinsic"
+        parts = [f"{kind} {self.seq}"]
+        if not self.in_order:
+            parts.append(f"with the angles in the order ({', '.join(f'a{i + 1}' for i in self.order)})")
+        if self.transposed:
+            parts.append("transposed (a passive rotation)")
+        if self.unit != "radians":
+            parts.append(f"({'angles scaled pi/180' if self.unit == 'degrees' else 'angles scaled 180/pi'})")
+        return " ".join(parts)
 
     def describe(self, declared: Convention) -> str:
-        """A sentence naming what the implementation really does, against what it ``declared``."""
-        dk = "intrinsic" if declared.intrinsic else "extrinsic"
-        return f"implements {describe_candidate(self)}, not {dk} {declared.seq}"
+        """A sentence naming what an implementation read this way really does, against the
+        convention it ``declared``: ``implements extrinsic zyx, not intrinsic ZYX``."""
+        kind = "intrinsic" if declared.intrinsic else "extrinsic"
+        return f"implements {self.phrase}, not {kind} {declared.seq}"
+
+    def counterpart(self) -> Reading:
+        """The same rotations spelled in the other kind: intrinsic ``"ABC"`` on angles (p0, p1,
+        p2) is extrinsic ``"cba"`` on (p2, p1, p0)."""
+        return Reading(seq=convention(self.seq).counterpart.seq, order=tuple(reversed(self.order)), unit=self.unit,
+                       transposed=self.transposed, layout=self.layout)
+
+    def compose(self, angles: ArrayLike) -> NDArray[np.float64]:
+        """(n, 3, 3): the rotation matrices this reading makes of ``angles`` (n, number of axes):
+        columns taken in ``order``, scaled to radians, composed in ``seq``, transposed if
+        ``transposed``.
+
+        Raises:
+            ValueError: ``angles`` is not 2-d with one column per axis of ``seq``.
+        """
+        a = np.asarray(angles, dtype=np.float64)
+        if a.ndim != 2 or a.shape[1] != len(self.order):
+            raise ValueError(f"angles must have shape (n, {len(self.order)}) for {self.seq!r}, got {a.shape}")
+        m = np.asarray(_rotations.compose(a[:, list(self.order)] * self.scale, self.seq), dtype=np.float64)
+        return np.swapaxes(m, -1, -2) if self.transposed else m
 
 
-def describe_candidate(c: Identified) -> str:
-    """The convention ``c`` stands for, as a phrase: e.g. ``intrinsic ZYX with the angles in the order
-    (a3, a2, a1) transposed (a passive rotation) (angles scaled pi/180)``."""
-    kind = "intrinsic" if convention(c.seq).intrinsic else "extrinsic"
-    parts = [f"{kind} {c.seq}"]
-    if c.order != tuple(range(len(c.order))):
-        parts.append(f"with the angles in the order ({', '.join(f'a{i + 1}' for i in c.order)})")
-    if c.transposed:
-        parts.append("transposed (a passive rotation)")
-    if c.unit != "radians":
-        parts.append(f"({'angles scaled pi/180' if c.unit == 'degrees' else 'angles scaled 180/pi'})")
-    return " ".join(parts)
-
-
-def _candidate_seqs(n_axes: int) -> list[str]:
-    axes = "xyz"
+def _sequences(n_axes: int) -> list[str]:
+    """Every sequence of ``n_axes`` axes, intrinsic then extrinsic spelling of each."""
     out = []
     for combo in itertools.product(range(3), repeat=n_axes):
         if any(a == b for a, b in zip(combo, combo[1:], strict=False)):
             continue
-        s = "".join(axes[c] for c in combo)
+        s = "".join("xyz"[c] for c in combo)
         out += [s.upper(), s]
     return out
 
 
-def _candidates(conv: Convention) -> list[Identified]:
-    orders = list(itertools.permutations(range(conv.n_axes)))
-    return [
-        Identified(seq, order, transposed, unit)
-        for seq in _candidate_seqs(conv.n_axes)
-        for order in orders
-        for transposed in (False, True)
-        for unit in _UNITS
-    ]
+def readings(n_axes: int) -> list[Reading]:
+    """Every reading with ``n_axes`` (1 to 3) angles and no layout: each sequence of that many axes
+    (both kinds) x the orders of the angles x transposed or not x each unit of :data:`UNIT_SCALES`.
 
-
-def candidates(n_axes: int) -> list[Identified]:
-    """Every candidate with ``n_axes`` (1 to 3) angles: each sequence of that many axes (both kinds)
-    x the orders of the angles x transposed or not x each unit of :data:`UNIT_SCALES`."""
+    Raises:
+        ValueError: ``n_axes`` is not 1, 2 or 3.
+    """
     if n_axes not in (1, 2, 3):
         raise ValueError(f"n_axes must be 1, 2 or 3, got {n_axes!r}")
-    return _candidates(convention("XYZ"[:n_axes]))
+    return list(_all_readings(n_axes))
 
 
-def compose_candidate(c: Identified, angles: np.ndarray) -> np.ndarray:
-    """(n, 3, 3): the rotation matrices candidate ``c`` makes of ``angles`` (n, number of axes):
-    columns reordered by ``c.order``, scaled to radians by ``c.unit``, composed in ``c.seq``,
-    transposed if ``c.transposed``."""
-    return _compose_candidate(c, np.asarray(angles, dtype=np.float64))
-
-
-def _compose_candidate(c: Identified, angles: np.ndarray) -> np.ndarray:
-    a = angles[:, list(c.order)] * _UNITS[c.unit]
-    m = _rotations.compose(a, c.seq)
-    return np.swapaxes(m, -1, -2) if c.transposed else m
-
-
-def _simplest_first(found: list[Identified]) -> list[Identified]:
-    return sorted(found, key=lambda c: (c.order != tuple(range(len(c.order))), c.transposed, c.unit != "radians"))
-
-
-def identify_compose(target: Target, rng: np.random.Generator) -> list[Identified]:
-    """Candidates whose compose equals the target's compose on random angles, simplest first."""
-    angles = rng.uniform(-1.4, 1.4, (8, target.conv.n_axes))
-    got = target.compose(angles).values
-    if not np.isfinite(got).all():
-        return []
-    return _simplest_first(
-        [c for c in _candidates(target.conv) if np.max(np.abs(_compose_candidate(c, angles) - got)) < 1e-6])
-
-
-def identify_decompose(target: Target, rng: np.random.Generator) -> list[Identified]:
-    """Candidates whose compose maps the target's decompose outputs back to random _rotations."""
-    conv = target.conv
-    if conv.n_axes == 3:
-        from . import so3
-
-        matrices = so3.random_rotations(8, rng)
-        out = target.decompose(matrices).values
-        if not np.isfinite(out).all():
-            return []
-        return _simplest_first(
-            [c for c in _candidates(conv) if np.max(np.abs(_compose_candidate(c, out) - matrices)) < 1e-6])
-    # fewer axes express only their own family: probe each candidate with members of its family
-    angles = rng.uniform(-1.2, 1.2, (8, conv.n_axes))
-    found = []
-    for c in _candidates(conv):
-        m = _compose_candidate(c, angles)
-        out = target.decompose(m).values
-        if np.isfinite(out).all() and np.max(np.abs(_compose_candidate(c, out) - m)) < 1e-6:
-            found.append(c)
-    return _simplest_first(found)
+@functools.cache
+def _all_readings(n_axes: int) -> tuple[Reading, ...]:
+    return tuple(Reading(seq=seq, order=order, unit=unit, transposed=transposed)
+                 for seq in _sequences(n_axes)
+                 for order in itertools.permutations(range(n_axes))
+                 for transposed in (False, True)
+                 for unit in UNITS)

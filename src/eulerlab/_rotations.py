@@ -23,15 +23,19 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 
 from . import _args, _backend, _ckernels, _dask, _kernels
 from ._kernels import LOCK_POLICIES, LockPolicy
+from ._typing import ArrayLike, FloatArray, NumericArray
 from ._validation import OK, ORTHOGONALITY_TOL, invalid_rows, matrix_status, raise_for_rows, surely_ok
 from .ambiguity import nearest
 from .conventions import Convention, convention
+
+if TYPE_CHECKING:
+    from ._typing import DaskArray, JaxArray
 
 __all__ = [
     "compose",
@@ -44,12 +48,25 @@ __all__ = [
     "LOCK_POLICIES",
 ]
 
-Array = Any
 Invalid = Literal["raise", "nan"]
 
 
 
-def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> Array:
+@overload
+def compose(angles: JaxArray, seq: str | Convention, *,  # type: ignore[overload-overlap]
+            degrees: bool = ...) -> JaxArray: ...
+
+
+@overload
+def compose(angles: DaskArray, seq: str | Convention, *,
+            degrees: bool = ...) -> DaskArray: ...
+
+
+@overload
+def compose(angles: ArrayLike, seq: str | Convention, *, degrees: bool = ...) -> FloatArray: ...
+
+
+def compose(angles: Any, seq: str | Convention, *, degrees: bool = False) -> Any:
     """Rotation matrices from Euler angles.
 
     Args:
@@ -65,7 +82,10 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
     conv = convention(seq)
     degrees = _args.flag("degrees", degrees)
     if _dask.is_dask(angles):  # lazy, chunk by chunk (eulerlab._dask)
-        return _dask.map_rows(lambda a: compose(a, conv, degrees=degrees), angles, "angles", (conv.n_axes,))
+        def rows(a: np.ndarray) -> np.ndarray:
+            return compose(a, conv, degrees=degrees)
+
+        return _dask.map_rows(rows, angles, "angles", (conv.n_axes,))
     if _backend.is_jax(angles):
         import jax.numpy as jnp
 
@@ -103,16 +123,32 @@ def compose(angles: Array, seq: str | Convention, *, degrees: bool = False) -> A
     return out.reshape(*batch, 3, 3)
 
 
+@overload
+def decompose(matrix: JaxArray, seq: str | Convention, *,  # type: ignore[overload-overlap]
+              degrees: bool = ..., lock: LockPolicy = ..., reference: ArrayLike | None = ..., invalid: Invalid = ...,
+              tol: float = ...) -> JaxArray: ...
+
+
+@overload
+def decompose(matrix: DaskArray, seq: str | Convention, *, degrees: bool = ..., lock: LockPolicy = ...,
+              reference: ArrayLike | None = ..., invalid: Invalid = ..., tol: float = ...) -> DaskArray: ...
+
+
+@overload
+def decompose(matrix: ArrayLike, seq: str | Convention, *, degrees: bool = ..., lock: LockPolicy = ...,
+              reference: ArrayLike | None = ..., invalid: Invalid = ..., tol: float = ...) -> FloatArray: ...
+
+
 def decompose(
-    matrix: Array,
+    matrix: Any,
     seq: str | Convention,
     *,
     degrees: bool = False,
     lock: LockPolicy = "third",
-    reference: Array | None = None,
+    reference: ArrayLike | None = None,
     invalid: Invalid = "raise",
     tol: float = ORTHOGONALITY_TOL,
-) -> Array:
+) -> Any:
     """Euler angles from rotation matrices.
 
     Args:
@@ -170,7 +206,7 @@ def _warn_level(dtype: np.dtype) -> float:
 
 
 def _decompose_numpy(
-    matrix: Array, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
+    matrix: NumericArray, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
 ) -> np.ndarray:
     m = _args.real_array("matrix", matrix, (3, 3))
     batch = m.shape[:-2]
@@ -208,8 +244,8 @@ def _decompose_numpy(
 
 
 def _decompose_jax(
-    matrix: Array, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
-) -> Array:
+    matrix: NumericArray, conv: Convention, lock: LockPolicy, invalid: Invalid, tol: float
+) -> NumericArray:
     import jax.numpy as jnp
 
     m = _jax_float(matrix, "matrix")
@@ -248,7 +284,7 @@ def _warn_if_outside_family(residual: np.ndarray, conv: Convention, dtype: np.dt
                "the angles come from some of the entries only.")
 
 
-def _jax_float(x: Array, name: str) -> Array:
+def _jax_float(x: Any, name: str) -> Any:
     """A jax array with a real floating dtype (ints and bools cast; complex refused)."""
     return _args.real_array_xp(name, x)[1]
 
@@ -256,8 +292,16 @@ def _jax_float(x: Array, name: str) -> Array:
 # --- quaternions -----------------------------------------------------------------------------
 
 
+@overload
+def quaternion_to_matrix(quat: JaxArray, *, scalar_first: bool = ...) -> JaxArray: ...  # type: ignore[overload-overlap]
+
+
+@overload
+def quaternion_to_matrix(quat: ArrayLike, *, scalar_first: bool = ...) -> FloatArray: ...
+
+
 @_args.nan_in_nan_out
-def quaternion_to_matrix(quat: Array, *, scalar_first: bool = False) -> Array:
+def quaternion_to_matrix(quat: Any, *, scalar_first: bool = False) -> Any:
     """(..., 4) quaternions (any nonzero finite norm; normalised) -> (..., 3, 3) rotation matrices.
 
     ``scalar_first=False`` (scipy's default) reads (x, y, z, w). Each quaternion is first divided
@@ -289,10 +333,20 @@ def quaternion_to_matrix(quat: Array, *, scalar_first: bool = False) -> Array:
     return xp.stack([xp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
+@overload
+def matrix_to_quaternion(matrix: JaxArray, *, scalar_first: bool = ..., invalid: Invalid = ...,  # type: ignore[overload-overlap]
+                         tol: float = ...) -> JaxArray: ...
+
+
+@overload
+def matrix_to_quaternion(matrix: ArrayLike, *, scalar_first: bool = ..., invalid: Invalid = ...,
+                         tol: float = ...) -> FloatArray: ...
+
+
 @_args.nan_in_nan_out
 def matrix_to_quaternion(
-    matrix: Array, *, scalar_first: bool = False, invalid: Invalid = "raise", tol: float = ORTHOGONALITY_TOL
-) -> Array:
+    matrix: Any, *, scalar_first: bool = False, invalid: Invalid = "raise", tol: float = ORTHOGONALITY_TOL
+) -> Any:
     """(..., 3, 3) rotation matrices -> (..., 4) unit quaternions with w >= 0 (Shepperd's method:
     the largest of w, x, y, z is computed from the diagonal, the others from off-diagonal sums,
     so rotations by pi are exact: diag(1, -1, -1) gives exactly (1, 0, 0, 0) in (x, y, z, w)).
@@ -331,10 +385,20 @@ def matrix_to_quaternion(
     return q if scalar_first else xp.concatenate([q[..., 1:], q[..., :1]], axis=-1)
 
 
+@overload
+def compose_quaternion(angles: JaxArray, seq: str | Convention, *, degrees: bool = ...,  # type: ignore[overload-overlap]
+                       scalar_first: bool = ...) -> JaxArray: ...
+
+
+@overload
+def compose_quaternion(angles: ArrayLike, seq: str | Convention, *, degrees: bool = ...,
+                       scalar_first: bool = ...) -> FloatArray: ...
+
+
 @_args.nan_in_nan_out
 def compose_quaternion(
-    angles: Array, seq: str | Convention, *, degrees: bool = False, scalar_first: bool = False
-) -> Array:
+    angles: Any, seq: str | Convention, *, degrees: bool = False, scalar_first: bool = False
+) -> Any:
     """Unit quaternions (..., 4) from Euler angles, as the product of the elementary rotations'
     quaternions (no matrix in between); sign as composed (not canonicalised). NaN or inf
     angles give NaN."""
@@ -349,7 +413,7 @@ def compose_quaternion(
         half_sin, half_cos = _kernels._sincos(xp, a * 0.5, degrees)
     zero = xp.zeros_like(a[..., 0])
 
-    def elementary(k: int) -> tuple[Array, ...]:
+    def elementary(k: int) -> tuple[NumericArray, ...]:
         v = [zero, zero, zero]
         v[conv.axes[k]] = half_sin[..., k]
         return (half_cos[..., k], *v)
@@ -364,7 +428,7 @@ def compose_quaternion(
     return xp.stack(parts, axis=-1)
 
 
-def _hamilton(p: tuple[Array, ...], q: tuple[Array, ...]) -> tuple[Array, ...]:
+def _hamilton(p: tuple[NumericArray, ...], q: tuple[NumericArray, ...]) -> tuple[NumericArray, ...]:
     pw, px, py, pz = p
     qw, qx, qy, qz = q
     return (
@@ -375,14 +439,24 @@ def _hamilton(p: tuple[Array, ...], q: tuple[Array, ...]) -> tuple[Array, ...]:
     )
 
 
+@overload
+def decompose_quaternion(quat: JaxArray, seq: str | Convention, *, degrees: bool = ..., scalar_first: bool = ...,  # type: ignore[overload-overlap]
+                         lock: LockPolicy = ...) -> JaxArray: ...
+
+
+@overload
+def decompose_quaternion(quat: ArrayLike, seq: str | Convention, *, degrees: bool = ..., scalar_first: bool = ...,
+                         lock: LockPolicy = ...) -> FloatArray: ...
+
+
 def decompose_quaternion(
-    quat: Array,
+    quat: Any,
     seq: str | Convention,
     *,
     degrees: bool = False,
     scalar_first: bool = False,
     lock: LockPolicy = "third",
-) -> Array:
+) -> Any:
     """Euler angles from (..., 4) quaternions (normalised first, see :func:`quaternion_to_matrix`;
     q and -q give the same angles)."""
     return decompose(quaternion_to_matrix(quat, scalar_first=scalar_first), seq, degrees=degrees, lock=lock)

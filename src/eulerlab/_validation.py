@@ -13,8 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import _backend
-
-Array = Any
+from ._typing import NumericArray
 
 #: Status codes per row, as returned by :func:`matrix_status`.
 OK, NONFINITE, REFLECTION, NOT_ORTHOGONAL = 0, 1, 2, 3
@@ -30,7 +29,7 @@ REASONS = {
 }
 
 
-def matrix_status(xp: Any, m: Array, tol: float) -> tuple[Array, Array, Array]:
+def matrix_status(xp: Any, m: NumericArray, tol: float) -> tuple[NumericArray, NumericArray, NumericArray]:
     """(status, det, deviation) per row of (..., 3, 3) ``m``.
 
     ``deviation`` is max |R R^T - I| over the entries; a row is NOT_ORTHOGONAL when it exceeds
@@ -44,10 +43,10 @@ def matrix_status(xp: Any, m: Array, tol: float) -> tuple[Array, Array, Array]:
         return _matrix_status(xp, m, tol)
 
 
-def _matrix_status(xp: Any, m: Array, tol: float) -> tuple[Array, Array, Array]:
+def _matrix_status(xp: Any, m: NumericArray, tol: float) -> tuple[NumericArray, NumericArray, NumericArray]:
     r = [[m[..., i, j] for j in range(3)] for i in range(3)]
 
-    def dot(i: int, k: int) -> Array:
+    def dot(i: int, k: int) -> NumericArray:
         return r[i][0] * r[k][0] + r[i][1] * r[k][1] + r[i][2] * r[k][2]
 
     dev = xp.abs(dot(0, 0) - 1)
@@ -73,7 +72,7 @@ def _matrix_status(xp: Any, m: Array, tol: float) -> tuple[Array, Array, Array]:
     return status, det, dev
 
 
-def surely_ok(xp: Any, m: Array, tol: float) -> Array:
+def surely_ok(xp: Any, m: NumericArray, tol: float) -> NumericArray:
     """A cheap screen: True where row (..., 3, 3) ``m`` is certainly a rotation within ``tol``.
 
     Checks that rows 0 and 1 are orthonormal and row 2 is their cross product, each within
@@ -118,7 +117,7 @@ def raise_for_rows(
     )
 
 
-def invalid_rows(xp: Any, m: Array, tol: float, invalid: str, name: str = "matrix") -> Array:
+def invalid_rows(xp: Any, m: NumericArray, tol: float, invalid: str, name: str = "matrix") -> NumericArray:
     """Judge every row of (..., 3, 3) ``m``: raise (``invalid="raise"``) for the first one that
     is a reflection or further than ``tol`` from orthogonal, and return the (...) boolean mask
     of the rows that are not rotations (those, and NaN/inf rows), for the caller to set to NaN.

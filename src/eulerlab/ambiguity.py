@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from . import _args
+from ._typing import ArrayLike, NumericArray
 from ._validation import ORTHOGONALITY_TOL, invalid_rows
 from .conventions import Convention, convention
 
@@ -38,12 +38,11 @@ __all__ = [
     "wrap",
 ]
 
-Array = Any
 TWO_PI = 2 * math.pi
 
 
 @_args.nan_in_nan_out
-def wrap(x: Array) -> np.ndarray:
+def wrap(x: ArrayLike) -> np.ndarray:
     """Angles (radians) wrapped into (-pi, pi]; values already inside are returned unchanged
     (bit for bit), so wrapping costs no accuracy where it is not needed. NaN stays NaN, inf
     becomes NaN."""
@@ -64,7 +63,7 @@ def _three_axis(seq: str | Convention, what: str) -> Convention:
     return conv
 
 
-def _angles(angles: Array, conv: Convention, degrees: bool, name: str = "angles") -> np.ndarray:
+def _angles(angles: NumericArray, conv: Convention, degrees: bool, name: str = "angles") -> np.ndarray:
     _args.flag("degrees", degrees)
     a = _args.real_array(name, angles, (conv.n_axes,))
     return np.deg2rad(a) if degrees else a
@@ -75,7 +74,7 @@ def _out(a: np.ndarray, degrees: bool) -> np.ndarray:
 
 
 @_args.nan_in_nan_out
-def alternate(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+def alternate(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The other triple of each rotation's class (the class move above), wrapped into (-pi, pi]."""
     conv = _three_axis(seq, "alternate")
     a = _angles(angles, conv, degrees)
@@ -85,7 +84,7 @@ def alternate(angles: Array, seq: str | Convention, *, degrees: bool = False) ->
 
 
 @_args.nan_in_nan_out
-def canonicalize(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+def canonicalize(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The equivalent triple in the canonical box: outer angles in (-pi, pi], middle in
     [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler). Sequences with fewer axes: wrapped."""
     conv = convention(seq)
@@ -98,14 +97,14 @@ def canonicalize(angles: Array, seq: str | Convention, *, degrees: bool = False)
 
 
 @_args.nan_in_nan_out
-def equivalent(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+def equivalent(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """(..., 2, 3): the canonical triple of each rotation, then the other one of its class."""
     can = canonicalize(angles, seq, degrees=degrees)
     return np.stack([can, alternate(can, seq, degrees=degrees)], axis=-2)
 
 
 @_args.nan_in_nan_out
-def identifiable_sign(middle: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+def identifiable_sign(middle: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """kappa (+1 or -1) such that ``a1 + kappa * a3`` is what the data fix near the lock the
     middle angle is on (the other combination becomes free at the lock).
 
@@ -122,7 +121,7 @@ def identifiable_sign(middle: Array, seq: str | Convention, *, degrees: bool = F
 
 
 @_args.nan_in_nan_out
-def lock_distance(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+def lock_distance(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """Distance (radians, or degrees) from the rotation to the nearest locked rotation.
 
     This is the geodesic distance on SO(3) to the locked set, which equals the middle angle's
@@ -138,7 +137,7 @@ def lock_distance(angles: Array, seq: str | Convention, *, degrees: bool = False
 
 @_args.nan_in_nan_out
 def lock_distance_matrix(
-    matrix: Array, seq: str | Convention, *, degrees: bool = False, tol: float = ORTHOGONALITY_TOL,
+    matrix: ArrayLike, seq: str | Convention, *, degrees: bool = False, tol: float = ORTHOGONALITY_TOL,
     invalid: str = "raise",
 ) -> np.ndarray:
     """:func:`lock_distance` read directly (and stably) from (..., 3, 3) rotation matrices:
@@ -193,7 +192,7 @@ class LockFamily:
         return "a1 - a3" if self.kappa > 0 else "a1 + a3"
 
     @_args.nan_in_nan_out
-    def member(self, a3: Array) -> np.ndarray:
+    def member(self, a3: ArrayLike) -> np.ndarray:
         """(..., 3) triples of the family with the given third angle(s) (radians)."""
         a3 = _args.real_array("a3", a3)
         a1 = wrap(self.value - self.kappa * a3)
@@ -201,7 +200,7 @@ class LockFamily:
 
 
 @_args.nan_in_nan_out
-def lock_family(angles: Array, seq: str | Convention, *, degrees: bool = False) -> LockFamily:
+def lock_family(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> LockFamily:
     """The lock family of one locked triple (3,): which combination is fixed, and its value.
 
     Raises ValueError when the triple is not at a lock (its middle angle is not a lock value).
@@ -223,14 +222,15 @@ def lock_family(angles: Array, seq: str | Convention, *, degrees: bool = False) 
 
 
 def _torus_dist2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.sum(wrap(a - b) ** 2, axis=-1)
+    d2: np.ndarray = np.sum(wrap(a - b) ** 2, axis=-1)
+    return d2
 
 
 @_args.nan_in_nan_out
 def nearest(
-    angles: Array,
+    angles: ArrayLike,
     seq: str | Convention,
-    reference: Array,
+    reference: ArrayLike,
     *,
     degrees: bool = False,
     lock_tol: float = 0.0,
@@ -277,7 +277,7 @@ def nearest(
 
 @_args.nan_in_nan_out
 def unwrap(
-    angles: Array, seq: str | Convention, *, degrees: bool = False, lock_tol: float = 0.0
+    angles: ArrayLike, seq: str | Convention, *, degrees: bool = False, lock_tol: float = 0.0
 ) -> np.ndarray:
     """A continuous version of a trajectory of triples (N, n): each sample replaced by the member
     of its class nearest to the previous output sample; the first sample is kept as given.

@@ -4,7 +4,11 @@ its ``errors.py``)."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
 
 __all__ = ["MissingLibrary", "ProtocolError", "RowErrors", "TargetError", "TargetFailure", "TargetValueError"]
 
@@ -37,7 +41,7 @@ class RowErrors(Exception):
     """Raised by a batched implementation that failed on some rows only: carries the values of
     the others (NaN where failed) and one message or None per row, so nothing is re-run."""
 
-    def __init__(self, values: Any, errors: list[str | None]):
+    def __init__(self, values: NDArray[np.floating], errors: list[str | None]):
         super().__init__(f"{sum(e is not None for e in errors)} of {len(errors)} rows failed")
         self.values = values
         self.errors = errors

@@ -9,11 +9,11 @@ kind, which are exact in high precision unless the rotation is within ~10^-dps o
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import mpmath
 import numpy as np
 
+from ._typing import ArrayLike
 from .conventions import Convention, convention
 
 __all__ = [
@@ -27,11 +27,11 @@ __all__ = [
 #: Working precision (decimal digits) of the oracle.
 DEFAULT_DPS = 60
 
-Array = Any
-MpMatrix = list[list[Any]]
+#: a 3 x 3 matrix of mpmath numbers (row lists)
+MpMatrix = list[list[mpmath.mpf]]
 
 
-def _elementary(axis: int, angle: Any) -> MpMatrix:
+def _elementary(axis: int, angle: mpmath.mpf) -> MpMatrix:
     c, s = mpmath.cos(angle), mpmath.sin(angle)
     m = [[mpmath.mpf(int(i == j)) for j in range(3)] for i in range(3)]
     p, q = (axis + 1) % 3, (axis + 2) % 3
@@ -77,8 +77,8 @@ def _orthonormalise(m: MpMatrix, dps: int) -> MpMatrix:
 
 
 def decompose_exact(
-    matrix: Array, seq: str | Convention, *, dps: int = DEFAULT_DPS
-) -> list[Any]:
+    matrix: ArrayLike, seq: str | Convention, *, dps: int = DEFAULT_DPS
+) -> list[mpmath.mpf]:
     """Angles (mpf, radians, argument order) of one (3, 3) matrix, orthonormalised exactly first.
 
     At an exact lock (cos-scaled entries all zero after orthonormalisation to ``dps`` digits) the
@@ -97,7 +97,7 @@ def decompose_exact(
         return decompose_exact_mp(r, conv, dps)
 
 
-def decompose_exact_mp(r: MpMatrix, conv: Convention, dps: int = DEFAULT_DPS) -> list[Any]:
+def decompose_exact_mp(r: MpMatrix, conv: Convention, dps: int = DEFAULT_DPS) -> list[mpmath.mpf]:
     """Textbook formulas on an (orthonormal, mpf) intrinsic-sequence matrix."""
     i, j, last = conv.axes
     tiny = mpmath.mpf(10) ** (-dps + 10)
@@ -129,7 +129,7 @@ def decompose_exact_mp(r: MpMatrix, conv: Convention, dps: int = DEFAULT_DPS) ->
     return [a1, a2, a3]
 
 
-def ulp_error(computed: Array, exact: Any) -> float:
+def ulp_error(computed: float, exact: mpmath.mpf | float) -> float:
     """|computed - exact| in units in the last place of ``exact`` (float64 spacing at |exact|)."""
     c = float(computed)
     e = mpmath.mpf(exact)
@@ -139,7 +139,7 @@ def ulp_error(computed: Array, exact: Any) -> float:
     return float(abs(mpmath.mpf(c) - e) / spacing)
 
 
-def matrix_error_ulps(computed: Array, exact: MpMatrix) -> float:
+def matrix_error_ulps(computed: ArrayLike, exact: MpMatrix) -> float:
     """max |computed - exact| over the entries, in ulps of 1 (float64 eps = 2^-52).
 
     Entries of a rotation are at most 1 in magnitude, so this is the absolute error that the

@@ -8,14 +8,18 @@ series expansions, not divisions, near their removable singularities).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 
 from . import _args, _dask
 from ._rotations import quaternion_to_matrix
+from ._typing import ArrayLike, DTypeLike, FloatArray, NumericArray
 from ._validation import ORTHOGONALITY_TOL, invalid_rows
 from .conventions import Convention, convention
+
+if TYPE_CHECKING:
+    from ._typing import JaxArray
 
 __all__ = [
     "exp",
@@ -28,7 +32,6 @@ __all__ = [
     "vee",
 ]
 
-Array = Any
 
 # Below this angle the series are used: the next omitted terms are < 1e-22 relative.
 _SMALL = 1e-3
@@ -38,11 +41,11 @@ _SMALL = 1e-3
 _TOL = ORTHOGONALITY_TOL
 
 
-def _input(x: Array, name: str, tail: tuple[int, ...]) -> tuple[Any, Array]:
+def _input(x: NumericArray, name: str, tail: tuple[int, ...]) -> tuple[Any, NumericArray]:
     return _args.real_array_xp(name, x, tail)
 
 
-def _rotations(x: Array, name: str, tol: float, invalid: str) -> tuple[Any, Array, Array]:
+def _rotations(x: NumericArray, name: str, tol: float, invalid: str) -> tuple[Any, NumericArray, NumericArray]:
     """(xp, array, mask of rows that are not rotations), raising unless ``invalid == "nan"``."""
     _args.choice("invalid", invalid, ("raise", "nan"))
     tol = _args.tolerance("tol", tol)
@@ -50,8 +53,16 @@ def _rotations(x: Array, name: str, tol: float, invalid: str) -> tuple[Any, Arra
     return xp, r, invalid_rows(xp, r, tol, invalid, name)
 
 
+@overload
+def hat(w: JaxArray) -> JaxArray: ...  # type: ignore[overload-overlap]
+
+
+@overload
+def hat(w: ArrayLike) -> FloatArray: ...
+
+
 @_args.nan_in_nan_out
-def hat(w: Array) -> Array:
+def hat(w: Any) -> Any:
     """(..., 3) vectors -> (..., 3, 3) skew-symmetric matrices with hat(w) @ v == cross(w, v)."""
     xp, w = _input(w, "w", (3,))
     x, y, z = w[..., 0], w[..., 1], w[..., 2]
@@ -60,13 +71,21 @@ def hat(w: Array) -> Array:
     return xp.stack([xp.stack(r, axis=-1) for r in rows], axis=-2)
 
 
+@overload
+def vee(m: JaxArray) -> JaxArray: ...  # type: ignore[overload-overlap]
+
+
+@overload
+def vee(m: ArrayLike) -> FloatArray: ...
+
+
 @_args.nan_in_nan_out
-def vee(m: Array) -> Array:
+def vee(m: Any) -> Any:
     """(..., 3, 3) -> (..., 3): the vector of the skew part, vee(hat(w)) == w (exactly, also for
     entries near the float limit, where the difference of two entries would overflow)."""
     xp, m = _input(m, "matrix", (3, 3))
 
-    def half_diff(a: Array, b: Array) -> Array:
+    def half_diff(a: NumericArray, b: NumericArray) -> NumericArray:
         d = 0.5 * (a - b)
         alt = 0.5 * a - 0.5 * b  # differs from d only below the normal range; used where d overflowed
         return xp.where(xp.isinf(d) & xp.isfinite(alt), alt, d)
@@ -75,8 +94,16 @@ def vee(m: Array) -> Array:
                      half_diff(m[..., 1, 0], m[..., 0, 1])], axis=-1)
 
 
+@overload
+def exp(w: JaxArray) -> JaxArray: ...  # type: ignore[overload-overlap]
+
+
+@overload
+def exp(w: ArrayLike) -> FloatArray: ...
+
+
 @_args.nan_in_nan_out
-def exp(w: Array) -> Array:
+def exp(w: Any) -> Any:
     """Rotation matrices exp(hat(w)) for (..., 3) rotation vectors w (radians), Rodrigues' formula
     ``I + A K + B K^2`` with ``A = sin t / t`` and ``B = 2 sin^2(t/2) / t^2`` (no cancellation).
 
@@ -92,7 +119,7 @@ def exp(w: Array) -> Array:
     return _exp(xp, w)
 
 
-def _exp(xp: Any, w: Array) -> Array:
+def _exp(xp: Any, w: NumericArray) -> NumericArray:
     t2 = xp.sum(w * w, axis=-1)
     small = t2 < _SMALL**2
     t = xp.sqrt(xp.where(small, 1.0, t2))  # the "double where" keeps gradients finite at 0
@@ -123,7 +150,15 @@ def _reduce_huge(w: np.ndarray) -> np.ndarray:
     return out
 
 
-def log(r: Array, *, tol: float = _TOL, invalid: str = "raise") -> Array:
+@overload
+def log(r: JaxArray, *, tol: float = ..., invalid: str = ...) -> JaxArray: ...  # type: ignore[overload-overlap]
+
+
+@overload
+def log(r: ArrayLike, *, tol: float = ..., invalid: str = ...) -> FloatArray: ...
+
+
+def log(r: Any, *, tol: float = _TOL, invalid: str = "raise") -> Any:
     """(..., 3) rotation vectors (radians, norm in [0, pi]) of (..., 3, 3) rotation matrices.
 
     Rows that are not rotations (a reflection, or further than ``tol`` in max |R R^T - I| from
@@ -141,7 +176,7 @@ def log(r: Array, *, tol: float = _TOL, invalid: str = "raise") -> Array:
     return xp.where(bad[..., None], xp.nan, w)
 
 
-def _log(xp: Any, r: Array) -> Array:
+def _log(xp: Any, r: NumericArray) -> NumericArray:
     v = vee(r)
     c = 0.5 * (r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2] - 1)
     s2 = xp.sum(v * v, axis=-1)
@@ -167,7 +202,15 @@ def _log(xp: Any, r: Array) -> Array:
     return xp.where((c < 0)[..., None], w_pi, w_reg)
 
 
-def project(m: Array) -> Array:
+@overload
+def project(m: JaxArray) -> JaxArray: ...  # type: ignore[overload-overlap]
+
+
+@overload
+def project(m: ArrayLike) -> FloatArray: ...
+
+
+def project(m: Any) -> Any:
     """The nearest rotation (Frobenius norm) to each (..., 3, 3) matrix: the proper SVD
     projection ``U diag(1, 1, det(U V^T)) V^T``. It is the maximum-likelihood rotation under
     i.i.d. Gaussian entry noise. Any real matrix is accepted: the projection is scale-invariant
@@ -193,7 +236,16 @@ def project(m: Array) -> Array:
     return out
 
 
-def geodesic_distance(r1: Array, r2: Array, *, tol: float = _TOL, invalid: str = "raise") -> Array:
+@overload
+def geodesic_distance(r1: JaxArray, r2: JaxArray | ArrayLike, *, tol: float = ...,  # type: ignore[overload-overlap]
+                      invalid: str = ...) -> JaxArray: ...
+
+
+@overload
+def geodesic_distance(r1: ArrayLike, r2: ArrayLike, *, tol: float = ..., invalid: str = ...) -> FloatArray: ...
+
+
+def geodesic_distance(r1: Any, r2: Any, *, tol: float = _TOL, invalid: str = "raise") -> Any:
     """Rotation angle (radians, in [0, pi]) of R1^T R2 for (..., 3, 3) rotations (batch shapes
     broadcast), computed as ``atan2(|vee(A - A^T)| / 2, (tr A - 1) / 2)``: accurate near 0 and
     near pi. Rows that are not rotations are refused as by :func:`log` (``tol``, ``invalid``)."""
@@ -213,8 +265,8 @@ def geodesic_distance(r1: Array, r2: Array, *, tol: float = _TOL, invalid: str =
 
 
 def random_rotations(
-    n: int | tuple[int, ...], seed: int | np.random.Generator | None = None, dtype: Any = np.float64
-) -> np.ndarray:
+    n: int | tuple[int, ...], seed: int | np.random.Generator | None = None, dtype: DTypeLike = np.float64
+) -> FloatArray:
     """Haar-uniform random rotations, shape (*n, 3, 3), from normalised Gaussian quaternions.
 
     ``n``: an integer >= 0 or a tuple of them; ``seed``: None, an integer >= 0 or a numpy
@@ -237,7 +289,7 @@ def random_rotations(
 
 
 @_args.nan_in_nan_out
-def haar_density(angles: Array, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
+def haar_density(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> FloatArray:
     """Density of the Haar (uniform) measure on SO(3) in Euler coordinates, on the canonical box.
 
     ``|cos a2| / (8 pi^2)`` (Tait–Bryan) or ``|sin a2| / (8 pi^2)`` (proper Euler), per radian^3
@@ -252,5 +304,5 @@ def haar_density(angles: Array, seq: str | Convention, *, degrees: bool = False)
         )
     a = _args.real_array("angles", angles, (3,))
     mid = np.deg2rad(a[..., 1]) if degrees else a[..., 1]
-    dens = (np.abs(np.cos(mid)) if conv.is_tait_bryan else np.abs(np.sin(mid))) / (8 * math.pi**2)
+    dens: FloatArray = (np.abs(np.cos(mid)) if conv.is_tait_bryan else np.abs(np.sin(mid))) / (8 * math.pi**2)
     return dens * (math.pi / 180) ** 3 if degrees else dens

@@ -8,10 +8,9 @@ Adapters map a library's conventions honestly: they never fix the library's outp
 from __future__ import annotations
 
 import importlib
-from typing import Any
 
 from ..errors import MissingLibrary
-from ..targets import require
+from ..targets import Adapter, require
 from ._native import NATIVE, build, status
 
 __all__ = ["NATIVE", "REGISTRY", "MissingLibrary", "build", "load", "names", "out_of_process", "status"]
@@ -34,7 +33,7 @@ def names() -> list[str]:
     return [*REGISTRY, *NATIVE]
 
 
-def load(name: str) -> Any:
+def load(name: str) -> Adapter:
     """The adapter object registered as ``name`` (raises MissingLibrary when it cannot run here)."""
     if name in NATIVE:
         state = status(name)
@@ -43,9 +42,10 @@ def load(name: str) -> Any:
         return NATIVE[name]
     if name not in REGISTRY:
         raise ValueError(f"unknown adapter {name!r}; expected one of {', '.join(names())}")
-    adapter = importlib.import_module(REGISTRY[name]).ADAPTER
-    if getattr(adapter, "library", None):
-        require(*adapter.library)  # a clear MissingLibrary naming the pip extra, before any call
+    adapter: Adapter = importlib.import_module(REGISTRY[name]).ADAPTER
+    library: tuple[str, str] | None = getattr(adapter, "library", None)  # (module, pip package)
+    if library:
+        require(*library)  # a clear MissingLibrary naming the pip extra, before any call
     return adapter
 
 

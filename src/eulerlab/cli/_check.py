@@ -31,10 +31,13 @@ def add_commands(command: Command) -> None:
     p.add_argument("--decompose", metavar="SYMBOL", help="lib: the decompose function's symbol (default decompose)")
     p.add_argument("--batched", action="store_true",
                    help="lib: the functions take n rows per call: void f(const double *in, double *out, size_t n)")
-    p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
+    p.add_argument("--budget", type=float,
+                   help="seconds per convention for scalar implementations (default 12); the check ends within "
+                        "twice (budget + 3 x timeout) per convention plus 10 s, what it had no time for reported "
+                        "as not run (inf: no limit)")
     p.add_argument("--timeout", type=float, default=5.0,
                    help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
-                        "per row of a batch (default 5)")
+                        "per row of a batch (default 5; inf: no limit)")
     p.add_argument("--fail-on", metavar="KINDS", default="any",
                    help="the kinds of failure that make the exit status 1, comma-separated: wrong, imprecise, "
                         "non-canonical, fragile (default: any)")
@@ -84,9 +87,9 @@ def check(args: argparse.Namespace, console: Console) -> int:
 
     check_outputs(_outputs(args), inputs={"TARGET": args.target})
     fail_on = _fail_on(args.fail_on)
-    options = _check_options(args)
     if not args.timeout > 0:
         raise ValueError(f"--timeout must be a positive number of seconds, got {args.timeout!r}")
+    options = _check_options(args)
     target = load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
                          decompose=args.decompose, batched=args.batched)
     if args.html:  # now the figure's name is known: check it too
@@ -143,11 +146,14 @@ def _fail_on(text: str) -> frozenset[str]:
 
 
 def _check_options(args: argparse.Namespace) -> CheckOptions:
-    """The check's knobs from ``--budget``, refused before anything runs (naming the option)."""
+    """The check's knobs from ``--budget`` (and, for ``check``, ``--timeout``: both set the check's
+    deadline), refused before anything runs (naming the option)."""
     from ..properties import CheckOptions
 
+    budget = {} if args.budget is None else {"budget": args.budget}
+    timeout = getattr(args, "timeout", None)
     try:
-        return CheckOptions(budget=args.budget) if args.budget is not None else CheckOptions()
+        return CheckOptions(**budget, timeout=timeout)
     except ValueError as exc:
         raise ValueError(f"--{exc}") from None
 

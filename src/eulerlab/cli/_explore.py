@@ -6,9 +6,12 @@ import argparse
 import math
 from collections.abc import Callable, Sequence
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from .. import ambiguity, so3
+from .._rotations import compose, decompose
 from ..conventions import PRESETS, SEQUENCES, convention
 from ..io import check_outputs, wrote
 
@@ -51,11 +54,7 @@ def demo(args: argparse.Namespace, console: Console) -> int:
 
 def explore(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab explore --seq SEQ --middle ANGLE``."""
-    import numpy as np
-
-    from .. import ambiguity, compose, decompose, so3
-    from ..conventions import convention
-    from ..fitting.plots import swing_plot
+    from ..fitting import swing_plot  # jax and matplotlib: only when the command runs
 
     check_outputs({"--plot": args.plot})
     conv = convention(args.seq)

@@ -1,9 +1,11 @@
 """``eulerlab fit`` and ``eulerlab posterior``: angles from measured matrices.
 
-``fit`` streams: it reads the file in chunks of :data:`CHUNK` rows (:class:`~eulerlab.io._readers.MatrixReader`),
-fits each chunk, writes its rows to the ``--json`` file at once and keeps only what the table and the
-summary need (the first rows, the rows with the largest residuals, the first flagged rows, counts).
-Memory is bounded by a chunk, not by the file (CSV and .npy; JSON files are parsed whole).
+``fit`` streams source -> fit -> sinks: it reads the file in chunks of :data:`CHUNK` rows (a source of
+:mod:`eulerlab.io`), fits each chunk, hands its rows to the sinks at once (``--json``: the rows as
+:meth:`~eulerlab.fitting.FitResult.json_rows` writes them; ``--out``: the columns of
+:meth:`~eulerlab.fitting.FitResult.columns`) and keeps only what the table and the summary need (the
+first rows, the rows with the largest residuals, the first flagged rows, counts). Memory is bounded by
+a chunk, not by the file (CSV and .npy; JSON files are parsed whole).
 """
 
 from __future__ import annotations
@@ -11,38 +13,43 @@ from __future__ import annotations
 import argparse
 import contextlib
 import heapq
-import json
 import math
 from collections.abc import Callable
-from dataclasses import fields
 from pathlib import Path
-from typing import IO, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from rich.console import Console
 from rich.text import Text
 
 from .. import _args
-from .._json import strict_json
 from ..conventions import convention
+from ..fitting import FitResult, corner_plot, fit_vectors
+from ..fitting import fit as run_fit
+from ..fitting import posterior as sample
 from ..io import (
     LAZY_SUFFIXES,
     OUT_SUFFIXES,
+    JsonRows,
+    MatrixReader,
     ResultWriter,
-    atomic_path,
+    Sink,
     check_output,
     check_outputs,
+    lazy_matrices,
+    lazy_vectors,
+    read_vectors,
     say,
     write_json,
     wrote,
 )
-from ._profile import Profile
 from ._progress import progress_bar
+from ._timings import Timings
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
-#: Rows read and fitted at a time: 2**14 is one of the fit's size classes (no padding), and the
-#: last, shorter chunk of a long file is padded to it, so the solver is compiled once per run.
+#: Rows read and fitted at a time (the iterative solver runs on blocks of its own, whatever the chunk's
+#: size, so nothing is padded or compiled again for the last, shorter chunk)
 CHUNK = 16384
 #: ``--table auto``: every row up to this many rows ...
 TABLE_ALL_UP_TO = 200
@@ -162,7 +169,7 @@ class _Rows:
         """Count the chunk's fit ``res`` (rows ``start``...) and keep the rows the table may show."""
         k = len(res.status)
         self.has_t = stamps is not None
-        ok = fitted(res)
+        ok = res.fitted()
         self.n += k
         self.ok += int(ok.sum())
         self.flagged_count += int((res.status != "ok").sum())
@@ -199,6 +206,13 @@ class _Rows:
                 else:
                     break
 
+    def json_summary(self) -> dict[str, object]:
+        """The ``"summary"`` of the ``--json`` document: counts read, fitted, flagged (by reason),
+        near the lock and not converged."""
+        return {"read": self.n, "fitted": self.ok, "flagged": self.flagged_count,
+                "reasons": {r: c for r, (c, _) in self.reasons.items()}, "near_lock": self.locked,
+                "not_converged": self.unconverged}
+
     def summary(self, reader: Any) -> list[str]:
         """The lines printed after the table: what was read, fitted, flagged and why."""
         lines = [reader.describe()]
@@ -215,13 +229,6 @@ class _Rows:
         return lines
 
 
-def fitted(res: Any) -> np.ndarray:
-    """(n,) the rows of a FitResult that were fitted: a finite residual ("ok", and the
-    underdetermined vector sets, which are fitted with infinite standard errors)."""
-    out: np.ndarray = np.isfinite(res.residual)
-    return out
-
-
 def _rows(rows: list[int], count: int) -> str:
     text = ", ".join(map(str, rows))
     return f"row{'s' if count > 1 else ''} {text}{', ...' if count > len(rows) else ''}"
@@ -231,65 +238,9 @@ def _columns(k: int, has_t: bool) -> list[str]:
     return ["row", *(["t"] if has_t else []), "status", *(f"a{j + 1}" for j in range(k)), "residual", "lock"]
 
 
-def _head(res: Any, n: int) -> Any:
-    """The first ``n`` rows of a batched FitResult (drops the rows a padded chunk added)."""
-    for f in fields(res):
-        value = getattr(res, f.name)
-        if isinstance(value, np.ndarray) and value.ndim and len(value) > n:
-            setattr(res, f.name, value[:n])
-    return res
-
-
-def _json_rows(res: Any, start: int, lines: np.ndarray | None, stamps: np.ndarray | None,
-               scale: float) -> list[str]:
-    """One strict-JSON object per row of the chunk's fit ``res``: rows that were not fitted have
-    null angles (``status`` says why); a non-finite value of a fitted row (an infinite standard
-    error at the lock) is null with a ``<key>_nonfinite`` sibling (:func:`eulerlab._json.strict_json`)."""
-    encode = json.JSONEncoder(allow_nan=False, separators=(", ", ": ")).encode
-    ok = fitted(res)
-    angles = (res.angles * scale).tolist()
-    stderr = (res.stderr * scale).tolist()
-    residual = res.residual.tolist()
-    finite = ok & np.isfinite(res.angles).all(axis=1) & np.isfinite(res.stderr).all(axis=1) & np.isfinite(res.residual)
-    locked, converged, status = res.locked.tolist(), res.converged.tolist(), res.status.tolist()
-    line = lines.tolist() if lines is not None else None
-    t = stamps.tolist() if stamps is not None else None
-    fast = finite & ~res.locked & (res.status == "ok")
-    if stamps is not None:
-        fast &= np.isfinite(stamps)
-    out = []
-    for j in range(len(status)):
-        if fast[j]:  # the common row, formatted directly (repr of a finite float is a JSON number)
-            head = f'{{"row": {start + j}' + (f', "line": {line[j]}' if line is not None else "") + (
-                f', "t": {t[j]!r}' if t is not None else "")
-            out.append(f'{head}, "status": "ok", "angles": [{", ".join(map(repr, angles[j]))}], "stderr": '
-                       f'[{", ".join(map(repr, stderr[j]))}], "residual": {residual[j]!r}, "locked": false, '
-                       f'"converged": {"true" if converged[j] else "false"}}}')
-            continue
-        row: dict[str, Any] = {"row": start + j}
-        if line is not None:
-            row["line"] = line[j]
-        if t is not None:
-            row["t"] = t[j]
-        row["status"] = status[j]
-        if ok[j]:
-            row.update(angles=angles[j], stderr=stderr[j], residual=residual[j])
-        else:
-            row.update(angles=None, stderr=None, residual=None)
-        row.update(locked=locked[j], converged=converged[j])
-        if locked[j] and res.kappa.size:
-            row["identifiable"] = res.identifiable(j, degrees=scale != 1.0)
-        out.append(encode(strict_json(row)))
-    return out
-
-
 def fit(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab fit FILE --seq SEQ``: a table of angles +- standard errors per row, a summary,
     and every row in ``--json``."""
-    from ..fitting import fit as run_fit
-    from ..fitting import fit_vectors
-    from ..io import MatrixReader, read_vectors
-
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
     if (args.file is None) == (args.vectors is None):
@@ -308,11 +259,10 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     check_outputs({"--json": args.json, "--out": None if folder_store else args.out}, inputs={"FILE": source})
     if args.out is not None:
         check_output(args.out, inputs=(source,))
-    profile = Profile()
+    timings = Timings()
     reader: Any
     lazy = args.scheduler is not None or Path(source).suffix.lower() in LAZY_SUFFIXES
     k = convention(seq).n_axes
-    writer: ResultWriter | None = None
     if lazy:  # dask arrays: fitted chunk by chunk by dask's threads or a cluster's workers
         reader = _LazySource(args, seq)
         chunks = iter(reader)
@@ -324,12 +274,9 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         chunks = iter(reader)
 
         def fit_chunk(ch: Any) -> Any:
-            m = ch.matrices
-            if ch.start and ch.size < CHUNK and k < 3:  # the last chunk of a long file: padded, so nothing
-                m = m[np.arange(CHUNK) % ch.size]  # recompiles (three axes are fitted in closed form)
-            return run_fit(m, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
+            return run_fit(ch.matrices, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
     else:
-        with profile.phase("read"):
+        with timings.phase("read"):
             reader = read_vectors(args.vectors)
         n_dir = reader.body.shape[1]
         if args.weights is not None and len(args.weights) != n_dir:
@@ -348,50 +295,47 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     first = TABLE_ALL_UP_TO if mode == "auto" else keep
     rows = _Rows(first, keep, scale, args.degrees)
     plain = _PlainTable(console) if mode == "all" else None
-    with contextlib.ExitStack() as stack:
-        out: IO[str] | None = None
+    with contextlib.ExitStack() as stack:  # source -> fit -> sinks: --json, --out (and the table's rows)
+        json_sink: JsonRows | None = None
+        writer: ResultWriter | None = None
+        sinks: list[Sink] = []
         if args.json:
-            tmp = stack.enter_context(atomic_path(args.json))
-            out = stack.enter_context(open(tmp, "w", encoding="utf-8"))
-            head = {"file": str(source), "kind": "matrices" if args.vectors is None else "vectors", "seq": seq,
-                    "unit": unit, "sigma": args.sigma, "loss": args.loss}
-            out.write(json.dumps(head, allow_nan=False)[:-1] + ', "rows": [\n')
+            kind = "matrices" if args.vectors is None else "vectors"
+            json_sink = JsonRows(args.json, FitResult.json_head(file=str(source), kind=kind, seq=seq, unit=unit,
+                                                                sigma=args.sigma, loss=args.loss), scale=scale)
+            stack.callback(json_sink.abort)  # a no-op once closed
+            sinks.append(json_sink)
         with progress_bar(console) as bar:
             task = bar.add_task(f"fitting {Path(source).name}", total=None)
             while True:
-                with profile.phase("read"):
+                with timings.phase("read"):
                     ch = next(chunks, None)
                 if ch is None:
                     break
                 n = ch.size
-                with profile.phase("fit"):
-                    res = _head(fit_chunk(ch), n)
+                with timings.phase("fit"):
+                    res = fit_chunk(ch).head(n)
                     rows.add(res, ch.start, ch.timestamps)
-                if args.out:
-                    with profile.phase("write"):
-                        if writer is None:
-                            writer = ResultWriter(args.out, _total_rows(reader, ch), k, ch.timestamps is not None,
-                                                  CHUNK, inputs=(source,))
-                            stack.callback(writer.abort)  # a no-op once closed
-                        writer.write(res, ch.timestamps)
-                if out is not None:
-                    with profile.phase("write"):
-                        out.write((",\n" if ch.start else "") + ",\n".join(_json_rows(res, ch.start, ch.lines,
-                                                                                       ch.timestamps, scale)))
+                if args.out and writer is None:  # sized by the first block (a source that knows its rows)
+                    writer = ResultWriter(args.out, _total_rows(reader, ch), k, ch.timestamps is not None, CHUNK,
+                                          inputs=(source,))
+                    stack.callback(writer.abort)  # a no-op once closed
+                    sinks.append(writer)
+                with timings.phase("write"):
+                    for sink in sinks:
+                        sink.write(res, ch)
                 if plain is not None:
                     plain.print([rows.cells(res, j, ch.start + j, ch.timestamps) for j in range(n)],
                                 _columns(k, ch.timestamps is not None))
                 read = ch.start + n
                 estimate = read if ch.done >= ch.total else max(read + 1, round(read * ch.total / max(ch.done, 1)))
                 bar.update(task, completed=read, total=estimate)
-        if out is not None:
-            summary = {"read": rows.n, "fitted": rows.ok, "flagged": rows.flagged_count,
-                       "reasons": {r: c for r, (c, _) in rows.reasons.items()}, "near_lock": rows.locked,
-                       "not_converged": rows.unconverged}
-            out.write('\n], "summary": ' + json.dumps(summary, allow_nan=False) + "}\n")
-        if writer is not None:
-            writer.close()
-    with profile.phase("table"):
+        with timings.phase("write"):
+            if json_sink is not None:
+                json_sink.close(FitResult.json_tail(rows.json_summary()))
+            if writer is not None:
+                writer.close()
+    with timings.phase("table"):
         if mode != "all" and mode != "none" and mode != 0:
             _print_table(console, args, rows, seq, unit, k)
         for line in rows.summary(reader):
@@ -401,14 +345,14 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     if args.out:
         wrote(console, args.out)
     if args.profile:
-        say(console, profile.line())
+        say(console, timings.line())
     return 0
 
 
 def _total_rows(reader: Any, ch: Any) -> int:
     """The number of rows of the input (for sizing ``--out``), as the reader knows it."""
     if isinstance(reader, _LazySource):
-        return reader.n
+        return int(reader.n)
     if hasattr(reader, "body"):  # a vector file, read whole
         return len(reader.body)
     if reader.kind == "npy":  # rows are the progress unit of .npy
@@ -427,10 +371,6 @@ class _LazySource:
     computed chunk by chunk in row order (:func:`eulerlab._dask.iter_chunks`)."""
 
     def __init__(self, args: argparse.Namespace, seq: str):
-        from ..fitting import fit as run_fit
-        from ..fitting import fit_vectors
-        from ..io import lazy_matrices, lazy_vectors
-
         self.client = None
         if args.scheduler is not None:
             import distributed
@@ -439,7 +379,7 @@ class _LazySource:
                 self.client = distributed.Client(args.scheduler, timeout="10s", set_as_default=False)
             except OSError as exc:
                 raise ValueError(f"--scheduler {args.scheduler}: no dask scheduler answers there ({exc})") from None
-            self.address = self.client.scheduler.address
+            self.address = str(getattr(self.client.scheduler, "address", args.scheduler))
         if args.vectors is None:
             m, self.stamps = lazy_matrices(args.file, CHUNK)
             self.res = run_fit(m, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
@@ -539,10 +479,6 @@ class _PlainTable:
 # ------------------------------------------------------------------------------------ posterior
 def posterior(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab posterior FILE --seq SEQ --sigma S``: the posterior summary of one matrix."""
-    from ..fitting import posterior as sample
-    from ..fitting.plots import corner_plot
-    from ..io import MatrixReader
-
     if convention(args.seq).n_axes != 3:
         raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {args.seq!r}")
     _check_sigma(args.sigma)
@@ -550,10 +486,7 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     if args.row < 0:
         raise ValueError(f"--row {args.row} is out of range: rows are numbered from 0")
     reader = MatrixReader(args.file)
-    matrix = None
-    for ch in reader:  # the whole file is read (and checked), one chunk at a time; only the row is kept
-        if ch.start <= args.row < ch.start + len(ch.matrices):
-            matrix = ch.matrices[args.row - ch.start].copy()
+    matrix = reader.row(args.row)  # the whole file is read (and checked); only the row is kept
     if matrix is None:
         raise ValueError(f"--row {args.row} is out of range: {args.file} holds {reader.rows} matrices "
                          f"(rows 0-{reader.rows - 1})")

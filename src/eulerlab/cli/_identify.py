@@ -17,6 +17,8 @@ import numpy as np
 from rich.console import Console
 
 from .. import _args
+from .._identification import Identification
+from .._identification import identify as identify_log
 from ..io import check_outputs, say, write_json, wrote
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -62,10 +64,7 @@ def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None,
 
     if args.matrices is not None:
         reader = MatrixReader(args.matrices)
-        chunks = list(reader)
-        mats = np.concatenate([c.matrices for c in chunks])
-        stamps = None if chunks[0].timestamps is None else np.concatenate(
-            [c.timestamps for c in chunks if c.timestamps is not None])
+        mats, stamps = reader.read()
         return mats, stamps, reader.describe(), "matrices"
     table = read_table(args.quaternions, widths=(4, 5), name="quaternions", expected=_QUAT_WIDTHS)
     values = table.values
@@ -107,8 +106,6 @@ def _angles(args: argparse.Namespace, stamps: np.ndarray | None) -> tuple[np.nda
 
 def identify(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab identify``: the candidates, the rows each fits, the rows none fits."""
-    from .._identification import identify as run
-
     tol = _args.tolerance("--tol", args.tol, zero=False)
     if args.show < 0:
         raise ValueError(f"--show must be a number of candidates >= 0, got {args.show}")
@@ -122,7 +119,7 @@ def identify(args: argparse.Namespace, console: Console) -> int:
     if len(rotations) != len(angles):
         raise ValueError(f"{rot_file} has {len(rotations)} rows of {noun} but {args.angles} has {len(angles)} rows "
                          "of angles; expected one angle row per rotation")
-    result = run(angles, **{noun: rotations}, tol=tol)
+    result = identify_log(angles, **{noun: rotations}, tol=tol)
     say(console, rot_text)
     say(console, angle_text)
     mismatch = _time_mismatch(stamps, lead)
@@ -156,7 +153,7 @@ def _time_mismatch(stamps: np.ndarray | None, lead: np.ndarray | None) -> str:
             "the rows are paired by position")
 
 
-def _print_candidates(console: Console, result: Any, show: int) -> None:
+def _print_candidates(console: Console, result: Identification, show: int) -> None:
     """Each twin pair once (its first spelling names the other), the first ``show`` of them."""
     if not result.candidates:
         return

@@ -6,16 +6,21 @@
   checks, fits, series and posteriors).
 """
 
-from typing import Any
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 from ._html import HtmlReport
 from ._matrix import run_matrix
 from ._report import render, to_markdown
 
+if TYPE_CHECKING:
+    from distributed import Client, LocalCluster
+
 __all__ = ["HtmlReport", "connect", "render", "run_matrix", "to_markdown"]
 
 
-def connect(address: str | None, workers: int | None) -> tuple[Any, Any]:
+def connect(address: str | None, workers: int | None) -> tuple[Client, LocalCluster | None]:
     """A Dask client of the scheduler at ``address``, or (``"local"``) of a new ``LocalCluster`` of
     ``workers`` processes, for :func:`run_matrix`: (client, the cluster to close or None). Imports
     ``distributed`` only when called.

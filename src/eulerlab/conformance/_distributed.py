@@ -14,7 +14,7 @@ import uuid
 from collections.abc import Callable
 from typing import Any
 
-from distributed import Client, as_completed
+from distributed import Client, LocalCluster, as_completed
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from .. import adapters
@@ -41,12 +41,10 @@ class BuildAdapters(WorkerPlugin):
                 pass
 
 
-def connect(address: str | None, workers: int | None) -> tuple[Client, Any]:
+def connect(address: str | None, workers: int | None) -> tuple[Client, LocalCluster | None]:
     """A client of the scheduler at ``address``, or (``"local"``) of a new ``LocalCluster`` of
     ``workers`` single-threaded processes: (client, the cluster to close or None)."""
     if address == "local":
-        from distributed import LocalCluster
-
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=40)
         return Client(cluster), cluster

@@ -22,19 +22,17 @@ import tempfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import __version__
-from .._json import dumps, strict_json
+from .._json import JsonValue, dumps, strict_object
 from .._text import printable
 from ..io import atomic_write_many
 
 if TYPE_CHECKING:
-    from ..fitting.least_squares import FitResult
-    from ..fitting.posterior import PosteriorResult
-    from ..fitting.series import SeriesResult
+    from ..fitting import FitResult, PosteriorResult, SeriesResult
     from ..properties import CheckReport, LockProfile, PropertyResult
 
 __all__ = ["HtmlReport"]
@@ -153,7 +151,7 @@ class HtmlReport:
     _body: list[str] = field(default_factory=list)
     _toc: list[tuple[str, str]] = field(default_factory=list)
     _figures: list[_Figure] = field(default_factory=list)
-    _data: dict[str, Any] = field(default_factory=dict)
+    _data: dict[str, JsonValue] = field(default_factory=dict)
     _opened: dict[str, bool] = field(default_factory=dict)
 
     # -- building blocks -----------------------------------------------------------------------
@@ -200,11 +198,10 @@ class HtmlReport:
         self._body.append(f'<figure><img src="{src}" alt="{_e(caption or name)}">'
                           f'<figcaption>{_e(caption)}</figcaption></figure>')
 
-    def add_data(self, key: str, value: Any) -> None:
+    def add_data(self, key: str, value: object) -> None:
         """Data behind a section, written to the page's JSON (``report.json`` / ``NAME.data.json``)
         under ``key``, as strict JSON (see :func:`eulerlab._json.strict_json`)."""
-        strict = strict_json({key: value})
-        self._data.update(strict)
+        self._data.update(strict_object({key: value}))
 
     # -- eulerlab results ------------------------------------------------------------------------
 
@@ -303,10 +300,11 @@ class HtmlReport:
         """A fit table: per row the status, angles +- standard errors, residual, what is
         identifiable near the lock and, given ``truth`` ((n, k) radians), the truth beside it."""
         scale, unit = (180 / math.pi, "deg") if degrees else (1.0, "rad")
-        k = result.angles.shape[-1]
-        angles, stderr = result.angles.reshape(-1, k), result.stderr.reshape(-1, k)
-        status, residual, sigma, locked = (np.asarray(v).reshape(-1) for v in (
-            result.status, result.residual, result.sigma, result.locked))
+        cols = result.columns()  # the fit's one column form (as the Zarr / Parquet stores hold it)
+        angles, stderr, status, residual, locked = (cols[c] for c in ("angles", "stderr", "status", "residual",
+                                                                      "locked"))
+        k = angles.shape[1]
+        sigma = np.asarray(result.sigma, dtype=np.float64).reshape(-1)
         names = labels or [f"a{i + 1}" for i in range(k)]
         header = ["row", "status", *(f"{n} ({unit})" for n in names), "residual", "sigma", "lock"]
         if truth is not None:
@@ -330,8 +328,8 @@ class HtmlReport:
                                        "sigma": sigma, "status": status, "locked": locked, "truth": truth})
 
     def add_series(self, title: str, series: SeriesResult, *, truth: np.ndarray | None = None) -> None:
-        """The figure of a fitted series (see :func:`eulerlab.fitting.plots.series_plot`)."""
-        from ..fitting.plots import series_plot
+        """The figure of a fitted series (see :func:`eulerlab.fitting.series_plot`)."""
+        from ..fitting import series_plot
 
         self._body.append(f"<h3>{_e(title)}</h3>")
         self.add_figure("series", lambda path: series_plot(series, path, truth=truth, title=title),
@@ -342,7 +340,7 @@ class HtmlReport:
     def add_posterior(self, title: str, post: PosteriorResult, *, truth: np.ndarray | None = None) -> None:
         """The corner plot and a summary table (means, sd, intervals, ESS; the identifiable
         combination; the ridge)."""
-        from ..fitting.plots import corner_plot
+        from ..fitting import corner_plot
 
         s = post.summary()
         deg = 180 / math.pi

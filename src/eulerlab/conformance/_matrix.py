@@ -13,16 +13,19 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .. import adapters
-from .._json import strict_json
+from .._json import JsonObject, strict_object
 from .._text import markdown_cell, markdown_code
 from ..io import atomic_write, write_json
 from ..properties import FAMILIES, CheckOptions, CheckReport, PropertyResult, check, default_seqs
 from ..targets import TargetError, describe, load_target
 from ._cells import CellFailure
 from ._report import markdown_line, root_cause_lines
+
+if TYPE_CHECKING:
+    from distributed import Client
 
 __all__ = ["Matrix", "run_matrix"]
 
@@ -69,9 +72,9 @@ class Matrix:
             kinds.setdefault(c.kind, set()).add(c.seq)
         return ", ".join(f"{k} ({len(v)} convention{'s' if len(v) > 1 else ''})" for k, v in kinds.items())
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """Every report and the adapters that could not run, as strict-JSON-ready data."""
-        return strict_json({
+        return strict_object({
             "libraries": {name: rep.to_json() for name, rep in self.reports.items()},
             "unavailable": self.unavailable,
             "failed_cells": self.failed_cells,
@@ -307,7 +310,7 @@ def _longest_first(plans: list[_Plan]) -> list[tuple[str, str]]:
 
 
 def run_matrix(names: list[str], options: CheckOptions | None = None, progress: MatrixProgress | None = None,
-               workers: int | None = None, client: Any = None) -> Matrix:
+               workers: int | None = None, client: Client | None = None) -> Matrix:
     """Check every adapter in ``names`` that can run here, over all its conventions; the others are
     listed with the reason.
 

@@ -6,7 +6,8 @@ verdict counts failures per kind ("FAIL: 3 wrong, 12 imprecise, ...").
 
 Rows that ran and rows that did not are counted apart ("3 of 120 run failed, 40 not run"): a
 row not run is neither a pass nor a failure, and a check that found no failure but left rows unrun
-is ``INCOMPLETE``, not ``PASS``. A failure's counterexample is shown only once it failed again
+is ``INCOMPLETE``, not ``PASS``; a check its deadline cut short says so, with what it cut and
+why (``CheckReport.cut_short``). A failure's counterexample is shown only once it failed again
 when re-run; one that did not is shown as not reproduced (flaky), with what each run gave.
 
 Target and user text (names, details, error messages, notes) is escaped for the medium: visible
@@ -187,7 +188,8 @@ def _unrun_text(report: CheckReport) -> str:
     inputs = sum(r.rows_not_run for r in rows)
     whole = sum(1 for r in rows if r.status == "not-run")
     at_all = f" ({whole} check{'s' if whole != 1 else ''} not at all)" if whole else ""
-    return f"{inputs} inputs of {len(rows)} property check{'s' if len(rows) != 1 else ''} were not run{at_all}"
+    cut = "; the check's deadline cut it short (see cut short)" if report.cut_short else ""
+    return f"{inputs} inputs of {len(rows)} property check{'s' if len(rows) != 1 else ''} were not run{at_all}{cut}"
 
 
 def shown_failures(report: CheckReport) -> list[PropertyResult]:
@@ -240,6 +242,8 @@ def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> 
                            "and in --json"))
     for note in report.notes:
         console.print(_text(note, "yellow"), soft_wrap=True)
+    for line in report.cut_short:
+        console.print(_text(f"cut short: {line}", "bold yellow"), soft_wrap=True)
     text = printable(verdict(report))
     head, _, rest = text.partition(":")
     style = {"FAIL": "bold red", "INCOMPLETE": "bold yellow"}.get(head, "bold green")
@@ -342,6 +346,8 @@ def to_markdown(report: CheckReport) -> str:
         cause = report.explained_by(r)
         lines += _markdown_failure(report, r, f" (follows from the root cause: {cause.kind})" if cause else "")
     lines += [f"- {markdown_cell(n)}" for n in report.notes]
+    if report.cut_short:
+        lines += ["", "## Cut short", "", *(f"- {markdown_cell(line)}" for line in report.cut_short)]
     return "\n".join(lines) + "\n"
 
 

@@ -6,16 +6,29 @@
 * :func:`search` / :func:`global_search` (nlopt): gimbal limits, constraints, every class member;
 * :func:`posterior` (emcee, or exact draws): what the data can and cannot say about the angles near
   the lock; :func:`posterior_vectors` the same from vector observations;
-* :func:`read_matrices`: ``.npy``, CSV and JSON input.
+* :func:`read_matrices`: ``.npy``, CSV and JSON input;
+* :func:`corner_plot`, :func:`series_plot`, :func:`swing_plot`: the figures (matplotlib, PNG).
+
+The results (:class:`FitResult`, :class:`SeriesResult`, :class:`PosteriorResult`,
+:class:`SearchResult`, :class:`Minimum`) are frozen records; a fit's rows are written out by
+:meth:`FitResult.json_rows` (``eulerlab fit --json``) and :meth:`FitResult.columns` (Zarr, Parquet,
+the HTML report).
+
+Where each job lives: ``_results`` (the result types and their serialisation), ``_closed_form``
+(the SVD projection and the covariance maps), ``_iterative`` (the optimistix programs, jax),
+``_robust`` (robust losses of matrices), ``_jacobian`` (the body-frame Jacobian), ``_fit`` (the
+:func:`fit` dispatcher), ``_vectors``, ``_series``, ``_search``, ``_posterior``, ``_plots``.
 """
 
 from ..io import read_matrices
-from .least_squares import FitResult, fit
-from .posterior import PosteriorResult, posterior, posterior_vectors
-from .search import Minimum, SearchResult, global_search, search
-from .series import SeriesResult, fit_series, fit_series_vectors
-from .vectors import fit_vectors
+from ._fit import fit
+from ._plots import corner_plot, series_plot, swing_plot
+from ._posterior import posterior, posterior_vectors
+from ._results import FitResult, Minimum, PosteriorResult, SearchResult, SeriesResult
+from ._search import global_search, search
+from ._series import fit_series, fit_series_vectors
+from ._vectors import fit_vectors
 
-__all__ = ["FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult", "fit", "fit_series",
-           "fit_series_vectors", "fit_vectors", "global_search", "posterior", "posterior_vectors", "read_matrices",
-           "search"]
+__all__ = ["FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult", "corner_plot", "fit",
+           "fit_series", "fit_series_vectors", "fit_vectors", "global_search", "posterior", "posterior_vectors",
+           "read_matrices", "search", "series_plot", "swing_plot"]

@@ -25,13 +25,18 @@ sigma^2 / (1 + |c|).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-from .. import _rotations, so3
+from .. import _rotations, ambiguity, so3
 from ..conventions import Convention
+from ._results import FitResult, result_names
 
-__all__ = ["FREE_AXIS", "LOCK_DET", "angle_covariance", "body_jacobian", "combination_stderr",
-           "information_covariances", "information_eigen", "lock_cosine", "proper_projection"]
+__all__ = ["FREE_AXIS", "LOCK_DET", "POLAR_STEP", "POLAR_STEPS", "angle_covariance", "combination",
+           "combination_stderr", "entry_sigma", "fit_closed_form", "information_covariances", "information_eigen",
+           "least_squares_result", "lock_cosine", "polar_rotation", "proper_projection"]
 
 #: det(B^T B) = 1 - c^2 at or below this counts as the exact lock (|a2 - lock| <~ 1e-12 rad):
 #: there the outer angles' variances are inf (signed in their covariance), the rest stays finite
@@ -45,6 +50,43 @@ def proper_projection(m: np.ndarray) -> np.ndarray:
     """(n, 3, 3): the least-squares rotation of each (n, 3, 3) measured matrix (the proper SVD
     projection, scale-invariant, NaN for rows that are not finite)."""
     out: np.ndarray = so3.project(m)
+    return out
+
+
+#: :func:`polar_rotation` stops a row once no entry moves by more than this in one Newton step
+POLAR_STEP = 4e-16
+#: ... or after this many steps (the measured rows it is given converge in at most 6)
+POLAR_STEPS = 30
+
+
+def polar_rotation(m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(n, 3, 3): the orthogonal polar factor of each (n, 3, 3) matrix with det > 0, by Newton's
+    iteration X <- (X + X^-T) / 2 (X^-T = cof(X) / det(X), entry by entry over the batch).
+
+    For det(M) > 0 the polar factor U V^T of M = U S V^T is the proper projection
+    :func:`proper_projection` computes by SVD: the same rotation, 10-15 times faster here, and
+    orthogonal to 5e-16 (the SVD's: 3e-15). From a measured rotation (max |M M^T - I| <= 0.25,
+    singular values in [0.86, 1.12]) it converges quadratically, in 4 steps at 1e-3 noise and 6 at
+    the far end. Each row stops on its own (once its step is at most ``POLAR_STEP``), so its bits
+    do not depend on the batch it came in (a dask chunk and the whole array agree).
+    Only for matrices with det > 0 (the rows :func:`~._measured.row_status` calls "ok").
+    """
+    n = len(m)
+    x = np.array(m.reshape(n, 9).T, dtype=np.float64, order="C")  # (9, n): the entries, row-major (a copy)
+    rows = np.arange(n)
+    for _ in range(POLAR_STEPS):
+        if not rows.size:
+            break
+        part = x[:, rows] if rows.size < n else x
+        a, b, c, d, e, f, g, h, i = part
+        cof = np.stack([e * i - f * h, f * g - d * i, d * h - e * g,
+                        c * h - b * i, a * i - c * g, b * g - a * h,
+                        b * f - c * e, c * d - a * f, a * e - b * d])
+        det = a * cof[0] + b * cof[1] + c * cof[2]
+        step = 0.5 * (cof / det - part)  # X_new - X
+        x[:, rows] = part + step
+        rows = rows[np.max(np.abs(step), axis=0) > POLAR_STEP]
+    out: NDArray[np.float64] = x.T.reshape(n, 3, 3)
     return out
 
 
@@ -85,23 +127,6 @@ def combination_stderr(angles: np.ndarray, conv: Convention, sigma: np.ndarray) 
     the lock to sigma at |c| = 0. Its gradient in w is (b1 + kappa b3) / (1 + |c|)."""
     c, _ = lock_cosine(angles[:, 1], conv)
     out: np.ndarray = sigma / np.sqrt(1 + np.abs(c))
-    return out
-
-
-def body_jacobian(angles: np.ndarray, conv: Convention) -> np.ndarray:
-    """(n, 3, 3): column j is vee(R^T dR/da_j) for three-axis angles (n, 3) radians, argument order.
-
-    With R the product of the elementary rotations in multiplication order, the column of the
-    rotation at position m is (product of the rotations from m on)^T times its axis: exact, numpy.
-    """
-    order = list(range(3)) if conv.intrinsic else [2, 1, 0]  # argument index at each position
-    axes = conv.intrinsic_axes
-    elementary = [_rotations.compose(angles[:, order[m], None], "XYZ"[axes[m]]) for m in range(3)]
-    out = np.empty((len(angles), 3, 3))
-    tail = np.broadcast_to(np.eye(3), (len(angles), 3, 3))
-    for m in (2, 1, 0):
-        tail = elementary[m] @ tail
-        out[:, :, order[m]] = tail[:, axes[m], :]  # row axes[m] of tail = tail^T e_axis
     return out
 
 
@@ -151,3 +176,61 @@ def information_covariances(angles: np.ndarray, conv: Convention, kappa: np.ndar
         outer = np.einsum("nil,njl->nij", free_axes, free_axes)
         cov_t = p_fin + np.where(np.abs(outer) > 1e-12, np.sign(outer) * np.inf, 0.0)
     return cov, stderr, cov_t, comb_se
+
+
+def combination(angles: NDArray[np.float64], conv: Convention) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(a1 + kappa a3 wrapped to (-pi, pi], kappa) per row of three-axis angles (n, 3) radians:
+    the identifiable combination near the lock and its sign (:func:`eulerlab.ambiguity.identifiable_sign`)."""
+    kappa = ambiguity.identifiable_sign(angles[:, 1], conv)
+    return ambiguity.wrap(angles[:, 0] + kappa * angles[:, 2]), kappa
+
+
+def entry_sigma(rss: NDArray[np.float64], dof: int, sigma: ArrayLike | None,
+                weights: ArrayLike | None) -> NDArray[np.float64]:
+    """(n,) the entry noise of each row: ``sigma`` as given (scalar or (n,)), else estimated from
+    the residual sum of squares ``rss`` (n,) over ``dof`` degrees of freedom; divided by
+    sqrt(weights) when weights are given (sigma_i = sigma / sqrt(w_i))."""
+    n = rss.shape[0]
+    sig = np.sqrt(rss / dof) if sigma is None else np.broadcast_to(np.asarray(sigma, dtype=float), (n,)).astype(float)
+    if weights is not None:
+        sig = sig / np.sqrt(np.broadcast_to(np.asarray(weights, dtype=float), (n,)))
+    return sig
+
+
+def least_squares_result(m: NDArray[np.float64], good: NDArray[np.bool_], status: NDArray[np.object_],
+                         conv: Convention, rot: NDArray[np.float64], angles: NDArray[np.float64],
+                         codes: NDArray[np.int_], sigma: ArrayLike | None,
+                         weights: ArrayLike | None) -> FitResult:
+    """The :class:`FitResult` of three-axis least-squares rotations ``rot`` (n, 3, 3) fitted to the
+    measured ``m`` (n, 3, 3; the rows not ``good`` replaced by the identity, their ``status`` says
+    why) with angles (n, 3) radians and solver result codes (n,): the Fisher uncertainties
+    (cov_tangent sigma^2 / 2 I, the angles' covariance in closed form), the lock diagnosis and the
+    identifiable combination; NaN in the rows not fitted. Shared by every least-squares path."""
+    rss = np.where(good, np.sum((m - rot) ** 2, axis=(1, 2)), np.nan)  # rows not fitted (1e200 R too): NaN
+    residual = np.sqrt(rss)
+    sig = entry_sigma(rss, 6, sigma, weights)
+    cov_t = (sig**2 / 2)[:, None, None] * np.eye(3)
+    cov, stderr = angle_covariance(angles, conv, sig)
+    dist = ambiguity.lock_distance_matrix(rot, conv)
+    comb, kappa = combination(angles, conv)
+    comb_se = combination_stderr(angles, conv, sig)
+    locked = dist < 3 * sig / math.sqrt(2)
+    bad = ~good
+    for arr in (angles, stderr, rot, comb, comb_se, dist):
+        arr[bad] = np.nan
+    cov[bad] = np.nan
+    residual[bad] = np.nan
+    return FitResult(seq=conv.seq, angles=angles, stderr=stderr, cov=cov, cov_tangent=cov_t, sigma=sig,
+                     residual=residual, rotation=rot, converged=(codes == 0) & good, status=status,
+                     lock_distance=dist, locked=locked & good, combination=comb, kappa=kappa,
+                     combination_stderr=comb_se, result=result_names(codes, good))
+
+
+def fit_closed_form(m: NDArray[np.float64], good: NDArray[np.bool_], status: NDArray[np.object_], conv: Convention,
+                    sigma: ArrayLike | None, weights: ArrayLike | None) -> FitResult:
+    """``fit(method="closed-form")`` of the measured (n, 3, 3) ``m`` (rows not ``good`` replaced by
+    the identity, so every row has det > 0): the proper projection (as :func:`polar_rotation`),
+    decomposed, with :func:`least_squares_result`."""
+    rot = polar_rotation(m)
+    angles = _rotations.decompose(rot, conv).astype(np.float64, copy=False)
+    return least_squares_result(m, good, status, conv, rot, angles, np.zeros(len(m), dtype=int), sigma, weights)

@@ -33,7 +33,7 @@ from .._cache import cache_root
 __all__ = ["exported"]
 
 #: the sources whose code ends up in the exported programs: a change to any of them is a new key
-_SOURCES = ("fitting/least_squares.py", "fitting/_robust.py", "so3.py", "_kernels.py", "conventions.py")
+_SOURCES = ("fitting/_iterative.py", "fitting/_losses.py", "so3.py", "_kernels.py", "conventions.py")
 _MEMORY: dict[str, Callable[..., Any]] = {}
 
 
@@ -62,7 +62,8 @@ def exported(name: str, build: Callable[[], Any], shapes: Sequence[Any]) -> Call
     for arguments of ``shapes`` (``jax.ShapeDtypeStruct``): read from the cache folder if it was
     exported there before, else traced, exported there and returned."""
     if os.environ.get(NO_JAX_CACHE_ENV, "") == "1":
-        return build()
+        traced: Callable[..., Any] = build()
+        return traced
     jax_compilation_cache()  # before the first jit: the deserialised program compiles from disk too
     path = _path(name, shapes)
     key = str(path)

@@ -1,62 +1,116 @@
-"""Robust losses shared by :func:`~eulerlab.fitting.fit` and :func:`~eulerlab.fitting.fit_vectors`.
+"""``fit(loss="huber" | "cauchy")``: robust fits of measured matrices.
 
-A loss rho of the standardised residual u = e / c (c the scale) replaces u^2 / 2:
-
-* Huber: rho(u) = u^2 / 2 for |u| <= 1, |u| - 1/2 beyond (convex; outliers count linearly);
-* Cauchy: rho(u) = log(1 + u^2) / 2 (redescending: far outliers count almost nothing).
-
-Two ways to minimise sum rho(u_i) are used. ``fit_vectors`` reweights: each step solves the weighted
-least-squares problem exactly (Wahba in closed form) with the weights psi(u) / u = rho'(u) / u
-(:func:`loss_weights`). ``fit`` has no closed form for weighted entries, so it minimises
-c^2 sum rho(e_ij / c) over the tangent vector with optimistix (:func:`rho`): BFGS to get close, then
-Newton on the gradient (exact jax Hessian) to converge quadratically. Gauss–Newton on the square
-roots of rho (or reweighting) converges only linearly here: the outliers' residuals do not vanish
-(measured on 2,000 matrices with one entry off by 5 to 12 sigma: 3% of the rows unconverged after
-64 Gauss–Newton steps at tol 1e-10; BFGS + Newton: every row, |gradient| <= 3e-16).
+Each row's rotation minimises c^2 sum rho((R - M)_ij / c) over the tangent vector (the
+"bfgs-newton" program of :mod:`._iterative`), from a start that no single bad entry drags
+(:func:`robust_start`): Huber first (convex: it converges from there), then Cauchy if asked. The
+covariance is the Fisher information with the loss's final weights of the entries (the IRLS
+approximation), mapped to the angles through the body Jacobian.
 """
 
 from __future__ import annotations
 
-import math
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["ENTRY_MAD", "LOSSES", "RAYLEIGH_MEDIAN", "STEP_TOL", "TUNING", "loss_weights", "rho"]
+from .. import _rotations, ambiguity, so3
+from ..conventions import Convention
+from ._closed_form import combination, information_covariances, information_eigen, proper_projection
+from ._iterative import solve_robust
+from ._jacobian import body_jacobian
+from ._losses import ENTRY_MAD, TUNING, loss_weights
+from ._results import FitResult, result_names
 
-#: ``loss=...``: least squares, or a robust loss of the standardised residuals
-LOSSES = ("l2", "huber", "cauchy")
-#: the default scale of a robust loss, in units of sigma: the classical 95%-efficiency constants
-TUNING = {"huber": 1.345, "cauchy": 2.385}
-#: the median of the norm of a 2-D isotropic Gaussian error of sd 1 per component (Rayleigh):
-#: sigma of vector observations from their median residual norm
-RAYLEIGH_MEDIAN = math.sqrt(2 * math.log(2))
-#: sigma of measured matrices from the median |entry| of M - R_hat: the 9 entries of the residual
-#: of a fitted rotation carry 6 of the 9 degrees of freedom (variance 2/3 sigma^2 each), and the
-#: median of |N(0, 1)| is 0.6745
-ENTRY_MAD = 0.6744897501960817 * math.sqrt(2 / 3)
-#: a reweighted fit has converged when no entry of its rotation moves by more than this
-STEP_TOL = 1e-12
+__all__ = ["SCALE_FLOOR", "SCALE_RTOL", "fit_robust", "robust_start"]
+
+#: ``fit(loss=...)`` without sigma: the concurrent scale is frozen once no row's sigma estimate
+#: changes by more than this (relative) between two solves
+SCALE_RTOL = 1e-2
+
+#: the smallest scale of a robust fit (entry units): measured matrices exact to rounding give an
+#: estimated sigma of ~1e-16, below which the loss would no longer be smooth at any float step
+SCALE_FLOOR = 1e-12
 
 
-def loss_weights(u: np.ndarray, loss: str) -> np.ndarray:
-    """psi(u) / u of the standardised residuals ``u`` (>= 0, any shape): the IRLS weights, in (0, 1]
-    (1 at u = 0: an exact fit keeps full weight)."""
-    if loss == "huber":
-        out: np.ndarray = np.minimum(1.0, 1 / np.maximum(u, 1e-300))
+def fit_robust(m: NDArray[np.float64], good: NDArray[np.bool_], status: NDArray[np.object_], conv: Convention,
+               loss: str, scale: float | None, given: NDArray[np.float64] | None, weights: ArrayLike | None,
+               max_steps: int, tol: float, rounds: int = 5) -> FitResult:
+    """The robust fit of the measured (n, 3, 3) ``m`` (rows not ``good`` replaced by the identity):
+    optimistix on the loss from :func:`robust_start`; Huber first, then Cauchy if asked. Without
+    sigma (``given``, (n,) entry units) or ``scale``, sigma is re-estimated from the median
+    |entry| of each new residual (M-estimation with concurrent scale) until it changes by less
+    than ``SCALE_RTOL`` for every row (at most ``rounds`` solves), then frozen for a last solve;
+    ``converged`` is that solve's optimistix result. Every solve is of the whole batch (one
+    compiled program per stage, not one per shrinking subset)."""
+    n = len(m)
+    rot = robust_start(m)
+
+    def sigma_now(r: NDArray[np.float64]) -> NDArray[np.float64]:
+        if given is not None:
+            return given
+        out: NDArray[np.float64] = np.median(np.abs(m - r).reshape(n, 9), axis=1) / ENTRY_MAD
         return out
-    if loss == "cauchy":
-        with np.errstate(over="ignore"):  # u^2 = inf: weight 0
-            return 1 / (1 + u * u)
-    return np.ones_like(u)
+
+    def scale_of(sig: NDArray[np.float64], stage: str) -> NDArray[np.float64]:
+        c = np.full(n, scale) if scale is not None else TUNING[stage] * sig
+        return np.maximum(c, SCALE_FLOOR)  # data exact to rounding: a scale of 0 would make the loss a step
+
+    codes = np.zeros(n, dtype=int)
+    sig = sigma_now(rot)
+    for stage in ("huber",) if loss == "huber" else ("huber", loss):
+        moving = good.copy()  # rows whose sigma estimate is still changing
+        for _ in range(rounds if given is None and scale is None else 0):
+            # only the rows still moving take the new rotation, so a row's path depends on its own data
+            # alone, not on how long the rest of the batch (or a dask chunk) keeps iterating
+            w, _code = solve_robust(rot, m, scale_of(sig, stage), stage, max_steps, tol)
+            rot = np.where(moving[:, None, None], rot @ so3.exp(w), rot)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                new = sigma_now(rot)
+                still = moving & (np.abs(new - sig) > SCALE_RTOL * sig)
+            sig = np.where(still, new, sig)  # a row that settled keeps the scale its rotation was solved at
+            moving = still
+            if not moving.any():
+                break
+        w, codes = solve_robust(rot, m, scale_of(sig, stage), stage, max_steps, tol)
+        rot = rot @ so3.exp(w)
+    c = scale_of(sig, loss)
+    if weights is not None and given is None:
+        sig = sig / np.sqrt(np.broadcast_to(np.asarray(weights, dtype=float), (n,)))
+    lw = loss_weights(np.abs(m - rot) / c[:, None, None], loss)
+    # Fisher information with the final weights: J_k = R hat(e_k), info_kl = sum_ij W_ij J_k,ij J_l,ij
+    jk = np.einsum("nij,kjl->knil", rot, so3.hat(np.eye(3)))
+    info = np.einsum("nij,knij,lnij->nkl", lw, jk, jk)
+    lam, axes, free = information_eigen(info, good)
+    angles = _rotations.decompose(rot, conv).astype(np.float64, copy=False)
+    comb, kappa = combination(angles, conv)
+    cov, stderr, cov_t, comb_se = information_covariances(angles, conv, kappa, body_jacobian(angles, conv), lam,
+                                                          axes, free, sig)
+    rss = np.where(good, np.sum((m - rot) ** 2, axis=(1, 2)), np.nan)
+    dist = ambiguity.lock_distance_matrix(rot, conv)
+    locked = good & (dist < 3 * stderr[:, 1])
+    bad = ~good
+    for arr in (angles, stderr, rot, comb, comb_se, dist, cov, cov_t, lw, sig):
+        arr[bad] = np.nan
+    return FitResult(seq=conv.seq, angles=angles, stderr=stderr, cov=cov, cov_tangent=cov_t, sigma=sig,
+                     residual=np.sqrt(rss), rotation=rot, converged=(codes == 0) & good, status=status,
+                     lock_distance=dist, locked=locked, combination=comb, kappa=kappa, combination_stderr=comb_se,
+                     result=result_names(codes, good), loss_weights=lw)
 
 
-def rho(xp: Any, u: Any, loss: str) -> Any:
-    """The loss rho(u) elementwise in the array namespace ``xp`` (numpy or jax.numpy); u^2 / 2 for
-    "l2". Its jax derivatives are exact (psi = rho', and rho'' = 0 in Huber's linear part)."""
-    a = xp.abs(u)
-    if loss == "huber":
-        return xp.where(a <= 1, u * u / 2, a - 0.5)
-    if loss == "cauchy":
-        return xp.log1p(u * u) / 2
-    return u * u / 2
+def robust_start(m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(n, 3, 3): a start for a robust fit of (n, 3, 3) ``m`` that no single bad entry drags: of
+    the six rotations built from two columns (or two rows) of M and their cross product,
+    projected, the one with the smallest sum of the 7 smallest squared entries of M - R (least
+    trimmed squares). A bad entry corrupts one row and one column; some pair avoids both."""
+    candidates = []
+    for mm in (m, m.transpose(0, 2, 1)):
+        for k in range(3):  # rebuild column k from the other two: c_k = c_(k+1) x c_(k+2)
+            c = mm.copy()
+            c[:, :, k] = np.cross(mm[:, :, (k + 1) % 3], mm[:, :, (k + 2) % 3])
+            r = proper_projection(c)
+            candidates.append(r if mm is m else r.transpose(0, 2, 1))
+    cand = np.stack(candidates, axis=1)  # (n, 6, 3, 3)
+    with np.errstate(invalid="ignore"):
+        spread = np.sort(((m[:, None] - cand) ** 2).reshape(len(m), 6, 9), axis=2)[:, :, :7].sum(axis=2)
+    best = np.argmin(np.where(np.isfinite(spread), spread, np.inf), axis=1)
+    out: NDArray[np.float64] = cand[np.arange(len(m)), best]
+    return out

@@ -3,8 +3,10 @@
 * sources: :func:`read_matrices` / :class:`MatrixReader` (``.npy``, CSV, JSON, streamed in chunks),
   :func:`read_vectors`, :func:`read_table`, and :func:`lazy_matrices` / :func:`lazy_vectors` (Zarr and
   Parquet as Dask arrays);
-* sinks: :class:`ResultWriter` (Zarr / Parquet fit results, marked as eulerlab's) and the file writers
-  that cannot lie or be lost (:func:`write_json`, :func:`atomic_write`, :func:`check_outputs`).
+* sinks (:class:`Sink`, taking the :class:`Rows` of each :class:`Block` of a :class:`Source`):
+  :class:`JsonRows` (``--json``, streamed) and :class:`ResultWriter` (Zarr / Parquet fit results,
+  marked as eulerlab's); and the file writers that cannot lie or be lost (:func:`write_json`,
+  :func:`atomic_write`, :func:`check_outputs`).
 """
 
 from ._output import (
@@ -19,13 +21,19 @@ from ._output import (
     wrote,
 )
 from ._readers import MatrixReader, read_matrices, read_table, read_vectors
+from ._sinks import Block, JsonRows, Rows, Sink, Source
 from ._stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output, lazy_matrices, lazy_vectors
 
 __all__ = [
     "LAZY_SUFFIXES",
     "OUT_SUFFIXES",
+    "Block",
+    "JsonRows",
     "MatrixReader",
     "ResultWriter",
+    "Rows",
+    "Sink",
+    "Source",
     "atomic_path",
     "atomic_write",
     "atomic_write_many",

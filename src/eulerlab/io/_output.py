@@ -36,12 +36,13 @@ import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from .._json import dumps
 from .._text import printable
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
     from rich.console import Console
 
 __all__ = ["atomic_path", "atomic_write", "atomic_write_many", "check_outputs", "names_stdout", "save_figure", "say",
@@ -243,7 +244,7 @@ def _umask() -> int:
     return mask
 
 
-def save_figure(fig: Any, path: str | Path, *, dpi: int = 100, format: str | None = None) -> Path:
+def save_figure(fig: Figure, path: str | Path, *, dpi: int = 100, format: str | None = None) -> Path:
     """Save a matplotlib figure to ``path`` atomically and close it; returns the path. The format
     is ``format``, else the path's suffix (``.png``, ``.pdf``, ``.svg``, ...), else PNG; it is passed
     to ``savefig`` explicitly because the temporary file's name ends in ``.tmp``."""
@@ -351,7 +352,7 @@ def _probe(option: str, text: str, folder: Path) -> None:
 # -- strict JSON -----------------------------------------------------------------------------------
 
 
-def write_json(path: str | Path, data: Any, *, indent: int | None = 1) -> Path:
+def write_json(path: str | Path, data: object, *, indent: int | None = 1) -> Path:
     """Write ``data`` to ``path`` as strict JSON (:func:`dumps`), atomically; returns the path. The
     text is built before the file is touched, so data that cannot be written leaves the old file."""
     return atomic_write(path, dumps(data, indent=indent))

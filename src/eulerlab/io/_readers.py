@@ -30,7 +30,6 @@ entries are kept: the fit reports those rows as bad.
 
 from __future__ import annotations
 
-import ast
 import io
 import json
 import math
@@ -64,6 +63,9 @@ MAX_JSON_BYTES = 16 << 20
 _BOM = b"\xef\xbb\xbf"
 _CSV_WIDTHS = "expected 9 (a row-major matrix) or 10 (a timestamp, then the matrix)"
 _NPY_MAGIC = b"\x93NUMPY"
+#: the longest .npy header read (numpy's own default, 10,000 bytes, is for untrusted files too; a
+#: header of an (n, 3, 3) array is under 200)
+_NPY_MAX_HEADER = 1 << 20
 
 
 class Chunk(NamedTuple):
@@ -136,6 +138,23 @@ class MatrixReader:
             raise ValueError(f"{self.path}: no matrices found{self._empty_reason}")
 
     _empty_reason = ""
+
+    def read(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """Every row: (matrices (n, 3, 3) float64, timestamps (n,) or None), read chunk by chunk."""
+        chunks = list(self)
+        mats = np.concatenate([c.matrices for c in chunks])
+        stamps = None if chunks[0].timestamps is None else np.concatenate(
+            [c.timestamps for c in chunks if c.timestamps is not None])
+        return mats, stamps
+
+    def row(self, i: int) -> np.ndarray | None:
+        """The matrix (3, 3) of row ``i`` (0-based), or None past the last row; the whole file is
+        read (and checked), one chunk at a time, keeping only that row."""
+        found = None
+        for ch in self:
+            if ch.start <= i < ch.start + len(ch.matrices):
+                found = ch.matrices[i - ch.start].copy()
+        return found
 
     def describe(self) -> str:
         """E.g. ``read 60 matrices from imu.csv (lines 2-61; header on line 1; with timestamps)``."""
@@ -228,11 +247,7 @@ def read_matrices(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
     Raises:
         ValueError: one line naming the file and the problem (see the module docstring).
     """
-    chunks = list(iter_matrices(path))
-    mats = np.concatenate([c.matrices for c in chunks])
-    stamps = None if chunks[0].timestamps is None else np.concatenate([c.timestamps for c in chunks
-                                                                         if c.timestamps is not None])
-    return mats, stamps
+    return MatrixReader(path).read()
 
 
 # ---------------------------------------------------------------------------------------- CSV
@@ -608,46 +623,34 @@ def _kind(x: Any) -> str:
 
 # ---------------------------------------------------------------------------------------- .npy
 def _npy_header(p: Path) -> tuple[tuple[int, ...], bool, np.dtype[Any], int]:
-    """(shape, fortran order, dtype, data offset) from a .npy header, checked by hand so that no
-    pickle is ever loaded and every problem is one ValueError."""
+    """(shape, fortran order, dtype, data offset) from a .npy header, read by numpy's own header
+    reader (:mod:`numpy.lib.format`, which never unpickles anything), its errors turned into one
+    ValueError naming the file."""
+    fmt = np.lib.format
     with open(p, "rb") as fh:
-        head = fh.read(12)
+        head = fh.read(len(_NPY_MAGIC) + 2)
         if not head.startswith(_NPY_MAGIC):
             what = "a .npz (zip) archive" if head.startswith(b"PK\x03\x04") else "not a .npy array file"
             raise ValueError(f"{p}: {what} (it does not start with the .npy magic string \\x93NUMPY); "
                              "expected an array written by numpy.save")
-        if len(head) < 10:
+        if len(head) < len(_NPY_MAGIC) + 2:
             raise ValueError(f"{p}: truncated .npy header ({len(head)} bytes)")
-        major = head[6]
-        if major == 1:
-            hlen, start = int.from_bytes(head[8:10], "little"), 10
-        elif major in (2, 3):
-            if len(head) < 12:
-                raise ValueError(f"{p}: truncated .npy header ({len(head)} bytes)")
-            hlen, start = int.from_bytes(head[8:12], "little"), 12
-        else:
-            raise ValueError(f"{p}: .npy format version {major}.{head[7]} is not supported; expected 1.0, 2.0 or 3.0")
-        if hlen > 1 << 20:
-            raise ValueError(f"{p}: corrupt .npy header (it claims {hlen} bytes)")
-        fh.seek(start)
-        text = fh.read(hlen)
-    if len(text) < hlen:
-        raise ValueError(f"{p}: truncated .npy header ({len(text)} of {hlen} bytes)")
-    try:
-        header = ast.literal_eval(text.decode("utf-8" if major == 3 else "latin-1"))
-    except (ValueError, SyntaxError, UnicodeDecodeError, MemoryError, RecursionError, TypeError):
-        raise ValueError(f"{p}: corrupt .npy header ({_short(text.decode('latin-1').strip(), 60)})") from None
-    if not isinstance(header, dict) or set(header) != {"descr", "fortran_order", "shape"}:
-        raise ValueError(f"{p}: corrupt .npy header (expected the keys descr, fortran_order, shape; "
-                         f"got {_short(repr(header), 60)})")
-    shape, fortran = header["shape"], header["fortran_order"]
-    if not (isinstance(shape, tuple) and all(type(d) is int and d >= 0 for d in shape)) or type(fortran) is not bool:
-        raise ValueError(f"{p}: corrupt .npy header (shape {shape!r}, fortran_order {fortran!r})")
-    try:
-        dtype = np.lib.format.descr_to_dtype(header["descr"])
-    except Exception:  # noqa: BLE001 - numpy raises several types for a bad descr
-        raise ValueError(f"{p}: corrupt .npy header (dtype {_short(repr(header['descr']), 60)})") from None
-    return shape, fortran, dtype, start + hlen
+        fh.seek(0)
+        version = fmt.read_magic(fh)
+        if version not in ((1, 0), (2, 0), (3, 0)):
+            raise ValueError(f"{p}: .npy format version {version[0]}.{version[1]} is not supported; expected 1.0, "
+                             "2.0 or 3.0")
+        read = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+        try:
+            shape, fortran, dtype = read(fh, max_header_size=_NPY_MAX_HEADER)
+        except Exception as exc:  # noqa: BLE001 - numpy's reader raises several types for a damaged header
+            text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            if text.startswith("EOF"):
+                raise ValueError(f"{p}: truncated .npy header ({text})") from None
+            if "max_header_size" in str(exc):
+                raise ValueError(f"{p}: corrupt .npy header (it claims more than {_NPY_MAX_HEADER} bytes)") from None
+            raise ValueError(f"{p}: corrupt .npy header ({_short(text, 80)})") from None
+        return tuple(shape), bool(fortran), dtype, fh.tell()
 
 
 def _npy_check(p: Path, shape: tuple[int, ...], dtype: np.dtype[Any], offset: int, *,

@@ -34,11 +34,17 @@ from __future__ import annotations
 import json
 import os
 import shutil
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from .._typing import DaskArray
+
+from ._sinks import Block, Rows
 
 __all__ = ["LAZY_SUFFIXES", "OUT_SUFFIXES", "RESULTS_MARK", "ResultWriter", "check_output", "lazy_matrices",
            "lazy_vectors"]
@@ -179,7 +185,7 @@ def _zarr_dask(path: Path, node: Any, component: str) -> Any:
                          meta=np.empty((0,) * array.ndim, dtype=array.dtype))
 
 
-def lazy_matrices(path: str | Path, chunk: int) -> tuple[Any, Any]:
+def lazy_matrices(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray | None]:
     """(matrices (n, 3, 3), timestamps (n,) or None) of a Zarr, Parquet or ``.npy`` file as dask arrays.
 
     Raises:
@@ -229,7 +235,7 @@ def lazy_matrices(path: str | Path, chunk: int) -> tuple[Any, Any]:
     return m, stamps
 
 
-def lazy_vectors(path: str | Path, chunk: int) -> tuple[Any, Any, Any]:
+def lazy_vectors(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray, DaskArray | None]:
     """(body, reference (n, k, 3), timestamps or None) of a Zarr group or a Parquet file as dask arrays."""
     p = Path(path)
     _check_path(p, "a Zarr group or a Parquet file of vector observations")
@@ -407,14 +413,28 @@ class ResultWriter:
                ("locked", (n,), "bool"), ("converged", (n,), "bool")]
         return out + ([("timestamps", (n,), "f8")] if self.has_t else [])
 
-    def write(self, res: Any, stamps: np.ndarray | None) -> None:
-        """Append the rows of the numpy FitResult ``res`` (the next chunk) and their timestamps."""
-        rows = len(res.status)
-        cols = {"angles": res.angles, "stderr": res.stderr, "residual": res.residual,
-                "status": np.asarray(res.status, dtype=str), "locked": res.locked.astype(bool),
-                "converged": res.converged.astype(bool)}
-        if self.has_t:
-            cols["timestamps"] = np.asarray(stamps, dtype=np.float64)
+    def write(self, rows: Rows, block: Block) -> None:
+        """Append the rows of the next block (a :class:`~._sinks.Sink`): their columns
+        (``rows.columns(block.timestamps)``)."""
+        self.write_columns(rows.columns(block.timestamps if self.has_t else None))
+
+    def write_columns(self, columns: Mapping[str, NDArray[np.generic]]) -> None:
+        """Append the next chunk's rows, given as columns (``FitResult.columns``): ``angles`` and
+        ``stderr`` (m, k), ``residual``, ``status``, ``locked``, ``converged`` (m,) and, when the
+        store has them, ``timestamps`` (m,).
+
+        Raises:
+            ValueError: columns missing or unknown, or of other lengths than ``angles``.
+        """
+        layout = {name: (shape[1:], dtype) for name, shape, dtype in self._layout()}
+        if set(columns) != set(layout):
+            raise ValueError(f"{self.path}: the columns {sorted(columns)} do not match the store's {sorted(layout)}")
+        rows = len(columns["angles"])
+        cols = {name: np.asarray(columns[name], dtype=dtype) for name, (_, dtype) in layout.items()}
+        bad = [name for name, v in cols.items() if v.shape != (rows, *layout[name][0])]
+        if bad:
+            raise ValueError(f"{self.path}: column {bad[0]!r} has shape {cols[bad[0]].shape}; expected "
+                             f"{(rows, *layout[bad[0]][0])} (one entry per row of the chunk)")
         if self.kind == "zarr":
             for name, value in cols.items():
                 self.arrays[name][self.done:self.done + rows] = value

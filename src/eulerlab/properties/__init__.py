@@ -2,10 +2,13 @@
 
 * :func:`load_target` loads an implementation under test (file, ``module:attr``, adapter name);
 * :func:`check` runs the whole catalogue (:data:`PROPERTIES` and the fixed-input properties) and
-  returns a :class:`CheckReport`;
+  returns a :class:`CheckReport`; when the implementation follows another convention than it
+  declares, the report's root causes name the :class:`TargetReading` (a :class:`Reading` per
+  direction) and :func:`relabel` reads the target that way;
 * :mod:`eulerlab.properties.strategies` has the singularity-aware Hypothesis strategies.
 """
 
+from .._readings import Reading
 from ..targets import Composer, Decomposer, Implementation, Target, TargetError, load_target
 from . import strategies
 from ._catalogue import FAMILIES, PROPERTIES, Property
@@ -13,6 +16,7 @@ from ._fixed import FIXED_PROPERTIES
 from ._lock_profile import LockProfile, lock_profile
 from ._plots import lock_profile_plot
 from ._results import SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause, parse_severities
+from ._root_causes import Relabelled, TargetReading, relabel
 from ._runner import CheckOptions, check, check_convention, default_seqs, steps_per_convention
 
 __all__ = [
@@ -33,12 +37,16 @@ __all__ = [
     "Implementation",
     "Property",
     "PropertyResult",
+    "Reading",
+    "Relabelled",
     "RootCause",
     "Target",
     "TargetError",
+    "TargetReading",
     "check",
     "check_convention",
     "load_target",
     "parse_severities",
+    "relabel",
     "strategies",
 ]

@@ -78,7 +78,8 @@ _degree = st.one_of(st.sampled_from([0.0, 90.0, -90.0, 180.0, 45.0, 30.0]), st.f
 
 
 def _lock_middle(conv: Convention, index: np.ndarray) -> np.ndarray:
-    return np.asarray(conv.lock_values)[index.astype(int)]
+    middle: np.ndarray = np.asarray(conv.lock_values)[index.astype(int)]
+    return middle
 
 
 def _inward(conv: Convention, lock: np.ndarray) -> np.ndarray:
@@ -180,7 +181,8 @@ def _noise_build(conv: Convention, p: np.ndarray) -> np.ndarray:
     w = np.where(norm > 0, w / np.where(norm > 0, norm, 1.0), [1.0, 0.0, 0.0]) * (10 ** p[:, 6:7])
     m = so3.exp(w) @ locked
     via_quat = _rotations.quaternion_to_matrix(_rotations.matrix_to_quaternion(m))
-    return np.where((p[:, 7] > 0)[:, None, None], via_quat, m)
+    out: np.ndarray = np.where((p[:, 7] > 0)[:, None, None], via_quat, m)
+    return out
 
 
 def _boundary_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarray:
@@ -196,7 +198,7 @@ def _boundary_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]
 
 
 def _boundary_angles(conv: Convention, p: np.ndarray) -> np.ndarray:
-    a = _BOUNDARY[p[:, :3].astype(int)]
+    a: np.ndarray = _BOUNDARY[p[:, :3].astype(int)]
     a = np.where(p[:, 3:] != 0, np.nextafter(a, np.copysign(4.0, p[:, 3:])), a)
     return a[:, : conv.n_axes]
 

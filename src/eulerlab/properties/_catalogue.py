@@ -46,14 +46,14 @@ import contextlib
 import math
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
 from .. import _rotations, ambiguity, oracle, so3
 from ..conventions import Convention
 from ..targets import CallResult, Target, declared_ranges
-from ._cases import ANGLE_CASES, MATRIX_CASES
+from ._cases import ANGLE_CASES, MATRIX_CASES, Case
 from ._results import Severity, is_not_run
 
 __all__ = ["FAMILIES", "NON_ORTHOGONAL_TOL", "PRECISION_TOL", "PROPERTIES", "ROUND_TRIP_TOL", "Probe", "Property",
@@ -243,7 +243,7 @@ class Property:
         missing = [w for w in wanted if not have[w]]
         return f"no {' or '.join(missing)}" if missing else None
 
-    def case_table(self) -> dict[str, Any]:
+    def case_table(self) -> dict[str, Case]:
         """The input cases this property draws from (matrix- or angle-valued)."""
         return MATRIX_CASES if self.kind == "matrix" else ANGLE_CASES
 

@@ -3,18 +3,22 @@
 :func:`lock_profile` builds rotations at exact distances ``d`` from the locked set of a convention
 (``d = 0`` and ``10**-18 .. 1`` rad, both lock values, random outer angles), decomposes them with
 the implementation under test, recomposes with eulerlab's reference and records
-``max |compose(decompose(R)) - R|`` per matrix. The report plots it per convention.
+``max |compose(decompose(R)) - R|`` per matrix. The report plots it per convention
+(:func:`~eulerlab.properties.lock_profile_plot`).
+
+"Lock profile" is this curve only: the ``--profile`` timings of ``eulerlab fit`` are
+``cli._timings.Timings``, and Hypothesis settings profiles are the test suite's.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .. import _rotations, ambiguity
-from .._json import strict_json
+from .._json import JsonObject, strict_object
 from ..conventions import Convention, convention
 from ..targets import Target
 
@@ -23,7 +27,7 @@ __all__ = ["LockProfile", "lock_profile"]
 _AXES = "XYZ"
 
 
-@dataclass
+@dataclass(frozen=True)
 class LockProfile:
     """Round-trip errors of one implementation and convention near the lock.
 
@@ -39,25 +43,27 @@ class LockProfile:
 
     target: str
     seq: str
-    distance: np.ndarray
-    error: np.ndarray
-    raised: np.ndarray
+    distance: NDArray[np.float64]
+    error: NDArray[np.float64]
+    raised: NDArray[np.bool_]
 
     def worst(self) -> float:
         """The largest error over all inputs (inf when some call failed)."""
         return float(np.max(self.error)) if self.error.size else 0.0
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """Plain strict-JSON-ready lists (an inf error is ``null``, listed in ``error_nonfinite``)."""
-        return strict_json({"target": self.target, "seq": self.seq, "distance": self.distance,
-                          "error": self.error, "raised": self.raised})
+        data = strict_object({"target": self.target, "seq": self.seq, "distance": self.distance,
+                                            "error": self.error, "raised": self.raised})
+        return data
 
 
-def _axis(index: int, angles_deg: np.ndarray) -> np.ndarray:
-    return _rotations.compose(angles_deg[:, None], _AXES[index], degrees=True)
+def _axis(index: int, angles_deg: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(_rotations.compose(angles_deg[:, None], _AXES[index], degrees=True), dtype=np.float64)
 
 
-def near_lock_rotations(conv: Convention, distances: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+def near_lock_rotations(conv: Convention, distances: NDArray[np.float64], rng: np.random.Generator
+                        ) -> NDArray[np.float64]:
     """(n, 3, 3) rotations exactly ``distances`` (rad) from the lock of ``conv``: the product
     ``R_i(a) R_j(lock) R_j(+-d) R_k(b)`` of the intrinsic axes with the lock value taken in exact
     degrees, so that even d = 1e-18 is not lost to the rounding of pi/2."""

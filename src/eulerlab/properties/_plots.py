@@ -1,5 +1,5 @@
-"""matplotlib figure of :class:`~eulerlab.properties._lock_profile.LockProfile` data: round-trip error
-against distance to the lock, one panel per convention."""
+"""matplotlib figure of :class:`~eulerlab.properties.LockProfile` data (:func:`lock_profile_plot`):
+round-trip error against distance to the lock, one panel per convention."""
 
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ from typing import Any, Literal, get_args
 
 import numpy as np
 
-from .._json import strict_json
+from .._json import JsonObject, strict_object
 from ..io import write_json
 
 __all__ = ["EXIT_INCOMPLETE", "NOT_RUN", "SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult", "RootCause",
@@ -145,10 +145,10 @@ class PropertyResult:
         if self.severity is not None and self.severity not in SEVERITIES:
             raise ValueError(f"unknown severity {self.severity!r}; expected one of {', '.join(SEVERITIES)}")
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """A dict that ``json.dump(..., allow_nan=False)`` accepts: a non-finite ``max_error`` (or
         counterexample entry) is ``None`` beside ``max_error_nonfinite`` (``"nan"``, ``"inf"``, ...)."""
-        return strict_json(asdict(self))
+        return strict_object(asdict(self))
 
 
 @dataclass(kw_only=True)
@@ -195,6 +195,10 @@ class CheckReport:
         root_causes: causes that explain many failures at once, in the order found.
         as_identified: the catalogue re-run under each identified convention (rows of the same
             schema as ``results``, their ``seq`` the identified sequence); empty without a root cause.
+        cut_short: what the check's deadline cut short and why, one line per run of the catalogue
+            it cut (``"ZYX: 12 of 31 properties not run or cut short (...): the check ran out of
+            time: ..."``); empty when nothing was. Those rows are ``not-run`` or count rows not
+            run, so such a check is :attr:`incomplete` unless something failed.
     """
 
     target: str
@@ -204,6 +208,7 @@ class CheckReport:
     seconds: float = 0.0
     root_causes: list[RootCause] = field(default_factory=list)
     as_identified: list[PropertyResult] = field(default_factory=list)
+    cut_short: list[str] = field(default_factory=list)
 
     @property
     def failed(self) -> list[PropertyResult]:
@@ -274,14 +279,15 @@ class CheckReport:
             return None
         return next((c for c in self.root_causes if c.seq == r.seq and r.family in c.families), None)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_json(self) -> JsonObject:
         """The report as strict-JSON-ready data (non-finite numbers as ``None`` plus a
         ``<key>_nonfinite`` field saying what they were; see :mod:`eulerlab.io._output`):
         ``target``, ``seq``, ``root_causes`` (:class:`RootCause` objects; ``[]`` without one),
         ``properties``, ``as_identified`` (same schema as ``properties``), ``notes``, ``seconds``,
         and the totals of rows ``rows_run``, ``rows_failed``, ``rows_not_run`` and ``incomplete``
-        (declared rows). Target text is kept exactly as it came (JSON is data)."""
-        return strict_json({
+        (declared rows), and ``cut_short`` (what the check's deadline cut short and why; ``[]``:
+        nothing). Target text is kept exactly as it came (JSON is data)."""
+        return strict_object({
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
             "root_causes": [asdict(c) for c in self.root_causes],
@@ -293,6 +299,7 @@ class CheckReport:
             "rows_failed": sum(r.rows_failed or 0 for r in self.results),
             "rows_not_run": sum(r.rows_not_run for r in self.results),
             "incomplete": self.incomplete,
+            "cut_short": self.cut_short,
         })
 
     def write_json(self, path: str | Path) -> Path:

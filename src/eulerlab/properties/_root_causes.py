@@ -1,17 +1,19 @@
 """Root causes: one misreading of the convention that explains many failures at once.
 
-When a convention property fails, :mod:`.identify` names the candidates (sequence x argument
-order x transpose x unit) that reproduce compose and decompose. :func:`choose_reading` picks one
-reading for both directions; :func:`relabel` wraps the target so that it declares that reading
-(angles permuted, unit scaled, matrix transposed, sequence relabelled) without changing the
+When a convention property fails, :mod:`._probe` names the readings (sequence x argument order x
+transpose x unit; :class:`~eulerlab._readings.Reading`) that reproduce compose and decompose.
+:func:`choose_reading` picks one :class:`TargetReading` (a reading per direction, on one
+sequence); :func:`relabel` wraps the target so that it declares that sequence in radians (angles
+permuted, unit scaled, matrix transposed, sequence relabelled) without changing the
 implementation; the engine re-runs the catalogue on the wrapper, and :func:`root_causes` turns the
-reading into :class:`~.results.RootCause` objects, one per kind, with the families it explains.
+target reading into :class:`~.results.RootCause` objects, one per kind, with the families it
+explains.
 
-Choosing a reading, in order of preference: it explains the directions whose convention property
-failed; it covers both directions; it covers decompose (most of the catalogue runs on it); it
-keeps the declared sequence (so an intrinsic ``"ZYX"`` that takes its angles reversed is reported
-as ``"order"``, with a note that it equals extrinsic ``"xyz"``); compose and decompose read alike;
-the fewest corrections; then the sequence's name (for a deterministic choice).
+Choosing a target reading, in order of preference: it explains the directions whose convention
+property failed; it covers both directions; it covers decompose (most of the catalogue runs on
+it); it keeps the declared sequence (so an intrinsic ``"ZYX"`` that takes its angles reversed is
+reported as ``"order"``, with a note that it equals extrinsic ``"xyz"``); compose and decompose
+read alike; the fewest corrections; then the sequence's name (for a deterministic choice).
 """
 
 from __future__ import annotations
@@ -22,99 +24,82 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._readings import UNIT_SCALES, Identified
+from .._readings import Reading
 from ..conventions import Convention, convention
 from ..errors import TargetError
 from ..targets import CallResult, Target
 from ._results import RootCause
 
-__all__ = ["Reading", "Relabelled", "choose_reading", "declared_reading", "relabel", "root_causes"]
+__all__ = ["Relabelled", "TargetReading", "choose_reading", "declared_reading", "relabel", "root_causes"]
 
 Direction = Literal["compose", "decompose"]
 
 
-def _scale(c: Identified) -> float:
-    """The factor the candidate applies to the angles (``angles[..., order] * scale`` are radians)."""
-    try:
-        return UNIT_SCALES[c.unit]
-    except KeyError:
-        raise ValueError(f"unknown angle unit {c.unit!r}; expected one of {', '.join(UNIT_SCALES)}") from None
+def _cost(r: Reading | None) -> int:
+    return 0 if r is None else r.corrections
 
 
-def _identity_order(c: Identified) -> bool:
-    return c.order == tuple(range(len(c.order)))
+def _mapping(r: Reading) -> tuple[tuple[int, ...], bool, str]:
+    return r.order, r.transposed, r.unit
 
 
-def _trivial(c: Identified) -> bool:
-    """No correction but (perhaps) the sequence's name."""
-    return _identity_order(c) and not c.transposed and c.unit == "radians"
+def declared_reading(conv: Convention) -> Reading:
+    """The reading that is the declared convention itself."""
+    return Reading(seq=conv.seq)
 
 
-def _cost(c: Identified | None) -> int:
-    return 0 if c is None else (not _identity_order(c)) + c.transposed + (c.unit != "radians")
-
-
-def _mapping(c: Identified) -> tuple[tuple[int, ...], bool, str]:
-    return c.order, c.transposed, c.unit
-
-
-def declared_reading(conv: Convention) -> Identified:
-    """The candidate that is the declared convention itself."""
-    return Identified(conv.seq, tuple(range(conv.n_axes)), False, "radians")
-
-
-@dataclass(frozen=True)
-class Reading:
-    """How to read an implementation: the sequence it follows and, per direction, the candidate
-    that maps it onto that sequence (None: the direction is missing, or no candidate of ``seq``
+@dataclass(frozen=True, kw_only=True)
+class TargetReading:
+    """How to read an implementation: the sequence it follows and, per direction, the reading
+    that maps it onto that sequence (None: the direction is missing, or no reading of ``seq``
     reproduces it, and it is taken as it is).
 
     Attributes:
         seq: the sequence the implementation really follows.
-        compose: the compose candidate (its ``seq`` is ``seq``), or None.
-        decompose: the decompose candidate, or None.
-        alone: per direction, its best candidate of any sequence (what it follows on its own;
+        compose: the compose direction's reading (its ``seq`` is ``seq``), or None.
+        decompose: the decompose direction's reading, or None.
+        alone: per direction, its best reading of any sequence (what it follows on its own;
             for reports where the two directions disagree).
     """
 
     seq: str
-    compose: Identified | None = None
-    decompose: Identified | None = None
-    alone: tuple[Identified | None, Identified | None] = field(default=(None, None), repr=False, compare=False)
+    compose: Reading | None = None
+    decompose: Reading | None = None
+    alone: tuple[Reading | None, Reading | None] = field(default=(None, None), repr=False, compare=False)
 
-    def of(self, direction: str) -> Identified | None:
-        """The candidate of ``direction`` (``"compose"`` or ``"decompose"``)."""
+    def of(self, direction: str) -> Reading | None:
+        """The reading of ``direction`` (``"compose"`` or ``"decompose"``)."""
         if direction not in ("compose", "decompose"):
             raise ValueError(f"unknown direction {direction!r}; expected 'compose' or 'decompose'")
         return self.compose if direction == "compose" else self.decompose
 
     def corrects(self, declared: Convention) -> bool:
-        """True when the reading differs from the declared convention in a direction it maps."""
-        mapped = [c for c in (self.compose, self.decompose) if c is not None]
-        return bool(mapped) and (self.seq != declared.seq or not all(_trivial(c) for c in mapped))
+        """True when the target reading differs from the declared convention in a direction it maps."""
+        mapped = [r for r in (self.compose, self.decompose) if r is not None]
+        return bool(mapped) and (self.seq != declared.seq or not all(r.plain for r in mapped))
 
 
-def choose_reading(declared: Convention, compose: list[Identified] | None, decompose: list[Identified] | None,
-                   failing: tuple[str, ...] = ("compose", "decompose")) -> Reading | None:
-    """The best reading given the candidates that reproduce each direction (None: the direction
-    is missing; ``[]``: nothing reproduces it); ``failing`` names the directions whose convention
-    property failed (a reading must explain those first). None when nothing reproduces either
-    direction. See the module docstring for the order of preference."""
-    seqs = sorted({c.seq for c in (compose or []) + (decompose or [])})
+def choose_reading(declared: Convention, compose: list[Reading] | None, decompose: list[Reading] | None,
+                   failing: tuple[str, ...] = ("compose", "decompose")) -> TargetReading | None:
+    """The best target reading given the readings that reproduce each direction (None: the
+    direction is missing; ``[]``: nothing reproduces it); ``failing`` names the directions whose
+    convention property failed (a target reading must explain those first). None when nothing
+    reproduces either direction. See the module docstring for the order of preference."""
+    seqs = sorted({r.seq for r in (compose or []) + (decompose or [])})
     best: tuple[Any, ...] | None = None
-    reading = None
+    chosen = None
     alone = (min(compose or [], key=_cost, default=None), min(decompose or [], key=_cost, default=None))
     for seq in seqs:
-        options_c: list[Identified | None] = [c for c in compose or [] if c.seq == seq] or [None]
-        options_d: list[Identified | None] = [c for c in decompose or [] if c.seq == seq] or [None]
-        for cc, dc in itertools.product(options_c, options_d):
-            covered = {d for d, c in (("compose", cc), ("decompose", dc)) if c is not None}
-            mismatch = cc is not None and dc is not None and _mapping(cc) != _mapping(dc)
-            key = (-len(covered & set(failing)), -len(covered), dc is None, seq != declared.seq, mismatch,
-                   _cost(cc) + _cost(dc), seq)
+        options_c: list[Reading | None] = [r for r in compose or [] if r.seq == seq] or [None]
+        options_d: list[Reading | None] = [r for r in decompose or [] if r.seq == seq] or [None]
+        for rc, rd in itertools.product(options_c, options_d):
+            covered = {d for d, r in (("compose", rc), ("decompose", rd)) if r is not None}
+            mismatch = rc is not None and rd is not None and _mapping(rc) != _mapping(rd)
+            key = (-len(covered & set(failing)), -len(covered), rd is None, seq != declared.seq, mismatch,
+                   _cost(rc) + _cost(rd), seq)
             if best is None or key < best:
-                best, reading = key, Reading(seq, cc, dc, alone)
-    return reading
+                best, chosen = key, TargetReading(seq=seq, compose=rc, decompose=rd, alone=alone)
+    return chosen
 
 
 # --- the wrapper -----------------------------------------------------------------------------------
@@ -156,7 +141,7 @@ class Relabelled(Target):
     """
 
     inner: Target
-    reading: Reading
+    reading: TargetReading
 
     def __post_init__(self) -> None:
         if self.compose_fn is not None:
@@ -177,7 +162,7 @@ class Relabelled(Target):
             return self.inner.compose(angles)
         b = np.asarray(angles, dtype=float)
         a = np.empty_like(b)
-        a[..., list(c.order)] = b / _scale(c)
+        a[..., list(c.order)] = b / c.scale
         res = self.inner.compose(a)
         return CallResult(np.swapaxes(res.values, -1, -2) if c.transposed else res.values, res.errors, res.seconds)
 
@@ -190,7 +175,7 @@ class Relabelled(Target):
             return self.inner.decompose(matrices)
         m = np.asarray(matrices, dtype=float)
         res = self.inner.decompose(np.swapaxes(m, -1, -2).copy() if c.transposed else m)
-        return CallResult(res.values[..., list(c.order)] * _scale(c), res.errors, res.seconds)
+        return CallResult(res.values[..., list(c.order)] * c.scale, res.errors, res.seconds)
 
     def call_raw(self, which: str, arg: Any) -> np.ndarray:
         """As :meth:`Target.call_raw`, through the reading: lists stay lists and float32 stays
@@ -203,15 +188,16 @@ class Relabelled(Target):
         if which == "decompose":
             out = _floats(self.inner.call_raw("decompose", _transposed(arg) if c.transposed else arg))
             out = np.radians(out) if self.inner.degrees else out
-            if _identity_order(c) and c.unit == "radians":
+            if c.in_order and c.unit == "radians":
                 return out
-            return out[..., list(c.order)] * out.dtype.type(_scale(c))
-        if _identity_order(c) and c.unit == "radians" and not self.inner.degrees:
+            scaled: np.ndarray = out[..., list(c.order)] * out.dtype.type(c.scale)
+            return scaled
+        if c.in_order and c.unit == "radians" and not self.inner.degrees:
             sent: Any = arg
         else:
             b = _floats(arg)
             x = np.empty_like(b)
-            x[..., list(c.order)] = b / b.dtype.type(_scale(c))
+            x[..., list(c.order)] = b / b.dtype.type(c.scale)
             x = np.degrees(x) if self.inner.degrees else x
             sent = x.tolist() if isinstance(arg, list | tuple) else x
         kept = np.array(sent, copy=True) if isinstance(sent, np.ndarray) else None
@@ -222,38 +208,38 @@ class Relabelled(Target):
 
     def loader(self) -> tuple[str, str]:
         """(imports, expression) that load this target again, for reproduction snippets."""
-        imports = ("from eulerlab.properties import load_target; from eulerlab._readings import Identified; "
-                   "from eulerlab.properties._root_causes import Reading, relabel")
+        imports = "from eulerlab.properties import Reading, TargetReading, load_target, relabel"
         return imports, f"relabel({self.inner.load_expression()}, {self.reading!r})"
 
 
-def _write_back(arg: Any, sent: np.ndarray, c: Identified, degrees: bool) -> None:
+def _write_back(arg: Any, sent: np.ndarray, c: Reading, degrees: bool) -> None:
     """The implementation changed the mapped copy of ``arg``: show that change in ``arg``."""
     if not isinstance(arg, np.ndarray) or not arg.flags.writeable:
         return
     x = np.radians(sent) if degrees else sent
-    arg[...] = x[..., list(c.order)] * _scale(c)
+    arg[...] = x[..., list(c.order)] * c.scale
 
 
-def _ranges(target: Target, reading: Reading) -> tuple[tuple[float, float], ...] | None:
+def _ranges(target: Target, reading: TargetReading) -> tuple[tuple[float, float], ...] | None:
     """The declared output ranges, mapped as the decompose outputs are (None: the canonical box)."""
     c = reading.decompose
     if target.ranges is None or c is None:
         return None
-    s = _scale(c)
+    s = c.scale
     return tuple((target.ranges[i][0] * s, target.ranges[i][1] * s) for i in c.order)
 
 
-def relabel(target: Target, reading: Reading) -> Relabelled:
+def relabel(target: Target, reading: TargetReading) -> Relabelled:
     """``target`` read as ``reading`` (see :class:`Relabelled`).
 
     Raises:
-        ValueError: a candidate of the reading has another sequence or number of angles.
+        ValueError: a direction's reading has another sequence than ``reading.seq``, or the
+            sequence another number of angles than the target's.
     """
     conv = convention(reading.seq)
     for c in (reading.compose, reading.decompose):
         if c is not None and (c.seq != reading.seq or len(c.order) != conv.n_axes):
-            raise ValueError(f"candidate {c!r} does not belong to reading {reading.seq!r}; expected its sequence "
+            raise ValueError(f"{c!r} does not belong to reading {reading.seq!r}; expected its sequence "
                              f"and {conv.n_axes} angles")
     if conv.n_axes != target.conv.n_axes:
         raise ValueError(f"reading {reading.seq!r} has {conv.n_axes} angles, the target {target.conv.n_axes}")
@@ -268,11 +254,11 @@ def _kind_word(conv: Convention) -> str:
     return "intrinsic" if conv.intrinsic else "extrinsic"
 
 
-def _angles(c: Identified) -> str:
+def _angles(c: Reading) -> str:
     return ", ".join(f"a{i + 1}" for i in c.order)
 
 
-def _order_detail(c: Identified, direction: str) -> str:
+def _order_detail(c: Reading, direction: str) -> str:
     s = c.seq
     text = {"compose": f"compose(a1, a2, a3) computes {s}({_angles(c)})",
             "decompose": f"decompose returns angles (a1, a2, a3) with R = {s}({_angles(c)})",
@@ -282,7 +268,7 @@ def _order_detail(c: Identified, direction: str) -> str:
     return text
 
 
-def _unit_detail(c: Identified, direction: str, declared_degrees: bool) -> str:
+def _unit_detail(c: Reading, direction: str, declared_degrees: bool) -> str:
     declared = "degrees" if declared_degrees else "radians"
     subject = {"compose": "compose reads its angles", "decompose": "decompose returns its angles",
                "both": "the angles are"}[direction]
@@ -300,13 +286,13 @@ def _transpose_detail(direction: str) -> str:
             "both": "compose and decompose work with transposed matrices (passive rotations)"}[direction]
 
 
-def _kinds(c: Identified, direction: str, declared: Convention, declared_degrees: bool) -> dict[str, tuple[Any, str]]:
-    """kind -> (parameter, detail) for one direction's candidate."""
+def _kinds(c: Reading, direction: str, declared: Convention, declared_degrees: bool) -> dict[str, tuple[Any, str]]:
+    """kind -> (parameter, detail) for one direction's reading."""
     out: dict[str, tuple[Any, str]] = {}
     if c.seq != declared.seq:
         conv = convention(c.seq)
         out["convention"] = (c.seq, f"implements {_kind_word(conv)} {c.seq}, not {_kind_word(declared)} {declared.seq}")
-    if not _identity_order(c):
+    if not c.in_order:
         out["order"] = (c.order, _order_detail(c, direction))
     if c.transposed:
         out["transpose"] = (True, _transpose_detail(direction))
@@ -315,7 +301,7 @@ def _kinds(c: Identified, direction: str, declared: Convention, declared_degrees
     return out
 
 
-def _what(c: Identified | None, alone: Identified | None, declared: Convention, seq: str) -> str:
+def _what(c: Reading | None, alone: Reading | None, declared: Convention, seq: str) -> str:
     if c is None:
         on_its_own = "" if alone is None else f" ({_what(alone, None, declared, seq)})"
         return f"follows {seq} under no argument order, transpose or unit{on_its_own}"
@@ -324,8 +310,8 @@ def _what(c: Identified | None, alone: Identified | None, declared: Convention, 
     return c.describe(declared)
 
 
-def root_causes(target: Target, reading: Reading, families: list[str]) -> list[RootCause]:
-    """The causes a reading of ``target`` names, one object per kind (a kind found in both
+def root_causes(target: Target, reading: TargetReading, families: list[str]) -> list[RootCause]:
+    """The causes a target reading of ``target`` names, one object per kind (a kind found in both
     directions alike is one object with direction ``"both"``), then a ``"disagree"`` object when
     compose and decompose follow different readings. ``families``: those the reading explains."""
     declared = target.conv

@@ -10,6 +10,11 @@ What the engine does with each property comes from data on the property (its sev
 name. When a convention property fails and another reading of the convention explains it (see
 :mod:`.root_causes`), :func:`check` re-runs the catalogue under that reading and reports the root
 causes and what is still wrong (``CheckReport.root_causes`` / ``as_identified``).
+
+A check keeps to a deadline (:mod:`.clock`): twice its budget (``budget`` plus three call
+timeouts per run of the catalogue) plus a fixed room. Every call of the target ends by it;
+properties not run by then are ``not-run`` with the reason, and the report's ``cut_short``
+says what was cut short and why.
 """
 
 from __future__ import annotations
@@ -29,12 +34,15 @@ from hypothesis import HealthCheck, Phase, find, settings
 from hypothesis.errors import Flaky, NoSuchExample, Unsatisfiable
 
 from .. import _args
-from .._readings import Identified, identify_compose, identify_decompose
+from .._readings import Reading
+from ..conventions import convention
 from ..errors import ProtocolError
-from ..targets import CallResult, Target, load_target
+from ..targets import CallResult, NotRun, Target, current_deadline, load_target
 from ._cases import MATRIX_CASES, Case
 from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property
+from ._clock import RunClock, target_timeout
 from ._fixed import CONTINUITY, FIXED_PROPERTIES, Failure, Finding, FixedProperty
+from ._probe import probe_compose, probe_decompose
 from ._results import (
     WORST_FIRST,
     CheckReport,
@@ -45,7 +53,7 @@ from ._results import (
     counterexample,
     is_not_run,
 )
-from ._root_causes import Reading, Relabelled, choose_reading, declared_reading, relabel, root_causes
+from ._root_causes import Relabelled, TargetReading, choose_reading, declared_reading, relabel, root_causes
 
 __all__ = ["CheckOptions", "catalogue_entry", "check", "check_convention", "default_seqs", "repro_snippet",
            "steps_per_convention"]
@@ -66,6 +74,9 @@ class CheckOptions:
         seed: seed of the sweep (the report is reproducible for a given seed).
         timeout: seconds one call of an isolated target may take before it counts as a hang
             (plus 1 ms per row of its batch); None keeps the target's own (default 5 s).
+
+    A check ends within twice its budget (``budget`` plus three ``timeout`` per convention) plus
+    10 s (see :mod:`eulerlab.properties._clock`); ``math.inf`` for either sets no deadline.
     """
 
     sweep: int = 20_000
@@ -133,22 +144,28 @@ def _hex_literal(arr: np.ndarray) -> str:
     return "[" + ", ".join(_hex_literal(v) for v in arr) + "]"
 
 
-def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> int:
+def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> tuple[int, float]:
     """All of the sweep for batched targets; for scalar ones as many as 80% of the budget allows
-    (the rest is for the fixed-input properties and shrinking), timed on a warmed-up pilot."""
+    (the rest is for the fixed-input properties and shrinking), timed on a warmed-up pilot. Also
+    the seconds by which the least sweep (``min_samples``) overruns the budget (0 where it does
+    not, or where the pilot did not answer every row: a hang is not a cost to plan for)."""
     if target.batched:
-        return opts.sweep
+        return opts.sweep, 0.0
     pilot = MATRIX_CASES["family" if target.conv.n_axes < 3 else "haar"]
     x = pilot.build(target.conv, pilot.sample(target.conv, np.random.default_rng(1), 40))
-    cost = 0.0
+    cost, answered = 0.0, True
     for _ in range(2):  # the first round warms caches and imports up
         cost = 0.0
-        if target.decompose_fn is not None:
-            cost += target.decompose(x).seconds / len(x)
-        if target.compose_fn is not None:
-            cost += target.compose(np.zeros((len(x), target.conv.n_axes))).seconds / len(x)
-    affordable = 0.8 * opts.budget / max(cost * calls_per_sample / 2, 1e-9)  # a float: inf for budget 1e308
-    return opts.sweep if affordable >= opts.sweep else max(opts.min_samples, int(affordable))
+        for res in ((target.decompose(x),) if target.decompose_fn is not None else ()) + \
+                   ((target.compose(np.zeros((len(x), target.conv.n_axes))),) if target.compose_fn is not None else ()):
+            cost += res.seconds / len(x)
+            answered = answered and not any(res.errors)
+    per_sample = max(cost * calls_per_sample / 2, 1e-9)
+    affordable = 0.8 * opts.budget / per_sample  # a float: inf for budget 1e308
+    if affordable >= opts.sweep:
+        return opts.sweep, 0.0
+    n = max(opts.min_samples, int(affordable))
+    return n, (n * per_sample / 0.8 - opts.budget) if answered else 0.0
 
 
 def check(
@@ -183,15 +200,25 @@ def check(
         seqs = default_seqs(base)
     report = CheckReport(target=base.name, seqs=list(seqs))
     t0 = time.perf_counter()
+    clock = RunClock(opts.budget, target_timeout(base, opts.timeout))
     for seq in seqs:
-        target = base if seq == base.seq else base.for_seq(seq)
-        results, reading = _check_convention(target, opts, progress)
+        try:
+            with clock.active():
+                if clock.passed:
+                    raise NotRun(clock.text())
+                target = base if seq == base.seq else base.for_seq(seq)
+        except NotRun as cut:  # the time ran out before this convention began
+            clock.note_cut(f"{seq}: every property")
+            report.results += _not_run_convention(base, seq, str(cut))
+            continue
+        results, reading = _check_convention(target, opts, progress, clock)
         report.results += results
         if reading is not None:
-            causes, rerun = _root_causes(target, results, reading, opts, progress)
+            causes, rerun = _root_causes(target, results, reading, opts, progress, clock)
             report.root_causes += causes
             report.as_identified += rerun
     report.results += _unresponsive(base, report.seqs[0])
+    report.cut_short = list(clock.cut)
     report.seconds = time.perf_counter() - t0
     notes = {n for r in report.results for n in _notes_of(r)}
     report.notes = sorted(notes)
@@ -226,17 +253,28 @@ def _notes_of(r: PropertyResult) -> list[str]:
 
 
 def check_convention(target: Target, opts: CheckOptions, progress: Progress | None = None) -> list[PropertyResult]:
-    """All properties for the target's one convention (as declared: no re-run under another)."""
+    """All properties for the target's one convention (as declared: no re-run under another;
+    no deadline but each call's timeout)."""
     return _check_convention(target, opts, progress)[0]
 
 
-def _root_causes(target: Target, results: list[PropertyResult], reading: Reading, opts: CheckOptions,
-                 progress: Progress | None) -> tuple[list[RootCause], list[PropertyResult]]:
+def _not_run_convention(target: Target, seq: str, reason: str) -> list[PropertyResult]:
+    """A ``not-run`` row for each property of ``seq``, for a convention the check had no time for."""
+    conv = target.conv if seq == target.seq else convention(seq)
+    rows = [PropertyResult(f"{prop.name}[{name}]", prop.family, conv.seq, "not-run", detail=reason)
+            for prop in PROPERTIES for name in prop.cases if prop.case_table()[name].applies_to(conv)]
+    return rows + [PropertyResult(f.name, f.family, conv.seq, "not-run", detail=reason)
+                   for f in (*FIXED_PROPERTIES, CONTINUITY)]
+
+
+def _root_causes(target: Target, results: list[PropertyResult], reading: TargetReading, opts: CheckOptions,
+                 progress: Progress | None, clock: RunClock | None = None,
+                 ) -> tuple[list[RootCause], list[PropertyResult]]:
     """Re-run the catalogue on ``target`` read as ``reading``; the causes (with the families they
     explain) and the re-run's rows, or nothing where the reading explains no family."""
     wrapped = relabel(target, reading)
     say = None if progress is None else (lambda text: progress(f"as {reading.seq}: {text}"))
-    rerun = check_convention(wrapped, opts, say)
+    rerun = _check_convention(wrapped, opts, say, clock, label=f"{target.seq} as {reading.seq}")[0]
     before = {r.family for r in results if r.status == "fail"}
     # a family explained is one whose re-run ran and passed: rows not run there prove nothing
     after = {r.family for r in rerun if r.status in ("fail", "not-run") or r.rows_not_run}
@@ -246,10 +284,22 @@ def _root_causes(target: Target, results: list[PropertyResult], reading: Reading
     return root_causes(target, reading, families), rerun
 
 
-def _check_convention(target: Target, opts: CheckOptions,
-                      progress: Progress | None = None) -> tuple[list[PropertyResult], Reading | None]:
+def _check_convention(target: Target, opts: CheckOptions, progress: Progress | None = None,
+                      clock: RunClock | None = None, label: str | None = None,
+                      ) -> tuple[list[PropertyResult], TargetReading | None]:
     """All properties for the target's one convention, and the reading that explains its failing
-    convention properties (None where there is none, or it is the declared convention)."""
+    convention properties (None where there is none, or it is the declared convention). With a
+    ``clock``, one run of the catalogue under the check's deadline: what it leaves no time for is
+    ``not-run`` (and noted on the clock under ``label``, default the sequence)."""
+    if clock is None:
+        clock = RunClock(math.inf, math.inf)  # no deadline
+    clock.begin_run()
+    with clock.active():
+        return _run_catalogue(target, opts, progress, clock, label or target.seq)
+
+
+def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None, clock: RunClock,
+                   run_name: str) -> tuple[list[PropertyResult], TargetReading | None]:
     conv = target.conv
     rng = np.random.default_rng(opts.seed)
     cases: dict[tuple[str, str], Case] = {}
@@ -261,7 +311,8 @@ def _check_convention(target: Target, opts: CheckOptions,
             if case.applies_to(conv):
                 cases[(prop.kind, name)] = case
                 extra += prop.extra_calls
-    n = _samples_per_case(target, opts, len(cases) + extra)
+    n, overrun = _samples_per_case(target, opts, len(cases) + extra)
+    clock.widen(overrun)
     params = {key: case.sample(conv, rng, n) for key, case in cases.items()}
     probes = {
         kind: Probe(target, {name: cases[(k, name)].build(conv, params[(k, name)])
@@ -270,6 +321,7 @@ def _check_convention(target: Target, opts: CheckOptions,
     }
     rows: list[tuple[Property, PropertyResult]] = []
     measured: dict[tuple[Callable[[Probe, str], np.ndarray], str, str], tuple[np.ndarray, set[CallKey]]] = {}
+    cut: list[str] = []  # the properties the deadline left unrun or cut short
     for prop in PROPERTIES:
         if progress:
             progress(f"{conv.seq} {prop.name}")
@@ -284,22 +336,45 @@ def _check_convention(target: Target, opts: CheckOptions,
                 continue
             t1 = time.perf_counter()
             key = (prop.measure, prop.kind, name)
+            if key not in measured and clock.passed:
+                cut.append(label)
+                rows.append((prop, PropertyResult(label, prop.family, conv.seq, "not-run", samples=n, rows_run=0,
+                                                  rows_not_run=n, rows_failed=0, detail=clock.text())))
+                continue
             if key not in measured:  # properties sharing a measure share its errors (read-only)
                 with warnings.catch_warnings(), probes[prop.kind].recording() as used:
                     warnings.simplefilter("ignore")
                     measured[key] = (prop.measure(probes[prop.kind], name), used)
             errors, used = measured[key]
-            rows.append((prop, _evaluate(target, prop, case, params[(prop.kind, name)], probes[prop.kind], name,
-                                         errors, used, opts, time.perf_counter() - t1)))
-    reading = _name_conventions(target, rows, rng)
+            row = _evaluate(target, prop, case, params[(prop.kind, name)], probes[prop.kind], name, errors, used,
+                            opts, time.perf_counter() - t1)
+            if clock.passed and (row.status == "not-run" or row.rows_not_run):
+                cut.append(label)
+            rows.append((prop, row))
+    reading = None
+    if not clock.passed:  # naming the convention calls the target too: a cut there names nothing
+        saved = copy.deepcopy(rows)
+        reading = _name_conventions(target, rows, rng)
+        if clock.passed:
+            rows, reading = saved, None
     results = [r for _, r in rows]
     for fixed in (*FIXED_PROPERTIES, CONTINUITY):
         if progress:
             progress(f"{conv.seq} {fixed.name}")
+        if clock.passed:
+            cut.append(fixed.name)
+            results.append(PropertyResult(fixed.name, fixed.family, conv.seq, "not-run", detail=clock.text()))
+            continue
         state = copy.deepcopy(rng)  # the re-run that confirms a failure draws the same inputs
         again = functools.partial(fixed.run, target, state)
         watch = _Watch(target)
-        results.append(_from_finding(target, fixed, fixed.run(watch.target, rng), again, watch))
+        row = _from_finding(target, fixed, fixed.run(watch.target, rng), again, watch)
+        if clock.passed and (row.status == "not-run" or row.rows_not_run):
+            cut.append(fixed.name)
+        results.append(row)
+    if cut:
+        clock.note_cut(f"{run_name}: {len(cut)} of {len(results)} properties not run or cut short "
+                       f"({', '.join(cut)})")
     return results, reading
 
 
@@ -467,6 +542,9 @@ def _shrink(target: Target, prop: Property, case: Case, kind: Severity, worst: n
 
     def fails(p: tuple[float, ...]) -> bool:
         costly.check()
+        deadline = current_deadline()
+        if deadline is not None and deadline.passed:  # the check's time is up: the sweep's worst it is
+            raise _StopShrinking
         run = runs[tuple(p)] = _single(target, prop, case, p)
         return _fails(prop, kind, run)
 
@@ -489,16 +567,17 @@ class _StopShrinking(Exception):  # noqa: N818 - control flow
 
 
 class _Costly:
-    """Stops shrinking on an isolated target that keeps crashing or hanging (each costs a fresh
-    worker or a timeout): the sweep's worst input is reported instead."""
+    """Stops shrinking on a target in another process (a worker, an adapter program) that keeps
+    crashing or hanging (each costs a fresh process or a timeout): the sweep's worst input is
+    reported instead."""
 
     def __init__(self, target: Target, limit: int = 2):
-        self.worker, self.limit = target.worker, limit
+        self.target, self.limit = target, limit
         self.start = self._cost()
 
     def _cost(self) -> int:
-        w = self.worker
-        return 0 if w is None else w.deaths + sum(s.hangs for s in w.stats.values())
+        w = self.target.worker
+        return self.target.deaths + (0 if w is None else sum(s.hangs for s in w.stats.values()))
 
     def check(self) -> None:
         if self._cost() - self.start >= self.limit:
@@ -506,7 +585,7 @@ class _Costly:
 
 
 def _name_conventions(target: Target, rows: list[tuple[Property, PropertyResult]],
-                      rng: np.random.Generator) -> Reading | None:
+                      rng: np.random.Generator) -> TargetReading | None:
     """Name the convention a failing convention property really implements, and return the
     reading of both directions that explains them (None: none does, or it is the declared one).
     A decompose that no convention explains is not a convention mix-up: that failure is left to
@@ -516,13 +595,13 @@ def _name_conventions(target: Target, rows: list[tuple[Property, PropertyResult]
         return None
     declared = declared_reading(target.conv)
     failed_dirs = tuple(sorted({p.needs for p, _ in failing}))
-    found: dict[str, list[Identified] | None] = {}
-    for direction, fn, identify in (("compose", target.compose_fn, identify_compose),
-                                    ("decompose", target.decompose_fn, identify_decompose)):
+    found: dict[str, list[Reading] | None] = {}
+    for direction, fn, probe in (("compose", target.compose_fn, probe_compose),
+                                 ("decompose", target.decompose_fn, probe_decompose)):
         if fn is None:
             found[direction] = None
             continue
-        cands = identify(target, rng)
+        cands = probe(target, rng)
         if direction not in failed_dirs or declared in cands:  # as declared, at least on the probes
             cands = cands if declared in cands else [declared, *cands]
         found[direction] = cands

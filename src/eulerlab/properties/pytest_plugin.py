@@ -17,7 +17,6 @@ declares; see :mod:`eulerlab.properties._root_causes`) says so first.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
 
 import pytest
 
@@ -118,7 +117,7 @@ def _with_root_cause(report: CheckReport, r: PropertyResult) -> PropertyResult:
                              f"{outcome}. {r.detail}")
 
 
-def assert_holds(result: Any) -> None:
+def assert_holds(result: PropertyResult) -> None:
     """Skip for a skipped property; fail with the counterexample and the reproduction for a
     failure, and for a property none of whose rows ran (a not-run property is no pass)."""
     if result.status == "skip":

@@ -61,7 +61,7 @@ def _check(seq: Any, three_axis: bool) -> Convention:
 def _from_case(case: Case, seq: SeqArg, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     def one(conv: Convention) -> st.SearchStrategy[np.ndarray]:
         def build(p: tuple[float, ...]) -> np.ndarray:
-            out = case.build(conv, p)[0]
+            out: np.ndarray = case.build(conv, p)[0]
             return np.degrees(out) if degrees and case.output == "angles" else out
 
         return case.strategy(conv).map(build)
@@ -122,9 +122,10 @@ def non_orthogonal_matrices(*, scale: float = 1e-12) -> st.SearchStrategy[np.nda
     base = MATRIX_CASES["non-orthogonal"]
 
     def build(p: tuple[float, ...]) -> np.ndarray:
-        m = base.build(convention("ZYX"), p)[0]
-        rot = MATRIX_CASES["haar"].build(convention("ZYX"), p[:4])[0]
-        return rot + (m - rot) * (scale / 1e-12)
+        m: np.ndarray = base.build(convention("ZYX"), p)[0]
+        rot: np.ndarray = MATRIX_CASES["haar"].build(convention("ZYX"), p[:4])[0]
+        out: np.ndarray = rot + (m - rot) * (scale / 1e-12)
+        return out
 
     return base.strategy(convention("ZYX")).map(build)
 
@@ -140,7 +141,8 @@ def bad_matrices() -> st.SearchStrategy[np.ndarray]:
         if kind == 2:
             return m * (1.5 + abs(value))
         if kind == 3:
-            return m + np.array([[0.0, 0.3 + abs(value), 0.0], [0.0] * 3, [0.0] * 3])
+            sheared: np.ndarray = m + np.array([[0.0, 0.3 + abs(value), 0.0], [0.0] * 3, [0.0] * 3])
+            return sheared
         out = m.copy()
         out[int(abs(value) * 8) % 3, 1] = np.nan if kind == 4 else np.inf
         return out

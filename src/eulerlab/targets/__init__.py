@@ -6,15 +6,18 @@
 * the transports: Python targets run in a worker process (frames of raw arrays over pipes), ``lib:``
   targets are C-ABI shared libraries called through guarded buffers, ``exec:`` targets are programs
   speaking the line protocol (docs/PROTOCOL.md); one supervisor starts, bounds and kills every child
-  process;
+  process, and every transport keeps to the same rules of a finite run (each call's timeout, the
+  run's deadline of :func:`run_deadline` / :func:`using_deadline`, the death budget that bounds
+  restarts: calls they leave unmade raise :class:`NotRun`);
 * adapter names are found through the ``eulerlab.adapters`` entry points (:func:`adapter_names`), so
   this layer imports no adapter.
 """
 
 from ._adapter import BatchedAdapter, ScalarAdapter, require
-from ._contract import Composer, Decomposer, Implementation
+from ._contract import Adapter, Composer, Decomposer, Implementation
 from ._exec import ProcessAdapter, cache_dir, check_timeout, executable
 from ._library import load_library
+from ._limits import NotRun, RunDeadline, current_deadline, run_deadline, using_deadline
 from ._load import EXEC_PREFIX, LIBRARY_PREFIX, CallResult, Target, TargetError, declared_ranges, load_target
 from ._names import adapter_names, load_adapter
 from ._rows import describe
@@ -23,12 +26,15 @@ from ._supervisor import Terminated, terminate_on_sigterm
 __all__ = [
     "EXEC_PREFIX",
     "LIBRARY_PREFIX",
+    "Adapter",
     "BatchedAdapter",
     "CallResult",
     "Composer",
     "Decomposer",
     "Implementation",
+    "NotRun",
     "ProcessAdapter",
+    "RunDeadline",
     "ScalarAdapter",
     "Target",
     "TargetError",
@@ -36,6 +42,7 @@ __all__ = [
     "adapter_names",
     "cache_dir",
     "check_timeout",
+    "current_deadline",
     "declared_ranges",
     "describe",
     "executable",
@@ -43,5 +50,7 @@ __all__ = [
     "load_library",
     "load_target",
     "require",
+    "run_deadline",
     "terminate_on_sigterm",
+    "using_deadline",
 ]

@@ -7,9 +7,12 @@ adapters in :mod:`eulerlab.adapters` and every member of the test corpus satisfy
 
 from __future__ import annotations
 
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
-__all__ = ["Composer", "Decomposer", "Implementation", "satisfies"]
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["Adapter", "Composer", "Decomposer", "Implementation", "satisfies"]
 
 
 @runtime_checkable
@@ -19,7 +22,7 @@ class Composer(Protocol):
 
     convention: str
 
-    def compose(self, angles: Any) -> Any:
+    def compose(self, angles: NDArray[np.float64]) -> ArrayLike:
         """Angles -> rotation matrix (shapes and units as the class says)."""
         ...
 
@@ -33,7 +36,7 @@ class Decomposer(Protocol):
 
     convention: str
 
-    def decompose(self, matrix: Any) -> Any:
+    def decompose(self, matrix: NDArray[np.float64]) -> ArrayLike:
         """Rotation matrix -> angles (shapes and units as the class says)."""
         ...
 
@@ -47,6 +50,21 @@ class Implementation(Composer, Decomposer, Protocol):
     implementation for one of them."""
 
 
-def satisfies(obj: Any) -> bool:
+@runtime_checkable
+class Adapter(Protocol):
+    """A library's implementation over the conventions it offers (what ``eulerlab.adapters.load``
+    gives): ``conventions`` lists them, ``for_seq(seq)`` is the implementation for one of them."""
+
+    @property
+    def conventions(self) -> tuple[str, ...]:
+        """The sequences the library offers, in eulerlab's spelling."""
+        ...
+
+    def for_seq(self, seq: str) -> object:
+        """The implementation for ``seq`` (one of :attr:`conventions`)."""
+        ...
+
+
+def satisfies(obj: object) -> bool:
     """True when ``obj`` is a composer, a decomposer or both (``convention`` is a string)."""
     return isinstance(getattr(obj, "convention", None), str) and isinstance(obj, Composer | Decomposer)

@@ -22,22 +22,28 @@ under the call's deadline (a program that stops reading its input is killed with
 group when it passes: "stopped reading its input: N bytes of M written within T s"), a reply
 line longer than :data:`REPLY_BYTES` (plus :data:`REPLY_BYTES_PER_ROW` a row) is garbage, only
 the last :data:`STDERR_BYTES` of its stderr are kept, and Ctrl-C stops a call at once (and the
-program). Built-in adapters (:mod:`eulerlab.adapters._native`) and any program (``exec:COMMAND``, see
-:func:`executable`) go through the same code.
+program). The program is a :class:`~eulerlab.targets._supervisor.Child` (it dies with eulerlab,
+however eulerlab ends) and keeps to the rules of :mod:`eulerlab.targets._limits`: no call runs
+past the run's deadline (one in progress then is stopped and its rows are not run), and one call
+(its batch and the row-by-row retry after a death) starts the program again at most 3 times (once
+it died 12 times in all, once): the rest of the call is not run. Built-in adapters
+(:mod:`eulerlab.adapters._native`) and any program (``exec:COMMAND``, see :func:`executable`) go
+through the same code.
 """
 
 from __future__ import annotations
 
 import atexit
+import contextlib
 import math
 import os
-import secrets
 import select
 import shlex
 import shutil
 import subprocess
 import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -48,7 +54,8 @@ from .._cache import cache_root
 from ..conventions import convention
 from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._adapter import BatchedAdapter
-from ._supervisor import STDERR_TAIL_BYTES, TOKEN_ENV, StderrTail, kill_tree, last_line, process_start, signal_name
+from ._limits import DeathBudget, NotRun, RunDeadline, call_end
+from ._supervisor import STDERR_TAIL_BYTES, Child, StderrTail, last_line, signal_name
 
 __all__ = ["HELLO_KEYS", "PROTOCOL_VERSION", "REPLY_BYTES", "STDERR_BYTES", "AdapterProcess", "ProcessAdapter",
            "ProtocolError", "cache_dir", "check_timeout", "executable", "format_number", "format_numbers",
@@ -136,6 +143,9 @@ STDERR_BYTES = STDERR_TAIL_BYTES
 #: deaths (crash, hang, input not read, garbage) of a program that has not answered a request since
 #: it was loaded after which its calls fail at once instead of starting it again
 DEATHS_UNANSWERED = 2
+#: deaths in one call after which the rest of the call is not run; once the program died
+#: DEATHS_BEFORE_STRICT times, one death ends a call
+DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
 
 
 def check_timeout(name: str, value: object) -> float:
@@ -167,7 +177,9 @@ class AdapterProcess:
     other. A reply line longer than its limit is garbage: the program is killed. What it writes
     on stderr is drained by a thread; the last :data:`STDERR_BYTES` are kept for error messages.
     A program that died :data:`DEATHS_UNANSWERED` times without answering a request since it was
-    loaded is not started again (its calls fail at once, saying why).
+    loaded is not started again (its calls fail at once, saying why); within one call
+    (:meth:`calls`) it is started again at most :data:`DEATHS_PER_CALL` times (see
+    :class:`~eulerlab.targets._limits.DeathBudget`), and no request runs past the run's deadline.
     """
 
     def __init__(self, command: list[str], cwd: Path | None = None):
@@ -176,10 +188,10 @@ class AdapterProcess:
         self.proc: subprocess.Popen[bytes] | None = None
         self.lock = threading.Lock()
         self.hello: dict[str, str] | None = None
+        self.budget = DeathBudget(DEATHS_PER_CALL, DEATHS_BEFORE_STRICT)
         self._buf = bytearray()
+        self._child: Child | None = None
         self._stderr: StderrTail | None = None
-        self._token: str | None = None
-        self._since: int | None = None
         self._last_stderr = b""
         self.deaths = 0  # since the last answer
         self.answered = False  # a request answered since it was loaded (see executable)
@@ -191,41 +203,29 @@ class AdapterProcess:
             if self.proc is not None:
                 self.kill()
             self._buf = bytearray()
-            # every process the program starts inherits the token, so kill_tree finds those that
-            # leave its process group (setsid) or its lineage (a double fork) too
-            self._token = secrets.token_hex(16)
             try:
-                self.proc = subprocess.Popen(self.command, cwd=self.cwd, stdin=subprocess.PIPE,
-                                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
-                                             env={**os.environ, TOKEN_ENV: self._token})
+                child = Child(self.command, cwd=self.cwd)
             except OSError as exc:
                 raise ProtocolError(f"cannot start {' '.join(self.command)!r}: {exc.strerror or exc}") from None
-            self._since = process_start(self.proc.pid)
-            assert self.proc.stdin is not None and self.proc.stdout is not None and self.proc.stderr is not None
+            self._child, self.proc, self._stderr = child, child.proc, child.stderr
+            assert self.proc.stdin is not None
             os.set_blocking(self.proc.stdin.fileno(), False)
-            self._stderr = StderrTail(os.dup(self.proc.stderr.fileno()))
-            self.proc.stderr.close()
         return self.proc
 
     def kill(self) -> None:
-        """Stop the process (if running) and close its pipes."""
-        if self.proc is not None:
-            # the program and everything it started, before it is reaped (its pid cannot have been
-            # reused then); once reaped, only what carries its token or sits in its group
-            reaped = self.proc.returncode is not None
-            kill_tree(self.proc.pid, token=self._token, since=self._since, spare_root=reaped)
-            self.proc.wait()
-            for pipe in (self.proc.stdin, self.proc.stdout):
-                if pipe is not None:
-                    try:
-                        pipe.close()
-                    except OSError:
-                        pass
-            if self._stderr is not None:
-                self._stderr.finish()
-                self._last_stderr = self._stderr.data()
-                self._stderr = None
-        self.proc = None
+        """Stop the process (if running), with everything it started, and close its pipes."""
+        child, self._child, self.proc = self._child, None, None
+        if child is not None:
+            child.kill()
+            self._last_stderr = child.stderr.data()
+            self._stderr = None
+
+    @contextlib.contextmanager
+    def calls(self) -> Iterator[None]:
+        """One call of the implementation (its requests, a retry row by row included): the
+        program's deaths in it are counted against :data:`DEATHS_PER_CALL`."""
+        with self.budget.call():
+            yield
 
     def close(self) -> None:
         """Stop the process (the object is not used again)."""
@@ -256,8 +256,14 @@ class AdapterProcess:
         """Kill the process; the ProtocolError of a death described by ``text`` (counted)."""
         self.kill()
         self.deaths += 1
+        self.budget.died()
         self.last_death = text
         return ProtocolError(text)
+
+    def _cut(self, run: RunDeadline) -> NotRun:
+        """Kill the process, stopped by the run's deadline (not a death: the time was the run's)."""
+        self.kill()
+        return NotRun(run.text())
 
     def _read(self, proc: subprocess.Popen[bytes], limit: int) -> None:
         """Read what stdout holds into the buffer; ProtocolError on EOF or a line past ``limit`` bytes."""
@@ -289,15 +295,18 @@ class AdapterProcess:
             self._read(proc, limit)
 
     def _send(self, proc: subprocess.Popen[bytes], data: bytes, deadline: float, timeout: float,
-              limit: int) -> None:
+              limit: int, run: RunDeadline | None = None) -> None:
         """Write ``data`` before ``deadline``, reading stdout meanwhile (a program may answer, or say
-        hello, before it has read everything); ProtocolError when it dies or stops reading."""
+        hello, before it has read everything); ProtocolError when it dies or stops reading, NotRun
+        when ``deadline`` is the run's (``run``) and passes first."""
         assert proc.stdin is not None and proc.stdout is not None
         out, inp = proc.stdin.fileno(), proc.stdout.fileno()
         view, done = memoryview(data), 0
         while done < len(data):
             readable, writable, _ = select.select([inp], [out], [], _wait(deadline))
             if not readable and not writable:
+                if run is not None:
+                    raise self._cut(run)
                 raise self._died(f"the adapter process stopped reading its input: {done} bytes of {len(data)} "
                                  f"written within {timeout:.3g} s")
             if readable:
@@ -340,18 +349,25 @@ class AdapterProcess:
         """Send one line, return the response line, both within ``timeout`` s (inf: no limit);
         ProtocolError on a crash, a hang, input not read, EOF or a reply longer than ``limit``
         bytes. A ``hello`` line before the response is taken as the program's handshake. Any
-        other exception (a KeyboardInterrupt) kills the process too: its stream is out of step."""
+        other exception (a KeyboardInterrupt) kills the process too: its stream is out of step.
+        NotRun (a ProtocolError reading ``"not run: ..."``) where the run's deadline passes first
+        (or has passed: nothing is sent) or the call's death budget is spent."""
         with self.lock:
             if not self.answered and self.deaths >= DEATHS_UNANSWERED:
                 raise ProtocolError(f"not run: the adapter process died on its last {self.deaths} requests "
                                     f"and has answered none since it was loaded (the last: {self.last_death})")
+            if self.budget.spent():
+                raise NotRun(f"not run: the adapter process died on {self.budget.in_call()} requests of this "
+                             f"call before this one (the last: {self.last_death})")
+            deadline, run = call_end(timeout)
             proc = self.start()
-            deadline = time.monotonic() + timeout
             try:
-                self._send(proc, line.encode() + b"\n", deadline, timeout, limit)
+                self._send(proc, line.encode() + b"\n", deadline, timeout, limit, run)
                 while True:
                     out = self._line(proc, deadline, limit)
                     if out is None:
+                        if run is not None:
+                            raise self._cut(run)
                         raise self._died(f"the adapter process did not answer within {timeout:.3g} s (hang)")
                     if not self._take_hello(out):
                         self.deaths, self.answered = 0, True
@@ -443,7 +459,26 @@ class ProcessAdapter(BatchedAdapter):
             _PROCESSES[argv] = AdapterProcess(list(argv), cwd=build if build is not None and build.is_dir() else None)
         return _PROCESSES[argv]
 
+    def calls(self) -> contextlib.AbstractContextManager[None]:
+        """One call of the implementation, for the death budget (see :meth:`AdapterProcess.calls`);
+        nothing where the program cannot be run (the call says why)."""
+        try:
+            return self._process().calls()
+        except ProtocolError:
+            return contextlib.nullcontext()
+
+    def deaths(self) -> int:
+        """How often the program died (crash, hang, input not read, garbage) in all."""
+        try:
+            return self._process().budget.deaths
+        except ProtocolError:  # not built: it never ran
+            return 0
+
     def _call(self, op: str, data: np.ndarray, width_in: int, width_out: int) -> np.ndarray:
+        with self.calls():
+            return self._call_in_scope(op, data, width_in, width_out)
+
+    def _call_in_scope(self, op: str, data: np.ndarray, width_in: int, width_out: int) -> np.ndarray:
         rows = data.reshape(-1, width_in)
         n = rows.shape[0]
         if self.batch and n > self.batch:  # the program takes at most `batch` rows per request

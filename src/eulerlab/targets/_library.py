@@ -96,7 +96,7 @@ class _GuardedArea:
         self.rw = -(-(size + back + 8) // _PAGE) * _PAGE  # accessible bytes: whole pages
         guard = GUARD_BYTES if _LIBC is not None else 0
         self.map = mmap.mmap(-1, guard + self.rw + guard)
-        self._anchor: Any = ctypes.c_char.from_buffer(self.map)  # type: ignore[arg-type]
+        self._anchor: Any = ctypes.c_char.from_buffer(self.map)
         self.base = ctypes.addressof(self._anchor)
         self.lo = guard  # offsets into self.map of the accessible pages
         self.hi = guard + self.rw
@@ -148,7 +148,8 @@ class _GuardedArea:
 
 
 def _unwritten(values: np.ndarray) -> np.ndarray:
-    return values.view(np.uint64) == _MARKER
+    marked: np.ndarray = values.view(np.uint64) == _MARKER
+    return marked
 
 
 class _FaultNotes:

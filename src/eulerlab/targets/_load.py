@@ -26,8 +26,11 @@ import numpy as np
 from ..conventions import Convention, convention
 from ..errors import MissingLibrary, RowErrors, TargetError
 from ._contract import Composer, Decomposer
+from ._exec import ProcessAdapter, check_timeout, executable
+from ._library import load_library
 from ._names import adapter_names, load_adapter, out_of_process
 from ._rows import describe, numeric, run_rows
+from ._supervisor import Terminated
 from ._worker import Worker
 
 __all__ = ["EXEC_PREFIX", "LIBRARY_PREFIX", "CallResult", "RowErrors", "Target", "TargetError", "describe_target",
@@ -105,6 +108,14 @@ class Target:
         return self.conv.seq
 
     @property
+    def deaths(self) -> int:
+        """How often the process the implementation runs in died (crashed, hung, wrote garbage)
+        and was started again: its worker's or its adapter program's; 0 in this process."""
+        if self.worker is not None:
+            return self.worker.deaths
+        return self.obj.deaths() if isinstance(self.obj, ProcessAdapter) else 0
+
+    @property
     def isolated(self) -> bool:
         """True when the implementation runs in a worker process."""
         return self.worker is not None
@@ -160,7 +171,8 @@ class Target:
             def on_error(i: int, text: str, exc: BaseException) -> None:
                 errors[i] = text
 
-            with _quiet():
+            scope = self.obj.calls() if isinstance(self.obj, ProcessAdapter) else contextlib.nullcontext()
+            with _quiet(), scope:
                 run_rows(fn, inputs, tail, batched=self.batched, values=values, on_error=on_error,
                          catch=(Exception, SystemExit))
         with np.errstate(all="ignore"):
@@ -180,6 +192,8 @@ class Target:
         with _quiet():
             try:
                 out = fn(arg)
+            except Terminated:  # eulerlab's SIGTERM
+                raise
             except SystemExit as exc:  # the target's, not ours: a finding
                 raise RuntimeError(f"the implementation called sys.exit({exc.code!r})") from None
         return numeric(out, cast=False)
@@ -294,8 +308,6 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
         ValueError: ``timeout`` is zero, negative, NaN or not a number.
         TargetError: naming the spec and what was expected.
     """
-    from ._exec import check_timeout
-
     timeout = check_timeout("timeout", timeout)
     if not isinstance(spec, str):
         return _from_object(spec, getattr(spec, "__name__", repr(spec)), seq)
@@ -304,8 +316,6 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
         raise TargetError(f"--compose, --decompose and --batched name a shared library's functions; {spec!r} is not "
                           f"a {LIBRARY_PREFIX}PATH target")
     if spec.startswith(EXEC_PREFIX):
-        from ._exec import executable
-
         return _from_object(executable(spec[len(EXEC_PREFIX):], seq, timeout=max(timeout, 1.0)), spec, None)
     if isolate and not out_of_process(spec):
         worker = Worker(spec, seq, timeout=timeout, library=library)
@@ -313,8 +323,6 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
         target.load_options = {k: v for k, v in library.items() if v}
         return target
     if spec.startswith(LIBRARY_PREFIX):
-        from ._library import load_library
-
         target = _from_object(load_library(spec[len(LIBRARY_PREFIX):], seq, **library), spec, None)
         target.load_options = {k: v for k, v in library.items() if v}
         return target

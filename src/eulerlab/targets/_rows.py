@@ -6,6 +6,8 @@ A batched implementation is called once on the whole batch; if that raises (anyt
 that is not ``n`` rows of numbers, it is called again one row at a time, so a failure on one row
 never costs the others. A scalar implementation is called once per row. Every answer must be
 numbers of the expected shape: strings, None, objects or the wrong shape are that row's failure.
+A call that was not run (:class:`~eulerlab.targets._limits.NotRun`: the run's deadline passed, or
+the call's death budget is spent) leaves that row and every later one not run, untried.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProtocolError, RowErrors, TargetFailure, TargetValueError
+from ._limits import NotRun
+from ._supervisor import Terminated
 
 __all__ = ["describe", "numeric", "run_rows"]
 
@@ -78,6 +82,11 @@ def run_rows(fn: Callable[[Any], Any], inputs: np.ndarray, tail: tuple[int, ...]
     BaseException: a ``sys.exit`` or ``KeyboardInterrupt`` of the target is a finding there).
     """
     n = inputs.shape[0]
+
+    def not_run(first: int, exc: NotRun) -> None:
+        for i in range(first, n):
+            on_error(i, str(exc), exc)
+
     if batched and whole_first and n:
         try:
             with guard(0, n):
@@ -98,6 +107,11 @@ def run_rows(fn: Callable[[Any], Any], inputs: np.ndarray, tail: tuple[int, ...]
                     values[i] = np.nan
                     on_error(i, str(text), partial)
             return
+        except NotRun as exc:
+            not_run(0, exc)
+            return
+        except Terminated:  # eulerlab's SIGTERM (a SystemExit), never the target's
+            raise
         except catch:  # isolate the bad rows one by one below
             pass
     for i in range(n):
@@ -106,5 +120,10 @@ def run_rows(fn: Callable[[Any], Any], inputs: np.ndarray, tail: tuple[int, ...]
                 arg = inputs[i : i + 1].copy() if batched else inputs[i].copy()
                 out = fn(arg)
             values[i] = numeric(out, tail)
+        except NotRun as exc:
+            not_run(i, exc)
+            return
+        except Terminated:
+            raise
         except catch as exc:
             on_error(i, describe(exc), exc)

@@ -1,35 +1,52 @@
-"""Child processes of eulerlab and what they leave behind: their last line on stderr, the signal
-that ended them, a bounded stderr capture, killing a child with every process it started, and
-turning SIGTERM into an orderly exit. Shared by the isolated worker and the adapter processes
-(imports nothing of ours).
+"""The one supervisor of eulerlab's child processes: the worker of a Python or ``lib:`` target
+(:mod:`eulerlab.targets._worker`) and the program of an ``exec:`` target or a built-in adapter
+(:mod:`eulerlab.targets._exec`) are each a :class:`Child`, started, watched and killed here.
 
-Killing a tree (:func:`kill_tree`, Linux): a child may start processes that leave its process
-group (``setsid``) or its lineage (a double fork reparents the grandchild). A process counts as
-the child's when it started no earlier than the child and is the child itself, in the child's
-process group, a descendant of it, or carries the child's token in its environment (an
-environment variable every descendant inherits unless it deliberately clears it). Each found
-process is stopped (SIGSTOP, so it cannot fork again) and the search repeats until it finds no
-new one; then all of them get SIGKILL. Elsewhere only the child's process group is killed.
+A child is started
+
+* in a session (and process group) of its own, with a token in its environment
+  (:data:`~eulerlab.targets._tree.TOKEN_ENV`), so that :func:`~eulerlab.targets._tree.kill_tree`
+  finds every process it starts, also ones that leave its group or double-fork;
+* so that it dies with eulerlab (Linux): the child arms ``PR_SET_PDEATHSIG`` (SIGKILL) before
+  it runs its program, so however eulerlab ends, ``kill -9`` included, the kernel kills the child
+  too, a worker stuck in a hung call of its target included. The signal follows the end of the
+  *thread* that started the child, so children are started from the main thread or, for other
+  threads, from one launcher thread that lives as long as the process;
+* with its stderr on a pipe that a :class:`StderrTail` drains (its last words for failures);
+* with SIGINT and SIGTERM held while it is started or killed (:func:`signals_deferred`), so their
+  exception cannot leave a child that nobody knows of, or one half killed.
+
+:meth:`Child.kill` kills it with everything it started before it is reaped (its pid cannot have
+been reused then). The rules that keep a run finite (each call's end, the run's deadline, the
+death budget that bounds restarts) are in :mod:`eulerlab.targets._limits`; both transports apply
+them. SIGTERM becomes an orderly exit under :func:`terminate_on_sigterm`.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import fcntl
 import os
+import queue
+import secrets
 import signal
+import subprocess
 import sys
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
 from types import FrameType
 
-__all__ = ["STDERR_TAIL_BYTES", "TOKEN_ENV", "StderrTail", "Terminated", "kill_tree", "last_line",
-           "process_start", "signal_name", "terminate_on_sigterm"]
+from ._tree import TOKEN_ENV, kill_tree, process_start
 
-#: the environment variable that marks every process started under one child (see :func:`kill_tree`)
-TOKEN_ENV = "EULERLAB_CHILD_TOKEN"
+__all__ = ["STDERR_TAIL_BYTES", "Child", "StderrTail", "Terminated", "last_line", "signal_name", "signals_deferred",
+           "terminate_on_sigterm"]
+
 #: bytes of a child's stderr that :class:`StderrTail` keeps (the end of what it wrote)
 STDERR_TAIL_BYTES = 64 << 10
-_PROC = "/proc"
+_PR_SET_PDEATHSIG = 1
 
 
 def last_line(data: bytes) -> str | None:
@@ -108,103 +125,198 @@ class StderrTail:
         return last_line(self.data()[-4096:])
 
 
-# -- killing a child with everything it started ---------------------------------------------------
+# -- a supervised child -----------------------------------------------------------------------------
 
 
-def _stat(pid: str) -> tuple[int, int, str, int] | None:
-    """(ppid, process group, state letter, start time in clock ticks after boot) of ``pid``, or None."""
-    try:
-        with open(f"{_PROC}/{pid}/stat", "rb") as f:
-            text = f.read()
-    except OSError:
-        return None
-    fields = text[text.rfind(b")") + 2 :].split()  # the command name may hold spaces and parentheses
-    try:
-        return int(fields[1]), int(fields[2]), fields[0].decode(), int(fields[19])
-    except (IndexError, ValueError):
-        return None
-
-
-def process_start(pid: int) -> int | None:
-    """When ``pid`` started, in clock ticks after boot (Linux), or None where that cannot be read."""
-    info = _stat(str(pid))
-    return info[3] if info else None
-
-
-def _has_token(pid: int, marker: bytes) -> bool:
-    try:
-        with open(f"{_PROC}/{pid}/environ", "rb") as f:
-            env = f.read()
-    except OSError:  # gone, or not ours
-        return False
-    return env.startswith(marker) or b"\0" + marker in env
-
-
-def _members(root: int, token: str | None, since: int, known: set[int]) -> set[int]:
-    """The processes :func:`kill_tree` counts as ``root``'s (one pass over /proc)."""
-    table: dict[int, tuple[int, int, str, int]] = {}
-    for name in os.listdir(_PROC):
-        if name.isdigit():
-            info = _stat(name)
-            if info is not None and info[3] >= since:
-                table[int(name)] = info
-    me = os.getpid()
-    marker = f"{TOKEN_ENV}={token}\0".encode() if token else None
-    found = {pid for pid, (ppid, pgrp, _, _) in table.items()
-             if pid == root or pgrp == root or pid in known
-             or (marker is not None and pid != me and _has_token(pid, marker))}
-    children: dict[int, list[int]] = {}
-    for pid, (ppid, _, _, _) in table.items():
-        children.setdefault(ppid, []).append(pid)
-    todo = list(found)
-    while todo:  # descendants of everything found (a stopped process's children included)
-        for child in children.get(todo.pop(), []):
-            if child not in found:
-                found.add(child)
-                todo.append(child)
-    found.discard(me)
-    return {pid for pid in found if pid in table and table[pid][2] not in "ZX"}
-
-
-def kill_tree(root: int, *, token: str | None = None, since: int | None = None, spare_root: bool = False,
-              rounds: int = 50) -> set[int]:
-    """SIGKILL ``root`` and every process it started (see the module docstring); the pids signalled.
-
-    Call it before ``root`` is reaped (while it runs or is a zombie), so that its pid, and its
-    process group's id, cannot have been reused by an unrelated process.
+class Child:
+    """One child process under supervision (see the module docstring).
 
     Args:
-        root: the child's pid (its process group's id too when it leads one).
-        token: the value of :data:`TOKEN_ENV` in the child's environment, or None.
-        since: the child's :func:`process_start`; older processes are never touched. None: read it now.
-        spare_root: kill only what ``root`` started, not ``root`` itself (a process cleaning up
-            after itself passes its own pid).
-        rounds: passes over /proc at most (each stops what it finds; one that finds nothing new ends).
+        argv: the program and its arguments.
+        cwd: its working directory (None: eulerlab's).
+        pass_fds: descriptors it inherits besides its stdin, stdout and stderr.
+        wide_pipes: give its pipes 1 MiB of buffer (Linux), so a big message crosses in a few reads.
+
+    Attributes:
+        proc: the process (stdin and stdout are pipes; stderr is drained by ``stderr``).
+        token: the value of :data:`~eulerlab.targets._tree.TOKEN_ENV` in its environment.
+        stderr: the end of what it wrote on stderr.
+
+    Raises:
+        OSError: the program cannot be started.
     """
-    if since is None:
-        since = process_start(root)
-    if since is None or not os.path.isdir(_PROC):  # no /proc: the process group is all we can find
-        with contextlib.suppress(OSError):
-            os.killpg(root, signal.SIGKILL)
-        if not spare_root:
-            with contextlib.suppress(OSError):
-                os.kill(root, signal.SIGKILL)
-        return {root}
-    stopped: set[int] = set()
-    for _ in range(rounds):
-        new = _members(root, token, since, stopped) - stopped
-        if spare_root:
-            new.discard(root)
-        if not new:
-            break
-        for pid in new:
-            with contextlib.suppress(OSError):
-                os.kill(pid, signal.SIGSTOP)
-        stopped |= new
-    for pid in stopped:
-        with contextlib.suppress(OSError):
-            os.kill(pid, signal.SIGKILL)
-    return stopped
+
+    def __init__(self, argv: Sequence[str], *, cwd: str | Path | None = None, pass_fds: Sequence[int] = (),
+                 wide_pipes: bool = False):
+        self.argv = list(argv)
+        self.token = secrets.token_hex(16)
+        err_r, err_w = os.pipe()
+        try:
+            with signals_deferred():  # a SIGTERM now would leave a child nobody knows of
+                self.proc = _LAUNCHER.popen(self.argv, cwd=cwd, pass_fds=tuple(pass_fds), stderr=err_w,
+                                            env={**os.environ, TOKEN_ENV: self.token})
+                self._since = process_start(self.proc.pid)
+        except BaseException:
+            os.close(err_r)
+            raise
+        finally:
+            os.close(err_w)
+        assert self.proc.stdin is not None and self.proc.stdout is not None
+        if wide_pipes:
+            for fd in (err_r, self.proc.stdin.fileno(), self.proc.stdout.fileno()):
+                _widen(fd)
+        self.stderr = StderrTail(err_r)
+
+    @property
+    def pid(self) -> int:
+        """The child's process id."""
+        return self.proc.pid
+
+    def exited(self) -> bool:
+        """True once the child has ended (it is not reaped: its pid stays reserved)."""
+        if self.proc.returncode is not None:
+            return True
+        try:
+            return os.waitid(os.P_PID, self.proc.pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+        except ChildProcessError:
+            return True
+
+    def sweep(self) -> None:
+        """SIGKILL the child and everything it started, without reaping it (safe from any thread)."""
+        kill_tree(self.proc.pid, token=self.token, since=self._since,
+                  spare_root=self.proc.returncode is not None)
+
+    def kill(self, stderr_wait: float = 1.0) -> int:
+        """Kill the child with everything it started, reap it, close its pipes and wait up to
+        ``stderr_wait`` seconds for the end of its stderr; its exit status (negative: a signal)."""
+        with signals_deferred():
+            # before it is reaped its pid cannot have been reused; once reaped (by a poll), only
+            # what carries its token or sits in its group is killed
+            self.sweep()
+            code = self.proc.wait()
+            for pipe in (self.proc.stdin, self.proc.stdout):
+                if pipe is not None:
+                    with contextlib.suppress(OSError):
+                        pipe.close()
+        self.stderr.finish(stderr_wait)
+        return code
+
+
+def _prctl() -> Callable[..., int] | None:
+    """libc's ``prctl`` (Linux), looked up once, before any fork; None elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong]
+    fn.restype = ctypes.c_int
+    return fn
+
+
+_PRCTL = _prctl()
+
+
+def _die_with(parent: int) -> Callable[[], None]:
+    """What the child runs before its program: SIGINT and SIGTERM unblocked (they were held while
+    it was started), SIGKILL armed for when its parent ends (Linux), and an exit at once if the
+    parent ended already (a signal armed too late would never come)."""
+    prctl = _PRCTL
+    kill = int(signal.SIGKILL)
+
+    def setup() -> None:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+        if prctl is not None:
+            prctl(_PR_SET_PDEATHSIG, kill, 0, 0, 0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    return setup
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Spawn:
+    """What starting one child takes (see :meth:`_Launcher.popen`)."""
+
+    argv: list[str]
+    cwd: str | Path | None
+    pass_fds: tuple[int, ...]
+    stderr: int
+    env: dict[str, str]
+
+    def popen(self) -> subprocess.Popen[bytes]:
+        """The child, in a session of its own, stdin and stdout pipes, armed to die with this process."""
+        return subprocess.Popen(self.argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
+                                stderr=self.stderr, pass_fds=self.pass_fds, env=self.env, start_new_session=True,
+                                preexec_fn=_die_with(os.getpid()))  # noqa: PLW1509 - async-signal-safe enough: one prctl
+
+
+class _Launcher:
+    """Starts the children of eulerlab: those of the main thread there, those of other threads in
+    one daemon thread that lives as long as the process (``PR_SET_PDEATHSIG`` fires when the
+    thread that started a child ends: a child of a short-lived thread would die with it)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._jobs: queue.SimpleQueue[tuple[_Spawn, list[subprocess.Popen[bytes] | BaseException],
+                                            threading.Event]] = queue.SimpleQueue()
+        self._thread: threading.Thread | None = None
+
+    def popen(self, argv: list[str], *, cwd: str | Path | None, pass_fds: tuple[int, ...], stderr: int,
+              env: dict[str, str]) -> subprocess.Popen[bytes]:
+        """Start ``argv`` (see :meth:`_Spawn.popen`) from a thread that outlives it."""
+        job = _Spawn(argv=argv, cwd=cwd, pass_fds=pass_fds, stderr=stderr, env=env)
+        if threading.current_thread() is threading.main_thread():
+            return job.popen()
+        with self._lock:
+            if self._thread is None or not self._thread.is_alive():
+                self._thread = threading.Thread(target=self._serve, name="eulerlab-launcher", daemon=True)
+                self._thread.start()
+        box: list[subprocess.Popen[bytes] | BaseException] = []
+        done = threading.Event()
+        self._jobs.put((job, box, done))
+        done.wait()
+        if isinstance(box[0], BaseException):
+            raise box[0]
+        return box[0]
+
+    def _serve(self) -> None:
+        if hasattr(signal, "pthread_sigmask"):
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        while True:
+            job, box, done = self._jobs.get()
+            try:
+                box.append(job.popen())
+            except BaseException as exc:  # noqa: BLE001 - handed to the thread that asked
+                box.append(exc)
+            done.set()
+
+
+_LAUNCHER = _Launcher()
+
+
+@contextlib.contextmanager
+def signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM wait until the block is done (in the main thread; eulerlab's own
+    threads block them for good), so their exception cannot leave a child half started or half
+    killed."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def _widen(fd: int) -> None:
+    """Give a pipe 1 MiB of buffer (Linux), so a batch crosses it in a few reads, not hundreds."""
+    try:
+        fcntl.fcntl(fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), 1 << 20)
+    except OSError:
+        pass  # not Linux, or above the system's limit: the default buffer works, a little slower
 
 
 # -- SIGTERM ----------------------------------------------------------------------------------------

@@ -8,9 +8,11 @@ hang is interrupted inside the worker, one stuck in C code kills the worker), ``
 ``os._exit``, a segfault, a ``KeyboardInterrupt``, prints to stdout, or garbage answers. Each
 becomes a failure of the row that caused it: the worker writes the row it is on to a small
 shared file, so after a crash the parent knows which input did it, starts a fresh worker and
-goes on with the other rows. Rules that keep a run finite: after 3 crashes or hangs in one call
-the rest of that call is not tried, and a target that hung twice and never answered is not
-called again (its calls fail at once, saying so).
+goes on with the other rows. Rules that keep a run finite (:mod:`eulerlab.targets._limits`):
+after 3 crashes or hangs in one call the rest of that call is not tried (after 12 in all, one
+ends a call), a target that hung twice and never answered is not called again (its calls fail at
+once, saying so), and nothing runs past the run's deadline: a call in progress then is stopped
+(the worker killed) and its rows, as every later call's, are not run.
 
 What the target can reach of eulerlab is guarded too:
 
@@ -21,6 +23,8 @@ What the target can reach of eulerlab is guarded too:
   fails, saying the target wrote on eulerlab's channel, as a crash does.
 * Its stderr goes to a pipe that a thread drains into a buffer of the last 64 KiB (the last words
   quoted in failures): a target that floods stderr costs neither disk nor memory.
+* The worker is a :class:`~eulerlab.targets._supervisor.Child`: it dies with eulerlab, however
+  eulerlab ends (``kill -9`` included), also while it is stuck in a hung call.
 * When a worker ends (killed, crashed, or closed), every process the target started dies too,
   also ones that left the process group (``setsid``) or double-forked: the worker is a child
   subreaper, and :func:`~eulerlab.targets._supervisor.kill_tree` finds the worker's group, descendants
@@ -34,18 +38,14 @@ What the target can reach of eulerlab is guarded too:
 from __future__ import annotations
 
 import atexit
-import contextlib
-import fcntl
 import os
 import secrets
 import selectors
-import signal
-import subprocess
 import sys
 import tempfile
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -62,14 +62,17 @@ from ._frames import (
     pack_argument,
     unpack_argument,
 )
-from ._supervisor import TOKEN_ENV, StderrTail, kill_tree, process_start, signal_name
+from ._limits import DeathBudget, NotRun, RunDeadline, current_deadline
+from ._supervisor import Child, StderrTail, signal_name, signals_deferred
 
-__all__ = ["Worker"]
+__all__ = ["DEATHS_BEFORE_STRICT", "DEATHS_PER_CALL", "Worker"]
 
 #: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried;
 #: once a worker has died DEATHS_BEFORE_STRICT times, one death ends a call
 DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
 _LIVE: set[Worker] = set()
+#: ``allowed(rows of the call)``: the seconds the row in progress may take before it is a hang
+Allowed = Callable[[int], float]
 
 
 @dataclass
@@ -79,6 +82,12 @@ class _Died(Exception):  # noqa: N818 - internal signal, not an error type
     count: int
     hang: bool
     channel: bool = False  # the target wrote on the channel: ``row`` is where the worker was when it was read
+
+
+class _Cut(Exception):  # noqa: N818 - internal signal: the run's deadline stopped the call (the worker was killed)
+    def __init__(self, deadline: RunDeadline):
+        super().__init__(deadline.text())
+        self.text = deadline.text()
 
 
 @dataclass
@@ -107,11 +116,10 @@ class Worker:
         self.spec, self.seq, self.library = spec, seq, dict(library or {})
         self.timeout, self.per_row, self.startup_timeout = timeout, per_row, startup_timeout
         self.stats = {"compose": _Stats(), "decompose": _Stats()}
-        self.deaths = 0
-        self._proc: subprocess.Popen[bytes] | None = None
+        self.budget = DeathBudget(DEATHS_PER_CALL, DEATHS_BEFORE_STRICT)
+        self._child: Child | None = None
         self._channel: Channel | None = None
-        self._stderr: StderrTail | None = None
-        self._token, self._since = "", 0
+        self._stderr: StderrTail | None = None  # the current or last worker's
         self._received = 0  # frames received from the current worker
         self._closed = False
         self._lock = threading.RLock()
@@ -124,6 +132,11 @@ class Worker:
             self.close()  # no worker, no progress file
             raise
 
+    @property
+    def deaths(self) -> int:
+        """How often the worker died (crashed, hung, or wrote on the channel) in all."""
+        return self.budget.deaths
+
     # -- process ---------------------------------------------------------------------------------
 
     def _start(self, first: bool = False) -> dict[str, Any]:
@@ -131,35 +144,21 @@ class Worker:
             raise ProtocolError(f"{self.spec!r}: its worker was closed")
         self._progress.reset()
         self._received = 0
-        self._token = secrets.token_hex(16)
-        err_r, err_w = os.pipe()
-        try:
-            with _signals_deferred():  # a SIGTERM now would leave a worker nobody knows of
-                self._proc = subprocess.Popen([sys.executable, "-m", "eulerlab.targets._worker_main"],
-                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=err_w,
-                                              pass_fds=(self._progress_fd,), start_new_session=True,
-                                              env={**os.environ, TOKEN_ENV: self._token})
-                self._since = process_start(self._proc.pid) or 0
-        except BaseException:
-            os.close(err_r)
-            raise
-        finally:
-            os.close(err_w)
-        _widen(err_r)
-        self._stderr = StderrTail(err_r)
-        assert self._proc.stdin is not None and self._proc.stdout is not None
-        for pipe in (self._proc.stdin, self._proc.stdout):
-            _widen(pipe.fileno())
+        child = self._child = Child([sys.executable, "-m", "eulerlab.targets._worker_main"],
+                                    pass_fds=(self._progress_fd,), wide_pipes=True)
+        self._stderr = child.stderr
+        assert child.proc.stdin is not None and child.proc.stdout is not None
+        stdin, stdout = child.proc.stdin.fileno(), child.proc.stdout.fileno()
         key = secrets.token_bytes(KEY_BYTES)
-        self._channel = Channel(key, self._proc.stdout.fileno(), self._proc.stdin.fileno(), parent=True)
+        self._channel = Channel(key, stdout, stdin, parent=True)
         try:
             try:
-                os.write(self._proc.stdin.fileno(), key)  # 32 bytes: fits any pipe's buffer at once
+                os.write(stdin, key)  # 32 bytes: fits any pipe's buffer at once
                 self._channel.send({"spec": self.spec, "seq": self.seq, "library": self.library,
                                     "sys_path": list(sys.path), "progress_fd": self._progress_fd,
                                     "timeout": self.startup_timeout})
             except OSError:
-                raise _Died(self._death(self._proc), 0, 1, hang=False) from None
+                raise _Died(self._death(child), 0, 1, hang=False) from None
             reply = self._recv(lambda count: self.startup_timeout + 2.0)
         except _Died as died:
             self._kill()
@@ -170,24 +169,12 @@ class Worker:
             raise TargetError(reply[1] if first else f"{self.spec!r} could not be imported again: {reply[1]}")
         return dict(reply[1])
 
-    def _sweep(self, proc: subprocess.Popen[bytes]) -> None:
-        """Kill the worker and every process its target started (before the worker is reaped)."""
-        kill_tree(proc.pid, token=self._token, since=self._since or None)
-
-    def _kill(self) -> None:
-        """Kill the worker with everything its target started, reap it, and drain its stderr."""
-        with _signals_deferred():
-            proc, self._proc = self._proc, None
-            if proc is None:
-                return
-            self._sweep(proc)
-            proc.wait()
-            for pipe in (proc.stdin, proc.stdout):
-                if pipe is not None:
-                    with contextlib.suppress(OSError):
-                        pipe.close()
-            if self._stderr is not None:
-                self._stderr.finish(timeout=1.0)
+    def _kill(self) -> int | None:
+        """Kill the worker with everything its target started, reap it, and drain its stderr; its
+        exit status (None: there was none)."""
+        with signals_deferred():
+            child, self._child = self._child, None
+            return None if child is None else child.kill()
 
     def close(self) -> None:
         """Stop the worker (and every process its target started) and release its progress record."""
@@ -197,10 +184,11 @@ class Worker:
         try:
             self._closed = True
             _LIVE.discard(self)
+            child = self._child
             if locked:
                 self._kill()
-            elif self._proc is not None:
-                self._sweep(self._proc)
+            elif child is not None:
+                child.sweep()
             if locked and self._progress_fd >= 0:
                 self._progress.close()
                 os.close(self._progress_fd)
@@ -213,15 +201,15 @@ class Worker:
         line = self._stderr.last_line() if self._stderr is not None else None
         return f"; its last words: {line!r}" if line else ""
 
-    def _death(self, proc: subprocess.Popen[bytes]) -> str:
+    def _death(self, child: Child) -> str:
         """How the worker ended (after its end of file, or a failed write to it); kills what is
         left of it (see :meth:`_kill`)."""
         deadline = time.monotonic() + 1.0
-        while not _exited(proc.pid) and time.monotonic() < deadline:
+        while not child.exited() and time.monotonic() < deadline:
             time.sleep(0.01)
-        closed_only = not _exited(proc.pid)  # the channel closed, the process lives: the target closed it
+        closed_only = not child.exited()  # the channel closed, the process lives: the target closed it
         self._kill()
-        code = proc.wait()
+        code = child.proc.wait()
         if closed_only:
             return f"the target closed eulerlab's channel (the worker was killed){self._stderr_tail()}"
         if code < 0:
@@ -229,18 +217,19 @@ class Worker:
         return f"the worker process exited with status {code}{self._stderr_tail()}"
 
     def _bad_frame(self, bad: BadFrame, blame: tuple[int, int]) -> _Died:
-        assert self._proc is not None
-        self._sweep(self._proc)
+        assert self._child is not None
+        self._child.sweep()
         row, count = blame
         return _Died(f"the target wrote on eulerlab's channel (bad frame: {bad}); the worker was killed",
                      row, count, hang=False, channel=True)
 
-    def _recv(self, allowed: Any) -> tuple[Any, ...]:
+    def _recv(self, allowed: Allowed) -> tuple[Any, ...]:
         """The next reply; _Died on end of file or the worker's exit (a crash or an exit), on a
         bad frame (the target wrote on the channel), or when the row in progress has run past
-        ``allowed(rows of its call)`` seconds (a hang)."""
-        proc, channel = self._proc, self._channel
-        assert proc is not None and channel is not None
+        ``allowed(rows of its call)`` seconds (a hang); _Cut when the run's deadline passes first
+        (the worker is killed)."""
+        child, channel, run = self._child, self._channel, current_deadline()
+        assert child is not None and channel is not None
         reader, fd = channel.reader, channel.in_fd
         sel = selectors.DefaultSelector()
         sel.register(fd, selectors.EVENT_READ)
@@ -261,14 +250,14 @@ class Worker:
                             raise self._bad_frame(BadFrame(f"truncated: {got} of {want or 'at least 32'} bytes "
                                                            "arrived before the channel closed"), blame)
                         row, count = self._progress.get()
-                        raise _Died(self._death(proc), row, count, hang=False)
+                        raise _Died(self._death(child), row, count, hang=False)
                     ok, value = reader.take()
                     if ok:
                         return self._answer(value, blame)
                     if not reader.in_frame:
                         blame = None
                     continue
-                if _exited(proc.pid):  # dead, though something it started may hold the channel open
+                if child.exited():  # dead, though something it started may hold the channel open
                     while sel.select(0):  # what it wrote before it died
                         try:
                             if not reader.read_from(fd):
@@ -279,7 +268,10 @@ class Worker:
                         if ok:
                             return self._answer(value, blame or self._progress.get())
                     row, count = self._progress.get()
-                    raise _Died(self._death(proc), row, count, hang=False)
+                    raise _Died(self._death(child), row, count, hang=False)
+                if run is not None and run.passed:
+                    self._kill()
+                    raise _Cut(run)
                 if reader.in_frame and self._progress.sent() > self._received:
                     # the worker has written its whole answer and the pipe is drained, yet the
                     # frame is incomplete: bytes of the target's made it announce more
@@ -305,16 +297,21 @@ class Worker:
             raise self._bad_frame(BadFrame(f"an answer of type {type(value).__name__}"), blame)
         return value
 
-    def _request(self, req: dict[str, Any], allowed: Any) -> tuple[Any, ...]:
-        if self._proc is None:
+    def _request(self, req: dict[str, Any], allowed: Allowed) -> tuple[Any, ...]:
+        """Send ``req`` (starting a worker first if none runs) and wait for the reply; _Cut at
+        once where the run's deadline has passed (nothing is started then)."""
+        run = current_deadline()
+        if run is not None and run.passed:
+            raise _Cut(run)
+        if self._child is None:
             self._start()
-        assert self._proc is not None and self._channel is not None
+        assert self._child is not None and self._channel is not None
         self._progress.set(-1, 0)  # no row yet: a death before the first row blames none
         try:
             self._channel.send(req)
         except OSError:
             row, count = self._progress.get()
-            raise _Died(self._death(self._proc), row, count, hang=False) from None
+            raise _Died(self._death(self._child), row, count, hang=False) from None
         return self._recv(allowed)
 
     def _allowed(self, count: int) -> float:
@@ -331,6 +328,8 @@ class Worker:
             except _Died as died:
                 self._kill()
                 raise TargetError(f"{self.spec!r} for {seq!r}: {died.reason}") from None
+            except _Cut as cut:
+                raise NotRun(cut.text) from None
             if reply[0] == "error":
                 raise TargetError(reply[1])
             return dict(reply[1])
@@ -353,8 +352,9 @@ class Worker:
         # said which row was running when its bytes were read, which may be a row later)
         whole, single, deaths = True, False, 0
         with self._lock:
+            limit = self.budget.limit()
             while pending.size:
-                if deaths >= (DEATHS_PER_CALL if self.deaths < DEATHS_BEFORE_STRICT else 1):
+                if deaths >= limit:
                     for i in pending:
                         errors[i] = f"not run: the worker died on {deaths} rows of this batch before this one"
                     break
@@ -365,9 +365,13 @@ class Worker:
                        "hangs_before": stats.hangs, "answered_before": stats.answered}
                 try:
                     reply = self._request(req, self._allowed)
+                except _Cut as cut:  # the run's time is up: this row and the rest are not run
+                    for i in pending:
+                        errors[i] = cut.text
+                    break
                 except _Died as died:
                     self._kill()
-                    self.deaths += 1
+                    self.budget.died()
                     deaths += 1
                     stats.hangs += died.hang
                     if died.channel and not single:
@@ -414,9 +418,11 @@ class Worker:
             req = {"op": "raw", "which": which, "seq": seq, "arg": pack_argument(arg), "timeout": self.timeout}
             try:
                 reply = self._request(req, self._allowed)
+            except _Cut as cut:
+                raise NotRun(cut.text) from None
             except _Died as died:
                 self._kill()
-                self.deaths += 1
+                self.budget.died()
                 stats.hangs += died.hang
                 raise ProtocolError(died.reason) from None
         if reply[0] == "error":
@@ -443,37 +449,6 @@ def _nameless_file(size: int) -> int:
         os.unlink(path)
     os.ftruncate(fd, size)
     return fd
-
-
-def _exited(pid: int) -> bool:
-    """True once ``pid`` (our child) has ended; it is not reaped (its pid stays reserved)."""
-    try:
-        return os.waitid(os.P_PID, pid, os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
-    except ChildProcessError:
-        return True
-
-
-@contextlib.contextmanager
-def _signals_deferred() -> Iterator[None]:
-    """SIGINT and SIGTERM wait until the block is done (in the main thread; eulerlab's own
-    threads block them for good), so their exception cannot leave a worker half started or
-    half killed."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
-def _widen(fd: int) -> None:
-    """Give a pipe 1 MiB of buffer (Linux), so a batch crosses it in a few reads, not hundreds."""
-    try:
-        fcntl.fcntl(fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), 1 << 20)
-    except OSError:
-        pass  # not Linux, or above the system's limit: the default buffer works, a little slower
 
 
 def _write_back(arg: Any, new: Any) -> None:

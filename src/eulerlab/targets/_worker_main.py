@@ -30,7 +30,7 @@ import numpy as np
 
 from ._frames import KEY_BYTES, BadFrame, Channel, Progress, pack_argument, read_exactly, unpack_argument
 from ._rows import describe, numeric, run_rows
-from ._supervisor import TOKEN_ENV, kill_tree
+from ._tree import TOKEN_ENV, kill_tree
 
 #: consecutive per-call hangs after which the rest of a call is not tried
 HANGS_PER_CALL = 3

@@ -10,8 +10,7 @@ import numpy as np
 
 from .. import ambiguity
 from ..io import save_figure
-from .posterior import PosteriorResult
-from .series import SeriesResult
+from ._results import PosteriorResult, SeriesResult
 
 __all__ = ["corner_plot", "series_plot", "swing_plot"]
 

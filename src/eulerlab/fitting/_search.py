@@ -15,51 +15,32 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import _args, _rotations, ambiguity, so3
 from ..conventions import Convention, convention
+from ._closed_form import least_squares_result
+from ._jacobian import body_jacobian
 from ._measured import one_rotation
+from ._results import FitResult, Minimum, SearchResult
 
-__all__ = ["Minimum", "SearchResult", "global_search", "search"]
+__all__ = ["fit_bounded", "global_search", "search"]
 
 TWO_PI = 2 * math.pi
 
 
-@dataclass(frozen=True)
-class Minimum:
-    """One local minimum: ``angles`` (radians), ``misfit`` = |M - R(angles)|_F^2, and how found."""
-
-    angles: tuple[float, ...]
-    misfit: float
-    algorithm: str
-    code: int
-
-
-@dataclass
-class SearchResult:
-    """The best minimum and (for a global search) all distinct minima, best first."""
-
-    seq: str
-    angles: np.ndarray
-    misfit: float
-    algorithm: str
-    members: list[Minimum] = field(default_factory=list)
-
-
 def _objective(m: np.ndarray, conv: Convention) -> Callable[[np.ndarray, np.ndarray], float]:
     """f(a) = |R(a) - M|_F^2 with its gradient 2 <R - M, R hat(b_j)> (b_j: body Jacobian)."""
-    from .least_squares import _body_jacobian
 
     def f(a: np.ndarray, grad: np.ndarray) -> float:
         r = _rotations.compose(a, conv)
         d = r - m
         if grad.size:
-            b = _body_jacobian(a[None], conv)[0]
+            b = body_jacobian(a[None], conv)[0]
             for j in range(conv.n_axes):
                 grad[j] = 2 * float(np.sum(d * (r @ so3.hat(b[:, j]))))
         return float(np.sum(d * d))
@@ -132,13 +113,14 @@ def _local(f: Callable[[np.ndarray, np.ndarray], float], box: _Box, start: np.nd
             continue
         if code > 0:
             a = box.to_angles(np.asarray(d))
-            return Minimum(tuple(float(v) for v in a), float(opt.last_optimum_value()), nlopt.algorithm_name(alg),
-                           int(code))
+            return Minimum(angles=tuple(float(v) for v in a), misfit=float(opt.last_optimum_value()),
+                           algorithm=nlopt.algorithm_name(alg), code=int(code))
         tried.append(f"{nlopt.algorithm_name(alg)}: result {code}")
     raise RuntimeError(f"nlopt found no minimum from {start.tolist()}: {'; '.join(tried)}")
 
 
-def _arguments(matrix: Any, constraints: Any, tol: Any, what: str) -> tuple[np.ndarray, tuple[Any, ...], float]:
+def _arguments(matrix: ArrayLike, constraints: Sequence[Callable[[np.ndarray], float]], tol: float,
+               what: str) -> tuple[np.ndarray, tuple[Callable[[np.ndarray], float], ...], float]:
     """The checked (matrix, constraints, tol) of :func:`search` / :func:`global_search`."""
     m = one_rotation(matrix, what)
     cons = _args.callables("constraints", constraints)
@@ -146,8 +128,6 @@ def _arguments(matrix: Any, constraints: Any, tol: Any, what: str) -> tuple[np.n
 
 
 def _starts(m: np.ndarray, conv: Convention, box: _Box) -> list[np.ndarray]:
-    import warnings
-
     proj = so3.project(m)
     with warnings.catch_warnings():  # a start only: the family warning is not the caller's business here
         warnings.simplefilter("ignore")
@@ -159,7 +139,7 @@ def _starts(m: np.ndarray, conv: Convention, box: _Box) -> list[np.ndarray]:
     return starts
 
 
-def search(matrix: Any, seq: str | Convention, *, bounds: Sequence[tuple[float, float]] | None = None,
+def search(matrix: ArrayLike, seq: str | Convention, *, bounds: Sequence[tuple[float, float]] | None = None,
            constraints: Sequence[Callable[[np.ndarray], float]] = (), tol: float = 1e-12) -> SearchResult:
     """The best fit of one matrix under bounds and constraints (local searches from the
     decomposition of its SVD projection, the other class member, and the box centre).
@@ -176,10 +156,11 @@ def search(matrix: Any, seq: str | Convention, *, bounds: Sequence[tuple[float, 
     found = [_local(f, box, s, constraints, tol) for s in _starts(m, conv, box)]
     members = _distinct(found, conv)
     best = members[0]
-    return SearchResult(conv.seq, np.array(best.angles), best.misfit, best.algorithm, members)
+    return SearchResult(seq=conv.seq, angles=np.array(best.angles), misfit=best.misfit, algorithm=best.algorithm,
+                        members=members)
 
 
-def global_search(matrix: Any, seq: str | Convention, *, n_starts: int = 32, seed: int = 0,
+def global_search(matrix: ArrayLike, seq: str | Convention, *, n_starts: int = 32, seed: int = 0,
                   bounds: Sequence[tuple[float, float]] | None = None,
                   constraints: Sequence[Callable[[np.ndarray], float]] = (), tol: float = 1e-12) -> SearchResult:
     """Multi-start search: every distinct local minimum with its misfit, best first. Without bounds
@@ -206,7 +187,8 @@ def global_search(matrix: Any, seq: str | Convention, *, n_starts: int = 32, see
     if not members:
         raise RuntimeError("no start converged")
     best = members[0]
-    return SearchResult(conv.seq, np.array(best.angles), best.misfit, best.algorithm, members)
+    return SearchResult(seq=conv.seq, angles=np.array(best.angles), misfit=best.misfit, algorithm=best.algorithm,
+                        members=members)
 
 
 def _distinct(found: list[Minimum], conv: Convention, tol: float = 1e-6) -> list[Minimum]:
@@ -231,3 +213,14 @@ def _distinct(found: list[Minimum], conv: Convention, tol: float = 1e-6) -> list
         if all(np.max(np.abs(ambiguity.wrap(sx - signature(y)))) > tol for y in out):
             out.append(x)
     return out
+
+
+def fit_bounded(m: NDArray[np.float64], good: NDArray[np.bool_], status: NDArray[np.object_], conv: Convention,
+                bounds: Sequence[tuple[float, float]], sigma: ArrayLike | None,
+                weights: ArrayLike | None) -> FitResult:
+    """``fit(bounds=...)`` of three-axis sequences: :func:`search` of each measured matrix of the
+    (n, 3, 3) ``m`` (rows not ``good`` replaced by the identity), with the uncertainties of the
+    unconstrained curvature at the bounded solution (:func:`~._closed_form.least_squares_result`)."""
+    angles = np.array([search(m[i], conv, bounds=bounds).angles for i in range(len(m))], dtype=np.float64)
+    rot = _rotations.compose(angles, conv).astype(np.float64, copy=False)
+    return least_squares_result(m, good, status, conv, rot, angles, np.zeros(len(m), dtype=int), sigma, weights)

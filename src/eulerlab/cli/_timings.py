@@ -1,5 +1,10 @@
-"""Where a command's time went (``eulerlab fit --profile``): seconds per phase, and the time since
-the process started (interpreter start and imports are the rest)."""
+"""Where a command's time went (``eulerlab fit --profile``): wall seconds per phase, and the time
+since the process started (interpreter start and imports are the rest).
+
+Named for what it holds, :class:`Timings`, so that "profile" keeps its other meanings apart: the
+lock profile (:func:`eulerlab.properties.lock_profile`), Hypothesis settings profiles
+(``HYPOTHESIS_PROFILE``) and the attitude profile matrix of vector fits.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +13,7 @@ import os
 import time
 from collections.abc import Iterator
 
-__all__ = ["Profile", "process_age"]
+__all__ = ["Timings", "process_age"]
 
 
 def process_age() -> float | None:
@@ -23,7 +28,7 @@ def process_age() -> float | None:
         return None
 
 
-class Profile:
+class Timings:
     """Accumulates wall seconds per named phase; :meth:`line` says how they add up."""
 
     def __init__(self) -> None:
@@ -41,7 +46,8 @@ class Profile:
             self.seconds[name] = self.seconds.get(name, 0.0) + time.perf_counter() - t0
 
     def line(self) -> str:
-        """``profile: start and import 0.31 s, read 0.02 s, fit 0.01 s, ... (total 0.40 s)``."""
+        """``profile: start and import 0.31 s, read 0.02 s, fit 0.01 s, ... (total 0.40 s)`` (the
+        word ``profile`` is the ``--profile`` option's)."""
         parts = []
         total = time.perf_counter() - self.began
         if self.age_at_start is not None:

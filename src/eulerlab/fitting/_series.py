@@ -16,47 +16,20 @@ with Shuster's covariance of all of them and the robust loss, if any, over all o
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import _args, _dask, ambiguity, so3
 from ..conventions import Convention, convention
+from ._fit import fit
 from ._measured import row_status
-from .least_squares import FitResult, fit
-from .vectors import _directions, fit_vectors
+from ._results import FitResult, SeriesResult
+from ._vectors import directions, fit_vectors
 
-__all__ = ["SeriesResult", "fit_series", "fit_series_vectors"]
-
-
-@dataclass
-class SeriesResult:
-    """A continuous trajectory: ``angles`` (N, k) radians, unwrapped (may leave (-pi, pi]);
-    ``near_lock`` (N,) flags; ``fit`` the per-sample :class:`FitResult` (canonical angles)."""
-
-    seq: str
-    angles: np.ndarray
-    near_lock: np.ndarray
-    fit: FitResult
-    timestamps: np.ndarray | None = None
-
-    def compute(self, **kwargs: Any) -> SeriesResult:
-        """This result with every lazy (dask) array computed, its fit's too, in one
-        ``dask.compute`` (keyword arguments go to it); itself when nothing is lazy."""
-        import dataclasses
-
-        lazy = {name: getattr(self, name) for name in ("angles", "near_lock", "timestamps")
-                if _dask.is_dask(getattr(self, name))}
-        fit_lazy = {f.name: getattr(self.fit, f.name) for f in dataclasses.fields(self.fit)
-                    if _dask.is_dask(getattr(self.fit, f.name))}
-        if not lazy and not fit_lazy:
-            return self
-        import dask
-
-        done = dask.compute(*lazy.values(), *fit_lazy.values(), **kwargs)
-        own, theirs = dict(zip(lazy, done[: len(lazy)])), dict(zip(fit_lazy, done[len(lazy):]))
-        return dataclasses.replace(self, fit=dataclasses.replace(self.fit, **theirs), **own)
+__all__ = ["fit_series", "fit_series_vectors"]
 
 
 def _check_window(smooth: Any) -> int:
@@ -95,8 +68,8 @@ def _smooth(m: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, n
 
 
 def fit_series(
-    matrices: Any, seq: str | Convention, *, sigma: float | Any | None = None, smooth: int | None = None,
-    timestamps: Any | None = None,
+    matrices: ArrayLike, seq: str | Convention, *, sigma: ArrayLike | None = None, smooth: int | None = None,
+    timestamps: ArrayLike | None = None,
 ) -> SeriesResult:
     """Fit a time-ordered (N, 3, 3) sequence of measured matrices with continuity.
 
@@ -130,14 +103,14 @@ def fit_series(
         sig = np.where(noise > 0, noise, np.finfo(float).tiny) if sig is None else sig / np.sqrt(count)
     res = fit(m, conv, sigma=sig)
     if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
-        res.status = np.where(status == "ok", res.status, status)
+        res = replace(res, status=np.where(status == "ok", res.status, status))
     return _continuous(res, conv, stamps)
 
 
 def fit_series_vectors(
-    body: Any, reference: Any, seq: str | Convention, *, sigma: float | Any | None = None,
-    weights: Any | None = None, loss: str = "l2", scale: float | None = None, smooth: int | None = None,
-    timestamps: Any | None = None,
+    body: ArrayLike, reference: ArrayLike, seq: str | Convention, *, sigma: ArrayLike | None = None,
+    weights: ArrayLike | None = None, loss: str = "l2", scale: float | None = None, smooth: int | None = None,
+    timestamps: ArrayLike | None = None,
 ) -> SeriesResult:
     """Fit a time-ordered series of vector observations with continuity through the lock.
 
@@ -162,7 +135,7 @@ def fit_series_vectors(
         _check_window(smooth)
     if _dask.is_dask(body) or _dask.is_dask(reference):
         return _series_vectors_lazy(body, reference, conv, sigma, weights, loss, scale, smooth, timestamps)
-    b, r, single = _directions(body, reference)
+    b, r, single = directions(body, reference)
     if single:
         raise ValueError(f"a series needs (N, k, 3) directions (N frames of k), got shape {b.shape[1:]}; "
                          "use fit_vectors for one set")
@@ -199,12 +172,9 @@ def _vector_frames(b: np.ndarray, r: np.ndarray, conv: Convention, sigma: Any, w
                  "lock_distance", "residual", "sigma"):
         value = getattr(res, name)
         value[~ok] = np.nan
-    res.status = np.where(ok, res.status, frames.status)
-    res.locked &= ok
-    res.converged &= ok
-    res.result = np.where(ok, res.result, frames.result)
-    res.loss_weights = np.where(ok[:, None], res.loss_weights[:, half * k:(half + 1) * k], np.nan)  # the frame's own
-    return res
+    return replace(res, status=np.where(ok, res.status, frames.status), locked=res.locked & ok,
+                   converged=res.converged & ok, result=np.where(ok, res.result, frames.result),
+                   loss_weights=np.where(ok[:, None], res.loss_weights[:, half * k:(half + 1) * k], np.nan))
 
 
 def _series_vectors_lazy(body: Any, reference: Any, conv: Convention, sigma: Any, weights: Any, loss: str,
@@ -248,7 +218,7 @@ def _continuous(res: FitResult, conv: Convention, stamps: np.ndarray | None) -> 
     combination is carried over from the previous sample and the identifiable one kept."""
     locked = res.locked if conv.n_axes == 3 else np.zeros(len(res.angles), dtype=bool)
     out, _ = _carry(res.angles, locked, conv, None)
-    return SeriesResult(conv.seq, out, locked.copy(), res, stamps)
+    return SeriesResult(seq=conv.seq, angles=out, near_lock=locked.copy(), fit=res, timestamps=stamps)
 
 
 def _carry(angles: np.ndarray, locked: np.ndarray, conv: Convention,
@@ -304,7 +274,7 @@ def _series_lazy(matrices: Any, conv: Convention, sigma: Any, smooth: Any, times
             sig = da.asarray(given) / da.sqrt(count)
     res = fit(m, conv, sigma=sig)
     if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
-        res.status = da.where(status == "ok", res.status, status)
+        res = replace(res, status=da.where(status == "ok", res.status, status))
     return _lazy_continuous(res, conv, stamps)
 
 
@@ -322,7 +292,8 @@ def _lazy_continuous(res: FitResult, conv: Convention, stamps: Any) -> SeriesRes
     for a, lk, c in zip(angles.to_delayed().ravel(), locked.rechunk({0: chunks}).to_delayed().ravel(), chunks):
         out, prev = dask.delayed(_carry, nout=2, pure=True)(a, lk, conv, prev)
         parts.append(da.from_delayed(out, shape=(c, conv.n_axes), dtype=np.float64))
-    return SeriesResult(conv.seq, da.concatenate(parts, axis=0), locked, res, stamps)
+    return SeriesResult(seq=conv.seq, angles=da.concatenate(parts, axis=0), near_lock=locked, fit=res,
+                        timestamps=stamps)
 
 
 def _lazy_timestamps(timestamps: Any, n: int) -> Any:

@@ -29,22 +29,25 @@ import warnings
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import _args, _dask, _rotations, ambiguity, so3
 from ..conventions import Convention, convention
-from ._closed_form import FREE_AXIS, body_jacobian, information_covariances, information_eigen
-from ._robust import LOSSES, RAYLEIGH_MEDIAN, STEP_TOL, TUNING, loss_weights
-from .least_squares import FitResult, _combination, _squeeze
+from ._closed_form import FREE_AXIS, combination, information_covariances, information_eigen
+from ._jacobian import body_jacobian
+from ._losses import LOSSES, RAYLEIGH_MEDIAN, STEP_TOL, TUNING, loss_weights
+from ._results import FitResult
 
-__all__ = ["LOSSES", "TUNING", "attitude_profile", "body_jacobian", "fit_vectors"]
+__all__ = ["attitude_profile", "directions", "fit_vectors"]
+
 
 def fit_vectors(
-    body: Any,
-    reference: Any,
+    body: ArrayLike,
+    reference: ArrayLike,
     seq: str | Convention,
     *,
-    sigma: float | Any | None = None,
-    weights: Any | None = None,
+    sigma: ArrayLike | None = None,
+    weights: ArrayLike | None = None,
     loss: str = "l2",
     scale: float | None = None,
     degrees: bool = False,
@@ -87,16 +90,17 @@ def fit_vectors(
 
         b, r = da.asarray(body), da.asarray(reference)
         tail = tuple(b.shape[1:])
-        return _dask.lazy_fit(fit_vectors, {"body": (b, tail), "reference": (r, tail)},
-                              {"sigma": (sigma, 1), "weights": (weights, 2)},
-                              {"seq": seq, "loss": loss, "scale": scale, "degrees": degrees})
+        lazy: FitResult = _dask.lazy_fit(fit_vectors, {"body": (b, tail), "reference": (r, tail)},
+                                         {"sigma": (sigma, 1), "weights": (weights, 2)},
+                                         {"seq": seq, "loss": loss, "scale": scale, "degrees": degrees})
+        return lazy
     conv = convention(seq)
     if conv.n_axes != 3:
         raise ValueError(f"fit_vectors needs a three-axis sequence, got {conv.seq!r}; fit the rotation with a "
                          "three-axis sequence and read the angles you need from it")
     loss = _args.choice("loss", loss, LOSSES)
     degrees = _args.flag("degrees", degrees)
-    b, r, single = _directions(body, reference)
+    b, r, single = directions(body, reference)
     n, k = b.shape[:2]
     w = _weights(weights, n, k)
 
@@ -134,9 +138,9 @@ def fit_vectors(
         else:
             sig = np.where(dof > 0, np.sqrt(rss / np.maximum(dof, 1)), np.nan)
 
-    angles = _rotations.decompose(rot, conv)
+    angles = _rotations.decompose(rot, conv).astype(np.float64, copy=False)
     jac = body_jacobian(angles, conv)
-    comb, kappa = _combination(angles, conv)
+    comb, kappa = combination(angles, conv)
     cov, stderr, cov_t, comb_se = information_covariances(angles, conv, kappa, jac, lam, axes, free, sig)
     dist = ambiguity.lock_distance_matrix(rot, conv)
     locked = good & (dist < 3 * stderr[:, 1])  # as fit: the data cannot tell R_hat from a locked rotation
@@ -161,12 +165,14 @@ def fit_vectors(
         angles, stderr, comb, comb_se = angles * to_deg, stderr * to_deg, comb * to_deg, comb_se * to_deg
         cov = cov * to_deg**2
     result = np.where(converged, "successful", np.where(good, "max_steps_reached", "")).astype(object)
-    res = FitResult(conv.seq, angles, stderr, cov, cov_t, sig, residual, rot, converged & good, status, dist,
-                    locked, comb, kappa, comb_se, result, loss_w)
-    return _squeeze(res) if single else res
+    res = FitResult(seq=conv.seq, angles=angles, stderr=stderr, cov=cov, cov_tangent=cov_t, sigma=sig,
+                    residual=residual, rotation=rot, converged=converged & good, status=status, lock_distance=dist,
+                    locked=locked, combination=comb, kappa=kappa, combination_stderr=comb_se, result=result,
+                    loss_weights=loss_w)
+    return res.first() if single else res
 
 
-def attitude_profile(body: Any, reference: Any, weights: Any | None = None) -> np.ndarray:
+def attitude_profile(body: ArrayLike, reference: ArrayLike, weights: ArrayLike | None = None) -> NDArray[np.float64]:
     """B = sum_i w_i r_i b_i^T (3, 3) of one set of directions (k, 3) (normalised here), the matrix
     whose proper projection is the attitude and that the matrix-Fisher likelihood is built on.
 
@@ -174,7 +180,7 @@ def attitude_profile(body: Any, reference: Any, weights: Any | None = None) -> n
         ValueError: bad shapes or weights (as :func:`fit_vectors`), non-finite or zero-length
             directions, no direction with weight > 0, or directions that leave a rotation free.
     """
-    b, r, single = _directions(body, reference)
+    b, r, single = directions(body, reference)
     if not single:
         raise ValueError(f"one set of directions (k, 3) is expected here, got shape {b.shape}; "
                          "loop over the rows of a batch")
@@ -266,8 +272,9 @@ def _median_sigma(e: np.ndarray, w: np.ndarray) -> np.ndarray:
         return np.nanmedian(np.where(w > 0, e, np.nan), axis=1) / RAYLEIGH_MEDIAN
 
 
-def _directions(body: Any, reference: Any) -> tuple[np.ndarray, np.ndarray, bool]:
-    """(n, k, 3) float64 body and reference directions, and whether one set (k, 3) was given."""
+def directions(body: ArrayLike, reference: ArrayLike) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(n, k, 3) float64 body and reference directions, and whether one set (k, 3) was given
+    (ValueError naming the argument for a bad shape or dtype, or no direction per row)."""
     b = _args.real_array("body", body, (3,), ndim=(2, 3)).astype(np.float64, copy=False)
     r = _args.real_array("reference", reference, (3,), ndim=(2, 3)).astype(np.float64, copy=False)
     if b.shape != r.shape:

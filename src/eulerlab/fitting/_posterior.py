@@ -17,16 +17,19 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import _args, _rotations, ambiguity, so3
 from ..conventions import Convention, convention
+from ._matrix_fisher import sample_matrix_fisher
 from ._measured import one_rotation
-from .matrix_fisher import sample_matrix_fisher
+from ._results import PosteriorResult
+from ._vectors import attitude_profile
 
-__all__ = ["METHODS", "PosteriorResult", "posterior", "posterior_vectors"]
+__all__ = ["METHODS", "autocorrelation_time", "posterior", "posterior_vectors"]
 
 #: ``posterior(method=...)``: emcee in the tangent space (any prior), or exact i.i.d. draws (Haar prior)
 METHODS = ("emcee", "exact")
@@ -50,78 +53,7 @@ def _log_haar_jacobian(theta: np.ndarray) -> np.ndarray:
         return 2 * np.log(ratio)
 
 
-@dataclass
-class PosteriorResult:
-    """Samples of the angles and their diagnostics.
-
-    Attributes:
-        seq: the convention.
-        samples: (n, 3) radians, unwrapped around the MLE.
-        mle: (3,) the maximum-likelihood angles (the SVD projection's).
-        tau: (3,) integrated autocorrelation time of each angle (in steps of one walker).
-        ess: (3,) effective sample size of each angle.
-        acceptance: mean acceptance fraction of the walkers (exact: of the rejection sampler).
-        kappa: the identifiable combination is ``a1 + kappa * a3`` near the lock on the MLE's side.
-        combination: (n,) samples of that combination; ``combination_tau``, ``combination_ess``.
-        n_walkers: emcee walkers (``samples`` holds whole steps of all of them, step-major; 1 for
-            the exact sampler, whose draws are independent).
-        converged: every angle and the combination reached ``target_ess`` and the chain is longer
-            than 50 integrated autocorrelation times (False: ``max_seconds`` ran out first).
-        seconds: wall time spent sampling.
-    """
-
-    seq: str
-    samples: np.ndarray
-    mle: np.ndarray
-    tau: np.ndarray
-    ess: np.ndarray
-    acceptance: float
-    kappa: int
-    combination: np.ndarray
-    combination_tau: float
-    combination_ess: float
-    n_walkers: int
-    converged: bool = True
-    seconds: float = 0.0
-
-    def summary(self, level: float = 0.95) -> dict[str, Any]:
-        """Circular means, central intervals at ``level``, the ridge direction (the principal axis
-        of the outer angles' covariance, normalised) and the identifiable combination."""
-        lo_q, hi_q = (1 - level) / 2, 1 - (1 - level) / 2
-        out: dict[str, Any] = {"seq": self.seq, "level": level, "angles": []}
-        for k in range(3):
-            x = self.samples[:, k]
-            mean = float(np.angle(np.mean(np.exp(1j * x))))
-            d = ambiguity.wrap(x - mean)
-            out["angles"].append({"mean": mean, "sd": float(np.std(d)),
-                                  "interval": [mean + float(np.quantile(d, lo_q)), mean + float(np.quantile(d, hi_q))],
-                                  "ess": float(self.ess[k]), "tau": float(self.tau[k])})
-        outer = np.stack([ambiguity.wrap(self.samples[:, i] - out["angles"][i]["mean"]) for i in (0, 2)])
-        vals, vecs = np.linalg.eigh(np.cov(outer))
-        ridge = vecs[:, -1] * np.sign(vecs[0, -1] or 1.0)
-        c = self.combination
-        cm = float(np.angle(np.mean(np.exp(1j * c))))
-        dc = ambiguity.wrap(c - cm)
-        elongation = float(math.sqrt(vals[-1] / max(vals[0], 1e-300)))
-        out["ridge"] = {"direction (a1, a3)": ridge.tolist(), "elongation": elongation}
-        out["identifiable"] = {"combination": "a1 + a3" if self.kappa > 0 else "a1 - a3", "mean": cm,
-                               "sd": float(np.std(dc)),
-                               "interval": [cm + float(np.quantile(dc, lo_q)), cm + float(np.quantile(dc, hi_q))],
-                               "ess": self.combination_ess}
-        out["acceptance"] = self.acceptance
-        return out
-
-    def to_arviz(self) -> Any:
-        """The samples as arviz InferenceData (``pip install arviz``)."""
-        try:
-            import arviz
-        except ImportError:
-            raise ImportError("to_arviz needs arviz: pip install arviz") from None
-        chains = self.samples.reshape(-1, self.n_walkers, 3).transpose(1, 0, 2)
-        return arviz.from_dict(posterior={f"a{k + 1}": chains[..., k] for k in range(3)})
-
-
-def _tau(chain: np.ndarray) -> float:
+def autocorrelation_time(chain: np.ndarray) -> float:
     """Integrated autocorrelation time of an (steps, walkers) chain (emcee's estimator; its
     "chain too short" warning is not raised: the ESS reported says how long the chain was).
     NaN where it is undefined (a walker that never moved in a very short chain)."""
@@ -139,8 +71,23 @@ def _tau(chain: np.ndarray) -> float:
         log.setLevel(level)
 
 
+class SamplerOptions(TypedDict, total=False):
+    """The keyword options of :func:`posterior` that :func:`posterior_vectors` passes on (same meanings)."""
+
+    prior: str | Callable[[np.ndarray], np.ndarray]
+    log_prior: Callable[[np.ndarray], np.ndarray] | None
+    n_samples: int
+    n_walkers: int
+    burn: int
+    seed: int | None
+    progress: Callable[[int, int], None] | None
+    target_ess: float
+    max_seconds: float
+    method: str
+
+
 def posterior(
-    matrix: Any,
+    matrix: ArrayLike,
     seq: str | Convention,
     *,
     sigma: float,
@@ -231,11 +178,12 @@ def posterior(
 
         def log_prior(a: np.ndarray) -> np.ndarray:
             with np.errstate(divide="ignore"):
-                return np.log(np.asarray(density(a), dtype=float))
+                out: np.ndarray = np.log(np.asarray(density(a), dtype=float))
+                return out
     if method == "exact" and (log_prior is not None or callable(prior)):
         raise ValueError("method='exact' samples the Haar-prior posterior only; use method='emcee' with a prior")
     r_hat = so3.project(m)
-    mle = _rotations.decompose(r_hat, conv)
+    mle = _rotations.decompose(r_hat, conv).astype(np.float64, copy=False)
     if method == "exact":
         return _exact(m, sigma, conv, mle, n_samples, np.random.default_rng(seed))
 
@@ -300,19 +248,21 @@ def posterior(
             why, fix = f"max_seconds={max_seconds:g} ran out", "raise max_seconds, or lower target_ess"
         warnings.warn(f"posterior: {why} after {draws.steps} steps of {n_walkers} walkers after burn-in; {where}: "
                       f"{fix}", RuntimeWarning, stacklevel=2)
-    return PosteriorResult(conv.seq, draws.angles, mle, draws.tau, draws.ess,
-                           float(np.mean(sampler.acceptance_fraction)), draws.kappa, draws.combination,
-                           draws.combination_tau, draws.combination_ess, n_walkers, converged, seconds)
+    return PosteriorResult(seq=conv.seq, samples=draws.angles, mle=mle, tau=draws.tau, ess=draws.ess,
+                           acceptance=float(np.mean(sampler.acceptance_fraction)), kappa=draws.kappa,
+                           combination=draws.combination, combination_tau=draws.combination_tau,
+                           combination_ess=draws.combination_ess, n_walkers=n_walkers, converged=converged,
+                           seconds=seconds)
 
 
 def posterior_vectors(
-    body: Any,
-    reference: Any,
+    body: ArrayLike,
+    reference: ArrayLike,
     seq: str | Convention,
     *,
     sigma: float,
-    weights: Any | None = None,
-    **options: Any,
+    weights: ArrayLike | None = None,
+    **options: Unpack[SamplerOptions],
 ) -> PosteriorResult:
     """The posterior of the angles from one set of vector observations (as
     :func:`~eulerlab.fitting.fit_vectors` takes them: body (k, 3) in the sensor frame, reference
@@ -329,17 +279,19 @@ def posterior_vectors(
             vectors, weights), as :func:`posterior` for the rest; also when the directions do not fix
             the attitude (all parallel), where the posterior is improper along the free axis.
     """
-    from .vectors import attitude_profile
-
     _three_axis(seq, "posterior_vectors")
     return posterior(_Profile(attitude_profile(body, reference, weights)), seq, sigma=sigma, **options)
 
 
 @dataclass(frozen=True)
 class _Profile:
-    """An attitude profile matrix standing in for the measured matrix (posterior_vectors)."""
+    """An attitude profile matrix standing in for the measured matrix (posterior_vectors): taken
+    as it is, not screened as a measured rotation."""
 
-    matrix: np.ndarray
+    matrix: NDArray[np.float64]
+
+    def __array__(self) -> NDArray[np.float64]:
+        return self.matrix
 
 
 def _three_axis(seq: str | Convention, what: str) -> Convention:
@@ -356,8 +308,10 @@ def _exact(m: np.ndarray, sigma: float, conv: Convention, mle: np.ndarray, n: in
     rot, accept = sample_matrix_fisher(m * (1.0 / sigma) ** 2, n, rng)
     angles = ambiguity.nearest(_rotations.decompose(rot, conv), conv, np.broadcast_to(mle, (n, 3)))
     kappa = int(ambiguity.identifiable_sign(mle[1], conv))
-    return PosteriorResult(conv.seq, angles, mle, np.ones(3), np.full(3, float(n)), accept, kappa,
-                           angles[:, 0] + kappa * angles[:, 2], 1.0, float(n), 1, True, time.perf_counter() - t0)
+    return PosteriorResult(seq=conv.seq, samples=angles, mle=mle, tau=np.ones(3), ess=np.full(3, float(n)),
+                           acceptance=accept, kappa=kappa, combination=angles[:, 0] + kappa * angles[:, 2],
+                           combination_tau=1.0, combination_ess=float(n), n_walkers=1, converged=True,
+                           seconds=time.perf_counter() - t0)
 
 
 @dataclass(kw_only=True)
@@ -387,10 +341,10 @@ def _draws(sampler: Any, burn: int, r_hat: np.ndarray, conv: Convention, mle: np
     angles = _rotations.decompose(r_hat @ so3.exp(w.reshape(-1, 3)), conv)
     angles = ambiguity.nearest(angles, conv, np.broadcast_to(mle, angles.shape))
     chain = angles.reshape(w.shape)
-    tau = np.array([_tau(chain[:, :, k]) for k in range(3)])
+    tau = np.array([autocorrelation_time(chain[:, :, k]) for k in range(3)])
     kappa = int(ambiguity.identifiable_sign(mle[1], conv))
     comb = angles[:, 0] + kappa * angles[:, 2]
-    ctau = _tau(comb.reshape(w.shape[:2]))
+    ctau = autocorrelation_time(comb.reshape(w.shape[:2]))
     n = angles.shape[0]
     with np.errstate(divide="ignore", invalid="ignore"):  # tau NaN or 0 in chains too short to tell
         ess, cess = n / tau, n / ctau if ctau else math.inf

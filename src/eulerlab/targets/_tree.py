@@ -1,0 +1,118 @@
+"""Killing a child process with every process it started (Linux; elsewhere its process group).
+
+A child may start processes that leave its process group (``setsid``) or its lineage (a double
+fork reparents the grandchild). A process counts as the child's when it started no earlier than
+the child and is the child itself, in the child's process group, a descendant of it, or carries
+the child's token in its environment (:data:`TOKEN_ENV`, an environment variable every descendant
+inherits unless it deliberately clears it). Each found process is stopped (SIGSTOP, so it cannot
+fork again) and the search repeats until it finds no new one; then all of them get SIGKILL.
+Imports nothing of ours.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+
+__all__ = ["TOKEN_ENV", "kill_tree", "process_start"]
+
+#: the environment variable that marks every process started under one child (see :func:`kill_tree`)
+TOKEN_ENV = "EULERLAB_CHILD_TOKEN"
+_PROC = "/proc"
+
+
+def _stat(pid: str) -> tuple[int, int, str, int] | None:
+    """(ppid, process group, state letter, start time in clock ticks after boot) of ``pid``, or None."""
+    try:
+        with open(f"{_PROC}/{pid}/stat", "rb") as f:
+            text = f.read()
+    except OSError:
+        return None
+    fields = text[text.rfind(b")") + 2 :].split()  # the command name may hold spaces and parentheses
+    try:
+        return int(fields[1]), int(fields[2]), fields[0].decode(), int(fields[19])
+    except (IndexError, ValueError):
+        return None
+
+
+def process_start(pid: int) -> int | None:
+    """When ``pid`` started, in clock ticks after boot (Linux), or None where that cannot be read."""
+    info = _stat(str(pid))
+    return info[3] if info else None
+
+
+def _has_token(pid: int, marker: bytes) -> bool:
+    try:
+        with open(f"{_PROC}/{pid}/environ", "rb") as f:
+            env = f.read()
+    except OSError:  # gone, or not ours
+        return False
+    return env.startswith(marker) or b"\0" + marker in env
+
+
+def _members(root: int, token: str | None, since: int, known: set[int]) -> set[int]:
+    """The processes :func:`kill_tree` counts as ``root``'s (one pass over /proc)."""
+    table: dict[int, tuple[int, int, str, int]] = {}
+    for name in os.listdir(_PROC):
+        if name.isdigit():
+            info = _stat(name)
+            if info is not None and info[3] >= since:
+                table[int(name)] = info
+    me = os.getpid()
+    marker = f"{TOKEN_ENV}={token}\0".encode() if token else None
+    found = {pid for pid, (ppid, pgrp, _, _) in table.items()
+             if pid == root or pgrp == root or pid in known
+             or (marker is not None and pid != me and _has_token(pid, marker))}
+    children: dict[int, list[int]] = {}
+    for pid, (ppid, _, _, _) in table.items():
+        children.setdefault(ppid, []).append(pid)
+    todo = list(found)
+    while todo:  # descendants of everything found (a stopped process's children included)
+        for child in children.get(todo.pop(), []):
+            if child not in found:
+                found.add(child)
+                todo.append(child)
+    found.discard(me)
+    return {pid for pid in found if pid in table and table[pid][2] not in "ZX"}
+
+
+def kill_tree(root: int, *, token: str | None = None, since: int | None = None, spare_root: bool = False,
+              rounds: int = 50) -> set[int]:
+    """SIGKILL ``root`` and every process it started (see the module docstring); the pids signalled.
+
+    Call it before ``root`` is reaped (while it runs or is a zombie), so that its pid, and its
+    process group's id, cannot have been reused by an unrelated process.
+
+    Args:
+        root: the child's pid (its process group's id too when it leads one).
+        token: the value of :data:`TOKEN_ENV` in the child's environment, or None.
+        since: the child's :func:`process_start`; older processes are never touched. None: read it now.
+        spare_root: kill only what ``root`` started, not ``root`` itself (a process cleaning up
+            after itself passes its own pid).
+        rounds: passes over /proc at most (each stops what it finds; one that finds nothing new ends).
+    """
+    if since is None:
+        since = process_start(root)
+    if since is None or not os.path.isdir(_PROC):  # no /proc: the process group is all we can find
+        with contextlib.suppress(OSError):
+            os.killpg(root, signal.SIGKILL)
+        if not spare_root:
+            with contextlib.suppress(OSError):
+                os.kill(root, signal.SIGKILL)
+        return {root}
+    stopped: set[int] = set()
+    for _ in range(rounds):
+        new = _members(root, token, since, stopped) - stopped
+        if spare_root:
+            new.discard(root)
+        if not new:
+            break
+        for pid in new:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGSTOP)
+        stopped |= new
+    for pid in stopped:
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGKILL)
+    return stopped
