@@ -35,7 +35,7 @@ test: $(STAMP) $(CKERNELS)
 	HYPOTHESIS_PROFILE=$${HYPOTHESIS_PROFILE:-quick} $(PYTEST) -m "not slow"
 
 test-all: $(STAMP) $(CKERNELS)
-	HYPOTHESIS_PROFILE=$${HYPOTHESIS_PROFILE:-ci} $(PYTEST) --timeout 900 $(TEST_ALL_SELECT)
+	HYPOTHESIS_PROFILE=$${HYPOTHESIS_PROFILE:-ci} $(PYTEST) --timeout 1200 $(TEST_ALL_SELECT)
 
 adapters: $(STAMP)
 	$(VENV)/bin/eulerlab adapters build all

@@ -85,6 +85,7 @@ def test_widths_match_the_exact_reference(rows: dict[str, dict[str, float]], cas
     assert r["reference_ess"] > 20_000, "the importance sampler's own ESS is too small to be a reference"
 
 
+@pytest.mark.slow  # 120 posteriors a case, 70 s; `make test` has the widths against the exact reference (above)
 @pytest.mark.parametrize("case", ["near-lock", "away"])
 def test_interval_coverage_is_nominal(case: str, study_out: Path) -> None:
     """90% intervals of the identifiable combination and of the middle angle, over 120 simulated

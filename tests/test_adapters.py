@@ -30,7 +30,7 @@ CASES = [pair for name in PYTHON_ADAPTERS for pair in _declared(name)]
 def test_compose_matches_the_reference(name: str, seq: str) -> None:
     if seq == "-":
         pytest.skip(f"{name} is not installed (pip install 'eulerlab[thirdparty]')")
-    target = load_target(name, seq=seq)
+    target = load_target(name, seq=seq, isolate=False)  # in this process: the mapping is tested, not the worker
     a = np.random.default_rng(0).uniform(-1.4, 1.4, (20, target.conv.n_axes))
     got = target.compose(a)
     assert not any(got.errors), got.errors[:3]

@@ -246,7 +246,11 @@ def test_numpy_setting_is_honoured(monkeypatch: pytest.MonkeyPatch) -> None:
     assert not _ckernels.available() and "numpy" in _ckernels.describe(), _ckernels.describe()
 
 
-def test_a_stale_or_missing_library_is_refused_with_the_way_out(tmp_path: Path) -> None:
+def test_a_stale_or_missing_library_is_refused_with_the_way_out(tmp_path: Path,
+                                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    # -O0: what is tested is the source hash built in and checked on load, not the optimiser (the -O3
+    # build is the install's, and the other tests here run its kernels): 0.3 s of compiling, not 40
+    monkeypatch.setattr(build, "FLAGS", tuple(f for f in build.FLAGS if not f.startswith("-O")) + ("-O0",))
     source = tmp_path / "kernels.c"
     shutil.copy(build.SOURCE, source)
     library = tmp_path / build.LIBRARY_NAME

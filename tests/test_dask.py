@@ -105,8 +105,15 @@ def _numpy(case: str, d: dict[str, np.ndarray]) -> Any:
         return CASES[case](d, lambda x: x)
 
 
-@pytest.mark.parametrize("chunking", list(CHUNKINGS))
-@pytest.mark.parametrize("case", list(CASES))
+#: the cases that are one map_blocks call; the iterative fits on 86 chunks of 7 rows (40-110 s each under
+#: load) are left to `make test-all`, their tiny chunks covered here by "uneven" (a chunk of 1 row)
+_BLOCKWISE = ("compose", "decompose", "decompose-reference", "project")
+
+
+@pytest.mark.parametrize("case, chunking", [
+    pytest.param(case, chunking, id=f"{case}-{chunking}",
+                 marks=[pytest.mark.slow] if chunking == "rows-of-7" and case not in _BLOCKWISE else [])
+    for chunking in CHUNKINGS for case in CASES])
 def test_dask_results_equal_the_numpy_path(client: Any, data: dict[str, np.ndarray], case: str, chunking: str) -> None:
     lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
     got = lazy.compute() if not isinstance(lazy, da.Array) else lazy.compute()
@@ -299,15 +306,20 @@ def _die_first(marker: str, name: str, seq: str, options: Any) -> Any:
     return matrix_module._run_cell(name, seq, options)
 
 
-def test_matrix_on_the_cluster_finds_what_the_serial_run_finds(client: Any) -> None:
+@pytest.mark.parametrize("names", [
+    pytest.param(["pyglm", "numpy-quaternion"], id="2-cells"),  # one scalar and one batched adapter
+    pytest.param(None, id="49-cells", marks=pytest.mark.slow),  # tests/test_matrix_parallel.py's NAMES
+])
+def test_matrix_on_the_cluster_finds_what_the_serial_run_finds(client: Any, names: list[str] | None) -> None:
     from eulerlab.conformance._matrix import run_matrix
     from tests.test_matrix_parallel import NAMES, SMALL, _rows, _timeless_markdown
 
-    serial = run_matrix(NAMES, SMALL, workers=1)
+    names = names or NAMES
+    serial = run_matrix(names, SMALL, workers=1)
     seen: list[int] = []
-    on_cluster = run_matrix(NAMES, SMALL, client=client, progress=lambda text, done, total: seen.append(done))
-    assert list(on_cluster.reports) == NAMES and not on_cluster.failed_cells, (on_cluster.failed_cells,)
-    for name in NAMES:
+    on_cluster = run_matrix(names, SMALL, client=client, progress=lambda text, done, total: seen.append(done))
+    assert list(on_cluster.reports) == names and not on_cluster.failed_cells, (on_cluster.failed_cells,)
+    for name in names:
         assert _rows(serial.reports[name]) == _rows(on_cluster.reports[name]), f"{name}: findings differ"
     assert _timeless_markdown(serial) == _timeless_markdown(on_cluster)
     assert seen == list(range(1, len(seen) + 1)) and len(seen) == sum(len(r.seqs) for r in serial.reports.values())

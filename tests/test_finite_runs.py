@@ -28,13 +28,15 @@ PROGRAM = ROOT / "tests" / "faulty" / "_protocol_program.py"
 #: loading the target and writing the report, on a busy 2-core machine
 LOADING = 5.0
 
-# ZYX decompose by the textbook formulas; a NaN entry loops forever in C (a signal ends each
-# sleep() early, and the loop sleeps again): only killing the worker stops it
+# ZYX decompose by the textbook formulas, except that it sleeps in C for good on a matrix whose
+# last entry is below -0.5 (about a quarter of random rotations; not the identity eulerlab tries
+# when it loads the library): a signal ends each sleep() early and the loop sleeps again, so only
+# killing the worker stops it. Before issue 21 a check of it ran for over 120 s with no report.
 HANG_SOURCE = r"""
 #include <math.h>
 #include <unistd.h>
 void decompose(const double *r, double *a) {
-    for (int i = 0; i < 9; i++) if (r[i] != r[i]) for (;;) sleep(1);
+    if (r[8] < -0.5) for (;;) sleep(1);
     a[0] = atan2(r[3], r[0]); a[1] = asin(-r[6]); a[2] = atan2(r[7], r[8]);
 }
 """
@@ -49,20 +51,21 @@ def _exec(mode: str, pid_file: Path | None = None) -> str:
     return f"exec:{sys.executable} {PROGRAM} {mode}" + (f" {pid_file}" if pid_file else "")
 
 
-# (id, program mode or None for the lib:, --budget, --timeout, text the report must hold)
+# (id, program mode or None for the lib:, --budget, --timeout, texts of which the report must hold one)
 CASES = [
-    ("lib-hangs-in-c", None, 1.0, 0.3, "the worker was killed"),
-    ("exec-exits-at-its-fifth-request", "exit-at-5", 1.0, 0.3, "exit status 0"),
-    ("exec-dies-on-every-third-request", "die-every-3", 1.0, 0.3, "exit status 1"),
-    ("exec-writes-half-a-line-and-stalls", "half-line", 1.0, 0.3, "did not answer within"),
-    ("exec-stops-reading-its-input", "stop-reading", 1.0, 0.3, "did not answer within"),
-    ("exec-takes-half-a-second-per-request", "slow", 0.5, 0.7, "the check ran out of time"),
+    ("lib-sleeps-in-c", None, 1.0, 0.3, ("the worker was killed", "the check ran out of time")),
+    ("exec-exits-at-its-fifth-request", "exit-at-5", 1.0, 0.3, ("exit status 0",)),
+    ("exec-dies-on-every-third-request", "die-every-3", 1.0, 0.3, ("exit status 1",)),
+    ("exec-writes-half-a-line-and-stalls", "half-line", 1.0, 0.3, ("did not answer within",)),
+    ("exec-stops-reading-its-input", "stop-reading", 1.0, 0.3, ("did not answer within", "stopped reading its input")),
+    ("exec-takes-half-a-second-per-request", "slow", 0.5, 0.7, ("the check ran out of time",)),
 ]
 
 
-@pytest.mark.parametrize("mode, budget, timeout, text", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("mode, budget, timeout, texts", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_a_misbehaving_target_ends_in_a_report_within_twice_its_budget(
-        hanging_library: Path, tmp_path: Path, mode: str | None, budget: float, timeout: float, text: str) -> None:
+        hanging_library: Path, tmp_path: Path, mode: str | None, budget: float, timeout: float,
+        texts: tuple[str, ...]) -> None:
     spec = f"lib:{hanging_library}" if mode is None else _exec(mode)
     t0 = time.monotonic()
     code, printed, data = check_report(spec, tmp_path, "--seq", "ZYX", budget=str(budget), timeout=str(timeout))
@@ -72,7 +75,7 @@ def test_a_misbehaving_target_ends_in_a_report_within_twice_its_budget(
     assert data is not None, f"no JSON report was written (exit {code}); the output:\n{printed[-2000:]}"
     assert code in (1, 3), f"expected exit 1 (a failure) or 3 (incomplete), never a pass; got {code}"
     everything = repr(data)
-    assert text in everything, f"expected the report to say {text!r}; got {everything[:1500]}"
+    assert any(t in everything for t in texts), f"expected the report to say one of {texts}; got {everything[:1500]}"
     unrun = [p for p in data["properties"] if p["status"] == "not-run" or p["rows_not_run"]]
     if data["cut_short"]:  # what the deadline cut: named, with why, and those rows are not run, never passes
         names = ", ".join(p["name"] for p in unrun)

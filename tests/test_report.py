@@ -20,10 +20,12 @@ from eulerlab.properties import CheckOptions, CheckReport, check
 
 from .chromium import Rendered, chromium_binary, render
 
-# one xdist worker runs this module, so the demo runs once per test session
 CORPUS = Path(__file__).parent / "corpus"
 
-pytestmark = pytest.mark.xdist_group("report")
+#: one xdist worker runs the tests of the demo's report, so the demo runs once per test session; another
+#: runs those of the lock-band check's report (computed once per worker); the rest go where there is room
+DEMO_REPORT = pytest.mark.xdist_group("demo-report")
+LOCK_BAND_REPORT = pytest.mark.xdist_group("lock-band-report")
 
 _JS_CHECKS = {
     "images_decoded": "[...document.images].every(i => i.complete && i.naturalWidth > 0)",
@@ -60,6 +62,7 @@ def _assert_not_blank(r: Rendered, min_height: int) -> None:
     assert ink > 0.02 and colours > 100, f"screenshot looks blank: {ink:.1%} non-white pixels, {colours} colours"
 
 
+@DEMO_REPORT
 def test_demo_writes_the_report(demo: tuple[Path, str]) -> None:
     out, printed = demo
     index = out / "index.html"
@@ -72,6 +75,7 @@ def test_demo_writes_the_report(demo: tuple[Path, str]) -> None:
         assert png.read_bytes().startswith(b"\x89PNG"), f"{png.name} is not a PNG"
 
 
+@DEMO_REPORT
 def test_demo_findings_are_in_the_json(demo: tuple[Path, str]) -> None:
     data = json.loads((demo[0] / "report.json").read_text())  # strict JSON: raises on NaN
     notes = data["check eulerlab.examples.notes_formula"]["report"]["properties"]
@@ -91,6 +95,7 @@ def test_demo_findings_are_in_the_json(demo: tuple[Path, str]) -> None:
     assert post["identifiable"]["combination"] == "a1 - a3" and post["identifiable"]["ess"] > 200
 
 
+@DEMO_REPORT
 def test_report_is_self_contained(demo: tuple[Path, str]) -> None:
     page = (demo[0] / "index.html").read_text()
     sources = re.findall(r'<img[^>]*\ssrc="([^"]*)"', page)
@@ -100,6 +105,7 @@ def test_report_is_self_contained(demo: tuple[Path, str]) -> None:
     assert not external, f"the report must not need the network or other files: {external}"
 
 
+@DEMO_REPORT
 def test_report_renders_in_chromium(demo: tuple[Path, str]) -> None:
     _need_chromium()
     r = render(demo[0] / "index.html", checks=_JS_CHECKS)
@@ -150,9 +156,11 @@ def test_chromium_check_sees_broken_pages(tmp_path: Path) -> None:
 @functools.cache
 def _lock_band_report() -> CheckReport:
     """bug_extrinsic_lock_band: declared ZYX, really zyx, and 1e-3 wrong near the lock as zyx."""
-    return check(str(CORPUS / "bug_extrinsic_lock_band.py"), options=CheckOptions(sweep=3000, shrink_examples=60))
+    return check(str(CORPUS / "bug_extrinsic_lock_band.py"),
+                 options=CheckOptions(sweep=3000, budget=2.0, shrink_examples=60))
 
 
+@LOCK_BAND_REPORT
 def test_terminal_report_leads_with_the_root_cause() -> None:
     from eulerlab.conformance._report import render
 
@@ -170,6 +178,7 @@ def test_terminal_report_leads_with_the_root_cause() -> None:
     assert f"FAIL: {counts} (" in " ".join(out.split()), f"the verdict should count {counts}: {out[-400:]}"
 
 
+@LOCK_BAND_REPORT
 def test_markdown_leads_with_the_root_cause() -> None:
     from eulerlab.conformance._report import to_markdown
 
@@ -181,6 +190,7 @@ def test_markdown_leads_with_the_root_cause() -> None:
     assert "| convention | compose-convention | ZYX | fail | wrong |" in md, md[:2000]
 
 
+@LOCK_BAND_REPORT
 def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
     from eulerlab.conformance._html import HtmlReport
 
@@ -198,6 +208,7 @@ def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
     assert rep["root_causes"][0]["kind"] == "convention" and rep["as_identified"], rep["root_causes"]
 
 
+@LOCK_BAND_REPORT
 def test_matrix_leads_with_the_root_cause() -> None:
     from eulerlab.conformance._matrix import Matrix
 

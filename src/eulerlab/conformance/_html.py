@@ -230,7 +230,7 @@ class HtmlReport:
         reproduction snippet (the re-run's first; declared ones a root cause explains are marked),
         and the round-trip error against distance to the lock per convention; ``intro`` is a
         paragraph under the heading."""
-        from ._report import root_cause_lines, run_lines, summary_rows, verdict
+        from ._report import recorded_runs, root_cause_lines, run_lines, summary_rows, verdict
 
         self._body.append(f"<h3>{_e(report.target)}</h3>")
         if intro:
@@ -270,7 +270,7 @@ class HtmlReport:
                              "</code></pre>")
             flaky = r.not_reproduced or {}
             if flaky:
-                runs = "".join(f"<li>{_e(line)}</li>" for line in run_lines(list(flaky.get("runs") or [])))
+                runs = "".join(f"<li>{_e(line)}</li>" for line in run_lines(recorded_runs(flaky)))
                 parts.append(f"<p>not reproduced (flaky) [{_e(r.seq)}]:</p><pre><code>{_e(flaky.get('input'))}"
                              f"</code></pre><ul>{runs}</ul>")
             if r.repro:

@@ -30,8 +30,8 @@ from .._text import markdown_cell, markdown_code, printable
 from ..io import atomic_write
 from ..properties import FAMILIES, WORST_FIRST, CheckReport, PropertyResult, RootCause
 
-__all__ = ["SummaryRow", "as_identified_rows", "render", "markdown_line", "root_cause_lines", "rows_text", "run_lines",
-           "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
+__all__ = ["SummaryRow", "as_identified_rows", "markdown_line", "recorded_runs", "render", "root_cause_lines",
+           "rows_text", "run_lines", "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
 
 _STYLE = {"pass": "green", "fail": "bold red", "skip": "dim", "not-run": "bold yellow"}
 #: merged rows take the first of these statuses found among their cases
@@ -255,6 +255,12 @@ def _text(text: object, style: str = "") -> Text:
     return Text(printable(text), style=style)
 
 
+def recorded_runs(flaky: dict[str, object]) -> list[dict[str, object]]:
+    """The runs recorded in a ``not_reproduced`` record (``[]`` when there are none)."""
+    runs = flaky.get("runs")
+    return [run for run in runs if isinstance(run, dict)] if isinstance(runs, list) else []
+
+
 def run_lines(runs: list[dict[str, object]]) -> list[str]:
     """One line per run of a counterexample that did not reproduce."""
     names = ("first run", "re-run")
@@ -275,7 +281,7 @@ def _failure_panel(report: CheckReport, r: PropertyResult) -> Panel:
     if flaky:
         parts.append(_text(f"not reproduced (flaky): {flaky.get('input')}", "yellow"))
         parts.append(_text(f"exact bits:     {flaky.get('input_hex')}", "dim"))
-        parts += [_text(line) for line in run_lines(list(flaky.get("runs") or []))]
+        parts += [_text(line) for line in run_lines(recorded_runs(flaky))]
     if r.repro:
         parts.append(Text("reproduce:" if not flaky else "call it again:", style="bold"))
         parts.append(_text(r.repro, "dim"))
@@ -297,7 +303,7 @@ def _markdown_failure(report: CheckReport, r: PropertyResult, note: str = "") ->
         flaky = r.not_reproduced
         lines += [f"- not reproduced (flaky): {markdown_code(flaky.get('input'))}",
                   f"- exact bits: {markdown_code(flaky.get('input_hex'))}",
-                  *(f"- {markdown_cell(line)}" for line in run_lines(list(flaky.get("runs") or [])))]
+                  *(f"- {markdown_cell(line)}" for line in run_lines(recorded_runs(flaky)))]
     if r.repro:
         lines += ["", *_fenced(r.repro)]
     lines.append("")

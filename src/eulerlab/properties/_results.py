@@ -123,7 +123,7 @@ class PropertyResult:
     seq: str
     status: Status
     max_error: float | None = None
-    counterexample: dict[str, Any] | None = None
+    counterexample: dict[str, object] | None = None
     detail: str = ""
     repro: str | None = None
     samples: int = 0
@@ -133,7 +133,7 @@ class PropertyResult:
     rows_failed: int | None = None
     rows_not_run: int = 0
     confirmation: Confirmation | None = None
-    not_reproduced: dict[str, Any] | None = None
+    not_reproduced: dict[str, object] | None = None
 
     def __post_init__(self) -> None:
         if self.status == "fail" and self.severity is None:

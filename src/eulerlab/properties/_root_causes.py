@@ -177,7 +177,7 @@ class Relabelled(Target):
         res = self.inner.decompose(np.swapaxes(m, -1, -2).copy() if c.transposed else m)
         return CallResult(res.values[..., list(c.order)] * c.scale, res.errors, res.seconds)
 
-    def call_raw(self, which: str, arg: Any) -> np.ndarray:
+    def call_raw(self, which: str, arg: object) -> np.ndarray:
         """As :meth:`Target.call_raw`, through the reading: lists stay lists and float32 stays
         float32 where the reading allows; a mutation of a mapped copy is written back into ``arg``."""
         c = self.reading.of(which)

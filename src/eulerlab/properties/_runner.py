@@ -154,7 +154,9 @@ def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int)
     pilot = MATRIX_CASES["family" if target.conv.n_axes < 3 else "haar"]
     x = pilot.build(target.conv, pilot.sample(target.conv, np.random.default_rng(1), 40))
     cost, answered = 0.0, True
-    for _ in range(2):  # the first round warms caches and imports up
+    for _ in range(2):  # the first round warms caches and imports up (a target that failed it: once is enough)
+        if not answered:
+            break
         cost = 0.0
         for res in ((target.decompose(x),) if target.decompose_fn is not None else ()) + \
                    ((target.compose(np.zeros((len(x), target.conv.n_axes))),) if target.compose_fn is not None else ()):

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass, replace
-from typing import Any
+from types import ModuleType
+from typing import Self
 
 from ..conventions import SEQUENCES
 from ..errors import MissingLibrary
@@ -13,7 +14,7 @@ from ..errors import MissingLibrary
 EXTRA_HINT = "pip install 'eulerlab[thirdparty]'"
 
 
-def require(module: str, package: str) -> Any:
+def require(module: str, package: str) -> ModuleType:
     """Import ``module`` or raise :class:`MissingLibrary` naming the pip package and the extra."""
     try:
         return importlib.import_module(module)
@@ -32,7 +33,7 @@ class BatchedAdapter:
     degrees: bool = False
     library: tuple[str, str] | None = None  # (module to import, pip package), checked on load
 
-    def for_seq(self, seq: str) -> Any:
+    def for_seq(self, seq: str) -> Self:
         """The same adapter for convention ``seq`` (raises ValueError when the library does not offer it)."""
         if seq not in self.conventions:
             raise ValueError(f"{type(self).__name__} does not offer {seq!r}; it offers {', '.join(self.conventions)}")

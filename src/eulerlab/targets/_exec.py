@@ -46,9 +46,9 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .._cache import cache_root
 from ..conventions import convention
@@ -436,7 +436,7 @@ class ProcessAdapter(BatchedAdapter):
     batch: int = 0
     build_dir: str | None = None
     cwd: str | None = None
-    extra: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
+    extra: dict[str, object] = field(default_factory=dict, hash=False, compare=False)
 
     def __post_init__(self) -> None:
         """Refuse a timeout that would fail every call (zero, negative, NaN) or a negative ``per_row``."""
@@ -508,14 +508,14 @@ class ProcessAdapter(BatchedAdapter):
             raise RowErrors(values, refused)  # the caller reshapes the (n, width) values
         return values
 
-    def compose(self, angles: Any) -> Any:
+    def compose(self, angles: ArrayLike) -> NDArray[np.float64]:
         """(k,) or (n, k) radians -> (3, 3) or (n, 3, 3), computed by the library's process."""
         a = np.asarray(angles, dtype=float)
         k = len(self.convention)
         out = self._call("compose", a, k, 9)
         return out.reshape(*a.shape[:-1], 3, 3)
 
-    def decompose(self, matrix: Any) -> Any:
+    def decompose(self, matrix: ArrayLike) -> NDArray[np.float64]:
         """(3, 3) or (n, 3, 3) -> (k,) or (n, k) radians, computed by the library's process."""
         m = np.asarray(matrix, dtype=float)
         k = len(self.convention)

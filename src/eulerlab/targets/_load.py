@@ -90,8 +90,8 @@ class Target:
 
     name: str
     conv: Convention
-    compose_fn: Callable[..., Any] | None
-    decompose_fn: Callable[..., Any] | None
+    compose_fn: Callable[..., object] | None  # called with what each property sends (arrays, or bad input)
+    decompose_fn: Callable[..., object] | None
     degrees: bool = False
     batched: bool = False
     ranges: tuple[tuple[float, float], ...] | None = None
@@ -99,8 +99,8 @@ class Target:
     offered: tuple[str, ...] | None = None
     notes: list[str] = field(default_factory=list)
     worker: Worker | None = None
-    obj: Any = None
-    load_options: dict[str, Any] = field(default_factory=dict)
+    obj: object = None
+    load_options: dict[str, object] = field(default_factory=dict)
 
     @property
     def seq(self) -> str:
@@ -129,8 +129,9 @@ class Target:
         """The same implementation declared for another sequence (for multi-convention adapters)."""
         if self.worker is not None and self.offered is not None:
             return _from_info(self.worker.describe(seq), self.name, self.worker)
-        if self.worker is None and getattr(self.obj, "for_seq", None) is not None:
-            return _from_object(self.obj.for_seq(seq), self.name, seq)
+        for_seq = getattr(self.obj, "for_seq", None)
+        if self.worker is None and for_seq is not None:
+            return _from_object(for_seq(seq), self.name, seq)
         conv = convention(seq)
         return Target(name=self.name, conv=conv, compose_fn=self._function("compose", conv.seq, self.compose_fn),
                       decompose_fn=self._function("decompose", conv.seq, self.decompose_fn), degrees=self.degrees,
@@ -179,7 +180,7 @@ class Target:
             values = post(values)
         return CallResult(values, errors, time.perf_counter() - t0)
 
-    def call_raw(self, which: str, arg: Any) -> np.ndarray:
+    def call_raw(self, which: str, arg: object) -> np.ndarray:
         """Call compose/decompose on ``arg`` exactly as given (for robustness properties): the
         answer as a numeric array in its own dtype. The implementation's exceptions propagate
         (isolated: its ValueError as ValueError, others as TargetFailure, a crash or hang as
