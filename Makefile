@@ -23,11 +23,11 @@ $(CKERNELS): src/eulerlab/_ckernels/kernels.c src/eulerlab/_ckernels/build.py | 
 demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
-# `make test`: every behaviour at a quick budget, about 5 min on 2 cores: the quick Hypothesis profile
-# (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps, every language's build;
-# each has a quick variant here). `make test-all`: every test, the slow ones too, under the ci profile
-# with a longer per-test timeout (20-25 min on 2 cores). CI (.ci/run) runs `make test`, then
-# `make test-all TEST_ALL_SELECT="-m slow"`: only what `make test` did not run.
+# `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores; 13.5 min on 2026-12-18): the
+# quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
+# every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
+# too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
+# `make test`, then `make test-all TEST_ALL_SELECT="-m slow"`: only what `make test` did not run.
 PYTEST         := $(PY) -m pytest -n auto --dist loadgroup
 TEST_ALL_SELECT ?=
 

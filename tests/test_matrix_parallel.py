@@ -18,7 +18,8 @@ from eulerlab.properties._results import CheckReport
 #: sweep == min_samples: scalar adapters get the same samples however long their calls take
 #: (the time budget would otherwise buy a machine-load-dependent number of them)
 SMALL = CheckOptions(sweep=300, min_samples=300, budget=0.5, shrink_examples=20)
-NAMES = ["eulerlab", "pyglm", "transforms3d"]
+NAMES = ["eulerlab", "pyglm", "transforms3d"]  # 49 cells
+QUICK_NAMES = ["pyglm", "numpy-quaternion", "spatialmath"]  # 6 cells: scalar and batched adapters
 #: the job function of the real cells, as imported (in the test process and in each pool process)
 REAL_CELL = matrix_module._run_cell
 DYING = ("pyglm", "xyz")  # pyglm offers this one convention
@@ -43,17 +44,23 @@ def _timeless_markdown(m: Matrix) -> str:
     return md.partition("\nThroughput (")[0].partition("## Failures")[0]
 
 
+@pytest.fixture(scope="module", params=[pytest.param(QUICK_NAMES, id="6-cells"),
+                                        pytest.param(NAMES, id="49-cells", marks=pytest.mark.slow)])
+def names(request: pytest.FixtureRequest) -> list[str]:
+    return list(request.param)
+
+
 @pytest.fixture(scope="module")
-def serial() -> Matrix:
-    return run_matrix(NAMES, SMALL, workers=1)
+def serial(names: list[str]) -> Matrix:
+    return run_matrix(names, SMALL, workers=1)
 
 
-def test_two_workers_find_what_one_finds(serial: Matrix) -> None:
+def test_two_workers_find_what_one_finds(serial: Matrix, names: list[str]) -> None:
     seen: list[tuple[str, int, int]] = []
-    parallel = run_matrix(NAMES, SMALL, workers=2, progress=lambda text, done, total: seen.append((text, done, total)))
-    assert list(parallel.reports) == list(serial.reports) == NAMES, \
-        f"expected reports for {NAMES} in that order, got {list(serial.reports)} / {list(parallel.reports)}"
-    for name in NAMES:
+    parallel = run_matrix(names, SMALL, workers=2, progress=lambda text, done, total: seen.append((text, done, total)))
+    assert list(parallel.reports) == list(serial.reports) == names, \
+        f"expected reports for {names} in that order, got {list(serial.reports)} / {list(parallel.reports)}"
+    for name in names:
         one, two = serial.reports[name], parallel.reports[name]
         assert one.seqs == two.seqs, f"{name}: conventions {one.seqs} serially, {two.seqs} in parallel"
         a, b = _rows(one), _rows(two)
@@ -64,10 +71,10 @@ def test_two_workers_find_what_one_finds(serial: Matrix) -> None:
             f"{name}: root causes / notes differ: {one.root_causes} {one.notes} vs {two.root_causes} {two.notes}"
     assert _timeless_markdown(serial) == _timeless_markdown(parallel), "the Markdown differs beyond the timings"
     assert not parallel.failed_cells and not parallel.unavailable, (parallel.failed_cells, parallel.unavailable)
-    cells = sum(len(serial.reports[n].seqs) for n in NAMES)
+    cells = sum(len(serial.reports[n].seqs) for n in names)
     assert [(d, t) for _, d, t in seen] == [(i, cells) for i in range(1, cells + 1)], \
         f"expected one progress message per finished cell, 1..{cells} of {cells}; got {[(d, t) for _, d, t in seen]}"
-    assert {text for text, _, _ in seen} == {f"{n} {s}" for n in NAMES for s in serial.reports[n].seqs}, \
+    assert {text for text, _, _ in seen} == {f"{n} {s}" for n in names for s in serial.reports[n].seqs}, \
         "each progress message names one (library, seq) cell"
 
 

@@ -234,6 +234,16 @@ def _check(info: templates.Template, tmp_path: Path) -> tuple[int, dict[str, Any
     return code, json.loads(report.read_text()), out.getvalue()
 
 
+#: `make test` builds and checks every language's buggy body (each language has its own bug) but the
+#: correct and shipped bodies, and the protocol probes, only where the build is quick (C) or none
+#: (JavaScript); the other languages' (10-20 s a build) are left to `make test-all`
+QUICK_LANGUAGES = ("c", "javascript")
+
+
+def _langs(langs: tuple[str, ...] | list[str]) -> list[Any]:
+    return [pytest.param(lang, marks=() if lang in QUICK_LANGUAGES else pytest.mark.slow) for lang in langs]
+
+
 def _failures(data: dict[str, Any]) -> list[dict[str, Any]]:
     return [p for p in data["properties"] if p["status"] == "fail"]
 
@@ -242,7 +252,7 @@ def _summary(failures: list[dict[str, Any]]) -> str:
     return "; ".join(f"{p['name']} ({p['family']}): {p['detail'][:160]}" for p in failures) or "none"
 
 
-@pytest.mark.parametrize("lang", templates.LANGUAGES)
+@pytest.mark.parametrize("lang", _langs(templates.LANGUAGES))
 def test_correct_body_passes_every_family(lang: str, workshop: Workshop, tmp_path: Path) -> None:
     info = workshop.build(lang, "correct")
     code, data, out = _check(info, tmp_path)
@@ -267,7 +277,7 @@ def test_buggy_body_is_caught(bug: Bug, workshop: Workshop, tmp_path: Path) -> N
         f"{sorted(families)}: {_summary(_failures(data))}")
 
 
-@pytest.mark.parametrize("lang", templates.LANGUAGES)
+@pytest.mark.parametrize("lang", _langs(templates.LANGUAGES))
 def test_shipped_template_builds_and_fails_honestly(lang: str, workshop: Workshop, tmp_path: Path) -> None:
     info = workshop.build(lang, "shipped")
     code, data, out = _check(info, tmp_path)
@@ -295,7 +305,7 @@ _PROBES = {  # name -> (request line, the first tokens of the response, its numb
 
 
 @pytest.mark.parametrize("probe", list(_PROBES))
-@pytest.mark.parametrize("lang", [lang for lang in templates.LANGUAGES if lang != "c"])
+@pytest.mark.parametrize("lang", _langs([lang for lang in templates.LANGUAGES if lang != "c"]))
 def test_the_program_speaks_the_protocol(lang: str, probe: str, workshop: Workshop) -> None:
     info = workshop.build(lang, "correct")
     line, head, count = _PROBES[probe]
