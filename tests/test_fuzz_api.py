@@ -527,7 +527,10 @@ def test_every_public_function_is_fuzzed() -> None:
     not_functions = {"LOCK_POLICIES", "ORTHOGONALITY_TOL", "PRESETS", "SEQUENCES", "Convention", "__version__",
                      "ambiguity", "conventions", "oracle", "so3", "LockFamily", "FitResult", "Minimum",
                      "PosteriorResult", "SearchResult", "SeriesResult",
-                     "read_matrices"}  # read_matrices (fitting/io.py) takes a file: tested in tests/test_fit_io.py
+                     "read_matrices",  # takes a file: tested in tests/test_fit_io.py
+                     # write PNG figures of results eulerlab made: tested through `explore --plot`,
+                     # `posterior --plot` and the HTML report (test_faults_outputs, test_posterior, test_report)
+                     "corner_plot", "series_plot", "swing_plot"}
     names = {*eulerlab.__all__, *so3.__all__, *ambiguity.__all__, *fitting_pkg.__all__} - not_functions
     missing = sorted(n for n in names if f".{n}" not in source and f'"{n}"' not in source)
     assert not missing, f"public functions without a fuzz test: {missing}"

@@ -32,22 +32,34 @@ class Block(Protocol):
     ``total``, in the source's own unit: bytes or rows)."""
 
     @property
-    def start(self) -> int: ...
+    def start(self) -> int:
+        """The 0-based row of the block's first row in the source."""
+        ...
 
     @property
-    def size(self) -> int: ...
+    def size(self) -> int:
+        """How many rows the block holds."""
+        ...
 
     @property
-    def lines(self) -> NDArray[np.int64] | None: ...
+    def lines(self) -> NDArray[np.int64] | None:
+        """(size,) the CSV line of each row, or None for sources without lines."""
+        ...
 
     @property
-    def timestamps(self) -> NDArray[np.float64] | None: ...
+    def timestamps(self) -> NDArray[np.float64] | None:
+        """(size,) the timestamp of each row, or None when the source has none."""
+        ...
 
     @property
-    def done(self) -> int: ...
+    def done(self) -> int:
+        """Progress after this block, in the source's unit (bytes or rows)."""
+        ...
 
     @property
-    def total(self) -> int: ...
+    def total(self) -> int:
+        """The whole source in the unit of :attr:`done`."""
+        ...
 
 
 class Source(Protocol):
@@ -55,27 +67,39 @@ class Source(Protocol):
 
     def __iter__(self) -> Iterator[Any]: ...
 
-    def describe(self) -> str: ...
+    def describe(self) -> str:
+        """What was read (after iterating): the file, its rows and what was skipped."""
+        ...
 
 
 class Rows(Protocol):
     """Per-row results of one block, as a sink takes them (``eulerlab.fitting.FitResult``)."""
 
-    def columns(self, timestamps: NDArray[np.float64] | None = None) -> Mapping[str, NDArray[Any]]: ...
+    def columns(self, timestamps: NDArray[np.float64] | None = None) -> Mapping[str, NDArray[np.generic]]:
+        """The results as named columns, one entry per row (what Zarr / Parquet sinks store)."""
+        ...
 
     def json_text(self, start: int = 0, *, lines: NDArray[np.int64] | None = None,
-                  timestamps: NDArray[np.float64] | None = None, scale: float = 1.0) -> str: ...
+                  timestamps: NDArray[np.float64] | None = None, scale: float = 1.0) -> str:
+        """The rows as strict-JSON objects joined by ``",\\n"``, numbered from ``start``."""
+        ...
 
 
 class Sink(Protocol):
     """Where the results of each block go, in row order; nothing is in place before :meth:`close`,
     and :meth:`abort` removes what was written so far."""
 
-    def write(self, rows: Rows, block: Block) -> None: ...
+    def write(self, rows: Rows, block: Block) -> None:
+        """Take the results of one block (blocks come in row order)."""
+        ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Put the complete output in place."""
+        ...
 
-    def abort(self) -> None: ...
+    def abort(self) -> None:
+        """Remove what was written so far (after an error)."""
+        ...
 
 
 class JsonRows:
@@ -93,6 +117,7 @@ class JsonRows:
         self._first = True
 
     def write(self, rows: Rows, block: Block) -> None:
+        """Append the rows of ``block`` to the document."""
         text = rows.json_text(block.start, lines=block.lines, timestamps=block.timestamps, scale=self.scale)
         if text:
             self._out.write(text if self._first else ",\n" + text)
