@@ -624,7 +624,10 @@ def _name_conventions(target: Target, rows: list[tuple[Property, PropertyResult]
         else:  # not a convention mix-up: round-trip reports these rows
             r.status, r.max_error, r.counterexample, r.repro, r.severity = "pass", None, None, None, None
             r.rows_failed, r.confirmation, r.not_reproduced = 0, None, None
+            why = r.detail[r.detail.index("not run"):] if "not run" in r.detail else "not run"
             r.detail = "no other convention explains the failing outputs: see round-trip"
+            if r.rows_not_run:  # the rows that did not run still say why
+                r.detail += f"; {r.rows_not_run} rows {why}"
     return reading if reading is not None and reading.corrects(target.conv) else None
 
 
