@@ -5,6 +5,7 @@ compiled for the ``lib:`` tests."""
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 from io import StringIO
@@ -39,3 +40,19 @@ def build_library(folder: Path, name: str, source: str) -> Path:
     subprocess.run([compiler, "-O2", "-shared", "-fPIC", "-o", f"lib{name}.so", f"{name}.c", "-lm"], cwd=folder,
                    check=True)
     return folder / f"lib{name}.so"
+
+
+def children_of(parent: int, marker: bytes) -> list[int]:
+    """The pids of ``parent``'s children whose command line holds ``marker`` (Linux /proc)."""
+    found = []
+    for name in os.listdir("/proc"):
+        if not name.isdigit():
+            continue
+        try:
+            ppid = int(Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmdline = Path(f"/proc/{name}/cmdline").read_bytes()
+        except (OSError, IndexError, ValueError):
+            continue
+        if ppid == parent and marker in cmdline:
+            found.append(int(name))
+    return found

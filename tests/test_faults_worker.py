@@ -26,7 +26,7 @@ import pytest
 
 from eulerlab.properties import load_target
 from eulerlab.targets._frames import MAX_FRAME_BYTES, TO_PARENT, BadFrame, Channel, FrameReader, encode
-from tests._runs import check_report
+from tests._runs import check_report, children_of
 
 FAULTY = Path(__file__).parent / "faulty"
 ROOT = Path(__file__).parent.parent
@@ -316,20 +316,6 @@ def test_a_check_of_a_forking_target_leaves_no_process(pid_file: Path, tmp_path:
 
 # -- SIGTERM -----------------------------------------------------------------------------------------
 
-def _workers_of(parent: int) -> list[int]:
-    found = []
-    for name in os.listdir("/proc"):
-        if not name.isdigit():
-            continue
-        try:
-            ppid = int(Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1].split()[1])
-            cmdline = Path(f"/proc/{name}/cmdline").read_bytes()
-        except (OSError, IndexError, ValueError):
-            continue
-        if ppid == parent and b"eulerlab.targets._worker_main" in cmdline:
-            found.append(int(name))
-    return found
-
 
 def _progress_file(worker: int) -> str | None:
     """The path of the worker's progress record as its memory map names it (a memfd's is no path)."""
@@ -352,7 +338,7 @@ def test_sigterm_kills_the_workers_and_removes_their_files(pid_file: Path, tmp_p
                             cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         children = _wait_for(pid_file, 6, seconds=120)
-        workers = _workers_of(proc.pid)
+        workers = children_of(proc.pid, b"eulerlab.targets._worker_main")
         progress = [p for p in map(_progress_file, workers) if p]
         assert len(children) == 6 and workers and progress, (
             f"the check should be running: children {children}, workers {workers}, progress files {progress}")

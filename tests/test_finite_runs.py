@@ -9,7 +9,6 @@ real compiled library throughout (see tests/faulty/_protocol_program.py)."""
 from __future__ import annotations
 
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -21,7 +20,7 @@ import pytest
 from eulerlab.properties._clock import STARTUP_ROOM, TIMEOUT_ROOM
 from eulerlab.targets import NotRun, RunDeadline, run_deadline, using_deadline
 from eulerlab.targets._limits import DeathBudget, call_end
-from tests._runs import build_library, check_report
+from tests._runs import build_library, check_report, children_of
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = ROOT / "tests" / "faulty" / "_protocol_program.py"
@@ -100,21 +99,6 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def _children(parent: int, marker: bytes) -> list[int]:
-    found = []
-    for name in os.listdir("/proc"):
-        if not name.isdigit():
-            continue
-        try:
-            ppid = int(Path(f"/proc/{name}/stat").read_text().rsplit(")", 1)[1].split()[1])
-            cmdline = Path(f"/proc/{name}/cmdline").read_bytes()
-        except (OSError, IndexError, ValueError):
-            continue
-        if ppid == parent and marker in cmdline:
-            found.append(int(name))
-    return found
-
-
 def _wait(what: object, seconds: float) -> None:
     deadline = time.monotonic() + seconds
     while not what() and time.monotonic() < deadline:  # type: ignore[operator]
@@ -133,9 +117,9 @@ def test_a_killed_eulerlab_leaves_no_worker_and_no_program_behind(tmp_path: Path
     hung = _check(str(ROOT / "tests" / "faulty" / "hang_always.py"), tmp_path, "hung")  # hangs on its first call
     stalled = _check(_exec("stop-reading", pid_file), tmp_path, "stalled")  # stops reading after 2 requests
     try:
-        _wait(lambda: _children(hung.pid, b"eulerlab.targets._worker_main") and pid_file.exists(), 60)
+        _wait(lambda: children_of(hung.pid, b"eulerlab.targets._worker_main") and pid_file.exists(), 60)
         time.sleep(2.0)  # the worker is in its hung call, the program stalled
-        workers = _children(hung.pid, b"eulerlab.targets._worker_main")
+        workers = children_of(hung.pid, b"eulerlab.targets._worker_main")
         programs = [int(v) for v in pid_file.read_text().split()] if pid_file.exists() else []
         assert workers and programs and all(map(_alive, workers + programs)), \
             f"expected a worker and a program running, got {workers} and {programs}"
