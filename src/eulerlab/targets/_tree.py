@@ -14,12 +14,16 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import time
 
 __all__ = ["TOKEN_ENV", "kill_tree", "process_start"]
 
 #: the environment variable that marks every process started under one child (see :func:`kill_tree`)
 TOKEN_ENV = "EULERLAB_CHILD_TOKEN"
 _PROC = "/proc"
+#: seconds :func:`kill_tree` waits for the kernel to finish the processes it killed (a SIGKILLed
+#: process may run for a moment more, stopped or exiting, on a loaded machine)
+EXIT_WAIT = 2.0
 
 
 def _stat(pid: str) -> tuple[int, int, str, int] | None:
@@ -115,4 +119,26 @@ def kill_tree(root: int, *, token: str | None = None, since: int | None = None, 
     for pid in stopped:
         with contextlib.suppress(OSError):
             os.kill(pid, signal.SIGKILL)
+    _await_exit(stopped)
     return stopped
+
+
+def _running(pid: int) -> bool:
+    """True while ``pid`` exists and is not a zombie (dead, waiting to be reaped)."""
+    try:
+        with open(f"{_PROC}/{pid}/stat", encoding="ascii", errors="replace") as f:
+            state = f.read().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state not in "ZX"
+
+
+def _await_exit(pids: set[int]) -> None:
+    """Return once every process in ``pids`` is gone or a zombie, or after :data:`EXIT_WAIT`
+    seconds: when :func:`kill_tree` returns, nothing it killed still runs."""
+    deadline = time.monotonic() + EXIT_WAIT
+    left = set(pids)
+    while left and time.monotonic() < deadline:
+        left = {pid for pid in left if _running(pid)}
+        if left:
+            time.sleep(0.005)
