@@ -56,23 +56,54 @@ def _write_rows(path: Path, rows: dict[str, dict[str, float]]) -> None:
 
 
 @pytest.fixture(scope="module")
-def rows(study_out: Path) -> dict[str, dict[str, float]]:
-    out = {}
+def study(study_out: Path) -> dict[str, dict[str, dict[str, float]]]:
+    """Per case, one noisy matrix, one importance-sampling reference of 400,000 draws and the three
+    samplers against it: emcee (40,000 samples), the exact sampler (``method="exact"``, 200,000) and
+    a two-sample Kolmogorov-Smirnov test of the exact sampler's draws against emcee's, thinned to
+    about independent draws (2 tau apart). ``{"emcee": rows, "exact": rows}``, each written to its CSV."""
+    from scipy.stats import ks_2samp
+
+    emcee_rows, exact_rows = {}, {}
     for i, (name, mid) in enumerate(CASES.items()):
         rng = np.random.default_rng(100 + i)
         m = eulerlab.compose([0.4, mid, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
-        post = posterior(m, "ZYX", sigma=SIGMA, n_samples=40_000, seed=i)
+        chain = posterior(m, "ZYX", sigma=SIGMA, n_samples=40_000, seed=i)
+        exact = posterior(m, "ZYX", sigma=SIGMA, n_samples=200_000, seed=i, method="exact")
         a, wt, kappa = _reference(m, 400_000, rng)
-        summary = post.summary()
-        out[name] = {
-            "middle_sampler": summary["angles"][1]["sd"], "middle_exact": _weighted_sd(a[:, 1], wt),
-            "combination_sampler": summary["identifiable"]["sd"],
-            "combination_exact": _weighted_sd(a[:, 0] + kappa * a[:, 2], wt),
-            "ess_combination": post.combination_ess, "ess_middle": float(post.ess[1]),
+        middle, combination = _weighted_sd(a[:, 1], wt), _weighted_sd(a[:, 0] + kappa * a[:, 2], wt)
+        summary = chain.summary()
+        emcee_rows[name] = {
+            "middle_sampler": summary["angles"][1]["sd"], "middle_exact": middle,
+            "combination_sampler": summary["identifiable"]["sd"], "combination_exact": combination,
+            "ess_combination": chain.combination_ess, "ess_middle": float(chain.ess[1]),
             "reference_ess": float(1 / np.sum(wt**2)),
         }
-    _write_rows(study_out / "posterior_validation.csv", out)
-    return out
+        thin = int(np.ceil(2 * max(chain.tau.max(), chain.combination_tau)))
+        steps = chain.samples.reshape(-1, chain.n_walkers, 3)[::thin].reshape(-1, 3)
+        s = exact.summary()
+        exact_rows[name] = {
+            "middle_ratio": s["angles"][1]["sd"] / middle,
+            "combination_ratio": s["identifiable"]["sd"] / combination,
+            "acceptance": exact.acceptance,
+            "ks_middle_p": float(ks_2samp(exact.samples[:, 1], steps[:, 1]).pvalue),
+            "ks_combination_p": float(ks_2samp(exact.combination, steps[:, 0] + chain.kappa * steps[:, 2]).pvalue),
+            "emcee_independent_draws": float(len(steps)),
+        }
+    _write_rows(study_out / "posterior_validation.csv", emcee_rows)
+    _write_rows(study_out / "posterior_exact_sampler.csv", exact_rows)
+    return {"emcee": emcee_rows, "exact": exact_rows}
+
+
+@pytest.fixture(scope="module")
+def rows(study: dict[str, dict[str, dict[str, float]]]) -> dict[str, dict[str, float]]:
+    """emcee's widths against the reference, per case."""
+    return study["emcee"]
+
+
+@pytest.fixture(scope="module")
+def exact_rows(study: dict[str, dict[str, dict[str, float]]]) -> dict[str, dict[str, float]]:
+    """The exact sampler against the reference and against emcee, per case."""
+    return study["exact"]
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -111,34 +142,6 @@ def test_interval_coverage_is_nominal(case: str, study_out: Path) -> None:
             fh.write(f"{q},0.90,{h / k:.3f},{k}\n")
     for q, h in hits.items():
         assert 0.82 <= h / k <= 0.97, f"{case}: the 90% interval of the {q} covered the truth in {h}/{k} datasets"
-
-
-@pytest.fixture(scope="module")
-def exact_rows(study_out: Path) -> dict[str, dict[str, float]]:
-    """The exact sampler (``method="exact"``) against the same importance-sampling reference, and
-    against emcee by a two-sample Kolmogorov-Smirnov test on thinned (independent) emcee draws."""
-    from scipy.stats import ks_2samp
-
-    out = {}
-    for i, (name, mid) in enumerate(CASES.items()):
-        rng = np.random.default_rng(200 + i)
-        m = eulerlab.compose([0.4, mid, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
-        exact = posterior(m, "ZYX", sigma=SIGMA, n_samples=200_000, seed=i, method="exact")
-        chain = posterior(m, "ZYX", sigma=SIGMA, seed=i)
-        a, wt, kappa = _reference(m, 400_000, rng)
-        thin = int(np.ceil(2 * max(chain.tau.max(), chain.combination_tau)))
-        steps = chain.samples.reshape(-1, chain.n_walkers, 3)[::thin].reshape(-1, 3)
-        s = exact.summary()
-        out[name] = {
-            "middle_ratio": s["angles"][1]["sd"] / _weighted_sd(a[:, 1], wt),
-            "combination_ratio": s["identifiable"]["sd"] / _weighted_sd(a[:, 0] + kappa * a[:, 2], wt),
-            "acceptance": exact.acceptance,
-            "ks_middle_p": float(ks_2samp(exact.samples[:, 1], steps[:, 1]).pvalue),
-            "ks_combination_p": float(ks_2samp(exact.combination, steps[:, 0] + chain.kappa * steps[:, 2]).pvalue),
-            "emcee_independent_draws": float(len(steps)),
-        }
-    _write_rows(study_out / "posterior_exact_sampler.csv", out)
-    return out
 
 
 @pytest.mark.parametrize("case", list(CASES))

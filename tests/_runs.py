@@ -1,6 +1,6 @@
 """What the fault-injection tests share: a check run through the CLI, in this process, that
 returns what a user sees (exit status, printed text) and the JSON report it wrote; a C library
-compiled for the ``lib:`` tests."""
+compiled for the ``lib:`` tests; and the processes a test starts, watches and stops with a signal."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import json
 import os
 import shutil
 import subprocess
+import time
+from collections.abc import Callable
 from io import StringIO
 from pathlib import Path
 from typing import Any
@@ -56,3 +58,39 @@ def children_of(parent: int, marker: bytes) -> list[int]:
         if ppid == parent and marker in cmdline:
             found.append(int(name))
     return found
+
+
+def alive(pid: int) -> bool:
+    """True while process ``pid`` runs (a zombie, dead but not yet reaped, is not alive; Linux /proc)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
+    except (OSError, IndexError):
+        return False
+
+
+def wait_for(condition: Callable[[], object], seconds: float) -> None:
+    """Poll ``condition`` every 50 ms until it is true or ``seconds`` have passed."""
+    deadline = time.monotonic() + seconds
+    while not condition() and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
+def stop_with(proc: subprocess.Popen[bytes], sig: int, *, ready: Callable[[], object], settle: float,
+              timeout: float) -> tuple[bytes, float]:
+    """Send ``sig`` to ``proc`` once ``ready()`` (polled for at most 60 s) and ``settle`` seconds more
+    have passed: (its stderr, the seconds from the signal to its exit). The process is killed if it
+    is still running when this returns or raises (a check that did not stop)."""
+    try:
+        wait_for(ready, 60)
+        time.sleep(settle)
+        assert proc.poll() is None, f"the process ended before the signal: exit {proc.returncode}, " \
+                                    f"stderr {proc.communicate()[1].decode()[-1500:]!r}"
+        t0 = time.monotonic()
+        proc.send_signal(sig)
+        _, err = proc.communicate(timeout=timeout)
+        return err or b"", time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()

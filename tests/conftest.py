@@ -9,7 +9,10 @@
 from __future__ import annotations
 
 import os
+import shutil
+import tempfile
 
+import pytest
 from hypothesis import HealthCheck, settings
 
 settings.register_profile("quick", max_examples=25, deadline=None)
@@ -20,3 +23,23 @@ settings.register_profile(
 settings.register_profile("dev", max_examples=100, deadline=None)
 settings.register_profile("thorough", max_examples=2000, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
+
+
+#: the folder the session's xdist workers share (tests/_reports.py keeps the corpus checks there):
+#: made by the controller before it starts the workers, which inherit the variable, and removed after
+SHARED = "EULERLAB_TEST_SHARED"
+_OWNED = pytest.StashKey[str]()
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    if os.environ.get("PYTEST_XDIST_WORKER") is None and SHARED not in os.environ:
+        os.environ[SHARED] = tempfile.mkdtemp(prefix="eulerlab-tests-")
+        config.stash[_OWNED] = os.environ[SHARED]
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    owned = config.stash.get(_OWNED, None)
+    if owned is not None:
+        shutil.rmtree(owned, ignore_errors=True)
+        os.environ.pop(SHARED, None)
+

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -21,7 +20,7 @@ import pytest
 import eulerlab
 from eulerlab.properties import load_target
 from eulerlab.targets._exec import STDERR_BYTES, ProcessAdapter, executable, format_numbers
-from tests._runs import build_library, check_report
+from tests._runs import alive, build_library, check_report, stop_with, wait_for
 
 # ZYX by the textbook formulas; the bad functions misbehave only on rows whose first entry is
 # exactly -1 (the check's exact-lock and boundary cases have such rows; the probes at load do not).
@@ -181,14 +180,6 @@ def _pids(program: Path, mode: str) -> list[int]:
     return [int(v) for v in path.read_text().split()] if path.exists() else []
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    return True
-
-
 @pytest.mark.parametrize("mode, message", [
     ("never-reads", "stopped reading its input: "),
     ("one-line", "stopped reading its input: "),
@@ -203,8 +194,8 @@ def test_a_program_that_stalls_eulerlab_is_reported_within_seconds(program: Path
     assert any("not run: the adapter process died on its last 2 requests" in f for f in failures), \
         f"after two deaths without an answer, calls must fail at once; got {failures[:2]}"
     assert seconds < 20, f"the check took {seconds:.1f} s, expected a few seconds"
-    alive = [p for p in _pids(program, mode) if _alive(p)]
-    assert not alive, f"every process of the program must be gone after the check, still running: {alive}"
+    running = [p for p in _pids(program, mode) if alive(p)]
+    assert not running, f"every process of the program must be gone after the check, still running: {running}"
 
 
 def test_a_program_leaves_no_process_behind(program: Path, tmp_path: Path) -> None:
@@ -218,11 +209,9 @@ def test_a_program_leaves_no_process_behind(program: Path, tmp_path: Path) -> No
     assert proc.returncode in (0, 1) and (tmp_path / "r.json").exists(), \
         f"expected a finished check, got {proc.returncode}: {proc.stderr[-1500:]}"
     assert len(pids) >= 4, f"expected the program and its 3 sleepers in the pid file, got {pids}"
-    deadline = time.monotonic() + 5
-    while any(_alive(p) for p in pids) and time.monotonic() < deadline:
-        time.sleep(0.05)
-    alive = [p for p in pids if _alive(p)]
-    assert not alive, f"processes of the program outlived the check: {alive} of {pids}"
+    wait_for(lambda: not any(map(alive, pids)), 5)
+    running = [p for p in pids if alive(p)]
+    assert not running, f"processes of the program outlived the check: {running} of {pids}"
 
 
 def test_stopped_reading_names_how_much_was_written_and_when(program: Path) -> None:
@@ -276,24 +265,12 @@ def test_ctrl_c_stops_a_check_blocked_on_a_program_that_does_not_read(program: P
     code = ("from eulerlab.cli import main\nimport sys\n"
             f"sys.exit(main(['check', {_spec(program, 'never-reads')!r}, '--seq', 'ZYX', '--timeout', '1000']))\n")
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    try:
-        deadline = time.monotonic() + 30
-        while len(_pids(program, "never-reads")) < 1 and time.monotonic() < deadline:
-            time.sleep(0.1)
-        time.sleep(2.0)  # loaded, and writing its first request into a pipe nobody reads
-        assert proc.poll() is None, f"the check ended before Ctrl-C: {proc.communicate()}"
-        t0 = time.monotonic()
-        proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=10)
-        seconds = time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    # loaded, and writing its first request into a pipe nobody reads
+    err, seconds = stop_with(proc, signal.SIGINT, ready=lambda: _pids(program, "never-reads"), settle=2.0, timeout=10)
     assert proc.returncode == 130, f"expected exit 130 (interrupted), got {proc.returncode}: {err.decode()[-1500:]}"
     assert seconds < 3, f"Ctrl-C took {seconds:.1f} s to stop the check"
-    alive = [p for p in _pids(program, "never-reads") if _alive(p)]
-    assert not alive, f"the program must be killed with the check, still running: {alive}"
+    running = [p for p in _pids(program, "never-reads") if alive(p)]
+    assert not running, f"the program must be killed with the check, still running: {running}"
 
 
 # --- timeouts ---------------------------------------------------------------------------------------

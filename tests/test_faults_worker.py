@@ -26,7 +26,7 @@ import pytest
 
 from eulerlab.properties import load_target
 from eulerlab.targets._frames import MAX_FRAME_BYTES, TO_PARENT, BadFrame, Channel, FrameReader, encode
-from tests._runs import check_report, children_of
+from tests._runs import alive, check_report, children_of
 
 FAULTY = Path(__file__).parent / "faulty"
 ROOT = Path(__file__).parent.parent
@@ -40,15 +40,6 @@ CHANNEL_FAULTS = [
     ("channel_huge", f"the limit is {MAX_FRAME_BYTES}"),
     ("channel_truncated", "truncated"),
 ]
-
-
-def _alive(pid: int) -> bool:
-    """True while ``pid`` runs (a zombie, dead but not yet reaped by its new parent, is dead)."""
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except (OSError, IndexError):
-        return False
-    return state not in "ZX"
 
 
 def _pids(path: Path) -> list[int]:
@@ -289,15 +280,15 @@ def test_no_process_of_the_target_outlives_its_worker(pid_file: Path) -> None:
         assert target.decompose(ROWS[:1]).errors == [None], "forker answers a plain row"
         first = _wait_for(pid_file, 50)
         assert len(first) == 50, f"the target should have started 50 processes, {len(first)} wrote their pid"
-        assert all(map(_alive, first)), "the target's processes run while its worker does"
+        assert all(map(alive, first)), "the target's processes run while its worker does"
         res = target.decompose(ROWS)  # the NaN row segfaults the worker, holding the channel open
         assert "SIGSEGV" in (res.errors[1] or ""), f"the NaN row: {res.errors[1]!r}"
-        still = [p for p in first if _alive(p)]
+        still = [p for p in first if alive(p)]
         assert not still, f"{len(still)} of the crashed worker's 50 processes still run: {still[:10]}"
     finally:
         target.worker.close()
     every = _pids(pid_file)
-    still = [p for p in every if _alive(p)]
+    still = [p for p in every if alive(p)]
     assert len(every) > 50 and not still, (
         f"after close, {len(still)} of the {len(every)} processes the target started still run: {still[:10]}")
 
@@ -310,7 +301,7 @@ def test_a_check_of_a_forking_target_leaves_no_process(pid_file: Path, tmp_path:
     assert done.returncode == 1, f"exit status {done.returncode}, expected 1; stderr: {done.stderr[-2000:]}"
     assert "Traceback" not in done.stderr, f"eulerlab printed a traceback: {done.stderr[-2000:]}"
     every = _pids(pid_file)
-    still = [p for p in every if _alive(p)]
+    still = [p for p in every if alive(p)]
     assert every and not still, f"{len(still)} of the {len(every)} processes the target started outlived the check"
 
 
@@ -354,5 +345,5 @@ def test_sigterm_kills_the_workers_and_removes_their_files(pid_file: Path, tmp_p
         f"SIGTERM should end in one line on stderr, got {err[-2000:]!r}")
     left = [p for p in progress if os.path.exists(p)] + [str(p) for p in temp.glob("eulerlab-progress-*")]
     assert not left, f"progress files left behind: {left}"
-    survivors = [p for p in workers if _alive(p)] + [p for p in children if _alive(p)]
+    survivors = [p for p in workers if alive(p)] + [p for p in children if alive(p)]
     assert not survivors, f"processes of the run still alive after SIGTERM: {survivors}"

@@ -20,7 +20,7 @@ import pytest
 from eulerlab.properties._clock import STARTUP_ROOM, TIMEOUT_ROOM
 from eulerlab.targets import NotRun, RunDeadline, run_deadline, using_deadline
 from eulerlab.targets._limits import DeathBudget, call_end
-from tests._runs import build_library, check_report, children_of
+from tests._runs import alive, build_library, check_report, children_of, stop_with, wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = ROOT / "tests" / "faulty" / "_protocol_program.py"
@@ -91,20 +91,6 @@ def test_a_misbehaving_target_ends_in_a_report_within_twice_its_budget(
 
 # -- eulerlab killed --------------------------------------------------------------------------------
 
-def _alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
-    except (OSError, IndexError):
-        return False
-
-
-def _wait(what: object, seconds: float) -> None:
-    deadline = time.monotonic() + seconds
-    while not what() and time.monotonic() < deadline:  # type: ignore[operator]
-        time.sleep(0.05)
-
-
 def _check(spec: str, tmp_path: Path, name: str) -> subprocess.Popen[bytes]:
     return subprocess.Popen([sys.executable, "-m", "eulerlab.cli", "check", spec, "--seq", "ZYX", "--timeout", "1000",
                              "--json", str(tmp_path / f"{name}.json")], cwd=ROOT, stdout=subprocess.DEVNULL,
@@ -117,24 +103,24 @@ def test_a_killed_eulerlab_leaves_no_worker_and_no_program_behind(tmp_path: Path
     hung = _check(str(ROOT / "tests" / "faulty" / "hang_always.py"), tmp_path, "hung")  # hangs on its first call
     stalled = _check(_exec("stop-reading", pid_file), tmp_path, "stalled")  # stops reading after 2 requests
     try:
-        _wait(lambda: children_of(hung.pid, b"eulerlab.targets._worker_main") and pid_file.exists(), 60)
+        wait_for(lambda: children_of(hung.pid, b"eulerlab.targets._worker_main") and pid_file.exists(), 60)
         time.sleep(2.0)  # the worker is in its hung call, the program stalled
         workers = children_of(hung.pid, b"eulerlab.targets._worker_main")
         programs = [int(v) for v in pid_file.read_text().split()] if pid_file.exists() else []
-        assert workers and programs and all(map(_alive, workers + programs)), \
+        assert workers and programs and all(map(alive, workers + programs)), \
             f"expected a worker and a program running, got {workers} and {programs}"
         assert hung.poll() is None and stalled.poll() is None, "both checks should still be waiting"
         hung.kill()
         stalled.kill()
         t0 = time.monotonic()
-        _wait(lambda: not any(map(_alive, workers + programs)), 10)
+        wait_for(lambda: not any(map(alive, workers + programs)), 10)
         seconds = time.monotonic() - t0
     finally:
         for proc in (hung, stalled):
             if proc.poll() is None:
                 proc.kill()
             proc.wait()
-    left = [p for p in workers + programs if _alive(p)]
+    left = [p for p in workers + programs if alive(p)]
     assert not left, f"processes outlived the eulerlab killed with SIGKILL after {seconds:.1f} s: {left} " \
                      f"(workers {workers}, programs {programs})"
     assert seconds < 5, f"the worker and the program took {seconds:.1f} s to follow eulerlab, expected < 5 s"
@@ -146,22 +132,12 @@ def test_sigterm_stops_a_check_of_a_program(tmp_path: Path) -> None:
     proc = subprocess.Popen([sys.executable, "-m", "eulerlab.cli", "check", _exec("slow", pid_file), "--seq", "ZYX",
                              "--timeout", "5", "--budget", "100"], cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE)
-    try:
-        _wait(pid_file.exists, 60)
-        time.sleep(1.5)  # in the middle of a request
-        t0 = time.monotonic()
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=20)
-        seconds = time.monotonic() - t0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    err, seconds = stop_with(proc, signal.SIGTERM, ready=pid_file.exists, settle=1.5, timeout=20)  # mid-request
     assert proc.returncode == 143, f"expected exit 143 (terminated), got {proc.returncode}: {err.decode()[-1500:]}"
     assert seconds < 5, f"SIGTERM took {seconds:.1f} s to stop the check"
     programs = [int(v) for v in pid_file.read_text().split()]
-    _wait(lambda: not any(map(_alive, programs)), 5)
-    assert not any(map(_alive, programs)), f"the program outlived the terminated check: {programs}"
+    wait_for(lambda: not any(map(alive, programs)), 5)
+    assert not any(map(alive, programs)), f"the program outlived the terminated check: {programs}"
 
 
 # -- the rules themselves ---------------------------------------------------------------------------

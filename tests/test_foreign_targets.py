@@ -18,7 +18,7 @@ from rich.console import Console
 
 import eulerlab
 from eulerlab.cli import main
-from eulerlab.properties import TargetError, load_target
+from eulerlab.properties import CheckOptions, TargetError, check, load_target
 from eulerlab.targets._exec import format_numbers
 from tests._runs import build_library
 
@@ -264,10 +264,11 @@ def test_batch_in_the_hello_splits_large_requests(program: Path) -> None:
     np.testing.assert_allclose(res.values, eulerlab.compose(a, "ZYX"), atol=1e-15)
 
 
-def test_a_multi_convention_program_is_checked_for_each(program: Path, tmp_path: Path) -> None:
+def test_a_multi_convention_program_is_checked_for_each(program: Path) -> None:
     hello = "hello eulerlab-protocol 1 conventions=ZYX,XYZ"
-    code, printed, data = _cli(_exec(program, hello), tmp_path=tmp_path)
-    assert data is not None and data["seq"] == ["ZYX", "XYZ"], printed[-1000:]
+    # a sweep of 2,000 rows a case: the program computes row by row in Python, twice (ZYX and XYZ)
+    data = check(_exec(program, hello), options=CheckOptions(sweep=2000, budget=1.0)).to_json()
+    assert data["seq"] == ["ZYX", "XYZ"], f"expected both declared conventions checked, got {data['seq']}"
     [xyz] = [p for p in data["properties"] if p["name"] == "compose-convention[random]" and p["seq"] == "XYZ"]
     assert xyz["status"] == "fail" and "implements intrinsic ZYX" in xyz["detail"], xyz["detail"]
 

@@ -12,7 +12,7 @@ import pytest
 import eulerlab
 from eulerlab.adapters import _native
 from eulerlab.properties import CheckOptions, check, load_target
-from eulerlab.targets._exec import ProcessAdapter, parse_response
+from eulerlab.targets._exec import ProcessAdapter, format_numbers, parse_response
 
 from .cases import MISLABELLED
 
@@ -22,6 +22,36 @@ FAKE = str(Path(__file__).parent / "fake_adapter.py")
 def _fake(mode: str) -> ProcessAdapter:
     return ProcessAdapter(convention="ZYX", conventions=("ZYX",), name=f"fake-{mode}", language="python",
                           argv=(sys.executable, FAKE, mode), timeout=1.0)
+
+
+_TINY = np.finfo(np.float64).smallest_subnormal
+_NUMBERS = {
+    "random-magnitudes": np.random.default_rng(3).normal(size=(2000, 9)) * np.logspace(-300, 300, 9),
+    "edges": np.array([0.0, -0.0, _TINY, -_TINY, np.finfo(np.float64).tiny, np.finfo(np.float64).max,
+                       -np.finfo(np.float64).max, 0.1, 1e-5, 1e16, 1.5707963267948966, 1 / 3]),
+    "integers": np.array([[1, -2, 3]], dtype=np.int64),
+    "float32": np.array([0.1, 1e-30], dtype=np.float32),
+}
+
+
+@pytest.mark.parametrize("name", list(_NUMBERS))
+def test_the_numbers_sent_read_back_as_the_same_doubles(name: str) -> None:
+    values = _NUMBERS[name]
+    text = format_numbers(values)
+    tokens = text.split(" ")
+    back = np.array([float(t) for t in tokens])
+    expected = np.asarray(values, dtype=np.float64).ravel()
+    assert len(tokens) == expected.size, f"expected {expected.size} space-separated numbers, got {len(tokens)}"
+    same = (back == expected) & (np.signbit(back) == np.signbit(expected))
+    wrong = np.flatnonzero(~same)[:5].tolist()
+    assert not wrong, f"{name}: entries {wrong} read back as other doubles: {[tokens[i] for i in wrong]}"
+    assert all(len(t) <= len(repr(float(x))) + 4 for t, x in zip(tokens, expected)), (
+        f"{name}: expected the shortest digits, got {max(tokens, key=len)!r}")
+
+
+def test_non_finite_numbers_are_sent_as_their_protocol_words() -> None:
+    text = format_numbers(np.array([[np.nan, np.inf], [-np.inf, 0.5]]))
+    assert text == "NaN Infinity -Infinity 0.5", f"expected 'NaN Infinity -Infinity 0.5', got {text!r}"
 
 
 @pytest.mark.parametrize("mode, message", [("crash", "crashed"), ("hang", "did not answer"),

@@ -3,7 +3,6 @@ every correct one passes everything."""
 
 from __future__ import annotations
 
-import functools
 import importlib
 import json
 from pathlib import Path
@@ -17,16 +16,12 @@ from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check
 from eulerlab.properties._results import SEVERITIES
 from eulerlab.targets._load import TargetError
 
-CORPUS = Path(__file__).parent / "corpus"
+from ._reports import CORPUS, corpus_report
+
 BUGS = sorted(p.stem for p in CORPUS.glob("bug_*.py"))
 CORRECT = sorted(p.stem for p in CORPUS.glob("correct_*.py"))
+#: the checks of targets that are not corpus members (or not as they are): the corpus's options
 FAST = CheckOptions(sweep=4000, budget=3.0, shrink_examples=80)
-
-
-@functools.cache
-def _corpus_report(name: str) -> CheckReport:
-    """The check of corpus member ``name`` with :data:`FAST` options, once per session."""
-    return check(str(CORPUS / f"{name}.py"), options=FAST)
 
 
 def test_the_corpus_is_big_enough() -> None:
@@ -39,7 +34,7 @@ def test_the_corpus_is_big_enough() -> None:
 @pytest.mark.parametrize("name", BUGS)
 def test_bug_is_caught_in_its_family(name: str) -> None:
     module = importlib.import_module(f"tests.corpus.{name}")
-    report = _corpus_report(name)
+    report = corpus_report(name)
     families = report.failed_families()
     assert report.exit_code == 1, f"{name}: no property failed, expected a {module.EXPECTED_FAMILY} failure"
     assert module.EXPECTED_FAMILY in families, (
@@ -57,7 +52,7 @@ def test_bug_is_caught_in_its_family(name: str) -> None:
 
 @pytest.mark.parametrize("name", CORRECT)
 def test_correct_implementation_passes_everything(name: str) -> None:
-    report = check(str(CORPUS / f"{name}.py"), options=FAST)
+    report = corpus_report(name)
     bad = [(r.name, r.detail[:160]) for r in report.failed]
     assert report.exit_code == 0 and not bad, f"{name} should pass every property, but failed {bad}"
 
@@ -78,7 +73,7 @@ def test_scipy_is_flagged_only_for_precision_near_the_lock() -> None:
 
 
 def test_wrong_convention_is_named() -> None:
-    report = check(str(CORPUS / "bug_declared_wrong.py"), options=FAST)
+    report = corpus_report("bug_declared_wrong")
     [conv] = [r for r in report.failed if r.name.startswith("compose-convention")]
     assert "implements intrinsic XYZ, not extrinsic xyz" in conv.detail, conv.detail
 
@@ -86,13 +81,13 @@ def test_wrong_convention_is_named() -> None:
 @pytest.mark.parametrize("name, fragment", [("bug_degrees_compose", "scaled pi/180"),
                                              ("bug_transposed", "transposed")])
 def test_convention_search_names_units_and_transposes(name: str, fragment: str) -> None:
-    report = check(str(CORPUS / f"{name}.py"), options=FAST)
+    report = corpus_report(name)
     details = " ".join(r.detail for r in report.failed if r.family == "convention")
     assert fragment in details, details
 
 
 def test_counterexample_is_minimal_and_reproducible() -> None:
-    report = check(str(CORPUS / "bug_notes_formula.py"), options=FAST)
+    report = corpus_report("bug_notes_formula")
     [r] = [r for r in report.failed if r.name == "round-trip[exact-lock]"]
     x = np.array([[float.fromhex(v) for v in row] for row in r.counterexample["input_hex"]])
     assert np.array_equal(x, np.array(r.counterexample["input"])), "hex and decimal inputs disagree"
@@ -138,7 +133,7 @@ def test_cli_exit_codes_and_outputs(tmp_path: Path, capsys: pytest.CaptureFixtur
 
 
 def test_max_error_is_json_safe() -> None:
-    report = check(str(CORPUS / "bug_asin_unclamped.py"), options=FAST)
+    report = corpus_report("bug_asin_unclamped")
     data = json.loads(json.dumps(report.to_json(), allow_nan=False))  # strict JSON, or this raises
     assert any(p["max_error"] is None and p.get("max_error_nonfinite") == "inf" for p in data["properties"]), \
         "NaN outputs should report max_error null with max_error_nonfinite 'inf'"
@@ -172,7 +167,7 @@ SEVERITY_OF = {
 @pytest.mark.parametrize("name", SEVERITY_OF, ids=[n.removeprefix("bug_") for n in SEVERITY_OF])
 def test_severity_says_what_kind_of_wrong(name: str) -> None:
     families, kind = SEVERITY_OF[name]
-    report = _corpus_report(name)
+    report = corpus_report(name)
     rows = [r for r in report.failed if families is None or r.family in families]
     assert rows, f"{name}: no failures in {families}"
     got = {(r.name, r.severity) for r in rows if r.severity != kind}
@@ -335,7 +330,7 @@ def test_range_counts_only_right_rotations(shift: float, range_fails: bool, roun
 
 @pytest.mark.parametrize("prop", ["continuity", "non-orthogonal", "input-kinds", "non-rotation", "deterministic"])
 def test_a_wrong_decompose_is_reported_by_round_trip_only(prop: str) -> None:
-    report = _corpus_report("bug_declared_wrong")
+    report = corpus_report("bug_declared_wrong")
     assert any(r.status == "fail" for r in _rows(report, "round-trip")), "declared-wrong fails round-trip"
     bad = [(r.name, r.detail[:120]) for r in _rows(report, prop) if r.status == "fail"]
     assert not bad, f"{prop} repeats round-trip's finding on answers that are wrong rotations: {bad}"

@@ -4,7 +4,6 @@ so there a missing browser fails instead of skipping)."""
 
 from __future__ import annotations
 
-import functools
 import io
 import json
 import os
@@ -16,16 +15,14 @@ import pytest
 from rich.console import Console
 
 from eulerlab.cli import main
-from eulerlab.properties import CheckOptions, CheckReport, check
+from eulerlab.properties import CheckReport
 
+from ._reports import CORPUS, corpus_report
 from .chromium import Rendered, chromium_binary, render
 
-CORPUS = Path(__file__).parent / "corpus"
-
-#: one xdist worker runs the tests of the demo's report, so the demo runs once per test session; another
-#: runs those of the lock-band check's report (computed once per worker); the rest go where there is room
+#: one xdist worker runs the tests of the demo's report, so the demo runs once per test session (the
+#: lock-band check's report is shared by the workers: tests/_reports.py); the rest go where there is room
 DEMO_REPORT = pytest.mark.xdist_group("demo-report")
-LOCK_BAND_REPORT = pytest.mark.xdist_group("lock-band-report")
 
 _JS_CHECKS = {
     "images_decoded": "[...document.images].every(i => i.complete && i.naturalWidth > 0)",
@@ -153,14 +150,11 @@ def test_chromium_check_sees_broken_pages(tmp_path: Path) -> None:
 
 # -- root causes and severities in every rendering ------------------------------------------------
 
-@functools.cache
 def _lock_band_report() -> CheckReport:
     """bug_extrinsic_lock_band: declared ZYX, really zyx, and 1e-3 wrong near the lock as zyx."""
-    return check(str(CORPUS / "bug_extrinsic_lock_band.py"),
-                 options=CheckOptions(sweep=3000, budget=2.0, shrink_examples=60))
+    return corpus_report("bug_extrinsic_lock_band")
 
 
-@LOCK_BAND_REPORT
 def test_terminal_report_leads_with_the_root_cause() -> None:
     from eulerlab.conformance._report import render
 
@@ -178,7 +172,6 @@ def test_terminal_report_leads_with_the_root_cause() -> None:
     assert f"FAIL: {counts} (" in " ".join(out.split()), f"the verdict should count {counts}: {out[-400:]}"
 
 
-@LOCK_BAND_REPORT
 def test_markdown_leads_with_the_root_cause() -> None:
     from eulerlab.conformance._report import to_markdown
 
@@ -190,7 +183,6 @@ def test_markdown_leads_with_the_root_cause() -> None:
     assert "| convention | compose-convention | ZYX | fail | wrong |" in md, md[:2000]
 
 
-@LOCK_BAND_REPORT
 def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
     from eulerlab.conformance._html import HtmlReport
 
@@ -208,7 +200,6 @@ def test_html_check_leads_with_the_root_cause(tmp_path: Path) -> None:
     assert rep["root_causes"][0]["kind"] == "convention" and rep["as_identified"], rep["root_causes"]
 
 
-@LOCK_BAND_REPORT
 def test_matrix_leads_with_the_root_cause() -> None:
     from eulerlab.conformance._matrix import Matrix
 

@@ -4,7 +4,6 @@ under the identified reading shows what is still wrong."""
 
 from __future__ import annotations
 
-import functools
 import json
 import re
 from pathlib import Path
@@ -19,14 +18,10 @@ from eulerlab.properties._catalogue import FAMILIES
 from eulerlab.properties._root_causes import choose_reading, declared_reading
 from eulerlab.targets._load import TargetError
 
-CORPUS = Path(__file__).parent / "corpus"
+from ._reports import CORPUS, corpus_report
+
 FAST = CheckOptions(sweep=3000, budget=2.0, shrink_examples=60)
 ROOT_CAUSE_KEYS = {"kind", "detail", "convention", "families", "seq", "direction"}
-
-
-@functools.cache
-def _report(name: str) -> CheckReport:
-    return check(str(CORPUS / f"{name}.py"), options=FAST)
 
 
 def _json(report: CheckReport) -> dict[str, Any]:
@@ -48,7 +43,7 @@ PLANTED = {
 @pytest.mark.parametrize("name", PLANTED, ids=[n.removeprefix("bug_") for n in PLANTED])
 def test_planted_misreading_is_the_root_cause(name: str) -> None:
     kinds, identified, direction = PLANTED[name]
-    report = _report(name)
+    report = corpus_report(name)
     got = {c.kind for c in report.root_causes}
     assert got == kinds, f"{name}: root causes {sorted(got)}, expected {sorted(kinds)}: {report.root_causes}"
     for c in report.root_causes:
@@ -61,7 +56,7 @@ def test_planted_misreading_is_the_root_cause(name: str) -> None:
 
 @pytest.mark.parametrize("name", PLANTED, ids=[n.removeprefix("bug_") for n in PLANTED])
 def test_root_cause_json_schema_and_families(name: str) -> None:
-    report = _report(name)
+    report = corpus_report(name)
     data = _json(report)
     assert data["root_causes"], f"{name}: no root_causes in the JSON"
     for c in data["root_causes"]:
@@ -84,12 +79,12 @@ def test_root_cause_json_schema_and_families(name: str) -> None:
 @pytest.mark.parametrize("name", [n for n in PLANTED if n != "bug_extrinsic_lock_band"],
                          ids=[n.removeprefix("bug_") for n in PLANTED if n != "bug_extrinsic_lock_band"])
 def test_a_pure_misreading_passes_everything_as_identified(name: str) -> None:
-    still = [(r.name, r.detail[:120]) for r in _report(name).as_identified if r.status == "fail"]
+    still = [(r.name, r.detail[:120]) for r in corpus_report(name).as_identified if r.status == "fail"]
     assert not still, f"{name}: read as identified it should pass everything, but fails {still}"
 
 
 def test_as_identified_shows_what_is_still_wrong() -> None:
-    report = _report("bug_extrinsic_lock_band")
+    report = corpus_report("bug_extrinsic_lock_band")
     [cause] = report.root_causes
     assert cause.detail == "implements extrinsic zyx, not intrinsic ZYX", cause.detail
     assert "round-trip" not in cause.families and "convention" in cause.families, cause.families
@@ -103,7 +98,7 @@ def test_as_identified_shows_what_is_still_wrong() -> None:
 
 
 def test_as_identified_reproduction_runs() -> None:
-    report = _report("bug_extrinsic_lock_band")
+    report = corpus_report("bug_extrinsic_lock_band")
     row = next(r for r in report.as_identified if r.status == "fail" and r.name.startswith("round-trip["))
     assert row.repro is not None and "relabel(" in row.repro, row.repro
     imports = re.findall(r"(?:^|; )(?:from (\S+) )?import ([^;]+)", row.repro)
@@ -120,8 +115,7 @@ def test_as_identified_reproduction_runs() -> None:
 
 @pytest.mark.parametrize("spec", ["correct_zyx_scalar", "correct_zxz_batched", "eulerlab"])
 def test_a_correct_implementation_has_no_root_cause(spec: str) -> None:
-    target = spec if spec == "eulerlab" else str(CORPUS / f"{spec}.py")
-    report = check(target, seqs=["ZYX"] if spec == "eulerlab" else None, options=FAST)
+    report = check("eulerlab", seqs=["ZYX"], options=FAST) if spec == "eulerlab" else corpus_report(spec)
     data = _json(report)
     assert data["root_causes"] == [] and data["as_identified"] == [], \
         f"{spec}: expected no root cause, got {data['root_causes']} and {len(data['as_identified'])} re-run rows"
@@ -280,7 +274,7 @@ def test_the_pytest_plugin_leads_failures_with_the_root_cause() -> None:
 
 
 def test_failures_a_root_cause_explains_count_as_wrong() -> None:
-    report = _report("bug_transposed")
+    report = corpus_report("bug_transposed")
     explained = [r for r in report.failed if report.explained_by(r) is not None]
     own = {r.severity for r in explained}
     assert "imprecise" in own, f"the transposed compose is within 1e-6 near the lock: a precision row fails {own}"

@@ -108,6 +108,7 @@ class Probe:
         self._memo: dict[tuple[str, str], np.ndarray] = {}
         self._memo_keys: dict[tuple[str, str], set[CallKey]] = {}
         self._used: set[CallKey] | None = None
+        self._skipped: dict[CallKey, np.ndarray] = {}  # the case rows each call did not run, found once
 
     def call(self, direction: str, case: str) -> CallResult:
         """The target's outputs on the inputs of ``case`` (``"compose"`` or ``"decompose"``), computed once."""
@@ -158,9 +159,10 @@ class Probe:
         made on ``case``) did not run."""
         mask = np.zeros(len(self.inputs[case]), dtype=bool)
         for key in self._keys(case, keys):
-            flags = np.array([is_not_run(e) for e in self._out[key].errors], dtype=bool)
-            if flags.any():
-                mask[self._rows[key][flags]] = True
+            if key not in self._skipped:  # properties ask again and again: scan a call's errors once
+                flags = np.array([is_not_run(e) for e in self._out[key].errors], dtype=bool)
+                self._skipped[key] = self._rows[key][flags]
+            mask[self._skipped[key]] = True
         return mask
 
     def not_run_reason(self, case: str, keys: Iterable[CallKey] | None = None) -> str | None:

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import orjson
 from numpy.typing import ArrayLike, NDArray
 
 from .._cache import cache_root
@@ -93,12 +94,18 @@ def _parse_number(tok: str) -> float:
     return float(tok)
 
 
-def format_numbers(values: np.ndarray) -> str:
-    """All values of an array, space separated (fast path: repr of finite floats)."""
-    flat = values.ravel().tolist()
-    if np.isfinite(values).all():
-        return " ".join(map(repr, flat))
-    return " ".join(format_number(v) for v in flat)
+def format_numbers(values: ArrayLike) -> str:
+    """All values of an array as float64, space separated, each the shortest text that reads back as
+    the same double (``NaN``, ``Infinity``, ``-Infinity`` for the others).
+
+    The finite case is one ``orjson`` call on the whole array (the numbers formatted in C, about 10x
+    faster than ``repr`` per number; a check sends millions of numbers to a program). orjson may
+    write ``0.00001`` where ``repr`` writes ``1e-05``: both are the same double to every reader the
+    protocol names (strtod, ``parse::<f64>``, ``Number``, ``Double.parseDouble``, ``ParseFloat``)."""
+    flat = np.ascontiguousarray(values, dtype=np.float64).ravel()
+    if np.isfinite(flat).all():
+        return orjson.dumps(flat, option=orjson.OPT_SERIALIZE_NUMPY)[1:-1].replace(b",", b" ").decode("ascii")
+    return " ".join(format_number(v) for v in flat.tolist())
 
 
 def parse_response(line: str, n: int, width: int) -> tuple[np.ndarray, list[str | None]]:

@@ -1,0 +1,65 @@
+"""The checks of the corpus that several test files read, run once per test session.
+
+A check of a corpus member takes a few seconds (its isolated worker runs the whole catalogue), and
+test_properties, test_root_causes and test_report all read the reports of the same members. Each
+report is computed by the first xdist worker that asks for it, under a lock file in the session's
+shared temporary folder, and pickled there for the others; without xdist it is kept in memory.
+
+The options are those of :data:`CORPUS_OPTIONS`: the quick budget every one of the corpus's bugs is
+caught within (tests/test_properties.py asserts each one), a larger one in ``make test-all``.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import functools
+import os
+import pickle
+from pathlib import Path
+
+import pytest
+
+from eulerlab.properties import CheckOptions, CheckReport, check
+
+CORPUS = Path(__file__).parent / "corpus"
+
+#: the options of every shared corpus check: 1 s per convention for the quick profile of `make test`
+#: (a scalar member's sweep is what 0.8 s of calls allows), 3 s for the ci and longer profiles
+CORPUS_OPTIONS = CheckOptions(sweep=4000, budget=1.0 if os.environ.get("HYPOTHESIS_PROFILE") == "quick" else 3.0,
+                              shrink_examples=80)
+
+
+@functools.cache
+def _folder() -> Path | None:
+    """The folder the xdist workers of this session share, or None without xdist."""
+    worker = os.environ.get("PYTEST_XDIST_WORKER")
+    root = os.environ.get("EULERLAB_TEST_SHARED")
+    if worker is None or root is None:
+        return None
+    folder = Path(root) / "corpus-reports"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+@functools.cache
+def corpus_report(name: str) -> CheckReport:
+    """The check of tests/corpus/``name``.py with :data:`CORPUS_OPTIONS`, once per test session."""
+    folder = _folder()
+    if folder is None:
+        return _check(name)
+    stored = folder / f"{name}.pickle"
+    with open(folder / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes; the others wait for the first
+        if not stored.exists():
+            tmp = stored.with_suffix(".tmp")
+            tmp.write_bytes(pickle.dumps(_check(name)))
+            tmp.replace(stored)
+        report: CheckReport = pickle.loads(stored.read_bytes())
+    return report
+
+
+def _check(name: str) -> CheckReport:
+    path = CORPUS / f"{name}.py"
+    if not path.is_file():
+        pytest.fail(f"no corpus member {name!r}: expected {path}")
+    return check(str(path), options=CORPUS_OPTIONS)
