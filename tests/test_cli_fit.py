@@ -1,6 +1,7 @@
 """``eulerlab fit`` streams: every row read is fitted or reported, the table shows the first, the worst
 and the flagged rows past a few hundred rows (``--table``), ``--json`` always gets every row as
-strict JSON, and chunking changes no number. ``posterior`` gets the same reader errors."""
+strict JSON (every byte as the row-by-row reference builds it), and chunking changes no number.
+``posterior`` gets the same reader errors; an error of the reader thread is the reader's own."""
 
 from __future__ import annotations
 
@@ -11,12 +12,17 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import orjson
 import pytest
 from rich.console import Console
 
 from eulerlab import so3
 from eulerlab.cli import _fit, main
+from eulerlab.fitting import FitResult
 from eulerlab.fitting import fit as run_fit
+from eulerlab.io import read_matrices
+
+from .test_fuzz_readers import csv_parser
 
 
 def _strict(text: str) -> Any:
@@ -212,3 +218,136 @@ def test_profile_says_where_the_time_went(noisy: Path, tmp_path: Path) -> None:
         assert phase in phases, f"expected a {phase!r} phase in {line!r}"
     total = float(re.search(r"\(total (\d+\.\d+) s\)", line).group(1))  # type: ignore[union-attr]
     assert sum(map(float, phases.values())) <= total + 0.02, f"the phases add up to more than the total: {line!r}"
+
+
+# ------------------------------------------------------------------ --json bytes, reader errors
+#: an exact rotation at the ZYX lock: fitted, infinite standard errors on a1 and a3
+AT_LOCK = so3.project(np.array([[0, 0, 1.0], [0, 1, 0], [-1, 0, 0]]))
+
+
+def _varied_csv(path: Path, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A CSV of ``n`` rows with every kind of row and line: rows not fitted (NaN, a reflection, far
+    from a rotation), at and near the lock, a NaN timestamp, quoted cells, comments, blank lines,
+    a quoted header, LF, CRLF and CR line ends, 17 and 9 digits. Returns (matrices, timestamps) as
+    read back from the file and the 1-based line of each row (as written)."""
+    rng = np.random.default_rng(11)
+    m = so3.random_rotations(n, seed=12) + 1e-3 * rng.standard_normal((n, 3, 3))
+    m[3] = AT_LOCK
+    m[10, 1, 1] = np.nan
+    m[11] = -m[11]
+    m[12] *= 5.0
+    m[n // 2] = AT_LOCK + 1e-3 * rng.standard_normal((3, 3))  # noisy at the lock: flagged near it
+    m[n - 1, 2, 0] = np.inf
+    t = 0.01 * np.arange(n)
+    t[7] = np.nan
+    out = [b"# exported by a test\r\n", b'"t","r11",r12,r13,r21,r22,r23,r31,r32,r33\r\n']
+    lines = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        if i % 1777 == 5:
+            out.append(b"# a comment between rows\n" if i % 2 else b"\r\n")
+        fmt = b"%.17g" if i % 2 else b"%.9g"
+        cells = [fmt % t[i]] + [fmt % x for x in m[i].ravel()]
+        if i % 613 == 1:
+            cells[4] = b'"' + cells[4] + b'"'
+        out.append(b",".join(cells) + (b"\n", b"\r\n", b"\r")[i % 3])
+        lines[i] = len(out)
+    path.write_bytes(b"".join(out))
+    back, stamps = read_matrices(path)
+    assert stamps is not None and np.isnan(stamps[7])
+    return back, stamps, lines
+
+
+def _number(x: float) -> str:
+    return orjson.dumps(float(x)).decode()
+
+
+def _reference_document(path: Path, m: np.ndarray, t: np.ndarray, lines: np.ndarray, degrees: bool) -> bytes:
+    """The ``--json`` document of the file, built row by row: every common row (fitted, finite, not
+    near the lock) with its numbers formatted one at a time by orjson, every other row by the
+    careful path (:meth:`FitResult._json_row`, the strict-JSON encoder), head and tail from the
+    whole file's fit (one fit, no chunks)."""
+    res = run_fit(m, "ZYX")
+    scale = 180 / np.pi if degrees else 1.0
+    angles, stderr = res.angles * scale, res.stderr * scale
+    rows = []
+    for j in range(len(m)):
+        common = (res.status[j] == "ok" and not res.locked[j] and np.isfinite(t[j]) and np.isfinite(res.residual[j])
+                  and np.isfinite(angles[j]).all() and np.isfinite(stderr[j]).all())
+        if common:
+            rows.append(f'{{"row": {j}, "line": {lines[j]}, "t": {_number(t[j])}, "status": "ok", "angles": ['
+                        + ", ".join(map(_number, angles[j])) + '], "stderr": [' + ", ".join(map(_number, stderr[j]))
+                        + f'], "residual": {_number(res.residual[j])}, "locked": false, "converged": '
+                        + ("true}" if res.converged[j] else "false}"))
+        else:
+            rows.append(res._json_row(j, 0, lines, t, angles, stderr, res.residual, res.locked, res.converged,
+                                      res.status, scale))
+    fitted = np.isfinite(res.residual)
+    reasons: dict[str, int] = {}
+    for s in res.status[res.status != "ok"]:
+        reasons[str(s).split(":")[0]] = reasons.get(str(s).split(":")[0], 0) + 1
+    summary = {"read": len(m), "fitted": int(fitted.sum()), "flagged": int((res.status != "ok").sum()),
+               "reasons": reasons, "near_lock": int((res.locked & fitted).sum()),
+               "not_converged": int((fitted & ~res.converged).sum())}
+    head = FitResult.json_head(file=str(path), kind="matrices", seq="ZYX", unit="deg" if degrees else "rad",
+                               sigma=None, loss="l2")
+    return (head + ",\n".join(rows) + FitResult.json_tail(summary)).encode()
+
+
+@pytest.mark.parametrize("degrees", [False, True], ids=["rad", "deg"])
+@pytest.mark.parametrize("parser", ["pyarrow", "numpy"])
+def test_json_is_byte_for_byte_the_row_by_row_reference(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                         parser: str, degrees: bool) -> None:
+    """Every byte of ``--json`` of a varied CSV (rows not fitted, at and near the lock, a NaN
+    timestamp, quoted cells, comments, blank lines, CRLF and CR), streamed in chunks with the
+    next block read in a thread, is the document built one row at a time by the careful path
+    and orjson's text of each number, with either bulk CSV parser."""
+    monkeypatch.setattr(_fit, "CHUNK", 3000)
+    path, out = tmp_path / "varied.csv", tmp_path / "out.json"
+    m, t, lines = _varied_csv(path, 20_000)
+    want = _reference_document(path, m, t, lines, degrees)
+    with csv_parser(parser):
+        code, text = _run(["fit", str(path), "--seq", "ZYX", "--table", "none", "--json", str(out)]
+                          + (["--degrees"] if degrees else []))
+    assert code == 0, text
+    got = out.read_bytes()
+    if got != want:
+        at = next(i for i, (a, b) in enumerate(zip(got, want)) if a != b) if len(got) == len(want) else 0
+        raise AssertionError(f"--json differs from the row-by-row document near byte {at}: "
+                             f"{got[at - 200 : at + 200]!r} vs {want[at - 200 : at + 200]!r}")
+    assert b"identifiable" in got and b"stderr_nonfinite" in got and b'"t": null' in got, "the varied rows are there"
+
+
+@pytest.mark.parametrize("parser", ["pyarrow", "numpy"])
+def test_a_bad_line_deep_in_the_file_leaves_no_json(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch, parser: str) -> None:
+    """A bad cell found by the reader thread after several chunks were fitted and written: the
+    reader's own one-line message, exit 2, the old ``--json`` file as it was and no temporary file;
+    also with a new ``--json`` path (nothing is left there)."""
+    monkeypatch.setattr(_fit, "CHUNK", 2048)
+    path = tmp_path / "bad.csv"
+    _varied_csv(path, 12_000)
+    lines = path.read_bytes().splitlines(keepends=True)
+    lines[10_500] = lines[10_500].replace(b",", b",0.5x,", 1)
+    path.write_bytes(b"".join(lines))
+    with csv_parser(parser), pytest.raises(ValueError) as err:
+        read_matrices(path)
+    assert "line 10501, column 2" in str(err.value), err.value
+    old, new = tmp_path / "old.json", tmp_path / "new.json"
+    old.write_text('{"old": true}')
+    for target in (old, new):
+        with csv_parser(parser):
+            code = main(["fit", str(path), "--seq", "ZYX", "--table", "none", "--json", str(target)])
+        message = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and message == [f"error: {err.value}"], f"expected exit 2 and the reader's error: {message}"
+    assert old.read_text() == '{"old": true}', "a failed run must leave the old --json file as it was"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv", "old.json"], (
+        f"nothing but the input and the old output may be left: {sorted(p.name for p in tmp_path.iterdir())}")
+
+
+def test_profile_says_how_long_the_reader_thread_ran(tmp_path: Path) -> None:
+    path = tmp_path / "m.csv"
+    _varied_csv(path, 3000)
+    code, out = _run(["fit", str(path), "--seq", "ZYX", "--table", "none", "--profile"])
+    assert code == 0, out
+    [line] = [ln for ln in out.splitlines() if ln.startswith("profile: ")]
+    assert re.search(r"read \d+\.\d\d s waited \(\d+\.\d\d s in a thread beside the rest\)", line), line

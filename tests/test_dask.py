@@ -120,6 +120,85 @@ def test_dask_results_equal_the_numpy_path(client: Any, data: dict[str, np.ndarr
     _same(got, _numpy(case, data), f"{case} [{chunking}]")
 
 
+#: the calls whose graph is checked layer by layer: one task per chunk in each layer eulerlab adds
+_GRAPHED = ("compose", "decompose", "decompose-reference", "project", "fit")
+
+
+@pytest.mark.parametrize("case, chunking", [pytest.param(case, chunking, id=f"{case}-{chunking}")
+                                            for chunking in CHUNKINGS for case in _GRAPHED])
+def test_the_graph_is_dask_blockwise_one_task_per_chunk(data: dict[str, np.ndarray], case: str, chunking: str) -> None:
+    """Every layer above the inputs' is a blockwise (map_blocks) layer, or a view that takes an axis
+    of length 1 off, of one task per chunk: no delayed call per chunk, no from_delayed and
+    concatenate; a fit's per-field layers read the one fit task of their chunk."""
+    from dask.blockwise import Blockwise
+
+    chunks = CHUNKINGS[chunking]
+    given: list[Any] = []
+
+    def lazy_input(x: np.ndarray) -> Any:
+        given.append(_lazy(x, chunks))
+        return given[-1]
+
+    lazy = CASES[case](data, lazy_input)
+    outs = [a for a in ([lazy] if isinstance(lazy, da.Array) else [getattr(lazy, f.name) for f in fields(lazy)])
+            if isinstance(a, da.Array)]
+    inputs = {name for a in given for name in a.dask.layers}
+    layers = {name: layer for a in outs for name, layer in a.dask.layers.items() if name not in inputs}
+    what = f"{case} [{chunking}]"
+    odd = {name.rsplit("-", 1)[0]: type(layer).__name__ for name, layer in layers.items()
+           if not isinstance(layer, Blockwise) and not name.startswith("getitem-")}
+    assert not odd, f"{what}: expected blockwise layers (and getitem views) only, got {odd}"
+    sizes = {name.rsplit("-", 1)[0]: len(layer) for name, layer in layers.items() if len(layer) != len(chunks)}
+    assert not sizes, f"{what}: expected {len(chunks)} tasks (one per chunk) in each layer, got {sizes}"
+    keys = [key for layer in layers.values() for key in layer if not isinstance(key, tuple)]
+    assert not keys, f"{what}: expected only array chunks in the graph, got the delayed tasks {keys[:3]}"
+
+
+@pytest.mark.parametrize("path", ["fit", "fit_series_vectors-smooth"])
+@pytest.mark.parametrize("chunking", CHUNKINGS)
+def test_each_chunk_is_fitted_once(monkeypatch: pytest.MonkeyPatch, data: dict[str, np.ndarray], chunking: str,
+                                   path: str) -> None:
+    """Under the synchronous scheduler, computing every lazy field calls the fitting function once
+    per chunk (with the overlapped series: on the chunk and half a window of each neighbour)."""
+    from eulerlab.fitting import _fit, _series
+
+    module, name = (_fit, "fit") if path == "fit" else (_series, "_vector_frames")
+    real = getattr(module, name)
+    rows: list[int] = []
+
+    def counted(*args: Any, **kwargs: Any) -> Any:
+        rows.append(len([*args, *kwargs.values()][0]))  # the rows (matrices, or body), by position or name
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(module, name, counted)
+    lazy = CASES[path](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
+    rows.clear()  # the one-row probe that gave the fields' shapes
+    lazy.compute(scheduler="sync")
+    chunks = (lazy.fit if path != "fit" else lazy).angles.chunks[0]  # the series' chunks merged to half a window
+    half = 0 if path == "fit" else 7 // 2  # CASES' smooth=7
+    want = [c + half * ((i > 0) + (i < len(chunks) - 1)) for i, c in enumerate(chunks)]
+    assert sorted(rows) == sorted(want), f"{path} [{chunking}]: expected one fit per chunk, of {want} rows, " \
+                                         f"got {len(rows)} fits of {rows} rows"
+
+
+@pytest.mark.parametrize("chunking", CHUNKINGS)
+def test_an_error_in_a_middle_chunk_names_its_row_in_the_whole_array(data: dict[str, np.ndarray],
+                                                                      chunking: str) -> None:
+    """A bad row in the middle of the middle chunk: the error names that chunk's rows and the row
+    counted in the whole array (the numpy function saw the chunk only)."""
+    chunks = CHUNKINGS[chunking]
+    edges = np.cumsum((0, *chunks)).tolist()
+    start, stop = edges[len(chunks) // 2], edges[len(chunks) // 2 + 1]
+    row = (start + stop) // 2
+    m = eulerlab.compose(data["angles"], "ZYX")
+    m[row] = -m[row]
+    lazy = eulerlab.decompose(_lazy(m, chunks), "ZYX")  # invalid="raise"
+    want = f"in the dask chunk of rows {start}..{stop - 1}: matrix[{row}] is a reflection"
+    with pytest.raises(ValueError) as raised:
+        lazy.compute(scheduler="sync")
+    assert str(raised.value).startswith(want), f"[{chunking}]: expected {want!r}..., got {str(raised.value)!r}"
+
+
 def test_results_are_lazy(data: dict[str, np.ndarray]) -> None:
     """Nothing runs before compute: an input whose chunks would raise when loaded passes through."""
     import dask

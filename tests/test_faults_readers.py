@@ -4,7 +4,7 @@
   for real (peak RSS of an ``eulerlab fit`` subprocess, from ``os.wait4``) on 1e6-row LF and CR-only
   files, a file of one 300 MB line (refused after reading about 2 MiB of it) and a JSON file over
   the size limit (refused before it is read). LF, CRLF, CR and mixed line ends read alike, at every
-  block boundary.
+  block boundary, with either bulk parser (pyarrow's, numpy's).
 * A JSON object that gives a key twice is refused, naming the key and the object's line, in every
   JSON reader (matrices, tables, vectors).
 * A Zarr chunk that is missing (its fill value would be fitted) or corrupt, an empty store, a store
@@ -34,10 +34,13 @@ from eulerlab.io._readers import (
     MAX_JSON_BYTES,
     MAX_LINE,
     _csv_blocks,
+    _csv_texts,
     read_matrices,
     read_table,
     read_vectors,
 )
+
+from .test_fuzz_readers import csv_parser
 
 pytest.importorskip("dask.array", reason="the store paths need the dask extra (pip install 'eulerlab[dask]')")
 zarr = pytest.importorskip("zarr")
@@ -53,6 +56,24 @@ ROT = np.array(ROW.decode().split(","), dtype=float).reshape(3, 3)
 
 
 # ------------------------------------------------------------------------------------- helpers
+#: the tests that read CSV values: each runs once with each bulk parser (pyarrow's, numpy's)
+_CSV_READS = {"test_line_ends_read_alike", "test_a_line_just_under_the_cap_is_read",
+              "test_a_line_over_the_cap_is_one_error_naming_it", "test_pieces_count_their_lines_like_splitlines"}
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    if metafunc.function.__name__ in _CSV_READS:
+        metafunc.parametrize("bulk_parser", ["pyarrow", "numpy"], indirect=True, scope="module")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def bulk_parser(request: pytest.FixtureRequest) -> Any:
+    """The bulk CSV parser of the tests in :data:`_CSV_READS`; the others keep the default."""
+    name = getattr(request, "param", None)
+    with csv_parser(name) if name is not None else contextlib.nullcontext():
+        yield name or "default"
+
+
 #: Runs the command in argv[2:] and writes its peak RSS (KiB) to argv[1]. A process keeps the peak
 #: RSS of its parent at fork time (Linux carries it across exec), so the measured process is forked
 #: from this small wrapper, never from the (large) test process.
@@ -194,6 +215,27 @@ def test_blocks_split_lines_like_splitlines_at_every_boundary(tmp_path: Path, bl
     with open(path, "rb") as fh:
         got = [line for lines in _csv_blocks(fh, path, block=block, max_line=64) for line in lines]
     assert got == data.splitlines(keepends=True), f"expected {data.splitlines(keepends=True)}, got {got}"
+
+
+@pytest.mark.parametrize("block", [1, 2, 3, 5, 64, 1 << 20], ids=lambda b: f"block-{b}")
+def test_pieces_count_their_lines_like_splitlines(tmp_path: Path, block: int) -> None:
+    """The pieces the parser gets hold whole lines (never half a CRLF) and say how many: together
+    they are the file, and each count is what ``bytes.splitlines`` finds in the piece. A file of
+    CRLF, blank and CR-only lines reads every row."""
+    data = b"1,2\r\n3\r\r\n\n4\r5\n\r\n6,7,8\r" + (ROW + b"\r\n") * 40 + (ROW + b"\r") * 40 + ROW
+    path = tmp_path / "x.csv"
+    path.write_bytes(data)
+    with open(path, "rb") as fh:
+        pieces = list(_csv_texts(fh, path, block=block, max_line=1 << 20))
+    assert b"".join(text for text, _ in pieces) == data, "the pieces should be the file, in order"
+    for text, count in pieces:
+        found = len(text.splitlines())
+        assert count == found, f"{text[:80]!r}: counted {count} lines, bytes.splitlines finds {found}"
+    assert all(not a.endswith(b"\r") or not b.startswith(b"\n") for (a, _), (b, _) in zip(pieces, pieces[1:])), (
+        "a CRLF was split between two pieces")
+    path.write_bytes((ROW + b"\r\n") * 50 + b"\n" + (ROW + b"\r") * 50)
+    mats, _ = read_matrices(path)
+    assert mats.shape == (100, 3, 3) and np.array_equal(mats[-1], ROT), f"expected 100 rows, got {mats.shape}"
 
 
 def test_a_cr_only_file_streams_in_blocks(tmp_path: Path) -> None:

@@ -1,15 +1,22 @@
-"""Reading measured matrices and the ``eulerlab fit`` command."""
+"""Reading measured matrices and the ``eulerlab fit`` command; the sources of row blocks and the
+thread that reads the next block ahead."""
 
 from __future__ import annotations
 
+import argparse
 import json
+import threading
+import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from eulerlab import so3
-from eulerlab.cli import main
+from eulerlab.cli import _fit, main
+from eulerlab.fitting import fit as run_fit
+from eulerlab.io import Chunk, MatrixReader, Prefetch, RowBlock, Source, VectorChunk, read_vectors
 from eulerlab.io._readers import read_matrices
 
 
@@ -55,3 +62,98 @@ def test_cli_fit_reports_bad_rows_and_goes_on(tmp_path: Path, mats: np.ndarray,
     assert data["rows"][0]["angles"] is not None and data["rows"][1]["angles"] is None
     assert main(["fit", str(tmp_path / "missing.npy"), "--seq", "ZYX"]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------- sources, blocks, prefetch
+def test_every_input_is_a_source_of_row_blocks(tmp_path: Path) -> None:
+    """Matrix files (CSV, JSON, .npy) and vector files are :class:`eulerlab.io.Source` s: blocks in
+    row order that share :class:`eulerlab.io.RowBlock` (start, size, lines, timestamps, done of
+    total), ``describe()``, and ``row_count()`` where the rows are known up front."""
+    mats = so3.random_rotations(10, seed=2)
+    np.save(tmp_path / "m.npy", mats)
+    (tmp_path / "m.csv").write_text("\n".join(",".join(repr(float(v)) for v in m.ravel()) for m in mats) + "\n")
+    (tmp_path / "m.json").write_text(json.dumps(mats.tolist()))
+    body = np.tile([[[1.0, 0, 0], [0, 1.0, 0]]], (10, 1, 1))
+    np.save(tmp_path / "v.npy", np.stack([body, body], axis=2))
+    sources: list[tuple[Source, int | None]] = [(MatrixReader(tmp_path / "m.npy", chunk=4), 10),
+                                                (MatrixReader(tmp_path / "m.csv", chunk=4), None),
+                                                (MatrixReader(tmp_path / "m.json", chunk=4), None),
+                                                (read_vectors(tmp_path / "v.npy", chunk=4), 10)]
+    for source, known in sources:
+        blocks = list(source)
+        assert [b.start for b in blocks] == [0, 4, 8] and [b.size for b in blocks] == [4, 4, 2], source.describe()
+        assert all(isinstance(b, RowBlock) for b in blocks), [type(b) for b in blocks]
+        assert all(isinstance(b, Chunk | VectorChunk) for b in blocks)
+        assert blocks[-1].done == blocks[-1].total and source.row_count() == known, source.describe()
+        lines = [b.lines for b in blocks]
+        assert all(x is None for x in lines) or np.concatenate(lines).tolist() == list(range(1, 11)), lines
+        assert source.describe().startswith("read 10 "), source.describe()
+
+
+def test_prefetch_keeps_the_order_and_reads_at_most_depth_ahead() -> None:
+    made: list[int] = []
+
+    def items() -> Iterator[int]:
+        for i in range(20):
+            made.append(i)
+            yield i
+
+    with Prefetch(items(), depth=2) as ahead:
+        got = []
+        for x in ahead:
+            time.sleep(0.002)  # the thread has time to run ahead: no further than depth items
+            assert len(made) <= x + 3, f"read {len(made)} items while the caller holds item {x}"
+            got.append(x)
+    assert got == list(range(20))
+
+
+def test_prefetch_raises_the_sources_error_after_the_items_before_it() -> None:
+    error = ValueError("m.csv: line 7, column 2: 'x' is not a number")
+
+    def items() -> Iterator[int]:
+        yield 1
+        yield 2
+        raise error
+
+    ahead = Prefetch(items())
+    assert next(ahead) == 1 and next(ahead) == 2
+    with pytest.raises(ValueError) as caught:
+        next(ahead)
+    assert caught.value is error, "the caller gets the source's own exception"
+    with pytest.raises(StopIteration):
+        next(ahead)
+
+
+def test_prefetch_close_stops_the_thread_and_closes_the_source() -> None:
+    closed = threading.Event()
+
+    def items() -> Iterator[int]:
+        try:
+            yield from range(10**9)
+        finally:
+            closed.set()
+
+    with Prefetch(items()) as ahead:
+        assert next(ahead) == 0
+    assert closed.is_set(), "leaving the with block should close the source's iterator"
+    assert not any(t.name.startswith("eulerlab-prefetch") and t.is_alive() for t in threading.enumerate())
+
+
+def test_a_lazy_input_is_a_source_of_fitted_blocks(tmp_path: Path) -> None:
+    """``eulerlab fit``'s lazy inputs (Parquet here) are sources like the files: row blocks in
+    order, already fitted by dask, with the rows known up front."""
+    pytest.importorskip("dask.array", reason="lazy inputs need the dask extra")
+    pa = pytest.importorskip("pyarrow")
+    pq = pytest.importorskip("pyarrow.parquet")
+    mats = so3.random_rotations(300, seed=4)
+    flat = mats.reshape(300, 9)
+    pq.write_table(pa.table({f"r{i}": flat[:, i] for i in range(9)}), str(tmp_path / "m.parquet"), row_group_size=120)
+    args = argparse.Namespace(file=str(tmp_path / "m.parquet"), vectors=None, scheduler=None, sigma=None, loss="l2",
+                              scale=None, weights=None)
+    source: Source = _fit._LazySource(args, "ZYX")
+    blocks = list(source)
+    assert [b.start for b in blocks] == [0, 120, 240] and [b.size for b in blocks] == [120, 120, 60]
+    assert all(isinstance(b, RowBlock) and b.lines is None for b in blocks) and source.row_count() == 300
+    np.testing.assert_allclose(np.concatenate([_fit._fitted(b).angles for b in blocks]),  # type: ignore[arg-type]
+                               run_fit(mats, "ZYX").angles, rtol=0, atol=1e-12)
+    assert source.describe().startswith("read 300 matrices from"), source.describe()

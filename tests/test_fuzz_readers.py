@@ -5,14 +5,18 @@ names the file; never another exception; the file is never changed.
 CSV results are checked against an independent reference parser written from the specification
 (:func:`reference_csv`: a regex number grammar, not ``float``/numpy), including the line of the
 first error; the block parser is also checked at several chunk sizes (block boundaries) against
-the whole-file read."""
+the whole-file read. Every CSV test runs with both bulk parsers (:func:`csv_parser`: pyarrow's, and
+numpy's as a base install without pyarrow has it), and the two, and the line-by-line parser alone,
+give the same values and the same messages on any file."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import re
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +25,45 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from eulerlab.io import _readers
 from eulerlab.io._readers import iter_matrices, read_matrices
 
 FUZZ = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+#: the ways the CSV reader can parse the bulk of a file: pyarrow's C parser (where pyarrow is
+#: installed), numpy's (the base install, without pyarrow), and none (every line by the careful
+#: line-by-line parser, which the bulk parsers must agree with)
+CSV_PARSERS = ("pyarrow", "numpy", "lines")
+
+
+@contextlib.contextmanager
+def csv_parser(name: str) -> Iterator[None]:
+    """Read CSV files with the bulk parser ``name`` (one of :data:`CSV_PARSERS`) inside the block;
+    "numpy" reads as a base install does (pyarrow is not even imported)."""
+    if name == "pyarrow" and _readers._pyarrow_csv() is None:
+        pytest.skip("pyarrow is not installed (the dask extra)")
+    saved = _readers.PYARROW_CSV, _readers._CsvParser._fast
+    _readers.PYARROW_CSV = name == "pyarrow"
+    if name == "lines":
+        _readers._CsvParser._fast = lambda self, text, count: None  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        _readers.PYARROW_CSV, _readers._CsvParser._fast = saved  # type: ignore[method-assign]
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    """The CSV tests of this module run once with each bulk parser."""
+    if "csv" in metafunc.function.__name__:
+        metafunc.parametrize("bulk_parser", CSV_PARSERS[:2], indirect=True, scope="module")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def bulk_parser(request: pytest.FixtureRequest) -> Iterator[str]:
+    """The bulk CSV parser of the CSV tests (:func:`pytest_generate_tests`); the others keep the default."""
+    name = getattr(request, "param", None)
+    with csv_parser(name) if name is not None else contextlib.nullcontext():
+        yield name or "default"
 
 _NUMBER = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf|infinity)", re.I)
 _SPACE = " \t\r\n\f\v"
@@ -218,6 +258,75 @@ def test_csv_named_cases(data: bytes, expected: str | int) -> None:
     else:
         assert isinstance(out, ValueError) and expected in str(out), f"expected an error naming {expected!r}, got {out}"
     _check_csv(data)  # and the reference parser agrees
+
+
+def _outcome(data: bytes, parser: str) -> Any:
+    """What reading ``data`` as CSV with the bulk parser ``parser`` gives, comparable across files:
+    (matrices, timestamps, lines, header line), or the error message with the file named FILE."""
+    with csv_parser(parser):
+        path, out = _read(data, ".csv")
+        if isinstance(out, ValueError):
+            return str(out).replace(str(path), "FILE")
+        reader = _readers.MatrixReader(path, chunk=5)
+        chunks = list(reader)
+    lines = np.concatenate([c.lines for c in chunks if c.lines is not None])
+    return (out[0].tobytes(), None if out[1] is None else out[1].tobytes(), lines.tolist(), reader.header_line,
+            reader.describe().replace(str(path), "FILE"))
+
+
+def _agree(data: bytes) -> None:
+    want = _outcome(data, "lines")
+    for parser in ("pyarrow", "numpy"):
+        if parser == "pyarrow" and _readers._pyarrow_csv() is None:
+            continue
+        got = _outcome(data, parser)
+        assert got == want, f"the {parser} parser reads {got!r}, the line-by-line parser {want!r}"
+
+
+@FUZZ
+@given(data=mutated(csv_files()) | csv_files() | st.binary(max_size=200))
+def test_bulk_parsers_agree_with_the_line_parser(data: bytes) -> None:
+    """pyarrow's and numpy's parsers read exactly what the line-by-line parser reads (the bits of
+    every value, the lines, the header), or fail with exactly its message."""
+    _agree(data)
+
+
+def _many_blocks(rows: int, seed: int) -> bytes:
+    """A CSV of ``rows`` data lines (several 1 MiB blocks): a header, then 10 numbers per line in
+    every style the reader accepts (exponents, signs, nan and inf, spaces), mixed LF, CRLF and CR
+    line ends, and here and there a comment, a blank line, a quoted cell or a form feed."""
+    rng = np.random.default_rng(seed)
+    values = rng.standard_normal((rows, 10)) * 10.0 ** rng.integers(-8, 8, (rows, 10))
+    styles = [b"%.17g", b"%.3e", b"%+.5f", b"%g", b" %.9g ", b"\t%.6E"]
+    out = [b"t,r11,r12,r13,r21,r22,r23,r31,r32,r33\n"]
+    for i in range(rows):
+        cells = [styles[(i + j) % len(styles)] % v for j, v in enumerate(values[i])]
+        if i % 1013 == 7:
+            cells[3] = b"nan" if i % 2 else b"-Infinity"
+        if i % 2011 == 5:
+            cells[1] = b'"' + cells[1].strip() + b'"'
+        if i % 4001 == 9:
+            cells[2] = cells[2].strip() + b"\x0c"
+        if i % 3001 == 11:
+            out.append(b"# a comment\r\n" if i % 2 else b"\n")
+        out.append(b",".join(cells) + (b"\n", b"\r\n", b"\r")[i % 3])
+    return b"".join(out)
+
+
+@pytest.mark.parametrize("damage", [None, (30_001, b",x,"), (12_345, b",\xc3\xa9,"), (20_000, b",,")],
+                         ids=["valid", "text-cell", "non-ascii-cell", "empty-cell"])
+def test_bulk_parsers_agree_on_a_file_of_many_blocks(damage: tuple[int, bytes] | None) -> None:
+    """Over block boundaries and the retries after a refused block: the same values, lines and
+    header from every parser, or the same one-line error naming the same line, column and offset."""
+    data = _many_blocks(40_000, seed=21)
+    if damage is not None:
+        line, cell = damage
+        lines = data.splitlines(keepends=True)
+        lines[line] = lines[line].replace(b",", cell, 1)
+        data = b"".join(lines)
+    _agree(data)
+    if damage is None:
+        assert not isinstance(_outcome(data, "numpy"), str), "the valid file should read"
 
 
 # ----------------------------------------------------------------------------------------- JSON

@@ -7,6 +7,7 @@ from __future__ import annotations
 import io
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +16,7 @@ import pytest
 from rich.console import Console
 
 from eulerlab import so3
-from eulerlab._json import number_texts, strict_json
+from eulerlab._json import number_bytes, number_texts, strict_json
 from eulerlab.cli import _fit, main
 from eulerlab.fitting import FitResult
 from eulerlab.fitting import fit as run_fit
@@ -138,3 +139,30 @@ def test_number_texts_refuse_nonfinite_numbers(bad: float) -> None:
 def test_number_texts_refuse_non_numbers() -> None:
     with pytest.raises(TypeError, match="integer or float"):
         number_texts(np.array([True, False]))
+
+
+def test_number_bytes_are_the_number_texts_as_bytes() -> None:
+    """What ``--json`` writes (bytes, no text decoded per row) is the text of :func:`number_texts`."""
+    rng = np.random.default_rng(2)
+    for values in (rng.standard_normal(300) * 10.0 ** rng.integers(-30, 30, 300), rng.standard_normal((50, 3)),
+                   np.arange(-5, 40), np.empty(0), np.empty((3, 0))):
+        for sep in (", ", ","):
+            assert number_bytes(values, sep=sep.encode()) == [t.encode() for t in number_texts(values, sep=sep)]
+    with pytest.raises(ValueError, match="finite numbers only"):
+        number_bytes(np.array([1.0, np.nan]))
+
+
+@pytest.mark.parametrize("careful_rows", [(), (0,), (3, 4, 99), tuple(range(100))],
+                         ids=["none", "first", "scattered", "every-row"])
+def test_json_bytes_are_the_json_text(careful_rows: tuple[int, ...]) -> None:
+    """:meth:`FitResult.json_bytes` (what ``--json`` writes) is :meth:`FitResult.json_text` encoded,
+    also when some, or all, rows take the careful path, and with rows that did not converge."""
+    m = so3.random_rotations(100, seed=6) + 1e-3 * np.random.default_rng(6).standard_normal((100, 3, 3))
+    for j in careful_rows:
+        m[j] = AT_LOCK if j % 2 else -m[j]
+    res = run_fit(m, "ZYX")
+    lines, stamps = np.arange(2, 102), 0.5 * np.arange(100)
+    for variant in (res, replace(res, converged=np.arange(100) % 3 > 0)):
+        data = variant.json_bytes(7, lines=lines, timestamps=stamps)
+        assert data == variant.json_text(7, lines=lines, timestamps=stamps).encode()
+        assert [_strict(r) for r in data.decode().split(",\n")] == _spec_rows(variant, 7, lines, stamps)

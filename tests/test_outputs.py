@@ -113,6 +113,46 @@ def test_atomic_path_keeps_the_old_file_when_the_write_fails(tmp_path: Path) -> 
     assert _leftovers(tmp_path) == [], "a failed write must remove its temporary file"
 
 
+class _Rows:
+    """Rows of a block as a sink takes them: their JSON bytes, numbered from the block's start."""
+
+    def __init__(self, texts: list[str]):
+        self.texts = texts
+
+    def columns(self, timestamps: Any = None) -> dict[str, Any]:
+        return {}
+
+    def json_bytes(self, start: int = 0, *, lines: Any = None, timestamps: Any = None, scale: float = 1.0) -> bytes:
+        return ",\n".join(f'{{"row": {start + i}, "x": {t}}}' for i, t in enumerate(self.texts)).encode()
+
+
+class _Block:
+    def __init__(self, start: int, size: int):
+        self.start, self.size, self.lines, self.timestamps, self.done, self.total = start, size, None, None, 0, 0
+
+
+def test_json_rows_streams_head_rows_and_tail_as_bytes(tmp_path: Path) -> None:
+    """``--json``'s sink writes the head, each block's rows (an empty block adds nothing, not even a
+    separator), the tail, byte for byte, and moves the document into place only on close; abort
+    leaves the old file as it was and no temporary file."""
+    from eulerlab.io import JsonRows
+
+    dest = tmp_path / "r.json"
+    sink = JsonRows(dest, '{"head": "\u00e9", "rows": [\n')
+    for start, texts in ((0, ["1", "2"]), (2, []), (2, ["3.5"])):
+        sink.write(_Rows(texts), _Block(start, len(texts)))
+    assert not dest.exists(), "nothing is in place before close"
+    sink.close("\n]}\n")
+    want = '{"head": "\u00e9", "rows": [\n{"row": 0, "x": 1},\n{"row": 1, "x": 2},\n{"row": 2, "x": 3.5}\n]}\n'
+    assert dest.read_bytes() == want.encode(), dest.read_bytes()
+    assert _strict_loads(dest.read_text())["rows"][2] == {"row": 2, "x": 3.5}
+    sink = JsonRows(dest, "[")
+    sink.write(_Rows(["9"]), _Block(0, 1))
+    sink.abort()
+    assert dest.read_bytes() == want.encode(), "an aborted document must leave the old file as it was"
+    assert _leftovers(tmp_path) == [] and [p.name for p in tmp_path.iterdir()] == ["r.json"]
+
+
 def test_atomic_write_replaces_with_normal_permissions(tmp_path: Path) -> None:
     dest = _output.atomic_write(tmp_path / "new" / "r.md", "# new\n")
     assert dest.read_text() == "# new\n" and _leftovers(tmp_path) == []

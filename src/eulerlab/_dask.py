@@ -2,13 +2,16 @@
 
 The public functions that work row by row (``compose``, ``decompose``, ``so3.project``, ``fit``,
 ``fit_vectors``, ``fit_series``) hand a dask array chunked along its first (batch) axis to the
-helpers here, which run the numpy function on each chunk (``map_blocks`` or one delayed call per
-chunk) and return lazy dask results: nothing is loaded until ``.compute()``, and memory is bounded
-by a few chunks. Every row is computed by the same numpy code as in memory, independently of its
-neighbours, so the results are bit for bit those of the numpy path wherever the chunk edges fall
-(the smoothing windows of a series overlap their neighbours' rows; its continuity pass is a chain
-of one small task per chunk). Bad rows stay per-row statuses (and ``invalid="raise"`` raises at
-compute time, from the chunk that holds the row). The other axes are made one chunk each.
+helpers here, which run the numpy function on each chunk with dask's ``map_blocks`` and
+``blockwise`` (one task per chunk; a fit's fields are then taken out of each chunk's result, one
+small task per field and chunk) and return lazy dask results: nothing is loaded until
+``.compute()``, and memory is bounded by a few chunks. Every row is computed by the same numpy code
+as in memory, independently of its neighbours, so the results are bit for bit those of the numpy
+path wherever the chunk edges fall (the smoothing windows of a series overlap their neighbours'
+rows with ``dask.array.overlap`` and are trimmed back with its ``trim_internal``; the continuity
+pass is a chain of one small task per chunk). Bad rows stay per-row statuses (and
+``invalid="raise"`` raises at compute time, from the chunk that holds the row). The other axes are
+made one chunk each.
 
 Dask is imported only by code that was given a dask array (:func:`is_dask` looks at
 ``sys.modules``), so eulerlab without the extra never imports it.
@@ -16,13 +19,18 @@ Dask is imported only by code that was given a dask array (:func:`is_dask` looks
 
 from __future__ import annotations
 
+import itertools
 import re
 import sys
 from collections.abc import Callable, Iterator
 from dataclasses import fields, replace
-from typing import Any
+from functools import partial
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from ._typing import DaskArray
 
 __all__ = ["at_least", "compute_fields", "is_dask", "iter_chunks", "lazy_fit", "map_rows", "rows_of"]
 
@@ -52,77 +60,78 @@ def _sample(tail: tuple[int, ...], dtype: np.dtype) -> np.ndarray:
     return np.zeros((1, *tail), dtype=dtype)
 
 
-def map_rows(fn: Callable[..., np.ndarray], x: Any, name: str, tail: tuple[int, ...],
-             *others: tuple[Any, str, tuple[int, ...]]) -> Any:
+def map_rows(fn: Callable[..., np.ndarray], x: DaskArray, name: str, tail: tuple[int, ...],
+             *others: tuple[Any, str, tuple[int, ...]]) -> DaskArray:
     """``fn`` (numpy rows (m, *tail) [, aligned rows of ``others``] -> (m, *out)) over each chunk of
-    the dask array ``x``: a lazy dask array (n, *out) with ``x``'s chunks along axis 0; out and the
-    dtype from ``fn`` on one row. ``others``: (array, name, tail) of per-row arrays (numpy or dask),
-    chunked like ``x``."""
+    the dask array ``x``: a lazy dask array (n, *out) with ``x``'s chunks along axis 0, one
+    ``map_blocks`` task per chunk; out and the dtype from ``fn`` on one row. ``others``: (array,
+    name, tail) of per-row arrays (numpy or dask), chunked like ``x``."""
     import dask.array as da
 
     x = rows_of(x, name, tail)
-    more = [rows_of(da.asarray(a), n, t).rechunk({0: x.chunks[0]}) for a, n, t in others]
-    probe = fn(_sample(tail, x.dtype), *(_sample(t, m.dtype) for (_, _, t), m in zip(others, more)))
-    out_tail = probe.shape[1:]
-    edges = np.cumsum((0, *x.chunks[0])).tolist()
-    parts = [da.from_delayed(_delayed(_located)(fn, edges[i], edges[i + 1], *blocks), shape=(c, *out_tail),
-                             dtype=probe.dtype, meta=np.empty((0,) * (1 + len(out_tail)), dtype=probe.dtype))
-             for i, (c, *blocks) in enumerate(zip(x.chunks[0], *(list(a.to_delayed().ravel()) for a in (x, *more))))]
-    return da.concatenate(parts, axis=0)
+    ins = [x, *(rows_of(da.asarray(a), n, t).rechunk({0: x.chunks[0]}) for a, n, t in others)]
+    probe = fn(*(_sample(a.shape[1:], a.dtype) for a in ins))
+    # map_blocks pairs its arrays' axes from the last one, and copies each block along an axis it
+    # drops: the arrays get trailing axes of length 1 up to the most axes of any, and so does the
+    # result where it has fewer (taken off after it, a view)
+    width = max(a.ndim for a in ins)
+    pad = max(0, width - probe.ndim)
+    run = partial(_located, fn, tuple(a.ndim for a in ins))
+    lazy: DaskArray = da.map_blocks(run, *(_widened(a, width) for a in ins),
+                                    chunks=(x.chunks[0], *((s,) for s in probe.shape[1:]), *((1,),) * pad),
+                                    new_axis=list(range(width, probe.ndim)) or None, dtype=probe.dtype,
+                                    meta=np.empty((0,) * (probe.ndim + pad), dtype=probe.dtype))
+    if pad:
+        lazy = lazy[(..., *(0,) * pad)]
+    return lazy
 
 
-def _located(fn: Callable[..., Any], start: int, stop: int, *blocks: np.ndarray) -> Any:
-    """``fn(*blocks)`` for the chunk of rows [start, stop); a ValueError it raises says which chunk
-    and counts its rows in the whole array (the function only saw the chunk)."""
+def _widened(a: DaskArray, ndim: int) -> DaskArray:
+    """The dask array ``a`` with trailing axes of length 1 up to ``ndim`` axes (one blockwise view)."""
+    import dask.array as da
+
+    if a.ndim < ndim:
+        a = da.map_blocks(_with_axes, a, ndim, new_axis=list(range(a.ndim, ndim)), dtype=a.dtype,
+                          meta=np.empty((0,) * ndim, dtype=a.dtype))
+    return a
+
+
+def _with_axes(block: np.ndarray, ndim: int) -> np.ndarray:
+    """``block`` viewed with trailing axes of length 1 up to ``ndim`` axes (at most its own)."""
+    return block.reshape(block.shape + (1,) * (ndim - block.ndim))
+
+
+def _located(fn: Callable[..., np.ndarray], ndims: tuple[int, ...], *blocks: np.ndarray,
+             block_info: dict[Any, Any] | None = None) -> np.ndarray:
+    """``fn`` of the blocks (each cut back to its own ``ndims`` axes) of one chunk, its result
+    widened to the blocks' axes; a ValueError it raises says which chunk and counts its rows in the
+    whole array (the function only saw the chunk)."""
+    start, stop = block_info[None]["array-location"][0] if block_info else (0, len(blocks[0]))
     try:
-        return fn(*blocks)
+        out = fn(*(b.reshape(b.shape[:k]) for b, k in zip(blocks, ndims)))
     except ValueError as exc:
         text = re.sub(r"\brow (\d+)", lambda g: f"row {int(g.group(1)) + start}", str(exc))
         text = re.sub(r"\b(\w+)\[(\d+)\]", lambda g: f"{g.group(1)}[{int(g.group(2)) + start}]", text, count=1)
         raise ValueError(f"in the dask chunk of rows {start}..{stop - 1}: {text}") from None
-
-
-def _delayed(fn: Callable[..., Any]) -> Any:
-    """``dask.delayed(fn)`` (pure: the same inputs are the same task)."""
-    import dask
-
-    return dask.delayed(fn, pure=True)
-
-
-def _blocks(value: Any, ndim: int, chunks: tuple[int, ...]) -> list[Any]:
-    """Per-chunk pieces of an argument that may hold one value per row (``ndim`` dimensions, the
-    first the batch): such a dask array rechunked to ``chunks`` (delayed blocks) or numpy array
-    sliced; anything else (a scalar, a (k,) weight vector) as it is for every chunk."""
-    n = sum(chunks)
-    per_row = getattr(value, "ndim", None) == ndim and getattr(value, "shape", (None,))[0] == n
-    if is_dask(value):
-        if not per_row:
-            value = value.compute()  # a small broadcast argument
-            return [value] * len(chunks)
-        v = value.rechunk({0: chunks, **{i: -1 for i in range(1, value.ndim)}})
-        return list(v.to_delayed().ravel())
-    if isinstance(value, np.ndarray) and per_row:
-        edges = np.cumsum((0, *chunks))
-        return [value[a:b] for a, b in zip(edges[:-1], edges[1:])]
-    return [value] * len(chunks)
+    return _with_axes(out, blocks[0].ndim)
 
 
 def lazy_fit(fn: Callable[..., Any], arrays: dict[str, tuple[Any, tuple[int, ...]]],
              per_row: dict[str, tuple[Any, int]], kwargs: dict[str, Any], *, overlap: int = 0) -> Any:
     """``fn(**arrays, **per_row, **kwargs)`` chunk by chunk: a result object (FitResult) whose
-    per-row array fields are lazy dask arrays, each chunk fitted once.
+    per-row array fields are lazy dask arrays, each chunk fitted once (one blockwise task per chunk
+    returns the chunk's result object; one ``map_blocks`` per field takes that field out of it).
 
     Args:
         fn: a batched fitting function returning a dataclass of per-row numpy fields.
         arrays: name -> (dask array, row tail shape): the row data, rechunked to the first one's chunks.
         per_row: name -> (argument, its per-row ndim) for arguments that may hold one value per row
-            (sigma (n,), weights (n,) or (n, k)): sliced per chunk; other values passed whole.
+            (sigma (n,), weights (n,) or (n, k)): chunked like the rows; other values passed whole.
         kwargs: the other arguments, the same for every chunk.
         overlap: rows of each neighbouring chunk that ``fn`` also gets (a smoothing window's half;
             chunks are merged first until each holds that many); ``fn``'s fields are trimmed back
             to the chunk's own rows. ``per_row`` must then be empty.
     """
-    import dask
     import dask.array as da
 
     first = next(iter(arrays))
@@ -130,42 +139,58 @@ def lazy_fit(fn: Callable[..., Any], arrays: dict[str, tuple[Any, tuple[int, ...
     if overlap:
         lead = lead.rechunk({0: at_least(lead.chunks[0], overlap)})
     chunks = lead.chunks[0]
-    data = {name: (lead if name == first else rows_of(a, name, tail).rechunk({0: chunks})) for name, (a, tail)
+    rows = {name: (lead if name == first else rows_of(a, name, tail).rechunk({0: chunks})) for name, (a, tail)
             in arrays.items()}
-    ext = data if not overlap else {
-        name: da.overlap.overlap(a, depth={i: overlap if i == 0 else 0 for i in range(a.ndim)}, boundary="none")
-        for name, a in data.items()}
-    blocks = {name: list(a.to_delayed().ravel()) for name, a in ext.items()}
-    extra = {name: _blocks(v, ndim, chunks) for name, (v, ndim) in per_row.items()}
-    samples = {name: _sample(tail, data[name].dtype) for name, (_, tail) in arrays.items()}
-    probe = fn(**samples, **dict.fromkeys(per_row), **kwargs)  # the fields' shapes and dtypes, from one row
-    last = len(chunks) - 1
-    parts = [dask.delayed(_trimmed, pure=True)(fn, overlap if i > 0 else 0, overlap if i < last else 0,
-                                               **{k: b[i] for k, b in blocks.items()},
-                                               **{k: e[i] for k, e in extra.items()}, **kwargs)
-             for i in range(len(chunks))]
-    values: dict[str, Any] = {}
+    probe = fn(**{name: _sample(a.shape[1:], a.dtype) for name, a in rows.items()}, **dict.fromkeys(per_row),
+               **kwargs)  # the fields' shapes and dtypes, from one row
+    if overlap:
+        rows = {name: da.overlap.overlap(a, depth={0: overlap}, boundary="none") for name, a in rows.items()}
+    whole = dict(kwargs)
+    for name, (value, ndim) in per_row.items():
+        lazy = _per_row(value, ndim, chunks)
+        if lazy is None:
+            whole[name] = value.compute() if is_dask(value) else value  # a small broadcast argument
+        else:
+            rows[name] = lazy
+    # one task per chunk; each block of `results` is the chunk's result object (not an array of
+    # its rows), read only by the fields' map_blocks. Each array has its own indices after the batch
+    # axis's, so blockwise joins the arrays on that one only (it copies their blocks to contract the
+    # others, one chunk each: a fit takes far longer than that copy)
+    index = itertools.count(1)
+    pairs: list[Any] = []
+    for a in rows.values():
+        pairs += [a, (0, *(next(index) for _ in range(1, a.ndim)))]
+    results = da.blockwise(partial(_fit_chunk, fn, tuple(rows), whole), (0,), *pairs, concatenate=True,
+                           dtype=object, meta=np.empty((0,), dtype=object), token=getattr(fn, "__name__", None))
+    values: dict[str, DaskArray] = {}
     for f in fields(probe):
         meta = getattr(probe, f.name)
         if isinstance(meta, np.ndarray) and meta.ndim and meta.shape[0] == 1:
-            pieces = [da.from_delayed(dask.delayed(getattr, pure=True)(p, f.name), shape=(c, *meta.shape[1:]),
-                                      dtype=meta.dtype, meta=np.empty((0,) * meta.ndim, dtype=meta.dtype))
-                      for p, c in zip(parts, chunks)]
-            values[f.name] = da.concatenate(pieces, axis=0)
+            tail = tuple((s,) for s in meta.shape[1:])
+            field = da.map_blocks(getattr, results, f.name, chunks=(results.chunks[0], *tail),
+                                  new_axis=list(range(1, meta.ndim)) or None, token=f.name, dtype=meta.dtype,
+                                  meta=np.empty((0,) * meta.ndim, dtype=meta.dtype))
+            values[f.name] = da.overlap.trim_internal(field, {0: overlap}, boundary="none") if overlap else field
     return replace(probe, **values)
 
 
-def _trimmed(fn: Callable[..., Any], lo: int, hi: int, **kwargs: Any) -> Any:
-    """``fn(**kwargs)`` with its per-row fields cut to the rows [lo, len - hi) (the overlap that
-    neighbouring chunks lent removed)."""
-    res = fn(**kwargs)
-    if not lo and not hi:
-        return res
-    n = len(res.angles)
-    cut = {f.name: getattr(res, f.name)[lo: n - hi] for f in fields(res)
-           if isinstance(getattr(res, f.name), np.ndarray) and getattr(res, f.name).ndim
-           and getattr(res, f.name).shape[0] == n}
-    return replace(res, **cut)
+def _per_row(value: Any, ndim: int, chunks: tuple[int, ...]) -> DaskArray | None:
+    """An argument that holds one value per row (``ndim`` dimensions, the first the batch) as a dask
+    array chunked like the rows (``chunks``); None for anything else (a scalar, a (k,) weight vector)."""
+    import dask.array as da
+
+    rows: DaskArray | None = None
+    if getattr(value, "ndim", None) == ndim and getattr(value, "shape", (None,))[0] == sum(chunks):
+        if is_dask(value):
+            rows = value.rechunk({0: chunks, **{i: -1 for i in range(1, ndim)}})
+        elif isinstance(value, np.ndarray):
+            rows = da.from_array(value, chunks=(chunks, *((s,) for s in value.shape[1:])))
+    return rows
+
+
+def _fit_chunk(fn: Callable[..., Any], names: tuple[str, ...], kwargs: dict[str, Any], *blocks: np.ndarray) -> Any:
+    """``fn`` of one chunk: the blocks of the arrays ``names`` and the arguments ``kwargs``."""
+    return fn(**dict(zip(names, blocks)), **kwargs)
 
 
 def at_least(chunks: tuple[int, ...], size: int) -> tuple[int, ...]:

@@ -26,7 +26,8 @@ import numpy as np
 import orjson
 from numpy.typing import ArrayLike
 
-__all__ = ["NONFINITE_SUFFIX", "JsonObject", "JsonValue", "dumps", "number_texts", "strict_json", "strict_object"]
+__all__ = ["NONFINITE_SUFFIX", "JsonObject", "JsonValue", "dumps", "number_bytes", "number_texts", "strict_json",
+           "strict_object"]
 
 NONFINITE_SUFFIX = "_nonfinite"
 
@@ -146,6 +147,17 @@ def number_texts(values: ArrayLike, *, sep: str = ", ") -> list[str]:
         ValueError: a non-finite value, or an array that is not 1- or 2-dimensional.
         TypeError: a non-numeric dtype (booleans included).
     """
+    return [t.decode() for t in number_bytes(values, sep=sep.encode())]
+
+
+def number_bytes(values: ArrayLike, *, sep: bytes = b", ") -> list[bytes]:
+    """:func:`number_texts` as bytes (the numbers are ASCII; ``sep`` as given), what a binary file
+    takes as it is (``eulerlab fit --json`` writes these: no text is decoded or encoded per row).
+
+    Raises:
+        ValueError: a non-finite value, or an array that is not 1- or 2-dimensional.
+        TypeError: a non-numeric dtype (booleans included).
+    """
     a = np.asarray(values)
     if a.dtype.kind in "iu":
         a = np.ascontiguousarray(a, dtype=np.int64)
@@ -161,10 +173,10 @@ def number_texts(values: ArrayLike, *, sep: str = ", ") -> list[str]:
     if len(a) == 0:
         return []
     if a.ndim == 2 and a.shape[1] == 0:
-        return [""] * len(a)
-    text = orjson.dumps(a, option=orjson.OPT_SERIALIZE_NUMPY).decode("ascii")
+        return [b""] * len(a)
+    text = orjson.dumps(a, option=orjson.OPT_SERIALIZE_NUMPY)
     if a.ndim == 1:
-        return text[1:-1].split(",")
-    if sep != ",":
-        text = text.replace(",", sep)  # a number's text holds no comma
-    return text[2:-2].split("]" + sep + "[")
+        return text[1:-1].split(b",")
+    if sep != b",":
+        text = text.replace(b",", sep)  # a number's text holds no comma
+    return text[2:-2].split(b"]" + sep + b"[")

@@ -1,11 +1,14 @@
 """``eulerlab fit`` and ``eulerlab posterior``: angles from measured matrices.
 
-``fit`` streams source -> fit -> sinks: it reads the file in chunks of :data:`CHUNK` rows (a source of
-:mod:`eulerlab.io`), fits each chunk, hands its rows to the sinks at once (``--json``: the rows as
-:meth:`~eulerlab.fitting.FitResult.json_rows` writes them; ``--out``: the columns of
-:meth:`~eulerlab.fitting.FitResult.columns`) and keeps only what the table and the summary need (the
-first rows, the rows with the largest residuals, the first flagged rows, counts). Memory is bounded by
-a chunk, not by the file (CSV and .npy; JSON files are parsed whole).
+``fit`` streams source -> fit -> sinks, the same way for every input: it reads the file in chunks of
+:data:`CHUNK` rows (a :class:`~eulerlab.io.Source`: matrices, vector observations, or a lazy input
+that dask fits chunk by chunk), the next chunk in a background thread while the current one is
+fitted (:class:`~eulerlab.io.Prefetch`), fits each chunk, hands its rows to the sinks at once
+(``--json``: the rows as :meth:`~eulerlab.fitting.FitResult.json_bytes` writes them; ``--out``: the
+columns of :meth:`~eulerlab.fitting.FitResult.columns`) and keeps only what the table and the summary
+need (the first rows, the rows with the largest residuals, the first flagged rows, counts). Memory is
+bounded by a few chunks, not by the file (CSV and .npy; JSON files are parsed whole). An error of the
+reader reaches the command after the chunks before it, and nothing is left at the ``--json`` path.
 """
 
 from __future__ import annotations
@@ -14,9 +17,10 @@ import argparse
 import contextlib
 import heapq
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 from rich.console import Console
@@ -30,10 +34,16 @@ from ..fitting import posterior as sample
 from ..io import (
     LAZY_SUFFIXES,
     OUT_SUFFIXES,
+    Block,
+    Chunk,
     JsonRows,
     MatrixReader,
+    Prefetch,
     ResultWriter,
+    RowBlock,
     Sink,
+    Source,
+    VectorChunk,
     check_output,
     check_outputs,
     lazy_matrices,
@@ -51,6 +61,8 @@ Command = Callable[[str, str], argparse.ArgumentParser]
 #: Rows read and fitted at a time (the iterative solver runs on blocks of its own, whatever the chunk's
 #: size, so nothing is padded or compiled again for the last, shorter chunk)
 CHUNK = 16384
+#: Blocks read ahead of the one being fitted (:class:`~eulerlab.io.Prefetch`): memory holds this many more
+PREFETCH = 1
 #: ``--table auto``: every row up to this many rows ...
 TABLE_ALL_UP_TO = 200
 #: ... and past that the first, the worst and the first flagged rows, this many of each.
@@ -154,7 +166,7 @@ class _Rows:
         self.residual_max = (-math.inf, -1)
         self.has_t = False
 
-    def cells(self, res: Any, j: int, row: int, stamps: np.ndarray | None) -> list[str]:
+    def cells(self, res: FitResult, j: int, row: int, stamps: np.ndarray | None) -> list[str]:
         """The table's cells of row ``j`` of the chunk's fit ``res`` (file row ``row``)."""
         ok = bool(np.isfinite(res.residual[j]))  # fitted (an underdetermined vector set is fitted too)
         s = self.scale
@@ -165,7 +177,7 @@ class _Rows:
         status = str(res.status[j]).split(":")[0]  # the details (a free axis) are in --json
         return [str(row), *t, status, *angles, f"{res.residual[j]:.2g}" if ok else "", lock]
 
-    def add(self, res: Any, start: int, stamps: np.ndarray | None) -> None:
+    def add(self, res: FitResult, start: int, stamps: np.ndarray | None) -> None:
         """Count the chunk's fit ``res`` (rows ``start``...) and keep the rows the table may show."""
         k = len(res.status)
         self.has_t = stamps is not None
@@ -213,9 +225,9 @@ class _Rows:
                 "reasons": {r: c for r, (c, _) in self.reasons.items()}, "near_lock": self.locked,
                 "not_converged": self.unconverged}
 
-    def summary(self, reader: Any) -> list[str]:
+    def summary(self, source: Source) -> list[str]:
         """The lines printed after the table: what was read, fitted, flagged and why."""
-        lines = [reader.describe()]
+        lines = [source.describe()]
         text = f"fitted {self.ok}, flagged {self.flagged_count}"
         if self.reasons:
             text += ": " + "; ".join(f"{reason} {count} ({_rows(rows, count)})"
@@ -250,44 +262,18 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         raise ValueError("--weights weighs the directions of --vectors; matrices are weighted by --sigma")
     if args.scale is not None:
         _args.noise("--scale", args.scale)
-    source = args.file if args.vectors is None else args.vectors
+    path = args.file if args.vectors is None else args.vectors
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
         raise ValueError(f"--out {args.out!r}: expected a path ending in {' or '.join(OUT_SUFFIXES)}")
     # a Zarr store is a folder, which check_outputs refuses as a file path: the stores' own check
     # decides what --out may replace (nothing but an earlier result, never the input)
     folder_store = args.out is not None and Path(args.out).suffix.lower() == ".zarr" and Path(args.out).is_dir()
-    check_outputs({"--json": args.json, "--out": None if folder_store else args.out}, inputs={"FILE": source})
+    check_outputs({"--json": args.json, "--out": None if folder_store else args.out}, inputs={"FILE": path})
     if args.out is not None:
-        check_output(args.out, inputs=(source,))
+        check_output(args.out, inputs=(path,))
     timings = Timings()
-    reader: Any
-    lazy = args.scheduler is not None or Path(source).suffix.lower() in LAZY_SUFFIXES
     k = convention(seq).n_axes
-    if lazy:  # dask arrays: fitted chunk by chunk by dask's threads or a cluster's workers
-        reader = _LazySource(args, seq)
-        chunks = iter(reader)
-
-        def fit_chunk(ch: Any) -> Any:
-            return ch.res
-    elif args.vectors is None:
-        reader = MatrixReader(args.file, chunk=CHUNK)
-        chunks = iter(reader)
-
-        def fit_chunk(ch: Any) -> Any:
-            return run_fit(ch.matrices, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
-    else:
-        with timings.phase("read"):
-            reader = read_vectors(args.vectors)
-        n_dir = reader.body.shape[1]
-        if args.weights is not None and len(args.weights) != n_dir:
-            raise ValueError(f"--weights has {len(args.weights)} values but {args.vectors} holds {n_dir} "
-                             f"direction{'s' if n_dir != 1 else ''} per row; give one weight per direction")
-        chunks = reader.chunks(CHUNK)
-
-        def fit_chunk(ch: Any) -> Any:
-            w = ch.weights if ch.weights is not None else args.weights
-            return fit_vectors(ch.body, ch.reference, seq, sigma=args.sigma, weights=w, loss=args.loss,
-                               scale=args.scale)
+    source, fit_block = _open_source(args, seq, timings)
     unit = "deg" if args.degrees else "rad"
     scale = 180 / math.pi if args.degrees else 1.0
     mode = args.table
@@ -301,24 +287,32 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         sinks: list[Sink] = []
         if args.json:
             kind = "matrices" if args.vectors is None else "vectors"
-            json_sink = JsonRows(args.json, FitResult.json_head(file=str(source), kind=kind, seq=seq, unit=unit,
+            json_sink = JsonRows(args.json, FitResult.json_head(file=str(path), kind=kind, seq=seq, unit=unit,
                                                                 sigma=args.sigma, loss=args.loss), scale=scale)
             stack.callback(json_sink.abort)  # a no-op once closed
             sinks.append(json_sink)
+        # a file's next block is read in a thread while this one is fitted and written (closed before the
+        # sinks are aborted after an error); a lazy input's blocks are computed by dask's own threads
+        # already, and one more fitted block ahead would only hold memory
+        blocks: Iterator[Block] = (iter(source) if isinstance(source, _LazySource)
+                                      else stack.enter_context(Prefetch(source, depth=PREFETCH)))
         with progress_bar(console) as bar:
-            task = bar.add_task(f"fitting {Path(source).name}", total=None)
+            task = bar.add_task(f"fitting {Path(path).name}", total=None)
             while True:
                 with timings.phase("read"):
-                    ch = next(chunks, None)
+                    ch = next(blocks, None)
                 if ch is None:
                     break
                 n = ch.size
                 with timings.phase("fit"):
-                    res = fit_chunk(ch).head(n)
+                    res = fit_block(ch).head(n)
                     rows.add(res, ch.start, ch.timestamps)
                 if args.out and writer is None:  # sized by the first block (a source that knows its rows)
-                    writer = ResultWriter(args.out, _total_rows(reader, ch), k, ch.timestamps is not None, CHUNK,
-                                          inputs=(source,))
+                    total = source.row_count()
+                    if total is None:
+                        raise ValueError("--out needs the number of rows up front: use it with .npy, Zarr, Parquet "
+                                         "or vector files (or --json for CSV and JSON matrices)")
+                    writer = ResultWriter(args.out, total, k, ch.timestamps is not None, CHUNK, inputs=(path,))
                     stack.callback(writer.abort)  # a no-op once closed
                     sinks.append(writer)
                 with timings.phase("write"):
@@ -330,6 +324,8 @@ def fit(args: argparse.Namespace, console: Console) -> int:
                 read = ch.start + n
                 estimate = read if ch.done >= ch.total else max(read + 1, round(read * ch.total / max(ch.done, 1)))
                 bar.update(task, completed=read, total=estimate)
+        if isinstance(blocks, Prefetch):
+            timings.beside("read", blocks.seconds)
         with timings.phase("write"):
             if json_sink is not None:
                 json_sink.close(FitResult.json_tail(rows.json_summary()))
@@ -338,7 +334,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     with timings.phase("table"):
         if mode != "all" and mode != "none" and mode != 0:
             _print_table(console, args, rows, seq, unit, k)
-        for line in rows.summary(reader):
+        for line in rows.summary(source):
             say(console, line)
     if args.json:
         wrote(console, args.json)
@@ -349,16 +345,32 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     return 0
 
 
-def _total_rows(reader: Any, ch: Any) -> int:
-    """The number of rows of the input (for sizing ``--out``), as the reader knows it."""
-    if isinstance(reader, _LazySource):
-        return int(reader.n)
-    if hasattr(reader, "body"):  # a vector file, read whole
-        return len(reader.body)
-    if reader.kind == "npy":  # rows are the progress unit of .npy
-        return int(ch.total)
-    raise ValueError("--out needs the number of rows up front: use it with .npy, Zarr, Parquet or vector files "
-                     "(or --json for CSV and JSON matrices)")
+def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[Source, Callable[[Any], FitResult]]:
+    """The input of ``eulerlab fit`` as a source of blocks, and the fit of one of its blocks: matrices
+    (a :class:`~eulerlab.io.MatrixReader` of :class:`~eulerlab.io.Chunk` s, fitted by :func:`fit`),
+    vector observations (a :class:`~eulerlab.io.VectorFile`, fitted by :func:`fit_vectors`) or a
+    lazy input (Zarr, Parquet, or anything with ``--scheduler``: :class:`_LazySource`, whose blocks
+    dask has fitted already)."""
+    path = args.file if args.vectors is None else args.vectors
+    if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
+        return _LazySource(args, seq), _fitted
+    if args.vectors is None:
+        def fit_matrices(ch: Chunk) -> FitResult:
+            return run_fit(ch.matrices, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
+
+        return MatrixReader(args.file, chunk=CHUNK), fit_matrices
+    with timings.phase("read"):
+        vectors = read_vectors(args.vectors, chunk=CHUNK)
+    n_dir = vectors.body.shape[1]
+    if args.weights is not None and len(args.weights) != n_dir:
+        raise ValueError(f"--weights has {len(args.weights)} values but {args.vectors} holds {n_dir} "
+                         f"direction{'s' if n_dir != 1 else ''} per row; give one weight per direction")
+
+    def fit_rows(ch: VectorChunk) -> FitResult:
+        w = ch.weights if ch.weights is not None else args.weights
+        return fit_vectors(ch.body, ch.reference, seq, sigma=args.sigma, weights=w, loss=args.loss, scale=args.scale)
+
+    return vectors, fit_rows
 
 
 #: the FitResult fields that the table, the summary, --json and --out read
@@ -368,7 +380,8 @@ _SHOWN = ("angles", "stderr", "residual", "status", "locked", "converged", "kapp
 
 class _LazySource:
     """The input as dask arrays (Zarr, Parquet, or .npy with --scheduler), fitted lazily and
-    computed chunk by chunk in row order (:func:`eulerlab._dask.iter_chunks`)."""
+    computed chunk by chunk in row order (:func:`eulerlab._dask.iter_chunks`): a source
+    (:class:`~eulerlab.io.Source`) of :class:`_Fitted` blocks."""
 
     def __init__(self, args: argparse.Namespace, seq: str):
         self.client = None
@@ -383,7 +396,7 @@ class _LazySource:
         if args.vectors is None:
             m, self.stamps = lazy_matrices(args.file, CHUNK)
             self.res = run_fit(m, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
-            self.what, self.n = "matrices", m.shape[0]
+            self.what, self.n = "matrices", int(m.shape[0])
         else:
             body, reference, self.stamps = lazy_vectors(args.vectors, CHUNK)
             if args.weights is not None and len(args.weights) != body.shape[1]:
@@ -391,17 +404,18 @@ class _LazySource:
                                  "directions per row; give one weight per direction")
             self.res = fit_vectors(body, reference, seq, sigma=args.sigma, weights=args.weights, loss=args.loss,
                                    scale=args.scale)
-            self.what, self.n = "rows of vector observations", body.shape[0]
+            self.what, self.n = "rows of vector observations", int(body.shape[0])
         self.path = args.file if args.vectors is None else args.vectors
         angles: Any = self.res.angles  # a dask array
         self.n_chunks = len(angles.chunks[0])
 
-    def __iter__(self) -> Any:
+    def __iter__(self) -> Iterator[_Fitted]:
         from .._dask import iter_chunks
 
         try:
             for start, res, stamps in iter_chunks(self.res, self.stamps, client=self.client, only=_SHOWN):
-                yield _Fitted(res, stamps, start, start + len(res.status), self.n)
+                stop = start + len(res.status)
+                yield _Fitted(res=res, timestamps=stamps, lines=None, start=start, done=stop, total=self.n)
         finally:
             if self.client is not None:
                 self.client.close()
@@ -411,20 +425,26 @@ class _LazySource:
         return (f"read {self.n} {self.what} from {self.path} ({self.n_chunks} chunks, fitted {where}"
                 + ("; with timestamps" if self.stamps is not None else "") + ")")
 
+    def row_count(self) -> int:
+        """The number of rows (the arrays' shape says)."""
+        return self.n
 
-class _Fitted(NamedTuple):
-    """A chunk of a lazy input, already fitted (the loop of :func:`fit` reads its fields)."""
 
-    res: Any
-    timestamps: np.ndarray | None
-    start: int
-    done: int
-    total: int
-    lines: None = None
+@dataclass(frozen=True, kw_only=True)
+class _Fitted(RowBlock):
+    """A block of a lazy input, already fitted: ``res`` the results of its rows (progress in rows)."""
+
+    res: FitResult
 
     @property
     def size(self) -> int:
+        """The number of rows in the block."""
         return len(self.res.status)
+
+
+def _fitted(ch: _Fitted) -> FitResult:
+    """The fit of a block of a lazy input: dask's, done already."""
+    return ch.res
 
 
 def _print_table(console: Console, args: argparse.Namespace, rows: _Rows, seq: str, unit: str, k: int) -> None:

@@ -5,8 +5,9 @@
   frozen, keyword-only records (a result is never patched in place; :func:`dataclasses.replace`
   makes a changed copy).
 * The serialisation of a fit, used by every writer: :meth:`FitResult.json_rows` (one strict-JSON
-  object per row, the rows of ``eulerlab fit --json``, with :meth:`FitResult.json_head` and
-  :meth:`FitResult.json_tail` around them) and :meth:`FitResult.columns` (the per-row columns that
+  object per row, the rows of ``eulerlab fit --json``, which writes them as
+  :meth:`FitResult.json_bytes`, with :meth:`FitResult.json_head` and :meth:`FitResult.json_tail`
+  around them) and :meth:`FitResult.columns` (the per-row columns that
   the Zarr / Parquet ``--out`` stores and the HTML report's fit tables hold).
 """
 
@@ -22,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _dask, ambiguity
-from .._json import number_texts, strict_json
+from .._json import number_bytes, strict_json
 
 __all__ = ["COLUMNS", "RESULT_NAMES", "FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult",
            "concatenate", "result_names"]
@@ -161,15 +162,21 @@ class FitResult:
 
     def json_text(self, start: int = 0, *, lines: NDArray[np.int64] | None = None,
                   timestamps: NDArray[np.float64] | None = None, scale: float = 1.0) -> str:
-        """The rows of :meth:`json_rows` joined by ``",\n"`` (no newline inside a row). The common row
-        (fitted, finite, not near the lock) is formatted column by column, all rows at once, its
-        numbers by ``orjson`` (:func:`eulerlab._json.number_texts`); the other rows (not fitted, a
-        non-finite number, near the lock) go one by one through the strict-JSON encoder and are
-        placed between them in row order."""
+        """The rows of :meth:`json_rows` joined by ``",\n"`` (no newline inside a row): :meth:`json_bytes`
+        as text."""
+        return self.json_bytes(start, lines=lines, timestamps=timestamps, scale=scale).decode()
+
+    def json_bytes(self, start: int = 0, *, lines: NDArray[np.int64] | None = None,
+                   timestamps: NDArray[np.float64] | None = None, scale: float = 1.0) -> bytes:
+        """The rows of :meth:`json_rows` joined by ``b",\n"``, as the ASCII bytes that ``--json``
+        writes. The common row (fitted, finite, not near the lock) is formatted column by column, all
+        rows at once, its numbers by ``orjson`` (:func:`eulerlab._json.number_bytes`); the other rows
+        (not fitted, a non-finite number, near the lock) go one by one through the strict-JSON encoder
+        and are placed between them in row order."""
         status = np.asarray(self.status, dtype=object).reshape(-1)
         n = len(status)
         if n == 0:
-            return ""
+            return b""
         k = self.angles.shape[-1]
         angles = np.asarray(self.angles, dtype=np.float64).reshape(n, k) * scale
         stderr = np.asarray(self.stderr, dtype=np.float64).reshape(n, k) * scale
@@ -182,12 +189,11 @@ class FitResult:
         if stamps is not None:
             fast &= np.isfinite(stamps)
         careful = {j: self._json_row(j, start, lines, stamps, angles, stderr, residual, locked, converged, status,
-                                     scale)
+                                     scale).encode()
                    for j in np.flatnonzero(~fast).tolist()}
-        idx = np.flatnonzero(fast)
-        if not idx.size:
-            return ",\n".join(careful.values())
-        return _fast_rows(idx, start, lines, stamps, angles, stderr, residual, converged, careful)
+        if len(careful) == n:
+            return b",\n".join(careful.values())
+        return _fast_rows(np.flatnonzero(fast), start, lines, stamps, angles, stderr, residual, converged, careful)
 
     @staticmethod
     def json_head(**head: object) -> str:
@@ -229,42 +235,52 @@ _ENCODE = json.JSONEncoder(allow_nan=False, separators=(", ", ": ")).encode
 
 def _fast_rows(idx: NDArray[np.intp], start: int, lines: NDArray[np.int64] | None,
                stamps: NDArray[np.float64] | None, angles: NDArray[np.float64], stderr: NDArray[np.float64],
-               residual: NDArray[np.float64], converged: NDArray[np.bool_], careful: Mapping[int, str]) -> str:
-    """The rows of a block joined by ``",\n"``: the common rows ``idx`` (fitted, finite, not near
+               residual: NDArray[np.float64], converged: NDArray[np.bool_], careful: Mapping[int, bytes]) -> bytes:
+    """The rows of a block joined by ``b",\n"``: the common rows ``idx`` (fitted, finite, not near
     the lock; ascending) built column by column, with the ``careful`` rows (row index -> its text)
-    put in their places. Each column's texts (:func:`~eulerlab._json.number_texts`: one orjson call
+    put in their places. Each column's texts (:func:`~eulerlab._json.number_bytes`: one orjson call
     per column) and the constant text between them are interleaved in one list and joined once, so
     no Python code runs per common row; a careful row rides in the opening piece of the common row
     after it (or in the tail)."""
     m = len(idx)
-    opening: list[str] | str = '{"row": '
-    tail = ""
+    opening: list[bytes] | bytes = b'{"row": '
+    tail = b""
     if careful:
         before = np.searchsorted(idx, np.fromiter(careful, dtype=np.intp, count=len(careful))).tolist()
-        groups: dict[int, list[str]] = {}
+        groups: dict[int, list[bytes]] = {}
         for at, text in zip(before, careful.values()):
             groups.setdefault(at, []).append(text)
-        openings = ['{"row": '] * m
+        openings = [b'{"row": '] * m
         for at, texts in groups.items():
             if at == m:
-                tail = ",\n" + ",\n".join(texts)
+                tail = b",\n" + b",\n".join(texts)
             else:
-                openings[at] = ",\n".join(texts) + ',\n{"row": '
+                openings[at] = b",\n".join(texts) + b',\n{"row": '
         opening = openings
-    pieces: list[list[str] | str] = [opening, number_texts(idx + start)]
+    every = len(idx) == len(angles)  # no careful row: the columns as they are, without a copy
+    pieces: list[list[bytes] | bytes] = [opening, number_bytes(idx + start)]
     if lines is not None:
-        pieces += [', "line": ', number_texts(np.asarray(lines)[idx])]
+        pieces += [b', "line": ', number_bytes(np.asarray(lines) if every else np.asarray(lines)[idx])]
     if stamps is not None:
-        pieces += [', "t": ', number_texts(stamps[idx])]
-    pieces += [', "status": "ok", "angles": [', number_texts(angles[idx]), '], "stderr": [', number_texts(stderr[idx]),
-               '], "residual": ', number_texts(residual[idx]), ', "locked": false, "converged": ',
-               np.where(converged[idx], "true},\n", "false},\n").tolist()]
+        pieces += [b', "t": ', number_bytes(stamps if every else stamps[idx])]
+    pieces += [b', "status": "ok", "angles": [', number_bytes(angles if every else angles[idx]), b'], "stderr": [',
+               number_bytes(stderr if every else stderr[idx]), b'], "residual": ',
+               number_bytes(residual if every else residual[idx])]
+    done = converged if every else converged[idx]
+    if done.all():  # the usual case: one constant piece
+        pieces.append(b', "locked": false, "converged": true},\n')
+    else:
+        pieces += [b', "locked": false, "converged": ', [_CONVERGED[c] for c in done.tolist()]]
     width = len(pieces)
-    parts: list[str] = [""] * (m * width)
+    parts: list[bytes] = [b""] * (m * width)
     for i, piece in enumerate(pieces):
-        parts[i::width] = [piece] * m if isinstance(piece, str) else piece
+        parts[i::width] = [piece] * m if isinstance(piece, bytes) else piece
     parts[-1] = parts[-1][:-2]  # no separator after the last common row
-    return "".join(parts) + tail
+    return b"".join(parts) + tail
+
+
+#: the end of a common row, by its ``converged`` value
+_CONVERGED = {True: b"true},\n", False: b"false},\n"}
 
 
 def _per_row(value: object, n: int) -> bool:

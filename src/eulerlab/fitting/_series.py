@@ -289,7 +289,11 @@ def _lazy_continuous(res: FitResult, conv: Convention, stamps: Any) -> SeriesRes
     locked: Any = res.locked if conv.n_axes == 3 else da.zeros(angles.shape[0], dtype=bool, chunks=chunks)
     prev: Any = None
     parts = []
-    for a, lk, c in zip(angles.to_delayed().ravel(), locked.rechunk({0: chunks}).to_delayed().ravel(), chunks):
+    # delayed, not blockwise: each chunk starts from the previous chunk's carried output, a scan that
+    # map_blocks and map_overlap (fixed neighbours' inputs) cannot express. Unoptimized blocks keep
+    # the fit's keys, so the chain shares each chunk's one fit task with the fit's fields
+    for a, lk, c in zip(angles.to_delayed(optimize_graph=False).ravel(),
+                        locked.rechunk({0: chunks}).to_delayed(optimize_graph=False).ravel(), chunks):
         out, prev = dask.delayed(_carry, nout=2, pure=True)(a, lk, conv, prev)
         parts.append(da.from_delayed(out, shape=(c, conv.n_axes), dtype=np.float64))
     return SeriesResult(seq=conv.seq, angles=da.concatenate(parts, axis=0), near_lock=locked, fit=res,

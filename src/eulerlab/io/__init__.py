@@ -1,8 +1,10 @@
 """Where data comes from and where results go.
 
-* sources: :func:`read_matrices` / :class:`MatrixReader` (``.npy``, CSV, JSON, streamed in chunks),
-  :func:`read_vectors`, :func:`read_table`, and :func:`lazy_matrices` / :func:`lazy_vectors` (Zarr and
-  Parquet as Dask arrays);
+* sources: :func:`read_matrices` / :class:`MatrixReader` (``.npy``, CSV, JSON, streamed in
+  :class:`Chunk` s), :func:`read_vectors` (a :class:`VectorFile` of :class:`VectorChunk` s; both kinds
+  of block are :class:`RowBlock` s), :func:`read_table`, and :func:`lazy_matrices` /
+  :func:`lazy_vectors` (Zarr and Parquet as Dask arrays); :class:`Prefetch` reads the next block
+  in a background thread;
 * sinks (:class:`Sink`, taking the :class:`Rows` of each :class:`Block` of a :class:`Source`):
   :class:`JsonRows` (``--json``, streamed) and :class:`ResultWriter` (Zarr / Parquet fit results,
   marked as eulerlab's); and the file writers that cannot lie or be lost (:func:`write_json`,
@@ -20,20 +22,34 @@ from ._output import (
     write_json,
     wrote,
 )
-from ._readers import MatrixReader, read_matrices, read_table, read_vectors
-from ._sinks import Block, JsonRows, Rows, Sink, Source
+from ._readers import (
+    Chunk,
+    MatrixReader,
+    RowBlock,
+    VectorChunk,
+    VectorFile,
+    read_matrices,
+    read_table,
+    read_vectors,
+)
+from ._sinks import Block, JsonRows, Prefetch, Rows, Sink, Source
 from ._stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output, lazy_matrices, lazy_vectors
 
 __all__ = [
     "LAZY_SUFFIXES",
     "OUT_SUFFIXES",
     "Block",
+    "Chunk",
     "JsonRows",
     "MatrixReader",
+    "Prefetch",
     "ResultWriter",
+    "RowBlock",
     "Rows",
     "Sink",
     "Source",
+    "VectorChunk",
+    "VectorFile",
     "atomic_path",
     "atomic_write",
     "atomic_write_many",

@@ -8,10 +8,12 @@
   that is not UTF-8 in a data line is an error naming the line, the column (or byte) and the
   problem. Header and comment lines may hold any bytes (they are never used). Lines end with LF,
   CRLF or a lone CR (old Mac exports), mixed freely; each counts as one line end. The file is read
-  in blocks of :data:`CSV_BLOCK` bytes and parsed with numpy's C parser (a block that fails is
-  re-read line by line to name the first bad cell), so memory is bounded by a block and a chunk
-  whatever the line ends; a line longer than :data:`MAX_LINE` bytes is an error naming the line,
-  found without reading the rest of it.
+  in blocks of :data:`CSV_BLOCK` bytes and parsed with a C parser, pyarrow's where pyarrow is
+  installed (:data:`PYARROW_CSV`), else numpy's; a block either parser refuses is re-read in pieces
+  and line by line, which reads what they do not (comments, quotes, blank lines) and names the
+  first bad cell, so the values and the messages are the same with either. Memory is bounded by a
+  block and a chunk whatever the line ends; a line longer than :data:`MAX_LINE` bytes is an error
+  naming the line, found without reading the rest of it.
 * JSON: a list of matrices (3 lists of 3 numbers, or 9 numbers each), or
   ``{"matrices": [...], "timestamps": [...]}``. Strings, booleans, nulls, objects, ragged lists,
   unknown keys, a key given twice in one object and deep nesting are errors naming the entry (or
@@ -30,19 +32,21 @@ entries are kept: the fit reports those rows as bad.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import math
 import sys
 import warnings
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, BinaryIO, NamedTuple
 
 import numpy as np
 
-__all__ = ["Chunk", "MatrixReader", "Table", "VectorChunk", "VectorFile", "iter_matrices", "read_matrices",
-           "read_table", "read_vectors"]
+__all__ = ["PYARROW_CSV", "Chunk", "MatrixReader", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices",
+           "read_matrices", "read_table", "read_vectors"]
 
 #: Rows per chunk by default: a size class of the fit (2**14, no padding, compiled once).
 DEFAULT_CHUNK = 16384
@@ -68,24 +72,38 @@ _NPY_MAGIC = b"\x93NUMPY"
 _NPY_MAX_HEADER = 1 << 20
 
 
-class Chunk(NamedTuple):
-    """A block of consecutive rows of the file.
+@dataclass(frozen=True, kw_only=True)
+class RowBlock:
+    """What every block of consecutive rows of a source holds besides the rows themselves (an
+    :class:`eulerlab.io.Block`): :class:`Chunk` (matrices), :class:`VectorChunk` (vector
+    observations) and the fitted blocks of ``eulerlab fit``'s lazy inputs add the rows and ``size``.
 
     Attributes:
-        matrices: (k, 3, 3) float64.
-        timestamps: (k,) float64, or None when the file has none.
-        lines: (k,) int: the 1-based line number of each row (CSV), or None (JSON, .npy).
-        start: the 0-based index of the block's first row in the file.
+        timestamps: (k,) float64, or None when the source has none.
+        lines: (k,) int64: the 1-based CSV line of each row, or None (JSON, .npy, stores).
+        start: the 0-based index of the block's first row in the source.
         done: progress after this block, in units of ``total``.
-        total: the size of the work: bytes (CSV, JSON) or rows (.npy).
+        total: the size of the work: bytes (CSV, JSON) or rows (.npy, vector files, stores).
     """
 
-    matrices: np.ndarray
     timestamps: np.ndarray | None
     lines: np.ndarray | None
     start: int
     done: int
     total: int
+
+    @property
+    def size(self) -> int:
+        """The number of rows in the block (each kind of block counts its own rows)."""
+        raise NotImplementedError(f"{type(self).__name__} does not say how many rows it holds")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Chunk(RowBlock):
+    """A block of consecutive rows of a matrix file: ``matrices`` (k, 3, 3) float64, and the
+    fields of :class:`RowBlock` (timestamps, lines, start, done, total)."""
+
+    matrices: np.ndarray
 
     @property
     def size(self) -> int:
@@ -98,7 +116,9 @@ class MatrixReader:
 
     After (or during) iteration: ``rows`` (rows read so far), ``first_line`` / ``last_line`` (CSV
     line numbers of the first and last row), ``header_line`` (CSV: the header's line, or None),
-    ``kind`` ("csv", "json" or "npy") and ``describe()`` (a one-line account of what was read).
+    ``kind`` ("csv", "json" or "npy"), ``describe()`` (a one-line account of what was read) and
+    ``row_count()`` (.npy: the rows of the file, known from its header). A source
+    (:class:`eulerlab.io.Source`) of :class:`Chunk` s.
 
     Raises (while iterating):
         ValueError: one line naming the file and the problem (line and column, entry, dtype...).
@@ -124,6 +144,7 @@ class MatrixReader:
         self.first_line: int | None = None
         self.last_line: int | None = None
         self.has_timestamps = False
+        self._known_rows: int | None = None
 
     def __iter__(self) -> Iterator[Chunk]:
         source = {"npy": self._npy, "json": self._json, "csv": self._csv}[self.kind]()
@@ -168,6 +189,11 @@ class MatrixReader:
         extra = f" ({'; '.join(parts)})" if parts else ""
         return f"read {self.rows} matrices from {self.path}{extra}"
 
+    def row_count(self) -> int | None:
+        """The number of rows of the whole file once its first chunk is read: known for .npy (its
+        header says), None for CSV and JSON (known only at the end)."""
+        return self._known_rows
+
     # ----------------------------------------------------------------------------------- .npy
     def _npy(self) -> Iterator[Chunk]:
         p = self.path
@@ -178,12 +204,15 @@ class MatrixReader:
             self._empty_reason = f" (an array of shape {shape})"
             return
         data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+        self._known_rows = n
         if shape == (3, 3):
-            yield Chunk(np.array(data, dtype=np.float64)[None], None, None, 0, 1, 1)
+            yield Chunk(matrices=np.array(data, dtype=np.float64)[None], timestamps=None, lines=None, start=0, done=1,
+                        total=1)
             return
         for start in range(0, n, self.chunk):  # a copy of one chunk at a time: memory bounded by a chunk
             block = np.array(data[start : start + self.chunk], dtype=np.float64)
-            yield Chunk(block.reshape(-1, 3, 3), None, None, start, min(n, start + self.chunk), n)
+            yield Chunk(matrices=block.reshape(-1, 3, 3), timestamps=None, lines=None, start=start,
+                        done=min(n, start + self.chunk), total=n)
 
     # ----------------------------------------------------------------------------------- JSON
     def _json(self) -> Iterator[Chunk]:
@@ -192,8 +221,8 @@ class MatrixReader:
         n = len(mats)
         for start in range(0, n, self.chunk):
             stop = min(n, start + self.chunk)
-            yield Chunk(mats[start:stop], None if stamps is None else stamps[start:stop], None, start,
-                        total if stop == n else int(total * stop / n), total)
+            yield Chunk(matrices=mats[start:stop], timestamps=None if stamps is None else stamps[start:stop],
+                        lines=None, start=start, done=total if stop == n else int(total * stop / n), total=total)
 
     # ------------------------------------------------------------------------------------ CSV
     def _csv(self) -> Iterator[Chunk]:
@@ -204,9 +233,9 @@ class MatrixReader:
         values: list[np.ndarray] = []
         lines: list[np.ndarray] = []
         with open(p, "rb") as fh:
-            for block in _csv_blocks(fh, p):
-                done += sum(map(len, block))
-                v, ln = parser.parse(block)
+            for text, count in _csv_texts(fh, p):
+                done += len(text)
+                v, ln = parser.parse(text, count)
                 self.header_line = parser.header_line
                 if len(v):
                     values.append(v)
@@ -230,9 +259,10 @@ class MatrixReader:
             self._empty_reason = " (the file is empty)"
 
     def _csv_chunk(self, values: np.ndarray, lines: np.ndarray, start: int, done: int, total: int) -> Chunk:
-        if values.shape[1] == 10:
-            return Chunk(values[:, 1:].reshape(-1, 3, 3), values[:, 0].copy(), lines, start, done, total)
-        return Chunk(values.reshape(-1, 3, 3), None, lines, start, done, total)
+        stamped = values.shape[1] == 10
+        return Chunk(matrices=(values[:, 1:] if stamped else values).reshape(-1, 3, 3),
+                     timestamps=values[:, 0].copy() if stamped else None, lines=lines, start=start, done=done,
+                     total=total)
 
 
 def iter_matrices(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> Iterator[Chunk]:
@@ -251,10 +281,29 @@ def read_matrices(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
 
 
 # ---------------------------------------------------------------------------------------- CSV
-def _csv_blocks(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK, max_line: int = MAX_LINE) -> Iterator[list[bytes]]:
-    """The complete lines of the binary file ``fh``, each with its line end (LF, CRLF or a lone CR;
-    the last line may have none), in lists of about ``block`` bytes. Memory is bounded by
-    ``block + max_line`` bytes whatever the line ends: a CR-only file streams like an LF one.
+def _count_lines(data: bytes) -> int:
+    """How many lines ``data`` holds as :meth:`bytes.splitlines` counts them (LF, CRLF and a lone CR
+    each end one; a last line without a line end counts too), without making the lines."""
+    n = data.count(b"\n")
+    if b"\r" in data:
+        n += data.count(b"\r") - data.count(b"\r\n")
+    return n + (1 if data and data[-1] not in b"\r\n" else 0)
+
+
+def _first_line_length(data: bytes) -> int:
+    """The length in bytes of the first line of ``data`` with its line end (all of ``data`` if none)."""
+    lf, cr = data.find(b"\n"), data.find(b"\r")
+    if cr < 0 or 0 <= lf < cr:
+        return lf + 1 if lf >= 0 else len(data)
+    return cr + 2 if data[cr + 1 : cr + 2] == b"\n" else cr + 1
+
+
+def _csv_texts(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK,
+               max_line: int = MAX_LINE) -> Iterator[tuple[bytes, int]]:
+    """The binary file ``fh`` in pieces of complete lines, (the bytes, how many lines), about ``block``
+    bytes each: every piece ends with a line end (LF, CRLF or a lone CR) except the file's last line,
+    which may have none. Memory is bounded by ``block + max_line`` bytes whatever the line ends: a
+    CR-only file streams like an LF one. The lines themselves are not made (see :func:`_csv_blocks`).
 
     Raises:
         ValueError: naming the line and its length (so far) when a line is over ``max_line``
@@ -263,24 +312,36 @@ def _csv_blocks(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK, max_line: int 
     pending = b""  # the start of a line whose end has not been read yet (or a CR that may be CRLF's)
     lineno = 0  # complete lines handed out so far
     while data := fh.read(block):
+        fresh = len(data)
         if pending:
             data = pending + data
-        lines = data.splitlines(keepends=True)  # bytes split at LF, CRLF and CR only
-        pending = b"" if lines[-1].endswith(b"\n") else lines.pop()
-        if len(data) - len(pending) > max_line:  # only then can a complete line be too long
+        cut = max(data.rfind(b"\n"), data.rfind(b"\r", 0, len(data) - 1)) + 1  # a last CR may be half a CRLF
+        text, pending = data[:cut], data[cut:]
+        if len(text) > max_line:  # only then can a complete line be too long
+            # every line but the first (which holds what was pending) lies inside the bytes just read
+            lines = text.splitlines(keepends=True) if fresh > max_line else [text[: _first_line_length(text)]]
             for i, line in enumerate(lines):
                 if len(line) > max_line:
                     raise ValueError(f"{p}: line {lineno + i + 1} is {len(line)} bytes long; expected lines of at "
                                      f"most {max_line} bytes (rows of a few comma-separated numbers)")
+        count = _count_lines(text)
         if len(pending) > max_line:
-            raise ValueError(f"{p}: line {lineno + len(lines) + 1} is longer than {max_line} bytes ({len(pending)} "
+            raise ValueError(f"{p}: line {lineno + count + 1} is longer than {max_line} bytes ({len(pending)} "
                              "bytes so far without a line end); expected rows of a few comma-separated numbers, "
                              "one per line")
-        lineno += len(lines)
-        if lines:
-            yield lines
+        lineno += count
+        if text:
+            yield text, count
     if pending:
-        yield [pending]
+        yield pending, 1
+
+
+def _csv_blocks(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK, max_line: int = MAX_LINE) -> Iterator[list[bytes]]:
+    """The complete lines of the binary file ``fh``, each with its line end (LF, CRLF or a lone CR;
+    the last line may have none), in lists of about ``block`` bytes: the pieces of :func:`_csv_texts`
+    split into lines (same bound on memory, same errors)."""
+    for text, _ in _csv_texts(fh, p, block=block, max_line=max_line):
+        yield text.splitlines(keepends=True)  # bytes split at LF, CRLF and CR only
 
 
 def _number(cell: str) -> float | None:
@@ -297,9 +358,88 @@ def _number(cell: str) -> float | None:
         return None
 
 
+@functools.cache
+def _pyarrow_csv() -> tuple[Any, Any] | None:
+    """(``pyarrow``, ``pyarrow.csv``) where pyarrow is installed (the dask extra), else None (numpy's
+    parser reads the bulk then); imported on the first CSV block (the import takes 0.05-0.1 s and
+    about 45 MB), not by reading JSON or .npy."""
+    try:
+        import pyarrow
+        import pyarrow.csv
+    except ImportError:
+        return None
+    return pyarrow, pyarrow.csv
+
+
+@functools.cache
+def _arrow_options(pa: Any, csv: Any, width: int) -> tuple[list[str], Any, Any]:
+    """pyarrow.csv's column names, parse and convert options for rows of ``width`` numbers, read as
+    :func:`_number` reads them or refused: no quotes, escapes, null values or skipped blank lines,
+    every column float64."""
+    names = [f"c{j}" for j in range(width)]
+    parse = csv.ParseOptions(delimiter=",", quote_char=False, double_quote=False, escape_char=False,
+                             newlines_in_values=False, ignore_empty_lines=False)
+    convert = csv.ConvertOptions(column_types={name: pa.float64() for name in names}, null_values=[],
+                                 strings_can_be_null=False, quoted_strings_can_be_null=False, check_utf8=False)
+    return names, parse, convert
+
+
+def _arrow_values(text: bytes, width: int) -> np.ndarray | None:
+    """The lines of ``text`` (ASCII, no quotes or comments) through pyarrow's CSV parser: (k, width)
+    float64, or None if pyarrow is not installed or refuses a line (a blank line, a cell that is not
+    a number, another number of cells). The GIL is released while it parses."""
+    modules = _pyarrow_csv()
+    if modules is None:
+        return None
+    pa, csv = modules
+    names, parse, convert = _arrow_options(pa, csv, width)
+    # one block, parsed in this thread (the caller may be a reader thread beside the fit)
+    read = csv.ReadOptions(column_names=names, use_threads=False, block_size=max(len(text), 1 << 16) + 1)
+    try:
+        table = csv.read_csv(pa.py_buffer(text), read_options=read, parse_options=parse, convert_options=convert)
+    except Exception:  # noqa: BLE001 - any refusal: the line-by-line parser names it
+        return None
+    if table.num_columns != width:
+        return None
+    out = np.empty((table.num_rows, width))
+    for j, column in enumerate(table.columns):
+        if column.null_count or column.type != pa.float64():
+            return None
+        at = 0
+        for piece in column.chunks:  # the values buffer as it is: pyarrow's to_numpy imports pandas (40 MB)
+            out[at : at + len(piece), j] = np.frombuffer(piece.buffers()[1], dtype=np.float64, count=len(piece),
+                                                         offset=8 * piece.offset)
+            at += len(piece)
+    return out
+
+
+def _numpy_values(text: bytes) -> np.ndarray | None:
+    """The lines of ``text`` (ASCII, no quotes or comments) through numpy's C parser (``np.loadtxt``):
+    (k, columns) float64, or None if it refuses them."""
+    if b"\r" in text:  # CRLF or lone CR line ends: LF for numpy
+        text = text.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "input contained no data": a blank piece, handled by the caller
+            values: np.ndarray = np.loadtxt(io.StringIO(text.decode("ascii")), delimiter=",", comments=None,
+                                            dtype=np.float64, ndmin=2, quotechar=None)
+    except Exception:  # noqa: BLE001 - any failure: the line-by-line parser names it
+        return None
+    return values
+
+
+#: Use pyarrow's CSV parser for the bulk of CSV data where pyarrow is installed (about 5 times as fast
+#: as numpy's, and it releases the GIL); False: numpy's only. Both read exactly the numbers that the
+#: line-by-line parser reads (anything else goes to it, which names the first bad cell), so the values
+#: and the errors are the same either way; the tests run both.
+PYARROW_CSV = True
+#: Lines handed to the bulk parser at a time after it refused a whole piece of the file.
+_RETRY_LINES = 256
+
+
 class _CsvParser:
-    """Turns blocks of raw lines into (values (k, width), line numbers (k,)), keeping the state
-    between blocks: the line count, the header and the width."""
+    """Turns pieces of the file (complete lines) into (values (k, width), line numbers (k,)), keeping
+    the state between pieces: the line count, the header and the width."""
 
     def __init__(self, path: Path, widths: tuple[int, ...] = (9, 10), widths_text: str = _CSV_WIDTHS):
         self.path = path
@@ -312,32 +452,48 @@ class _CsvParser:
         self.header: tuple[str, ...] | None = None  # the header's cells, stripped (never used as numbers)
         self.lines_seen = False
 
-    def parse(self, block: list[bytes]) -> tuple[np.ndarray, np.ndarray]:
-        """(values (k, width) float64, 1-based line numbers (k,)) of the data lines of ``block``."""
+    def parse(self, text: bytes, count: int) -> tuple[np.ndarray, np.ndarray]:
+        """(values (k, width) float64, 1-based line numbers (k,)) of the data lines among the ``count``
+        lines of ``text`` (a piece of :func:`_csv_texts`). The lines go to a bulk C parser all at once;
+        if it refuses them, in pieces of :data:`_RETRY_LINES`, and a refused piece line by line (which
+        skips blank and comment lines, reads quoted cells and names the first bad cell)."""
         parts: list[np.ndarray] = []
         lines: list[np.ndarray] = []
-        i = 0
-        while self.width is None and i < len(block):  # up to the first data line: the header, the width
-            self._slow(block[i : i + 1], parts, lines)
-            i += 1
-        step = len(block) - i
-        while i < len(block):  # the whole rest at once; if it fails, in pieces, then line by line
-            piece = block[i : i + step]
-            fast = self._fast(piece)
-            if fast is not None:
-                parts.append(fast)
-                lines.append(np.arange(self.lineno + 1, self.lineno + 1 + len(piece)))
-                self.lineno += len(piece)
-                self.offset += sum(map(len, piece))
-                i += len(piece)
-            elif step > 256:
-                step = 256
+        block: list[bytes] | None = None
+        if self.width is None:  # up to the first data line (the header, the width): line by line
+            block = text.splitlines(keepends=True)
+            i = 0
+            while self.width is None and i < len(block):
+                self._slow(block[i : i + 1], parts, lines)
+                i += 1
+            block = block[i:]
+            text, count = b"".join(block), len(block)
+        if count:
+            values = self._fast(text, count)
+            if values is not None:
+                self._take(values, len(text), parts, lines)
             else:
-                self._slow(piece, parts, lines)
-                i += len(piece)
+                block = text.splitlines(keepends=True) if block is None else block
+                for i in range(0, len(block), _RETRY_LINES):
+                    piece = block[i : i + _RETRY_LINES]
+                    data = b"".join(piece)
+                    values = self._fast(data, len(piece))
+                    if values is not None:
+                        self._take(values, len(data), parts, lines)
+                    else:
+                        self._slow(piece, parts, lines)
         if not parts:
             return np.empty((0, self.width or 9)), np.empty(0, dtype=np.int64)
+        if len(parts) == 1:
+            return parts[0], lines[0]
         return np.concatenate(parts), np.concatenate(lines)
+
+    def _take(self, values: np.ndarray, size: int, parts: list[np.ndarray], lines: list[np.ndarray]) -> None:
+        """Keep the bulk parser's ``values`` of the next ``len(values)`` lines (``size`` bytes)."""
+        parts.append(values)
+        lines.append(np.arange(self.lineno + 1, self.lineno + 1 + len(values), dtype=np.int64))
+        self.lineno += len(values)
+        self.offset += size
 
     def _slow(self, piece: list[bytes], parts: list[np.ndarray], lines: list[np.ndarray]) -> None:
         rows: list[list[float]] = []
@@ -353,23 +509,16 @@ class _CsvParser:
             parts.append(np.array(rows, dtype=np.float64))
             lines.append(np.array(numbers, dtype=np.int64))
 
-    def _fast(self, block: list[bytes]) -> np.ndarray | None:
-        """The block through numpy's C parser, or None if it holds anything the fast path does not
-        handle exactly like :meth:`_line` (non-ASCII, comments, quotes, blank lines, errors)."""
-        data = b"".join(block)
-        if not data.isascii() or b"#" in data or b'"' in data or b"_" in data:
+    def _fast(self, text: bytes, count: int) -> np.ndarray | None:
+        """The ``count`` lines of ``text`` through a C parser (pyarrow's where installed and
+        :data:`PYARROW_CSV` is set, else numpy's), or None if they hold anything these parsers do
+        not read exactly like :meth:`_line` (non-ASCII, comments, quotes, blank lines, errors, and
+        ``nan(...)``, which pyarrow reads as NaN but Python's ``float`` refuses)."""
+        if not text.isascii() or b"#" in text or b'"' in text or b"_" in text or b"(" in text:
             return None
-        if b"\r" in data:  # CRLF or lone CR line ends (the lines are split already): LF for numpy
-            data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
-        text = data.decode("ascii")
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "input contained no data": a blank piece, handled below
-                values = np.loadtxt(io.StringIO(text), delimiter=",", comments=None,
-                                    dtype=np.float64, ndmin=2, quotechar=None)
-        except Exception:  # noqa: BLE001 - any failure: the line-by-line parser names it
-            return None
-        if values.shape != (len(block), self.width):
+        width = self.width or 9
+        values = _arrow_values(text, width) if PYARROW_CSV and _pyarrow_csv() is not None else _numpy_values(text)
+        if values is None or values.shape != (count, width):
             return None
         return values
 
@@ -757,8 +906,8 @@ def _csv_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> Ta
     values: list[np.ndarray] = []
     lines: list[np.ndarray] = []
     with open(p, "rb") as fh:
-        for block in _csv_blocks(fh, p):
-            v, ln = parser.parse(block)
+        for text, count in _csv_texts(fh, p):
+            v, ln = parser.parse(text, count)
             if len(v):
                 values.append(v)
                 lines.append(ln)
@@ -821,19 +970,14 @@ _VECTOR_EXPECTED = ("expected 6 numbers per direction (body x, y, z, then refere
                     "timestamp first: 6 k or 6 k + 1 columns")
 
 
-class VectorChunk(NamedTuple):
-    """A block of consecutive rows of a vector file: body and reference (m, k, 3), weights (m, k)
-    or None, timestamps (m,) or None, lines (m,) (CSV) or None, the index of the first row, and
-    progress (``done`` of ``total`` rows)."""
+@dataclass(frozen=True, kw_only=True)
+class VectorChunk(RowBlock):
+    """A block of consecutive rows of a vector file: ``body`` and ``reference`` (m, k, 3),
+    ``weights`` (m, k) or None, and the fields of :class:`RowBlock` (progress in rows)."""
 
     body: np.ndarray
     reference: np.ndarray
     weights: np.ndarray | None
-    timestamps: np.ndarray | None
-    lines: np.ndarray | None
-    start: int
-    done: int
-    total: int
 
     @property
     def size(self) -> int:
@@ -841,10 +985,12 @@ class VectorChunk(NamedTuple):
         return len(self.body)
 
 
-class VectorFile(NamedTuple):
+@dataclass(frozen=True)
+class VectorFile:
     """The vector observations of a file (:func:`read_vectors`): ``body`` and ``reference``
     (n, k, 3) float64, ``weights`` (n, k) (JSON only) or None, ``timestamps`` (n,) or None,
-    ``lines`` (CSV) or None, the CSV header's line or None, and the path."""
+    ``lines`` (CSV) or None, the CSV header's line or None, and the path. Read whole; a source
+    (:class:`eulerlab.io.Source`) of :class:`VectorChunk` s of ``chunk`` rows."""
 
     body: np.ndarray
     reference: np.ndarray
@@ -853,17 +999,22 @@ class VectorFile(NamedTuple):
     lines: np.ndarray | None
     header_line: int | None
     path: Path
+    chunk: int = DEFAULT_CHUNK
+
+    def __iter__(self) -> Iterator[VectorChunk]:
+        """The rows in blocks of :attr:`chunk` rows (the last may be shorter)."""
+        return self.chunks(self.chunk)
 
     def chunks(self, size: int) -> Iterator[VectorChunk]:
-        """The rows in blocks of ``size``."""
+        """The rows in blocks of ``size`` (progress in rows)."""
         n = len(self.body)
         for start in range(0, n, size):
             stop = min(n, start + size)
             part = slice(start, stop)
-            yield VectorChunk(self.body[part], self.reference[part],
-                              None if self.weights is None else self.weights[part],
-                              None if self.timestamps is None else self.timestamps[part],
-                              None if self.lines is None else self.lines[part], start, stop, n)
+            yield VectorChunk(body=self.body[part], reference=self.reference[part],
+                              weights=None if self.weights is None else self.weights[part],
+                              timestamps=None if self.timestamps is None else self.timestamps[part],
+                              lines=None if self.lines is None else self.lines[part], start=start, done=stop, total=n)
 
     def describe(self) -> str:
         """E.g. ``read 400 rows of 2 directions from imu.csv (lines 2-401; header on line 1)``."""
@@ -878,10 +1029,15 @@ class VectorFile(NamedTuple):
         extra = f" ({'; '.join(parts)})" if parts else ""
         return f"read {n} rows of {k} direction{'s' if k != 1 else ''} from {self.path}{extra}"
 
+    def row_count(self) -> int:
+        """The number of rows (the file is read whole)."""
+        return len(self.body)
 
-def read_vectors(path: str | Path) -> VectorFile:
+
+def read_vectors(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> VectorFile:
     """Vector observations (body directions and the reference directions they correspond to) for
-    :func:`~eulerlab.fitting.fit_vectors`, from a CSV, JSON or ``.npy`` file. The file is read whole.
+    :func:`~eulerlab.fitting.fit_vectors`, from a CSV, JSON or ``.npy`` file. The file is read whole;
+    iterating over the result gives blocks of ``chunk`` rows.
 
     * CSV (and ``.npy`` of shape (n, 6 k) or (n, 6 k + 1)): one row per time, 6 numbers per
       direction (``b_x, b_y, b_z, r_x, r_y, r_z``), optionally a timestamp first; header, comments,
@@ -893,10 +1049,12 @@ def read_vectors(path: str | Path) -> VectorFile:
     Raises:
         ValueError: one line naming the file and the problem (line and column, entry, shape).
     """
-    p = Path(path)
+    if int(chunk) < 1:
+        raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
+    p, chunk = Path(path), int(chunk)
     name = "vector observations"
     if p.suffix.lower() == ".json" and p.is_file():
-        return _json_vectors(p)
+        return _json_vectors(p, chunk)
     if p.suffix.lower() == ".npy" and p.is_file():
         shape, fortran, dtype, offset = _npy_header(p)
         if len(shape) == 4 and shape[2:] == (2, 3):
@@ -905,7 +1063,7 @@ def read_vectors(path: str | Path) -> VectorFile:
                 raise ValueError(f"{p}: no {name} found (an array of shape {shape})")
             data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
             both = np.array(data, dtype=np.float64)
-            return VectorFile(both[:, :, 0].copy(), both[:, :, 1].copy(), None, None, None, None, p)
+            return VectorFile(both[:, :, 0].copy(), both[:, :, 1].copy(), None, None, None, None, p, chunk)
         if not (len(shape) == 2 and shape[1] in _VECTOR_WIDTHS):
             raise ValueError(f"{p}: array of shape {shape}; expected (n, k, 2, 3) (body, reference) or (n, 6 k) / "
                              f"(n, 6 k + 1) rows as in CSV, k = 1 .. {MAX_DIRECTIONS}")
@@ -914,10 +1072,10 @@ def read_vectors(path: str | Path) -> VectorFile:
     stamps = values[:, 0].copy() if values.shape[1] % 6 == 1 else None
     groups = values[:, values.shape[1] % 6:].reshape(len(values), -1, 2, 3)
     return VectorFile(groups[:, :, 0].copy(), groups[:, :, 1].copy(), None, stamps, table.lines,
-                      table.header_line, p)
+                      table.header_line, p, chunk)
 
 
-def _json_vectors(p: Path) -> VectorFile:
+def _json_vectors(p: Path, chunk: int) -> VectorFile:
     data = _load_json(p, "an object with 'body' and 'reference' lists")
     if not isinstance(data, dict):
         raise ValueError(f"{p}: the file holds {_kind(data)}; expected an object with 'body' and 'reference' "
@@ -943,7 +1101,7 @@ def _json_vectors(p: Path) -> VectorFile:
                              f"{body.shape[:2]} (one per direction)")
         weights = np.broadcast_to(weights, body.shape[:2]).copy()
     stamps = _json_stamps(p, data.get("timestamps"), len(body), "rows")
-    return VectorFile(body, reference, weights, stamps, None, None, p)
+    return VectorFile(body, reference, weights, stamps, None, None, p, chunk)
 
 
 def _json_array(p: Path, key: str, value: Any, depth: int) -> np.ndarray:

@@ -1,29 +1,35 @@
 """The one data path of ``eulerlab fit``, ``identify`` and ``posterior``: sources of row blocks and
 sinks of per-row results.
 
-A source (:class:`Source`) is a file read in blocks of consecutive rows (:class:`Block`):
-:class:`~._readers.MatrixReader` (CSV, JSON, ``.npy``; also read whole with ``read()`` or for one
-row with ``row(i)``), the blocks of ``VectorFile.chunks`` (vector observations), and the Zarr /
-Parquet stores as dask arrays (:mod:`._stores`, fitted lazily chunk by chunk). A sink (:class:`Sink`)
-takes the fitted rows of each block in order: :class:`JsonRows` (``--json``, streamed) and
-:class:`~._stores.ResultWriter` (``--out``, Zarr or Parquet). The results themselves say how they
-are written (:class:`Rows`: ``json_text`` and ``columns``, e.g. ``eulerlab.fitting.FitResult``), so
-this package never needs to know the fit.
+A source (:class:`Source`) is a file read in blocks of consecutive rows (:class:`Block`; the
+concrete blocks share :class:`~._readers.RowBlock`): :class:`~._readers.MatrixReader` (CSV, JSON,
+``.npy``; also read whole with ``read()`` or for one row with ``row(i)``),
+:class:`~._readers.VectorFile` (vector observations, read whole) and, in ``eulerlab fit``, the Zarr /
+Parquet stores as dask arrays (:mod:`._stores`, fitted lazily chunk by chunk). :class:`Prefetch`
+reads a source's next block in a background thread while the caller fits the current one. A sink
+(:class:`Sink`) takes the fitted rows of each block in order: :class:`JsonRows` (``--json``,
+streamed) and :class:`~._stores.ResultWriter` (``--out``, Zarr or Parquet). The results themselves
+say how they are written (:class:`Rows`: ``json_bytes`` and ``columns``, e.g.
+``eulerlab.fitting.FitResult``), so this package never needs to know the fit.
 """
 
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator, Mapping
+import time
+from collections import deque
+from collections.abc import Iterable, Iterator, Mapping
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
-from typing import IO, Any, Protocol
+from types import TracebackType
+from typing import IO, Generic, Protocol, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ._output import atomic_path
 
-__all__ = ["Block", "JsonRows", "Rows", "Sink", "Source"]
+__all__ = ["Block", "JsonRows", "Prefetch", "Rows", "Sink", "Source"]
 
 
 class Block(Protocol):
@@ -65,10 +71,17 @@ class Block(Protocol):
 class Source(Protocol):
     """Rows read block by block, in order; ``describe()`` says what was read (after iterating)."""
 
-    def __iter__(self) -> Iterator[Any]: ...
+    def __iter__(self) -> Iterator[Block]:
+        """The blocks, in row order (a source whose data is bad raises ValueError while iterating)."""
+        ...
 
     def describe(self) -> str:
         """What was read (after iterating): the file, its rows and what was skipped."""
+        ...
+
+    def row_count(self) -> int | None:
+        """The number of rows of the whole source once its first block is read, or None where it is
+        known only at the end (CSV, JSON)."""
         ...
 
 
@@ -79,9 +92,9 @@ class Rows(Protocol):
         """The results as named columns, one entry per row (what Zarr / Parquet sinks store)."""
         ...
 
-    def json_text(self, start: int = 0, *, lines: NDArray[np.int64] | None = None,
-                  timestamps: NDArray[np.float64] | None = None, scale: float = 1.0) -> str:
-        """The rows as strict-JSON objects joined by ``",\\n"``, numbered from ``start``."""
+    def json_bytes(self, start: int = 0, *, lines: NDArray[np.int64] | None = None,
+                   timestamps: NDArray[np.float64] | None = None, scale: float = 1.0) -> bytes:
+        """The rows as strict-JSON objects (UTF-8) joined by ``b",\\n"``, numbered from ``start``."""
         ...
 
 
@@ -104,31 +117,99 @@ class Sink(Protocol):
 
 class JsonRows:
     """``--json``: one JSON document, ``head`` (the text up to and with the opening of the rows
-    list), the rows of every block (:meth:`Rows.json_text`, joined by ``",\\n"``) and the ``tail``
-    given to :meth:`close`, streamed to a temporary file renamed onto ``path`` when complete
-    (:func:`~._output.atomic_path`). Angles and standard errors are multiplied by ``scale``."""
+    list), the rows of every block (:meth:`Rows.json_bytes`, joined by ``",\\n"``) and the ``tail``
+    given to :meth:`close`, streamed as bytes (UTF-8) to a temporary file renamed onto ``path`` when
+    complete (:func:`~._output.atomic_path`). Angles and standard errors are multiplied by ``scale``."""
 
     def __init__(self, path: str | Path, head: str, *, scale: float = 1.0):
         self._stack = contextlib.ExitStack()
         tmp = self._stack.enter_context(atomic_path(path))
-        self._out: IO[str] = self._stack.enter_context(open(tmp, "w", encoding="utf-8"))
-        self._out.write(head)
+        self._out: IO[bytes] = self._stack.enter_context(open(tmp, "wb"))
+        self._out.write(head.encode())
         self.scale = scale
         self._first = True
 
     def write(self, rows: Rows, block: Block) -> None:
         """Append the rows of ``block`` to the document."""
-        text = rows.json_text(block.start, lines=block.lines, timestamps=block.timestamps, scale=self.scale)
-        if text:
-            self._out.write(text if self._first else ",\n" + text)
+        data = rows.json_bytes(block.start, lines=block.lines, timestamps=block.timestamps, scale=self.scale)
+        if data:
+            if not self._first:
+                self._out.write(b",\n")
+            self._out.write(data)
             self._first = False
 
     def close(self, tail: str = "") -> None:
         """Write ``tail`` and move the document into place."""
-        self._out.write(tail)
+        self._out.write(tail.encode())
         self._stack.close()
 
     def abort(self) -> None:
         """Remove the temporary document (after an error)."""
         with contextlib.suppress(RuntimeError):
             self._stack.__exit__(RuntimeError, RuntimeError("aborted"), None)
+
+
+T = TypeVar("T")
+_END = object()  # what the reading thread returns at the end of the source
+
+
+class Prefetch(Generic[T]):
+    """The items of ``source`` in order, each one made in a background thread (a one-thread
+    :class:`~concurrent.futures.ThreadPoolExecutor`) while the caller works on the one before: a
+    source that releases the GIL while it parses (pyarrow's CSV parser, file reads) is read beside the
+    fit. At most ``depth`` items are asked for ahead, so memory stays bounded (by ``depth + 1`` items:
+    those made or being made, and the one the caller holds).
+
+    An exception of the source reaches the caller from :meth:`__next__` after the items before it,
+    as the same exception object, and ends the iteration. :meth:`close` (also on leaving a ``with``
+    block) waits for the item being made, stops the thread and closes the source's iterator (a file
+    it holds is closed). ``seconds``: the time the thread spent in the source so far.
+    """
+
+    def __init__(self, source: Iterable[T], *, depth: int = 1):
+        if depth < 1:
+            raise ValueError(f"depth must be a positive number of items, got {depth!r}")
+        self.seconds = 0.0
+        self._it = iter(source)
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="eulerlab-prefetch")
+        self._ahead: deque[Future[object]] = deque(self._pool.submit(self._make) for _ in range(depth))
+
+    def _make(self) -> object:
+        t0 = time.perf_counter()
+        try:
+            return next(self._it, _END)
+        finally:
+            self.seconds += time.perf_counter() - t0
+
+    def __iter__(self) -> Prefetch[T]:
+        return self
+
+    def __next__(self) -> T:
+        if not self._ahead:
+            raise StopIteration
+        try:
+            item = self._ahead.popleft().result()
+        except BaseException:
+            self.close()
+            raise
+        if item is _END:
+            self.close()
+            raise StopIteration
+        self._ahead.append(self._pool.submit(self._make))
+        return item  # type: ignore[return-value]  # an item of the source
+
+    def close(self) -> None:
+        """Wait for the item being made, stop the thread and close the source's iterator."""
+        for future in self._ahead:
+            future.cancel()
+        self._ahead.clear()
+        self._pool.shutdown(wait=True)
+        close = getattr(self._it, "close", None)
+        if close is not None:
+            close()
+
+    def __enter__(self) -> Prefetch[T]:
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        self.close()
