@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import subprocess
 import time
 from collections.abc import Callable
@@ -79,8 +80,9 @@ def wait_for(condition: Callable[[], object], seconds: float) -> None:
 def stop_with(proc: subprocess.Popen[bytes], sig: int, *, ready: Callable[[], object], settle: float,
               timeout: float) -> tuple[bytes, float]:
     """Send ``sig`` to ``proc`` once ``ready()`` (polled for at most 60 s) and ``settle`` seconds more
-    have passed: (its stderr, the seconds from the signal to its exit). The process is killed if it
-    is still running when this returns or raises (a check that did not stop)."""
+    have passed: (its stderr, the seconds from the signal to its exit). A process still running
+    ``timeout`` s after the signal fails the test with its stderr (and every thread's stack, where it
+    was started with ``-X faulthandler``); it is killed if it still runs when this returns or raises."""
     try:
         wait_for(ready, 60)
         time.sleep(settle)
@@ -88,7 +90,17 @@ def stop_with(proc: subprocess.Popen[bytes], sig: int, *, ready: Callable[[], ob
                                     f"stderr {proc.communicate()[1].decode()[-1500:]!r}"
         t0 = time.monotonic()
         proc.send_signal(sig)
-        _, err = proc.communicate(timeout=timeout)
+        try:
+            _, err = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            # a process started with -X faulthandler prints every thread's stack on SIGABRT: where it hung
+            proc.send_signal(signal.SIGABRT)
+            try:
+                _, err = proc.communicate(timeout=10)
+            except subprocess.TimeoutExpired:
+                err = b"(no stack: it did not end on SIGABRT either)"
+            raise AssertionError(f"still running {timeout} s after {signal.Signals(sig).name}; its stderr and "
+                                 f"stacks:\n{(err or b'').decode(errors='replace')[-6000:]}") from None
         return err or b"", time.monotonic() - t0
     finally:
         if proc.poll() is None:

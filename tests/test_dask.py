@@ -20,6 +20,7 @@ from eulerlab import so3
 from eulerlab.fitting import fit, fit_series, fit_series_vectors, fit_vectors
 
 da = pytest.importorskip("dask.array", reason="the Dask paths need the dask extra (pip install 'eulerlab[dask]')")
+dask = pytest.importorskip("dask")
 distributed = pytest.importorskip("distributed")
 
 N = 600
@@ -36,8 +37,11 @@ pytestmark = pytest.mark.xdist_group("dask-cluster")  # one cluster per xdist wo
 
 @pytest.fixture(scope="module")
 def client() -> Iterator[Any]:
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                       silence_logs=40)
+    # a task may kill 2 workers, not 4 (the default allowed-failures 3): each death restarts a worker
+    # process, and the test of a cell that kills every worker it runs on need not pay for 4
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                           silence_logs=40)
     with distributed.Client(cluster) as c:
         yield c
     cluster.close()

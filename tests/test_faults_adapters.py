@@ -262,9 +262,13 @@ def test_a_program_flooding_stderr_keeps_only_the_end(program: Path, tmp_path: P
 
 
 def test_ctrl_c_stops_a_check_blocked_on_a_program_that_does_not_read(program: Path, tmp_path: Path) -> None:
-    code = ("from eulerlab.cli import main\nimport sys\n"
+    # Ctrl-C as at a terminal: SIGINT's default handler, whatever this process inherited (a shell
+    # running the tests in the background ignores SIGINT, and the ignoring is inherited)
+    code = ("import signal, sys\nsignal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            "from eulerlab.cli import main\n"
             f"sys.exit(main(['check', {_spec(program, 'never-reads')!r}, '--seq', 'ZYX', '--timeout', '1000']))\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-X", "faulthandler", "-c", code], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
     # loaded, and writing its first request into a pipe nobody reads
     err, seconds = stop_with(proc, signal.SIGINT, ready=lambda: _pids(program, "never-reads"), settle=2.0, timeout=10)
     assert proc.returncode == 130, f"expected exit 130 (interrupted), got {proc.returncode}: {err.decode()[-1500:]}"

@@ -129,9 +129,9 @@ def test_a_killed_eulerlab_leaves_no_worker_and_no_program_behind(tmp_path: Path
 def test_sigterm_stops_a_check_of_a_program(tmp_path: Path) -> None:
     """A SIGTERM used to read as the exec: program's own SystemExit (a row failure) and be lost."""
     pid_file = tmp_path / "program.pid"
-    proc = subprocess.Popen([sys.executable, "-m", "eulerlab.cli", "check", _exec("slow", pid_file), "--seq", "ZYX",
-                             "--timeout", "5", "--budget", "100"], cwd=ROOT, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-X", "faulthandler", "-m", "eulerlab.cli", "check",
+                             _exec("slow", pid_file), "--seq", "ZYX", "--timeout", "5", "--budget", "100"], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     err, seconds = stop_with(proc, signal.SIGTERM, ready=pid_file.exists, settle=1.5, timeout=20)  # mid-request
     assert proc.returncode == 143, f"expected exit 143 (terminated), got {proc.returncode}: {err.decode()[-1500:]}"
     assert seconds < 5, f"SIGTERM took {seconds:.1f} s to stop the check"

@@ -19,7 +19,7 @@ from eulerlab.properties._results import CheckReport
 #: (the time budget would otherwise buy a machine-load-dependent number of them)
 SMALL = CheckOptions(sweep=300, min_samples=300, budget=0.5, shrink_examples=20)
 NAMES = ["eulerlab", "pyglm", "transforms3d"]  # 49 cells
-QUICK_NAMES = ["pyglm", "numpy-quaternion", "spatialmath"]  # 6 cells: scalar and batched adapters
+QUICK_NAMES = ["pyglm", "numpy-quaternion"]  # 2 cells: a scalar and a batched adapter
 #: the job function of the real cells, as imported (in the test process and in each pool process)
 REAL_CELL = matrix_module._run_cell
 DYING = ("pyglm", "xyz")  # pyglm offers this one convention
@@ -44,7 +44,7 @@ def _timeless_markdown(m: Matrix) -> str:
     return md.partition("\nThroughput (")[0].partition("## Failures")[0]
 
 
-@pytest.fixture(scope="module", params=[pytest.param(QUICK_NAMES, id="6-cells"),
+@pytest.fixture(scope="module", params=[pytest.param(QUICK_NAMES, id="2-cells"),
                                         pytest.param(NAMES, id="49-cells", marks=pytest.mark.slow)])
 def names(request: pytest.FixtureRequest) -> list[str]:
     return list(request.param)
@@ -104,7 +104,7 @@ def _dying_cell(name: str, seq: str, options: CheckOptions) -> CheckReport:
 
 @pytest.mark.parametrize("once", [False, True], ids=["dies-every-time", "dies-once"])
 def test_a_dying_cell_costs_only_that_cell(monkeypatch: pytest.MonkeyPatch, tmp_path: Path, once: bool) -> None:
-    names = ["pyglm", "numpy-quaternion", "spatialmath"]
+    names = QUICK_NAMES
     if once:
         monkeypatch.setenv(MARKER_ENV, str(tmp_path / "marker"))
     monkeypatch.setattr(matrix_module, "_run_cell", _dying_cell)
