@@ -5,7 +5,9 @@ fork reparents the grandchild). A process counts as the child's when it started 
 the child and is the child itself, in the child's process group, a descendant of it, or carries
 the child's token in its environment (:data:`TOKEN_ENV`, an environment variable every descendant
 inherits unless it deliberately clears it). Each found process is stopped (SIGSTOP, so it cannot
-fork again) and the search repeats until it finds no new one; then all of them get SIGKILL.
+fork again; the search waits until each one has stopped, since a signal is delivered
+asynchronously and a process still running could fork after the next pass) and the search
+repeats until it finds no new one; then all of them get SIGKILL.
 Imports nothing of ours.
 """
 
@@ -115,6 +117,7 @@ def kill_tree(root: int, *, token: str | None = None, since: int | None = None, 
         for pid in new:
             with contextlib.suppress(OSError):
                 os.kill(pid, signal.SIGSTOP)
+        _await_state(new, "TtZX")
         stopped |= new
     for pid in stopped:
         with contextlib.suppress(OSError):
@@ -123,22 +126,27 @@ def kill_tree(root: int, *, token: str | None = None, since: int | None = None, 
     return stopped
 
 
-def _running(pid: int) -> bool:
-    """True while ``pid`` exists and is not a zombie (dead, waiting to be reaped)."""
+def _state(pid: int) -> str:
+    """``pid``'s state letter (R running, T stopped, Z zombie, ...), or "X" when it is gone."""
     try:
         with open(f"{_PROC}/{pid}/stat", encoding="ascii", errors="replace") as f:
-            state = f.read().rsplit(")", 1)[1].split()[0]
+            return f.read().rsplit(")", 1)[1].split()[0]
     except (OSError, IndexError):
-        return False
-    return state not in "ZX"
+        return "X"
+
+
+def _await_state(pids: set[int], states: str) -> None:
+    """Return once every process in ``pids`` is in one of ``states`` (letters; a gone process
+    counts as "X"), or after :data:`EXIT_WAIT` seconds."""
+    deadline = time.monotonic() + EXIT_WAIT
+    left = set(pids)
+    while left and time.monotonic() < deadline:
+        left = {pid for pid in left if _state(pid) not in states}
+        if left:
+            time.sleep(0.001)
 
 
 def _await_exit(pids: set[int]) -> None:
     """Return once every process in ``pids`` is gone or a zombie, or after :data:`EXIT_WAIT`
     seconds: when :func:`kill_tree` returns, nothing it killed still runs."""
-    deadline = time.monotonic() + EXIT_WAIT
-    left = set(pids)
-    while left and time.monotonic() < deadline:
-        left = {pid for pid in left if _running(pid)}
-        if left:
-            time.sleep(0.005)
+    _await_state(pids, "ZX")
