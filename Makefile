@@ -30,7 +30,11 @@ demo: $(STAMP) $(CKERNELS)
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
 # `make test`, then `make test-all TEST_ALL_SELECT="-m slow"`: only what `make test` did not run.
-PYTEST         := $(PY) -m pytest -n auto --dist loadgroup
+# one xdist worker more than there are cores: a third of the tests' time is spent waiting on
+# processes, timers and deadlines (measured 2026-12-22: 323 of 924 worker-seconds), which the extra
+# worker fills (2 cores: 7:59 with -n 2, 7:18 with -n 3)
+JOBS           ?= $(shell echo $$(( $$(nproc) + 1 )))
+PYTEST         := $(PY) -m pytest -n $(JOBS) --dist loadgroup
 TEST_ALL_SELECT ?=
 
 test: $(STAMP) $(CKERNELS)

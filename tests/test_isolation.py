@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from eulerlab import compose
 from eulerlab.properties import load_target
 from tests._runs import check_report
 
@@ -121,3 +122,31 @@ def test_every_adapter_and_corpus_member_satisfies_the_contract(name: str, obj: 
     from eulerlab.targets._contract import satisfies
 
     assert satisfies(obj), f"{name} has no compose/decompose with a string `convention`: {obj!r}"
+
+
+# A target that reports, when called, which of eulerlab's modules its worker had loaded before the
+# target itself was imported, and then uses the package as any user's code would.
+_CORE_PROBE = '''
+import sys
+LOADED_FIRST = sorted(m for m in ("eulerlab.ambiguity", "eulerlab.oracle", "eulerlab.so3") if m in sys.modules)
+import eulerlab
+from eulerlab import decompose as _decompose
+from eulerlab.targets import load_target  # the targets package's own names too
+convention = "ZYX"
+def decompose(m):
+    if LOADED_FIRST:
+        raise RuntimeError(f"loaded before the target: {LOADED_FIRST}")
+    return _decompose(m, "ZYX", degrees=False) if callable(load_target) and eulerlab.so3 else None
+'''
+
+
+def test_a_worker_starts_without_the_core_and_its_target_gets_the_whole_package(tmp_path: Path) -> None:
+    """The worker imports only its own modules at start (the core's ``__init__`` costs 0.15 s a
+    start); a target that imports eulerlab gets the full package, the same module objects."""
+    path = tmp_path / "core_probe.py"
+    path.write_text(_CORE_PROBE)
+    target = load_target(str(path))
+    angles = np.array([[0.3, -0.2, 0.1]])
+    res = target.decompose(compose(angles, "ZYX"))
+    assert res.errors == [None], f"the probe target failed: {res.errors}"
+    assert np.allclose(res.values, angles, atol=1e-15), f"expected {angles}, got {res.values}"

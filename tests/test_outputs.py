@@ -450,6 +450,34 @@ def test_lock_profile_plot_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyP
     assert dest.read_bytes() == b"old png" and _leftovers(tmp_path) == []
 
 
+def test_lock_profile_plot_overlays_the_conventions_and_names_those_to_look_at(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """One set of axes for every convention: those above the tolerance or the precision target are
+    named in the legend with their worst error, the others counted under one grey entry."""
+    import matplotlib.figure
+
+    from eulerlab.properties import _plots
+    from eulerlab.properties._lock_profile import LockProfile
+
+    drawn: list[matplotlib.figure.Figure] = []
+    save = _plots.save_figure
+    monkeypatch.setattr(_plots, "save_figure", lambda fig, path, **kw: (drawn.append(fig), save(fig, path, **kw))[1])
+    d = np.array([0.0, 1e-12, 1e-6, 1e-2])
+    worst = {"ZYX": 0.3, "XYZ": 2e-13, "ZXZ": 1e-16, "yxy": 0.0}
+    profiles = [LockProfile("t", seq, d, np.full(4, w), np.zeros(4, bool)) for seq, w in worst.items()]
+    profiles[0].error[1] = math.inf  # a failed call: a cross
+    path = _plots.lock_profile_plot(profiles, tmp_path / "lock.png")
+    assert path.read_bytes().startswith(b"\x89PNG"), "expected a PNG"
+    (fig,) = drawn
+    assert len(fig.axes) == 1, f"expected one set of axes for all 4 conventions, got {len(fig.axes)}"
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    expected = ["ZYX: worst inf", "XYZ: worst 2e-13", "2 within the precision target", "raised or non-finite"]
+    assert all(e in legend for e in expected), f"expected legend entries {expected}, got {legend}"
+    assert not any(e.startswith(("ZXZ", "yxy")) for e in legend), f"conventions within the target are named: {legend}"
+    title = " ".join(fig.axes[0].get_title().split())
+    assert "4 convention(s): 1 above the tolerance, 1 above the precision target only" in title, title
+
+
 def test_atomic_write_keeps_permissions_and_symlinks(tmp_path: Path) -> None:
     real = tmp_path / "real.json"
     real.write_text("old")

@@ -291,7 +291,8 @@ class HtmlReport:
 
             self.add_figure(self.lock_profile_figure(report.target), lambda path: lock_profile_plot(found, path),
                             f"{report.target}: max |compose(decompose(R)) - R| (eulerlab's compose of its angles) for "
-                            "rotations at exact distances from the lock, one panel per convention.")
+                            "rotations at exact distances from the lock: per convention the worst error at each "
+                            "distance, those above the precision target or the tolerance in colour and named.")
         self.add_data(f"check {report.target}", {"report": report.to_json(),
                                                  "lock_profiles": [p.to_json() for p in found]})
 

@@ -1,9 +1,8 @@
 """matplotlib figure of :class:`~eulerlab.properties.LockProfile` data (:func:`lock_profile_plot`):
-round-trip error against distance to the lock, one panel per convention."""
+round-trip error against distance to the lock, every convention overlaid on one set of axes."""
 
 from __future__ import annotations
 
-import math
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
@@ -21,53 +20,63 @@ _AT_LOCK = 1e-19  # distance 0 (an exact lock) is drawn here, labelled "0"
 
 
 def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, title: str = "",
-                      tolerance: float = 1e-6, precision: float = 4e-15, ncols: int = 6) -> Path:
-    """Write a PNG with one log-log panel per profile: every input's error (dots), the worst per
-    distance (line), the round-trip ``tolerance`` (dashed red), the ``precision`` target (dotted)
-    and failed calls (crosses at the top)."""
+                      tolerance: float = 1e-6, precision: float = 4e-15, ncols: int | None = None) -> Path:
+    """Write a PNG of every profile on one log-log set of axes: per convention the worst error at
+    each distance from the lock (a line), the round-trip ``tolerance`` (dashed red), the
+    ``precision`` target (dotted) and failed calls (crosses at the top).
+
+    A convention whose worst error is above ``tolerance`` is drawn in red, one above ``precision``
+    in orange, each named in the legend with its worst error (``ncols`` legend columns; default
+    one, two past 12 entries); those
+    within ``precision`` are thin grey lines under one legend entry, so the conventions that need
+    a look stand out however many are drawn.
+    """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    n = len(profiles)
-    if n == 0:
+    if len(profiles) == 0:
         raise ValueError("lock_profile_plot needs at least one profile")
-    cols = min(ncols, n)
-    rows = math.ceil(n / cols)
-    width = max(2.6 * cols + 1.2, 7.0)
-    fig, axes = plt.subplots(rows, cols, figsize=(width, 2.3 * rows + 1.0), squeeze=False,
-                             sharex=True, sharey=True)
-    for ax, p in zip(axes.flat, profiles):
+    fig, ax = plt.subplots(figsize=(8.0, 4.6))
+    fails = [p for p in profiles if p.worst() > tolerance]
+    imprecise = [p for p in profiles if precision < p.worst() <= tolerance]
+    fine = [p for p in profiles if p.worst() <= precision]
+    shades = {id(p): plt.get_cmap("autumn")(k / max(len(fails), 1) * 0.6) for k, p in enumerate(fails)}
+    shades |= {id(p): plt.get_cmap("Wistia")(0.4 + k / max(len(imprecise), 1) * 0.6)
+               for k, p in enumerate(imprecise)}
+    failed_calls = False
+    for p in sorted(profiles, key=LockProfile.worst):  # the worst drawn last, on top
         x = np.where(p.distance > 0, p.distance, _AT_LOCK)
         finite = np.isfinite(p.error)
         y = np.clip(np.where(finite, p.error, _TOP), _FLOOR, _TOP)
-        ax.scatter(x[finite], y[finite], s=5, color="C0", alpha=0.45, lw=0)
-        if (~finite).any():
-            ax.scatter(x[~finite], y[~finite], s=18, color="C3", marker="x", lw=1)
         grid = np.unique(x)
-        worst = [y[x == g].max() for g in grid]
-        ax.plot(grid, worst, color="C0", lw=1)
-        ax.axhline(tolerance, color="C3", lw=0.8, ls="--")
-        ax.axhline(precision, color="0.4", lw=0.8, ls=":")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_ylim(_FLOOR / 3, _TOP * 5)
-        ax.set_xlim(_AT_LOCK / 3, 3.0)
-        ax.set_xticks([_AT_LOCK, 1e-15, 1e-10, 1e-5, 1.0], ["0", "1e-15", "1e-10", "1e-5", "1"], fontsize=7)
-        ax.tick_params(axis="y", labelsize=7)
-        status = "fails" if p.worst() > tolerance else "ok"
-        ax.set_title(f"{p.seq}: worst {p.worst():.1g} ({status})", fontsize=8,
-                     color="C3" if status == "fails" else "black")
-    for ax in axes.flat[n:]:
-        ax.axis("off")
-    for ax in axes[-1]:
-        ax.set_xlabel("distance to the lock (rad)", fontsize=8)
-    for ax in axes[:, 0]:
-        ax.set_ylabel("max |R' - R|", fontsize=8)
-    text = title or (f"{profiles[0].target}: round-trip error against distance to the lock (dashed: round-trip "
-                     f"tolerance {tolerance:g}; dotted: precision target {precision:g}; crosses: raised or non-finite)")
-    fig.suptitle(textwrap.fill(text, int(width * 14)), fontsize=9)
+        worst = np.array([y[x == g].max() for g in grid])
+        if id(p) in shades:
+            ax.plot(grid, worst, color=shades[id(p)], lw=1.6, marker="o", ms=2.5,
+                    label=f"{p.seq}: worst {p.worst():.2g}", zorder=3)
+        else:
+            ax.plot(grid, worst, color="0.65", lw=0.8, zorder=2,
+                    label=f"{len(fine)} within the precision target" if p is fine[0] else None)
+        if (~finite).any():
+            ax.scatter(x[~finite], y[~finite], s=28, color="C3", marker="x", lw=1.2, zorder=4,
+                       label=None if failed_calls else "raised or non-finite")
+            failed_calls = True
+    ax.axhline(tolerance, color="C3", lw=0.9, ls="--", label=f"round-trip tolerance {tolerance:g}")
+    ax.axhline(precision, color="0.3", lw=0.9, ls=":", label=f"precision target {precision:g}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_ylim(_FLOOR / 3, _TOP * 5)
+    ax.set_xlim(_AT_LOCK / 3, 3.0)
+    ax.set_xticks([_AT_LOCK, 1e-15, 1e-10, 1e-5, 1.0], ["0", "1e-15", "1e-10", "1e-5", "1"])
+    ax.set_xlabel("distance to the lock (rad)")
+    ax.set_ylabel("worst max |R' - R|")
+    entries = len(ax.get_legend_handles_labels()[1])
+    ax.legend(fontsize=7, ncols=ncols or (2 if entries > 12 else 1), loc="center left", bbox_to_anchor=(1.01, 0.5),
+              frameon=False)
+    text = title or (f"{profiles[0].target}: round-trip error against distance to the lock, "
+                     f"{len(profiles)} convention(s): {len(fails)} above the tolerance, {len(imprecise)} above "
+                     "the precision target only")
+    ax.set_title(textwrap.fill(text, 90), fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path, dpi=90)
-

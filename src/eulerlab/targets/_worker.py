@@ -67,6 +67,33 @@ from ._supervisor import Child, StderrTail, signal_name, signals_deferred
 
 __all__ = ["DEATHS_BEFORE_STRICT", "DEATHS_PER_CALL", "Worker"]
 
+#: The worker's program: it imports :mod:`eulerlab.targets._worker_main` without running the
+#: ``__init__`` of ``eulerlab`` and ``eulerlab.targets`` (which import the whole core: 0.15 s of CPU
+#: at every worker start, measured 2026-12-22; ``make test`` starts about 300 workers). Each of the two
+#: packages runs its ``__init__`` when a name only it defines is first looked up (by the worker loading
+#: the target, or by the target), in the same module object, so a target sees the package it would
+#: see anyway.
+WORKER_PROGRAM = """\
+import importlib.util, sys, types
+class Deferred(types.ModuleType):
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        self.__class__ = types.ModuleType
+        self.__spec__.loader.exec_module(self)
+        return getattr(self, name)
+parent = None
+for name in ("eulerlab", "eulerlab.targets"):
+    module = importlib.util.module_from_spec(importlib.util.find_spec(name))
+    module.__class__ = Deferred
+    sys.modules[name] = module
+    if parent is not None:
+        setattr(parent, "targets", module)
+    parent = module
+from eulerlab.targets._worker_main import main
+main()
+"""
+
 #: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried;
 #: once a worker has died DEATHS_BEFORE_STRICT times, one death ends a call
 DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
@@ -144,7 +171,7 @@ class Worker:
             raise ProtocolError(f"{self.spec!r}: its worker was closed")
         self._progress.reset()
         self._received = 0
-        child = self._child = Child([sys.executable, "-m", "eulerlab.targets._worker_main"],
+        child = self._child = Child([sys.executable, "-c", WORKER_PROGRAM],
                                     pass_fds=(self._progress_fd,), wide_pipes=True)
         self._stderr = child.stderr
         assert child.proc.stdin is not None and child.proc.stdout is not None
