@@ -19,6 +19,9 @@ import eulerlab
 from eulerlab import ambiguity
 from eulerlab.fitting import fit
 
+#: the module's study fixture runs once per session: its tests stay on one xdist worker
+pytestmark = pytest.mark.xdist_group("crb-efficiency")
+
 SIGMA = 0.01
 N = 3000
 MIDDLES = [0.0, 0.3, 0.6, 0.9, 1.2, 1.4, 1.5]

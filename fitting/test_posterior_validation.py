@@ -19,6 +19,9 @@ import eulerlab
 from eulerlab import ambiguity, so3
 from eulerlab.fitting import posterior
 
+#: the module's study fixture runs once per session: its tests stay on one xdist worker
+pytestmark = pytest.mark.xdist_group("posterior-validation")
+
 SIGMA = 0.01
 CASES = {"at-lock": math.pi / 2, "near-lock": math.pi / 2 - 0.01, "away": 0.5}
 

@@ -30,6 +30,9 @@ from scipy.spatial.transform import Rotation
 from eulerlab import so3
 from eulerlab.fitting import fit
 
+#: the module's study fixture runs once per session: its tests stay on one xdist worker
+pytestmark = pytest.mark.xdist_group("robust-matrix-study")
+
 N, SIGMA = 2000, 0.002
 BANDS = {"10-20 sigma": (10, 20), "20-60 sigma": (20, 60)}
 

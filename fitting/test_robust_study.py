@@ -22,6 +22,9 @@ from scipy.spatial.transform import Rotation
 from eulerlab import so3
 from eulerlab.fitting import fit_vectors
 
+#: the module's study fixture runs once per session: its tests stay on one xdist worker
+pytestmark = pytest.mark.xdist_group("robust-study")
+
 N, K, SIGMA = 2000, 10, 0.01
 
 

@@ -34,6 +34,9 @@ import eulerlab
 from eulerlab import ambiguity, so3
 from eulerlab.fitting import fit_series_vectors, fit_vectors
 
+#: the module's study fixture runs once per session: its tests stay on one xdist worker
+pytestmark = pytest.mark.xdist_group("sensor-study")
+
 ahrs = pytest.importorskip("ahrs", reason="the sensor study compares with ahrs (pip install ahrs, a test extra)")
 
 T, DIP = 400, 60.0

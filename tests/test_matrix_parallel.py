@@ -44,6 +44,10 @@ def _timeless_markdown(m: Matrix) -> str:
     return md.partition("\nThroughput (")[0].partition("## Failures")[0]
 
 
+#: the tests of the serial run share its module fixture on one xdist worker (it runs once per session)
+SERIAL_GROUP = pytest.mark.xdist_group("matrix-serial")
+
+
 @pytest.fixture(scope="module", params=[pytest.param(QUICK_NAMES, id="2-cells"),
                                         pytest.param(NAMES, id="49-cells", marks=pytest.mark.slow)])
 def names(request: pytest.FixtureRequest) -> list[str]:
@@ -55,6 +59,7 @@ def serial(names: list[str]) -> Matrix:
     return run_matrix(names, SMALL, workers=1)
 
 
+@SERIAL_GROUP
 def test_two_workers_find_what_one_finds(serial: Matrix, names: list[str]) -> None:
     seen: list[tuple[str, int, int]] = []
     parallel = run_matrix(names, SMALL, workers=2, progress=lambda text, done, total: seen.append((text, done, total)))
@@ -78,6 +83,7 @@ def test_two_workers_find_what_one_finds(serial: Matrix, names: list[str]) -> No
         "each progress message names one (library, seq) cell"
 
 
+@SERIAL_GROUP
 def test_throughput_is_samples_over_seconds(serial: Matrix) -> None:
     rep = serial.reports["pyglm"]
     samples, seconds = serial.throughput("pyglm")
