@@ -5,6 +5,11 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 EXTRAS ?= test,thirdparty
+# Python caches compiled modules (__pycache__/, ignored by git) even where the environment turns that
+# off: otherwise every process the tests start compiles eulerlab again and pytest rewrites every test
+# module's asserts in every xdist worker (measured 2026-12-22: 0.19 CPU-s more per `import eulerlab.cli`,
+# 4.8 CPU-s more per worker's collection)
+export PYTHONDONTWRITEBYTECODE =
 
 .PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask accuracy lint clean
 

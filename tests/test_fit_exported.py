@@ -12,14 +12,14 @@ from pathlib import Path
 
 import pytest
 
+#: the tests share the module's fixture (a first process that traces and exports): one xdist worker runs them
+pytestmark = pytest.mark.xdist_group("fit-exported")
+
 PROBE = """
 import json, sys
 import numpy as np
 import eulerlab
 from eulerlab.fitting import fit
-
-#: the module's study fixture runs once per session: its tests stay on one xdist worker
-pytestmark = pytest.mark.xdist_group("fit-exported")
 a = np.random.default_rng(0).uniform(-1, 1, (40, 2))
 noisy = eulerlab.compose(a, "XZ") + np.random.default_rng(1).normal(0, 1e-3, (40, 3, 3))
 res = fit(noisy, "XZ", method="iterative")
