@@ -28,9 +28,8 @@ $(CKERNELS): src/eulerlab/_ckernels/kernels.c src/eulerlab/_ckernels/build.py | 
 demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
-# `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores; measured 2026-12-22 on a quiet
-# 2-core machine: 8.6 min with jax's compile cache empty, as on a fresh machine, 7.7 min with it warm;
-# CPU-bound: 13-15 CPU-min, so more xdist workers do not help: -n 4 took 8.6 min warm): the
+# `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, not met yet: measured 2026-12-22
+# on a quiet 2-core machine, 6:12-7:22 in 5 runs, 6:58 on a fresh clone; CPU-bound at 690-830 CPU-s): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
