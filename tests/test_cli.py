@@ -113,3 +113,38 @@ def test_debug_shows_the_traceback() -> None:
 def test_console_script() -> None:
     proc = subprocess.run([sys.executable, "-m", "eulerlab.cli", "--help"], capture_output=True, text=True)
     assert proc.returncode == 0 and "demo" in proc.stdout, proc.stderr
+
+
+# -- mistyped and abbreviated options ----------------------------------------------------------------
+
+MISTYPED = [
+    # (argv, what stderr must say): the mistyped option named, with the closest real one first, before a
+    # missing required one
+    pytest.param(["fit", "m.csv", "--sqe", "ZYX"], "unknown option --sqe (did you mean --seq", id="fit-sqe"),
+    pytest.param(["check", "scipy", "--budegt", "1"], "unknown option --budegt (did you mean --budget",
+                 id="check-budegt"),
+    pytest.param(["posterior", "m.npy", "--seq", "ZYX", "--sigam", "0.01"],
+                 "unknown option --sigam (did you mean --sigma", id="posterior-sigam"),
+    pytest.param(["--debgu", "conventions"], "unknown option --debgu (did you mean --debug", id="top-level-debgu"),
+    pytest.param(["check", "scipy", "--zzzz"], "unknown option --zzzz", id="nothing-close"),
+    # abbreviations are refused, not expanded: a later option must not change an old command line
+    pytest.param(["explore", "--seq", "ZYX", "--mid", "1"], "unknown option --mid (did you mean --middle",
+                 id="abbreviation-refused"),
+]
+
+
+@pytest.mark.parametrize("argv, says", MISTYPED)
+def test_a_mistyped_option_is_named_first(argv: list[str], says: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    err = _flat(capsys.readouterr().err)
+    assert exit_.value.code == 2, f"eulerlab {' '.join(argv)}: expected exit 2, got {exit_.value.code}"
+    assert says in err, f"eulerlab {' '.join(argv)}: expected {says!r} on stderr, got {err!r}"
+    assert "required" not in err, f"the mistyped option must be named, not a missing one: {err!r}"
+
+
+def test_a_missing_required_option_is_still_named(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["fit", "m.csv", "--degrees"])
+    err = _flat(capsys.readouterr().err)
+    assert exit_.value.code == 2 and "the following arguments are required: --seq" in err, err

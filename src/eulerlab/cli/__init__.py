@@ -21,6 +21,7 @@ from .._text import printable
 from ..io import names_stdout
 from ..targets import Terminated, terminate_on_sigterm
 from . import _check, _explore, _fit, _identify
+from ._parser import Parser
 
 __all__ = ["build_parser", "main"]
 
@@ -35,15 +36,16 @@ _EPILOG = ("Validate an implementation: eulerlab check TARGET. Fit sensor data: 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser (also used to render ``--help``). Each command's one-line summary in
     ``eulerlab --help`` is also the description of its own ``--help``."""
-    parser = argparse.ArgumentParser(prog="eulerlab", description=_DESCRIPTION, epilog=_EPILOG)
+    parser = Parser(prog="eulerlab", description=_DESCRIPTION, epilog=_EPILOG)
     parser.add_argument("--version", action="version", version=f"eulerlab {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks for errors")
-    common = argparse.ArgumentParser(add_help=False)
+    common = Parser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks for errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def command(name: str, text: str) -> argparse.ArgumentParser:  # every command also takes --debug
-        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", parents=[common])
+        return sub.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".", parents=[common],
+                              command=True)
 
     for module in (_check, _fit, _identify, _explore):
         module.add_commands(command)

@@ -1,6 +1,7 @@
 """The worker process that runs one Python implementation under test, isolated from eulerlab.
 
-Started by :mod:`eulerlab.targets._worker` as ``python -m eulerlab.targets._worker_main``.
+Started by :mod:`eulerlab.targets._worker` as ``python -c WORKER_PROGRAM``, which imports this
+module without running the packages' ``__init__`` first and calls :func:`main`.
 The protocol (:mod:`eulerlab.targets._frames`: authenticated frames, no pickle) runs over file
 descriptors duplicated from stdin/stdout at start; fd 0 and 1 then point at /dev/null, so whatever
 the target prints or reads cannot corrupt it (bytes it writes on the channel's descriptors
