@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import json
+import os
 import re
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -148,3 +151,35 @@ def test_a_missing_required_option_is_still_named(capsys: pytest.CaptureFixture[
         main(["fit", "m.csv", "--degrees"])
     err = _flat(capsys.readouterr().err)
     assert exit_.value.code == 2 and "the following arguments are required: --seq" in err, err
+
+
+@pytest.mark.parametrize("argv, says", [
+    pytest.param(["check", "scipy", "--seq", "ZYx"], "invalid Euler sequence 'ZYx': mixes upper case", id="malformed"),
+    pytest.param(["check", "scipy", "--seq", "XZ"], "scipy does not offer 'XZ'; it offers XYZ, XZY", id="not-offered"),
+    pytest.param(["check", "pyglm", "--seq", "ZYX"], "pyglm does not offer 'ZYX'; it offers xyz", id="scalar-library"),
+])
+def test_a_sequence_an_adapter_lacks_is_named_with_the_library(argv: list[str], says: str,
+                                                                capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(argv)
+    err = _flat(capsys.readouterr().err)
+    assert code == 2 and says in err, f"eulerlab {' '.join(argv)}: expected exit 2 and {says!r}, got {code}: {err!r}"
+    assert "Adapter" not in err, f"a message must name the library, not a class: {err!r}"
+
+
+@pytest.mark.parametrize("option, parse", [
+    pytest.param("--json", lambda out: len(json.loads(out)["rows"]) == 4 or None, id="json"),
+    pytest.param("--plot", lambda out: out.startswith("\x89PNG") or None, id="plot"),
+])
+def test_dash_writes_to_standard_output(option: str, parse: Any, tmp_path: Path) -> None:
+    """``-`` names standard output where a command writes a file (it wrote a file named ``-``); the
+    messages then go to stderr, so what stdout holds is the result alone."""
+    if option == "--json":
+        np.save(tmp_path / "m.npy", np.eye(3)[None].repeat(4, axis=0))
+        argv = ["fit", "m.npy", "--seq", "ZYX", "--json", "-"]
+    else:
+        argv = ["explore", "--seq", "ZYX", "--middle", "1.5", "--plot", "-"]
+    proc = subprocess.run([sys.executable, "-m", "eulerlab.cli", *argv], cwd=tmp_path, capture_output=True,
+                          timeout=120, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert proc.returncode == 0, f"eulerlab {' '.join(argv)} exited {proc.returncode}: {proc.stderr.decode()[-1500:]}"
+    assert parse(proc.stdout.decode("latin-1")) is not None, f"stdout is not the result: {proc.stdout[:200]!r}"
+    assert not (tmp_path / "-").exists(), "a file named '-' was written"

@@ -4,7 +4,8 @@ Validate: ``check``, ``matrix``, ``adapters``; fit: ``fit``, ``posterior``; expl
 ``conventions``; and ``demo``. Exit status: 0 success, 1 a property failed (``check``), 2 a usage
 error (one line on stderr naming the bad value; ``--debug`` shows the traceback), 3 incomplete (no
 failure found, but inputs were not run: the target's worker died too often), 130 interrupted
-(Ctrl-C, or SIGTERM: 143).
+(Ctrl-C, or SIGTERM: 143). An option that names a file to write takes ``-`` for standard output (the
+messages then go to stderr). Options are never abbreviated; a mistyped one is named with the closest.
 """
 
 from __future__ import annotations
@@ -58,6 +59,9 @@ def main(argv: Sequence[str] | None = None, *, console: Console | None = None) -
     stdout, or stderr when a result is written to /dev/stdout); errors go to stderr."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    for option in _OUTPUT_OPTIONS:  # "-" is standard output, as for other tools (it was a file named "-")
+        if getattr(args, option, None) == "-":
+            setattr(args, option, "/dev/stdout")
     if console is None:  # a result written to /dev/stdout stays whole: the messages go to stderr then
         to_stdout = any(names_stdout(getattr(args, option, None)) for option in _OUTPUT_OPTIONS)
         console = Console(stderr=to_stdout)

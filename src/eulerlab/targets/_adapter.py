@@ -8,7 +8,7 @@ from dataclasses import dataclass, replace
 from types import ModuleType
 from typing import Self
 
-from ..conventions import SEQUENCES
+from ..conventions import SEQUENCES, convention
 from ..errors import MissingLibrary
 
 EXTRA_HINT = "pip install 'eulerlab[thirdparty]'"
@@ -33,10 +33,21 @@ class BatchedAdapter:
     degrees: bool = False
     library: tuple[str, str] | None = None  # (module to import, pip package), checked on load
 
+    @property
+    def label(self) -> str:
+        """The library's name in messages: its pip package, else the class name without "Adapter"."""
+        return self.library[1] if self.library else type(self).__name__.removesuffix("Adapter").lower()
+
     def for_seq(self, seq: str) -> Self:
-        """The same adapter for convention ``seq`` (raises ValueError when the library does not offer it)."""
+        """The same adapter for convention ``seq``.
+
+        Raises:
+            ValueError: ``seq`` is not an Euler sequence (the message says why), or the library does
+                not offer it (the message lists what it offers).
+        """
         if seq not in self.conventions:
-            raise ValueError(f"{type(self).__name__} does not offer {seq!r}; it offers {', '.join(self.conventions)}")
+            convention(seq)  # a malformed sequence: say what is wrong with it
+            raise ValueError(f"{self.label} does not offer {seq!r}; it offers {', '.join(self.conventions)}")
         return replace(self, convention=seq)
 
 

@@ -445,6 +445,11 @@ class ProcessAdapter(BatchedAdapter):
     cwd: str | None = None
     extra: dict[str, object] = field(default_factory=dict, hash=False, compare=False)
 
+    @property
+    def label(self) -> str:
+        """The adapter's name, or the ``exec:`` spec, in messages."""
+        return self.name or "the program"
+
     def __post_init__(self) -> None:
         """Refuse a timeout that would fail every call (zero, negative, NaN) or a negative ``per_row``."""
         check_timeout(f"{self.name or 'the adapter'}: timeout", self.timeout)
