@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Any
@@ -82,6 +83,8 @@ def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys:
     assert main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--samples", "2000",
                  "--plot", str(tmp_path / "c.png"), "--json", str(tmp_path / "s.json")]) == 0
     assert (tmp_path / "c.png").exists() and "identifiable a1 - a3" in capsys.readouterr().out
+    written = json.loads((tmp_path / "s.json").read_text())
+    assert written["unit"] == "rad", f"the summary must say its unit, got {written.get('unit')!r}"
     assert main(["explore", "--seq", "ZYX", "--middle", "89.9", "--degrees", "--plot", str(tmp_path / "e.png")]) == 0
     out = capsys.readouterr().out
     assert "other member" in out and "a1 - a3" in out and (tmp_path / "e.png").exists()
@@ -209,3 +212,13 @@ def test_no_ess_target_stops_at_n_samples(near_lock: np.ndarray) -> None:
     p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1, target_ess=0)
     assert len(p.samples) == 3200, f"target_ess=0 must keep exactly n_samples, got {len(p.samples)}"
     assert p.converged == (3200 / p.n_walkers > 50 * max(p.tau.max(), p.combination_tau)), (p.converged, p.tau)
+
+
+def test_a_posterior_that_did_not_converge_exits_1(tmp_path: Path, near_lock: np.ndarray,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    np.save(tmp_path / "m.npy", near_lock)
+    code = main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--target-ess", "100000",
+                 "--max-seconds", "0.5"])
+    out = capsys.readouterr().out
+    assert "NOT converged" in out, f"expected the run to stop before converging: {out[-500:]}"
+    assert code == 1, f"a posterior that did not converge must exit 1 (a finding), got {code}"

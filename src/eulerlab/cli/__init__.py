@@ -1,7 +1,8 @@
 """The ``eulerlab`` command line.
 
 Validate: ``check``, ``matrix``, ``adapters``; fit: ``fit``, ``posterior``; explore: ``explore``,
-``conventions``; and ``demo``. Exit status: 0 success, 1 a property failed (``check``), 2 a usage
+``conventions``; and ``demo``. Exit status: 0 success, 1 a property failed (``check``) or the posterior
+did not converge (``posterior``), 2 a usage
 error (one line on stderr naming the bad value; ``--debug`` shows the traceback), 3 incomplete (no
 failure found, but inputs were not run: the target's worker died too often), 130 interrupted
 (Ctrl-C, or SIGTERM: 143). An option that names a file to write takes ``-`` for standard output (the

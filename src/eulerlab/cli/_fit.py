@@ -531,6 +531,6 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     if args.plot:
         corner_plot(post, args.plot)
         wrote(console, args.plot)
-    if args.json:
-        wrote(console, write_json(args.json, s))
-    return 0
+    if args.json:  # the summary's angles are in radians whatever is printed: said in the file
+        wrote(console, write_json(args.json, {"unit": "rad", **s}))
+    return 0 if post.converged else 1  # not converged: a finding, as a failed property is
