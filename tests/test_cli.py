@@ -183,3 +183,28 @@ def test_dash_writes_to_standard_output(option: str, parse: Any, tmp_path: Path)
     assert proc.returncode == 0, f"eulerlab {' '.join(argv)} exited {proc.returncode}: {proc.stderr.decode()[-1500:]}"
     assert parse(proc.stdout.decode("latin-1")) is not None, f"stdout is not the result: {proc.stdout[:200]!r}"
     assert not (tmp_path / "-").exists(), "a file named '-' was written"
+
+
+_DEGREES_TARGET = '''
+import numpy as np
+import eulerlab
+convention = "ZYX"
+def compose(a):
+    return eulerlab.compose(np.asarray(a), "ZYX", degrees=True)
+def decompose(m):
+    return eulerlab.decompose(np.asarray(m), "ZYX", degrees=True)
+'''
+
+
+@pytest.mark.parametrize("flag, warns", [pytest.param("--target-degrees", False, id="target-degrees"),
+                                         pytest.param("--degrees", True, id="deprecated-degrees")])
+def test_check_names_the_target_unit_target_degrees(flag: str, warns: bool, tmp_path: Path,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    """``check``'s option for a target in degrees is ``--target-degrees``: ``--degrees`` means the
+    unit of what the user reads and writes elsewhere, so here it still works but says so."""
+    (tmp_path / "in_degrees.py").write_text(_DEGREES_TARGET)
+    code = main(["check", str(tmp_path / "in_degrees.py"), flag, "--budget", "0.3", "--json", str(tmp_path / "r.json")])
+    err = _flat(capsys.readouterr().err)
+    failed = [p["name"] for p in json.loads((tmp_path / "r.json").read_text())["properties"] if p["status"] == "fail"]
+    assert code == 0 and not failed, f"a degrees target checked with {flag} should pass, got exit {code}: {failed}"
+    assert ("--degrees is deprecated: use --target-degrees" in err) is warns, f"{flag}: stderr was {err!r}"

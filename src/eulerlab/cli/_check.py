@@ -26,7 +26,10 @@ def add_commands(command: Command) -> None:
                                   "lib:PATH.so (a C-ABI shared library) or exec:'COMMAND ARGS' (a program "
                                   "speaking the line protocol of docs/PROTOCOL.md)")
     p.add_argument("--seq", help="the convention to check (default: the declared one, or all an adapter offers)")
-    p.add_argument("--degrees", action="store_true", help="the implementation takes and returns degrees")
+    p.add_argument("--target-degrees", action="store_true", help="the implementation takes and returns degrees")
+    p.add_argument("--degrees", action="store_true",
+                   help="deprecated here: --target-degrees (in fit and explore --degrees is the unit of what you "
+                        "read and write)")
     p.add_argument("--compose", metavar="SYMBOL", help="lib: the compose function's symbol (default compose)")
     p.add_argument("--decompose", metavar="SYMBOL", help="lib: the decompose function's symbol (default decompose)")
     p.add_argument("--batched", action="store_true",
@@ -97,6 +100,9 @@ def check(args: argparse.Namespace, console: Console) -> int:
 
         check_outputs(_outputs(args, [HtmlReport.lock_profile_figure(target.name)]), inputs={"TARGET": args.target})
     if args.degrees:
+        say(Console(stderr=True), "warning: check --degrees is deprecated: use --target-degrees (the target's unit; "
+                                  "elsewhere --degrees is the unit of the angles you read and write)", style="yellow")
+    if args.target_degrees or args.degrees:
         target.degrees = True
     seqs = default_seqs(target)
     with progress_bar(console) as bar:
