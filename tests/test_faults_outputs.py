@@ -73,8 +73,8 @@ class _FifoReader(threading.Thread):
 
 OUTPUT_OPTIONS = [
     pytest.param(["fit", "{m}", "--seq", "ZYX", "--table", "none", "--json"], "json", id="fit--json"),
-    pytest.param(["posterior", "{m}", "--seq", "ZYX", "--sigma", "0.05", "--samples", "640", "--target-ess", "0",
-                  "--json"], "json", id="posterior--json"),
+    pytest.param(["posterior", "{m}", "--seq", "ZYX", "--sigma", "0.05", "--samples", "640", "--target-ess", "200",
+                  "--json"], "json", id="posterior--json"),  # a chain that converges: exit 0
     pytest.param(["explore", "--seq", "ZYX", "--middle", "1.5", "--plot"], "png", id="explore--plot"),
 ]
 

@@ -214,11 +214,15 @@ def test_no_ess_target_stops_at_n_samples(near_lock: np.ndarray) -> None:
     assert p.converged == (3200 / p.n_walkers > 50 * max(p.tau.max(), p.combination_tau)), (p.converged, p.tau)
 
 
-def test_a_posterior_that_did_not_converge_exits_1(tmp_path: Path, near_lock: np.ndarray,
-                                                   capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize("options, why", [
+    pytest.param(["--target-ess", "100000", "--max-seconds", "0.5"], "--max-seconds ran out", id="out-of-time"),
+    pytest.param(["--samples", "640", "--target-ess", "0"], "--target-ess 0 kept --samples draws", id="fixed-length"),
+])
+def test_a_posterior_that_did_not_converge_exits_1_and_says_why(options: list[str], why: str, tmp_path: Path,
+                                                                 near_lock: np.ndarray,
+                                                                 capsys: pytest.CaptureFixture[str]) -> None:
     np.save(tmp_path / "m.npy", near_lock)
-    code = main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--target-ess", "100000",
-                 "--max-seconds", "0.5"])
+    code = main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", *options])
     out = capsys.readouterr().out
-    assert "NOT converged" in out, f"expected the run to stop before converging: {out[-500:]}"
+    assert f"NOT converged: {why}" in out, f"expected 'NOT converged: {why}' in the output: {out[-500:]}"
     assert code == 1, f"a posterior that did not converge must exit 1 (a finding), got {code}"

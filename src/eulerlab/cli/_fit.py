@@ -525,9 +525,15 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     console.print(f"identifiable {ident['combination']} = {ident['mean'] * deg:+.4f} deg, sd {ident['sd'] * deg:.3g}, "
                   f"ESS {ident['ess']:.0f}; ridge (a1, a3) direction {s['ridge']['direction (a1, a3)']}, "
                   f"acceptance {post.acceptance:.2f}")
-    console.print(f"{len(post.samples)} samples in {post.seconds:.1f} s, "
-                  + ("converged (ESS target and 50 autocorrelation times met)" if post.converged
-                     else "NOT converged: --max-seconds ran out"), markup=False)
+    if post.converged:
+        verdict = "converged (ESS target and 50 autocorrelation times met)"
+    elif args.target_ess == 0:
+        verdict = "NOT converged: --target-ess 0 kept --samples draws, fewer than 50 autocorrelation times"
+    elif post.seconds >= args.max_seconds:
+        verdict = "NOT converged: --max-seconds ran out"
+    else:
+        verdict = "NOT converged: the chain reached its size limit"
+    console.print(f"{len(post.samples)} samples in {post.seconds:.1f} s, {verdict}", markup=False)
     if args.plot:
         corner_plot(post, args.plot)
         wrote(console, args.plot)
