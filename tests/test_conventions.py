@@ -88,3 +88,20 @@ def test_bad_strings_raise_naming_the_string(bad: str, fragment: str) -> None:
 def test_non_string_raises() -> None:
     with pytest.raises(ValueError, match="must be a string"):
         convention(3)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("seq, meant", [
+    pytest.param("ZYx", "did you mean 'ZYX' or 'zyx'", id="mixed-case"),
+    pytest.param("ZYQ", "'ZYX'", id="one-wrong-axis"),
+    pytest.param("aerospce", "did you mean 'aerospace'?", id="preset-typo"),
+])
+def test_a_mistyped_sequence_gets_the_closest_names(seq: str, meant: str) -> None:
+    with pytest.raises(ValueError, match="invalid Euler sequence") as raised:
+        convention(seq)
+    assert meant in str(raised.value), f"{seq!r}: expected {meant!r} in the error, got {raised.value}"
+
+
+def test_a_sequence_nothing_is_close_to_gets_no_guess() -> None:
+    with pytest.raises(ValueError, match="invalid Euler sequence") as raised:
+        convention("abc")
+    assert "did you mean" not in str(raised.value), f"no sequence is close to 'abc', got {raised.value}"

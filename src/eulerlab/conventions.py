@@ -14,6 +14,7 @@ Euler* (first axis == last, middle angle in [0, pi], lock at 0 and pi).
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 from functools import cache
@@ -197,7 +198,22 @@ def _parse(seq: str, name: str) -> Convention:
 def _cached(seq: str) -> Convention:
     if seq in PRESETS:
         return _parse(PRESETS[seq], seq)
-    return _parse(seq, seq)
+    try:
+        return _parse(seq, seq)
+    except ValueError as exc:
+        close = _close_names(seq)
+        if not close:
+            raise
+        raise ValueError(f"{exc}; did you mean {' or '.join(map(repr, close))}?") from None
+
+
+def _close_names(seq: str) -> list[str]:
+    """Sequences and preset names a mistyped ``seq`` may have meant: its all-upper and all-lower
+    case forms where those are sequences (``'ZYx'``), then the closest spellings (``'ZYQ'``,
+    ``'aerospce'``)."""
+    same_letters = [s for s in (seq.upper(), seq.lower()) if s in SEQUENCES]
+    spelled = difflib.get_close_matches(seq, [*SEQUENCES, *PRESETS], n=2, cutoff=0.6)
+    return list(dict.fromkeys(same_letters + spelled))[:3]
 
 
 def convention(seq: str | Convention) -> Convention:
