@@ -208,3 +208,16 @@ def test_check_names_the_target_unit_target_degrees(flag: str, warns: bool, tmp_
     failed = [p["name"] for p in json.loads((tmp_path / "r.json").read_text())["properties"] if p["status"] == "fail"]
     assert code == 0 and not failed, f"a degrees target checked with {flag} should pass, got exit {code}: {failed}"
     assert ("--degrees is deprecated: use --target-degrees" in err) is warns, f"{flag}: stderr was {err!r}"
+
+
+@pytest.mark.parametrize("argv, dest", [
+    pytest.param(["fit", "m.npy", "--seq", "ZYX"], "out", id="fit"),
+    pytest.param(["demo"], "out", id="demo"),
+    pytest.param(["adapters", "template", "c"], "output", id="adapters-template"),
+])
+@pytest.mark.parametrize("option", ["-o", "--out"])
+def test_every_folder_or_store_option_is_o_or_out(argv: list[str], dest: str, option: str) -> None:
+    """One spelling for "write it there": ``-o`` / ``--out`` on every command that writes a folder or
+    a store (``adapters template`` had only ``-o`` / ``--output``, ``fit`` and ``demo`` only ``--out``)."""
+    args = build_parser().parse_args([*argv, option, "there"])
+    assert getattr(args, dest) == "there", f"eulerlab {' '.join(argv)} {option} there: {dest} = {getattr(args, dest)!r}"

@@ -65,7 +65,8 @@ def add_commands(command: Command) -> None:
     p.add_argument("action", choices=["list", "build", "template"], nargs="?", default="list")
     p.add_argument("names", nargs="*", help="native adapters to build (default: all), or the template's language")
     p.add_argument("--seq", help="template: the sequence it implements (default ZYX)")
-    p.add_argument("-o", "--output", metavar="PATH", help="template: the folder to write (default ./eulerlab-LANG-SEQ)")
+    p.add_argument("-o", "--out", "--output", dest="output", metavar="PATH",
+                   help="template: the folder to write (default ./eulerlab-LANG-SEQ)")
     p.set_defaults(func=adapters)
 
 
@@ -222,7 +223,7 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
     if args.action == "template":
         return _template(args, console)
     if args.seq is not None or args.output is not None:
-        raise ValueError(f"--seq and --output belong to `eulerlab adapters template LANG`, not to {args.action!r}")
+        raise ValueError(f"--seq and -o/--out belong to `eulerlab adapters template LANG`, not to {args.action!r}")
     if args.action == "build":
         names = list(registry.NATIVE) if args.names == ["all"] or not args.names else args.names
         for name in names:

@@ -30,7 +30,7 @@ def add_commands(command: Command) -> None:
     p.add_argument("seq", nargs="*", help="sequences or presets to show (default: all 24 and the presets)")
     p.set_defaults(func=conventions)
     p = command("demo", "check the notes' formulas, scipy and one more library, fit, sample: an HTML report")
-    p.add_argument("--out", metavar="PATH", default="report", help="the report directory (default report/)")
+    p.add_argument("-o", "--out", metavar="PATH", default="report", help="the report directory (default report/)")
     p.add_argument("--library", metavar="NAME", help="the third-party library to check besides scipy "
                                                      "(default: the first installed of transforms3d, ...)")
     p.add_argument("--budget", type=float, default=4.0,

@@ -93,7 +93,7 @@ def add_commands(command: Command) -> None:
     p.add_argument("--loss", choices=("l2", "huber", "cauchy"), default="l2",
                    help="least squares (default) or a robust loss (outlying entries or directions count less)")
     p.add_argument("--scale", type=float, help="the robust loss's scale (default: 1.345 or 2.385 sigma)")
-    p.add_argument("--out", metavar="PATH",
+    p.add_argument("-o", "--out", metavar="PATH",
                    help="write every row's results to a Zarr store (.zarr) or a Parquet file (.parquet), chunk by "
                         "chunk (the dask extra)")
     p.add_argument("--scheduler", metavar="ADDRESS",
