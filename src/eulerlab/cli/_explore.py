@@ -22,8 +22,11 @@ def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
     p = command("explore", "the non-uniqueness class and the swing of the angles at a distance from the lock")
     p.add_argument("--seq", required=True, help="a three-axis sequence")
-    p.add_argument("--middle", type=float, required=True, help="the middle angle (radians unless --degrees)")
-    p.add_argument("--degrees", action="store_true", help="--middle is in degrees")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--middle", type=float, help="the middle angle (radians unless --degrees); the outer angles "
+                                                    "are 0.4 and -0.7 rad")
+    where.add_argument("--angles", metavar="A1,A2,A3", help="the three angles (radians unless --degrees)")
+    p.add_argument("--degrees", action="store_true", help="--middle or --angles is in degrees")
     p.add_argument("--plot", metavar="PATH", default="explore.png", help="the figure (default explore.png)")
     p.set_defaults(func=explore)
     p = command("conventions", "list Euler conventions: kind, lock, ranges, counterpart")
@@ -60,18 +63,23 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     conv = convention(args.seq)
     if conv.n_axes != 3:
         raise ValueError(f"explore needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
+    given = [args.middle] if args.angles is None else _three_angles(args.angles)
+    option = "--middle" if args.angles is None else "--angles"
     turn = 360.0 if args.degrees else 2 * math.pi
-    if not (math.isfinite(args.middle) and abs(args.middle) <= turn):
-        unit = "degrees" if args.degrees else "radians"
-        raise ValueError(f"--middle must be a finite angle within one turn, [-{turn:.6g}, {turn:.6g}] {unit}, "
-                         f"got {args.middle!r}" + ("; for degrees add --degrees" if not args.degrees and
-                                                    abs(args.middle) <= 360 else ""))
-    middle = math.radians(args.middle) if args.degrees else args.middle
-    a = np.array([0.4, middle, -0.7])
+    for value in given:
+        if not (math.isfinite(value) and abs(value) <= turn):
+            unit = "degrees" if args.degrees else "radians"
+            what = "be a finite angle" if args.angles is None else "hold finite angles"
+            raise ValueError(f"{option} must {what} within one turn, [-{turn:.6g}, {turn:.6g}] {unit}, "
+                             f"got {value!r}" + ("; for degrees add --degrees" if not args.degrees and
+                                                 abs(value) <= 360 else ""))
+    chosen = [math.radians(v) for v in given] if args.degrees else given
+    a = np.array([0.4, chosen[0], -0.7] if args.angles is None else chosen)
     r = compose(a, conv)
     d = float(ambiguity.lock_distance_matrix(r, conv))
-    console.print(f"{conv}: middle angle {args.middle} ({'deg' if args.degrees else 'rad'}), "
-                  f"{math.degrees(d):.4g} deg from the lock")
+    shown = ", ".join(f"{v:g}" for v in given)
+    console.print(f"{conv}: {'middle angle' if args.angles is None else 'angles'} {shown} "
+                  f"({'deg' if args.degrees else 'rad'}), {math.degrees(d):.4g} deg from the lock")
     both = ambiguity.equivalent(decompose(r, conv), conv)
     for label, t in zip(("canonical", "other member"), both, strict=True):
         console.print(f"  {label:13s} {np.round(np.degrees(t), 6).tolist()} deg")
@@ -93,6 +101,17 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     out = swing_plot(t, angles, conv.seq, args.plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
     wrote(console, out)
     return 0
+
+
+def _three_angles(text: str) -> list[float]:
+    """``A1,A2,A3`` as three numbers (ValueError naming the text otherwise)."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 3:
+        raise ValueError(f"--angles takes three comma-separated numbers, e.g. 0.4,1.5,-0.7; got {text!r}")
+    return values
 
 
 def _fmt_angle(v: float) -> str:
