@@ -223,27 +223,20 @@ def test_every_folder_or_store_option_is_o_or_out(argv: list[str], dest: str, op
     assert getattr(args, dest) == "there", f"eulerlab {' '.join(argv)} {option} there: {dest} = {getattr(args, dest)!r}"
 
 
-@pytest.mark.parametrize("argv, says", [
-    pytest.param(["--angles", "10,89.9,-20", "--degrees"], "angles 10, 89.9, -20 (deg), 0.1 deg from the lock",
+@pytest.mark.parametrize("argv, code, says", [
+    pytest.param(["--angles", "10,89.9,-20", "--degrees"], 0, "angles 10, 89.9, -20 (deg), 0.1 deg from the lock",
                  id="degrees"),
-    pytest.param(["--angles", "0.2,1.5707,0.3"], "angles 0.2, 1.5707, 0.3 (rad), 0.005519 deg from the lock",
+    pytest.param(["--angles", "0.2,1.5707,0.3"], 0, "angles 0.2, 1.5707, 0.3 (rad), 0.005519 deg from the lock",
                  id="radians"),
-    pytest.param(["--middle", "1.5"], "middle angle 1.5 (rad)", id="middle-only"),
+    pytest.param(["--middle", "1.5"], 0, "middle angle 1.5 (rad)", id="middle-only"),
+    pytest.param(["--angles", "10,89.9,-20"], 2, "got 10.0; for degrees add --degrees", id="degrees-as-radians"),
+    pytest.param(["--angles", "1,2"], 2, "--angles takes three comma-separated numbers", id="two-numbers"),
+    pytest.param(["--angles", "1,x,2"], 2, "got '1,x,2'", id="not-a-number"),
 ])
-def test_explore_takes_all_three_angles(argv: list[str], says: str, tmp_path: Path,
+def test_explore_takes_all_three_angles(argv: list[str], code: int, says: str, tmp_path: Path,
                                         capsys: pytest.CaptureFixture[str]) -> None:
-    code = main(["explore", "--seq", "ZYX", *argv, "--plot", str(tmp_path / "e.png")])
-    out = _flat(capsys.readouterr().out)
-    assert code == 0 and says in out, f"explore {' '.join(argv)}: expected exit 0 and {says!r}, got {code}: {out[:300]}"
-
-
-@pytest.mark.parametrize("argv, says", [
-    pytest.param(["--angles", "10,89.9,-20"], "got 10.0; for degrees add --degrees", id="degrees-as-radians"),
-    pytest.param(["--angles", "1,2"], "--angles takes three comma-separated numbers", id="two-numbers"),
-    pytest.param(["--angles", "1,x,2"], "got '1,x,2'", id="not-a-number"),
-])
-def test_explore_refuses_angles_it_cannot_use(argv: list[str], says: str, tmp_path: Path,
-                                              capsys: pytest.CaptureFixture[str]) -> None:
-    code = main(["explore", "--seq", "ZYX", *argv, "--plot", str(tmp_path / "e.png")])
-    err = _flat(capsys.readouterr().err)
-    assert code == 2 and says in err, f"explore {' '.join(argv)}: expected exit 2 and {says!r}, got {code}: {err!r}"
+    got = main(["explore", "--seq", "ZYX", *argv, "--plot", str(tmp_path / "e.png")])
+    printed = capsys.readouterr()
+    text = _flat(printed.out if code == 0 else printed.err)
+    assert got == code and says in text, (f"explore {' '.join(argv)}: expected exit {code} and {says!r}, "
+                                          f"got {got}: {text[:300]!r}")
