@@ -224,7 +224,7 @@ def test_every_folder_or_store_option_is_o_or_out(argv: list[str], dest: str, op
 
 
 @pytest.mark.parametrize("argv, code, says", [
-    pytest.param(["--angles", "10,89.9,-20", "--degrees"], 0, "angles 10, 89.9, -20 (deg), 0.1 deg from the lock",
+    pytest.param(["--angles", "10,89.9,-20", "--degrees"], 0, "angles 10.0, 89.9, -20.0 (deg), 0.1 deg from the lock",
                  id="degrees"),
     pytest.param(["--angles", "0.2,1.5707,0.3"], 0, "angles 0.2, 1.5707, 0.3 (rad), 0.005519 deg from the lock",
                  id="radians"),

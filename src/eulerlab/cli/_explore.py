@@ -77,7 +77,7 @@ def explore(args: argparse.Namespace, console: Console) -> int:
     a = np.array([0.4, chosen[0], -0.7] if args.angles is None else chosen)
     r = compose(a, conv)
     d = float(ambiguity.lock_distance_matrix(r, conv))
-    shown = ", ".join(f"{v:g}" for v in given)
+    shown = ", ".join(map(str, given))  # as given: every digit
     console.print(f"{conv}: {'middle angle' if args.angles is None else 'angles'} {shown} "
                   f"({'deg' if args.degrees else 'rad'}), {math.degrees(d):.4g} deg from the lock")
     both = ambiguity.equivalent(decompose(r, conv), conv)
