@@ -29,7 +29,7 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, not met yet: measured 2026-12-22
-# on a quiet 2-core machine, 5:43-7:22 in 10 green runs, the last five 5:43-6:08; CPU-bound, 640-830 CPU-s): the
+# on a quiet 2-core machine, 5:43-7:22 in 11 green runs, the last six 5:43-6:08; CPU-bound, 640-830 CPU-s): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
