@@ -11,7 +11,6 @@ caught within (tests/test_properties.py asserts each one), a larger one in ``mak
 
 from __future__ import annotations
 
-import fcntl
 import functools
 import os
 import pickle
@@ -20,6 +19,7 @@ from pathlib import Path
 import pytest
 
 from eulerlab.properties import CheckOptions, CheckReport, check
+from tests._runs import made_once
 
 CORPUS = Path(__file__).parent / "corpus"
 
@@ -47,14 +47,7 @@ def corpus_report(name: str) -> CheckReport:
     folder = _folder()
     if folder is None:
         return _check(name)
-    stored = folder / f"{name}.pickle"
-    with open(folder / f"{name}.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes; the others wait for the first
-        if not stored.exists():
-            tmp = stored.with_suffix(".tmp")
-            tmp.write_bytes(pickle.dumps(_check(name)))
-            tmp.replace(stored)
-        report: CheckReport = pickle.loads(stored.read_bytes())
+    report: CheckReport = pickle.loads(made_once(folder / f"{name}.pickle", lambda: pickle.dumps(_check(name))))
     return report
 
 

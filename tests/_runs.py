@@ -4,6 +4,7 @@ compiled for the ``lib:`` tests; and the processes a test starts, watches and st
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import shutil
@@ -19,6 +20,18 @@ import pytest
 from rich.console import Console
 
 from eulerlab.cli import main
+
+
+def made_once(stored: Path, make: Callable[[], bytes]) -> bytes:
+    """The bytes of ``stored``, made by ``make`` in the first process of a test session that asks
+    (xdist workers share the folder): a lock file beside it makes the others wait, then read them."""
+    with open(stored.with_name(stored.name + ".lock"), "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if not stored.exists():
+            tmp = stored.with_name(stored.name + ".tmp")
+            tmp.write_bytes(make())
+            tmp.replace(stored)
+        return stored.read_bytes()
 
 
 def check_report(target: str | Path, tmp_path: Path, *extra: str, budget: str = "1",

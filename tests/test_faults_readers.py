@@ -33,7 +33,6 @@ from eulerlab.io._readers import (
     CSV_BLOCK,
     MAX_JSON_BYTES,
     MAX_LINE,
-    _csv_blocks,
     _csv_texts,
     read_matrices,
     read_table,
@@ -213,7 +212,8 @@ def test_blocks_split_lines_like_splitlines_at_every_boundary(tmp_path: Path, bl
     path = tmp_path / "x.csv"
     path.write_bytes(data)
     with open(path, "rb") as fh:
-        got = [line for lines in _csv_blocks(fh, path, block=block, max_line=64) for line in lines]
+        got = [line for text, _ in _csv_texts(fh, path, block=block, max_line=64)
+               for line in text.splitlines(keepends=True)]
     assert got == data.splitlines(keepends=True), f"expected {data.splitlines(keepends=True)}, got {got}"
 
 
@@ -242,7 +242,7 @@ def test_a_cr_only_file_streams_in_blocks(tmp_path: Path) -> None:
     path = tmp_path / "cr.csv"
     path.write_bytes((ROW + b"\r") * (3 * CSV_BLOCK // len(ROW)))
     with open(path, "rb") as fh:
-        sizes = [sum(map(len, lines)) for lines in _csv_blocks(fh, path)]
+        sizes = [len(text) for text, _ in _csv_texts(fh, path)]
     assert len(sizes) >= 3 and max(sizes) <= CSV_BLOCK + MAX_LINE, (
         f"expected blocks of at most {CSV_BLOCK + MAX_LINE} bytes, got {len(sizes)} blocks, the largest {max(sizes)}")
 

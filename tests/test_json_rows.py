@@ -154,9 +154,10 @@ def test_number_bytes_are_the_number_texts_as_bytes() -> None:
 
 @pytest.mark.parametrize("careful_rows", [(), (0,), (3, 4, 99), tuple(range(100))],
                          ids=["none", "first", "scattered", "every-row"])
-def test_json_bytes_are_the_json_text(careful_rows: tuple[int, ...]) -> None:
-    """:meth:`FitResult.json_bytes` (what ``--json`` writes) is :meth:`FitResult.json_text` encoded,
-    also when some, or all, rows take the careful path, and with rows that did not converge."""
+def test_json_bytes_are_the_spec_rows(careful_rows: tuple[int, ...]) -> None:
+    """:meth:`FitResult.json_bytes` (what ``--json`` writes) parses to the rows the strict-JSON
+    encoder gives, also when some, or all, rows take the careful path, and with rows that did not
+    converge (``json_text`` is these bytes decoded, so they need no comparison of their own)."""
     m = so3.random_rotations(100, seed=6) + 1e-3 * np.random.default_rng(6).standard_normal((100, 3, 3))
     for j in careful_rows:
         m[j] = AT_LOCK if j % 2 else -m[j]
@@ -164,5 +165,4 @@ def test_json_bytes_are_the_json_text(careful_rows: tuple[int, ...]) -> None:
     lines, stamps = np.arange(2, 102), 0.5 * np.arange(100)
     for variant in (res, replace(res, converged=np.arange(100) % 3 > 0)):
         data = variant.json_bytes(7, lines=lines, timestamps=stamps)
-        assert data == variant.json_text(7, lines=lines, timestamps=stamps).encode()
         assert [_strict(r) for r in data.decode().split(",\n")] == _spec_rows(variant, 7, lines, stamps)

@@ -10,7 +10,6 @@ is set (CI sets it: there a missing toolchain is a failure). Each build is made 
 
 from __future__ import annotations
 
-import fcntl
 import io
 import json
 import os
@@ -29,6 +28,7 @@ import eulerlab
 from eulerlab.adapters import templates
 from eulerlab.cli import main
 from eulerlab.properties._catalogue import FAMILIES
+from tests._runs import made_once
 
 BODIES = Path(__file__).parent / "templates"
 EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescript": "ts", "java": "java", "go": "go"}
@@ -171,7 +171,7 @@ def test_plant_writes_the_comment_in_the_body_s_style(first: str, expected: str)
 
 class Workshop:
     """Renders, splices and builds each (language, variant) once per test session: the builds live in
-    a folder shared by the xdist workers, and a lock file per build makes the others wait for it."""
+    a folder shared by the xdist workers, made once (:func:`tests._runs.made_once`)."""
 
     def __init__(self, root: Path):
         self.root = root
@@ -182,11 +182,7 @@ class Workshop:
         skips (or, with EULERLAB_REQUIRE_TOOLCHAINS, fails) where the toolchain is missing."""
         folder = self.root / f"{lang}-{variant}"
         record = self.root / f"{lang}-{variant}.outcome.json"
-        with open(self.root / f"{lang}-{variant}.lock", "w") as lock:
-            fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
-            if not record.exists():
-                record.write_text(json.dumps(self._build(lang, variant, folder)))
-        outcome = json.loads(record.read_text())
+        outcome = json.loads(made_once(record, lambda: json.dumps(self._build(lang, variant, folder)).encode()))
         if "skip" in outcome:
             pytest.skip(outcome["skip"])
         if "fail" in outcome:

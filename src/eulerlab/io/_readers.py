@@ -303,7 +303,7 @@ def _csv_texts(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK,
     """The binary file ``fh`` in pieces of complete lines, (the bytes, how many lines), about ``block``
     bytes each: every piece ends with a line end (LF, CRLF or a lone CR) except the file's last line,
     which may have none. Memory is bounded by ``block + max_line`` bytes whatever the line ends: a
-    CR-only file streams like an LF one. The lines themselves are not made (see :func:`_csv_blocks`).
+    CR-only file streams like an LF one. The lines themselves are not made.
 
     Raises:
         ValueError: naming the line and its length (so far) when a line is over ``max_line``
@@ -334,14 +334,6 @@ def _csv_texts(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK,
             yield text, count
     if pending:
         yield pending, 1
-
-
-def _csv_blocks(fh: BinaryIO, p: Path, *, block: int = CSV_BLOCK, max_line: int = MAX_LINE) -> Iterator[list[bytes]]:
-    """The complete lines of the binary file ``fh``, each with its line end (LF, CRLF or a lone CR;
-    the last line may have none), in lists of about ``block`` bytes: the pieces of :func:`_csv_texts`
-    split into lines (same bound on memory, same errors)."""
-    for text, _ in _csv_texts(fh, p, block=block, max_line=max_line):
-        yield text.splitlines(keepends=True)  # bytes split at LF, CRLF and CR only
 
 
 def _number(cell: str) -> float | None:
@@ -384,13 +376,10 @@ def _arrow_options(pa: Any, csv: Any, width: int) -> tuple[list[str], Any, Any]:
     return names, parse, convert
 
 
-def _arrow_values(text: bytes, width: int) -> np.ndarray | None:
-    """The lines of ``text`` (ASCII, no quotes or comments) through pyarrow's CSV parser: (k, width)
-    float64, or None if pyarrow is not installed or refuses a line (a blank line, a cell that is not
-    a number, another number of cells). The GIL is released while it parses."""
-    modules = _pyarrow_csv()
-    if modules is None:
-        return None
+def _arrow_values(modules: tuple[Any, Any], text: bytes, width: int) -> np.ndarray | None:
+    """The lines of ``text`` (ASCII, no quotes or comments) through pyarrow's CSV parser (``modules``:
+    :func:`_pyarrow_csv`): (k, width) float64, or None if it refuses a line (a blank line, a cell
+    that is not a number, another number of cells). The GIL is released while it parses."""
     pa, csv = modules
     names, parse, convert = _arrow_options(pa, csv, width)
     # one block, parsed in this thread (the caller may be a reader thread beside the fit)
@@ -517,7 +506,8 @@ class _CsvParser:
         if not text.isascii() or b"#" in text or b'"' in text or b"_" in text or b"(" in text:
             return None
         width = self.width or 9
-        values = _arrow_values(text, width) if PYARROW_CSV and _pyarrow_csv() is not None else _numpy_values(text)
+        modules = _pyarrow_csv() if PYARROW_CSV else None
+        values = _numpy_values(text) if modules is None else _arrow_values(modules, text, width)
         if values is None or values.shape != (count, width):
             return None
         return values
