@@ -150,3 +150,35 @@ def test_a_worker_starts_without_the_core_and_its_target_gets_the_whole_package(
     res = target.decompose(compose(angles, "ZYX"))
     assert res.errors == [None], f"the probe target failed: {res.errors}"
     assert np.allclose(res.values, angles, atol=1e-15), f"expected {angles}, got {res.values}"
+
+
+# A target whose decompose answers with its worker's BLAS thread variables, as (OPENBLAS, OMP) or NaN.
+_BLAS_PROBE = '''
+import os
+import numpy as np
+convention = "ZYX"
+def decompose(m):
+    names = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+    return np.array([float(os.environ.get(name, "nan")) for name in names] + [0.0])
+'''
+
+
+@pytest.mark.parametrize(("user", "seen"), [
+    pytest.param({}, [1.0, np.nan], id="unset-one-thread"),
+    pytest.param({"OPENBLAS_NUM_THREADS": "3"}, [3.0, np.nan], id="openblas-set-kept"),
+    pytest.param({"OMP_NUM_THREADS": "2"}, [np.nan, 2.0], id="omp-set-kept"),
+])
+def test_the_worker_runs_openblas_on_one_thread_unless_the_user_chose(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, user: dict[str, str], seen: list[float]) -> None:
+    """OpenBLAS's helper threads cost a third of a worker's start (0.10-0.14 CPU-s) and nothing an
+    Euler target does needs them; a thread count the user set reaches the target as they set it."""
+    for name in ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"):
+        monkeypatch.delenv(name, raising=False)
+    for name, value in user.items():
+        monkeypatch.setenv(name, value)
+    path = tmp_path / "blas_probe.py"
+    path.write_text(_BLAS_PROBE)
+    res = load_target(str(path)).decompose(np.eye(3)[None])
+    assert res.errors == [None], f"the probe target failed: {res.errors}"
+    assert np.array_equal(res.values[0, :2], seen, equal_nan=True), \
+        f"expected (OPENBLAS_NUM_THREADS, OMP_NUM_THREADS) = {seen} in the worker, got {res.values[0, :2]}"

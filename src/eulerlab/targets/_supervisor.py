@@ -34,7 +34,7 @@ import signal
 import subprocess
 import sys
 import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
@@ -136,6 +136,7 @@ class Child:
         cwd: its working directory (None: eulerlab's).
         pass_fds: descriptors it inherits besides its stdin, stdout and stderr.
         wide_pipes: give its pipes 1 MiB of buffer (Linux), so a big message crosses in a few reads.
+        env: variables set in its environment besides eulerlab's own.
 
     Attributes:
         proc: the process (stdin and stdout are pipes; stderr is drained by ``stderr``).
@@ -147,14 +148,14 @@ class Child:
     """
 
     def __init__(self, argv: Sequence[str], *, cwd: str | Path | None = None, pass_fds: Sequence[int] = (),
-                 wide_pipes: bool = False):
+                 wide_pipes: bool = False, env: Mapping[str, str] | None = None):
         self.argv = list(argv)
         self.token = secrets.token_hex(16)
         err_r, err_w = os.pipe()
         try:
             with signals_deferred():  # a SIGTERM now would leave a child nobody knows of
                 self.proc = _LAUNCHER.popen(self.argv, cwd=cwd, pass_fds=tuple(pass_fds), stderr=err_w,
-                                            env={**os.environ, TOKEN_ENV: self.token})
+                                            env={**os.environ, **(env or {}), TOKEN_ENV: self.token})
                 self._since = process_start(self.proc.pid)
         except BaseException:
             os.close(err_r)

@@ -94,6 +94,17 @@ from eulerlab.targets._worker_main import main
 main()
 """
 
+#: OpenBLAS's own threads in the worker: one, unless the user set a thread count (OpenBLAS reads these
+#: variables in this order). Its helper threads start and spin with the numpy import, 0.10-0.14 CPU-s of
+#: each worker start's 0.31-0.35 (measured 2026-12-22, 2 cores), and an Euler target's 3x3 products gain
+#: nothing from them.
+_BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+def _worker_env() -> dict[str, str]:
+    return {} if any(name in os.environ for name in _BLAS_THREADS) else {_BLAS_THREADS[0]: "1"}
+
+
 #: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried;
 #: once a worker has died DEATHS_BEFORE_STRICT times, one death ends a call
 DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
@@ -172,7 +183,7 @@ class Worker:
         self._progress.reset()
         self._received = 0
         child = self._child = Child([sys.executable, "-c", WORKER_PROGRAM],
-                                    pass_fds=(self._progress_fd,), wide_pipes=True)
+                                    pass_fds=(self._progress_fd,), wide_pipes=True, env=_worker_env())
         self._stderr = child.stderr
         assert child.proc.stdin is not None and child.proc.stdout is not None
         stdin, stdout = child.proc.stdin.fileno(), child.proc.stdout.fileno()
