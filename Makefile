@@ -4,14 +4,14 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
-EXTRAS ?= test,thirdparty
+EXTRAS ?= all,test
 # Python caches compiled modules (__pycache__/, ignored by git) even where the environment turns that
 # off: otherwise every process the tests start compiles eulerlab again and pytest rewrites every test
 # module's asserts in every xdist worker (measured 2026-12-22: 0.19 CPU-s more per `import eulerlab.cli`,
 # 4.8 CPU-s more per worker's collection)
 export PYTHONDONTWRITEBYTECODE =
 
-.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask accuracy lint clean
+.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask bench-install accuracy lint clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -73,6 +73,9 @@ bench-isolation: $(STAMP) $(CKERNELS)
 
 bench-languages: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_languages.py
+
+bench-install: $(STAMP)
+	$(PY) benchmarks/bench_install.py
 
 bench-suites: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_suites.py

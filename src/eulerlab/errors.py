@@ -17,8 +17,10 @@ class TargetError(ValueError):
     """The target cannot be loaded or does not look like an Euler implementation (exit status 2)."""
 
 
-class MissingLibrary(ValueError):
-    """An adapter's library is not installed (the message names the pip extra)."""
+class MissingLibrary(ImportError, ValueError):
+    """A library that an adapter or an optional part of eulerlab needs is not installed; the message
+    names the pip extra that installs it. An ImportError, and a ValueError as every error the CLI
+    prints as one line (exit status 2)."""
 
 
 class ProtocolError(RuntimeError):

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 from rich.console import Console
 
+from .._extras import require
 from ..io import atomic_write, check_outputs, say, wrote
 from ._progress import progress_bar
 
@@ -77,6 +78,7 @@ def _outputs(args: argparse.Namespace, figures: Sequence[str] = ()) -> dict[str,
 
     outputs: dict[str, str | Path | None] = {"--json": args.json, "--markdown": args.markdown}
     if getattr(args, "html", None):
+        require("plots", "--html (the report's figures)")
         for role, path in HtmlReport.paths(args.html, figures, option="--html").items():
             outputs["--html" if role == "page" else f"--html ({'page data' if role == 'data' else role})"] = path
     return outputs

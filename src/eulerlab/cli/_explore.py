@@ -11,11 +11,14 @@ from rich.console import Console
 from rich.table import Table
 
 from .. import ambiguity, so3
+from .._extras import available, require
 from .._rotations import compose, decompose
 from ..conventions import PRESETS, SEQUENCES, convention
-from ..io import check_outputs, wrote
+from ..io import check_outputs, say, wrote
 
 Command = Callable[[str, str], argparse.ArgumentParser]
+#: the figure ``eulerlab explore`` writes where matplotlib is installed and ``--plot`` is not given
+EXPLORE_PLOT = "explore.png"
 
 
 def add_commands(command: Command) -> None:
@@ -27,7 +30,8 @@ def add_commands(command: Command) -> None:
                                                     "are 0.4 and -0.7 rad")
     where.add_argument("--angles", metavar="A1,A2,A3", help="the three angles (radians unless --degrees)")
     p.add_argument("--degrees", action="store_true", help="--middle or --angles is in degrees")
-    p.add_argument("--plot", metavar="PATH", default="explore.png", help="the figure (default explore.png)")
+    p.add_argument("--plot", metavar="PATH", help=f"the figure (default {EXPLORE_PLOT}; without the plots extra "
+                                                  "none unless asked for)")
     p.set_defaults(func=explore)
     p = command("conventions", "list Euler conventions: kind, lock, ranges, counterpart")
     p.add_argument("seq", nargs="*", help="sequences or presets to show (default: all 24 and the presets)")
@@ -51,15 +55,21 @@ def demo(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab demo``: writes the report and prints where it is."""
     from ._demo import run_demo
 
+    require("fit", "eulerlab demo (its fits and posterior)")
+    require("plots", "eulerlab demo (its report's figures)")
+
     run_demo(args.out, console=console, other=args.library, budget=args.budget)
     return 0
 
 
 def explore(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab explore --seq SEQ --middle ANGLE``."""
-    from ..fitting import swing_plot  # jax and matplotlib: only when the command runs
+    from ..fitting import swing_plot
 
-    check_outputs({"--plot": args.plot})
+    if args.plot is not None:
+        require("plots", "--plot (the swing figure)")
+    plot = args.plot or (EXPLORE_PLOT if available("plots") else None)
+    check_outputs({"--plot": plot})
     conv = convention(args.seq)
     if conv.n_axes != 3:
         raise ValueError(f"explore needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {conv.seq!r}")
@@ -98,7 +108,11 @@ def explore(args: argparse.Namespace, console: Console) -> int:
                   f"{math.degrees(np.ptp(angles[:, 0])):.3g} and {math.degrees(np.ptp(angles[:, 2])):.3g} deg "
                   f"(largest step {math.degrees(float(swing[[0, 2]].max())):.3g} deg per "
                   f"{math.degrees(t[1] - t[0]):.2g} deg of rotation)")
-    out = swing_plot(t, angles, conv.seq, args.plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
+    if plot is None:
+        say(console, f"no figure ({EXPLORE_PLOT}): matplotlib is not installed; pip install 'eulerlab[plots]'",
+            style="yellow")
+        return 0
+    out = swing_plot(t, angles, conv.seq, plot, f"{conv.seq}: {math.degrees(d):.3g} deg from the lock")
     wrote(console, out)
     return 0
 

@@ -27,6 +27,7 @@ from rich.console import Console
 from rich.text import Text
 
 from .. import _args
+from .._extras import needs, require
 from ..conventions import convention
 from ..fitting import FitResult, corner_plot, fit_vectors
 from ..fitting import fit as run_fit
@@ -386,7 +387,8 @@ class _LazySource:
     def __init__(self, args: argparse.Namespace, seq: str):
         self.client = None
         if args.scheduler is not None:
-            import distributed
+            with needs("dask", "--scheduler"):
+                import distributed
 
             try:
                 self.client = distributed.Client(args.scheduler, timeout="10s", set_as_default=False)
@@ -502,6 +504,9 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     if convention(args.seq).n_axes != 3:
         raise ValueError(f"posterior needs a three-axis sequence (e.g. 'ZYX', 'ZXZ'), got {args.seq!r}")
     _check_sigma(args.sigma)
+    require("fit", "eulerlab posterior (emcee)", ("emcee",))
+    if args.plot:
+        require("plots", "--plot (the corner plot)")
     check_outputs({"--plot": args.plot, "--json": args.json}, inputs={"FILE": args.file})
     if args.row < 0:
         raise ValueError(f"--row {args.row} is out of range: rows are numbered from 0")

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _backend, _rotations, ambiguity, so3
+from .._extras import needs
 from .._kernels import compose_entries
 from ..conventions import Convention, convention
 from ._closed_form import entry_sigma, least_squares_result
@@ -33,6 +34,9 @@ from ._measured import FAR_FROM_ROTATION
 from ._results import RESULT_NAMES, FitResult, result_names
 
 __all__ = ["BFGS_TOL", "SOLVER_BLOCK", "fit_family", "fit_iterative", "solve_robust", "solve_tangent"]
+
+#: what the jax paths are, in the message of a missing extra
+ITERATIVE = "the iterative solvers (method='iterative', a robust loss, a one- or two-axis sequence)"
 
 #: the iterative programs run on blocks of this many rows (the last padded with identity rows): one
 #: program for every batch size, and a row's bits do not depend on the batch it came in (a dask chunk
@@ -55,7 +59,8 @@ def solve_tangent(r0: NDArray[np.float64], m: NDArray[np.float64], max_steps: in
     tangent parametrisation J^T J = 2 I at the solution, so it converges quadratically (2 steps on
     average). Rows it does not bring to its tolerance are redone with Levenberg–Marquardt. Returns
     (w or the angles, the optimistix result code per row: an index of RESULT_NAMES)."""
-    import jax
+    with needs("fit", ITERATIVE):
+        import jax
 
     with jax.enable_x64(True):
         w, code = _run_solver("gauss-newton", max_steps, tol, seq, "l2", r0, m)
@@ -70,7 +75,8 @@ def solve_robust(r0: NDArray[np.float64], m: NDArray[np.float64], scale: NDArray
     """min over w of c^2 sum rho((R0 exp(hat(w)) - M) / c) for every row at once (R0, M (n, 3, 3),
     the scale c (n,) in entry units; BFGS, then Newton on the gradient: see :mod:`._losses`).
     Returns (w (n, 3), the optimistix result code per row)."""
-    import jax
+    with needs("fit", ITERATIVE):
+        import jax
 
     with jax.enable_x64(True):
         return _run_solver("bfgs-newton", max_steps, tol, None, loss, r0, m, scale)
@@ -124,10 +130,11 @@ def _tangent_solver(method: str, max_steps: int, tol: float, seq: str | None = N
     of the entries over each row's scale, over w."""
     key = (method, max_steps, tol, seq, loss)
     if key not in _SOLVERS:
-        _backend.jax_compilation_cache()
-        import jax
-        import jax.numpy as jnp
-        import optimistix as optx
+        with needs("fit", ITERATIVE):
+            _backend.jax_compilation_cache()
+            import jax
+            import jax.numpy as jnp
+            import optimistix as optx
 
         conv = convention(seq) if seq is not None else None
 

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import ambiguity
+from .._extras import FIGURES, needs
 from ..io import save_figure
 from ._results import PosteriorResult, SeriesResult
 
@@ -17,10 +18,11 @@ __all__ = ["corner_plot", "series_plot", "swing_plot"]
 
 def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True) -> Path:
     """Corner plot of the three angles plus a panel with the identifiable combination; writes PNG."""
-    import matplotlib
+    with needs("plots", FIGURES):
+        import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
 
     scale = 180 / np.pi if degrees else 1.0
     unit = "deg" if degrees else "rad"
@@ -59,10 +61,11 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
 
 def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, title: str = "") -> Path:
     """The three angles along a path (radians in, degrees plotted); writes PNG."""
-    import matplotlib
+    with needs("plots", FIGURES):
+        import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 3.8))
     for k in range(3):
@@ -79,10 +82,11 @@ def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | N
     """The fitted angles of a series against time (near-lock samples shaded, ``truth`` (N, 3)
     radians dotted) and, below, the identifiable combination at the lock the series passes
     (fit minus truth when ``truth`` is given); writes PNG."""
-    import matplotlib
+    with needs("plots", FIGURES):
+        import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
 
     a = series.angles
     t = series.timestamps if series.timestamps is not None else np.arange(len(a))

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _args, _rotations, ambiguity, so3
+from .._extras import needs
 from ..conventions import Convention, convention
 from ._matrix_fisher import sample_matrix_fisher
 from ._measured import one_rotation
@@ -30,6 +31,9 @@ from ._results import PosteriorResult
 from ._vectors import attitude_profile
 
 __all__ = ["METHODS", "autocorrelation_time", "posterior", "posterior_vectors"]
+
+#: the sampler, in the message of a missing extra
+EMCEE = "posterior sampling with method='emcee' (method='exact' needs no extra)"
 
 #: ``posterior(method=...)``: emcee in the tangent space (any prior), or exact i.i.d. draws (Haar prior)
 METHODS = ("emcee", "exact")
@@ -59,7 +63,8 @@ def autocorrelation_time(chain: np.ndarray) -> float:
     NaN where it is undefined (a walker that never moved in a very short chain)."""
     import logging
 
-    import emcee
+    with needs("fit", EMCEE):
+        import emcee
 
     log = logging.getLogger("emcee.autocorr")
     level = log.level
@@ -138,9 +143,8 @@ def posterior(
 
     Raises:
         ValueError: naming the bad argument (any of the above).
+        MissingLibrary: ``method="emcee"`` without emcee installed (the ``fit`` extra).
     """
-    import emcee
-
     conv = _three_axis(seq, "posterior")
     m = matrix.matrix if isinstance(matrix, _Profile) else one_rotation(matrix, "posterior")
     sigma = _args.tolerance("sigma", sigma, zero=False)
@@ -212,6 +216,8 @@ def posterior(
         good = start[finite]
         pick = good[rng.integers(0, len(good), int((~finite).sum()))]
         start[~finite] = pick + rng.normal(0.0, 1e-3 * spread, pick.shape)
+    with needs("fit", EMCEE):
+        import emcee
     sampler = emcee.EnsembleSampler(n_walkers, 3, log_prob, vectorize=True)
     sampler.random_state = np.random.RandomState(int(rng.integers(2**31))).get_state()
     t0 = time.perf_counter()

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _args, _rotations, ambiguity, so3
+from .._extras import needs
 from ..conventions import Convention, convention
 from ._closed_form import least_squares_result
 from ._jacobian import body_jacobian
@@ -87,7 +88,8 @@ class _Box:
 
 def _local(f: Callable[[np.ndarray, np.ndarray], float], box: _Box, start: np.ndarray,
            constraints: Sequence[Callable[[np.ndarray], float]], tol: float) -> Minimum:
-    import nlopt
+    with needs("fit", "bounded fits and searches (fit with bounds, search, global_search)"):
+        import nlopt
 
     k = len(start)
     tried = []

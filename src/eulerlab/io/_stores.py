@@ -41,6 +41,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._extras import require
+
 if TYPE_CHECKING:
     from .._typing import DaskArray
 
@@ -48,6 +50,9 @@ from ._sinks import Block, Rows
 
 __all__ = ["LAZY_SUFFIXES", "OUT_SUFFIXES", "RESULTS_MARK", "ResultWriter", "check_output", "lazy_matrices",
            "lazy_vectors"]
+
+#: what the stores are, in the message of a missing extra
+STORES = "Zarr and Parquet files (and .npy with --scheduler)"
 
 #: input files read as dask arrays
 LAZY_SUFFIXES = (".zarr", ".parquet")
@@ -190,7 +195,9 @@ def lazy_matrices(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray | 
 
     Raises:
         ValueError: naming the file and what it holds instead of matrices.
+        MissingLibrary: the dask extra is not installed.
     """
+    require("dask", STORES)
     import dask.array as da
 
     p = Path(path)
@@ -237,6 +244,7 @@ def lazy_matrices(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray | 
 
 def lazy_vectors(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray, DaskArray | None]:
     """(body, reference (n, k, 3), timestamps or None) of a Zarr group or a Parquet file as dask arrays."""
+    require("dask", STORES)
     p = Path(path)
     _check_path(p, "a Zarr group or a Parquet file of vector observations")
     stamps = None
@@ -341,6 +349,7 @@ def check_output(path: str | Path, inputs: Iterable[str | Path | None] = ()) -> 
     text = repr(str(out))
     if out.suffix.lower() not in OUT_SUFFIXES:
         raise ValueError(f"--out {text}: expected a {' or '.join(OUT_SUFFIXES)} path")
+    require("dask", f"--out {text}")
     target = out.resolve()
     for source in inputs:
         if source is None:

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._extras import FIGURES, needs
 from ..io import save_figure
 from ._lock_profile import LockProfile
 
@@ -31,10 +32,11 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
     within ``precision`` are thin grey lines under one legend entry, so the conventions that need
     a look stand out however many are drawn.
     """
-    import matplotlib
+    with needs("plots", FIGURES):
+        import matplotlib
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
 
     if len(profiles) == 0:
         raise ValueError("lock_profile_plot needs at least one profile")
