@@ -11,7 +11,7 @@ EXTRAS ?= all,test
 # 4.8 CPU-s more per worker's collection)
 export PYTHONDONTWRITEBYTECODE =
 
-.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask bench-install accuracy lint clean
+.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask bench-install accuracy lint dist clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -88,6 +88,19 @@ lint: $(STAMP)
 	$(PY) -m ruff check src tests benchmarks properties fitting hatch_build.py
 	$(PY) -m mypy src   # strict (pyproject [tool.mypy])
 	$(VENV)/bin/lint-imports   # the import layers (pyproject [tool.importlinter], docs/ARCHITECTURE.md)
+
+# `make dist`: the sdist and, built from it, the wheel, repaired by auditwheel to the manylinux tag its
+# library's symbols allow (manylinux_2_17: glibc 2.17, the oldest with the IFUNC the kernels' CPU clones
+# use; the symbols themselves need 2.2.5). A pure wheel (no C compiler) is left as it is.
+DIST ?= dist
+MANYLINUX ?= manylinux_2_17_x86_64
+dist: $(STAMP)
+	rm -rf $(DIST) && $(PY) -m build --outdir $(DIST)
+	for w in $(DIST)/eulerlab-*-linux_*.whl; do \
+	  [ -e "$$w" ] || continue; \
+	  PATH="$(abspath $(VENV))/bin:$$PATH" auditwheel repair --only-plat --plat $(MANYLINUX) -w $(DIST) "$$w" && rm "$$w"; \
+	done
+	ls -l $(DIST)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis build dist

@@ -5,7 +5,7 @@ requirements bring (numpy, scipy, Hypothesis, rich and what they need, found fro
 metadata), on ``sys.path`` of an interpreter started without its site-packages. In it ``check``, the
 closed-form fits, ``posterior(method="exact")``, ``explore`` and the readers work; each path of an extra
 fails before any work with one line, exit status 2, that names the extra (``make test-all`` also
-installs the real wheel into a fresh venv: ``tests/test_dist.py``)."""
+installs the real wheel into a fresh venv: ``tests/test_packaging.py``)."""
 
 from __future__ import annotations
 

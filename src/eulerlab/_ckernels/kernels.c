@@ -23,6 +23,13 @@
 
 #define EULERLAB_KERNELS_ABI 1
 
+/* glibc 2.35 gave hypot a new symbol version (a faster implementation; both are within 1 ulp) and a
+ * library linked on a newer system asks for it, so it would not load below glibc 2.35. The first version
+ * is still in every libm: linking it keeps the wheel's manylinux tag at what the other calls need. */
+#if defined(__GLIBC__) && defined(__x86_64__)
+__asm__(".symver hypot,hypot@GLIBC_2.2.5");
+#endif
+
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
     !defined(EULERLAB_NO_CLONES)
 #define EL_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
