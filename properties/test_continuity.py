@@ -1,12 +1,6 @@
-"""The continuity family of the property catalogue."""
+"""The continuity suite, run from a clone: ``pytest properties --impl TARGET`` (its home is
+:mod:`eulerlab.suites`, which an install runs as ``pytest --pyargs eulerlab.suites --impl TARGET``)."""
 
-import pytest
-
-from eulerlab.properties import PropertyResult
-from eulerlab.properties.pytest_plugin import assert_holds
-
-
-@pytest.mark.eulerlab_property("continuity")
-def test_continuity(property_result: PropertyResult) -> None:
-    """Along geodesics through and near the lock, angles move only by class moves (non-canonical otherwise)."""
-    assert_holds(property_result)
+from eulerlab.suites.test_continuity import (  # noqa: F401 - collected by pytest from here
+    test_continuity,
+)

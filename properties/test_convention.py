@@ -1,18 +1,7 @@
-"""The convention family of the property catalogue."""
+"""The convention suite, run from a clone: ``pytest properties --impl TARGET`` (its home is
+:mod:`eulerlab.suites`, which an install runs as ``pytest --pyargs eulerlab.suites --impl TARGET``)."""
 
-import pytest
-
-from eulerlab.properties import PropertyResult
-from eulerlab.properties.pytest_plugin import assert_holds
-
-
-@pytest.mark.eulerlab_property("compose-convention")
-def test_compose_convention(property_result: PropertyResult) -> None:
-    """compose(a) is the rotation of the declared sequence (else: name the one it is)."""
-    assert_holds(property_result)
-
-
-@pytest.mark.eulerlab_property("decompose-convention")
-def test_decompose_convention(property_result: PropertyResult) -> None:
-    """decompose(R) gives angles of the declared sequence (else: name the one it gives)."""
-    assert_holds(property_result)
+from eulerlab.suites.test_convention import (  # noqa: F401 - collected by pytest from here
+    test_compose_convention,
+    test_decompose_convention,
+)

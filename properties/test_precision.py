@@ -1,18 +1,7 @@
-"""The precision family of the property catalogue."""
+"""The precision suite, run from a clone: ``pytest properties --impl TARGET`` (its home is
+:mod:`eulerlab.suites`, which an install runs as ``pytest --pyargs eulerlab.suites --impl TARGET``)."""
 
-import pytest
-
-from eulerlab.properties import PropertyResult
-from eulerlab.properties.pytest_plugin import assert_holds
-
-
-@pytest.mark.eulerlab_property("precision")
-def test_precision(property_result: PropertyResult) -> None:
-    """round-trip error within 4e-15 (counted where it is below 1e-6)."""
-    assert_holds(property_result)
-
-
-@pytest.mark.eulerlab_property("compose-precision")
-def test_compose_precision(property_result: PropertyResult) -> None:
-    """compose within 4e-15 of the exact rotation (counted where below 1e-6)."""
-    assert_holds(property_result)
+from eulerlab.suites.test_precision import (  # noqa: F401 - collected by pytest from here
+    test_compose_precision,
+    test_precision,
+)

@@ -1,12 +1,6 @@
-"""The range family of the property catalogue."""
+"""The range suite, run from a clone: ``pytest properties --impl TARGET`` (its home is
+:mod:`eulerlab.suites`, which an install runs as ``pytest --pyargs eulerlab.suites --impl TARGET``)."""
 
-import pytest
-
-from eulerlab.properties import PropertyResult
-from eulerlab.properties.pytest_plugin import assert_holds
-
-
-@pytest.mark.eulerlab_property("range")
-def test_range(property_result: PropertyResult) -> None:
-    """outputs lie in the declared ranges (default: the canonical box)."""
-    assert_holds(property_result)
+from eulerlab.suites.test_range import (  # noqa: F401 - collected by pytest from here
+    test_range,
+)

@@ -1,12 +1,6 @@
-"""The validity family of the property catalogue."""
+"""The validity suite, run from a clone: ``pytest properties --impl TARGET`` (its home is
+:mod:`eulerlab.suites`, which an install runs as ``pytest --pyargs eulerlab.suites --impl TARGET``)."""
 
-import pytest
-
-from eulerlab.properties import PropertyResult
-from eulerlab.properties.pytest_plugin import assert_holds
-
-
-@pytest.mark.eulerlab_property("orthonormal")
-def test_orthonormal(property_result: PropertyResult) -> None:
-    """compose(a) is orthonormal with det +1."""
-    assert_holds(property_result)
+from eulerlab.suites.test_validity import (  # noqa: F401 - collected by pytest from here
+    test_orthonormal,
+)

@@ -1,7 +1,7 @@
 """What ``make dist`` ships: an sdist of an explicit list of files, and the wheel built from it,
 repaired to a manylinux tag (one ctypes library of the compiled kernels serves every Python), that
-installs into a fresh venv with the core's dependencies only and runs ``eulerlab check`` and
-``eulerlab fit`` there, on its compiled kernels."""
+installs into a fresh venv with the core's dependencies only and runs ``eulerlab check``, ``eulerlab
+fit`` and ``pytest --pyargs eulerlab.suites`` there, on its compiled kernels."""
 
 from __future__ import annotations
 
@@ -87,3 +87,9 @@ def test_the_wheel_is_manylinux_and_runs_in_a_fresh_venv_with_the_core_only(tmp_
         assert proc.returncode == status and text in out, \
             f"`eulerlab {' '.join(argv)}` in the fresh venv: expected exit {status} and {text!r}, got " \
             f"{proc.returncode}:\n{out[-3000:]}"
+    # the suites travel with the package: pytest, and no properties/ folder
+    subprocess.run([str(venv / "bin" / "python"), "-m", "pip", "install", "-q", "pytest"], check=True, timeout=900)
+    suites = subprocess.run([str(venv / "bin" / "python"), "-m", "pytest", "-q", "--pyargs", "eulerlab.suites",
+                             "--impl", "eulerlab", "--seq", "ZYX", "--impl-sweep", "3000"], capture_output=True,
+                            text=True, env=env, cwd=tmp_path, timeout=600)
+    assert suites.returncode == 0 and " passed" in suites.stdout, suites.stdout[-3000:] + suites.stderr[-2000:]

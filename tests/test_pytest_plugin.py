@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -39,3 +41,54 @@ def test_seq_option_and_adapter_name() -> None:
 def test_without_impl_everything_skips() -> None:
     proc = _pytest()
     assert proc.returncode == 0 and "skipped" in proc.stdout, proc.stdout[-2000:]
+
+
+# -- the suites installed with the package (eulerlab.suites), the plugin only when asked -------------------
+
+def _pytest_elsewhere(cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    """pytest run in ``cwd``, a folder outside the repository (no pyproject, no properties/ folder)."""
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+@pytest.mark.parametrize(("impl", "status", "text"), [
+    pytest.param("correct_zxz_batched.py", 0, " passed", id="correct-passes"),
+    pytest.param("bug_no_lock_branch.py", 1, "test_round_trip[ZYX-exact-lock]", id="buggy-fails-with-ids"),
+])
+def test_the_installed_suites_run_with_pyargs_outside_the_repository(tmp_path: Path, impl: str, status: int,
+                                                                      text: str) -> None:
+    proc = _pytest_elsewhere(tmp_path, "--pyargs", "eulerlab.suites", "--impl", str(ROOT / "tests" / "corpus" / impl),
+                             "--impl-budget", "2", "--impl-sweep", "3000")
+    assert proc.returncode == status and text in proc.stdout, \
+        f"expected exit {status} and {text!r}, got {proc.returncode}:\n{proc.stdout[-3000:]}{proc.stderr[-1000:]}"
+
+
+def test_the_installed_suites_without_impl_skip_saying_why(tmp_path: Path) -> None:
+    proc = _pytest_elsewhere(tmp_path, "--pyargs", "eulerlab.suites", "-rs")
+    assert proc.returncode == 0 and "skipped" in proc.stdout and "pass --impl TARGET" in proc.stdout, proc.stdout
+
+
+def test_a_pytest_run_that_does_not_ask_sees_neither_the_plugin_nor_eulerlab(tmp_path: Path) -> None:
+    (tmp_path / "test_probe.py").write_text(
+        "import sys\n\ndef test_probe():\n    loaded = sorted(m for m in sys.modules if m.startswith('eulerlab'))\n"
+        "    assert not loaded, f'eulerlab was imported into an unrelated pytest run: {loaded}'\n")
+    proc = _pytest_elsewhere(tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:]
+    helped = _pytest_elsewhere(tmp_path, "--help")
+    assert "--impl" not in helped.stdout, "the plugin's options appear in an unrelated project's pytest --help"
+    asked = _pytest_elsewhere(tmp_path, "--pyargs", "eulerlab.suites", "--help")
+    assert "--impl" in asked.stdout, "pytest --pyargs eulerlab.suites --help should show the plugin's options"
+
+
+@pytest.mark.parametrize(("args", "expected"), [
+    pytest.param(["--pyargs", "eulerlab.suites"], True, id="the-package"),
+    pytest.param(["--pyargs", "eulerlab.suites.test_round_trip"], True, id="one-module"),
+    pytest.param(["properties", "--impl", "x.py"], True, id="impl"),
+    pytest.param(["--impl-budget=2"], True, id="an-option-with-equals"),
+    pytest.param(["tests", "-k", "impl"], False, id="unrelated"),
+    pytest.param(["--pyargs", "eulerlab.suitesx"], False, id="another-package"),
+])
+def test_what_asks_for_the_plugin(args: list[str], expected: bool) -> None:
+    from _eulerlab_pytestplugin import asked
+
+    assert asked(args) is expected, f"asked({args}) should be {expected}"

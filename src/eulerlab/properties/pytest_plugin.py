@@ -1,8 +1,10 @@
 """pytest plugin: run the property catalogue as ordinary tests.
 
-``pytest properties --impl TARGET [--seq SEQ]`` runs the suites in the top-level ``properties/``
-folder against TARGET (a file, ``module:attr`` or adapter name), one test per property, case and
-convention, with ids such as ``test_round_trip[ZYX-near-lock]``. A suite declares what it checks
+``pytest --pyargs eulerlab.suites --impl TARGET [--seq SEQ]`` (after ``pip install eulerlab pytest``)
+or, from a clone, ``pytest properties --impl TARGET`` runs the suites (:mod:`eulerlab.suites`, one
+file per family) against TARGET (a file, ``module:attr`` or adapter name), one test per property, case
+and convention, with ids such as ``test_round_trip[ZYX-near-lock]``. The plugin is loaded only when a
+run asks for it (``_eulerlab_pytestplugin``, the entry point). A suite declares what it checks
 with a marker and asks for the ``property_result`` fixture::
 
     @pytest.mark.eulerlab_property("round-trip")
