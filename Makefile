@@ -11,7 +11,7 @@ EXTRAS ?= all,test
 # 4.8 CPU-s more per worker's collection)
 export PYTHONDONTWRITEBYTECODE =
 
-.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask bench-install accuracy lint dist clean
+.PHONY: demo test test-all adapters matrix bench bench-suites bench-fit bench-posterior bench-cli bench-isolation bench-languages bench-dask bench-install accuracy lint docs dist clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -89,6 +89,12 @@ lint: $(STAMP)
 	$(PY) -m mypy src   # strict (pyproject [tool.mypy])
 	$(VENV)/bin/lint-imports   # the import layers (pyproject [tool.importlinter], docs/ARCHITECTURE.md)
 
+# `make docs`: the documentation site (mkdocs.yml; docs/ and the docstrings) into site/, offline, every
+# warning an error. Its examples run in `make test` (tests/test_readme.py, tests/test_site.py).
+docs: $(STAMP)
+	$(PY) -m pip install --quiet -e ".[docs]"
+	$(VENV)/bin/mkdocs build --strict --site-dir site
+
 # `make dist`: the sdist and, built from it, the wheel, repaired by auditwheel to the manylinux tag its
 # library's symbols allow (manylinux_2_17: glibc 2.17, the oldest with the IFUNC the kernels' CPU clones
 # use; the symbols themselves need 2.2.5). A pure wheel (no C compiler) is left as it is.
@@ -103,4 +109,4 @@ dist: $(STAMP)
 	ls -l $(DIST)
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis build dist
+	rm -rf $(VENV) .pytest_cache .hypothesis build dist site

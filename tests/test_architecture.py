@@ -47,6 +47,10 @@ PUBLIC_MODULES = {
     "eulerlab.properties.pytest_plugin",
     "eulerlab.properties.strategies",
     "eulerlab.so3",
+    # the pytest files of the catalogue (pytest --pyargs eulerlab.suites), one per family
+    "eulerlab.suites",
+    *(f"eulerlab.suites.test_{family}" for family in ("continuity", "convention", "precision", "range", "robustness",
+                                                     "round_trip", "uniqueness", "validity")),
     "eulerlab.targets",
 }
 

@@ -1,7 +1,8 @@
-"""The README's examples run as written: every ``sh`` command and ``python`` block, in a scratch
-directory holding copies of ``examples/`` and ``properties/`` (so outputs land there), and the
-``eulerlab --help`` block matches the real output. The ``bash`` Quick-start block (``make demo``,
-``make test``) is what ``.ci/run`` itself runs."""
+"""The README's and the documentation's examples run as written: every ``sh`` command and ``python``
+block of ``README.md`` and ``docs/`` (each distinct one once), in a scratch directory holding copies
+of ``examples/`` and ``properties/`` (so outputs land there), and the ``eulerlab --help`` block of
+``docs/cli.md`` matches the real output. The ``bash`` Quick-start block (``make demo``, ``make
+test``) is what ``.ci/run`` itself runs. The README stays a front page of at most 200 lines."""
 
 from __future__ import annotations
 
@@ -17,6 +18,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
+#: the pages whose examples run: the README, then the documentation's pages
+PAGES = {"README": README, **{str(p.relative_to(ROOT / "docs").with_suffix("")): p.read_text()
+                              for p in sorted((ROOT / "docs").rglob("*.md"))}}
 BIN = Path(sys.executable).parent
 
 # the examples' known findings: a check of my_euler.py or scipy fails (exit 1) by design
@@ -24,8 +28,13 @@ FAILING = ("eulerlab check", "pytest properties")
 OUTPUT_OPTIONS = ("--json", "--html", "--plot", "--markdown", "--out")
 
 
-def _blocks(lang: str) -> list[str]:
-    return re.findall(rf"^```{lang}\n(.*?)^```", README, flags=re.S | re.M)
+def _blocks(lang: str) -> dict[str, str]:
+    """Each distinct ``lang`` block of the pages, first where it appears: {block: "page-index"}."""
+    out: dict[str, str] = {}
+    for page, text in PAGES.items():
+        for i, block in enumerate(re.findall(rf"^```{lang}\n(.*?)^```", text, flags=re.S | re.M)):
+            out.setdefault(block, f"{page}-{i}")
+    return out
 
 
 def _commands() -> list[str]:
@@ -33,7 +42,7 @@ def _commands() -> list[str]:
     for block in _blocks("sh"):
         for line in block.splitlines():
             command = line.split("  #")[0].strip()
-            if command:
+            if command and command not in out:
                 out.append(command)
     return out
 
@@ -50,7 +59,13 @@ def _env() -> dict[str, str]:
 
 
 def test_readme_has_examples() -> None:
-    assert len(_commands()) >= 7 and len(_blocks("python")) >= 4, "the README lost its examples"
+    assert len(_commands()) >= 12 and len(_blocks("python")) >= 7, "the README and docs lost their examples"
+
+
+def test_readme_is_a_front_page() -> None:
+    lines = README.count("\n")
+    assert lines <= 200, f"the README should be a front page of at most 200 lines (the rest in docs/), got {lines}"
+    assert "## Install" in README and "make docs" in README, "the README should say how to install and where docs are"
 
 
 @pytest.mark.parametrize("command", _commands())
@@ -66,17 +81,16 @@ def test_readme_command(command: str, scratch: Path) -> None:
             assert (scratch / value).exists(), f"`{command}` should have written {value}"
 
 
-@pytest.mark.parametrize("index", range(len(_blocks("python"))), ids=lambda i: f"block{i}")
-def test_readme_python_block(index: int, scratch: Path) -> None:
-    code = _blocks("python")[index]
+@pytest.mark.parametrize("code", list(_blocks("python")), ids=list(_blocks("python").values()))
+def test_readme_python_block(code: str, scratch: Path) -> None:
     proc = subprocess.run([sys.executable, "-c", code], cwd=scratch, env=_env(), capture_output=True, text=True,
                           timeout=600)
-    assert proc.returncode == 0, f"README python block {index} failed:\n{code}\nstderr:\n{proc.stderr[-3000:]}"
+    assert proc.returncode == 0, f"python block failed:\n{code}\nstderr:\n{proc.stderr[-3000:]}"
 
 
 def test_readme_help_matches_the_command() -> None:
-    block = re.search(r"<!-- eulerlab --help.*?-->\n```text\n(.*?)```", README, flags=re.S)
-    assert block, "the README should show `eulerlab --help`"
+    block = re.search(r"<!-- eulerlab --help.*?-->\n```text\n(.*?)```", PAGES["cli"], flags=re.S)
+    assert block, "docs/cli.md should show `eulerlab --help`"
     proc = subprocess.run([str(BIN / "eulerlab"), "--help"], env=_env(), capture_output=True, text=True)
     assert block.group(1).rstrip() == proc.stdout.rstrip(), (
-        "README's `eulerlab --help` block is out of date; the command prints:\n" + proc.stdout)
+        "docs/cli.md's `eulerlab --help` block is out of date; the command prints:\n" + proc.stdout)

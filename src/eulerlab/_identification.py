@@ -516,6 +516,13 @@ def identify(angles: ArrayLike, *, matrices: ArrayLike | None = None, quaternion
     Raises:
         ValueError: both or neither of ``matrices`` / ``quaternions``; different row counts
             (naming both); wrong shapes or dtypes; ``tol`` not a positive finite number.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> angles = np.random.default_rng(1).uniform(-1, 1, (20, 3))
+        >>> found = eulerlab.identify(angles, matrices=eulerlab.compose(angles, "xyz"))
+        >>> [(c.reading.seq, c.reading.order, c.n_fitted) for c in found.candidates]   # xyz is ZYX read backwards
+        [('xyz', (0, 1, 2), 20), ('ZYX', (2, 1, 0), 20)]
     """
     a, r, source, tol = _inputs(angles, matrices, quaternions, tol)
     n, k = a.shape

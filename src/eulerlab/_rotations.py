@@ -78,6 +78,14 @@ def compose(angles: Any, seq: str | Convention, *, degrees: bool = False) -> Any
     Returns:
         (..., 3, 3) rotation matrices, numpy or jax like the input, same float dtype (a dask array
         (n, n_axes) gives a lazy dask array (n, 3, 3), chunk by chunk).
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> R = eulerlab.compose([np.pi / 2, 0.0, 0.0], "ZYX")   # yaw 90 degrees
+        >>> (R.round(12) + 0.0).tolist()
+        [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+        >>> eulerlab.compose([[10.0, 20.0, 30.0], [40.0, 50.0, 60.0]], "xyz", degrees=True).shape   # a batch
+        (2, 3, 3)
     """
     conv = convention(seq)
     degrees = _args.flag("degrees", degrees)
@@ -177,6 +185,16 @@ def decompose(
     Raises:
         ValueError: wrong shape or dtype, or (``invalid="raise"``) a reflection or a matrix
             further than ``tol`` from orthogonal.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> R = eulerlab.compose([0.5, np.pi / 2 - 1e-12, 0.2], "ZYX")   # 1e-12 rad from the lock
+        >>> eulerlab.decompose(R, "ZYX").round(12).tolist()              # no threshold: the angles come back
+        [0.5, 1.570796326794, 0.2]
+        >>> eulerlab.decompose(R, "ZYX", degrees=True).round(6).tolist()
+        [28.64789, 90.0, 11.459156]
+        >>> eulerlab.decompose(np.diag([1.0, 1.0, -1.0]), "ZYX", invalid="nan").tolist()   # a reflection
+        [nan, nan, nan]
     """
     conv = convention(seq)
     _args.choice("lock", lock, LOCK_POLICIES)
@@ -308,6 +326,11 @@ def quaternion_to_matrix(quat: Any, *, scalar_first: bool = False) -> Any:
     by its largest absolute component, so norms from 1e-300 to 1e300 neither underflow nor
     overflow. Raises ValueError for a zero quaternion (naming its row) or a wrong shape or
     dtype; NaN or inf in gives NaN out. Under jax tracing a zero quaternion gives NaN.
+
+    Examples:
+        >>> import eulerlab
+        >>> (eulerlab.quaternion_to_matrix([0.0, 0.0, 2.0, 0.0]).round(12) + 0.0).tolist()   # normalised: pi about z
+        [[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]
     """
     scalar_first = _args.flag("scalar_first", scalar_first)
     xp, q = _args.real_array_xp("quaternion", quat, (4,))
@@ -354,6 +377,11 @@ def matrix_to_quaternion(
     Rows are checked as in :func:`decompose`: a reflection (such as -I, det -1) or a matrix
     further than ``tol`` from orthogonal (the zero matrix, 1e200 R) raises a ValueError naming
     the row, or with ``invalid="nan"`` gives NaN; NaN or inf entries give NaN.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> eulerlab.matrix_to_quaternion(np.eye(3)).tolist()   # (x, y, z, w)
+        [0.0, 0.0, 0.0, 1.0]
     """
     scalar_first = _args.flag("scalar_first", scalar_first)
     _args.choice("invalid", invalid, ("raise", "nan"))
@@ -401,7 +429,13 @@ def compose_quaternion(
 ) -> Any:
     """Unit quaternions (..., 4) from Euler angles, as the product of the elementary rotations'
     quaternions (no matrix in between); sign as composed (not canonicalised). NaN or inf
-    angles give NaN."""
+    angles give NaN.
+
+    Examples:
+        >>> import eulerlab
+        >>> eulerlab.compose_quaternion([0.0, 0.0, 3.141592653589793], "ZYX").round(12).tolist()   # (x, y, z, w)
+        [1.0, 0.0, 0.0, 0.0]
+    """
     conv = convention(seq)
     degrees = _args.flag("degrees", degrees)
     scalar_first = _args.flag("scalar_first", scalar_first)
@@ -458,5 +492,14 @@ def decompose_quaternion(
     lock: LockPolicy = "third",
 ) -> Any:
     """Euler angles from (..., 4) quaternions (normalised first, see :func:`quaternion_to_matrix`;
-    q and -q give the same angles)."""
+    q and -q give the same angles).
+
+    Examples:
+        >>> import eulerlab
+        >>> q = eulerlab.compose_quaternion([0.3, -0.2, 0.1], "ZYX")
+        >>> eulerlab.decompose_quaternion(q, "ZYX").round(12).tolist()
+        [0.3, -0.2, 0.1]
+        >>> eulerlab.decompose_quaternion(-q, "ZYX").round(12).tolist()   # -q is the same rotation
+        [0.3, -0.2, 0.1]
+    """
     return decompose(quaternion_to_matrix(quat, scalar_first=scalar_first), seq, degrees=degrees, lock=lock)

@@ -98,7 +98,13 @@ def canonicalize(angles: ArrayLike, seq: str | Convention, *, degrees: bool = Fa
 
 @_args.nan_in_nan_out
 def equivalent(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
-    """(..., 2, 3): the canonical triple of each rotation, then the other one of its class."""
+    """(..., 2, 3): the canonical triple of each rotation, then the other one of its class.
+
+    Examples:
+        >>> from eulerlab import ambiguity
+        >>> [t.round(6).tolist() for t in ambiguity.equivalent([0.4, 1.2, -0.7], "ZYX")]
+        [[0.4, 1.2, -0.7], [-2.741593, 1.941593, 2.441593]]
+    """
     can = canonicalize(angles, seq, degrees=degrees)
     return np.stack([can, alternate(can, seq, degrees=degrees)], axis=-2)
 
@@ -127,6 +133,12 @@ def lock_distance(angles: ArrayLike, seq: str | Convention, *, degrees: bool = F
     This is the geodesic distance on SO(3) to the locked set, which equals the middle angle's
     distance to its lock value: ``pi/2 - |a2|`` (Tait–Bryan), ``min(a2, pi - a2)`` (proper),
     for angles in the canonical box.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import ambiguity
+        >>> float(ambiguity.lock_distance([0.0, np.pi / 2 - 0.01, 0.0], "ZYX")).__round__(12)   # radians to the lock
+        0.01
     """
     conv = _three_axis(seq, "lock_distance")
     mid = canonicalize(angles, conv, degrees=degrees)[..., 1]
@@ -204,6 +216,13 @@ def lock_family(angles: ArrayLike, seq: str | Convention, *, degrees: bool = Fal
     """The lock family of one locked triple (3,): which combination is fixed, and its value.
 
     Raises ValueError when the triple is not at a lock (its middle angle is not a lock value).
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import ambiguity
+        >>> fam = ambiguity.lock_family([0.5, np.pi / 2, 0.2], "ZYX")
+        >>> fam.fixed, round(float(fam.value), 12)     # only a1 - a3 survives at this lock
+        ('a1 - a3', 0.3)
     """
     conv = _three_axis(seq, "lock_family")
     a = canonicalize(angles, conv, degrees=degrees)
@@ -285,6 +304,13 @@ def unwrap(
     Vectorised: between locked samples the branch choice is a running parity (the class move is
     an isometry of the angle torus) and the 2 pi unwrapping a cumulative sum; only locked samples
     (within ``lock_tol`` of the lock, exactly at it by default) are handled one by one.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import ambiguity
+        >>> path = np.array([[3.1, 0.2, 0.0], [-3.1, 0.2, 0.0]])   # a jump of 2 pi - 0.08 in a1
+        >>> ambiguity.unwrap(path, "ZYX").round(6).tolist()
+        [[3.1, 0.2, 0.0], [3.183185, 0.2, 0.0]]
     """
     conv = convention(seq)
     a = _angles(angles, conv, degrees)

@@ -226,6 +226,18 @@ def convention(seq: str | Convention) -> Convention:
     Raises:
         ValueError: naming the string and what is allowed, for e.g. ``"XXY"``, ``"xYz"``,
             ``"abc"``, ``""`` or four axes.
+
+    Examples:
+        >>> from eulerlab import convention
+        >>> c = convention("ZYX")
+        >>> c.seq, c.intrinsic, c.n_axes
+        ('ZYX', True, 3)
+        >>> convention("aerospace").seq          # a preset
+        'ZYX'
+        >>> convention("ZYx")
+        Traceback (most recent call last):
+        ...
+        ValueError: ...
     """
     if isinstance(seq, Convention):
         return seq

@@ -130,7 +130,14 @@ def decompose_exact_mp(r: MpMatrix, conv: Convention, dps: int = DEFAULT_DPS) ->
 
 
 def ulp_error(computed: float, exact: mpmath.mpf | float) -> float:
-    """|computed - exact| in units in the last place of ``exact`` (float64 spacing at |exact|)."""
+    """|computed - exact| in units in the last place of ``exact`` (float64 spacing at |exact|).
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import oracle
+        >>> float(oracle.ulp_error(np.nextafter(1.0, 2.0), 1.0))
+        1.0
+    """
     c = float(computed)
     e = mpmath.mpf(exact)
     spacing = float(np.spacing(abs(float(e))))

@@ -111,6 +111,12 @@ def exp(w: Any) -> Any:
     (|w| > 1e153 in float64, 4e18 in float32) is first reduced to the same rotation with its
     angle reduced into (-pi, pi] (a norm beyond the float range is a ValueError). NaN or inf
     give NaN.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import so3
+        >>> (so3.exp([0.0, 0.0, np.pi / 2]).round(12) + 0.0).tolist()   # a quarter turn about z
+        [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
     """
     xp, w = _input(w, "w", (3,))
     if xp is np:
@@ -169,6 +175,12 @@ def log(r: Any, *, tol: float = _TOL, invalid: str = "raise") -> Any:
     every angle; for t < pi/2 the axis is v / |v| (series near 0), beyond it the axis comes from
     the symmetric part (R + R^T) / 2 - cos(t) I = (1 - cos t) n n^T, so the log is accurate near
     pi too, where v vanishes.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import so3
+        >>> so3.log(so3.exp([0.1, -0.2, 0.3])).round(12).tolist()
+        [0.1, -0.2, 0.3]
     """
     xp, r, bad = _rotations(r, "matrix", tol, invalid)
     with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
@@ -217,7 +229,15 @@ def project(m: Any) -> Any:
     (1e200 R and 1e-200 R give R; each row is divided by its largest entry first, so the SVD
     cannot overflow), and where it is not unique (rank-deficient input, e.g. the zero matrix,
     which gives I) one of the nearest rotations is returned. Rows holding NaN or inf give NaN
-    (numpy path). A dask array (n, 3, 3) gives a lazy dask result, chunk by chunk."""
+    (numpy path). A dask array (n, 3, 3) gives a lazy dask result, chunk by chunk.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import so3
+        >>> R = so3.project(np.eye(3) + 0.01)      # the nearest rotation (proper SVD)
+        >>> bool(np.allclose(R @ R.T, np.eye(3))), round(float(np.linalg.det(R)), 12)
+        (True, 1.0)
+    """
     if _dask.is_dask(m):
         return _dask.map_rows(project, m, "matrix", (3, 3))
     xp, m = _input(m, "matrix", (3, 3))
@@ -248,7 +268,14 @@ def geodesic_distance(r1: ArrayLike, r2: ArrayLike, *, tol: float = ..., invalid
 def geodesic_distance(r1: Any, r2: Any, *, tol: float = _TOL, invalid: str = "raise") -> Any:
     """Rotation angle (radians, in [0, pi]) of R1^T R2 for (..., 3, 3) rotations (batch shapes
     broadcast), computed as ``atan2(|vee(A - A^T)| / 2, (tr A - 1) / 2)``: accurate near 0 and
-    near pi. Rows that are not rotations are refused as by :func:`log` (``tol``, ``invalid``)."""
+    near pi. Rows that are not rotations are refused as by :func:`log` (``tol``, ``invalid``).
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import so3
+        >>> round(float(so3.geodesic_distance(np.eye(3), so3.exp([0.0, 0.3, 0.0]))), 12)   # radians
+        0.3
+    """
     xp, r1, bad1 = _rotations(r1, "r1", tol, invalid)
     _, r2, bad2 = _rotations(r2, "r2", tol, invalid)
     try:
@@ -271,6 +298,12 @@ def random_rotations(
 
     ``n``: an integer >= 0 or a tuple of them; ``seed``: None, an integer >= 0 or a numpy
     Generator; ``dtype``: float32 or float64.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import so3
+        >>> so3.random_rotations(5, np.random.default_rng(0)).shape
+        (5, 3, 3)
     """
     seed = _args.seed("seed", seed, generator=True)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)

@@ -79,8 +79,9 @@ def fit(
         scale: the robust loss's scale (entry units, a number > 0); None: ``TUNING[loss]`` times
             sigma (given, or estimated per matrix from the median |entry| of the residual,
             re-estimated until the fit stops moving). Ignored for ``"l2"``.
-        max_steps, tol: solver limits of the iterative path (steps, an integer >= 1, and the
-            optimistix rtol = atol, a finite number > 0); checked always, used only there.
+        max_steps: the iterative path's step limit, an integer >= 1 (checked always, used only there).
+        tol: the iterative path's optimistix rtol = atol, a finite number > 0 (checked always, used
+            only there).
 
     Returns:
         :class:`FitResult`. Rows that are not finite, reflections, or far from any rotation are
@@ -93,6 +94,15 @@ def fit(
             a non-real dtype, or a bad ``sigma``, ``weights``, ``method``, ``max_steps``, ``tol``
             or ``bounds``, ``loss`` or ``scale``, or ``method="closed-form"`` where it does not apply
             (fewer axes, ``bounds``, a robust loss).
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit
+        >>> noise = 0.01 * np.random.default_rng(0).standard_normal((3, 3))
+        >>> noisy = eulerlab.compose([0.3, 1.2, -0.5], "ZYX") + noise
+        >>> res = fit(noisy, "ZYX", sigma=0.01)
+        >>> res.angles.round(3).tolist(), res.stderr.round(4).tolist()
+        ([0.307, 1.203, -0.494], [0.0197, 0.0071, 0.0197])
     """
     if _dask.is_dask(matrices):  # lazy, one fit per chunk (eulerlab._dask): the fields are dask arrays
         lazy: FitResult = _dask.lazy_fit(fit, {"matrices": (matrices, (3, 3))},

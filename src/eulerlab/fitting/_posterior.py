@@ -144,6 +144,14 @@ def posterior(
     Raises:
         ValueError: naming the bad argument (any of the above).
         MissingLibrary: ``method="emcee"`` without emcee installed (the ``fit`` extra).
+
+    Examples:
+        >>> import eulerlab
+        >>> from eulerlab.fitting import posterior
+        >>> m = eulerlab.compose([0.4, 1.5678, -0.7], "ZYX")               # 0.003 rad from the lock
+        >>> post = posterior(m, "ZYX", sigma=0.01, method="exact", n_samples=4000, seed=0)   # no extra needed
+        >>> post.samples.shape, post.summary()["identifiable"]["combination"]
+        ((4000, 3), 'a1 - a3')
     """
     conv = _three_axis(seq, "posterior")
     m = matrix.matrix if isinstance(matrix, _Profile) else one_rotation(matrix, "posterior")

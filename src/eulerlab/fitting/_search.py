@@ -150,6 +150,14 @@ def search(matrix: ArrayLike, seq: str | Convention, *, bounds: Sequence[tuple[f
     :func:`eulerlab.fitting.fit` requires); ``bounds``: one finite (lo, hi) pair per angle
     (radians); ``constraints``: functions g(a) <= 0; ``tol``: nlopt's xtol, a finite number > 0.
     Bad arguments raise a ValueError naming them.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import search
+        >>> m = eulerlab.compose([0.2, 1.5, -0.3], "ZYX")          # pitch 1.5 rad
+        >>> res = search(m, "ZYX", bounds=[(-3.15, 3.15), (-1.4, 1.4), (-3.15, 3.15)])   # a gimbal stops at 1.4
+        >>> res.angles.round(6).tolist()
+        [0.2, 1.4, -0.3]
     """
     conv = convention(seq)
     m, constraints, tol = _arguments(matrix, constraints, tol, "search")

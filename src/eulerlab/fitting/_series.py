@@ -86,6 +86,15 @@ def fit_series(
         ValueError: naming the bad argument: a shape other than (N, 3, 3), a non-real dtype, a bad
             ``smooth`` (even, < 1, not an integer), timestamps of another length than N or not
             finite, or a bad ``sigma``.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit_series
+        >>> pitch = np.linspace(1.4, 1.74, 5)                               # through +90 degrees
+        >>> m = eulerlab.compose(np.column_stack([np.full(5, 0.3), pitch, np.full(5, 0.1)]), "ZYX")
+        >>> s = fit_series(m, "ZYX")
+        >>> bool(np.all(np.abs(np.diff(s.angles, axis=0)) < 0.5))          # no 180-degree flips
+        True
     """
     conv = convention(seq)
     if _dask.is_dask(matrices):
@@ -115,12 +124,14 @@ def fit_series_vectors(
     """Fit a time-ordered series of vector observations with continuity through the lock.
 
     Args:
-        body, reference: (N, k, 3) directions in the sensor and world frames, in time order (as
+        body: (N, k, 3) directions in the sensor frame, in time order (as
             :func:`~eulerlab.fitting.fit_vectors`).
+        reference: (N, k, 3) the same directions in the world frame.
         seq: a three-axis convention.
         sigma: direction noise (radians), scalar or (N,) (None: estimated per frame, or per window).
         weights: relative weights of the directions, (k,) or (N, k).
-        loss, scale: as :func:`~eulerlab.fitting.fit_vectors` (over each window's directions).
+        loss: as :func:`~eulerlab.fitting.fit_vectors` (over each window's directions).
+        scale: as :func:`~eulerlab.fitting.fit_vectors`.
         smooth: odd window length (frames) for smoothing, an integer >= 1 (None: none): each frame
             is fitted to the directions of the frames in its centred window that fit_vectors would
             fit (shorter at the ends); a frame it would not fit keeps its status and NaN angles.

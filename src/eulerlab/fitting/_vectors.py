@@ -84,6 +84,15 @@ def fit_vectors(
     Raises:
         ValueError: mismatched or wrong shapes, a non-real dtype, negative or non-finite weights, a
             bad ``sigma``, ``loss`` or ``seq`` (one- and two-axis sequences are not supported yet).
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit_vectors
+        >>> reference = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])      # gravity, north (world frame)
+        >>> R = eulerlab.compose([0.3, 0.2, -0.1], "ZYX")
+        >>> body = reference @ R                                          # what the sensors see: reference ~ R @ body
+        >>> fit_vectors(body, reference, "ZYX").angles.round(12).tolist()
+        [0.3, 0.2, -0.1]
     """
     if _dask.is_dask(body) or _dask.is_dask(reference):  # lazy, one fit per chunk (eulerlab._dask)
         import dask.array as da

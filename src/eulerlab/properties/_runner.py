@@ -182,6 +182,12 @@ def check(
 
     Raises:
         ValueError: ``seqs`` is not a sequence string or a list of them (naming the bad entry).
+
+    Examples:
+        >>> from eulerlab.properties import check
+        >>> report = check("scipy", ["ZYX"])                              # an adapter, one convention
+        >>> report.exit_code, sorted(report.failed_families())
+        (1, ['precision'])
     """
     opts = options or CheckOptions()
     if isinstance(seqs, str):  # "ZYX" is one convention, not the three one-axis ones Z, Y and X

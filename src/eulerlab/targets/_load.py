@@ -301,8 +301,8 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
     languages and ``exec:`` programs are isolated already (each runs in its own process).
 
     Args:
-        compose, decompose: for ``lib:``, the symbols of the functions (default ``compose`` and
-            ``decompose``).
+        compose: for ``lib:``, the symbol of the compose function (default ``compose``).
+        decompose: for ``lib:``, the symbol of the decompose function (default ``decompose``).
         batched: for ``lib:``, the functions take ``size_t n`` rows per call.
 
     Raises:

@@ -1,0 +1,72 @@
+"""The documentation site says what the code does: every status, severity, root cause and property the
+engine has is on the failures page, every page is in the site's navigation, and the docstrings'
+examples run as doctests (``make docs`` builds the site itself, in CI, with warnings as errors)."""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import re
+import typing
+from pathlib import Path
+
+import pytest
+
+from eulerlab.properties import FIXED_PROPERTIES, PROPERTIES, SEVERITIES, PropertyResult, RootCause
+from eulerlab.properties._fixed import CONTINUITY
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
+FAILURES = (DOCS / "failures.md").read_text()
+
+
+def _literal_values(cls: type, field: str) -> tuple[str, ...]:
+    return typing.get_args(typing.get_type_hints(cls)[field])
+
+
+@pytest.mark.parametrize("name", [p.name for p in PROPERTIES] + [p.name for p in FIXED_PROPERTIES]
+                         + [CONTINUITY.name, "responsive"])
+def test_every_property_is_on_the_failures_page(name: str) -> None:
+    assert f"| `{name}` |" in FAILURES, f"docs/failures.md has no row for the property {name!r}"
+
+
+@pytest.mark.parametrize("word", [*SEVERITIES, *_literal_values(PropertyResult, "status")])
+def test_every_severity_and_status_is_defined_on_the_failures_page(word: str) -> None:
+    assert f"| `{word}` |" in FAILURES, f"docs/failures.md does not define {word!r}"
+
+
+def test_every_root_cause_kind_is_on_the_failures_page() -> None:
+    doc = RootCause.__doc__ or ""
+    kinds = re.findall(r'``"([a-z]+)"``', doc.split("Attributes:")[1].split("detail:")[0])
+    assert set(kinds) == {"convention", "order", "transpose", "degrees", "disagree"}, kinds
+    named = {"convention": "another convention", "order": "angles in another order", "transpose": "transposed",
+             "degrees": "degrees", "disagree": "disagree"}
+    missing = [k for k in kinds if f"| {named[k]} |" not in FAILURES]
+    assert not missing, f"docs/failures.md lacks the root causes {missing}"
+
+
+def test_every_page_is_in_the_navigation() -> None:
+    nav = (ROOT / "mkdocs.yml").read_text()
+    pages = sorted(str(p.relative_to(DOCS)) for p in DOCS.rglob("*.md"))
+    missing = [p for p in pages if f": {p}" not in nav]
+    assert not missing, f"mkdocs.yml's nav lacks {missing}"
+
+
+#: the public modules whose docstrings' examples are doctested
+MODULES = ["eulerlab._rotations", "eulerlab.conventions", "eulerlab.ambiguity", "eulerlab.so3", "eulerlab.oracle",
+           "eulerlab._identification", "eulerlab.fitting._fit", "eulerlab.fitting._vectors",
+           "eulerlab.fitting._series", "eulerlab.fitting._posterior", "eulerlab.fitting._search",
+           "eulerlab.properties._runner"]
+
+
+@pytest.mark.parametrize("module", MODULES)
+def test_the_docstring_examples_run(module: str) -> None:
+    mod = importlib.import_module(module)
+    finder = doctest.DocTestFinder(exclude_empty=True)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    tests = [t for t in finder.find(mod, module) if t.examples]
+    assert tests, f"{module} has no docstring example"
+    for test in tests:
+        runner.run(test)
+    result = runner.summarize(verbose=False)
+    assert result.failed == 0, f"{result.failed} of {result.attempted} examples in {module} failed (printed above)"
