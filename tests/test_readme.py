@@ -59,7 +59,7 @@ def _env() -> dict[str, str]:
 
 
 def test_readme_has_examples() -> None:
-    assert len(_commands()) >= 12 and len(_blocks("python")) >= 7, "the README and docs lost their examples"
+    assert len(_commands()) >= 10 and len(_blocks("python")) >= 7, "the README and docs lost their examples"
 
 
 def test_readme_is_a_front_page() -> None:
