@@ -16,6 +16,7 @@ import orjson
 import pytest
 from rich.console import Console
 
+import eulerlab
 from eulerlab import so3
 from eulerlab.cli import _fit, main
 from eulerlab.fitting import FitResult
@@ -58,7 +59,7 @@ def _table_rows(out: str) -> list[str]:
 
 def test_auto_table_past_the_threshold_shows_first_worst_flagged(noisy: Path, tmp_path: Path) -> None:
     code, out = _run(["fit", str(noisy), "--seq", "ZYX", "--json", str(tmp_path / "f.json")])
-    assert code == 0, out
+    assert code == 1, f"rows 300 and 301 are flagged: expected exit 1, got {code}\n{out[-800:]}"
     shown = _table_rows(out)
     expected = {str(i) for i in range(_fit.TABLE_KEEP)} | {"123", "300", "301"}
     assert expected <= set(shown), f"the table should show the first, the worst (123), the flagged (300, 301): {shown}"
@@ -80,7 +81,7 @@ def test_auto_table_past_the_threshold_shows_first_worst_flagged(noisy: Path, tm
 def test_table_option(noisy: Path, tmp_path: Path, option: str, rows: int | None) -> None:
     out_json = tmp_path / "f.json"
     code, out = _run(["fit", str(noisy), "--seq", "ZYX", "--table", option, "--json", str(out_json)])
-    assert code == 0, out
+    assert code == 1, f"rows 300 and 301 are flagged: expected exit 1, got {code}\n{out[-800:]}"
     assert "fitted 498, flagged 2" in out, "the summary is printed whatever the table"
     assert len(_strict(out_json.read_text())["rows"]) == 500, "--json is written whatever the table"
     if option == "all":
@@ -103,7 +104,7 @@ def test_small_file_shows_every_row_and_bad_rows_with_reasons(tmp_path: Path) ->
     path = tmp_path / "m.csv"
     path.write_text("r11,r12,r13,r21,r22,r23,r31,r32,r33\n" + lines + "\n")
     code, out = _run(["fit", str(path), "--seq", "ZYX"])
-    assert code == 0, out
+    assert code == 1, f"rows 2 and 4 are flagged: expected exit 1, got {code}\n{out}"
     assert _table_rows(out) == ["0", "1", "2", "3", "4"], _table_rows(out)
     assert re.search(r"│ 2 .*non-finite", out) and re.search(r"│ 4 .*reflection", out), out
     assert "read 5 matrices from" in out and "lines 2-6; header on line 1" in out, out
@@ -114,7 +115,7 @@ def test_chunking_changes_no_number(noisy: Path, tmp_path: Path, monkeypatch: py
     """Chunks of 64 rows (the last one shorter) give the same JSON as one fit of the whole file."""
     monkeypatch.setattr(_fit, "CHUNK", 64)
     out_json = tmp_path / "chunked.json"
-    assert _run(["fit", str(noisy), "--seq", "ZYX", "--table", "none", "--json", str(out_json)])[0] == 0
+    assert _run(["fit", str(noisy), "--seq", "ZYX", "--table", "none", "--json", str(out_json)])[0] == 1  # 2 flagged
     rows = _strict(out_json.read_text())["rows"]
     whole = run_fit(np.load(noisy), "ZYX")
     assert [r["row"] for r in rows] == list(range(500))
@@ -138,7 +139,8 @@ def test_the_last_chunk_is_fitted_as_it_is(seq: str, tmp_path: Path, monkeypatch
     monkeypatch.setattr(_fit, "CHUNK", 64)
     monkeypatch.setattr(_fit, "run_fit", counting)
     path = tmp_path / "m.npy"
-    np.save(path, so3.random_rotations(100, seed=3))
+    angles = np.random.default_rng(3).uniform(-1.0, 1.0, (100, len(seq)))
+    np.save(path, eulerlab.compose(angles, seq))  # rotations of the sequence's own family: every row converges
     out_json = tmp_path / "r.json"
     assert _run(["fit", str(path), "--seq", seq, "--table", "none", "--json", str(out_json)])[0] == 0
     assert sizes == [64, 36], f"expected chunks of 64 and 36 rows fitted, got {sizes}"
@@ -211,7 +213,7 @@ def test_markup_like_file_name_is_shown_as_is(tmp_path: Path) -> None:
 def test_profile_says_where_the_time_went(noisy: Path, tmp_path: Path) -> None:
     code, out = _run(["fit", str(noisy), "--seq", "ZYX", "--table", "none", "--json", str(tmp_path / "p.json"),
                       "--profile"])
-    assert code == 0, out
+    assert code == 1, out  # rows 300 and 301 are flagged
     [line] = [ln for ln in out.splitlines() if ln.startswith("profile: ")]
     phases = dict(re.findall(r"([a-z][a-z ]*?) (\d+\.\d+) s", line.split("(total")[0].removeprefix("profile: ")))
     for phase in ("read", "fit", "write", "table", "other"):
@@ -308,7 +310,7 @@ def test_json_is_byte_for_byte_the_row_by_row_reference(tmp_path: Path, monkeypa
     with csv_parser(parser):
         code, text = _run(["fit", str(path), "--seq", "ZYX", "--table", "none", "--json", str(out)]
                           + (["--degrees"] if degrees else []))
-    assert code == 0, text
+    assert code == 1, text  # the varied file has rows that are not fitted
     got = out.read_bytes()
     if got != want:
         at = next(i for i, (a, b) in enumerate(zip(got, want)) if a != b) if len(got) == len(want) else 0
@@ -348,6 +350,29 @@ def test_profile_says_how_long_the_reader_thread_ran(tmp_path: Path) -> None:
     path = tmp_path / "m.csv"
     _varied_csv(path, 3000)
     code, out = _run(["fit", str(path), "--seq", "ZYX", "--table", "none", "--profile"])
-    assert code == 0, out
+    assert code == 1, out  # the varied file has rows that are not fitted
     [line] = [ln for ln in out.splitlines() if ln.startswith("profile: ")]
     assert re.search(r"read \d+\.\d\d s waited \(\d+\.\d\d s in a thread beside the rest\)", line), line
+
+
+@pytest.mark.parametrize(("rows", "seq", "status"), [
+    pytest.param("clean", "ZYX", 0, id="every-row-fitted-0"),
+    pytest.param("nan-row", "ZYX", 1, id="a-flagged-row-1"),
+    pytest.param("clean", "Z", 1, id="rows-not-converged-1"),
+    pytest.param("clean", "ZQX", 2, id="usage-2"),
+])
+def test_the_exit_status_says_whether_every_row_was_fitted(tmp_path: Path, rows: str, seq: str, status: int) -> None:
+    """0: every row fitted and converged; 1: a finding (a row flagged or not converged, every row still
+    written); 2: a usage error, as for every command (docs/cli.md)."""
+    m = so3.random_rotations(20, seed=5)  # random rotations: about one axis most are far from the family
+    if rows == "nan-row":
+        m[7, 1, 2] = np.nan
+    np.save(tmp_path / "m.npy", m)
+    out = tmp_path / "r.json"
+    try:
+        code, text = _run(["fit", str(tmp_path / "m.npy"), "--seq", seq, "--json", str(out)])
+    except SystemExit as exc:  # argparse's own usage errors
+        code, text = int(exc.code or 0), ""
+    assert code == status, f"expected exit {status}, got {code}:\n{text[-1500:]}"
+    if status == 1:
+        assert len(_strict(out.read_text())["rows"]) == 20, "a fit with findings still writes every row"

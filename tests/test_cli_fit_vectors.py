@@ -78,7 +78,7 @@ def test_cli_rows_equal_fit_vectors(tmp_path: Path, recording: Any) -> None:
     path = _files(tmp_path, recording)["csv-t"]
     code, out = _run(["fit", "--vectors", str(path), "--seq", "ZYX", "--weights", "1,0.09", "--sigma", "0.003",
                       "--json", str(tmp_path / "o.json")])
-    assert code == 0, out
+    assert code == 1, out  # rows 9 and 17 of the recording are flagged
     rows = json.loads((tmp_path / "o.json").read_text())["rows"]
     want = fit_vectors(body, reference, "ZYX", weights=[1, 0.09], sigma=0.003)
     assert len(rows) == 40
@@ -99,7 +99,7 @@ def test_robust_loss_reaches_both_fits(tmp_path: Path, recording: Any) -> None:
     np.save(path, np.stack([three, ref3], axis=2))
     code, out = _run(["fit", "--vectors", str(path), "--seq", "ZYX", "--loss", "cauchy", "--json",
                       str(tmp_path / "o.json")])
-    assert code == 0, out
+    assert code == 1, out  # rows 9 and 17 of the recording are flagged
     rows = json.loads((tmp_path / "o.json").read_text())["rows"]
     want = fit_vectors(three, ref3, "ZYX", loss="cauchy")
     assert rows[0]["angles"] == want.angles[0].tolist()

@@ -303,10 +303,10 @@ def _json_rows(path: Any) -> list[dict[str, Any]]:
 def test_cli_reads_zarr_and_parquet_as_the_npy_file(stores: dict[str, Any], tmp_path: Any, name: str) -> None:
     code, out = _cli(["fit", str(stores["dir"] / "m.npy"), "--seq", "ZYX", "--json", str(tmp_path / "npy.json"),
                       "--table", "none"])
-    assert code == 0, out
+    assert code == 1, out  # rows 40 and 41 of the data are flagged
     code, out = _cli(["fit", str(stores["dir"] / name), "--seq", "ZYX", "--json", str(tmp_path / "lazy.json"),
                       "--table", "none"])
-    assert code == 0, out
+    assert code == 1, out  # rows 40 and 41 of the data are flagged
     assert "fitted with dask's threads; with timestamps" in out and "flagged 2" in out, out
     lazy, eager = _json_rows(tmp_path / "lazy.json"), _json_rows(tmp_path / "npy.json")
     assert [r["t"] for r in lazy] == stores["t"].tolist()
@@ -321,7 +321,7 @@ def test_cli_out_holds_every_row_as_fit_gives_it(stores: dict[str, Any], data: d
 
     code, text = _cli(["fit", str(stores["dir"] / "m.zarr"), "--seq", "ZYX", "--out", str(tmp_path / out),
                        "--table", "none"])
-    assert code == 0, text
+    assert code == 1, text  # rows 40 and 41 of the data are flagged
     want = fit(data["matrices"], "ZYX")
     if out.endswith(".zarr"):
         z = zarr.open_group(str(tmp_path / out), mode="r")
@@ -339,7 +339,7 @@ def test_cli_on_a_scheduler(client: Any, stores: dict[str, Any], tmp_path: Any) 
     address = client.scheduler.address
     code, out = _cli(["fit", str(stores["dir"] / "m.npy"), "--seq", "ZYX", "--scheduler", address, "--json",
                       str(tmp_path / "d.json"), "--table", "none"])
-    assert code == 0, out
+    assert code == 1, out  # rows 40 and 41 of the data are flagged
     assert f"fitted on {address}" in out, out
     code, _ = _cli(["fit", str(stores["dir"] / "m.npy"), "--seq", "ZYX", "--json", str(tmp_path / "e.json"),
                     "--table", "none"])
@@ -349,7 +349,7 @@ def test_cli_on_a_scheduler(client: Any, stores: dict[str, Any], tmp_path: Any) 
 def test_cli_vectors_from_zarr(stores: dict[str, Any], data: dict[str, np.ndarray], tmp_path: Any) -> None:
     code, out = _cli(["fit", "--vectors", str(stores["dir"] / "v.zarr"), "--seq", "ZYX", "--weights", "1,0.5,2",
                       "--out", str(tmp_path / "v.parquet"), "--table", "none"])
-    assert code == 0, out
+    assert code == 1, out  # row 50 of the vectors is flagged
     import pyarrow.parquet as pq
 
     table = pq.read_table(str(tmp_path / "v.parquet"))

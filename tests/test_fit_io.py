@@ -56,7 +56,8 @@ def test_cli_fit_reports_bad_rows_and_goes_on(tmp_path: Path, mats: np.ndarray,
     m[2] = -m[2]
     np.save(tmp_path / "m.npy", m)
     out = tmp_path / "fit.json"
-    assert main(["fit", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--json", str(out)]) == 0
+    code = main(["fit", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--json", str(out)])
+    assert code == 1, f"rows 1 and 2 are flagged: expected exit 1, got {code}"
     data = json.loads(out.read_text())
     assert [r["status"] for r in data["rows"]] == ["ok", "non-finite", "reflection (det <= 0)"]
     assert data["rows"][0]["angles"] is not None and data["rows"][1]["angles"] is None

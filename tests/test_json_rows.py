@@ -96,7 +96,7 @@ def test_a_nonfinite_value_in_one_row_of_a_large_fit(tmp_path: Path, monkeypatch
     np.save(path, m)
     code = main(["fit", str(path), "--seq", "ZYX", "--table", "none", "--json", str(out)],
                 console=Console(file=io.StringIO(), width=200))
-    assert code == 0
+    assert code == 1, f"rows 16384 and 39999 are not fitted: expected exit 1, got {code}"
     doc = _strict(out.read_text())
     rows = doc["rows"]
     assert [r["row"] for r in rows] == list(range(n))

@@ -1,12 +1,13 @@
 """The ``eulerlab`` command line.
 
 Validate: ``check``, ``matrix``, ``adapters``; fit: ``fit``, ``posterior``; explore: ``explore``,
-``conventions``; and ``demo``. Exit status: 0 success, 1 a property failed (``check``) or the posterior
-did not converge (``posterior``), 2 a usage
-error (one line on stderr naming the bad value; ``--debug`` shows the traceback), 3 incomplete (no
-failure found, but inputs were not run: the target's worker died too often), 130 interrupted
-(Ctrl-C, or SIGTERM: 143). An option that names a file to write takes ``-`` for standard output (the
-messages then go to stderr). Options are never abbreviated; a mistyped one is named with the closest.
+``conventions``; and ``demo``. Exit status (docs/cli.md): 0 clean; 1 findings (a property failed:
+``check``; a cell could not be run: ``matrix``; a row flagged or not converged: ``fit``; the chain did not converge:
+``posterior``; a row fits no convention: ``identify``); 2 a usage error (one line on stderr naming the
+bad value; ``--debug`` shows the traceback); 3 incomplete (no failure found, but inputs were not run:
+the target's worker died too often); 130 interrupted (Ctrl-C, or SIGTERM: 143). An option that names
+a file to write takes ``-`` for standard output (the messages then go to stderr). Options are never
+abbreviated; a mistyped one is named with the closest.
 """
 
 from __future__ import annotations

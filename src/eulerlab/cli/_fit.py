@@ -253,7 +253,8 @@ def _columns(k: int, has_t: bool) -> list[str]:
 
 def fit(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab fit FILE --seq SEQ``: a table of angles +- standard errors per row, a summary,
-    and every row in ``--json``."""
+    and every row in ``--json``. Exit status 1 when a row was flagged (not fitted, or fitted with a
+    free axis) or did not converge: every row is still written, as for a check's findings."""
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
     if (args.file is None) == (args.vectors is None):
@@ -343,7 +344,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         wrote(console, args.out)
     if args.profile:
         say(console, timings.line())
-    return 0
+    return 1 if rows.flagged_count or rows.unconverged else 0
 
 
 def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[Source, Callable[[Any], FitResult]]:
