@@ -7,7 +7,11 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import re
+import subprocess
+import sys
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -376,3 +380,64 @@ def test_the_exit_status_says_whether_every_row_was_fitted(tmp_path: Path, rows:
     assert code == status, f"expected exit {status}, got {code}:\n{text[-1500:]}"
     if status == 1:
         assert len(_strict(out.read_text())["rows"]) == 20, "a fit with findings still writes every row"
+
+
+# -- standard input: FILE - with --format ---------------------------------------------------------------
+
+_TWO_CSV = "1,0,0,0,1,0,0,0,1\n0,-1,0,1,0,0,0,0,1\n"  # the identity and yaw +90 degrees
+_TWO_JSON = json.dumps([np.eye(3).tolist(), eulerlab.compose([np.pi / 2, 0, 0], "ZYX").tolist()])
+
+
+def _piped(argv: list[str], text: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "eulerlab.cli", *argv], input=text, capture_output=True, text=True,
+                          timeout=300)
+
+
+@pytest.mark.parametrize(("fmt", "text"), [("csv", _TWO_CSV), ("json", _TWO_JSON)], ids=["csv", "json"])
+def test_fit_reads_standard_input_in_the_format_given(fmt: str, text: str) -> None:
+    proc = _piped(["fit", "-", "--seq", "ZYX", "--format", fmt, "--json", "-"], text)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)  # stdout holds the JSON alone; the table and messages went to stderr
+    assert doc["file"] == "-" and [r["status"] for r in doc["rows"]] == ["ok", "ok"], doc
+    np.testing.assert_allclose([r["angles"] for r in doc["rows"]], [[0, 0, 0], [np.pi / 2, 0, 0]], atol=1e-15)
+    assert "read 2 matrices from standard input" in proc.stderr, proc.stderr
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    pytest.param(["fit", "-", "--seq", "ZYX"], "FILE - reads standard input, whose format is not guessed: add "
+                 "--format csv or --format json", id="no-format"),
+    pytest.param(["fit", "examples/imu.npy", "--seq", "ZYX", "--format", "csv"], "--format csv is for FILE - "
+                 "(standard input); the format of 'examples/imu.npy' is its suffix", id="format-with-a-file"),
+    pytest.param(["fit", "--vectors", "-", "--seq", "ZYX"], "vector observations are read from a file",
+                 id="vectors-from-stdin"),
+    pytest.param(["fit", "-", "--seq", "ZYX", "--format", "csv", "--scheduler", "tcp://127.0.0.1:9"],
+                 "--scheduler fits files", id="scheduler-from-stdin"),
+])
+def test_standard_input_without_a_format_or_where_none_is_read_is_one_line(argv: list[str], message: str) -> None:
+    proc = subprocess.run([sys.executable, "-m", "eulerlab.cli", *argv], input=_TWO_CSV, capture_output=True,
+                          text=True, timeout=300, cwd=Path(__file__).resolve().parents[1])
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1 and message in lines[0], \
+        f"expected exit 2 and one line holding {message!r}, got {proc.returncode}: {proc.stderr}"
+
+
+def test_posterior_reads_standard_input() -> None:
+    proc = _piped(["posterior", "-", "--seq", "ZYX", "--sigma", "0.01", "--format", "csv", "--samples", "2000",
+                   "--target-ess", "200", "--json", "-"], _TWO_CSV)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["unit"] == "rad", proc.stdout[:500]
+
+
+def test_a_json_stream_is_read_up_to_the_limit_and_no_further(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A pipe has no size to check before reading: the reader takes one byte past the limit, then refuses."""
+    from eulerlab.io import _readers
+
+    monkeypatch.setattr(_readers, "MAX_JSON_BYTES", 100)
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    writer = threading.Thread(target=lambda: fifo.write_text(_TWO_JSON * 3))  # 600 bytes: within a pipe's buffer
+    writer.start()
+    with pytest.raises(ValueError, match=r"pipe: more than 100 bytes of JSON"):
+        list(_readers.MatrixReader(fifo, kind="json"))
+    writer.join(10)
+    assert not writer.is_alive(), "the writer should have finished"

@@ -35,6 +35,8 @@ from ..fitting import posterior as sample
 from ..io import (
     LAZY_SUFFIXES,
     OUT_SUFFIXES,
+    STDIN,
+    STREAM_KINDS,
     Block,
     Chunk,
     JsonRows,
@@ -77,11 +79,16 @@ _TABLE_HELP = ("which rows to show: 'auto' (default: every row up to 200 rows; p
                "(the summary only). --json always gets every row")
 
 
+_FORMAT_HELP = "the format of FILE when it is - (standard input), which is never guessed: csv or json"
+
+
 def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
     p = command("fit", "fit Euler angles, with standard errors, to measured matrices or --vectors")
     p.add_argument("file", nargs="?",
-                   help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON")
+                   help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON; "
+                        "- reads standard input (with --format)")
+    p.add_argument("--format", choices=STREAM_KINDS, help=_FORMAT_HELP)
     p.add_argument("--vectors", metavar="FILE",
                    help="fit vector observations instead (Wahba's problem): CSV or .npy rows of 6 numbers per "
                         "direction (body x y z, reference x y z), optional timestamp first; .npy (n, k, 2, 3); "
@@ -107,7 +114,8 @@ def add_commands(command: Command) -> None:
                    help="print where the time went: start and import, read, fit, write, table (seconds)")
     p.set_defaults(func=fit)
     p = command("posterior", "sample the posterior of the angles of one measured matrix (emcee)")
-    p.add_argument("file", help="matrices (.npy, .csv, .json); --row picks one")
+    p.add_argument("file", help="matrices (.npy, .csv, .json; - reads standard input, with --format); --row picks one")
+    p.add_argument("--format", choices=STREAM_KINDS, help=_FORMAT_HELP)
     p.add_argument("--seq", required=True, help="a three-axis sequence")
     p.add_argument("--sigma", type=float, required=True, help="entry noise")
     p.add_argument("--row", type=int, default=0, help="which matrix of the file (default 0)")
@@ -264,15 +272,20 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         raise ValueError("--weights weighs the directions of --vectors; matrices are weighted by --sigma")
     if args.scale is not None:
         _args.noise("--scale", args.scale)
+    if args.vectors == "-":
+        raise ValueError("--vectors - : vector observations are read from a file (CSV, .npy, JSON, Zarr, Parquet), "
+                         "not from standard input; FILE - reads matrices")
+    stdin = _stdin(args)
     path = args.file if args.vectors is None else args.vectors
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
         raise ValueError(f"--out {args.out!r}: expected a path ending in {' or '.join(OUT_SUFFIXES)}")
     # a Zarr store is a folder, which check_outputs refuses as a file path: the stores' own check
     # decides what --out may replace (nothing but an earlier result, never the input)
     folder_store = args.out is not None and Path(args.out).suffix.lower() == ".zarr" and Path(args.out).is_dir()
-    check_outputs({"--json": args.json, "--out": None if folder_store else args.out}, inputs={"FILE": path})
+    check_outputs({"--json": args.json, "--out": None if folder_store else args.out},
+                  inputs={"FILE": None if stdin else path})
     if args.out is not None:
-        check_output(args.out, inputs=(path,))
+        check_output(args.out, inputs=() if stdin else (path,))
     timings = Timings()
     k = convention(seq).n_axes
     source, fit_block = _open_source(args, seq, timings)
@@ -360,7 +373,7 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
         def fit_matrices(ch: Chunk) -> FitResult:
             return run_fit(ch.matrices, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
 
-        return MatrixReader(args.file, chunk=CHUNK), fit_matrices
+        return _reader(args, CHUNK), fit_matrices
     with timings.phase("read"):
         vectors = read_vectors(args.vectors, chunk=CHUNK)
     n_dir = vectors.body.shape[1]
@@ -499,6 +512,29 @@ class _PlainTable:
         self.console.out(text, highlight=False)
 
 
+def _stdin(args: argparse.Namespace) -> bool:
+    """Whether FILE is ``-``, standard input, whose format ``--format`` must name (the readers never
+    guess); ``--format`` names the format of ``-`` only (a file's format is its suffix)."""
+    if args.file == "-":
+        if args.format is None:
+            raise ValueError(f"FILE - reads standard input, whose format is not guessed: add --format "
+                             f"{' or --format '.join(STREAM_KINDS)}")
+        if getattr(args, "scheduler", None) is not None:
+            raise ValueError("--scheduler fits files (.npy, Zarr, Parquet), not standard input")
+        return True
+    if args.format is not None:
+        raise ValueError(f"--format {args.format} is for FILE - (standard input); the format of {args.file!r} is "
+                         "its suffix")
+    return False
+
+
+def _reader(args: argparse.Namespace, chunk: int | None = None) -> MatrixReader:
+    """The reader of FILE: standard input for ``-`` (as ``--format`` says), else the file by its suffix."""
+    size: dict[str, int] = {} if chunk is None else {"chunk": chunk}
+    stdin = args.file == "-"
+    return MatrixReader(STDIN if stdin else args.file, kind=args.format if stdin else None, **size)
+
+
 # ------------------------------------------------------------------------------------ posterior
 def posterior(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab posterior FILE --seq SEQ --sigma S``: the posterior summary of one matrix."""
@@ -508,10 +544,11 @@ def posterior(args: argparse.Namespace, console: Console) -> int:
     require("fit", "eulerlab posterior (emcee)", ("emcee",))
     if args.plot:
         require("plots", "--plot (the corner plot)")
-    check_outputs({"--plot": args.plot, "--json": args.json}, inputs={"FILE": args.file})
+    stdin = _stdin(args)
+    check_outputs({"--plot": args.plot, "--json": args.json}, inputs={"FILE": None if stdin else args.file})
     if args.row < 0:
         raise ValueError(f"--row {args.row} is out of range: rows are numbered from 0")
-    reader = MatrixReader(args.file)
+    reader = _reader(args)
     matrix = reader.row(args.row)  # the whole file is read (and checked); only the row is kept
     if matrix is None:
         raise ValueError(f"--row {args.row} is out of range: {args.file} holds {reader.rows} matrices "

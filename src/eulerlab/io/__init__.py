@@ -23,6 +23,8 @@ from ._output import (
     wrote,
 )
 from ._readers import (
+    STDIN,
+    STREAM_KINDS,
     Chunk,
     MatrixReader,
     RowBlock,
@@ -38,6 +40,8 @@ from ._stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output, la
 __all__ = [
     "LAZY_SUFFIXES",
     "OUT_SUFFIXES",
+    "STDIN",
+    "STREAM_KINDS",
     "Block",
     "Chunk",
     "JsonRows",

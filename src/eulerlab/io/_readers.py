@@ -45,8 +45,13 @@ from typing import Any, BinaryIO, NamedTuple
 
 import numpy as np
 
-__all__ = ["PYARROW_CSV", "Chunk", "MatrixReader", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices",
-           "read_matrices", "read_table", "read_vectors"]
+__all__ = ["PYARROW_CSV", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader", "RowBlock", "Table", "VectorChunk",
+           "VectorFile", "iter_matrices", "read_matrices", "read_table", "read_vectors"]
+
+#: the formats a stream (standard input, a pipe) can be read in: ``--format`` with ``-``
+STREAM_KINDS = ("csv", "json")
+#: where ``-`` (standard input) is read from
+STDIN = "/dev/stdin"
 
 #: Rows per chunk by default: a size class of the fit (2**14, no padding, compiled once).
 DEFAULT_CHUNK = 16384
@@ -124,7 +129,7 @@ class MatrixReader:
         ValueError: one line naming the file and the problem (line and column, entry, dtype...).
     """
 
-    def __init__(self, path: str | Path, *, chunk: int = DEFAULT_CHUNK):
+    def __init__(self, path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None):
         if int(chunk) < 1:
             raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
         self.path = Path(path)
@@ -132,13 +137,21 @@ class MatrixReader:
         p = self.path
         if p.is_dir():
             raise ValueError(f"{str(p)!r} is a folder; expected a .npy, .csv or .json file of rotation matrices")
-        if not p.is_file():
+        if kind is not None:  # given (standard input, a pipe): read as a stream, never guessed
+            if kind not in STREAM_KINDS:
+                raise ValueError(f"{str(p)!r}: {kind!r} cannot be read as a stream; expected one of "
+                                 f"{', '.join(STREAM_KINDS)} (a .npy is read by offset: save it to a file)")
+            if not p.exists():
+                raise ValueError(f"no such file: {str(p)!r}; expected a {kind} stream of rotation matrices")
+            self.kind = kind
+        elif not p.is_file():
             raise ValueError(f"no such file: {str(p)!r}; expected a .npy, .csv or .json file of rotation matrices")
-        suffix = p.suffix.lower()
-        kinds = {".npy": "npy", ".json": "json", ".csv": "csv", ".txt": "csv"}
-        if suffix not in kinds:
-            raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
-        self.kind = kinds[suffix]
+        else:
+            suffix = p.suffix.lower()
+            kinds = {".npy": "npy", ".json": "json", ".csv": "csv", ".txt": "csv"}
+            if suffix not in kinds:
+                raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
+            self.kind = kinds[suffix]
         self.rows = 0
         self.header_line: int | None = None
         self.first_line: int | None = None
@@ -187,7 +200,8 @@ class MatrixReader:
         if self.has_timestamps:
             parts.append("with timestamps")
         extra = f" ({'; '.join(parts)})" if parts else ""
-        return f"read {self.rows} matrices from {self.path}{extra}"
+        where = "standard input" if str(self.path) == STDIN else str(self.path)
+        return f"read {self.rows} matrices from {where}{extra}"
 
     def row_count(self) -> int | None:
         """The number of rows of the whole file once its first chunk is read: known for .npy (its
@@ -649,11 +663,13 @@ def _load_json(p: Path, expected: str = "a list of 3 x 3 matrices") -> Any:
     and for a file over :data:`MAX_JSON_BYTES` (before reading it). ``expected`` says what the file
     should hold."""
     size = p.stat().st_size
-    if size > MAX_JSON_BYTES:
-        raise ValueError(f"{p}: {size} bytes of JSON ({size / 2**20:.0f} MiB); JSON files are read whole, up to "
-                         f"{MAX_JSON_BYTES} bytes ({MAX_JSON_BYTES >> 20} MiB): write larger data as .npy, CSV or "
-                         "Zarr, which are read in chunks")
-    raw = p.read_bytes()
+    with open(p, "rb") as fh:  # read at most one byte past the limit: a pipe has no size to check first
+        raw = b"" if size > MAX_JSON_BYTES else fh.read(MAX_JSON_BYTES + 1)
+    if size > MAX_JSON_BYTES or len(raw) > MAX_JSON_BYTES:
+        said = f"{size} bytes" if size > MAX_JSON_BYTES else f"more than {MAX_JSON_BYTES} bytes"
+        raise ValueError(f"{p}: {said} of JSON ({max(size, len(raw)) / 2**20:.0f} MiB); JSON files are read whole, "
+                         f"up to {MAX_JSON_BYTES} bytes ({MAX_JSON_BYTES >> 20} MiB): write larger data as .npy, CSV "
+                         "or Zarr, which are read in chunks")
     try:
         text = raw.decode(json.detect_encoding(raw))
     except UnicodeDecodeError as exc:
