@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import inspect
 import re
 import typing
 from pathlib import Path
@@ -52,11 +53,26 @@ def test_every_page_is_in_the_navigation() -> None:
     assert not missing, f"mkdocs.yml's nav lacks {missing}"
 
 
-#: the public modules whose docstrings' examples are doctested
+#: the modules of the documented public functions (those of ``eulerlab``, ``eulerlab.fitting`` and
+#: ``eulerlab.properties``, with ``ambiguity``, ``so3``, ``oracle`` and the strategies): their docstrings'
+#: examples run as doctests
 MODULES = ["eulerlab._rotations", "eulerlab.conventions", "eulerlab.ambiguity", "eulerlab.so3", "eulerlab.oracle",
            "eulerlab._identification", "eulerlab.fitting._fit", "eulerlab.fitting._vectors",
            "eulerlab.fitting._series", "eulerlab.fitting._posterior", "eulerlab.fitting._search",
-           "eulerlab.properties._runner"]
+           "eulerlab.fitting._plots", "eulerlab.io._readers", "eulerlab.properties._runner",
+           "eulerlab.properties._lock_profile", "eulerlab.properties._plots", "eulerlab.properties._results",
+           "eulerlab.properties._root_causes", "eulerlab.properties.strategies", "eulerlab.targets._load"]
+#: the packages whose public functions each carry an example
+DOCUMENTED = ["eulerlab", "eulerlab.ambiguity", "eulerlab.so3", "eulerlab.oracle", "eulerlab.conventions",
+              "eulerlab.fitting", "eulerlab.properties", "eulerlab.properties.strategies"]
+
+
+@pytest.mark.parametrize("package", DOCUMENTED)
+def test_every_public_function_has_arguments_and_an_example(package: str) -> None:
+    mod = importlib.import_module(package)
+    functions = [n for n in mod.__all__ if inspect.isfunction(getattr(mod, n))]
+    bare = [n for n in functions if "Examples:" not in (inspect.getdoc(getattr(mod, n)) or "")]
+    assert not bare, f"{package}: public functions without an Examples section: {bare}"
 
 
 @pytest.mark.parametrize("module", MODULES)

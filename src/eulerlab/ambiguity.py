@@ -45,7 +45,14 @@ TWO_PI = 2 * math.pi
 def wrap(x: ArrayLike) -> np.ndarray:
     """Angles (radians) wrapped into (-pi, pi]; values already inside are returned unchanged
     (bit for bit), so wrapping costs no accuracy where it is not needed. NaN stays NaN, inf
-    becomes NaN."""
+    becomes NaN.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import ambiguity
+        >>> ambiguity.wrap([3 * np.pi / 2, -np.pi, np.pi]).round(6).tolist()   # (-pi, pi]
+        [-1.570796, 3.141593, 3.141593]
+    """
     x = _args.real_array("x", x)
     with np.errstate(invalid="ignore"):  # inf: NaN
         y = np.remainder(x + math.pi, TWO_PI) - math.pi  # [-pi, pi)
@@ -75,7 +82,13 @@ def _out(a: np.ndarray, degrees: bool) -> np.ndarray:
 
 @_args.nan_in_nan_out
 def alternate(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
-    """The other triple of each rotation's class (the class move above), wrapped into (-pi, pi]."""
+    """The other triple of each rotation's class (the class move above), wrapped into (-pi, pi].
+
+    Examples:
+        >>> from eulerlab import ambiguity
+        >>> ambiguity.alternate([0.4, 1.2, -0.7], "ZYX").round(6).tolist()   # the same rotation
+        [-2.741593, 1.941593, 2.441593]
+    """
     conv = _three_axis(seq, "alternate")
     a = _angles(angles, conv, degrees)
     mid = math.pi - a[..., 1] if conv.is_tait_bryan else -a[..., 1]
@@ -86,7 +99,13 @@ def alternate(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False
 @_args.nan_in_nan_out
 def canonicalize(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The equivalent triple in the canonical box: outer angles in (-pi, pi], middle in
-    [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler). Sequences with fewer axes: wrapped."""
+    [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler). Sequences with fewer axes: wrapped.
+
+    Examples:
+        >>> from eulerlab import ambiguity
+        >>> ambiguity.canonicalize([-2.741593, 1.941593, 2.441593], "ZYX").round(6).tolist()   # middle back in the box
+        [0.4, 1.2, -0.7]
+    """
     conv = convention(seq)
     a = wrap(_angles(angles, conv, degrees))
     if conv.n_axes == 3:
@@ -116,6 +135,12 @@ def identifiable_sign(middle: ArrayLike, seq: str | Convention, *, degrees: bool
 
     Tait–Bryan: ``kappa = parity * sign(sin a2)``, parity +1 for cyclic intrinsic axes (XYZ, YZX,
     ZXY); proper Euler: ``kappa = sign(cos a2)`` (sum at a2 = 0, difference at a2 = pi).
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import ambiguity
+        >>> ambiguity.identifiable_sign(np.pi / 2 - 0.01, "ZYX").tolist()   # near +90 deg: a1 - a3 is fixed
+        -1.0
     """
     conv = _three_axis(seq, "identifiable_sign")
     degrees = _args.flag("degrees", degrees)
@@ -157,7 +182,15 @@ def lock_distance_matrix(
 
     Rows that are not rotations (reflections, or further than ``tol`` in max |R R^T - I| from
     orthogonal) raise a ValueError naming the row, or give NaN with ``invalid="nan"``; NaN or inf
-    entries give NaN."""
+    entries give NaN.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab import ambiguity
+        >>> R = eulerlab.compose([0.3, np.pi / 2 - 1e-9, 0.1], "ZYX")
+        >>> float(ambiguity.lock_distance_matrix(R, "ZYX")) < 2e-9     # read from the matrix, stably
+        True
+    """
     conv = _three_axis(seq, "lock_distance_matrix")
     degrees = _args.flag("degrees", degrees)
     _args.choice("invalid", invalid, ("raise", "nan"))
@@ -261,6 +294,11 @@ def nearest(
     -- are treated as locked: the fixed combination is kept and the free one is taken from the
     reference. A tolerance > 0 trades up to about ``lock_tol`` of reconstruction accuracy for
     continuity. ``lock_tol``: a real number >= 0 (inf: every rotation is treated as locked).
+
+    Examples:
+        >>> from eulerlab import ambiguity
+        >>> ambiguity.nearest([0.4, 1.2, -0.7], "ZYX", reference=[-2.7, 1.9, 2.4]).round(6).tolist()
+        [-2.741593, 1.941593, 2.441593]
     """
     conv = convention(seq)
     a = _angles(angles, conv, degrees)

@@ -46,7 +46,15 @@ def _matmul(a: MpMatrix, b: MpMatrix) -> MpMatrix:
 def compose_exact(
     angles: Sequence[float], seq: str | Convention, *, degrees: bool = False, dps: int = DEFAULT_DPS
 ) -> MpMatrix:
-    """The rotation matrix of one triple (binary floats taken exactly), as 3 x 3 mpf lists."""
+    """The rotation matrix of one triple (binary floats taken exactly), as 3 x 3 mpf lists.
+
+    Examples:
+        >>> import mpmath
+        >>> from eulerlab import oracle
+        >>> m = oracle.compose_exact([0.1, 0.2, 0.3], "ZYX")   # 3 x 3 mpmath numbers, 60 digits
+        >>> mpmath.nstr(m[2][0], 20)
+        '-0.19866933079506122634'
+    """
     conv = convention(seq)
     if len(angles) != conv.n_axes:
         raise ValueError(f"expected {conv.n_axes} angles for {conv.seq!r}, got {len(angles)}: {angles!r}")
@@ -83,6 +91,12 @@ def decompose_exact(
 
     At an exact lock (cos-scaled entries all zero after orthonormalisation to ``dps`` digits) the
     third angle of the argument order is set to 0, as eulerlab's default split policy.
+
+    Examples:
+        >>> import eulerlab
+        >>> from eulerlab import oracle
+        >>> [round(float(a), 15) for a in oracle.decompose_exact(eulerlab.compose([0.1, 0.2, 0.3], "ZYX"), "ZYX")]
+        [0.1, 0.2, 0.3]
     """
     conv = convention(seq)
     if conv.n_axes != 3:
@@ -152,6 +166,13 @@ def matrix_error_ulps(computed: ArrayLike, exact: MpMatrix) -> float:
     Entries of a rotation are at most 1 in magnitude, so this is the absolute error that the
     accuracy targets speak of (1.5e-15 = 6.8 ulps of 1), without the blow-up that relative ulps
     show for entries that are exactly zero.
+
+    Examples:
+        >>> import eulerlab
+        >>> from eulerlab import oracle
+        >>> a = [0.1, 0.2, 0.3]
+        >>> oracle.matrix_error_ulps(eulerlab.compose(a, "ZYX"), oracle.compose_exact(a, "ZYX")) < 2   # ulps of 1
+        True
     """
     c = np.asarray(computed, dtype=float)
     worst = mpmath.mpf(0)

@@ -63,7 +63,13 @@ def hat(w: ArrayLike) -> FloatArray: ...
 
 @_args.nan_in_nan_out
 def hat(w: Any) -> Any:
-    """(..., 3) vectors -> (..., 3, 3) skew-symmetric matrices with hat(w) @ v == cross(w, v)."""
+    """(..., 3) vectors -> (..., 3, 3) skew-symmetric matrices with hat(w) @ v == cross(w, v).
+
+    Examples:
+        >>> from eulerlab import so3
+        >>> so3.hat([1.0, 2.0, 3.0]).tolist()
+        [[0.0, -3.0, 2.0], [3.0, 0.0, -1.0], [-2.0, 1.0, 0.0]]
+    """
     xp, w = _input(w, "w", (3,))
     x, y, z = w[..., 0], w[..., 1], w[..., 2]
     o = xp.zeros_like(x)
@@ -82,7 +88,13 @@ def vee(m: ArrayLike) -> FloatArray: ...
 @_args.nan_in_nan_out
 def vee(m: Any) -> Any:
     """(..., 3, 3) -> (..., 3): the vector of the skew part, vee(hat(w)) == w (exactly, also for
-    entries near the float limit, where the difference of two entries would overflow)."""
+    entries near the float limit, where the difference of two entries would overflow).
+
+    Examples:
+        >>> from eulerlab import so3
+        >>> so3.vee(so3.hat([1.0, 2.0, 3.0])).tolist()
+        [1.0, 2.0, 3.0]
+    """
     xp, m = _input(m, "matrix", (3, 3))
 
     def half_diff(a: NumericArray, b: NumericArray) -> NumericArray:
@@ -327,6 +339,12 @@ def haar_density(angles: ArrayLike, seq: str | Convention, *, degrees: bool = Fa
 
     ``|cos a2| / (8 pi^2)`` (Tait–Bryan) or ``|sin a2| / (8 pi^2)`` (proper Euler), per radian^3
     (per degree^3 if ``degrees``); it integrates to 1 over the canonical box. Zero at the lock.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab import so3
+        >>> so3.haar_density([[0.0, 0.0, 0.0], [0.0, np.pi / 2, 0.0]], "ZYX").round(6).tolist()   # zero at the lock
+        [0.012665, 0.0]
     """
     conv = convention(seq)
     degrees = _args.flag("degrees", degrees)

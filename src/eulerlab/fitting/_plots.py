@@ -17,7 +17,15 @@ __all__ = ["corner_plot", "series_plot", "swing_plot"]
 
 
 def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True) -> Path:
-    """Corner plot of the three angles plus a panel with the identifiable combination; writes PNG."""
+    """Corner plot of the three angles plus a panel with the identifiable combination; writes PNG.
+
+    Examples:
+        >>> import tempfile, pathlib, eulerlab
+        >>> from eulerlab.fitting import corner_plot, posterior
+        >>> post = posterior(eulerlab.compose([0.4, 1.5, -0.7], "ZYX"), "ZYX", sigma=0.01, method="exact", seed=0)
+        >>> corner_plot(post, pathlib.Path(tempfile.mkdtemp()) / "corner.png").name
+        'corner.png'
+    """
     with needs("plots", FIGURES):
         import matplotlib
 
@@ -60,7 +68,16 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
 
 
 def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, title: str = "") -> Path:
-    """The three angles along a path (radians in, degrees plotted); writes PNG."""
+    """The three angles along a path (radians in, degrees plotted); writes PNG.
+
+    Examples:
+        >>> import tempfile, pathlib, numpy as np
+        >>> from eulerlab.fitting import swing_plot
+        >>> t = np.linspace(-0.1, 0.1, 50)
+        >>> angles = np.column_stack([np.sign(t), np.pi / 2 - np.abs(t), -np.sign(t)])
+        >>> swing_plot(t, angles, "ZYX", pathlib.Path(tempfile.mkdtemp()) / "swing.png").suffix
+        '.png'
+    """
     with needs("plots", FIGURES):
         import matplotlib
 
@@ -81,7 +98,16 @@ def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, ti
 def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | None = None, title: str = "") -> Path:
     """The fitted angles of a series against time (near-lock samples shaded, ``truth`` (N, 3)
     radians dotted) and, below, the identifiable combination at the lock the series passes
-    (fit minus truth when ``truth`` is given); writes PNG."""
+    (fit minus truth when ``truth`` is given); writes PNG.
+
+    Examples:
+        >>> import tempfile, pathlib, numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit_series, series_plot
+        >>> truth = np.column_stack([np.zeros(20), np.linspace(1.3, 1.8, 20), np.zeros(20)])
+        >>> series = fit_series(eulerlab.compose(truth, "ZYX"), "ZYX")
+        >>> series_plot(series, pathlib.Path(tempfile.mkdtemp()) / "series.png", truth=truth).suffix
+        '.png'
+    """
     with needs("plots", FIGURES):
         import matplotlib
 

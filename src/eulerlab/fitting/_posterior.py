@@ -292,6 +292,15 @@ def posterior_vectors(
         ValueError: as :func:`~eulerlab.fitting.fit_vectors` for the vectors (shapes, NaN, zero-length
             vectors, weights), as :func:`posterior` for the rest; also when the directions do not fix
             the attitude (all parallel), where the posterior is improper along the free axis.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import posterior_vectors
+        >>> reference = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])
+        >>> body = reference @ eulerlab.compose([0.3, 0.2, -0.1], "ZYX")
+        >>> post = posterior_vectors(body, reference, "ZYX", sigma=0.003, method="exact", n_samples=2000, seed=0)
+        >>> post.samples.shape
+        (2000, 3)
     """
     _three_axis(seq, "posterior_vectors")
     return posterior(_Profile(attitude_profile(body, reference, weights)), seq, sigma=sigma, **options)

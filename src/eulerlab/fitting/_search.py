@@ -178,6 +178,13 @@ def global_search(matrix: ArrayLike, seq: str | Convention, *, n_starts: int = 3
 
     ``n_starts``: random starts besides the deterministic ones of :func:`search`, an integer >= 1;
     ``seed``: an integer >= 0; the other arguments as for :func:`search`.
+
+    Examples:
+        >>> import eulerlab
+        >>> from eulerlab.fitting import global_search
+        >>> res = global_search(eulerlab.compose([0.3, 1.0, -0.2], "ZYX"), "ZYX")
+        >>> [[round(a, 6) for a in m.angles] for m in res.members]   # both members of the class, the same misfit
+        [[0.3, 1.0, -0.2], [-2.841593, 2.141593, 2.941593]]
     """
     conv = convention(seq)
     m, constraints, tol = _arguments(matrix, constraints, tol, "global_search")

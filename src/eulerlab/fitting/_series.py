@@ -140,6 +140,16 @@ def fit_series_vectors(
     Raises:
         ValueError: as :func:`~eulerlab.fitting.fit_vectors`, or a shape other than (N, k, 3), a bad
             ``smooth`` or timestamps.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit_series_vectors
+        >>> reference = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])           # gravity, north
+        >>> R = eulerlab.compose(np.column_stack([np.full(9, 0.2), np.linspace(1.2, 1.9, 9), np.zeros(9)]), "ZYX")
+        >>> body = np.einsum("kj,nji->nki", reference, R)                     # each frame: reference ~ R @ body
+        >>> s = fit_series_vectors(body, np.broadcast_to(reference, body.shape), "ZYX", smooth=3)
+        >>> s.angles.shape, int(s.near_lock.sum()) >= 1
+        ((9, 3), True)
     """
     conv = convention(seq)
     if smooth is not None:

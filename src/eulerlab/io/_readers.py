@@ -290,6 +290,15 @@ def read_matrices(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
 
     Raises:
         ValueError: one line naming the file and the problem (see the module docstring).
+
+    Examples:
+        >>> import tempfile, pathlib
+        >>> from eulerlab.fitting import read_matrices
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "m.csv"
+        >>> _ = path.write_text("t,r11,r12,r13,r21,r22,r23,r31,r32,r33\\n0.5,1,0,0,0,1,0,0,0,1\\n")
+        >>> m, t = read_matrices(path)
+        >>> m.shape, t.tolist()
+        ((1, 3, 3), [0.5])
     """
     return MatrixReader(path).read()
 

@@ -80,7 +80,15 @@ def lock_profile(target: Target, seq: str | None = None, *, decades: tuple[int, 
                  per_decade: int = 2, samples: int = 6, seed: int = 0) -> LockProfile | None:
     """Measure the round-trip error of ``target`` (for ``seq``, default its own convention) at
     distances ``0`` and ``10**decades[0] .. 10**decades[1]`` rad (``per_decade`` points a decade,
-    ``samples`` rotations each). None when the target has no decompose or the convention no lock."""
+    ``samples`` rotations each). None when the target has no decompose or the convention no lock.
+
+    Examples:
+        >>> import numpy as np
+        >>> from eulerlab.properties import load_target, lock_profile
+        >>> profile = lock_profile(load_target("eulerlab", isolate=False), "ZYX")
+        >>> profile.seq, float(np.nanmax(profile.error)) < 1e-14    # the error at each distance from the lock
+        ('ZYX', True)
+    """
     tgt = target if seq is None or seq == target.seq else target.for_seq(seq)
     conv = convention(tgt.seq)
     if tgt.decompose_fn is None or not conv.has_lock:

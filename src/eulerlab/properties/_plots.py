@@ -31,6 +31,13 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
     one, two past 12 entries); those
     within ``precision`` are thin grey lines under one legend entry, so the conventions that need
     a look stand out however many are drawn.
+
+    Examples:
+        >>> import tempfile, pathlib
+        >>> from eulerlab.properties import load_target, lock_profile, lock_profile_plot
+        >>> profile = lock_profile(load_target("eulerlab", isolate=False), "ZYX")
+        >>> lock_profile_plot([profile], pathlib.Path(tempfile.mkdtemp()) / "lock.png").name
+        'lock.png'
     """
     with needs("plots", FIGURES):
         import matplotlib

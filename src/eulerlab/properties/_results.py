@@ -69,6 +69,15 @@ def parse_severities(text: str | Iterable[str] | None) -> frozenset[Severity]:
 
     Raises:
         ValueError: naming the unknown kind and listing the allowed ones.
+
+    Examples:
+        >>> from eulerlab.properties import parse_severities
+        >>> sorted(parse_severities("wrong,imprecise"))
+        ['imprecise', 'wrong']
+        >>> parse_severities("worng")
+        Traceback (most recent call last):
+        ...
+        ValueError: ...
     """
     if text is None:
         return frozenset(SEVERITIES)

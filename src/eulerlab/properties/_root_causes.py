@@ -235,6 +235,16 @@ def relabel(target: Target, reading: TargetReading) -> Relabelled:
     Raises:
         ValueError: a direction's reading has another sequence than ``reading.seq``, or the
             sequence another number of angles than the target's.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.properties import Reading, TargetReading, load_target, relabel
+        >>> xyz = load_target("scipy", "xyz", isolate=False)          # extrinsic xyz is intrinsic ZYX, reversed
+        >>> reading = Reading(seq="ZYX", order=(2, 1, 0))
+        >>> zyx = relabel(xyz, TargetReading(seq="ZYX", compose=reading, decompose=reading))
+        >>> a = np.array([[0.1, 0.2, 0.3]])
+        >>> zyx.seq, bool(np.allclose(zyx.compose(a).values, eulerlab.compose(a, "ZYX")))
+        ('ZYX', True)
     """
     conv = convention(reading.seq)
     for c in (reading.compose, reading.decompose):

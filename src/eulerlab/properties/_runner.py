@@ -113,7 +113,13 @@ def catalogue_entry(name: str) -> Property | FixedProperty:
 
 def steps_per_convention() -> int:
     """How many progress messages :func:`check_convention` sends per convention (a re-run under an
-    identified convention sends as many again)."""
+    identified convention sends as many again).
+
+    Examples:
+        >>> from eulerlab.properties import steps_per_convention
+        >>> steps_per_convention() > 0
+        True
+    """
     return len(PROPERTIES) + len(FIXED_PROPERTIES) + 1
 
 
@@ -252,7 +258,13 @@ def _unresponsive(target: Target, seq: str) -> list[PropertyResult]:
 
 def default_seqs(target: Target) -> list[str]:
     """The conventions to check: every one a multi-convention adapter offers, unless a sequence
-    was imposed (``--seq``), else the declared one."""
+    was imposed (``--seq``), else the declared one.
+
+    Examples:
+        >>> from eulerlab.properties import default_seqs, load_target
+        >>> len(default_seqs(load_target("scipy", isolate=False)))   # every convention the adapter offers
+        24
+    """
     return list(target.offered) if target.offered and not target.seq_fixed else [target.seq]
 
 
@@ -262,7 +274,14 @@ def _notes_of(r: PropertyResult) -> list[str]:
 
 def check_convention(target: Target, opts: CheckOptions, progress: Progress | None = None) -> list[PropertyResult]:
     """All properties for the target's one convention (as declared: no re-run under another;
-    no deadline but each call's timeout)."""
+    no deadline but each call's timeout).
+
+    Examples:
+        >>> from eulerlab.properties import CheckOptions, check_convention, load_target
+        >>> rows = check_convention(load_target("eulerlab", "ZYX", isolate=False), CheckOptions(sweep=2000))
+        >>> sorted({r.status for r in rows})        # eulerlab's own kernels pass every property
+        ['pass']
+    """
     return _check_convention(target, opts, progress)[0]
 
 

@@ -71,29 +71,72 @@ def _from_case(case: Case, seq: SeqArg, degrees: bool = False) -> st.SearchStrat
 
 def rotations() -> st.SearchStrategy[np.ndarray]:
     """Rotation matrices, Haar-distributed for random draws (normalised Gaussian quaternions);
-    shrinks toward the identity and the half-turns about the axes."""
+    shrinks toward the identity and the half-turns about the axes.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> find(strategies.rotations(), lambda m: True, settings=once).tolist()   # shrinks to the identity
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    """
     return _from_case(MATRIX_CASES["haar"], "ZYX")
 
 
 def lock_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
-    """Triples exactly at a lock (the middle angle is a lock value; outer angles shrink to 0)."""
+    """Triples exactly at a lock (the middle angle is a lock value; outer angles shrink to 0).
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> find(strategies.lock_angles("ZXZ"), lambda a: True, settings=once).tolist()   # proper Euler: 0 or pi
+        [0.0, 3.141592653589793, 0.0]
+    """
     return _from_case(ANGLE_CASES["lock"], seq, degrees)
 
 
 def near_lock_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     """Triples whose middle angle is 1e-17 .. 1e-2 from a lock (either side for Tait–Bryan);
-    the distance shrinks toward 0 (the lock itself) and toward round powers of ten."""
+    the distance shrinks toward 0 (the lock itself) and toward round powers of ten.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> from eulerlab import ambiguity
+        >>> off = lambda a: ambiguity.lock_distance(a, "ZYX") > 1e-6
+        >>> a = find(strategies.near_lock_angles("ZYX"), off, settings=once)
+        >>> 1e-6 < float(ambiguity.lock_distance(a, "ZYX")) <= 1e-2
+        True
+    """
     return _from_case(ANGLE_CASES["near-lock"], seq, degrees)
 
 
 def boundary_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
-    """Every angle from 0, +-pi/2, +-pi, or the float next to it."""
+    """Every angle from 0, +-pi/2, +-pi, or the float next to it.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> find(strategies.boundary_angles("ZYX"), lambda a: a[1] > 1, settings=once).tolist()
+        [0.0, 1.5707963267948966, 0.0]
+    """
     return _from_case(ANGLE_CASES["boundary"], seq, degrees)
 
 
 def angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     """Angle triples for ``seq``, weighted toward the singularities: exact locks first, then the
-    band near them, boundary angles, and uniform angles in the box. Shrinks toward exact locks."""
+    band near them, boundary angles, and uniform angles in the box. Shrinks toward exact locks.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> find(strategies.angles("ZYX"), lambda a: True, settings=once).tolist()   # the simplest: the lock
+        [0.0, 1.5707963267948966, 0.0]
+    """
     if isinstance(seq, st.SearchStrategy):
         return _conventions(seq).flatmap(lambda conv: angles(conv, degrees=degrees))
     conv = _check(seq, False)
@@ -104,19 +147,48 @@ def angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarra
 
 
 def exact_lock_matrices(seq: SeqArg) -> st.SearchStrategy[np.ndarray]:
-    """Matrices exactly at a lock: composed in degrees, so the vanishing entries are exact zeros."""
+    """Matrices exactly at a lock: composed in degrees, so the vanishing entries are exact zeros.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> m = find(strategies.exact_lock_matrices("ZYX"), lambda m: True, settings=once)
+        >>> float(m[2, 0])                                   # -sin(pitch): exactly -1 at +90 degrees
+        -1.0
+    """
     return _from_case(MATRIX_CASES["exact-lock"], seq)
 
 
 def near_lock_matrices(seq: SeqArg, *, noise: bool = True) -> st.SearchStrategy[np.ndarray]:
     """Matrices near a lock. ``noise=True``: a tiny random rotation (1e-17 .. 1e-2 rad) times a
     locked one, so the small entries are unstructured rounding noise; ``noise=False``: composed
-    from near-lock angles, so they are cos(middle) times smooth functions."""
+    from near-lock angles, so they are cos(middle) times smooth functions.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> from eulerlab import ambiguity
+        >>> m = find(strategies.near_lock_matrices("ZYX"), lambda m: True, settings=once)
+        >>> float(ambiguity.lock_distance_matrix(m, "ZYX")) <= 1e-2
+        True
+    """
     return _from_case(MATRIX_CASES["near-lock-noise" if noise else "near-lock"], seq)
 
 
 def non_orthogonal_matrices(*, scale: float = 1e-12) -> st.SearchStrategy[np.ndarray]:
-    """Rotations plus ``scale`` times a random perturbation (slightly non-orthogonal input)."""
+    """Rotations plus ``scale`` times a random perturbation (slightly non-orthogonal input).
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> import numpy as np
+        >>> m = find(strategies.non_orthogonal_matrices(), lambda m: True, settings=once)
+        >>> 0 < float(np.abs(m @ m.T - np.eye(3)).max()) < 1e-11
+        True
+    """
     if not (isinstance(scale, int | float) and math.isfinite(scale) and scale >= 0):
         raise InvalidArgument(f"scale={scale!r} must be a finite number >= 0")
     base = MATRIX_CASES["non-orthogonal"]
@@ -131,7 +203,16 @@ def non_orthogonal_matrices(*, scale: float = 1e-12) -> st.SearchStrategy[np.nda
 
 
 def bad_matrices() -> st.SearchStrategy[np.ndarray]:
-    """Inputs that are not rotations: reflections, scaled and sheared matrices, NaN and inf."""
+    """Inputs that are not rotations: reflections, scaled and sheared matrices, NaN and inf.
+
+    Examples:
+        >>> from hypothesis import find, settings
+        >>> from eulerlab.properties import strategies
+        >>> once = settings(database=None, derandomize=True, max_examples=20)
+        >>> import numpy as np
+        >>> float(np.linalg.det(find(strategies.bad_matrices(), lambda m: True, settings=once)))   # a reflection
+        -1.0
+    """
     def corrupt(args: tuple[np.ndarray, int, float]) -> np.ndarray:
         m, kind, value = args
         if kind == 0:

@@ -308,6 +308,12 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
     Raises:
         ValueError: ``timeout`` is zero, negative, NaN or not a number.
         TargetError: naming the spec and what was expected.
+
+    Examples:
+        >>> from eulerlab.properties import load_target
+        >>> target = load_target("scipy", "ZYX")     # an adapter; a file, module:attr, lib:, exec: likewise
+        >>> target.seq, target.batched
+        ('ZYX', True)
     """
     timeout = check_timeout("timeout", timeout)
     if not isinstance(spec, str):
