@@ -93,7 +93,7 @@ lint: $(STAMP)
 # warning an error. Its examples run in `make test` (tests/test_readme.py, tests/test_site.py).
 docs: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[docs]"
-	$(VENV)/bin/mkdocs build --strict --site-dir site
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --site-dir site  # (no banner about Material 2)
 
 # `make dist`: the sdist and, built from it, the wheel, repaired by auditwheel to the manylinux tag its
 # library's symbols allow (manylinux_2_17: glibc 2.17, the oldest with the IFUNC the kernels' CPU clones
