@@ -29,14 +29,15 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, not met yet: measured 2026-12-22
-# on a quiet 2-core machine, 5:43-7:22 in 11 green runs, the last six 5:43-6:08; CPU-bound, 640-830 CPU-s): the
+# on a quiet 2-core machine, 5:36-7:22 in 14 green runs, the last 5:59 (670 CPU-s); under CI's ci profile
+# 6:30 (733 CPU-s); CPU-bound): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
 # `make test`, then `make test-all TEST_ALL_SELECT="-m slow"`: only what `make test` did not run.
 # one xdist worker more than there are cores: a third of the tests' time is spent waiting on
 # processes, timers and deadlines (measured 2026-12-22: 323 of 924 worker-seconds), which the extra
-# worker fills (2 cores: 7:59 with -n 2, 7:18 with -n 3)
+# worker fills (2 cores: 7:59 with -n 2, 7:18 with -n 3; later, 5:38 with -n 3 and 5:55 with -n 4)
 JOBS           ?= $(shell echo $$(( $$(nproc) + 1 )))
 PYTEST         := $(PY) -m pytest -n $(JOBS) --dist loadgroup
 TEST_ALL_SELECT ?=
