@@ -136,3 +136,12 @@ def test_unwrap_through_an_exact_lock() -> None:
     raw = eulerlab.decompose(eulerlab.compose(deg, seq, degrees=True), seq, degrees=True)
     smooth = ambiguity.unwrap(raw, seq, degrees=True)
     assert np.max(np.abs(np.diff(smooth, axis=0))) < 15, f"jump through the lock: {smooth}"
+
+
+@pytest.mark.parametrize("name", ["alternate", "equivalent", "identifiable_sign", "lock_distance", "lock_family"])
+def test_a_sequence_with_fewer_axes_is_refused_by_the_function_called(name: str) -> None:
+    """The error names the function the user called (equivalent said "alternate needs ...")."""
+    fn = getattr(ambiguity, name)
+    arg = 0.1 if name == "identifiable_sign" else [0.1, 0.2]
+    with pytest.raises(ValueError, match=rf"^{name} needs a three-axis sequence, got 'XZ' \(2 axes\)"):
+        fn(arg, "XZ")

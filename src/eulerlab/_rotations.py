@@ -324,8 +324,17 @@ def quaternion_to_matrix(quat: Any, *, scalar_first: bool = False) -> Any:
 
     ``scalar_first=False`` (scipy's default) reads (x, y, z, w). Each quaternion is first divided
     by its largest absolute component, so norms from 1e-300 to 1e300 neither underflow nor
-    overflow. Raises ValueError for a zero quaternion (naming its row) or a wrong shape or
-    dtype; NaN or inf in gives NaN out. Under jax tracing a zero quaternion gives NaN.
+    overflow. NaN or inf in gives NaN out. Under jax tracing a zero quaternion gives NaN.
+
+    Args:
+        quat: (..., 4) quaternions (numpy or jax).
+        scalar_first: True reads and writes (w, x, y, z); False (default, as scipy) (x, y, z, w).
+
+    Returns:
+        (..., 3, 3) rotation matrices.
+
+    Raises:
+        ValueError: a zero quaternion (naming its row), a wrong shape or dtype.
 
     Examples:
         >>> import eulerlab
@@ -377,6 +386,19 @@ def matrix_to_quaternion(
     Rows are checked as in :func:`decompose`: a reflection (such as -I, det -1) or a matrix
     further than ``tol`` from orthogonal (the zero matrix, 1e200 R) raises a ValueError naming
     the row, or with ``invalid="nan"`` gives NaN; NaN or inf entries give NaN.
+
+    Args:
+        matrix: (..., 3, 3) rotation matrices (numpy or jax).
+        scalar_first: True reads and writes (w, x, y, z); False (default, as scipy) (x, y, z, w).
+        invalid: ``"raise"`` (default) or ``"nan"`` for rows that are not rotations.
+        tol: the largest max |R R^T - I| accepted as a rotation (default 1e-2).
+
+    Returns:
+        (..., 4) unit quaternions with w >= 0, in the input's float dtype.
+
+    Raises:
+        ValueError: a row that is not a rotation (with ``invalid="raise"``), a wrong shape or dtype,
+            a bad ``invalid`` or ``tol``.
 
     Examples:
         >>> import numpy as np, eulerlab
@@ -430,6 +452,18 @@ def compose_quaternion(
     """Unit quaternions (..., 4) from Euler angles, as the product of the elementary rotations'
     quaternions (no matrix in between); sign as composed (not canonicalised). NaN or inf
     angles give NaN.
+
+    Args:
+        angles: (..., n_axes) angles in argument order (radians unless ``degrees``).
+        seq: the convention (see :func:`~eulerlab.convention`).
+        degrees: the angles are in degrees.
+        scalar_first: True reads and writes (w, x, y, z); False (default, as scipy) (x, y, z, w).
+
+    Returns:
+        (..., 4) unit quaternions.
+
+    Raises:
+        ValueError: a wrong shape or dtype, an unknown ``seq``.
 
     Examples:
         >>> import eulerlab
@@ -493,6 +527,20 @@ def decompose_quaternion(
 ) -> Any:
     """Euler angles from (..., 4) quaternions (normalised first, see :func:`quaternion_to_matrix`;
     q and -q give the same angles).
+
+    Args:
+        quat: (..., 4) quaternions of any nonzero finite norm.
+        seq: the convention (see :func:`~eulerlab.convention`).
+        degrees: return degrees.
+        scalar_first: True reads and writes (w, x, y, z); False (default, as scipy) (x, y, z, w).
+        lock: the split at an exact lock, as for :func:`decompose`.
+
+    Returns:
+        (..., n_axes) angles in the canonical ranges.
+
+    Raises:
+        ValueError: a zero quaternion (naming its row), a wrong shape or dtype, an unknown ``seq``
+            or ``lock``.
 
     Examples:
         >>> import eulerlab

@@ -47,6 +47,15 @@ def wrap(x: ArrayLike) -> np.ndarray:
     (bit for bit), so wrapping costs no accuracy where it is not needed. NaN stays NaN, inf
     becomes NaN.
 
+    Args:
+        x: angles of any shape, radians.
+
+    Returns:
+        The angles in (-pi, pi], float64, the shape of ``x``.
+
+    Raises:
+        ValueError: a non-real dtype.
+
     Examples:
         >>> import numpy as np
         >>> from eulerlab import ambiguity
@@ -84,6 +93,17 @@ def _out(a: np.ndarray, degrees: bool) -> np.ndarray:
 def alternate(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The other triple of each rotation's class (the class move above), wrapped into (-pi, pi].
 
+    Args:
+        angles: (..., 3) triples in argument order (radians unless ``degrees``).
+        seq: a three-axis convention.
+        degrees: the angles (and the result) are in degrees.
+
+    Returns:
+        (..., 3) the other member of each class.
+
+    Raises:
+        ValueError: a convention with fewer than three axes, a wrong shape or dtype.
+
     Examples:
         >>> from eulerlab import ambiguity
         >>> ambiguity.alternate([0.4, 1.2, -0.7], "ZYX").round(6).tolist()   # the same rotation
@@ -100,6 +120,17 @@ def alternate(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False
 def canonicalize(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """The equivalent triple in the canonical box: outer angles in (-pi, pi], middle in
     [-pi/2, pi/2] (Tait–Bryan) or [0, pi] (proper Euler). Sequences with fewer axes: wrapped.
+
+    Args:
+        angles: (..., n_axes) angles in argument order (radians unless ``degrees``).
+        seq: the convention.
+        degrees: the angles (and the result) are in degrees.
+
+    Returns:
+        (..., n_axes) the canonical member of each class.
+
+    Raises:
+        ValueError: a wrong shape or dtype, an unknown ``seq``.
 
     Examples:
         >>> from eulerlab import ambiguity
@@ -119,11 +150,23 @@ def canonicalize(angles: ArrayLike, seq: str | Convention, *, degrees: bool = Fa
 def equivalent(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> np.ndarray:
     """(..., 2, 3): the canonical triple of each rotation, then the other one of its class.
 
+    Args:
+        angles: (..., 3) triples in argument order (radians unless ``degrees``).
+        seq: a three-axis convention.
+        degrees: the angles (and the result) are in degrees.
+
+    Returns:
+        (..., 2, 3) the two members of each class, the canonical one first.
+
+    Raises:
+        ValueError: a convention with fewer than three axes, a wrong shape or dtype.
+
     Examples:
         >>> from eulerlab import ambiguity
         >>> [t.round(6).tolist() for t in ambiguity.equivalent([0.4, 1.2, -0.7], "ZYX")]
         [[0.4, 1.2, -0.7], [-2.741593, 1.941593, 2.441593]]
     """
+    _three_axis(seq, "equivalent")  # named as the function the user called
     can = canonicalize(angles, seq, degrees=degrees)
     return np.stack([can, alternate(can, seq, degrees=degrees)], axis=-2)
 
@@ -135,6 +178,17 @@ def identifiable_sign(middle: ArrayLike, seq: str | Convention, *, degrees: bool
 
     Tait–Bryan: ``kappa = parity * sign(sin a2)``, parity +1 for cyclic intrinsic axes (XYZ, YZX,
     ZXY); proper Euler: ``kappa = sign(cos a2)`` (sum at a2 = 0, difference at a2 = pi).
+
+    Args:
+        middle: middle angles of any shape (radians unless ``degrees``).
+        seq: a three-axis convention.
+        degrees: the middle angles are in degrees.
+
+    Returns:
+        +1.0 or -1.0 per middle angle.
+
+    Raises:
+        ValueError: a convention with fewer than three axes, a wrong shape or dtype.
 
     Examples:
         >>> import numpy as np
@@ -158,6 +212,17 @@ def lock_distance(angles: ArrayLike, seq: str | Convention, *, degrees: bool = F
     This is the geodesic distance on SO(3) to the locked set, which equals the middle angle's
     distance to its lock value: ``pi/2 - |a2|`` (Tait–Bryan), ``min(a2, pi - a2)`` (proper),
     for angles in the canonical box.
+
+    Args:
+        angles: (..., 3) triples in argument order (radians unless ``degrees``).
+        seq: a three-axis convention.
+        degrees: the angles (and the result) are in degrees.
+
+    Returns:
+        (...) distances >= 0 (radians, or degrees).
+
+    Raises:
+        ValueError: a convention with fewer than three axes, a wrong shape or dtype.
 
     Examples:
         >>> import numpy as np
@@ -183,6 +248,20 @@ def lock_distance_matrix(
     Rows that are not rotations (reflections, or further than ``tol`` in max |R R^T - I| from
     orthogonal) raise a ValueError naming the row, or give NaN with ``invalid="nan"``; NaN or inf
     entries give NaN.
+
+    Args:
+        matrix: (..., 3, 3) rotation matrices.
+        seq: a three-axis convention.
+        degrees: return degrees.
+        tol: the largest max |R R^T - I| accepted as a rotation.
+        invalid: ``"raise"`` (default) or ``"nan"`` for rows that are not rotations.
+
+    Returns:
+        (...) distances >= 0 (radians, or degrees).
+
+    Raises:
+        ValueError: a row that is not a rotation (with ``invalid="raise"``), a convention with fewer
+            than three axes, a wrong shape or dtype.
 
     Examples:
         >>> import numpy as np, eulerlab
@@ -248,7 +327,17 @@ class LockFamily:
 def lock_family(angles: ArrayLike, seq: str | Convention, *, degrees: bool = False) -> LockFamily:
     """The lock family of one locked triple (3,): which combination is fixed, and its value.
 
-    Raises ValueError when the triple is not at a lock (its middle angle is not a lock value).
+    Args:
+        angles: (3,) one triple exactly at a lock (radians unless ``degrees``).
+        seq: a three-axis convention.
+        degrees: the angles are in degrees.
+
+    Returns:
+        A :class:`LockFamily`: the fixed combination (``fixed``, ``value``) and the free one.
+
+    Raises:
+        ValueError: the triple is not at a lock (its middle angle is not a lock value), a
+            convention with fewer than three axes, a wrong shape.
 
     Examples:
         >>> import numpy as np
@@ -293,7 +382,20 @@ def nearest(
     Rotations within ``lock_tol`` (radians, or degrees) of the lock -- exactly at it by default
     -- are treated as locked: the fixed combination is kept and the free one is taken from the
     reference. A tolerance > 0 trades up to about ``lock_tol`` of reconstruction accuracy for
-    continuity. ``lock_tol``: a real number >= 0 (inf: every rotation is treated as locked).
+    continuity.
+
+    Args:
+        angles: (..., 3) triples to replace in argument order (radians unless ``degrees``).
+        seq: a three-axis convention.
+        degrees: the angles (and the result) are in degrees.
+        reference: (..., 3) the triples to stay near (broadcast against ``angles``).
+        lock_tol: a real number >= 0 (inf: every rotation is treated as locked).
+
+    Returns:
+        (..., 3) the nearest member of each class, unwrapped toward ``reference``.
+
+    Raises:
+        ValueError: a bad ``lock_tol``, a convention with fewer than three axes, a wrong shape.
 
     Examples:
         >>> from eulerlab import ambiguity
@@ -342,6 +444,18 @@ def unwrap(
     Vectorised: between locked samples the branch choice is a running parity (the class move is
     an isometry of the angle torus) and the 2 pi unwrapping a cumulative sum; only locked samples
     (within ``lock_tol`` of the lock, exactly at it by default) are handled one by one.
+
+    Args:
+        angles: (N, n_axes) a trajectory of triples in time order (radians unless ``degrees``).
+        seq: the convention.
+        degrees: the angles are in degrees.
+        lock_tol: a real number >= 0: samples this close to the lock are treated as locked.
+
+    Returns:
+        (N, n_axes) the continuous trajectory.
+
+    Raises:
+        ValueError: a wrong shape or dtype, a bad ``lock_tol``.
 
     Examples:
         >>> import numpy as np

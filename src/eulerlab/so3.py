@@ -65,6 +65,15 @@ def hat(w: ArrayLike) -> FloatArray: ...
 def hat(w: Any) -> Any:
     """(..., 3) vectors -> (..., 3, 3) skew-symmetric matrices with hat(w) @ v == cross(w, v).
 
+    Args:
+        w: (..., 3) vectors (numpy or jax).
+
+    Returns:
+        (..., 3, 3) skew-symmetric matrices.
+
+    Raises:
+        ValueError: a wrong shape or a non-real dtype.
+
     Examples:
         >>> from eulerlab import so3
         >>> so3.hat([1.0, 2.0, 3.0]).tolist()
@@ -89,6 +98,15 @@ def vee(m: ArrayLike) -> FloatArray: ...
 def vee(m: Any) -> Any:
     """(..., 3, 3) -> (..., 3): the vector of the skew part, vee(hat(w)) == w (exactly, also for
     entries near the float limit, where the difference of two entries would overflow).
+
+    Args:
+        m: (..., 3, 3) matrices (numpy or jax); only the skew part is read.
+
+    Returns:
+        (..., 3) vectors.
+
+    Raises:
+        ValueError: a wrong shape or a non-real dtype.
 
     Examples:
         >>> from eulerlab import so3
@@ -123,6 +141,15 @@ def exp(w: Any) -> Any:
     (|w| > 1e153 in float64, 4e18 in float32) is first reduced to the same rotation with its
     angle reduced into (-pi, pi] (a norm beyond the float range is a ValueError). NaN or inf
     give NaN.
+
+    Args:
+        w: (..., 3) rotation vectors, radians (numpy or jax).
+
+    Returns:
+        (..., 3, 3) rotation matrices.
+
+    Raises:
+        ValueError: a wrong shape or dtype, a norm beyond the float range.
 
     Examples:
         >>> import numpy as np
@@ -188,6 +215,18 @@ def log(r: Any, *, tol: float = _TOL, invalid: str = "raise") -> Any:
     the symmetric part (R + R^T) / 2 - cos(t) I = (1 - cos t) n n^T, so the log is accurate near
     pi too, where v vanishes.
 
+    Args:
+        r: (..., 3, 3) rotation matrices (numpy or jax).
+        tol: the largest max |R R^T - I| accepted as a rotation.
+        invalid: ``"raise"`` (default) or ``"nan"`` for rows that are not rotations.
+
+    Returns:
+        (..., 3) rotation vectors, radians, norm in [0, pi].
+
+    Raises:
+        ValueError: a row that is not a rotation (with ``invalid="raise"``), a wrong shape or dtype,
+            a bad ``tol`` or ``invalid``.
+
     Examples:
         >>> import numpy as np
         >>> from eulerlab import so3
@@ -243,6 +282,15 @@ def project(m: Any) -> Any:
     which gives I) one of the nearest rotations is returned. Rows holding NaN or inf give NaN
     (numpy path). A dask array (n, 3, 3) gives a lazy dask result, chunk by chunk.
 
+    Args:
+        m: (..., 3, 3) real matrices (numpy, jax, or a dask array chunked along the batch).
+
+    Returns:
+        (..., 3, 3) rotation matrices (det +1).
+
+    Raises:
+        ValueError: a wrong shape or a non-real dtype.
+
     Examples:
         >>> import numpy as np
         >>> from eulerlab import so3
@@ -282,6 +330,19 @@ def geodesic_distance(r1: Any, r2: Any, *, tol: float = _TOL, invalid: str = "ra
     broadcast), computed as ``atan2(|vee(A - A^T)| / 2, (tr A - 1) / 2)``: accurate near 0 and
     near pi. Rows that are not rotations are refused as by :func:`log` (``tol``, ``invalid``).
 
+    Args:
+        r1: (..., 3, 3) rotation matrices.
+        r2: (..., 3, 3) rotation matrices, broadcast against ``r1``.
+        tol: the largest max |R R^T - I| accepted as a rotation.
+        invalid: ``"raise"`` (default) or ``"nan"`` for rows that are not rotations.
+
+    Returns:
+        (...) angles, radians in [0, pi].
+
+    Raises:
+        ValueError: a row that is not a rotation (with ``invalid="raise"``), a wrong shape or dtype,
+            a bad ``tol`` or ``invalid``.
+
     Examples:
         >>> import numpy as np
         >>> from eulerlab import so3
@@ -308,8 +369,16 @@ def random_rotations(
 ) -> FloatArray:
     """Haar-uniform random rotations, shape (*n, 3, 3), from normalised Gaussian quaternions.
 
-    ``n``: an integer >= 0 or a tuple of them; ``seed``: None, an integer >= 0 or a numpy
-    Generator; ``dtype``: float32 or float64.
+    Args:
+        n: the batch shape, an integer >= 0 or a tuple of them.
+        seed: None, an integer >= 0 or a numpy Generator.
+        dtype: float32 or float64.
+
+    Returns:
+        (*n, 3, 3) rotation matrices.
+
+    Raises:
+        ValueError: a negative or non-integer ``n``, a bad ``seed`` or ``dtype``.
 
     Examples:
         >>> import numpy as np
@@ -339,6 +408,17 @@ def haar_density(angles: ArrayLike, seq: str | Convention, *, degrees: bool = Fa
 
     ``|cos a2| / (8 pi^2)`` (Tait–Bryan) or ``|sin a2| / (8 pi^2)`` (proper Euler), per radian^3
     (per degree^3 if ``degrees``); it integrates to 1 over the canonical box. Zero at the lock.
+
+    Args:
+        angles: (..., 3) angles of a three-axis ``seq``.
+        seq: the convention.
+        degrees: the angles (and the density's unit) are in degrees.
+
+    Returns:
+        (...) densities.
+
+    Raises:
+        ValueError: a convention with fewer than three axes, a wrong shape or dtype.
 
     Examples:
         >>> import numpy as np
