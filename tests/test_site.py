@@ -70,9 +70,13 @@ DOCUMENTED = ["eulerlab", "eulerlab.ambiguity", "eulerlab.so3", "eulerlab.oracle
 @pytest.mark.parametrize("package", DOCUMENTED)
 def test_every_public_function_has_arguments_and_an_example(package: str) -> None:
     mod = importlib.import_module(package)
-    functions = [n for n in mod.__all__ if inspect.isfunction(getattr(mod, n))]
-    bare = [n for n in functions if "Examples:" not in (inspect.getdoc(getattr(mod, n)) or "")]
-    assert not bare, f"{package}: public functions without an Examples section: {bare}"
+    functions = {n: getattr(mod, n) for n in mod.__all__ if inspect.isfunction(getattr(mod, n))}
+    docs = {n: inspect.getdoc(f) or "" for n, f in functions.items()}
+    missing = {n: [part for part in ("Args:", "Returns:", "Examples:") if part not in docs[n]
+                   and not (part == "Args:" and not inspect.signature(functions[n]).parameters)]
+               for n in functions}
+    missing = {n: parts for n, parts in missing.items() if parts}
+    assert not missing, f"{package}: public functions without these sections: {missing}"
 
 
 @pytest.mark.parametrize("module", MODULES)

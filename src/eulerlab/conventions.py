@@ -223,6 +223,9 @@ def convention(seq: str | Convention) -> Convention:
         seq: a scipy-style sequence (``"ZYX"``, ``"xyz"``, ``"ZXZ"``, ``"XZ"``), a preset name from
             :data:`PRESETS`, or a Convention (returned unchanged).
 
+    Returns:
+        A :class:`Convention` (axes, intrinsic or extrinsic, lock values, ranges, counterpart).
+
     Raises:
         ValueError: naming the string and what is allowed, for e.g. ``"XXY"``, ``"xYz"``,
             ``"abc"``, ``""`` or four axes.

@@ -48,6 +48,15 @@ def compose_exact(
 ) -> MpMatrix:
     """The rotation matrix of one triple (binary floats taken exactly), as 3 x 3 mpf lists.
 
+    Args:
+        angles: one triple in argument order (radians unless ``degrees``).
+        seq: the convention.
+        degrees: the angles are in degrees.
+        dps: the decimal digits mpmath works with.
+
+    Returns:
+        3 x 3 lists of mpmath numbers.
+
     Examples:
         >>> import mpmath
         >>> from eulerlab import oracle
@@ -91,6 +100,14 @@ def decompose_exact(
 
     At an exact lock (cos-scaled entries all zero after orthonormalisation to ``dps`` digits) the
     third angle of the argument order is set to 0, as eulerlab's default split policy.
+
+    Args:
+        matrix: one (3, 3) matrix (its binary floats taken exactly).
+        seq: the convention.
+        dps: the decimal digits mpmath works with.
+
+    Returns:
+        The angles as mpmath numbers, radians, in argument order.
 
     Examples:
         >>> import eulerlab
@@ -146,6 +163,13 @@ def decompose_exact_mp(r: MpMatrix, conv: Convention, dps: int = DEFAULT_DPS) ->
 def ulp_error(computed: float, exact: mpmath.mpf | float) -> float:
     """|computed - exact| in units in the last place of ``exact`` (float64 spacing at |exact|).
 
+    Args:
+        computed: a float.
+        exact: the exact value (an mpmath number or a float).
+
+    Returns:
+        The error in ulps of ``exact``.
+
     Examples:
         >>> import numpy as np
         >>> from eulerlab import oracle
@@ -166,6 +190,13 @@ def matrix_error_ulps(computed: ArrayLike, exact: MpMatrix) -> float:
     Entries of a rotation are at most 1 in magnitude, so this is the absolute error that the
     accuracy targets speak of (1.5e-15 = 6.8 ulps of 1), without the blow-up that relative ulps
     show for entries that are exactly zero.
+
+    Args:
+        computed: a (3, 3) float matrix.
+        exact: the exact matrix (:func:`compose_exact`).
+
+    Returns:
+        The largest entry error, in units of 2^-52.
 
     Examples:
         >>> import eulerlab

@@ -19,6 +19,18 @@ __all__ = ["corner_plot", "series_plot", "swing_plot"]
 def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True) -> Path:
     """Corner plot of the three angles plus a panel with the identifiable combination; writes PNG.
 
+    Args:
+        post: a posterior (:func:`~eulerlab.fitting.posterior`).
+        path: the PNG to write.
+        degrees: plot degrees (default) or radians.
+
+    Returns:
+        The path written.
+
+    Raises:
+        MissingLibrary: matplotlib is not installed (the ``plots`` extra).
+        OSError: the path cannot be written.
+
     Examples:
         >>> import tempfile, pathlib, eulerlab
         >>> from eulerlab.fitting import corner_plot, posterior
@@ -70,6 +82,20 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
 def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, title: str = "") -> Path:
     """The three angles along a path (radians in, degrees plotted); writes PNG.
 
+    Args:
+        t: (N,) the path parameter (radians of rotation along it).
+        angles: (N, 3) the angles along the path, radians.
+        seq: the convention, for the labels.
+        path: the PNG to write.
+        title: the figure's title.
+
+    Returns:
+        The path written.
+
+    Raises:
+        MissingLibrary: matplotlib is not installed (the ``plots`` extra).
+        OSError: the path cannot be written.
+
     Examples:
         >>> import tempfile, pathlib, numpy as np
         >>> from eulerlab.fitting import swing_plot
@@ -99,6 +125,19 @@ def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | N
     """The fitted angles of a series against time (near-lock samples shaded, ``truth`` (N, 3)
     radians dotted) and, below, the identifiable combination at the lock the series passes
     (fit minus truth when ``truth`` is given); writes PNG.
+
+    Args:
+        series: a fitted series (:func:`~eulerlab.fitting.fit_series`).
+        path: the PNG to write.
+        truth: (N, 3) true angles, radians, to draw beside the fit (None: none).
+        title: the figure's title.
+
+    Returns:
+        The path written.
+
+    Raises:
+        MissingLibrary: matplotlib is not installed (the ``plots`` extra).
+        OSError: the path cannot be written.
 
     Examples:
         >>> import tempfile, pathlib, numpy as np, eulerlab

@@ -141,6 +141,10 @@ def posterior(
             Haar-prior posterior (matrix-Fisher) by rejection from an angular central Gaussian
             (:mod:`eulerlab.fitting.matrix_fisher`): ESS = n_samples, tau = 1, no walkers, no burn-in.
 
+    Returns:
+        A :class:`~eulerlab.fitting.PosteriorResult`: the samples (n, 3), the MLE, ESS, acceptance,
+        ``converged``; ``summary()`` and ``to_arviz()``.
+
     Raises:
         ValueError: naming the bad argument (any of the above).
         MissingLibrary: ``method="emcee"`` without emcee installed (the ``fit`` extra).
@@ -287,6 +291,17 @@ def posterior_vectors(
     attitude profile matrix B = sum_i w_i r_i b_i^T in the place of the measured matrix, so every
     option of :func:`posterior` applies (``options``: prior, log_prior, n_samples, n_walkers, burn,
     seed, progress, target_ess, max_seconds, method).
+
+    Args:
+        body: (k, 3) directions in the sensor frame.
+        reference: (k, 3) the same directions in the world frame.
+        seq: a three-axis convention.
+        sigma: the direction noise per component, radians.
+        weights: (k,) relative weights (None: equal).
+        **options: as for :func:`posterior`.
+
+    Returns:
+        A :class:`~eulerlab.fitting.PosteriorResult`, as :func:`posterior` gives it.
 
     Raises:
         ValueError: as :func:`~eulerlab.fitting.fit_vectors` for the vectors (shapes, NaN, zero-length

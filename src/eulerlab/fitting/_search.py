@@ -146,10 +146,21 @@ def search(matrix: ArrayLike, seq: str | Convention, *, bounds: Sequence[tuple[f
     """The best fit of one matrix under bounds and constraints (local searches from the
     decomposition of its SVD projection, the other class member, and the box centre).
 
-    ``matrix``: one (3, 3) measured rotation (finite, det > 0, max |M M^T - I| <= 0.25, as
-    :func:`eulerlab.fitting.fit` requires); ``bounds``: one finite (lo, hi) pair per angle
-    (radians); ``constraints``: functions g(a) <= 0; ``tol``: nlopt's xtol, a finite number > 0.
-    Bad arguments raise a ValueError naming them.
+    Args:
+        matrix: one (3, 3) measured rotation (finite, det > 0, max |M M^T - I| <= 0.25, as
+            :func:`eulerlab.fitting.fit` requires).
+        seq: the convention.
+        bounds: one finite (lo, hi) pair per angle, radians (None: unbounded).
+        constraints: functions g(angles) that must stay <= 0.
+        tol: nlopt's xtol, a finite number > 0.
+
+    Returns:
+        A :class:`~eulerlab.fitting.SearchResult`: the best angles, their misfit, the algorithm,
+        and every distinct minimum found (``members``).
+
+    Raises:
+        ValueError: naming the bad argument (any of the above).
+        MissingLibrary: nlopt is not installed (the ``fit`` extra).
 
     Examples:
         >>> import numpy as np, eulerlab
@@ -176,8 +187,22 @@ def global_search(matrix: ArrayLike, seq: str | Convention, *, n_starts: int = 3
     """Multi-start search: every distinct local minimum with its misfit, best first. Without bounds
     a three-axis fit has two global minima, the two members of the non-uniqueness class.
 
-    ``n_starts``: random starts besides the deterministic ones of :func:`search`, an integer >= 1;
-    ``seed``: an integer >= 0; the other arguments as for :func:`search`.
+    Args:
+        matrix: one (3, 3) measured rotation, as for :func:`search`.
+        seq: the convention.
+        n_starts: random starts besides the deterministic ones of :func:`search`, an integer >= 1.
+        seed: the random starts' seed, an integer >= 0.
+        bounds: as for :func:`search`.
+        constraints: as for :func:`search`.
+        tol: as for :func:`search`.
+
+    Returns:
+        A :class:`~eulerlab.fitting.SearchResult` whose ``members`` are every distinct local
+        minimum, best first.
+
+    Raises:
+        ValueError: naming the bad argument.
+        MissingLibrary: nlopt is not installed (the ``fit`` extra).
 
     Examples:
         >>> import eulerlab

@@ -82,6 +82,10 @@ def fit_series(
             fit would fit (finite, det > 0, near a rotation) enter the windows.
         timestamps: optional (N,) finite real times, carried along.
 
+    Returns:
+        A :class:`~eulerlab.fitting.SeriesResult`: the continuous angles (N, 3), ``near_lock`` flags,
+        the per-sample fit (``fit``) and the timestamps.
+
     Raises:
         ValueError: naming the bad argument: a shape other than (N, 3, 3), a non-real dtype, a bad
             ``smooth`` (even, < 1, not an integer), timestamps of another length than N or not
@@ -136,6 +140,9 @@ def fit_series_vectors(
             is fitted to the directions of the frames in its centred window that fit_vectors would
             fit (shorter at the ends); a frame it would not fit keeps its status and NaN angles.
         timestamps: optional (N,) finite real times, carried along.
+
+    Returns:
+        A :class:`~eulerlab.fitting.SeriesResult`, as :func:`fit_series` gives it.
 
     Raises:
         ValueError: as :func:`~eulerlab.fitting.fit_vectors`, or a shape other than (N, k, 3), a bad

@@ -288,6 +288,13 @@ def iter_matrices(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> Iterator[C
 def read_matrices(path: str | Path) -> tuple[np.ndarray, np.ndarray | None]:
     """(matrices (n, 3, 3) float64, timestamps (n,) or None) from a ``.npy``, CSV or JSON file.
 
+    Args:
+        path: a ``.npy`` ((n, 3, 3), (n, 9) or (3, 3)), CSV (9 numbers per line, or 10 with a timestamp
+            first) or JSON file.
+
+    Returns:
+        (matrices (n, 3, 3) float64, timestamps (n,) or None).
+
     Raises:
         ValueError: one line naming the file and the problem (see the module docstring).
 

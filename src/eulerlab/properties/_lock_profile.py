@@ -82,6 +82,17 @@ def lock_profile(target: Target, seq: str | None = None, *, decades: tuple[int, 
     distances ``0`` and ``10**decades[0] .. 10**decades[1]`` rad (``per_decade`` points a decade,
     ``samples`` rotations each). None when the target has no decompose or the convention no lock.
 
+    Args:
+        target: a loaded target.
+        seq: the convention (None: the target's own).
+        decades: the powers of ten of the smallest and largest distances, radians.
+        per_decade: distances per decade.
+        samples: rotations at each distance.
+        seed: the rotations' seed.
+
+    Returns:
+        A :class:`~eulerlab.properties.LockProfile` (``distance``, ``error``, ``raised``), or None.
+
     Examples:
         >>> import numpy as np
         >>> from eulerlab.properties import load_target, lock_profile

@@ -32,6 +32,21 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
     within ``precision`` are thin grey lines under one legend entry, so the conventions that need
     a look stand out however many are drawn.
 
+    Args:
+        profiles: one or more :class:`~eulerlab.properties.LockProfile` s.
+        path: the PNG to write.
+        title: the figure's title.
+        tolerance: the round-trip tolerance drawn (dashed).
+        precision: the precision target drawn (dotted).
+        ncols: legend columns (None: one, two past 12 entries).
+
+    Returns:
+        The path written.
+
+    Raises:
+        ValueError: no profile.
+        MissingLibrary: matplotlib is not installed (the ``plots`` extra).
+
     Examples:
         >>> import tempfile, pathlib
         >>> from eulerlab.properties import load_target, lock_profile, lock_profile_plot

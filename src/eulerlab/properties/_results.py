@@ -67,6 +67,12 @@ def parse_severities(text: str | Iterable[str] | None) -> frozenset[Severity]:
     """The kinds named by ``text``: ``"wrong,imprecise"`` (comma-separated), an iterable of names,
     or ``"any"`` / None for all of them.
 
+    Args:
+        text: the kinds (see above).
+
+    Returns:
+        The kinds, a subset of :data:`SEVERITIES`.
+
     Raises:
         ValueError: naming the unknown kind and listing the allowed ones.
 

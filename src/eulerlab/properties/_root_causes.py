@@ -232,6 +232,13 @@ def _ranges(target: Target, reading: TargetReading) -> tuple[tuple[float, float]
 def relabel(target: Target, reading: TargetReading) -> Relabelled:
     """``target`` read as ``reading`` (see :class:`Relabelled`).
 
+    Args:
+        target: a loaded target (in-process or isolated; compose- or decompose-only too).
+        reading: the sequence and, per direction, the reading that maps the target onto it.
+
+    Returns:
+        A :class:`Relabelled` target that declares ``reading.seq`` in radians.
+
     Raises:
         ValueError: a direction's reading has another sequence than ``reading.seq``, or the
             sequence another number of angles than the target's.

@@ -115,6 +115,9 @@ def steps_per_convention() -> int:
     """How many progress messages :func:`check_convention` sends per convention (a re-run under an
     identified convention sends as many again).
 
+    Returns:
+        The number of messages, an integer >= 1.
+
     Examples:
         >>> from eulerlab.properties import steps_per_convention
         >>> steps_per_convention() > 0
@@ -186,8 +189,21 @@ def check(
     declares, or every convention a multi-convention adapter offers; one sequence may be given as
     a string, ``seqs="ZYX"``).
 
+    Args:
+        spec: what :func:`~eulerlab.properties.load_target` loads (a file, ``module:attr``, an
+            adapter name, ``lib:``, ``exec:``; isolated in a worker), or a loaded target.
+        seqs: the conventions to check (None: see above).
+        options: the budget, sweep size, timeouts and severities that fail
+            (:class:`CheckOptions`; None: the defaults).
+        progress: called with a short text after each step (None: silent).
+
+    Returns:
+        A :class:`~eulerlab.properties.CheckReport`: every property's result per convention, root
+        causes, the run under the identified reading, ``exit_code``.
+
     Raises:
         ValueError: ``seqs`` is not a sequence string or a list of them (naming the bad entry).
+        TargetError: ``spec`` cannot be loaded or is not an Euler implementation.
 
     Examples:
         >>> from eulerlab.properties import check
@@ -260,6 +276,12 @@ def default_seqs(target: Target) -> list[str]:
     """The conventions to check: every one a multi-convention adapter offers, unless a sequence
     was imposed (``--seq``), else the declared one.
 
+    Args:
+        target: a loaded target (:func:`~eulerlab.properties.load_target`).
+
+    Returns:
+        The sequences, in the order they are checked.
+
     Examples:
         >>> from eulerlab.properties import default_seqs, load_target
         >>> len(default_seqs(load_target("scipy", isolate=False)))   # every convention the adapter offers
@@ -275,6 +297,14 @@ def _notes_of(r: PropertyResult) -> list[str]:
 def check_convention(target: Target, opts: CheckOptions, progress: Progress | None = None) -> list[PropertyResult]:
     """All properties for the target's one convention (as declared: no re-run under another;
     no deadline but each call's timeout).
+
+    Args:
+        target: a loaded target, for its one convention (``target.seq``).
+        opts: the check's options (:class:`CheckOptions`).
+        progress: called with a short text after each step (None: silent).
+
+    Returns:
+        One :class:`~eulerlab.properties.PropertyResult` per property and case.
 
     Examples:
         >>> from eulerlab.properties import CheckOptions, check_convention, load_target

@@ -73,6 +73,9 @@ def rotations() -> st.SearchStrategy[np.ndarray]:
     """Rotation matrices, Haar-distributed for random draws (normalised Gaussian quaternions);
     shrinks toward the identity and the half-turns about the axes.
 
+    Returns:
+        A strategy of (3, 3) float64 rotation matrices.
+
     Examples:
         >>> from hypothesis import find, settings
         >>> from eulerlab.properties import strategies
@@ -85,6 +88,13 @@ def rotations() -> st.SearchStrategy[np.ndarray]:
 
 def lock_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     """Triples exactly at a lock (the middle angle is a lock value; outer angles shrink to 0).
+
+    Args:
+        seq: the convention (a sequence string, a preset or a :class:`~eulerlab.Convention`).
+        degrees: draw degrees instead of radians.
+
+    Returns:
+        A strategy of (3,) float64 triples at a lock.
 
     Examples:
         >>> from hypothesis import find, settings
@@ -99,6 +109,13 @@ def lock_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.n
 def near_lock_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     """Triples whose middle angle is 1e-17 .. 1e-2 from a lock (either side for Tait–Bryan);
     the distance shrinks toward 0 (the lock itself) and toward round powers of ten.
+
+    Args:
+        seq: the convention (a sequence string, a preset or a :class:`~eulerlab.Convention`).
+        degrees: draw degrees instead of radians.
+
+    Returns:
+        A strategy of (3,) float64 triples near a lock.
 
     Examples:
         >>> from hypothesis import find, settings
@@ -116,6 +133,13 @@ def near_lock_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy
 def boundary_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     """Every angle from 0, +-pi/2, +-pi, or the float next to it.
 
+    Args:
+        seq: the convention (a sequence string, a preset or a :class:`~eulerlab.Convention`).
+        degrees: draw degrees instead of radians.
+
+    Returns:
+        A strategy of (n_axes,) float64 angle arrays.
+
     Examples:
         >>> from hypothesis import find, settings
         >>> from eulerlab.properties import strategies
@@ -129,6 +153,13 @@ def boundary_angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[
 def angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarray]:
     """Angle triples for ``seq``, weighted toward the singularities: exact locks first, then the
     band near them, boundary angles, and uniform angles in the box. Shrinks toward exact locks.
+
+    Args:
+        seq: the convention (a sequence string, a preset or a :class:`~eulerlab.Convention`).
+        degrees: draw degrees instead of radians.
+
+    Returns:
+        A strategy of (n_axes,) float64 angle arrays.
 
     Examples:
         >>> from hypothesis import find, settings
@@ -149,6 +180,12 @@ def angles(seq: SeqArg, *, degrees: bool = False) -> st.SearchStrategy[np.ndarra
 def exact_lock_matrices(seq: SeqArg) -> st.SearchStrategy[np.ndarray]:
     """Matrices exactly at a lock: composed in degrees, so the vanishing entries are exact zeros.
 
+    Args:
+        seq: the convention (a sequence string, a preset or a :class:`~eulerlab.Convention`).
+
+    Returns:
+        A strategy of (3, 3) float64 rotation matrices at a lock of ``seq``.
+
     Examples:
         >>> from hypothesis import find, settings
         >>> from eulerlab.properties import strategies
@@ -165,6 +202,13 @@ def near_lock_matrices(seq: SeqArg, *, noise: bool = True) -> st.SearchStrategy[
     locked one, so the small entries are unstructured rounding noise; ``noise=False``: composed
     from near-lock angles, so they are cos(middle) times smooth functions.
 
+    Args:
+        seq: the convention (a sequence string, a preset or a :class:`~eulerlab.Convention`).
+        noise: True: a tiny random rotation times a locked one; False: composed from near-lock angles.
+
+    Returns:
+        A strategy of (3, 3) float64 rotation matrices near a lock of ``seq``.
+
     Examples:
         >>> from hypothesis import find, settings
         >>> from eulerlab.properties import strategies
@@ -179,6 +223,12 @@ def near_lock_matrices(seq: SeqArg, *, noise: bool = True) -> st.SearchStrategy[
 
 def non_orthogonal_matrices(*, scale: float = 1e-12) -> st.SearchStrategy[np.ndarray]:
     """Rotations plus ``scale`` times a random perturbation (slightly non-orthogonal input).
+
+    Args:
+        scale: the size of the perturbation, a number > 0.
+
+    Returns:
+        A strategy of (3, 3) float64 matrices.
 
     Examples:
         >>> from hypothesis import find, settings
@@ -204,6 +254,9 @@ def non_orthogonal_matrices(*, scale: float = 1e-12) -> st.SearchStrategy[np.nda
 
 def bad_matrices() -> st.SearchStrategy[np.ndarray]:
     """Inputs that are not rotations: reflections, scaled and sheared matrices, NaN and inf.
+
+    Returns:
+        A strategy of (3, 3) float64 matrices that are not rotations.
 
     Examples:
         >>> from hypothesis import find, settings

@@ -305,6 +305,10 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
         decompose: for ``lib:``, the symbol of the decompose function (default ``decompose``).
         batched: for ``lib:``, the functions take ``size_t n`` rows per call.
 
+    Returns:
+        A :class:`~eulerlab.properties.Target` (``compose`` / ``decompose`` over whole batches,
+        ``seq``, ``batched``, ``degrees``, ``ranges``).
+
     Raises:
         ValueError: ``timeout`` is zero, negative, NaN or not a number.
         TargetError: naming the spec and what was expected.
