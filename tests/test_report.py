@@ -37,7 +37,10 @@ _JS_CHECKS = {
 def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     out = tmp_path_factory.mktemp("demo") / "report"
     capture = io.StringIO()
-    code = main(["demo", "--out", str(out)], console=Console(file=capture, width=120))
+    # 1 s per convention for the scalar implementations, not the default 4 (`make demo` in CI runs that):
+    # what these tests check is found within the first examples, and the demo's own share of `make test`
+    # goes from 40 to 32 s (measured 2026-12-22)
+    code = main(["demo", "--out", str(out), "--budget", "1"], console=Console(file=capture, width=120))
     assert code == 0, f"eulerlab demo exited {code}:\n{capture.getvalue()}"
     return out, capture.getvalue()
 
