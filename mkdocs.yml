@@ -3,6 +3,7 @@ site_name: eulerlab
 site_description: Property-based verification and fitting toolkit for Euler angles
 docs_dir: docs
 site_dir: site
+use_directory_urls: false  # pages as NAME.html: the site is read from disk (site/index.html), not served
 strict: true
 hooks:
   - docs/_hooks.py  # Sphinx roles in the docstrings shown as plain code
