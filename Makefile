@@ -75,8 +75,9 @@ bench-isolation: $(STAMP) $(CKERNELS)
 bench-languages: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_languages.py
 
+# BENCH_ARGS=--docs: the benchmark writes its dated figures into docs/performance.md (benchmarks/_docs.py)
 bench-install: $(STAMP)
-	$(PY) benchmarks/bench_install.py
+	$(PY) benchmarks/bench_install.py $(BENCH_ARGS)
 
 bench-suites: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_suites.py

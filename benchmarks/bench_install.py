@@ -8,7 +8,8 @@ wall time of ``pip install`` (with pip's cache as this machine has it: say wheth
 of the venv's site-packages (``du``, apparent bytes of the files), the number of distributions, the
 largest five, and whether ``eulerlab check scipy --seq ZYX`` runs in it.
 
-Usage: ``python benchmarks/bench_install.py [--only core fit ...] [--keep DIR]``
+Usage: ``python benchmarks/bench_install.py [--only core fit ...] [--keep DIR] [--docs]`` (``--docs``
+writes the table into ``docs/performance.md``, dated: :mod:`_docs`)
 """
 
 from __future__ import annotations
@@ -20,7 +21,10 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
+
+from _docs import write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 #: name -> the extras; "fit,plots" is what the core held before the split (version 0.2's dependencies)
@@ -51,7 +55,19 @@ def _wheel(out: Path) -> Path:
     return next(out.glob("eulerlab-*.whl"))
 
 
-def _one(name: str, wheel: Path, folder: Path) -> dict[str, object]:
+@dataclass(frozen=True, kw_only=True)
+class Install:
+    """What one install cost: pip's wall time, the bytes it added, its distributions (the five
+    largest with their bytes) and the exit status of ``eulerlab check scipy --seq ZYX`` in it."""
+
+    seconds: float
+    size: int
+    dists: int
+    largest: list[tuple[str, int]]
+    check_exit: int
+
+
+def _one(name: str, wheel: Path, folder: Path) -> Install:
     venv = folder / f"venv-{name}"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py = venv / "bin" / "python"
@@ -67,8 +83,8 @@ def _one(name: str, wheel: Path, folder: Path) -> dict[str, object]:
     sizes = {name: size for name, size in sizes.items() if name not in there}
     check = subprocess.run([str(venv / "bin" / "eulerlab"), "check", "scipy", "--seq", "ZYX"], capture_output=True,
                            text=True, cwd=folder)
-    return {"seconds": seconds, "bytes": _du(site) - before, "dists": len(sizes),
-            "largest": sorted(sizes.items(), key=lambda kv: -kv[1])[:5], "check_exit": check.returncode}
+    return Install(seconds=seconds, size=_du(site) - before, dists=len(sizes),
+                   largest=sorted(sizes.items(), key=lambda kv: -kv[1])[:5], check_exit=check.returncode)
 
 
 def main() -> None:
@@ -76,6 +92,7 @@ def main() -> None:
     parser.add_argument("--only", nargs="+", choices=list(INSTALLS), default=list(INSTALLS),
                         help="which installs (default: all six)")
     parser.add_argument("--keep", type=Path, help="keep the venvs in this folder")
+    parser.add_argument("--docs", action="store_true", help="write the table into docs/performance.md")
     args = parser.parse_args()
     folder = args.keep or Path(tempfile.mkdtemp(prefix="eulerlab-install-"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -83,11 +100,21 @@ def main() -> None:
         wheel = _wheel(folder / "dist")
         print(f"wheel: {wheel.name} ({wheel.stat().st_size / 1e6:.2f} MB)")
         print(f"{'install':20s} {'pip install':>12s} {'site-packages':>14s} {'dists':>6s}  check  largest")
+        rows = ["| install | `pip install` | site-packages | distributions | largest (MB) | `eulerlab check` |",
+                "|---|---|---|---|---|---|"]
         for name in args.only:
             r = _one(name, wheel, folder)
-            largest = ", ".join(f"{n} {b / 1e6:.0f}" for n, b in r["largest"])  # type: ignore[attr-defined]
-            print(f"{'eulerlab' + INSTALLS[name]:20s} {r['seconds']:10.1f} s {r['bytes'] / 1e6:11.0f} MB "  # type: ignore[operator]
-                  f"{r['dists']:6d}  {'ok' if r['check_exit'] in (0, 1) else 'FAILED'}   {largest} (MB)")
+            largest = ", ".join(f"{n} {b / 1e6:.0f}" for n, b in r.largest)
+            ok = "runs" if r.check_exit in (0, 1) else "FAILED"
+            print(f"{'eulerlab' + INSTALLS[name]:20s} {r.seconds:10.1f} s {r.size / 1e6:11.0f} MB {r.dists:6d}  {ok}   "
+                  f"{largest}")
+            rows.append(f"| `eulerlab{INSTALLS[name]}` | {r.seconds:.1f} s | {r.size / 1e6:.0f} MB | {r.dists} | "
+                        f"{largest} | {ok} |")
+        if args.docs:
+            write_section("install", "make bench-install", "\n".join(rows) + "\n\nA fresh venv per install, pip's "
+                          "cache as the machine has it; `eulerlab[fit,plots]` is what the core held before the "
+                          "extras were split off.")
+            print("wrote the table into docs/performance.md")
     finally:
         if args.keep is None:
             shutil.rmtree(folder, ignore_errors=True)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import importlib.util
 import inspect
 import re
 import typing
@@ -90,3 +91,34 @@ def test_the_docstring_examples_run(module: str) -> None:
         runner.run(test)
     result = runner.summarize(verbose=False)
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples in {module} failed (printed above)"
+
+
+def _bench_docs() -> object:
+    spec = importlib.util.spec_from_file_location("bench_docs", ROOT / "benchmarks" / "_docs.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_a_benchmark_writes_its_own_dated_section_of_the_performance_page(tmp_path: Path) -> None:
+    import datetime
+
+    docs: typing.Any = _bench_docs()
+    page = tmp_path / "performance.md"
+    page.write_text("# P\n\nbefore\n<!-- bench:x -->\nold figures\n<!-- /bench:x -->\nafter\n")
+    docs.write_section("x", "make bench-x", "| a |\n|---|\n| 1 |", page=page, today=datetime.date(2026, 12, 22))
+    text = page.read_text()
+    assert "old figures" not in text and "before\n<!-- bench:x -->\n`make bench-x`, 2026-12-22, on " in text, text
+    assert text.endswith("| 1 |\n<!-- /bench:x -->\nafter\n"), text
+    with pytest.raises(ValueError, match=r"expected one <!-- bench:y --> ... <!-- /bench:y --> section"):
+        docs.write_section("y", "make bench-y", "z", page=page)
+    assert page.read_text() == text, "a page without the section's markers must be left as it was"
+
+
+@pytest.mark.parametrize("name, command", [("install", "make bench-install")])
+def test_the_performance_page_holds_figures_the_benchmarks_wrote(name: str, command: str) -> None:
+    page = (DOCS / "performance.md").read_text()
+    section = page.split(f"<!-- bench:{name} -->")[1].split(f"<!-- /bench:{name} -->")[0]
+    assert re.match(rf"\n`{re.escape(command)}`, \d{{4}}-\d\d-\d\d, on .+ cores", section), \
+        f"the {name} section should start with the dated line its benchmark writes, got {section[:200]!r}"
