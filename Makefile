@@ -30,7 +30,7 @@ demo: $(STAMP) $(CKERNELS)
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, not met yet: measured 2026-12-22
 # on a quiet 2-core machine, 5:36-7:22 in 14 green runs, the last 5:59 (670 CPU-s); under CI's ci profile
-# 6:11-6:30 (733 CPU-s; 6:11 on a fresh clone in .ci/run); CPU-bound): the
+# 5:57-6:30 (733 CPU-s before the demo test ran at --budget 1; 6:11 on a fresh clone in .ci/run); CPU-bound): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
