@@ -66,15 +66,21 @@ def needs(extra: str, purpose: str) -> Iterator[None]:
         raise MissingLibrary(_message(purpose, top, extra), name=top) from exc
 
 
+def _missing(extra: str, modules: Sequence[str] | None) -> str | None:
+    """The first of ``modules`` (default: all of ``extra``'s) not found on the path; nothing is imported."""
+    wanted = _extra(extra) if modules is None else modules
+    return next((m for m in wanted if importlib.util.find_spec(m) is None), None)
+
+
 def available(extra: str) -> bool:
     """Whether every library of ``extra`` is installed (found on the path; nothing is imported)."""
-    return all(importlib.util.find_spec(module) is not None for module in _extra(extra))
+    return _missing(extra, None) is None
 
 
 def require(extra: str, purpose: str, modules: Sequence[str] | None = None) -> None:
     """Raise :class:`~eulerlab.errors.MissingLibrary` naming the first library of ``extra`` (or of
     those of its ``modules`` the caller uses) that is not installed (see :func:`needs`); nothing is
     imported."""
-    for module in _extra(extra) if modules is None else modules:
-        if importlib.util.find_spec(module) is None:
-            raise MissingLibrary(_message(purpose, module, extra), name=module)
+    module = _missing(extra, modules)
+    if module is not None:
+        raise MissingLibrary(_message(purpose, module, extra), name=module)
