@@ -19,11 +19,14 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
-# The C kernels are compiled by the install (hatch_build.py); again here when kernels.c changes.
-# Without a compiler eulerlab runs its numpy kernels (and says so): the rule then does not fail.
+# The C kernels are compiled by the install (CMakeLists.txt, run by scikit-build-core: an editable
+# install puts the library next to kernels.c); again here, by the same CMakeLists.txt, when kernels.c
+# changes. Without a compiler or CMake eulerlab runs its numpy kernels (and says so): the rule then
+# does not fail.
 CKERNELS := src/eulerlab/_ckernels/libeulerlab_kernels.so
-$(CKERNELS): src/eulerlab/_ckernels/kernels.c src/eulerlab/_ckernels/build.py | $(STAMP)
-	$(PY) src/eulerlab/_ckernels/build.py || echo "eulerlab: numpy kernels only"
+$(CKERNELS): src/eulerlab/_ckernels/kernels.c CMakeLists.txt | $(STAMP)
+	(cmake -S . -B build/kernels -DCMAKE_BUILD_TYPE=Release >/dev/null && cmake --build build/kernels) \
+	  || echo "eulerlab: numpy kernels only"
 
 demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
@@ -87,7 +90,7 @@ accuracy: $(STAMP) $(CKERNELS)
 
 lint: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[lint]"
-	$(PY) -m ruff check src tests benchmarks properties fitting hatch_build.py
+	$(PY) -m ruff check src tests benchmarks properties fitting
 	$(PY) -m mypy src   # strict (pyproject [tool.mypy])
 	$(VENV)/bin/lint-imports   # the import layers (pyproject [tool.importlinter], docs/ARCHITECTURE.md)
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import shutil
+import subprocess
 from collections.abc import Callable
 from pathlib import Path
 
@@ -20,7 +21,6 @@ import pytest
 
 import eulerlab
 from eulerlab import _ckernels
-from eulerlab._ckernels import build
 from eulerlab.conventions import SEQUENCES, convention
 
 from .cases import CASES
@@ -30,6 +30,7 @@ if not _ckernels.available():
         raise RuntimeError(f"EULERLAB_REQUIRE_TOOLCHAINS=1 but {_ckernels.describe()}")
     pytest.skip(_ckernels.describe(), allow_module_level=True)
 
+ROOT = Path(__file__).resolve().parents[1]
 EPS = np.finfo(np.float64).eps
 ALL_SEQUENCES = [*SEQUENCES, "XZ", "zy", "YX", "x", "Z"]
 
@@ -246,20 +247,28 @@ def test_numpy_setting_is_honoured(monkeypatch: pytest.MonkeyPatch) -> None:
     assert not _ckernels.available() and "numpy" in _ckernels.describe(), _ckernels.describe()
 
 
-def test_a_stale_or_missing_library_is_refused_with_the_way_out(tmp_path: Path,
-                                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    # -O0: what is tested is the source hash built in and checked on load, not the optimiser (the -O3
-    # build is the install's, and the other tests here run its kernels): 0.3 s of compiling, not 40
-    monkeypatch.setattr(build, "FLAGS", tuple(f for f in build.FLAGS if not f.startswith("-O")) + ("-O0",))
-    source = tmp_path / "kernels.c"
-    shutil.copy(build.SOURCE, source)
-    library = tmp_path / build.LIBRARY_NAME
-    ok, message = build.build(target=library, source=source)
-    assert ok, message
+def test_a_stale_or_missing_library_is_refused_with_the_way_out(tmp_path: Path) -> None:
+    """The project's CMakeLists.txt (the wheel's build, by hand the same) builds the source's hash into
+    the library, and the loader refuses a library built from another kernels.c."""
+    if shutil.which("cmake") is None:
+        pytest.skip("no cmake on PATH (the install's build fetches one from PyPI; this test runs CMake itself)")
+    project = tmp_path / "project"
+    kernels = project / "src" / "eulerlab" / "_ckernels"
+    kernels.mkdir(parents=True)
+    shutil.copy(ROOT / "CMakeLists.txt", project)
+    source = kernels / "kernels.c"
+    shutil.copy(_ckernels.SOURCE, source)
+    # Debug (-O0): what is tested is the hash built in and checked on load, not the optimiser (the
+    # Release build is the install's, and the other tests here run its kernels): 1 s, not 40
+    for step in (["-S", str(project), "-B", str(tmp_path / "build"), "-DCMAKE_BUILD_TYPE=Debug"],
+                 ["--build", str(tmp_path / "build")]):
+        done = subprocess.run(["cmake", *step], capture_output=True, text=True, timeout=300, check=False)
+        assert done.returncode == 0, f"cmake {' '.join(step)} exited {done.returncode}:\n{done.stdout}\n{done.stderr}"
+    library = kernels / _ckernels.LIBRARY.name
     lib, why = _ckernels.open_library(library, source)
     assert lib is not None, why
     source.write_text(source.read_text() + "\n/* edited */\n")
     lib, why = _ckernels.open_library(library, source)
-    assert lib is None and "built from another kernels.c" in why and "build.py" in why, why
+    assert lib is None and "built from another kernels.c" in why and _ckernels.REBUILD in why, why
     lib, why = _ckernels.open_library(tmp_path / "absent.so", source)
     assert lib is None and "no compiled kernels" in why, why

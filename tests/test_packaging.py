@@ -19,10 +19,10 @@ import pytest
 import eulerlab
 
 ROOT = Path(__file__).resolve().parents[1]
-#: the top-level entries of the sdist (pyproject's [tool.hatch.build.targets.sdist] include, and the
-#: metadata and .gitignore that hatchling adds)
-SDIST_TOP = {"src", "hatch_build.py", "pyproject.toml", "README.md", "LICENSE", "CHANGELOG.md", "Makefile", "tests",
-             "properties", "fitting", "examples", "benchmarks", "docs", "PKG-INFO", ".gitignore"}
+#: the top-level entries of the sdist (pyproject's [tool.scikit-build] sdist.include, and the metadata
+#: that the build adds)
+SDIST_TOP = {"src", "CMakeLists.txt", "pyproject.toml", "README.md", "LICENSE", "CHANGELOG.md", "Makefile",
+             "mkdocs.yml", "tests", "properties", "fitting", "examples", "benchmarks", "docs", "PKG-INFO"}
 
 
 def _members(sdist: Path) -> list[str]:
@@ -40,7 +40,8 @@ def test_the_sdist_holds_the_listed_files_and_nothing_the_machine_left(tmp_path:
     assert top == SDIST_TOP, f"the sdist's top level: expected {sorted(SDIST_TOP)}, got {sorted(top)}"
     stray = [m for m in members if re.search(r"(__pycache__|\.pyc$|\.so$|_cache/)", m)]
     assert not stray, f"the sdist holds files the machine made: {stray[:10]}"
-    for needed in ("src/eulerlab/_ckernels/kernels.c", "src/eulerlab/_ckernels/build.py", "src/eulerlab/py.typed"):
+    for needed in ("src/eulerlab/_ckernels/kernels.c", "src/_eulerlab_pytestplugin.py", "src/eulerlab/py.typed",
+                   "tests/corpus/__init__.py"):
         assert needed in members, f"the sdist lacks {needed}"
 
 

@@ -1,7 +1,7 @@
 """The compiled compose / decompose kernels (``kernels.c``), loaded with ctypes.
 
-The library is built when eulerlab is installed (``build.py``, run by the wheel's build hook); it
-serves float64 batches of three-axis sequences (decompose) and of every sequence (compose). The
+The library is built when eulerlab is installed (the project's ``CMakeLists.txt``, run by
+scikit-build-core); it serves float64 batches of three-axis sequences (decompose) and of every sequence (compose). The
 numpy kernels in :mod:`eulerlab._kernels` remain the reference and the fallback: they run when the
 library is absent (no compiler at install time), stale (built from another ``kernels.c``; a
 warning says so) or turned off. The two differ only in their elementary functions (arctangent,
@@ -15,7 +15,9 @@ compiled kernels), ``compiled`` (raise if they cannot be loaded).
 from __future__ import annotations
 
 import ctypes
+import hashlib
 import os
+import sys
 import warnings
 from functools import lru_cache
 from pathlib import Path
@@ -26,12 +28,18 @@ import numpy as np
 from .._kernels import canonical
 from ..conventions import Convention
 
-__all__ = ["KERNELS_ENV", "available", "compose", "decompose", "describe", "library", "open_library"]
+__all__ = ["KERNELS_ENV", "LIBRARY", "REBUILD", "SOURCE", "available", "compose", "decompose", "describe", "library",
+           "open_library", "source_hash"]
 
 KERNELS_ENV = "EULERLAB_KERNELS"
 _CHOICES = ("auto", "numpy", "compiled")
 _ABI = 1
 _HERE = Path(__file__).resolve().parent
+#: the C source (in a source tree and an sdist, absent from a wheel) and the library built from it
+SOURCE = _HERE / "kernels.c"
+LIBRARY = _HERE / ("libeulerlab_kernels.dll" if sys.platform == "win32" else "libeulerlab_kernels.so")
+#: how to rebuild the library in a source tree (the wheel's build runs the same CMakeLists.txt)
+REBUILD = "cmake -S . -B build/kernels && cmake --build build/kernels"
 _LOCKS = {"third": 0, "first": 1, "split": 2}
 _P = ctypes.c_void_p
 _I32 = ctypes.c_int32
@@ -45,11 +53,15 @@ def _choice() -> str:
     return value
 
 
+def source_hash(source: Path = SOURCE) -> str:
+    """The first 16 hex digits of the source's sha256: CMakeLists.txt builds it into the library, and
+    :func:`open_library` checks it on load."""
+    return hashlib.sha256(source.read_bytes()).hexdigest()[:16]
+
+
 def open_library(library: Path, source: Path) -> tuple[ctypes.CDLL | None, str]:
     """(the library with its signatures declared, or None; why), after checking that it has this
     module's ABI and, when ``source`` exists, was built from it."""
-    from .build import source_hash
-
     if not library.exists():
         return None, f"no compiled kernels at {library} (built at install time when a C compiler is found)"
     try:
@@ -63,7 +75,7 @@ def open_library(library: Path, source: Path) -> tuple[ctypes.CDLL | None, str]:
         return None, f"{library} has ABI {abi}, this eulerlab expects {_ABI}: reinstall eulerlab"
     if source.exists() and built_from != source_hash(source):
         return None, (f"{library} was built from another kernels.c (hash {built_from}, the source is "
-                      f"{source_hash(source)}): rebuild with `python {_HERE / 'build.py'}` or reinstall eulerlab")
+                      f"{source_hash(source)}): rebuild with `{REBUILD}` in the source tree, or reinstall eulerlab")
     lib.eulerlab_decompose.argtypes = [_P, _I64, _P, _P, _I32, _I32, ctypes.c_double, _P, _P]
     lib.eulerlab_compose.argtypes = [_P, _I64, _I32, _P, _P, _I32, _P]
     lib.eulerlab_atan2.argtypes = [_P, _P, _P, _I64]
@@ -75,8 +87,6 @@ def open_library(library: Path, source: Path) -> tuple[ctypes.CDLL | None, str]:
 
 @lru_cache(maxsize=1)
 def _load() -> tuple[ctypes.CDLL | None, str]:
-    from .build import LIBRARY, SOURCE
-
     return open_library(LIBRARY, SOURCE)
 
 
