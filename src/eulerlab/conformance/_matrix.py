@@ -204,7 +204,7 @@ def _run_cell(name: str, seq: str, options: CheckOptions) -> CheckReport:
     try:
         return check(target, [seq], options)
     finally:
-        if target.worker is not None:
+        if target.worker is not None:  # an adapter program stays for the pool process's next cell
             target.worker.close()
 
 
@@ -390,18 +390,14 @@ def _serial(names: list[str], opts: CheckOptions, progress: MatrixProgress | Non
             plans.append(plan)
     total, count = sum(len(p.seqs) for p in plans), 0
     for p in plans:
-        base = load_target(p.name) if opts.timeout is None else load_target(p.name, timeout=opts.timeout)
         cells: dict[str, CheckReport] = {}
-        try:
+        with load_target(p.name) if opts.timeout is None else load_target(p.name, timeout=opts.timeout) as base:
             for seq in p.seqs:
                 target = base if seq == base.seq else base.for_seq(seq)
                 cells[seq] = check(target, [seq], opts, progress=_per_property(progress, p.name, count, total))
                 count += 1
                 if progress is not None:
                     progress(f"{p.name} {seq}", count, total)
-        finally:
-            if base.worker is not None:
-                base.worker.close()
         m.reports[p.name] = _merge(p.name, p.seqs, cells)
     return m
 

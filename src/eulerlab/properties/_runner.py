@@ -191,7 +191,8 @@ def check(
 
     Args:
         spec: what :func:`~eulerlab.properties.load_target` loads (a file, ``module:attr``, an
-            adapter name, ``lib:``, ``exec:``; isolated in a worker), or a loaded target.
+            adapter name, ``lib:``, ``exec:``; isolated in a worker, closed when the check ends), or
+            a loaded target (left open: :meth:`~eulerlab.properties.Target.close` is its owner's).
         seqs: the conventions to check (None: see above).
         options: the budget, sweep size, timeouts and severities that fail
             (:class:`CheckOptions`; None: the defaults).
@@ -224,8 +225,13 @@ def check(
         base = spec
         if opts.timeout is not None and base.worker is not None:
             base.worker.timeout = opts.timeout
-    else:
-        base = load_target(spec) if opts.timeout is None else load_target(spec, timeout=opts.timeout)
+        return _check(base, seqs, opts, progress)
+    # loaded here, so closed here: its worker or program does not outlive the check
+    with load_target(spec) if opts.timeout is None else load_target(spec, timeout=opts.timeout) as base:
+        return _check(base, seqs, opts, progress)
+
+
+def _check(base: Target, seqs: Sequence[str] | None, opts: CheckOptions, progress: Progress | None) -> CheckReport:
     if seqs is None:
         seqs = default_seqs(base)
     report = CheckReport(target=base.name, seqs=list(seqs))

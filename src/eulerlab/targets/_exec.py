@@ -462,14 +462,24 @@ class ProcessAdapter(BatchedAdapter):
             return Path(self.cwd) if self.cwd else None
         return Path(self.build_dir) if self.build_dir else cache_dir() / self.name
 
+    def _argv(self) -> tuple[str, ...]:
+        build = self._build()
+        return tuple(a.replace("{build}", str(build)) for a in self.argv)
+
     def _process(self) -> AdapterProcess:
         build = self._build()
-        argv = tuple(a.replace("{build}", str(build)) for a in self.argv)
+        argv = self._argv()
         if self.language != "exec" and argv not in _PROCESSES and not (Path(argv[0]).exists() or shutil.which(argv[0])):
             raise ProtocolError(f"{self.name} is not built: run `eulerlab adapters build {self.name}`")
         if argv not in _PROCESSES:
             _PROCESSES[argv] = AdapterProcess(list(argv), cwd=build if build is not None and build.is_dir() else None)
         return _PROCESSES[argv]
+
+    def close(self) -> None:
+        """Stop the program's process, if it runs (the next call starts it again)."""
+        proc = _PROCESSES.pop(self._argv(), None)
+        if proc is not None:
+            proc.close()
 
     def calls(self) -> contextlib.AbstractContextManager[None]:
         """One call of the implementation, for the death budget (see :meth:`AdapterProcess.calls`);

@@ -125,6 +125,29 @@ class Target:
         options = "".join(f", {k}={v!r}" for k, v in self.load_options.items())
         return f"load_target({self.name!r}, seq={self.seq!r}{options})"
 
+    def close(self) -> None:
+        """Stop the process the implementation runs in (its worker, or its program), with every
+        process it started; the targets made from this one (:meth:`for_seq`) share it. A target in
+        this process has none. A target that is not closed is stopped when it can no longer be
+        reached, and at exit.
+
+        Examples:
+            >>> from eulerlab.properties import load_target
+            >>> with load_target("scipy", "ZYX") as target:   # its worker stops at the end of the block
+            ...     target.isolated
+            True
+        """
+        if self.worker is not None:
+            self.worker.close()
+        elif isinstance(self.obj, ProcessAdapter):
+            self.obj.close()
+
+    def __enter__(self) -> Target:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
     def for_seq(self, seq: str) -> Target:
         """The same implementation declared for another sequence (for multi-convention adapters)."""
         if self.worker is not None and self.offered is not None:

@@ -31,13 +31,15 @@ What the target can reach of eulerlab is guarded too:
   and the processes carrying its environment token, stops them and kills them.
 * The progress record is a file with no name (a memfd; elsewhere a temporary file unlinked as
   soon as it is made) that the worker inherits as a descriptor: no temporary file is left behind
-  however eulerlab ends. :meth:`Worker.close` (also run at exit, and so on SIGTERM under
-  :func:`~eulerlab.targets._supervisor.terminate_on_sigterm`) kills the worker with its processes.
+  however eulerlab ends. :meth:`Worker.close` kills the worker with its processes; so does the
+  garbage collector once nothing can reach the :class:`Worker` (a target dropped without
+  ``close()``, as after each :func:`~eulerlab.properties.check` of a spec, leaves no process), and
+  so does the interpreter's exit (also on SIGTERM under
+  :func:`~eulerlab.targets._supervisor.terminate_on_sigterm`).
 """
 
 from __future__ import annotations
 
-import atexit
 import os
 import secrets
 import selectors
@@ -45,6 +47,7 @@ import sys
 import tempfile
 import threading
 import time
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -108,7 +111,6 @@ def _worker_env() -> dict[str, str]:
 #: deaths (crashes or hangs the worker did not survive) in one call before the rest is not tried;
 #: once a worker has died DEATHS_BEFORE_STRICT times, one death ends a call
 DEATHS_PER_CALL, DEATHS_BEFORE_STRICT = 3, 12
-_LIVE: set[Worker] = set()
 #: ``allowed(rows of the call)``: the seconds the row in progress may take before it is a hang
 Allowed = Callable[[int], float]
 
@@ -134,6 +136,31 @@ class _Stats:
     answered: bool = False
 
 
+class _Held:
+    """What a :class:`Worker` holds outside Python: its process and its progress record. Apart from
+    the worker, so that a finalizer can release them without keeping the worker alive."""
+
+    def __init__(self) -> None:
+        self.child: Child | None = None
+        self.progress_fd = _nameless_file(PROGRESS_BYTES)
+        self.progress = Progress(self.progress_fd)
+
+    def kill(self, stderr_wait: float = 1.0) -> int | None:
+        """Kill the process with everything its target started and reap it; its exit status (None:
+        there was none)."""
+        with signals_deferred():
+            child, self.child = self.child, None
+            return None if child is None else child.kill(stderr_wait)
+
+    def release(self, stderr_wait: float = 1.0) -> None:
+        """Kill the process and free the progress record (idempotent)."""
+        self.kill(stderr_wait)
+        if self.progress_fd >= 0:
+            self.progress.close()
+            os.close(self.progress_fd)
+            self.progress_fd = -1
+
+
 class Worker:
     """One implementation under test in its own process, restarted after each death.
 
@@ -155,15 +182,15 @@ class Worker:
         self.timeout, self.per_row, self.startup_timeout = timeout, per_row, startup_timeout
         self.stats = {"compose": _Stats(), "decompose": _Stats()}
         self.budget = DeathBudget(DEATHS_PER_CALL, DEATHS_BEFORE_STRICT)
-        self._child: Child | None = None
+        self._held = _Held()
+        # the finalizer runs once: at close(), at exit, or when the worker can no longer be reached
+        # (then nothing waits for the dead worker's last words on stderr)
+        self._release = weakref.finalize(self, self._held.release, 0.0)
         self._channel: Channel | None = None
         self._stderr: StderrTail | None = None  # the current or last worker's
         self._received = 0  # frames received from the current worker
         self._closed = False
         self._lock = threading.RLock()
-        self._progress_fd = _nameless_file(PROGRESS_BYTES)
-        self._progress = Progress(self._progress_fd)
-        _LIVE.add(self)
         try:
             self.info: dict[str, Any] = self._start(first=True)
         except BaseException:
@@ -180,10 +207,10 @@ class Worker:
     def _start(self, first: bool = False) -> dict[str, Any]:
         if self._closed:
             raise ProtocolError(f"{self.spec!r}: its worker was closed")
-        self._progress.reset()
+        self._held.progress.reset()
         self._received = 0
-        child = self._child = Child([sys.executable, "-c", WORKER_PROGRAM],
-                                    pass_fds=(self._progress_fd,), wide_pipes=True, env=_worker_env())
+        child = self._held.child = Child([sys.executable, "-c", WORKER_PROGRAM],
+                                    pass_fds=(self._held.progress_fd,), wide_pipes=True, env=_worker_env())
         self._stderr = child.stderr
         assert child.proc.stdin is not None and child.proc.stdout is not None
         stdin, stdout = child.proc.stdin.fileno(), child.proc.stdout.fileno()
@@ -193,7 +220,7 @@ class Worker:
             try:
                 os.write(stdin, key)  # 32 bytes: fits any pipe's buffer at once
                 self._channel.send({"spec": self.spec, "seq": self.seq, "library": self.library,
-                                    "sys_path": list(sys.path), "progress_fd": self._progress_fd,
+                                    "sys_path": list(sys.path), "progress_fd": self._held.progress_fd,
                                     "timeout": self.startup_timeout})
             except OSError:
                 raise _Died(self._death(child), 0, 1, hang=False) from None
@@ -210,9 +237,7 @@ class Worker:
     def _kill(self) -> int | None:
         """Kill the worker with everything its target started, reap it, and drain its stderr; its
         exit status (None: there was none)."""
-        with signals_deferred():
-            child, self._child = self._child, None
-            return None if child is None else child.kill()
+        return self._held.kill()
 
     def close(self) -> None:
         """Stop the worker (and every process its target started) and release its progress record."""
@@ -221,16 +246,12 @@ class Worker:
         locked = self._lock.acquire(timeout=2.0)
         try:
             self._closed = True
-            _LIVE.discard(self)
-            child = self._child
+            child = self._held.child
             if locked:
-                self._kill()
+                self._release.detach()
+                self._held.release()
             elif child is not None:
                 child.sweep()
-            if locked and self._progress_fd >= 0:
-                self._progress.close()
-                os.close(self._progress_fd)
-                self._progress_fd = -1
         finally:
             if locked:
                 self._lock.release()
@@ -255,8 +276,8 @@ class Worker:
         return f"the worker process exited with status {code}{self._stderr_tail()}"
 
     def _bad_frame(self, bad: BadFrame, blame: tuple[int, int]) -> _Died:
-        assert self._child is not None
-        self._child.sweep()
+        assert self._held.child is not None
+        self._held.child.sweep()
         row, count = blame
         return _Died(f"the target wrote on eulerlab's channel (bad frame: {bad}); the worker was killed",
                      row, count, hang=False, channel=True)
@@ -266,18 +287,18 @@ class Worker:
         bad frame (the target wrote on the channel), or when the row in progress has run past
         ``allowed(rows of its call)`` seconds (a hang); _Cut when the run's deadline passes first
         (the worker is killed)."""
-        child, channel, run = self._child, self._channel, current_deadline()
+        child, channel, run = self._held.child, self._channel, current_deadline()
         assert child is not None and channel is not None
         reader, fd = channel.reader, channel.in_fd
         sel = selectors.DefaultSelector()
         sel.register(fd, selectors.EVENT_READ)
         blame: tuple[int, int] | None = None  # progress when the frame now arriving began
         try:
-            last, since = self._progress.get(), time.monotonic()
+            last, since = self._held.progress.get(), time.monotonic()
             while True:
                 if sel.select(0.05):
                     if blame is None:
-                        blame = self._progress.get()
+                        blame = self._held.progress.get()
                     try:
                         n = reader.read_from(fd)
                     except BadFrame as bad:
@@ -287,7 +308,7 @@ class Worker:
                             got, want = reader.progress
                             raise self._bad_frame(BadFrame(f"truncated: {got} of {want or 'at least 32'} bytes "
                                                            "arrived before the channel closed"), blame)
-                        row, count = self._progress.get()
+                        row, count = self._held.progress.get()
                         raise _Died(self._death(child), row, count, hang=False)
                     ok, value = reader.take()
                     if ok:
@@ -301,22 +322,22 @@ class Worker:
                             if not reader.read_from(fd):
                                 break
                         except BadFrame as bad:
-                            raise self._bad_frame(bad, blame or self._progress.get()) from None
+                            raise self._bad_frame(bad, blame or self._held.progress.get()) from None
                         ok, value = reader.take()
                         if ok:
-                            return self._answer(value, blame or self._progress.get())
-                    row, count = self._progress.get()
+                            return self._answer(value, blame or self._held.progress.get())
+                    row, count = self._held.progress.get()
                     raise _Died(self._death(child), row, count, hang=False)
                 if run is not None and run.passed:
                     self._kill()
                     raise _Cut(run)
-                if reader.in_frame and self._progress.sent() > self._received:
+                if reader.in_frame and self._held.progress.sent() > self._received:
                     # the worker has written its whole answer and the pipe is drained, yet the
                     # frame is incomplete: bytes of the target's made it announce more
                     got, want = reader.progress
                     raise self._bad_frame(BadFrame(f"truncated: {got} of {want or 'at least 32'} bytes arrived "
                                                    "and the worker has finished writing"), blame or last)
-                now_progress = self._progress.get()
+                now_progress = self._held.progress.get()
                 if now_progress != last:
                     last, since = now_progress, time.monotonic()
                 elif time.monotonic() - since > allowed(max(last[1], 1)):
@@ -341,15 +362,15 @@ class Worker:
         run = current_deadline()
         if run is not None and run.passed:
             raise _Cut(run)
-        if self._child is None:
+        if self._held.child is None:
             self._start()
-        assert self._child is not None and self._channel is not None
-        self._progress.set(-1, 0)  # no row yet: a death before the first row blames none
+        assert self._held.child is not None and self._channel is not None
+        self._held.progress.set(-1, 0)  # no row yet: a death before the first row blames none
         try:
             self._channel.send(req)
         except OSError:
-            row, count = self._progress.get()
-            raise _Died(self._death(self._child), row, count, hang=False) from None
+            row, count = self._held.progress.get()
+            raise _Died(self._death(self._held.child), row, count, hang=False) from None
         return self._recv(allowed)
 
     def _allowed(self, count: int) -> float:
@@ -496,9 +517,3 @@ def _write_back(arg: Any, new: Any) -> None:
             arg[...] = np.asarray(new).reshape(arg.shape)
     elif isinstance(arg, list):
         arg[:] = new
-
-
-@atexit.register
-def _stop_all() -> None:
-    for w in list(_LIVE):
-        w.close()
