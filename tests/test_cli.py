@@ -240,3 +240,38 @@ def test_explore_takes_all_three_angles(argv: list[str], code: int, says: str, t
     text = _flat(printed.out if code == 0 else printed.err)
     assert got == code and says in text, (f"explore {' '.join(argv)}: expected exit {code} and {says!r}, "
                                           f"got {got}: {text[:300]!r}")
+
+
+def _without_seconds(value: Any) -> Any:
+    """A check's JSON less its timings (``seconds``), the one thing two runs may differ in."""
+    if isinstance(value, dict):
+        return {k: _without_seconds(v) for k, v in value.items() if k != "seconds"}
+    if isinstance(value, list):
+        return [_without_seconds(v) for v in value]
+    return value
+
+
+def test_check_with_samples_and_seed_repeats_exactly(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Under a count budget (--samples) two checks of a scalar target find the same, to the bit: the
+    time budget alone gives as many samples as the machine's speed allows that day."""
+    target = str(Path(__file__).resolve().parents[1] / "examples" / "my_euler.py")
+    runs = {}
+    for name, seed in (("first", "3"), ("again", "3"), ("other-seed", "4")):
+        code = main(["check", target, "--samples", "150", "--seed", seed, "--json", str(tmp_path / f"{name}.json")])
+        assert code == 1, f"my_euler.py has findings: expected exit 1, got {code}"
+        runs[name] = _without_seconds(json.loads((tmp_path / f"{name}.json").read_text()))
+    capsys.readouterr()
+    assert runs["first"] == runs["again"], "two runs with --samples 150 --seed 3 should write the same JSON"
+    samples = {p["samples"] for p in runs["first"]["properties"] if p.get("samples", 0) > 1}
+    assert 150 in samples, f"--samples 150 should be the sampled properties' count per case, got {sorted(samples)}"
+    assert runs["first"] != runs["other-seed"], "another --seed should draw other samples"
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "1.5"])
+def test_check_refuses_a_bad_sample_count(value: str, capsys: pytest.CaptureFixture[str]) -> None:
+    try:
+        code = main(["check", "scipy", "--seq", "ZYX", "--samples", value])
+    except SystemExit as exc:  # argparse's own refusal (not an integer)
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and "--samples" in err and value in err, f"expected exit 2 naming --samples {value}: {code}, {err}"

@@ -39,6 +39,10 @@ def add_commands(command: Command) -> None:
                    help="seconds per convention for scalar implementations (default 12); the check ends within "
                         "twice (budget + 3 x timeout) per convention plus 10 s, what it had no time for reported "
                         "as not run (inf: no limit)")
+    p.add_argument("--samples", type=int, metavar="N",
+                   help="samples per case of every property, instead of what the time budget allows: a run that "
+                        "repeats exactly (with the same --seed)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
     p.add_argument("--timeout", type=float, default=5.0,
                    help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
                         "per row of a batch (default 5; inf: no limit)")
@@ -58,6 +62,10 @@ def add_commands(command: Command) -> None:
                    help="run the (adapter, convention) cells in N processes at once (default: the number of CPU "
                         "cores; 1: one after another in this process)")
     p.add_argument("--budget", type=float, help="seconds per convention for scalar implementations (default 12)")
+    p.add_argument("--samples", type=int, metavar="N",
+                   help="samples per case of every property, instead of what the time budget allows: a run that "
+                        "repeats exactly (with the same --seed)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the cells as tasks on a dask.distributed scheduler (e.g. tcp://host:8786), or 'local' "
                         "for a local cluster of --workers processes (the dask extra)")
@@ -155,14 +163,15 @@ def _fail_on(text: str) -> frozenset[str]:
 
 
 def _check_options(args: argparse.Namespace) -> CheckOptions:
-    """The check's knobs from ``--budget`` (and, for ``check``, ``--timeout``: both set the check's
-    deadline), refused before anything runs (naming the option)."""
+    """The check's knobs from ``--budget``, ``--samples``, ``--seed`` (and, for ``check``,
+    ``--timeout``: it and the budget set the check's deadline), refused before anything runs
+    (naming the option)."""
     from ..properties import CheckOptions
 
     budget = {} if args.budget is None else {"budget": args.budget}
     timeout = getattr(args, "timeout", None)
     try:
-        return CheckOptions(**budget, timeout=timeout)
+        return CheckOptions(**budget, samples=args.samples, seed=args.seed, timeout=timeout)
     except ValueError as exc:
         raise ValueError(f"--{exc}") from None
 

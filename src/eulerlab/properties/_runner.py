@@ -70,6 +70,10 @@ class CheckOptions:
         budget: seconds per convention for scalar implementations (``inf``: no limit, the whole
             sweep).
         min_samples: the least samples per case for scalar implementations.
+        samples: samples per case for every implementation, batched or scalar, instead of what
+            ``sweep`` or the time budget gives (None). A count does not depend on the machine's
+            speed: two checks with the same ``samples`` and ``seed`` find the same (the budget
+            still bounds the check's time; what it cuts short is reported).
         shrink_examples: Hypothesis examples per failing property when shrinking.
         seed: seed of the sweep (the report is reproducible for a given seed).
         timeout: seconds one call of an isolated target may take before it counts as a hang
@@ -82,6 +86,7 @@ class CheckOptions:
     sweep: int = 20_000
     budget: float = 12.0
     min_samples: int = 200
+    samples: int | None = None
     shrink_examples: int = 150
     seed: int = 0
     timeout: float | None = None
@@ -92,6 +97,8 @@ class CheckOptions:
         _args.count("sweep", self.sweep)
         _args.tolerance("budget (seconds per convention)", self.budget, zero=False, inf=True)
         _args.count("min_samples", self.min_samples)
+        if self.samples is not None:
+            _args.count("samples", self.samples)
         _args.count("shrink_examples", self.shrink_examples, minimum=0)
         _args.seed("seed", self.seed)
         if self.timeout is not None:
@@ -155,9 +162,12 @@ def _hex_literal(arr: np.ndarray) -> str:
 
 def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> tuple[int, float]:
     """All of the sweep for batched targets; for scalar ones as many as 80% of the budget allows
-    (the rest is for the fixed-input properties and shrinking), timed on a warmed-up pilot. Also
-    the seconds by which the least sweep (``min_samples``) overruns the budget (0 where it does
-    not, or where the pilot did not answer every row: a hang is not a cost to plan for)."""
+    (the rest is for the fixed-input properties and shrinking), timed on a warmed-up pilot; for
+    either, ``samples`` where it is set. Also the seconds by which the least sweep (``min_samples``)
+    overruns the budget (0 where it does not, or where the pilot did not answer every row: a hang
+    is not a cost to plan for)."""
+    if opts.samples is not None:
+        return opts.samples, 0.0
     if target.batched:
         return opts.sweep, 0.0
     pilot = MATRIX_CASES["family" if target.conv.n_axes < 3 else "haar"]
