@@ -267,10 +267,15 @@ def test_check_with_samples_and_seed_repeats_exactly(tmp_path: Path, capsys: pyt
     assert runs["first"] != runs["other-seed"], "another --seed should draw other samples"
 
 
+@pytest.mark.parametrize("command", [["check", "scipy", "--seq", "ZYX"], ["matrix", "--only", "scipy"], ["demo"]],
+                         ids=["check", "matrix", "demo"])
 @pytest.mark.parametrize("value", ["0", "-5", "1.5"])
-def test_check_refuses_a_bad_sample_count(value: str, capsys: pytest.CaptureFixture[str]) -> None:
+def test_a_bad_sample_count_is_refused_before_any_work(command: list[str], value: str, tmp_path: Path,
+                                                      capsys: pytest.CaptureFixture[str],
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # the demo's report would go to ./report
     try:
-        code = main(["check", "scipy", "--seq", "ZYX", "--samples", value])
+        code = main([*command, "--samples", value])
     except SystemExit as exc:  # argparse's own refusal (not an integer)
         code = exc.code
     err = capsys.readouterr().err

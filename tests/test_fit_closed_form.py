@@ -1,5 +1,6 @@
-"""The closed-form three-axis fit (SVD projection, numpy) against the iterative optimistix path, the
-shared covariance mapping (also at the exact lock), and the persistent jax compilation cache."""
+"""The closed-form three-axis fit (SVD projection, numpy) against the iterative optimistix path, and
+the shared covariance mapping (also at the exact lock). The persistent jax compilation cache is
+checked in tests/test_fit_exported.py, in the fresh processes that check the exported programs."""
 
 from __future__ import annotations
 
@@ -9,7 +10,6 @@ import os
 import subprocess
 import sys
 from collections.abc import Callable
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -273,23 +273,3 @@ def test_the_default_fit_imports_no_jax() -> None:
                "'optimistix': 'optimistix' in sys.modules, 'result': r.result}))", {})
     assert got == {"jax": False, "optimistix": False, "result": "successful"}, \
         f"the closed-form fit should not import jax or optimistix, got {got}"
-
-
-_CACHE_PROBE = ("import json, numpy as np, jax; from eulerlab.fitting import fit; "
-                "fit(np.eye(3) + 0.01, 'ZYX', method='iterative'); "
-                "print(json.dumps({'dir': jax.config.jax_compilation_cache_dir, "
-                "'x64': bool(jax.config.jax_enable_x64)}))")
-
-
-@pytest.mark.parametrize("setting", ["default", "opt-out", "user-configured"])
-def test_the_persistent_jax_cache_is_used_unless_configured_or_refused(setting: str, tmp_path: Path) -> None:
-    env = {"EULERLAB_CACHE": str(tmp_path / "el")}
-    if setting == "opt-out":
-        env["EULERLAB_NO_JAX_CACHE"] = "1"
-    if setting == "user-configured":
-        env["JAX_COMPILATION_CACHE_DIR"] = str(tmp_path / "mine")
-    got = _run(_CACHE_PROBE, env)
-    want = {"default": str(tmp_path / "el" / "jax"), "opt-out": None, "user-configured": str(tmp_path / "mine")}
-    assert got == {"dir": want[setting], "x64": False}, f"jax cache dir / x64 {got}, should be {want[setting]}, False"
-    written = list((tmp_path / "el" / "jax").glob("*")) if setting == "default" else []
-    assert (len(written) > 0) == (setting == "default"), f"files in eulerlab's jax cache: {written} [{setting}]"

@@ -40,8 +40,15 @@ def test_noise_free_matrices_with_one_bad_entry_are_fitted_exactly(loss: str) ->
     assert bad_w.max() < 1e-3, f"{loss}: the bad entry keeps weight {bad_w.max():.3g}, expected ~0"
 
 
-@pytest.mark.parametrize("seq", ["ZYX", "ZXZ", "xyz"])
-@pytest.mark.parametrize("loss", LOSSES)
+#: `make test` fits each loss and each convention family (Tait–Bryan, proper Euler, extrinsic) at least once:
+#: the loss sets the tangent covariance and the convention only maps it to angles, so the other pairs add
+#: no behaviour and are left to `make test-all` (each is a 4,000-row robust fit, about 1 CPU-s)
+_CLEAN_QUICK = {("huber", "ZXZ"), ("huber", "xyz"), ("cauchy", "ZYX")}
+
+
+@pytest.mark.parametrize(("loss", "seq"), [
+    pytest.param(loss, seq, id=f"{loss}-{seq}", marks=() if (loss, seq) in _CLEAN_QUICK else pytest.mark.slow)
+    for loss in LOSSES for seq in ["ZYX", "ZXZ", "xyz"]])
 def test_clean_data_give_the_least_squares_answer_and_its_uncertainty(loss: str, seq: str) -> None:
     """Without outliers a robust fit is close to least squares (its weights ~1), and its standard
     errors, with sigma given, match the spread of the estimates over noise draws."""

@@ -12,9 +12,18 @@ import pytest
 
 import eulerlab
 from eulerlab.cli import main
-from eulerlab.fitting import corner_plot, posterior
+from eulerlab.fitting import PosteriorResult, corner_plot, posterior
 
 SIGMA = 0.01
+#: the tests that share a module fixture's chain run on one xdist worker, so that it is sampled once
+SAME_CHAIN = pytest.mark.xdist_group("posterior-chains")
+SEEDED_SAMPLES = 8000
+
+
+def _seeded_chain(m: np.ndarray) -> PosteriorResult:
+    """The chain that test_result_and_summary reads and test_reproducible_with_a_seed samples again:
+    seeded, and sampled in rounds until its ESS target is met."""
+    return posterior(m, "ZYX", sigma=SIGMA, n_samples=SEEDED_SAMPLES, seed=1)
 
 
 @pytest.fixture(scope="module")
@@ -23,8 +32,20 @@ def near_lock() -> np.ndarray:
     return eulerlab.compose([0.4, math.pi / 2 - 0.003, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
 
 
-def test_result_and_summary(near_lock: np.ndarray) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=8000, seed=1)
+@pytest.fixture(scope="module")
+def seeded(near_lock: np.ndarray) -> PosteriorResult:
+    return _seeded_chain(near_lock)
+
+
+@pytest.fixture(scope="module")
+def fixed_length(near_lock: np.ndarray) -> PosteriorResult:
+    """A chain of exactly 3200 samples (target_ess=0): 100 draws per walker."""
+    return posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1, target_ess=0)
+
+
+@SAME_CHAIN
+def test_result_and_summary(seeded: PosteriorResult) -> None:
+    p = seeded
     assert p.samples.shape[0] >= 8000 and p.samples.shape[0] % p.n_walkers == 0 and p.tau.shape == p.ess.shape == (3,)
     assert p.converged and min(p.ess.min(), p.combination_ess) >= 2000, (p.ess, p.combination_ess)
     assert p.samples.shape[0] / p.n_walkers > 50 * max(p.tau.max(), p.combination_tau), "chain shorter than 50 tau"
@@ -39,10 +60,12 @@ def test_result_and_summary(near_lock: np.ndarray) -> None:
     assert lo < math.pi / 2 - 0.003 < hi
 
 
-def test_reproducible_with_a_seed(near_lock: np.ndarray) -> None:
-    a = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=3).samples
-    b = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=3).samples
-    np.testing.assert_array_equal(a, b)
+@SAME_CHAIN
+def test_reproducible_with_a_seed(near_lock: np.ndarray, seeded: PosteriorResult) -> None:
+    again = _seeded_chain(near_lock)
+    assert len(seeded.samples) > SEEDED_SAMPLES, \
+        f"the compared chain should have gone past its first round, got {len(seeded.samples)} samples"
+    np.testing.assert_array_equal(again.samples, seeded.samples, err_msg="the same seed gave other samples")
 
 
 def test_a_user_prior_moves_the_posterior() -> None:
@@ -75,9 +98,10 @@ def test_bad_arguments(kwargs: dict, fragment: str) -> None:  # type: ignore[typ
         posterior(np.eye(3), "XZ", sigma=0.01)
 
 
-def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys: pytest.CaptureFixture[str]) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=2000, seed=1, target_ess=0)
-    png = corner_plot(p, tmp_path / "corner.png")
+@SAME_CHAIN
+def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, fixed_length: PosteriorResult,
+                                  capsys: pytest.CaptureFixture[str]) -> None:
+    png = corner_plot(fixed_length, tmp_path / "corner.png")
     assert png.stat().st_size > 10_000
     np.save(tmp_path / "m.npy", near_lock)
     assert main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--samples", "2000",
@@ -91,8 +115,9 @@ def test_corner_plot_and_commands(tmp_path: Path, near_lock: np.ndarray, capsys:
     assert main(["posterior", str(tmp_path / "m.npy"), "--seq", "ZYX", "--sigma", "0.01", "--row", "5"]) == 2
 
 
-def test_to_arviz_names_the_package(near_lock: np.ndarray) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1, target_ess=0)  # 100 draws per walker
+@SAME_CHAIN
+def test_to_arviz_names_the_package(fixed_length: PosteriorResult) -> None:
+    p = fixed_length
     try:
         import arviz  # noqa: F401
     except ImportError:
@@ -208,8 +233,9 @@ def test_posterior_from_vectors_refuses_what_it_cannot_sample(body: Any, referen
         posterior_vectors(body, reference, "ZYX", sigma=0.01)
 
 
-def test_no_ess_target_stops_at_n_samples(near_lock: np.ndarray) -> None:
-    p = posterior(near_lock, "ZYX", sigma=SIGMA, n_samples=3200, seed=1, target_ess=0)
+@SAME_CHAIN
+def test_no_ess_target_stops_at_n_samples(fixed_length: PosteriorResult) -> None:
+    p = fixed_length
     assert len(p.samples) == 3200, f"target_ess=0 must keep exactly n_samples, got {len(p.samples)}"
     assert p.converged == (3200 / p.n_walkers > 50 * max(p.tau.max(), p.combination_tau)), (p.converged, p.tau)
 

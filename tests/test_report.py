@@ -37,10 +37,11 @@ _JS_CHECKS = {
 def demo(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
     out = tmp_path_factory.mktemp("demo") / "report"
     capture = io.StringIO()
-    # 1 s per convention for the scalar implementations, not the default 4 (`make demo` in CI runs that):
-    # what these tests check is found within the first examples, and the demo's own share of `make test`
-    # goes from 40 to 32 s (measured 2026-12-22)
-    code = main(["demo", "--out", str(out), "--budget", "1"], console=Console(file=capture, width=120))
+    # 2,000 samples per case for every check (not the batched targets' 20,000 sweep, nor what 4 s per
+    # convention gives the scalar ones: `make demo` in CI runs those): what these tests check (scipy
+    # fails precision only, the notes' formulas their lock, the report's sections and figures) is found
+    # within them, and the demo costs 25 CPU-s less (measured 2026-12-22)
+    code = main(["demo", "--out", str(out), "--samples", "2000"], console=Console(file=capture, width=120))
     assert code == 0, f"eulerlab demo exited {code}:\n{capture.getvalue()}"
     return out, capture.getvalue()
 
@@ -121,7 +122,10 @@ def test_report_renders_in_chromium(demo: tuple[Path, str]) -> None:
 
 def test_check_writes_html(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     page = tmp_path / "bug.html"
-    assert main(["check", str(CORPUS / "bug_no_lock_branch.py"), "--budget", "2", "--html", str(page)]) == 1
+    # --samples 4000, not the batched default of 20,000: the sweep of CORPUS_OPTIONS, within which
+    # tests/test_properties.py finds every corpus bug (this one also fails at the fixed exact-lock inputs)
+    assert main(["check", str(CORPUS / "bug_no_lock_branch.py"), "--budget", "2", "--samples", "4000",
+                 "--html", str(page)]) == 1
     assert f"wrote {page}" in capsys.readouterr().out
     # the page's data goes to NAME.data.json, so a --json NAME.json of the same run is kept
     data = json.loads((tmp_path / "bug.data.json").read_text())

@@ -67,12 +67,12 @@ def _other_library(requested: str | None) -> str | None:
     return None
 
 
-def _check(name: str, seqs: Sequence[str] | None, budget: float,
+def _check(name: str, seqs: Sequence[str] | None, budget: float, samples: int | None,
            step: Callable[[str], None]) -> tuple[CheckReport, list[LockProfile | None]]:
     from ..properties import CheckOptions, check, load_target, lock_profile
 
     target = load_target(name)
-    report = check(target, seqs, CheckOptions(budget=budget), progress=step)
+    report = check(target, seqs, CheckOptions(budget=budget, samples=samples), progress=step)
     step(f"{name}: round-trip error near the lock")
     return report, [lock_profile(target, s) for s in report.seqs]
 
@@ -174,7 +174,7 @@ def _posterior_section(page: HtmlReport) -> str:
 
 
 def run_demo(out: str | Path = "report", *, console: Console | None = None, other: str | None = None,
-             budget: float = 4.0) -> DemoResult:
+             budget: float = 4.0, samples: int | None = None) -> DemoResult:
     """Run the demo and write the report into ``out``; prints progress and a summary to ``console``.
 
     Args:
@@ -183,6 +183,8 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
         other: the third-party library to check besides scipy (default: the first installed of
             :data:`OTHER_LIBRARIES`).
         budget: seconds per convention for the scalar implementations.
+        samples: samples per case of every property of each check (None: what the budget allows
+            for the scalar implementations, the whole sweep for the batched ones).
     """
     console = console or Console()
     # before any work: the report's files must be writable (figure names are checked as written)
@@ -211,7 +213,7 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
             "comes with the minimal counterexample Hypothesis shrank it to, its exact bits and a one-line "
             "reproduction. The figures show the round-trip error against distance to the lock per convention."))
         sections: list[tuple[str, str]] = []
-        checked = [_check(name, seqs, budget, step) for name, seqs in plan]
+        checked = [_check(name, seqs, budget, samples, step) for name, seqs in plan]
         page.add_conformance([report for report, _ in checked])
         for report, profiles in checked:
             page.add_check(report, profiles, intro=_intro(report))

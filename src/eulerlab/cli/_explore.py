@@ -10,7 +10,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from .. import ambiguity, so3
+from .. import _args, ambiguity, so3
 from .._extras import available, require
 from .._rotations import compose, decompose
 from ..conventions import PRESETS, SEQUENCES, convention
@@ -42,6 +42,9 @@ def add_commands(command: Command) -> None:
                                                      "(default: the first installed of transforms3d, ...)")
     p.add_argument("--budget", type=float, default=4.0,
                    help="seconds per convention for scalar implementations (default 4)")
+    p.add_argument("--samples", type=int, metavar="N",
+                   help="samples per case of every property of each check (default: what --budget allows for "
+                        "scalar implementations, 20,000 for batched ones)")
     p.set_defaults(func=demo)
 
 
@@ -58,7 +61,9 @@ def demo(args: argparse.Namespace, console: Console) -> int:
     require("fit", "eulerlab demo (its fits and posterior)")
     require("plots", "eulerlab demo (its report's figures)")
 
-    run_demo(args.out, console=console, other=args.library, budget=args.budget)
+    if args.samples is not None:
+        _args.count("--samples", args.samples)
+    run_demo(args.out, console=console, other=args.library, budget=args.budget, samples=args.samples)
     return 0
 
 
