@@ -6,6 +6,7 @@ from __future__ import annotations
 import importlib
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -14,9 +15,10 @@ import eulerlab
 from eulerlab.cli import main
 from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
 from eulerlab.properties._results import SEVERITIES
+from eulerlab.targets import Target
 from eulerlab.targets._load import TargetError
 
-from ._reports import CORPUS, corpus_report
+from ._reports import CORPUS, CORPUS_OPTIONS, corpus_report
 
 BUGS = sorted(p.stem for p in CORPUS.glob("bug_*.py"))
 CORRECT = sorted(p.stem for p in CORPUS.glob("correct_*.py"))
@@ -123,7 +125,7 @@ def test_cli_exit_codes_and_outputs(tmp_path: Path, capsys: pytest.CaptureFixtur
     row = next(p for p in data["properties"] if p["status"] == "fail")
     assert set(row) >= {"name", "family", "seq", "status", "max_error", "counterexample", "detail"}
     assert "| round-trip |" in out_md.read_text()
-    assert main(["check", str(CORPUS / "correct_zyx_scalar.py"), "--budget", "2"]) == 0
+    assert main(["check", str(CORPUS / "correct_zyx_scalar.py"), "--budget", "1"]) == 0  # the corpus's quick budget
     assert main(["check", "no_such_module_xyz"]) == 2
     assert main(["check", "scipy", "--seq", "XXY"]) == 2
     captured = capsys.readouterr()
@@ -201,8 +203,30 @@ FAIL_ON = {
 }
 
 
+#: the reports of the checks the CLI ran for test_fail_on_sets_the_exit_status, by target and options: the
+#: variants of one member differ only in --fail-on, which reads the report, so they share one check of it
+_CLI_CHECKS: dict[tuple[str, str, str], CheckReport] = {}
+
+
+@pytest.fixture
+def one_cli_check_per_target(monkeypatch: pytest.MonkeyPatch) -> None:
+    import eulerlab.properties
+
+    run = eulerlab.properties.check
+
+    def shared(spec: str | Target, seqs: list[str] | None = None, options: CheckOptions | None = None,
+               progress: Any = None) -> CheckReport:
+        key = (spec.name if isinstance(spec, Target) else spec, repr(seqs), repr(options))
+        if key not in _CLI_CHECKS:
+            _CLI_CHECKS[key] = run(spec, seqs, options, progress)
+        return _CLI_CHECKS[key]
+
+    monkeypatch.setattr(eulerlab.properties, "check", shared)  # what `eulerlab check` calls
+
+
+@pytest.mark.xdist_group("fail-on")  # one worker, so each member is checked once
 @pytest.mark.parametrize("name, kinds, code", FAIL_ON.values(), ids=FAIL_ON.keys())
-def test_fail_on_sets_the_exit_status(name: str, kinds: str | None, code: int) -> None:
+def test_fail_on_sets_the_exit_status(name: str, kinds: str | None, code: int, one_cli_check_per_target: None) -> None:
     argv = ["check", str(CORPUS / f"{name}.py"), "--budget", "1"] + ([] if kinds is None else ["--fail-on", kinds])
     assert main(argv) == code, f"eulerlab check {name} --fail-on {kinds}: expected exit {code}"
 
@@ -347,12 +371,12 @@ def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyP
     def outcome(report: CheckReport) -> list[tuple[object, ...]]:
         return [(r.status, r.severity, r.max_error, r.detail, r.samples) for r in report.results]
 
-    before = check(spec, options=FAST)
+    before = corpus_report("bug_first_angle_range")  # the session's check of it, with CORPUS_OPTIONS
     monkeypatch.setattr(_runner, "PROPERTIES",
                         tuple(replace(p, name=f"x{k}") for k, p in enumerate(_runner.PROPERTIES)))
     monkeypatch.setattr(_runner, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
                                                           for k, p in enumerate(_runner.FIXED_PROPERTIES)))
     monkeypatch.setattr(_runner, "CONTINUITY", replace(_runner.CONTINUITY, name="z"))
-    after = check(spec, options=FAST)
+    after = check(spec, options=CORPUS_OPTIONS)
     assert [r.name for r in after.results] != [r.name for r in before.results]
     assert outcome(after) == outcome(before), "renaming the properties changed the findings"

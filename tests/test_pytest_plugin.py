@@ -9,10 +9,13 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+#: third-party plugins of the development environment that none of these runs uses: importing them
+#: (zarr's, jaxtyping's, typeguard's) is over half of a pytest start-up's 1.2 CPU-s; eulerlab's plugin stays
+OTHER_PLUGINS = ("-p", "no:zarr", "-p", "no:jaxtyping", "-p", "no:typeguard")
 
 
 def _pytest(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "pytest", "properties", "-q", "-p", "no:cacheprovider",
+    return subprocess.run([sys.executable, "-m", "pytest", "properties", "-q", "-p", "no:cacheprovider", *OTHER_PLUGINS,
                            "--impl-budget", "2", "--impl-sweep", "3000", *args],
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
 
@@ -31,11 +34,9 @@ def test_a_buggy_implementation_fails_with_readable_ids() -> None:
 
 
 def test_seq_option_and_adapter_name() -> None:
-    proc = _pytest("--impl", "eulerlab", "--seq", "zxz", "-k", "round_trip")
+    proc = _pytest("--impl", "eulerlab", "--seq", "zxz", "-k", "round_trip", "-rA")  # -rA: the passed tests' ids
     assert proc.returncode == 0, proc.stdout[-3000:]
-    assert "[zxz-" in subprocess.run([sys.executable, "-m", "pytest", "properties", "--collect-only", "-q",
-                                      "--impl", "eulerlab", "--seq", "zxz", "-p", "no:cacheprovider"],
-                                     cwd=ROOT, capture_output=True, text=True).stdout
+    assert "test_round_trip[zxz-" in proc.stdout, f"expected the ids to carry --seq zxz:\n{proc.stdout[-3000:]}"
 
 
 def test_without_impl_everything_skips() -> None:
@@ -47,8 +48,8 @@ def test_without_impl_everything_skips() -> None:
 
 def _pytest_elsewhere(cwd: Path, *args: str) -> subprocess.CompletedProcess[str]:
     """pytest run in ``cwd``, a folder outside the repository (no pyproject, no properties/ folder)."""
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *args], cwd=cwd,
-                          capture_output=True, text=True, timeout=600)
+    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", *OTHER_PLUGINS, *args],
+                          cwd=cwd, capture_output=True, text=True, timeout=600)
 
 
 @pytest.mark.parametrize(("impl", "status", "text"), [

@@ -261,7 +261,9 @@ def test_the_pytest_plugin_leads_failures_with_the_root_cause() -> None:
     import sys
 
     root = Path(__file__).resolve().parents[1]
-    proc = subprocess.run([sys.executable, "-m", "pytest", "properties", "-q", "-p", "no:cacheprovider", "-k",
+    # -p no:...: third-party plugins this run does not use, half of a pytest start-up (tests/test_pytest_plugin.py)
+    proc = subprocess.run([sys.executable, "-m", "pytest", "properties", "-q", "-p", "no:cacheprovider",
+                           "-p", "no:zarr", "-p", "no:jaxtyping", "-p", "no:typeguard", "-k",
                            "round_trip or convention", "--impl", "tests/corpus/bug_extrinsic_lock_band.py",
                            "--impl-budget", "1", "--impl-sweep", "2000"], cwd=root, capture_output=True, text=True,
                           timeout=600)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import zlib
 
 import numpy as np
@@ -75,6 +76,13 @@ def test_compose_matches_scipy_and_oracle(seq: str, kernels: str) -> None:
         assert ulps <= 4, f"compose({row.tolist()}, {seq!r}) is {ulps:.2f} ulps from the mpmath oracle, should be <= 4"
 
 
+@functools.cache
+def _decompose_exact(matrix: bytes, seq: str) -> tuple[float, ...]:
+    """The oracle's angles of a matrix (its float64 bytes), computed once: the two kernels' composed
+    inputs are mostly the same bits, and the mpmath oracle is most of the test's time."""
+    return tuple(float(v) for v in oracle.decompose_exact(np.frombuffer(matrix).reshape(3, 3), seq))
+
+
 @pytest.mark.parametrize("seq", SEQUENCES)
 def test_decompose_matches_oracle_in_ulps(seq: str, kernels: str) -> None:
     """Away from the lock (where the angles are well conditioned) the angles are within a few
@@ -85,7 +93,7 @@ def test_decompose_matches_oracle_in_ulps(seq: str, kernels: str) -> None:
     a[:, 1] = rng.uniform(-1.2, 1.2, 30) if conv.is_tait_bryan else rng.uniform(0.4, 2.7, 30)
     for row in eulerlab.compose(a, seq):
         ours = eulerlab.decompose(row, seq)
-        exact = oracle.decompose_exact(row, seq)
+        exact = _decompose_exact(row.tobytes(), seq)
         # absolute error in ulps of pi (angles are O(1); relative ulps explode near 0)
         err = max(abs(float(o) - float(e)) for o, e in zip(ours, exact)) / np.spacing(np.pi)
         assert err <= 8, f"decompose is {err:.1f} ulps(pi) from the oracle [seq={seq!r}, R={row.tolist()}]"

@@ -33,7 +33,9 @@ from tests._runs import made_once
 BODIES = Path(__file__).parent / "templates"
 EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescript": "ts", "java": "java", "go": "go"}
 REQUIRE_TOOLCHAINS = bool(os.environ.get("EULERLAB_REQUIRE_TOOLCHAINS"))
-CHECK_OPTIONS = ("--budget", "2", "--timeout", "20")  # a generous timeout: the machine may be busy
+# a generous timeout (the machine may be busy); 4,000 samples a case (not the 20,000 sweep of a batched target):
+# the corpus's sweep (tests/_reports.py), within which every template's bug is caught too
+CHECK_OPTIONS = ("--budget", "2", "--samples", "4000", "--timeout", "20")
 
 
 @dataclass(frozen=True, kw_only=True)
