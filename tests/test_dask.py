@@ -38,8 +38,11 @@ pytestmark = pytest.mark.xdist_group("dask-cluster")  # one cluster per xdist wo
 @pytest.fixture(scope="module")
 def client() -> Iterator[Any]:
     # a task may kill 2 workers, not 4 (the default allowed-failures 3): each death restarts a worker
-    # process, and the test of a cell that kills every worker it runs on need not pay for 4
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    # process, and the test of a cell that kills every worker it runs on need not pay for 4; no
+    # profiler sampling each worker's threads every 10 ms, no event-loop health check every 20 ms:
+    # together 0.1 CPU-s a second while the cluster waits for a test, and no test reads them
+    quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s"}
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1, **quiet}):
         cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                            silence_logs=40)
     with distributed.Client(cluster) as c:
@@ -253,7 +256,8 @@ def test_a_worker_killed_mid_run_loses_nothing(client: Any, data: dict[str, np.n
     with contextlib.suppress(distributed.comm.CommClosedError):  # it dies before it can answer
         client.run(os._exit, 1, workers=[victim])  # the process exits at once, as a crashing adapter would
     got = future.result(timeout=300)
-    want = fit(big, "ZYX", loss="huber", sigma=1e-3).angles
+    # each row's fit is its own (test_dask_results_equal_the_numpy_path, fit-huber): the 600 rows' fit, 20 times
+    want = np.tile(fit(data["matrices"], "ZYX", loss="huber", sigma=1e-3).angles, (20, 1))
     assert np.array_equal(got, want, equal_nan=True), "rows lost or changed when a worker died"
     assert victim not in client.scheduler_info()["workers"], "the worker was not killed: the test proves nothing"
 
@@ -395,10 +399,10 @@ def _die_first(marker: str, name: str, seq: str, options: Any) -> Any:
 ])
 def test_matrix_on_the_cluster_finds_what_the_serial_run_finds(client: Any, names: list[str] | None) -> None:
     from eulerlab.conformance._matrix import run_matrix
-    from tests.test_matrix_parallel import NAMES, SMALL, _rows, _timeless_markdown
+    from tests.test_matrix_parallel import NAMES, SMALL, _rows, _timeless_markdown, serial_matrix
 
     names = names or NAMES
-    serial = run_matrix(names, SMALL, workers=1)
+    serial = serial_matrix(tuple(names))  # the run tests/test_matrix_parallel.py compares with, once a session
     seen: list[int] = []
     on_cluster = run_matrix(names, SMALL, client=client, progress=lambda text, done, total: seen.append(done))
     assert list(on_cluster.reports) == names and not on_cluster.failed_cells, (on_cluster.failed_cells,)
@@ -419,13 +423,13 @@ def test_matrix_survives_a_worker_that_dies(client: Any, monkeypatch: pytest.Mon
     import cloudpickle
 
     from eulerlab.conformance import _matrix as matrix_module
-    from tests.test_matrix_parallel import SMALL
+    from tests.test_matrix_parallel import DYING_OPTIONS
 
     cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this test module
     marker = str(tmp_path / "marker") if once else "always"
     monkeypatch.setattr(matrix_module, "_run_cell", functools.partial(_die_first, marker))
     names = ["pyglm", "numpy-quaternion"]
-    m = matrix_module.run_matrix(names, SMALL, client=client)
+    m = matrix_module.run_matrix(names, DYING_OPTIONS, client=client)
     assert m.reports["numpy-quaternion"].results, "the other adapter's cells must come back"
     if once:
         assert (tmp_path / "marker").exists(), "the cell was expected to kill its worker once"

@@ -20,6 +20,7 @@ from eulerlab._text import markdown_cell, markdown_code, printable
 from eulerlab.cli import main
 from eulerlab.conformance._report import render
 from eulerlab.properties._results import CheckReport, PropertyResult
+from tests.test_isolation import fault_check
 
 FAULTY = Path(__file__).parent / "faulty"
 ESC, BEL, RLO = "\x1b", "\x07", "\u202e"
@@ -45,8 +46,9 @@ def _row(data: dict[str, Any], name: str) -> dict[str, Any]:
 # -- rows not run ---------------------------------------------------------------------------------
 
 
-def test_rows_after_worker_deaths_are_not_run_not_failures(tmp_path: Path) -> None:
-    code, printed, data = _check(FAULTY / "segfault_at_lock.py", tmp_path)
+def test_rows_after_worker_deaths_are_not_run_not_failures() -> None:
+    code, printed, data, _ = fault_check("segfault_at_lock")  # _check's run, shared with tests/test_isolation.py
+    assert data is not None, f"no JSON report for segfault_at_lock.py; the output was:\n{printed[-2000:]}"
     assert code == 1, f"a crash on a lock input is a failure: exit status 1 expected, got {code}"
     for p in data["properties"]:
         if p["status"] == "skip":

@@ -246,7 +246,7 @@ def test_a_target_flooding_stderr_costs_neither_disk_nor_memory(tmp_path: Path, 
         assert seconds < 60, f"the flood took {seconds:.0f} s: the worker was held up writing stderr"
         on_disk = sum(f.stat().st_size for f in temp.rglob("*") if f.is_file())
         assert on_disk == 0, f"{on_disk} bytes of temporary files for the worker's stderr, expected none"
-        progress = os.fstat(worker._progress_fd).st_size
+        progress = os.fstat(worker._held.progress_fd).st_size
         assert progress <= 64, f"the progress record is {progress} bytes, expected a few"
         res = target.decompose(ROWS)
         assert "exited with status 3" in (res.errors[1] or "") and "these are my last words" in (res.errors[1] or ""), (

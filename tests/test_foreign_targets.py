@@ -266,8 +266,9 @@ def test_batch_in_the_hello_splits_large_requests(program: Path) -> None:
 
 def test_a_multi_convention_program_is_checked_for_each(program: Path) -> None:
     hello = "hello eulerlab-protocol 1 conventions=ZYX,XYZ"
-    # a sweep of 2,000 rows a case: the program computes row by row in Python, twice (ZYX and XYZ)
-    data = check(_exec(program, hello), options=CheckOptions(sweep=2000, budget=1.0)).to_json()
+    # a sweep of 200 rows a case: the program computes row by row in Python, twice (ZYX and XYZ), and
+    # its XYZ (which is ZYX) differs from eulerlab's XYZ on every random rotation, not on a few
+    data = check(_exec(program, hello), options=CheckOptions(sweep=200, budget=1.0)).to_json()
     assert data["seq"] == ["ZYX", "XYZ"], f"expected both declared conventions checked, got {data['seq']}"
     [xyz] = [p for p in data["properties"] if p["name"] == "compose-convention[random]" and p["seq"] == "XYZ"]
     assert xyz["status"] == "fail" and "implements intrinsic ZYX" in xyz["detail"], xyz["detail"]

@@ -5,17 +5,50 @@ property failed, 0 all passed, 2 usage), never the target's."""
 
 from __future__ import annotations
 
+import functools
+import json
+import os
+import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
 from eulerlab import compose
 from eulerlab.properties import load_target
-from tests._runs import check_report
+from tests._runs import check_report, made_once
 
 FAULTY = Path(__file__).parent / "faulty"
+
+#: the checks that tests/test_faults_reports.py reads too: segfault_at_lock's worker dies on the exact-lock
+#: rows of many properties (some 10 CPU-s of worker start-ups), one run for both files' assertions
+SHARED_CHECKS = ("segfault_at_lock",)
+
+
+def _check(name: str) -> tuple[int, str, dict[str, Any] | None, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        code, printed, data = check_report(FAULTY / f"{name}.py", Path(tmp))
+        return code, printed, data, time.perf_counter() - t0
+
+
+@functools.cache
+def fault_check(name: str) -> tuple[int, str, dict[str, Any] | None, float]:
+    """``check_report(tests/faulty/NAME.py)`` (``--budget 1 --timeout 0.5``): (exit status, printed
+    text, the JSON report or None, the seconds it took). A name in :data:`SHARED_CHECKS` is checked
+    once per test session: by the first xdist worker that asks, in the folder the workers share
+    (tests/conftest.py), under a lock (:func:`tests._runs.made_once`)."""
+    root = os.environ.get("EULERLAB_TEST_SHARED")
+    if name not in SHARED_CHECKS or os.environ.get("PYTEST_XDIST_WORKER") is None or root is None:
+        return _check(name)
+    folder = Path(root) / "fault-checks"
+    folder.mkdir(parents=True, exist_ok=True)
+    code, printed, data, seconds = json.loads(made_once(folder / f"{name}.json",
+                                                        lambda: json.dumps(_check(name)).encode()))
+    return code, printed, data, seconds
+
 
 # (file, exit status, a property that must fail, text its detail must hold, the trigger is NaN)
 FAULTS = [
@@ -39,10 +72,8 @@ FAULTS = [
 
 @pytest.mark.parametrize("name, status, prop, text, nan_trigger", FAULTS, ids=[f[0] for f in FAULTS])
 def test_a_misbehaving_target_ends_in_a_report(name: str, status: int, prop: str | None, text: str | None,
-                                               nan_trigger: bool, tmp_path: Path) -> None:
-    t0 = time.perf_counter()
-    code, printed, data = check_report(FAULTY / f"{name}.py", tmp_path)
-    seconds = time.perf_counter() - t0
+                                               nan_trigger: bool) -> None:
+    code, printed, data, seconds = fault_check(name)
     assert data is not None, f"{name}: no JSON report was written; the output was:\n{printed[-2000:]}"
     assert code == status, f"{name}: exit status {code}, expected {status}; failed: " + ", ".join(
         p["name"] for p in data["properties"] if p["status"] == "fail")

@@ -4,7 +4,10 @@ only that cell."""
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import os
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -14,10 +17,14 @@ from eulerlab.conformance import _matrix as matrix_module
 from eulerlab.conformance._matrix import Matrix, run_matrix
 from eulerlab.properties import CheckOptions, PropertyResult
 from eulerlab.properties._results import CheckReport
+from tests._runs import made_once
 
 #: sweep == min_samples: scalar adapters get the same samples however long their calls take
 #: (the time budget would otherwise buy a machine-load-dependent number of them)
 SMALL = CheckOptions(sweep=300, min_samples=300, budget=0.5, shrink_examples=20)
+#: for the tests of cells whose process dies: they assert which cells come back, not what the cells
+#: find, and a cell's cost is mostly its sweep and its shrinks (pyglm: 1.8 CPU-s with SMALL, 0.6 with this)
+DYING_OPTIONS = dataclasses.replace(SMALL, sweep=50, min_samples=50, shrink_examples=1)
 NAMES = ["eulerlab", "pyglm", "transforms3d"]  # 49 cells
 QUICK_NAMES = ["pyglm", "numpy-quaternion"]  # 2 cells: a scalar and a batched adapter
 #: the job function of the real cells, as imported (in the test process and in each pool process)
@@ -44,7 +51,24 @@ def _timeless_markdown(m: Matrix) -> str:
     return md.partition("\nThroughput (")[0].partition("## Failures")[0]
 
 
-#: the tests of the serial run share its module fixture on one xdist worker (it runs once per session)
+@functools.cache
+def serial_matrix(names: tuple[str, ...]) -> Matrix:
+    """``run_matrix(names, SMALL, workers=1)``, once per test session: this module and
+    tests/test_dask.py compare their runs with it. Under xdist the first worker that asks runs it
+    and pickles it in the folder the workers share (tests/conftest.py), under a lock
+    (:func:`tests._runs.made_once`); the others read it."""
+    root = os.environ.get("EULERLAB_TEST_SHARED")
+    if os.environ.get("PYTEST_XDIST_WORKER") is None or root is None:
+        return run_matrix(list(names), SMALL, workers=1)
+    folder = Path(root) / "matrix-serial"
+    folder.mkdir(parents=True, exist_ok=True)
+    made = made_once(folder / f"{'+'.join(names)}.pickle",
+                     lambda: pickle.dumps(run_matrix(list(names), SMALL, workers=1)))
+    matrix: Matrix = pickle.loads(made)
+    return matrix
+
+
+#: the tests of the serial run share its module fixture on one xdist worker
 SERIAL_GROUP = pytest.mark.xdist_group("matrix-serial")
 
 
@@ -56,7 +80,7 @@ def names(request: pytest.FixtureRequest) -> list[str]:
 
 @pytest.fixture(scope="module")
 def serial(names: list[str]) -> Matrix:
-    return run_matrix(names, SMALL, workers=1)
+    return serial_matrix(tuple(names))
 
 
 @SERIAL_GROUP
@@ -114,7 +138,7 @@ def test_a_dying_cell_costs_only_that_cell(monkeypatch: pytest.MonkeyPatch, tmp_
     if once:
         monkeypatch.setenv(MARKER_ENV, str(tmp_path / "marker"))
     monkeypatch.setattr(matrix_module, "_run_cell", _dying_cell)
-    m = run_matrix(names, SMALL, workers=2)
+    m = run_matrix(names, DYING_OPTIONS, workers=2)
     assert list(m.reports) == names, f"expected reports for {names}, got {list(m.reports)}"
     for name in names[1:]:
         rep = m.reports[name]

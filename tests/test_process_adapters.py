@@ -107,8 +107,11 @@ def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
 def test_matrix_markdown_links_each_failure() -> None:
     from eulerlab.conformance._matrix import run_matrix
 
-    m = run_matrix(["eulerlab", "pyglm"],
-                   options=CheckOptions(sweep=2000, budget=1.5, shrink_examples=30))
+    # the Markdown is built from the reports the same way however many processes ran the cells
+    # (tests/test_matrix_parallel.py compares the two), so one process, without a pool's start-ups;
+    # a small sweep finds pyglm's round-trip failure as surely as a large one (a third of its near-lock
+    # inputs fail: about 60 of the 200 samples a scalar adapter gets at the least)
+    m = run_matrix(["eulerlab", "pyglm"], options=CheckOptions(sweep=300, budget=0.3, shrink_examples=5), workers=1)
     md = m.to_markdown()
     assert "| eulerlab | 24 |" in md and "FAIL" not in md.split("| eulerlab |")[1].split("\n")[0]
     pyglm_row = md.split("| pyglm |")[1].split("\n")[0]
