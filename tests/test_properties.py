@@ -99,6 +99,19 @@ def test_counterexample_is_minimal_and_reproducible() -> None:
     assert np.allclose(np.asarray(namespace["result"]), r.counterexample["output"], equal_nan=True)
 
 
+def test_no_shrinking_reports_the_sweeps_worst_sample() -> None:
+    """shrink_examples=0 turns shrinking off (it used to crash the check at the first failure: Hypothesis
+    refuses max_examples=0); each failure's counterexample is then a sample of the sweep."""
+    report = check(str(CORPUS / "bug_notes_formula.py"), options=CheckOptions(sweep=500, budget=1.0,
+                                                                                shrink_examples=0))
+    failed = [r for r in report.failed if r.counterexample is not None]
+    assert failed, "bug_notes_formula should still fail, with counterexamples"
+    for r in failed:
+        error = r.counterexample["error"]
+        assert error is None or error <= r.max_error, \
+            f"{r.name}: the counterexample's error {error} is above the worst, {r.max_error}"
+
+
 def test_scalar_and_batched_targets_and_skips() -> None:
     compose_only = load_target(str(CORPUS / "bug_degrees_compose.py"))
     assert compose_only.decompose_fn is None and compose_only.batched

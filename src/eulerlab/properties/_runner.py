@@ -74,7 +74,8 @@ class CheckOptions:
             ``sweep`` or the time budget gives (None). A count does not depend on the machine's
             speed: two checks with the same ``samples`` and ``seed`` find the same (the budget
             still bounds the check's time; what it cuts short is reported).
-        shrink_examples: Hypothesis examples per failing property when shrinking.
+        shrink_examples: Hypothesis examples per failing property when shrinking (0: no shrinking,
+            the sweep's worst sample is the counterexample).
         seed: seed of the sweep (the report is reproducible for a given seed).
         timeout: seconds one call of an isolated target may take before it counts as a hang
             (plus 1 ms per row of its batch); None keeps the target's own (default 5 s).
@@ -609,7 +610,10 @@ def _shrink(target: Target, prop: Property, case: Case, kind: Severity, worst: n
             opts: CheckOptions) -> tuple[np.ndarray, _Run | None]:
     """The simplest parameters that fail with severity ``kind`` that Hypothesis finds (shrinking
     toward locks and boundary values) and the run that made them fail, else the sweep's worst
-    sample and None. Inputs not run do not count as failing."""
+    sample and None (so with ``shrink_examples=0``: no shrinking). Inputs not run do not count as
+    failing."""
+    if opts.shrink_examples == 0:  # Hypothesis refuses max_examples=0
+        return worst, None
     costly = _Costly(target)
     runs: dict[tuple[float, ...], _Run] = {}
 
