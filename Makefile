@@ -57,33 +57,35 @@ adapters: $(STAMP)
 matrix: adapters
 	$(VENV)/bin/eulerlab matrix --markdown docs/CONFORMANCE.md
 
+# BENCH_ARGS: the benchmark's options; --docs (bench, bench-cli, bench-isolation, bench-install) adds the
+# run's figures to docs/performance.md, dated, as ranges over the day's runs (benchmarks/_docs.py)
+BENCH_ARGS ?=
 bench: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_core.py
+	$(PY) benchmarks/bench_core.py $(BENCH_ARGS)
 
 bench-fit: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_fit.py
+	$(PY) benchmarks/bench_fit.py $(BENCH_ARGS)
 
 bench-dask: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_dask.py
+	$(PY) benchmarks/bench_dask.py $(BENCH_ARGS)
 
 bench-posterior: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_posterior.py
+	$(PY) benchmarks/bench_posterior.py $(BENCH_ARGS)
 
 bench-cli: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_cli.py
+	$(PY) benchmarks/bench_cli.py $(BENCH_ARGS)
 
 bench-isolation: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_isolation.py
+	$(PY) benchmarks/bench_isolation.py $(BENCH_ARGS)
 
 bench-languages: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_languages.py
+	$(PY) benchmarks/bench_languages.py $(BENCH_ARGS)
 
-# BENCH_ARGS=--docs: the benchmark writes its dated figures into docs/performance.md (benchmarks/_docs.py)
 bench-install: $(STAMP)
 	$(PY) benchmarks/bench_install.py $(BENCH_ARGS)
 
 bench-suites: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/bench_suites.py
+	$(PY) benchmarks/bench_suites.py $(BENCH_ARGS)
 
 accuracy: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/accuracy_core.py

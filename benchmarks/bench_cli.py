@@ -13,7 +13,8 @@ and import, read (the time the fit waited for the reader thread, and the thread'
 write, table). Targets: 1e6 rows in under 60 s and 1 GB (issue 11), and within 4x the time
 ``np.loadtxt`` takes to read the same file, measured beside it in the same run (issue 21).
 
-Usage: ``python benchmarks/bench_cli.py [--rows 100000,1000000] [--keep DIR]``
+Usage: ``python benchmarks/bench_cli.py [--rows 100000,1000000] [--keep DIR] [--docs]`` (``--docs``
+adds the run to the "cli" section of ``docs/performance.md``: :mod:`_docs`)
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _docs import Column, publish
 
 from eulerlab import so3
 from eulerlab.io import read_matrices
@@ -92,6 +94,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", default="100000,1000000", help="comma-separated row counts")
     ap.add_argument("--keep", metavar="DIR", help="keep the generated files and outputs in DIR")
+    ap.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
     args = ap.parse_args()
     folder = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="bench-cli-"))
     folder.mkdir(parents=True, exist_ok=True)
@@ -144,6 +147,21 @@ def main() -> None:
         print(f"| {n:.0e} | {size:.0f} MiB | {wall:.1f} s ({cpu:.1f} s) | {peak:.0f} MiB | {np_wall:.1f} s "
               f"({np_peak:.0f} MiB) | {a:.2f} s | {b:.2f} s | {'-' if c != c else f'{c:.2f} s'} | {d:.2f} s | "
               f"{wall / a:.1f}x | {np_wall / a:.1f}x |")
+    if args.docs:
+        figures = {f"{n:.0e}": {"fit": wall, "rss": peak, "numpy": np_wall, "loadtxt": a, "ratio": wall / a,
+                                "numpy_ratio": np_wall / a}
+                   for n, size, wall, cpu, peak, np_wall, np_peak, a, b, c, d in results}
+        columns = [Column(key="fit", header="`eulerlab fit`", fmt="{:.1f} s"),
+                   Column(key="rss", header="peak RSS", fmt="{:.0f} MiB"),
+                   Column(key="numpy", header="numpy's parser only", fmt="{:.1f} s"),
+                   Column(key="loadtxt", header="`np.loadtxt`", fmt="{:.2f} s"),
+                   Column(key="ratio", header="ratio", fmt="{:.1f}x"),
+                   Column(key="numpy_ratio", header="ratio, numpy only", fmt="{:.1f}x")]
+        publish("cli", "make bench-cli BENCH_ARGS=--docs", figures, {k: k for k in figures}, columns, first="rows",
+                note=f"`eulerlab fit FILE --seq ZYX --json OUT` of a CSV of noisy rotations, as a subprocess (the "
+                     f"interpreter's start included), beside `np.loadtxt` reading the same file in the same run; "
+                     f"target: within {TARGET:g}x.")
+        print("added the run to docs/performance.md")
 
 
 if __name__ == "__main__":

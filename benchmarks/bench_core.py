@@ -1,6 +1,7 @@
 """compose / decompose throughput against scipy, side by side in one run, printed as ratios.
 
-Run with ``make bench`` (or ``python benchmarks/bench_core.py [--n N] [--repeat K]``). Each
+Run with ``make bench`` (or ``python benchmarks/bench_core.py [--n N] [--repeat K] [--docs]``;
+``--docs`` adds the run to the "speed" section of ``docs/performance.md``: :mod:`_docs`). Each
 contender is timed ``repeat`` times, interleaved, and the best time is kept; ratios are
 scipy_time / eulerlab_time (higher is better). eulerlab is timed with its default thread pool and
 with ``EULERLAB_NUM_THREADS=1`` semantics (one thread) so both numbers are visible, and with its
@@ -18,6 +19,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+from _docs import Column, publish
 from scipy.spatial.transform import Rotation
 
 import eulerlab
@@ -70,6 +72,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     parser.add_argument("--seq", default="ZYX")
     parser.add_argument("--json", help="also write the timings here")
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
     args = parser.parse_args()
 
     rng = np.random.default_rng(0)
@@ -108,6 +111,20 @@ def main() -> None:
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"n": args.n, "seq": seq, "seconds": t, "ratios": ratios, "over_copy": limits}, fh, indent=2)
+    if args.docs:
+        figures = {op: {"ratio": ratios[op], "one": ratios[f"{op} (1 thread)"], "copy": limits[op],
+                        "numpy": ratios[f"{op} (numpy kernels)"], "scipy_ms": t[f"scipy {op}"] * 1e3,
+                        "copy_ms": copy * 1e3} for op in ("compose", "decompose")}
+        columns = [Column(key="ratio", header=f"scipy / eulerlab ({_backend.num_threads()} threads)", fmt="{:.1f}x"),
+                   Column(key="one", header="one thread", fmt="{:.1f}x"),
+                   Column(key="copy", header="eulerlab / memory copy", fmt="{:.1f}x"),
+                   Column(key="numpy", header="numpy kernels (fallback)", fmt="{:.1f}x"),
+                   Column(key="scipy_ms", header="scipy (ms)", fmt="{:.0f}"),
+                   Column(key="copy_ms", header="memory copy (ms)", fmt="{:.1f}")]
+        publish("core", "make bench BENCH_ARGS=--docs", figures, {"compose": "compose", "decompose": "decompose"},
+                columns, first="operation", note=f"{args.n:,} float64 rotations, sequence {seq}, best of "
+                f"{args.repeat} per run; {_ckernels.describe().split(' from ')[0]}.")
+        print("added the run to docs/performance.md")
 
 
 if __name__ == "__main__":

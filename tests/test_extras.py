@@ -101,7 +101,7 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 # what works in the core: (id, argv, the exit status, a text the output holds)
 CORE_COMMANDS = [
-    ("check-scipy", ["check", "scipy", "--seq", "ZYX", "--json", "c.json"], 1, "precision"),
+    ("check-scipy", ["check", "scipy", "--seq", "ZYX", "--samples", "2000", "--json", "c.json"], 1, "precision"),
     ("fit-closed-form", ["fit", "m.npy", "--seq", "ZYX", "--json", "f.json"], 0, "fitted 20"),
     ("explore-without-a-figure", ["explore", "--seq", "ZYX", "--middle", "1.5"], 0,
      "no figure (explore.png): matplotlib is not installed; pip install 'eulerlab[plots]'"),

@@ -8,7 +8,9 @@ import doctest
 import importlib
 import importlib.util
 import inspect
+import json
 import re
+import sys
 import typing
 from pathlib import Path
 
@@ -97,6 +99,7 @@ def _bench_docs() -> object:
     spec = importlib.util.spec_from_file_location("bench_docs", ROOT / "benchmarks" / "_docs.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 
@@ -116,7 +119,33 @@ def test_a_benchmark_writes_its_own_dated_section_of_the_performance_page(tmp_pa
     assert page.read_text() == text, "a page without the section's markers must be left as it was"
 
 
-@pytest.mark.parametrize("name, command", [("install", "make bench-install")])
+def test_a_benchmark_shows_each_figures_range_over_the_days_runs(tmp_path: Path) -> None:
+    import datetime
+
+    docs: typing.Any = _bench_docs()
+    page, history = tmp_path / "performance.md", tmp_path / "history"
+    page.write_text("<!-- bench:x -->\n<!-- /bench:x -->\n")
+    columns = [docs.Column(key="ratio", header="ratio", fmt="{:.1f}x"),
+               docs.Column(key="ms", header="ms", fmt="{:.0f}")]
+    day = datetime.date(2026, 12, 22)
+    runs = [({"a": {"ratio": 41.23, "ms": 8.2}, "b": {"ratio": 15.7}}, datetime.date(2026, 12, 21)),  # another day
+            ({"a": {"ratio": 54.2, "ms": 9.4}, "b": {"ratio": 17.8}}, day),
+            ({"a": {"ratio": 47.0, "ms": 8.9}, "b": {"ratio": 16.0}}, day)]
+    for figures, when in runs:
+        docs.publish("x", "make bench-x", figures, {"a": "first", "b": "second"}, columns, first="op",
+                     note="Notes.", page=page, history=history, today=when)
+    text = page.read_text()
+    assert "2026-12-22, on " in text and "2 runs (each figure: its range over them)" in text, text
+    assert "| op | ratio | ms |" in text and "| first | 47.0x .. 54.2x | 9 .. 9 |" not in text, text
+    assert "| first | 47.0x .. 54.2x | 9 |" in text, f"the day's two runs' ranges (8.9 and 9.4 ms show as 9):\n{text}"
+    assert "| second | 16.0x .. 17.8x | - |" in text and text.rstrip().endswith("Notes.\n<!-- /bench:x -->"), text
+    kept = json.loads((history / "x.json").read_text())
+    assert [r["date"] for r in kept] == ["2026-12-21", "2026-12-22", "2026-12-22"], "every run is kept"
+
+
+@pytest.mark.parametrize("name, command", [("install", "make bench-install"), ("core", "make bench BENCH_ARGS=--docs"),
+                                           ("isolation", "make bench-isolation BENCH_ARGS=--docs"),
+                                           ("cli", "make bench-cli BENCH_ARGS=--docs")])
 def test_the_performance_page_holds_figures_the_benchmarks_wrote(name: str, command: str) -> None:
     page = (DOCS / "performance.md").read_text()
     section = page.split(f"<!-- bench:{name} -->")[1].split(f"<!-- /bench:{name} -->")[0]
