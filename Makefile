@@ -32,8 +32,8 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, not met yet: measured 2026-12-22
-# on a quiet 2-core machine, 5:36-7:22 in 14 green runs, the last 5:59 (670 CPU-s); under CI's ci profile
-# 5:57-6:30 (733 CPU-s before the demo test ran at --budget 1; 6:11 on a fresh clone in .ci/run); CPU-bound): the
+# on a quiet 2-core machine, 6:16-6:43 (703-760 CPU-s) before that day's cuts, 5:51 (667 CPU-s) after;
+# under CI's ci profile 6:19 on a fresh clone in .ci/run; CPU-bound): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
