@@ -11,7 +11,8 @@ dask workers.
    (the in-memory chunked reader): wall time and peak RSS of each command.
 3. A small conformance matrix (3 adapters, short budgets) serially and on a 2-worker LocalCluster.
 
-Every figure is from this run, on this machine; ratios are of the same run.
+Every figure is from this run, on this machine; ratios are of the same run. ``--docs`` adds the run to
+the "dask" section of ``docs/performance.md`` (:mod:`_docs`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _docs import Column, publish
 
 PY = sys.executable
 EULERLAB = str(Path(sys.executable).with_name("eulerlab"))
@@ -74,18 +76,30 @@ def main() -> None:
     parser.add_argument("--chunk", type=int, default=1 << 18)
     parser.add_argument("--no-matrix", action="store_true")
     parser.add_argument("--no-decompose", action="store_true")
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
     args = parser.parse_args()
+    figures: dict[str, dict[str, float]] = {}
     with tempfile.TemporaryDirectory(prefix="bench-dask-", dir=os.environ.get("EULERLAB_BENCH_TMP")) as tmp:
         root = Path(tmp)
         store = root / "rotations.zarr"
         if not args.no_decompose:
-            decompose_section(root, store, args)
-        fits_section(root, args)
+            figures |= decompose_section(root, store, args)
+        figures |= fits_section(root, args)
     if not args.no_matrix:
-        matrix_section()
+        figures |= matrix_section()
+    if args.docs:
+        columns = [Column(key="wall", header="wall", fmt="{:.1f} s"),
+                   Column(key="rss", header="peak RSS", fmt="{:,.0f} MiB")]
+        publish("dask", "make bench-dask BENCH_ARGS=--docs", figures, {k: k for k in figures}, columns, first="run",
+                note=f"decompose: {args.rotations:,} rotations from a Zarr store (chunks of {args.chunk:,} rows), in a "
+                     f"child process, against the same numbers loaded into memory; the angles are identical bit for "
+                     f"bit. fit: {args.fits:,} noisy matrices, `eulerlab fit ... --out r.zarr`, wall after the "
+                     f"start, peak RSS of the command's process; the three outputs' angles are identical bit for "
+                     f"bit. matrix: eulerlab, pyglm and transforms3d at budget 1 s.")
+        print("added the run to docs/performance.md")
 
 
-def decompose_section(root: Path, store: Path, args: argparse.Namespace) -> None:
+def decompose_section(root: Path, store: Path, args: argparse.Namespace) -> dict[str, dict[str, float]]:
     t0 = time.perf_counter()
     make_store(store, args.rotations, args.chunk, 0.0)
     size = du(store)
@@ -117,9 +131,11 @@ def decompose_section(root: Path, store: Path, args: argparse.Namespace) -> None
           f"M rows/s  peak RSS {eager[1]:7.0f} MiB")
     print(f"  ratio dask / numpy wall {lazy[0] / eager[0]:.2f}x; peak RSS dask / store size "
           f"{lazy[1] * 2**20 / size:.2f}x (angles identical bit for bit)")
+    return {"decompose, dask from Zarr to Zarr": {"wall": lazy[0], "rss": lazy[1]},
+            "decompose, numpy in memory": {"wall": eager[0], "rss": eager[1]}}
 
 
-def fits_section(root: Path, args: argparse.Namespace) -> None:
+def fits_section(root: Path, args: argparse.Namespace) -> dict[str, dict[str, float]]:
     fits = root / "fits.zarr"
     make_store(fits, args.fits, 1 << 14, 0.01)
     npy = root / "fits.npy"
@@ -146,10 +162,11 @@ def fits_section(root: Path, args: argparse.Namespace) -> None:
         b = zarr.open_group(str(root / r), mode="r")["angles"][:]
         assert np.array_equal(a, b, equal_nan=True), f"{r}: angles differ from the .npy fit"
     print("  (the three outputs' angles are identical bit for bit)")
+    return {f"fit, {name}": {"wall": wall, "rss": peak} for name, (wall, peak) in results.items()}
 
 
 
-def matrix_section() -> None:
+def matrix_section() -> dict[str, dict[str, float]]:
     from distributed import Client, LocalCluster
 
     from eulerlab.conformance._matrix import run_matrix
@@ -166,6 +183,7 @@ def matrix_section() -> None:
         dask_wall = time.perf_counter() - t0
     print(f"matrix of {names} (budget 1 s): serial {serial:.1f} s, 2 dask workers {dask_wall:.1f} s "
           f"({serial / dask_wall:.2f}x)")
+    return {"matrix, serial": {"wall": serial}, "matrix, 2 dask workers": {"wall": dask_wall}}
 
 
 if __name__ == "__main__":

@@ -145,7 +145,8 @@ def test_a_benchmark_shows_each_figures_range_over_the_days_runs(tmp_path: Path)
 
 @pytest.mark.parametrize("name, command", [("install", "make bench-install"), ("core", "make bench BENCH_ARGS=--docs"),
                                            ("isolation", "make bench-isolation BENCH_ARGS=--docs"),
-                                           ("cli", "make bench-cli BENCH_ARGS=--docs")])
+                                           ("cli", "make bench-cli BENCH_ARGS=--docs"),
+                                           ("dask", "make bench-dask BENCH_ARGS=--docs")])
 def test_the_performance_page_holds_figures_the_benchmarks_wrote(name: str, command: str) -> None:
     page = (DOCS / "performance.md").read_text()
     section = page.split(f"<!-- bench:{name} -->")[1].split(f"<!-- /bench:{name} -->")[0]
