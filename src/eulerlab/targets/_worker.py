@@ -210,7 +210,7 @@ class Worker:
         self._held.progress.reset()
         self._received = 0
         child = self._held.child = Child([sys.executable, "-c", WORKER_PROGRAM],
-                                    pass_fds=(self._held.progress_fd,), wide_pipes=True, env=_worker_env())
+                                         pass_fds=(self._held.progress_fd,), wide_pipes=True, env=_worker_env())
         self._stderr = child.stderr
         assert child.proc.stdin is not None and child.proc.stdout is not None
         stdin, stdout = child.proc.stdin.fileno(), child.proc.stdout.fileno()
