@@ -57,8 +57,9 @@ adapters: $(STAMP)
 matrix: adapters
 	$(VENV)/bin/eulerlab matrix --markdown docs/CONFORMANCE.md
 
-# BENCH_ARGS: the benchmark's options; --docs (bench, bench-cli, bench-isolation, bench-dask, bench-install) adds the
-# run's figures to docs/performance.md, dated, as ranges over the day's runs (benchmarks/_docs.py)
+# BENCH_ARGS: the benchmark's options; --docs (bench, bench-cli, bench-isolation, bench-dask, bench-install,
+# bench-fit) adds the run's figures to its page (docs/performance.md; bench-fit: docs/tutorials/fit-matrices.md),
+# dated, as ranges over the day's runs (benchmarks/_docs.py)
 BENCH_ARGS ?=
 bench: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_core.py $(BENCH_ARGS)

@@ -45,15 +45,22 @@ def machine() -> str:
         return f"{model}, {os.cpu_count()} cores, {platform.system()}"
 
 
+def _section(page: Path, name: str) -> tuple[str, str, str]:
+    """(the page's text, the section's start and end markers); ValueError naming the markers where the
+    page lacks them, or holds them twice or out of order."""
+    start, end = f"<!-- bench:{name} -->", f"<!-- /bench:{name} -->"
+    text = page.read_text()
+    if text.count(start) != 1 or text.count(end) != 1 or text.index(start) > text.index(end):
+        raise ValueError(f"{page}: expected one {start} ... {end} section")
+    return text, start, end
+
+
 def write_section(name: str, command: str, body: str, page: Path = PAGE, today: datetime.date | None = None,
                   runs: int = 1) -> None:
     """Replace the ``name`` section of ``page`` with ``body``, dated (and saying over how many runs,
     when more than one); a page without the section's markers is an error naming them (nothing is
     written)."""
-    start, end = f"<!-- bench:{name} -->", f"<!-- /bench:{name} -->"
-    text = page.read_text()
-    if text.count(start) != 1 or text.count(end) != 1 or text.index(start) > text.index(end):
-        raise ValueError(f"{page}: expected one {start} ... {end} section")
+    text, start, end = _section(page, name)
     when = (today or datetime.date.today()).isoformat()
     over = f", {runs} runs (each figure: its range over them)" if runs > 1 else ""
     head = f"`{command}`, {when}, on {machine()}{over}:"
@@ -94,7 +101,9 @@ def publish(name: str, command: str, figures: dict[str, dict[str, float]], rows:
             columns: list[Column], first: str = "", note: str = "", page: Path = PAGE, history: Path = HISTORY,
             today: datetime.date | None = None) -> None:
     """Record this run (:func:`record`) and write the section ``name`` of ``page``: the table of the
-    day's runs on this machine (:func:`table`), then ``note``."""
+    day's runs on this machine (:func:`table`), then ``note``. A page without the section is an error
+    before anything is recorded."""
+    _section(page, name)
     runs = record(name, figures, history=history, today=today)
     body = table(runs, rows, columns, first) + (f"\n\n{note.strip()}" if note.strip() else "")
     write_section(name, command, body, page=page, today=today, runs=len(runs))

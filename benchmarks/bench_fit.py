@@ -10,6 +10,8 @@ against a ``scipy.optimize.least_squares(loss=...)`` loop with the same fixed sc
 
 Targets (issue 13): first closed-form fit of 1e4 < 0.3 s; steady scipy loop / fit >= 100x; fit / SVD
 <= 2x; ``eulerlab fit`` 1,000 rows < 2.5 s; first iterative fit with a warm jax cache < 1 s.
+
+``--docs`` adds the run to the "fit" section of ``docs/tutorials/fit-matrices.md`` (:mod:`_docs`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from _docs import Column, publish
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
@@ -79,7 +82,7 @@ def scipy_robust_loop(m: np.ndarray, loss: str, f_scale: float) -> np.ndarray:
     return out
 
 
-def robust_section(n: int, k: int) -> None:
+def robust_section(n: int, k: int) -> dict[str, dict[str, float]]:
     """Robust fits of n matrices with one entry in each off by 10 to 60 sigma (sigma 0.002)."""
     from eulerlab.fitting._losses import TUNING
 
@@ -89,7 +92,7 @@ def robust_section(n: int, k: int) -> None:
     m[np.arange(n), rng.integers(0, 3, n), rng.integers(0, 3, n)] += rng.choice([-1, 1], n) * rng.uniform(
         10, 60, n) * sigma
     print(f"robust fits, {n} matrices with one glitched entry each, {k} runs each (after a first call):")
-    med = {}
+    med, figures = {}, {}
     for loss in ("huber", "cauchy"):
         fit(m, "ZYX", loss=loss)
         fit(m, "ZYX", loss=loss, sigma=sigma)
@@ -102,6 +105,9 @@ def robust_section(n: int, k: int) -> None:
         show(f"eulerlab fit loss={loss}, sigma given", given, n)
         show(f"scipy least_squares(loss={loss}) loop (x10 of {len(sub)})", peer, n)
         med[loss] = statistics.median(peer) / statistics.median(given)
+        figures[f"robust, loss={loss}, sigma given ({n:,} rows)"] = {
+            "us": statistics.median(given) / n * 1e6, "ratio": med[loss]}
+        figures[f"robust, loss={loss}, sigma estimated ({n:,} rows)"] = {"us": statistics.median(est) / n * 1e6}
         ours = fit(sub, "ZYX", loss=loss, sigma=sigma).rotation
         theirs = scipy_robust_loop(sub, loss, TUNING[loss] * sigma)
         dist = so3.geodesic_distance(ours, theirs)
@@ -109,6 +115,7 @@ def robust_section(n: int, k: int) -> None:
         print(f"  ratio scipy loop / eulerlab (sigma given), {loss}: {med[loss]:.1f}x; "
               f"|R_eulerlab - R_scipy| over {int(fitted.sum())} rows fitted: median {np.median(dist[fitted]):.1e} "
               f"rad, max {dist[fitted].max():.1e}; rows over 1e-6 rad: {int((dist[fitted] > 1e-6).sum())}")
+    return figures
 
 
 def first_call(n: int, sigma: float, method: str, cache: Path | None, preload_jax: bool = False) -> float:
@@ -151,6 +158,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--csv-rows", type=int, default=1000)
     parser.add_argument("--robust-n", type=int, default=2000)
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/tutorials/fit-matrices.md")
     args = parser.parse_args()
     n, k = args.n, args.repeat
     rng = np.random.default_rng(0)
@@ -203,7 +211,32 @@ def main() -> None:
           f"|R_closed - R_svd| = {np.max(np.abs(res.rotation - eulerlab.compose(svd_angles, 'ZYX'))):.2e}, "
           f"|R_scipy - R_svd| (200 rows) = "
           f"{np.max(np.abs(eulerlab.compose(ref, 'ZYX') - so3.project(m[:200]))):.2e}")
-    robust_section(args.robust_n, k)
+    robust = robust_section(args.robust_n, k)
+    if args.docs:
+        first_of = {name: statistics.median(times) for name, times in first.items()}
+        figures = {
+            f"closed form (default), {n:,} rows": {"us": cf / n * 1e6, "ratio": sp / cf, "svd": cf / svd,
+                                                   "first": first_of["closed form (default)"]},
+            f"iterative, {n:,} rows": {"us": it / n * 1e6, "ratio": sp / it, "svd": it / svd,
+                                       "first": first_of["iterative, warm persistent jax cache"]},
+            "iterative, no jax cache": {"first": first_of["iterative, no jax cache"]},
+            f"scipy least_squares loop, {n:,} rows": {"us": sp / n * 1e6},
+            **robust,
+            f"`eulerlab fit` of a {args.csv_rows:,}-row CSV (the interpreter's start included)":
+                {"first": statistics.median(cli)},
+        }
+        columns = [Column(key="us", header="per fit", fmt="{:.1f} us"),
+                   Column(key="ratio", header="scipy loop / eulerlab", fmt="{:.0f}x"),
+                   Column(key="svd", header="/ bare SVD + decompose", fmt="{:.2f}x"),
+                   Column(key="first", header="first call, fresh process", fmt="{:.2f} s")]
+        publish("fit", "make bench-fit BENCH_ARGS=--docs", figures, {key: key for key in figures}, columns,
+                first="fit", page=Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "fit-matrices.md",
+                note=f"Medians of {k} runs each; sigma = {args.sigma}. The steady-state rows are in one process after "
+                     "a first call; the first-call column is `fit()` in a fresh `python -c` after `import eulerlab` "
+                     "(the iterative path with jax's persistent cache warm, unless the row says not). The scipy "
+                     "loop solves the same tangent residual from the same start; the robust rows' peer is "
+                     "`least_squares(loss=...)` at the same fixed scale.")
+        print("added the run to docs/tutorials/fit-matrices.md")
 
 
 if __name__ == "__main__":

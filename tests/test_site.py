@@ -143,12 +143,14 @@ def test_a_benchmark_shows_each_figures_range_over_the_days_runs(tmp_path: Path)
     assert [r["date"] for r in kept] == ["2026-12-21", "2026-12-22", "2026-12-22"], "every run is kept"
 
 
-@pytest.mark.parametrize("name, command", [("install", "make bench-install"), ("core", "make bench BENCH_ARGS=--docs"),
-                                           ("isolation", "make bench-isolation BENCH_ARGS=--docs"),
-                                           ("cli", "make bench-cli BENCH_ARGS=--docs"),
-                                           ("dask", "make bench-dask BENCH_ARGS=--docs")])
-def test_the_performance_page_holds_figures_the_benchmarks_wrote(name: str, command: str) -> None:
-    page = (DOCS / "performance.md").read_text()
-    section = page.split(f"<!-- bench:{name} -->")[1].split(f"<!-- /bench:{name} -->")[0]
+@pytest.mark.parametrize("name, command, page", [
+    ("install", "make bench-install", "performance.md"), ("core", "make bench BENCH_ARGS=--docs", "performance.md"),
+    ("isolation", "make bench-isolation BENCH_ARGS=--docs", "performance.md"),
+    ("cli", "make bench-cli BENCH_ARGS=--docs", "performance.md"),
+    ("dask", "make bench-dask BENCH_ARGS=--docs", "performance.md"),
+    ("fit", "make bench-fit BENCH_ARGS=--docs", "tutorials/fit-matrices.md")])
+def test_the_pages_hold_figures_the_benchmarks_wrote(name: str, command: str, page: str) -> None:
+    text = (DOCS / page).read_text()
+    section = text.split(f"<!-- bench:{name} -->")[1].split(f"<!-- /bench:{name} -->")[0]
     assert re.match(rf"\n`{re.escape(command)}`, \d{{4}}-\d\d-\d\d, on .+ cores", section), \
         f"the {name} section should start with the dated line its benchmark writes, got {section[:200]!r}"
