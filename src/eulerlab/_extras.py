@@ -18,11 +18,12 @@ from __future__ import annotations
 
 import contextlib
 import importlib.util
+import types
 from collections.abc import Iterator, Sequence
 
 from .errors import MissingLibrary
 
-__all__ = ["EXTRAS", "FIGURES", "available", "needs", "require"]
+__all__ = ["EXTRAS", "FIGURES", "available", "needs", "pyplot", "require"]
 
 #: extra -> the modules it installs that eulerlab imports (pyproject.toml's [project.optional-dependencies])
 EXTRAS: dict[str, tuple[str, ...]] = {
@@ -84,3 +85,15 @@ def require(extra: str, purpose: str, modules: Sequence[str] | None = None) -> N
     module = _missing(extra, modules)
     if module is not None:
         raise MissingLibrary(_message(purpose, module, extra), name=module)
+
+
+def pyplot(purpose: str = FIGURES) -> types.ModuleType:
+    """``matplotlib.pyplot`` on the Agg backend (files, no display), unless a backend was chosen
+    already; :class:`~eulerlab.errors.MissingLibrary` naming the plots extra and ``purpose`` where
+    matplotlib is not installed."""
+    with needs("plots", purpose):
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        import matplotlib.pyplot as plt
+    return plt

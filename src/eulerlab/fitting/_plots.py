@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import ambiguity
-from .._extras import FIGURES, needs
+from .._extras import pyplot
 from ..io import save_figure
 from ._results import PosteriorResult, SeriesResult
 
@@ -38,11 +38,7 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
         >>> corner_plot(post, pathlib.Path(tempfile.mkdtemp()) / "corner.png").name
         'corner.png'
     """
-    with needs("plots", FIGURES):
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
+    plt = pyplot()
 
     scale = 180 / np.pi if degrees else 1.0
     unit = "deg" if degrees else "rad"
@@ -104,11 +100,7 @@ def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, ti
         >>> swing_plot(t, angles, "ZYX", pathlib.Path(tempfile.mkdtemp()) / "swing.png").suffix
         '.png'
     """
-    with needs("plots", FIGURES):
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(7, 3.8))
     for k in range(3):
@@ -147,11 +139,7 @@ def series_plot(series: SeriesResult, path: str | Path, *, truth: np.ndarray | N
         >>> series_plot(series, pathlib.Path(tempfile.mkdtemp()) / "series.png", truth=truth).suffix
         '.png'
     """
-    with needs("plots", FIGURES):
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
+    plt = pyplot()
 
     a = series.angles
     t = series.timestamps if series.timestamps is not None else np.arange(len(a))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._extras import FIGURES, needs
+from .._extras import pyplot
 from ..io import save_figure
 from ._lock_profile import LockProfile
 
@@ -54,11 +54,7 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
         >>> lock_profile_plot([profile], pathlib.Path(tempfile.mkdtemp()) / "lock.png").name
         'lock.png'
     """
-    with needs("plots", FIGURES):
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
+    plt = pyplot()
 
     if len(profiles) == 0:
         raise ValueError("lock_profile_plot needs at least one profile")

@@ -462,13 +462,12 @@ class ProcessAdapter(BatchedAdapter):
             return Path(self.cwd) if self.cwd else None
         return Path(self.build_dir) if self.build_dir else cache_dir() / self.name
 
-    def _argv(self) -> tuple[str, ...]:
-        build = self._build()
+    def _argv(self, build: Path | None) -> tuple[str, ...]:
         return tuple(a.replace("{build}", str(build)) for a in self.argv)
 
     def _process(self) -> AdapterProcess:
         build = self._build()
-        argv = self._argv()
+        argv = self._argv(build)
         if self.language != "exec" and argv not in _PROCESSES and not (Path(argv[0]).exists() or shutil.which(argv[0])):
             raise ProtocolError(f"{self.name} is not built: run `eulerlab adapters build {self.name}`")
         if argv not in _PROCESSES:
@@ -477,7 +476,7 @@ class ProcessAdapter(BatchedAdapter):
 
     def close(self) -> None:
         """Stop the program's process, if it runs (the next call starts it again)."""
-        proc = _PROCESSES.pop(self._argv(), None)
+        proc = _PROCESSES.pop(self._argv(self._build()), None)
         if proc is not None:
             proc.close()
 
