@@ -136,7 +136,7 @@ def test_a_benchmark_shows_each_figures_range_over_the_days_runs(tmp_path: Path)
                      note="Notes.", page=page, history=history, today=when)
     text = page.read_text()
     assert "2026-12-22, on " in text and "2 runs (each figure: its range over them)" in text, text
-    assert "| op | ratio | ms |" in text and "| first | 47.0x .. 54.2x | 9 .. 9 |" not in text, text
+    assert "| op | ratio | ms |" in text, text
     assert "| first | 47.0x .. 54.2x | 9 |" in text, f"the day's two runs' ranges (8.9 and 9.4 ms show as 9):\n{text}"
     assert "| second | 16.0x .. 17.8x | - |" in text and text.rstrip().endswith("Notes.\n<!-- /bench:x -->"), text
     kept = json.loads((history / "x.json").read_text())
