@@ -57,8 +57,8 @@ adapters: $(STAMP)
 matrix: adapters
 	$(VENV)/bin/eulerlab matrix --markdown docs/CONFORMANCE.md
 
-# BENCH_ARGS: the benchmark's options; --docs (bench, bench-cli, bench-isolation, bench-dask, bench-install,
-# bench-fit) adds the run's figures to its page (docs/performance.md; bench-fit: docs/tutorials/fit-matrices.md),
+# BENCH_ARGS: the benchmark's options; --docs (every bench-* and accuracy) adds the run's
+# figures to its page (docs/performance.md; bench-fit: docs/tutorials/fit-matrices.md),
 # dated, as ranges over the day's runs (benchmarks/_docs.py)
 BENCH_ARGS ?=
 bench: $(STAMP) $(CKERNELS)
@@ -89,7 +89,7 @@ bench-suites: $(STAMP) $(CKERNELS)
 	$(PY) benchmarks/bench_suites.py $(BENCH_ARGS)
 
 accuracy: $(STAMP) $(CKERNELS)
-	$(PY) benchmarks/accuracy_core.py
+	$(PY) benchmarks/accuracy_core.py $(BENCH_ARGS)
 
 lint: $(STAMP)
 	$(PY) -m pip install --quiet -e ".[lint]"

@@ -1,5 +1,7 @@
 """Worst round-trip error max |compose(decompose(R)) - R| per convention family and case, beside
-scipy's on the same matrices (``make accuracy``; ``--n`` matrices per convention and case)."""
+scipy's on the same matrices (``make accuracy``; ``--n`` matrices per convention and case; ``--docs`` adds
+the worst per case over the 24 conventions to the "accuracy" section of ``docs/performance.md``:
+:mod:`_docs`)."""
 
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import zlib
 from pathlib import Path
 
 import numpy as np
+from _docs import Column, publish
 from rich.console import Console
 from rich.table import Table
 from scipy.spatial.transform import Rotation
@@ -42,6 +45,7 @@ def scipy_recon(matrices: np.ndarray, seq: str) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=20_000)
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
     args = parser.parse_args()
     worst: dict[tuple[str, str, str], float] = {}
     for seq in SEQUENCES:
@@ -64,6 +68,20 @@ def main() -> None:
             table.add_row(fam, case, *(f"{worst[(fam, case, lab)]:.2e}" for lab in
                                        ("eulerlab f64", "eulerlab f32", "scipy f64")))
     Console(width=120).print(table)
+    if args.docs:
+        labels = ("eulerlab f64", "eulerlab f32", "scipy f64")
+        figures = {case: {lab: max(v for k, v in worst.items() if k[1] == case and k[2] == lab) for lab in labels}
+                   for case in CASES}
+        figures["all"] = {lab: max(row[lab] for row in figures.values()) for lab in labels}
+        columns = [Column(key="eulerlab f64", header="eulerlab, float64", fmt="{:.1e}"),
+                   Column(key="eulerlab f32", header="eulerlab, float32", fmt="{:.1e}"),
+                   Column(key="scipy f64", header="scipy, float64", fmt="{:.1e}")]
+        publish("accuracy", "make accuracy BENCH_ARGS=--docs", figures,
+                {**{case: case for case in CASES}, "all": "**all cases**"}, columns, first="case",
+                note=f"max |compose(decompose(R)) - R| over {args.n:,} matrices per convention and case, the worst "
+                     "of the 24 three-axis conventions; float32 is the same matrices rounded to float32 (targets: "
+                     "1.5e-15 in float64, 1e-6 in float32).")
+        print("added the run to docs/performance.md")
 
 
 if __name__ == "__main__":

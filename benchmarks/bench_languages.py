@@ -6,11 +6,13 @@ and the correct template bodies of ``tests/templates/`` in C, C++, Rust and Java
 Per way: rows per second of ``decompose`` and ``compose`` on a batch (20,000 rows; 2,000 for scalar
 Python; best of 3), and a whole ``check --seq ZYX`` (budget 4 s for scalar Python; a C library is
 always handed whole batches, looped over in its worker): wall time and sampled inputs per second.
-Every way must report the same failing families (none). Run: ``make bench-languages``.
+Every way must report the same failing families (none). Run: ``make bench-languages`` (``--docs`` adds
+the run to the "languages" section of ``docs/performance.md``: :mod:`_docs`).
 """
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import tempfile
 import time
@@ -19,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _docs import Column, publish
 from _timing import best
 
 import eulerlab
@@ -81,6 +84,11 @@ def _ways(root: Path) -> list[tuple[str, Callable[[], Target]]]:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
+    args = parser.parse_args()
+    figures: dict[str, dict[str, float]] = {}
+    failing_seen: set[str] = set()
     m = so3.random_rotations(20_000, seed=0)
     a = np.random.default_rng(0).uniform(-1.5, 1.5, (20_000, 3))
     print(f"{'way in':<30} {'load':>7} {'decompose rows/s':>17} {'compose rows/s':>15} {'check':>8} "
@@ -101,8 +109,24 @@ def main() -> None:
             failing = ", ".join(sorted(report.failed_families())) or "none"
             print(f"{label:<30} {t_load:6.2f}s {rates[0]:17,.0f} {rates[1]:15,.0f} {t_check:7.2f}s "
                   f"{samples / t_check:10,.0f}  {failing}")
-            if target.worker is not None:
-                target.worker.close()
+            figures[label] = {"load": t_load, "decompose": rates[0] / 1e3, "compose": rates[1] / 1e3,
+                              "check": t_check, "samples": samples / t_check / 1e3}
+            failing_seen.add(failing)
+            target.close()
+    if args.docs:
+        columns = [Column(key="load", header="load", fmt="{:.2f} s"),
+                   Column(key="decompose", header="decompose (k rows/s)", fmt="{:,.0f}"),
+                   Column(key="compose", header="compose (k rows/s)", fmt="{:,.0f}"),
+                   Column(key="check", header="a check", fmt="{:.1f} s"),
+                   Column(key="samples", header="check (k samples/s)", fmt="{:,.0f}")]
+        same = f"every way reported the same failing families: {failing_seen.pop()}" if len(failing_seen) == 1 \
+            else f"the ways reported different failing families: {'; '.join(sorted(failing_seen))}"
+        publish("languages", "make bench-languages BENCH_ARGS=--docs", figures, {k: k for k in figures}, columns,
+                first="way in",
+                note="The same correct intrinsic ZYX in each language; a batch of 20,000 rows (2,000 one row per "
+                     "Python call), best of 3, and a whole `check --seq ZYX` (budget 4 s). In the last run "
+                     f"{same}.")
+        print("added the run to docs/performance.md")
 
 
 if __name__ == "__main__":

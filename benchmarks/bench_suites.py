@@ -4,25 +4,27 @@ The plain suite is what a competent developer writes first: angles from ``floats
 implementation's own compose then decompose, and the rotations compared to 1e-9 (as matrices, so
 that it does not flag equivalent triples); with only a decompose it composes with eulerlab. Each
 suite runs on every member of ``tests/corpus``; a member is *killed* when the suite fails on it.
-Run with ``make bench-suites``.
+Run with ``make bench-suites`` (``--docs`` adds the run to the "suites" section of
+``docs/performance.md``: :mod:`_docs`).
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _docs import Column, publish
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from rich.console import Console
 from rich.table import Table
 
 import eulerlab
-from eulerlab.properties import check, load_target
-from eulerlab.targets._load import Target
+from eulerlab.properties import Target, check, load_target
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -57,6 +59,9 @@ def plain_suite(target: Target) -> bool:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
+    args = parser.parse_args()
     members = sorted((ROOT / "tests" / "corpus").glob("*_*.py"))
     members = [m for m in members if not m.name.startswith("_")]
     table = Table(title="Kills on the corpus: eulerlab check vs a plain Hypothesis round-trip suite")
@@ -65,17 +70,20 @@ def main() -> None:
     kills = {"plain": 0, "eulerlab": 0, "eulerlab-right-family": 0}
     n_bugs = 0
     false_alarms = {"plain": 0, "eulerlab": 0}
+    seconds: dict[str, list[float]] = {"plain": [], "eulerlab": []}
     for path in members:
         module_name = f"tests.corpus.{path.stem}"
         __import__(module_name)
         expected = getattr(sys.modules[module_name], "EXPECTED_FAMILY", None)
-        target = load_target(str(path))
-        t0 = time.perf_counter()
-        plain = plain_suite(target)
-        t_plain = time.perf_counter() - t0
+        with load_target(str(path)) as target:
+            t0 = time.perf_counter()
+            plain = plain_suite(target)
+            t_plain = time.perf_counter() - t0
         t0 = time.perf_counter()
         report = check(str(path))
         t_el = time.perf_counter() - t0
+        seconds["plain"].append(t_plain)
+        seconds["eulerlab"].append(t_el)
         ours = report.exit_code == 1
         fams = report.failed_families()
         if expected is None:
@@ -95,6 +103,24 @@ def main() -> None:
                   f"{kills['eulerlab']} ({kills['eulerlab-right-family']} in the expected family)")
     plain_fa, ours_fa = false_alarms["plain"], false_alarms["eulerlab"]
     console.print(f"false alarms on correct members: plain {plain_fa}, eulerlab {ours_fa}")
+    if args.docs:
+        figures = {suite: {"caught": kills[suite], "false_alarms": false_alarms[suite], "fastest": min(seconds[suite]),
+                           "slowest": max(seconds[suite]), "total": sum(seconds[suite])} for suite in seconds}
+        figures["eulerlab"]["right_family"] = kills["eulerlab-right-family"]  # the plain suite has no families
+        labels = {"eulerlab": "`eulerlab check`",
+                  "plain": "a plain Hypothesis round-trip suite (`floats(-pi, pi)`, tolerance 1e-9)"}
+        correct = len(members) - n_bugs
+        columns = [Column(key="caught", header=f"buggy members caught (of {n_bugs})", fmt="{:.0f}"),
+                   Column(key="right_family", header="in the expected family", fmt="{:.0f}"),
+                   Column(key="false_alarms", header=f"false alarms (of {correct})", fmt="{:.0f}"),
+                   Column(key="fastest", header="fastest member", fmt="{:.1f} s"),
+                   Column(key="slowest", header="slowest member", fmt="{:.1f} s"),
+                   Column(key="total", header="all members", fmt="{:.0f} s")]
+        publish("suites", "make bench-suites BENCH_ARGS=--docs", figures, labels, columns, first="suite",
+                note=f"Each suite on every member of `tests/corpus` ({n_bugs} implementations with one realistic bug "
+                     f"each, {correct} correct), `eulerlab check` at its default budget; a member is caught when "
+                     "the suite fails on it.")
+        print("added the run to docs/performance.md")
 
 
 if __name__ == "__main__":

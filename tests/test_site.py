@@ -148,6 +148,10 @@ def test_a_benchmark_shows_each_figures_range_over_the_days_runs(tmp_path: Path)
     ("isolation", "make bench-isolation BENCH_ARGS=--docs", "performance.md"),
     ("cli", "make bench-cli BENCH_ARGS=--docs", "performance.md"),
     ("dask", "make bench-dask BENCH_ARGS=--docs", "performance.md"),
+    ("accuracy", "make accuracy BENCH_ARGS=--docs", "performance.md"),
+    ("suites", "make bench-suites BENCH_ARGS=--docs", "performance.md"),
+    ("languages", "make bench-languages BENCH_ARGS=--docs", "performance.md"),
+    ("posterior", "make bench-posterior BENCH_ARGS=--docs", "tutorials/explore.md"),
     ("fit", "make bench-fit BENCH_ARGS=--docs", "tutorials/fit-matrices.md")])
 def test_the_pages_hold_figures_the_benchmarks_wrote(name: str, command: str, page: str) -> None:
     text = (DOCS / page).read_text()
