@@ -23,6 +23,17 @@ from tests._runs import made_once
 
 CORPUS = Path(__file__).parent / "corpus"
 
+#: the corpus members with a planted misreading, name -> (kinds of root cause expected, the
+#: convention identified, the direction of the causes other than "disagree")
+PLANTED = {
+    "bug_declared_wrong": ({"convention"}, "XYZ", "both"),
+    "bug_transposed": ({"transpose", "disagree"}, "zyz", "compose"),
+    "bug_degrees_compose": ({"degrees"}, "ZYX", "compose"),
+    "bug_angles_reversed": ({"order"}, "ZYX", "both"),
+    "bug_passive_degrees": ({"transpose", "degrees"}, "YZX", "both"),
+    "bug_extrinsic_lock_band": ({"convention"}, "zyx", "both"),
+}
+
 #: the options of every shared corpus check: 1 s per convention for the quick profile of `make test`
 #: (a scalar member's sweep is what 0.8 s of calls allows), 3 s for the ci and longer profiles
 CORPUS_OPTIONS = CheckOptions(sweep=4000, budget=1.0 if os.environ.get("HYPOTHESIS_PROFILE") == "quick" else 3.0,

@@ -13,8 +13,7 @@ import pytest
 
 import eulerlab
 from eulerlab.cli import main
-from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
-from eulerlab.properties._results import SEVERITIES
+from eulerlab.properties import SEVERITIES, WORST_FIRST, CheckOptions, CheckReport, PropertyResult, check, load_target
 from eulerlab.targets import Target
 from eulerlab.targets._load import TargetError
 
@@ -80,7 +79,7 @@ def test_wrong_convention_is_named() -> None:
     assert "implements intrinsic XYZ, not extrinsic xyz" in conv.detail, conv.detail
 
 
-@pytest.mark.parametrize("name, fragment", [("bug_degrees_compose", "scaled pi/180"),
+@pytest.mark.parametrize("name, fragment", [("bug_degrees_compose", "in degrees"),
                                              ("bug_transposed", "transposed")])
 def test_convention_search_names_units_and_transposes(name: str, fragment: str) -> None:
     report = corpus_report(name)
@@ -196,9 +195,15 @@ def test_verdict_counts_failures_per_kind(capsys: pytest.CaptureFixture[str], tm
     assert main(["check", bug, "--budget", "1", "--json", str(report_path)]) == 1
     out = " ".join(capsys.readouterr().out.split())
     # the same run's report (a scalar target's sample count follows the machine's load); no root cause here,
-    # so each failure counts as its own severity
+    # so each failure counts as its own severity; a check (a table row) is a property over its cases, and
+    # takes the worst kind among them
     rows = json.loads(report_path.read_text())["properties"]
-    counts = {k: sum(1 for r in rows if r["status"] == "fail" and r["severity"] == k) for k in SEVERITIES}
+    kinds: dict[str, set[str]] = {}
+    for r in rows:
+        if r["status"] == "fail":
+            kinds.setdefault(r["name"].split("[")[0], set()).add(r["severity"])
+    worst = [next(k for k in WORST_FIRST if k in found) for found in kinds.values()]
+    counts = {k: worst.count(k) for k in SEVERITIES}
     assert counts["wrong"] and counts["fragile"], f"acos-sign fails wrong and fragile: {counts}"
     expected = "FAIL: " + ", ".join(f"{n} {k}" for k, n in counts.items() if n)
     assert expected in out, f"expected the verdict {expected!r} in the output:\n{out[-600:]}"

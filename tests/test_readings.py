@@ -42,18 +42,36 @@ def test_defaults_are_the_plain_convention() -> None:
         f"an order of numpy integers should become plain ints, got {r.order!r}"
 
 
-@pytest.mark.parametrize("reading, corrections, phrase", [
-    (Reading(seq="ZYX"), 0, "intrinsic ZYX"),
-    (Reading(seq="zyx", order=(2, 1, 0)), 1, "extrinsic zyx with the angles in the order (a3, a2, a1)"),
+@pytest.mark.parametrize("reading, corrections, phrase, label", [
+    (Reading(seq="ZYX"), 0, "intrinsic ZYX", "ZYX"),
+    (Reading(seq="zyx", order=(2, 1, 0)), 1, "extrinsic zyx with the angles in the order (a3, a2, a1)",
+     "zyx, angles (a3, a2, a1)"),
     (Reading(seq="YZX", transposed=True, unit="degrees"), 2,
-     "intrinsic YZX transposed (a passive rotation) (angles scaled pi/180)"),
+     "intrinsic YZX with the matrix transposed (a passive rotation) and the angles in degrees",
+     "YZX, transposed, in degrees"),
     (Reading(seq="XZ", order=(1, 0), transposed=True, unit="radians read as degrees"), 3,
-     "intrinsic XZ with the angles in the order (a2, a1) transposed (a passive rotation) (angles scaled 180/pi)"),
+     "intrinsic XZ with the angles in the order (a2, a1), the matrix transposed (a passive rotation) and the "
+     "angles in radians where degrees are declared",
+     "XZ, angles (a2, a1), transposed, radians where degrees are declared"),
 ], ids=["plain", "reordered", "passive-degrees", "everything"])
-def test_phrase_and_corrections(reading: Reading, corrections: int, phrase: str) -> None:
+def test_phrase_label_and_corrections(reading: Reading, corrections: int, phrase: str, label: str) -> None:
     assert reading.corrections == corrections, f"{reading!r}: {reading.corrections} corrections, expected {corrections}"
     assert reading.phrase == phrase, f"phrase {reading.phrase!r}, expected {phrase!r}"
-    assert reading.describe(eulerlab.convention("ZYX")) == f"implements {phrase}, not intrinsic ZYX"
+    assert reading.label == label, f"label {reading.label!r}, expected {label!r}"
+    assert reading.describe(eulerlab.convention("XYZ")) == f"implements {phrase}, not intrinsic XYZ"
+
+
+@pytest.mark.parametrize("reading, sentence", [
+    (Reading(seq="ZYX", unit="degrees"), "follows the declared intrinsic ZYX, but with the angles in degrees"),
+    (Reading(seq="ZYX", transposed=True), "follows the declared intrinsic ZYX, but with the matrix transposed "
+                                          "(a passive rotation)"),
+    (Reading(seq="ZYX"), "follows the declared intrinsic ZYX"),
+], ids=["degrees", "transposed", "nothing-changed"])
+def test_a_reading_of_the_declared_sequence_says_what_differs(reading: Reading, sentence: str) -> None:
+    """The degrees root cause in plain words: not "implements intrinsic ZYX (angles scaled pi/180), not
+    intrinsic ZYX"."""
+    got = reading.describe(eulerlab.convention("ZYX"))
+    assert got == sentence, f"expected {sentence!r}, got {got!r}"
 
 
 @pytest.mark.parametrize("reading", [

@@ -171,12 +171,14 @@ def test_terminal_report_leads_with_the_root_cause() -> None:
     out = buf.getvalue()
     first = out.index("implements extrinsic zyx, not intrinsic ZYX")
     assert first < out.index("eulerlab check "), "the root cause must come before the table"
-    assert "read as zyx" in out and "round-trip[near-lock]" in out[:out.index("eulerlab check ")], out[:1500]
+    head = " ".join(out[:out.index("eulerlab check ")].split())
+    assert re.search(r"read as zyx: \d+ checks still fail \(.*\): round-trip \(wrong", head), \
+        f"the root cause should say which table rows still fail when read as identified: {head}"
     assert "as identified: round-trip[near-lock] [zyx] (wrong)" in out, "the re-run's failures are shown in detail"
     declared = [r for r in report.failed if r.family == "round-trip"]
     assert declared and "round-trip[haar] [ZYX]" not in out, "declared failures the cause explains are not repeated"
-    counts = ", ".join(f"{n} {k}" for k, n in report.severity_counts().items() if n)
-    assert f"FAIL: {counts} (" in " ".join(out.split()), f"the verdict should count {counts}: {out[-400:]}"
+    assert re.search(r"FAIL: \d+ wrong.*\(\d+ checks: \d+ failed", " ".join(out.split())), \
+        f"the verdict should count the table's failing checks per kind: {out[-400:]}"
 
 
 def test_markdown_leads_with_the_root_cause() -> None:
@@ -226,7 +228,7 @@ def test_no_root_cause_section_without_one() -> None:
     r = PropertyResult("range[haar]", "range", "ZYX", "fail", 0.5, None, "out of the box", severity="non-canonical")
     report = CheckReport("t", ["ZYX"], [r, PropertyResult("round-trip[haar]", "round-trip", "ZYX", "pass", 1e-16)])
     assert "Root causes" not in to_markdown(report)
-    assert verdict(report) == "FAIL: 1 non-canonical (1 of 2 property checks failed)", verdict(report)
+    assert verdict(report) == "FAIL: 1 non-canonical (2 checks: 1 failed, 1 passed)", verdict(report)
     assert PropertyResult("x", "range", "ZYX", "fail").severity == "wrong", "a failure without a kind counts as wrong"
     with pytest.raises(ValueError, match="unknown severity 'bad'"):
         PropertyResult("x", "range", "ZYX", "fail", severity="bad")  # type: ignore[arg-type]

@@ -18,10 +18,10 @@ from eulerlab.properties._catalogue import FAMILIES
 from eulerlab.properties._root_causes import choose_reading, declared_reading
 from eulerlab.targets._load import TargetError
 
-from ._reports import CORPUS, corpus_report
+from ._reports import CORPUS, PLANTED, corpus_report
 
 FAST = CheckOptions(sweep=3000, budget=2.0, shrink_examples=60)
-ROOT_CAUSE_KEYS = {"kind", "detail", "convention", "families", "seq", "direction"}
+ROOT_CAUSE_KEYS = {"kind", "detail", "convention", "families", "seq", "direction", "reading"}
 
 
 def _json(report: CheckReport) -> dict[str, Any]:
@@ -29,15 +29,6 @@ def _json(report: CheckReport) -> dict[str, Any]:
     return data
 
 
-# name -> (kinds expected, the convention identified, the direction of the non-"disagree" causes)
-PLANTED = {
-    "bug_declared_wrong": ({"convention"}, "XYZ", "both"),
-    "bug_transposed": ({"transpose", "disagree"}, "zyz", "compose"),
-    "bug_degrees_compose": ({"degrees"}, "ZYX", "compose"),
-    "bug_angles_reversed": ({"order"}, "ZYX", "both"),
-    "bug_passive_degrees": ({"transpose", "degrees"}, "YZX", "both"),
-    "bug_extrinsic_lock_band": ({"convention"}, "zyx", "both"),
-}
 
 
 @pytest.mark.parametrize("name", PLANTED, ids=[n.removeprefix("bug_") for n in PLANTED])

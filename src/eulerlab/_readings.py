@@ -104,24 +104,54 @@ class Reading:
         """How many corrections the reading makes: angles reordered, transposed, another unit."""
         return (not self.in_order) + self.transposed + (self.unit != "radians")
 
+    def _changes(self) -> list[str]:
+        """What the reading changes, in words: the order, the transpose, the unit."""
+        out = []
+        if not self.in_order:
+            out.append(f"the angles in the order ({', '.join(f'a{i + 1}' for i in self.order)})")
+        if self.transposed:
+            out.append("the matrix transposed (a passive rotation)")
+        if self.unit == "degrees":
+            out.append("the angles in degrees")
+        elif self.unit != "radians":
+            out.append("the angles in radians where degrees are declared")
+        return out
+
+    @property
+    def label(self) -> str:
+        """The reading in a few words, for tables and verdicts: ``"xyz"``, ``"ZYX, transposed"``,
+        ``"ZYX, in degrees"``, ``"ZYX, angles (a3, a2, a1)"``."""
+        parts = [self.seq]
+        if not self.in_order:
+            parts.append(f"angles ({', '.join(f'a{i + 1}' for i in self.order)})")
+        if self.transposed:
+            parts.append("transposed")
+        if self.unit == "degrees":
+            parts.append("in degrees")
+        elif self.unit != "radians":
+            parts.append("radians where degrees are declared")
+        return ", ".join(parts)
+
     @property
     def phrase(self) -> str:
-        """The convention this reading stands for, as a phrase: e.g. ``intrinsic ZYX with the
-        angles in the order (a3, a2, a1) transposed (a passive rotation) (angles scaled pi/180)``."""
+        """The convention this reading stands for, in plain words: e.g. ``intrinsic ZYX with the
+        angles in the order (a3, a2, a1), the matrix transposed (a passive rotation) and the angles in
+        degrees``."""
         kind = "intrinsic" if convention(self.seq).intrinsic else "extrinsic"
-        parts = [f"{kind} {self.seq}"]
-        if not self.in_order:
-            parts.append(f"with the angles in the order ({', '.join(f'a{i + 1}' for i in self.order)})")
-        if self.transposed:
-            parts.append("transposed (a passive rotation)")
-        if self.unit != "radians":
-            parts.append(f"({'angles scaled pi/180' if self.unit == 'degrees' else 'angles scaled 180/pi'})")
-        return " ".join(parts)
+        changes = self._changes()
+        if not changes:
+            return f"{kind} {self.seq}"
+        return f"{kind} {self.seq} with " + (changes[0] if len(changes) == 1 else
+                                             ", ".join(changes[:-1]) + " and " + changes[-1])
 
     def describe(self, declared: Convention) -> str:
         """A sentence naming what an implementation read this way really does, against the
-        convention it ``declared``: ``implements extrinsic zyx, not intrinsic ZYX``."""
+        convention it ``declared``: ``implements extrinsic zyx, not intrinsic ZYX``; for the
+        declared sequence itself, ``follows the declared intrinsic ZYX, but with the angles in
+        degrees``."""
         kind = "intrinsic" if declared.intrinsic else "extrinsic"
+        if self.seq == declared.seq:
+            return f"follows the declared {self.phrase.replace(' with ', ', but with ', 1)}"
         return f"implements {self.phrase}, not {kind} {declared.seq}"
 
     def counterpart(self) -> Reading:

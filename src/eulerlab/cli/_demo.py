@@ -220,7 +220,7 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
             result.checked[report.target] = report.exit_code
             failing = sorted(report.failed_families())
             sections.append((f"check {report.target}", f"{len(report.seqs)} convention(s): " + (
-                f"fails {', '.join(failing)}" if failing else "every property passes")))
+                f"fails {', '.join(failing)}" if failing else "no check fails")))
         page.add_heading("Fit: least squares on SO(3)")
         step("fitting the notes' XZ matrix")
         sections.append(("fit notes' XZ", _xz_section(page)))

@@ -30,6 +30,18 @@ from .. import __version__
 from .._json import JsonValue, dumps, strict_object
 from .._text import printable
 from ..io import atomic_write_many
+from ..properties import FAMILIES, lock_profile_plot
+from ._matrix import Matrix
+from ._report import (
+    ERROR_HEADER,
+    counterexample_error,
+    measured_line,
+    recorded_runs,
+    root_cause_lines,
+    run_lines,
+    summary_rows,
+    verdict,
+)
 
 if TYPE_CHECKING:
     from ..fitting import FitResult, PosteriorResult, SeriesResult
@@ -91,7 +103,7 @@ h1 { font-size: 1.7em; margin-bottom: 0.1em; } h2 { margin-top: 2.2em; border-bo
 h3 { margin-top: 1.6em; } .meta { color: #5b6673; margin-top: 0; }
 table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.92em; }
 th, td { border: 1px solid #d5dbe2; padding: 0.28em 0.65em; text-align: left; vertical-align: top; }
-th { background: #f0f3f6; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
+th { background: #f0f3f6; } td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 .pass { color: #1a7f37; font-weight: 600; } .fail { color: #c62828; font-weight: 700; }
 .skip { color: #8a939d; } .not-run, .incomplete { color: #9a6700; font-weight: 700; } .verdict { font-size: 1.1em; }
 .rootcause { border-left: 4px solid #c62828; background: #fdf3f3; padding: 0.2em 1em; margin: 0.8em 0; }
@@ -208,8 +220,6 @@ class HtmlReport:
     def add_conformance(self, reports: Sequence[CheckReport]) -> None:
         """One row per checked implementation, one column per property family: pass / fail and the
         worst error (the conformance-matrix view of several checks), led by the root causes."""
-        from ..properties import FAMILIES
-        from ._matrix import Matrix
 
         m = Matrix(reports={r.target: r for r in reports})
         rows = []
@@ -230,7 +240,6 @@ class HtmlReport:
         reproduction snippet (the re-run's first; declared ones a root cause explains are marked),
         and the round-trip error against distance to the lock per convention; ``intro`` is a
         paragraph under the heading."""
-        from ._report import recorded_runs, root_cause_lines, run_lines, summary_rows, verdict
 
         self._body.append(f"<h3>{_e(report.target)}</h3>")
         if intro:
@@ -241,32 +250,40 @@ class HtmlReport:
                               + "".join(f"<li>{_e(line)}</li>" for line in causes) + "</ul></div>")
         head, _, rest = verdict(report).partition(": ")
         shown = {"FAIL": "fail", "INCOMPLETE": "incomplete"}.get(head, "pass")
+        n = len(report.seqs)
+        limits = f", {report.limits}" if report.limits else ""
         self._body.append(f'<p class="verdict">{_status(shown)}: {_e(rest)}; '
-                          f'{len(report.seqs)} convention(s), {report.seconds:.1f} s</p>')
-        self.add_table(["family", "property", "convention", "status", "severity", "worst error", "rows"],
+                          f'{n} convention{"s" if n != 1 else ""}{_e(limits)}; {report.seconds:.1f} s</p>')
+        self.add_table(["family", "property", "convention", "status", "severity", ERROR_HEADER, "rows"],
                        [[_e(x.family), _e(x.property), _e(x.seqs), _status(x.status), _e(x.severity), _e(x.error),
-                         _e(x.rows)] for x in summary_rows(report)], raw=True)
+                         _e(x.rows)] for x in summary_rows(report)], numeric=(5,), raw=True)
         groups: dict[str, list[PropertyResult]] = {}
         for r in report.as_identified:
             if r.status == "fail":
                 groups.setdefault(f"as identified ({r.seq}): {r.family}: {r.name}", []).append(r)
         for r in report.failed:
             groups.setdefault(f"{r.family}: {r.name}", []).append(r)
-        for label, rs in list(groups.items())[:max_failures]:
-            r = max(rs, key=lambda x: x.max_error if x.max_error is not None else -math.inf)
+        # each group's worst row; the marginal ones (under MARGINAL x their bound) after the others
+        worst = {label: max(rs, key=lambda x: x.max_error if x.max_error is not None else -math.inf)
+                 for label, rs in groups.items()}
+        ordered = sorted(groups.items(), key=lambda item: worst[item[0]].marginal)
+        for label, rs in ordered[:max_failures]:
+            r = worst[label]
             seqs = ", ".join(x.seq for x in rs)
             where = f"on {seqs}" if len(rs) <= 6 else f"on {len(rs)} conventions"
             cause = report.explained_by(r)
             because = f" (follows from the root cause: {cause.kind})" if cause is not None else ""
             cx = r.counterexample or {}
             opened = "" if self._opened.get(report.target) or cause is not None else " open"
-            parts = [f"<details{opened}><summary>{_e(label)} &mdash; {_e(r.severity or '')}, fails {_e(where)}; "
-                     f"worst error {_e(_fmt_err(r.max_error))} [{_e(r.seq)}]{_e(because)}</summary>"
-                     f"<p>{_e(r.detail)}</p>" + (f"<p>conventions: {_e(seqs)}</p>" if len(rs) > 6 else "")]
+            marginal = ", marginal" if r.marginal else ""
+            parts = [f"<details{opened}><summary>{_e(label)} &mdash; {_e(r.severity or '')}{marginal}, fails "
+                     f"{_e(where)}; worst error {_e(_fmt_err(r.max_error))} [{_e(r.seq)}]{_e(because)}</summary>"
+                     f"<p>{_e(r.detail)}</p><p><strong>{_e(measured_line(r))}</strong> [{_e(r.seq)}]</p>"
+                     + (f"<p>conventions: {_e(seqs)}</p>" if len(rs) > 6 else "")]
             if cx:
                 parts.append(f"<p>counterexample [{_e(r.seq)}]:</p><pre><code>{_e(cx.get('input'))}</code></pre>"
                              f"<p>exact bits:</p><pre><code>{_e(cx.get('input_hex'))}</code></pre>"
-                             f"<p>output (error {_e(cx.get('error'))}):</p><pre><code>{_e(cx.get('output'))}"
+                             f"<p>output ({_e(counterexample_error(r))}):</p><pre><code>{_e(cx.get('output'))}"
                              "</code></pre>")
             flaky = r.not_reproduced or {}
             if flaky:
@@ -287,8 +304,6 @@ class HtmlReport:
             self.add_text(note, note=True)
         found = [p for p in profiles if p is not None]
         if found:
-            from ..properties import lock_profile_plot
-
             self.add_figure(self.lock_profile_figure(report.target), lambda path: lock_profile_plot(found, path),
                             f"{report.target}: max |compose(decompose(R)) - R| (eulerlab's compose of its angles) for "
                             "rotations at exact distances from the lock: per convention the worst error at each "

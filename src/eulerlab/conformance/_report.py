@@ -17,7 +17,8 @@ inert Markdown (:func:`eulerlab._text.markdown_cell`)."""
 from __future__ import annotations
 
 import math
-from collections import defaultdict
+from collections import Counter, defaultdict
+from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
@@ -28,11 +29,16 @@ from rich.text import Text
 
 from .._text import markdown_cell, markdown_code, printable
 from ..io import atomic_write
-from ..properties import FAMILIES, WORST_FIRST, CheckReport, PropertyResult, RootCause
+from ..properties import FAMILIES, MARGINAL, SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause
 
-__all__ = ["SummaryRow", "as_identified_rows", "markdown_line", "recorded_runs", "render", "root_cause_lines",
-           "rows_text", "run_lines", "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
+__all__ = ["ERROR_HEADER", "SummaryRow", "as_identified_rows", "checks_text", "counterexample_error", "markdown_line",
+           "measured_line", "recorded_runs", "render", "root_cause_lines", "rows_text", "run_lines", "severity_text",
+           "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
 
+#: the error column: the worst error and, for a failure, how many times its bound that is
+ERROR_HEADER = "worst error (x bound)"
+#: float32's machine epsilon, 2^-23: the unit of float32-sized errors in reports
+_F32_EPS = 2.0 ** -23
 _STYLE = {"pass": "green", "fail": "bold red", "skip": "dim", "not-run": "bold yellow"}
 #: merged rows take the first of these statuses found among their cases
 _PRECEDENCE = ("fail", "not-run", "pass", "skip")
@@ -42,6 +48,11 @@ def _err(x: float | None) -> str:
     if x is None:
         return ""
     return "inf" if not math.isfinite(x) else f"{x:.2g}"
+
+
+def _times(margin: float) -> str:
+    """A failure's error over its bound, as the error column shows it: ``"2.4x"``, ``"3e+14x"``."""
+    return "inf" if not math.isfinite(margin) else f"{margin:.2g}x"
 
 
 class SummaryRow(NamedTuple):
@@ -60,8 +71,15 @@ class SummaryRow(NamedTuple):
 def summary_rows(results: CheckReport | list[PropertyResult]) -> list[SummaryRow]:
     """The summary table of a report (as declared) or of a list of rows: properties merged across
     cases and, when the outcome is the same, across conventions; ``severity`` is the worst kind
-    among the merged failures (:data:`~.results.WORST_FIRST`)."""
-    rows_in = results.results if isinstance(results, CheckReport) else results
+    among the merged failures (:data:`~.results.WORST_FIRST`), each counted as the report counts
+    it (:meth:`~.results.CheckReport.counted_severity`: a declared failure a root cause explains is
+    wrong). Every count a rendering gives is a count of these rows (:func:`checks_text`)."""
+    if isinstance(results, CheckReport):
+        return _summary(results.results, results.counted_severity)
+    return _summary(results, lambda r: r.severity or "wrong")
+
+
+def _summary(rows_in: list[PropertyResult], severity_of: Callable[[PropertyResult], str]) -> list[SummaryRow]:
     groups: dict[tuple[str, str], list[PropertyResult]] = defaultdict(list)
     for r in rows_in:
         groups[(r.family, r.name.split("[")[0])].append(r)
@@ -80,12 +98,28 @@ def summary_rows(results: CheckReport | list[PropertyResult]) -> list[SummaryRow
                     continue
                 merged = [r for s in seqs for r in by_seq[s]]
                 errs = [r.max_error for r in merged if r.max_error is not None]
-                kinds = {r.severity for r in merged if r.status == "fail"}
+                kinds = {severity_of(r) for r in merged if r.status == "fail"}
                 severity = next((k for k in WORST_FIRST if k in kinds), "")
                 label = ", ".join(seqs) if len(seqs) <= 6 else f"{len(seqs)} conventions"
-                rows.append(SummaryRow(family, name, label, status, severity, _err(max(errs) if errs else None),
-                                       rows_text(merged)))
+                margins = [m for m in (r.margin for r in merged) if m is not None]
+                error = _err(max(errs) if errs else None) + (f" ({_times(max(margins))})" if margins else "")
+                rows.append(SummaryRow(family, name, label, status, severity, error, rows_text(merged)))
     return rows
+
+
+def checks_text(rows: list[SummaryRow]) -> str:
+    """What the table ``rows`` hold, counted: ``"16 checks: 1 failed, 5 passed, 10 skipped"`` (every
+    status present, in the order failed, not run, passed, skipped; each row is one check)."""
+    counts = Counter(r.status for r in rows)
+    words = {"fail": "failed", "not-run": "not run", "pass": "passed", "skip": "skipped"}
+    parts = [f"{counts[s]} {words[s]}" for s in _PRECEDENCE if counts[s]]
+    return f"{len(rows)} check{'s' if len(rows) != 1 else ''}" + (f": {', '.join(parts)}" if parts else "")
+
+
+def severity_text(rows: list[SummaryRow]) -> str:
+    """The failing table ``rows`` per kind: ``"3 wrong, 1 fragile"`` (:data:`SEVERITIES` order)."""
+    counts = Counter(r.severity for r in rows if r.status == "fail")
+    return ", ".join(f"{counts[k]} {k}" for k in SEVERITIES if counts[k])
 
 
 def _combine(statuses: list[str]) -> str:
@@ -106,12 +140,6 @@ def rows_text(results: list[PropertyResult]) -> str:
     return text + (f", {unrun} not run" if unrun else "")
 
 
-def _counts(report: CheckReport, rows: list[PropertyResult] | None = None) -> str:
-    """``3 wrong, 1 fragile``: of ``rows``, or of the declared failures (None)."""
-    counts = report.severity_counts(rows)
-    return ", ".join(f"{n} {k}" for k, n in counts.items() if n)
-
-
 def _causes_by_seq(report: CheckReport) -> dict[str, list[RootCause]]:
     out: dict[str, list[RootCause]] = defaultdict(list)
     for c in report.root_causes:
@@ -120,7 +148,13 @@ def _causes_by_seq(report: CheckReport) -> dict[str, list[RootCause]]:
 
 
 def _reading_of(causes: list[RootCause]) -> str:
+    """The sequence the re-run ran under (its rows' ``seq``)."""
     return next((c.convention for c in causes if c.convention is not None), causes[0].seq)
+
+
+def _reading_label(causes: list[RootCause]) -> str:
+    """The whole reading, named fully: ``"xyz, transposed"``."""
+    return next((c.reading for c in causes if c.reading), _reading_of(causes))
 
 
 def as_identified_rows(report: CheckReport, seq: str) -> list[PropertyResult]:
@@ -134,48 +168,50 @@ def as_identified_rows(report: CheckReport, seq: str) -> list[PropertyResult]:
 
 def root_cause_lines(report: CheckReport) -> list[str]:
     """Plain-text lines: each root cause, what it explains, and what is still wrong under the
-    identified convention (empty without a root cause)."""
+    identified reading (empty without a root cause). Counts are of table rows (checks), as in the
+    table of each reading."""
     lines = []
     for seq, causes in _causes_by_seq(report).items():
         for c in causes:
             where = "" if c.direction == "both" else f" ({c.direction})"
             lines.append(f"[{seq}] {c.kind}{where}: {c.detail}")
         families = causes[0].families
-        failed = [r for r in report.failed if r.seq == seq]
-        reading = _reading_of(causes)
-        rerun = as_identified_rows(report, seq)
+        declared = _summary([r for r in report.results if r.seq == seq], report.counted_severity)
+        failed = [r for r in declared if r.status == "fail"]
+        rerun = summary_rows(as_identified_rows(report, seq))
         still = [r for r in rerun if r.status == "fail"]
-        still_names = {r.name for r in still}
-        explained = [r for r in failed if r.name not in still_names]  # they pass when read as identified
+        still_names = {r.property for r in still}
+        explained = [r for r in failed if r.property not in still_names]  # they pass when read as identified
         whole = f"; whole families: {', '.join(families)}" if families else ""
         lines.append(f"[{seq}] this explains {len(explained)} of the {len(failed)} failing checks as declared{whole}")
+        label = _reading_label(causes)
         if still:
-            names = ", ".join(f"{r.name} ({r.severity}, {_err(r.max_error)})" for r in still[:6])
+            names = ", ".join(f"{r.property} ({r.severity}, {r.error or 'no error measured'})" for r in still[:6])
             more = f", ... ({len(still) - 6} more)" if len(still) > 6 else ""
-            lines.append(f"[{seq}] read as {reading}, {len(still)} of {len(rerun)} checks still fail "
-                         f"({_counts(report, still)}): {names}{more}")
+            lines.append(f"[{seq}] read as {label}: {len(still)} checks still fail ({severity_text(still)}): "
+                         f"{names}{more}; {checks_text(rerun)}")
         else:
-            lines.append(f"[{seq}] read as {reading}, every property passes ({len(rerun)} checks)")
+            lines.append(f"[{seq}] read as {label}: no check fails ({checks_text(rerun)})")
     return lines
 
 
 def verdict(report: CheckReport) -> str:
-    """``PASS: 0 of N property checks failed`` or ``FAIL: 3 wrong, 1 fragile (4 of N property
-    checks failed)`` (kinds as :meth:`~.results.CheckReport.counted_severity` says), plus the root
-    causes and what fails under the identified convention."""
-    failed = report.failed
+    """``PASS: 16 checks: 6 passed, 10 skipped`` or ``FAIL: 3 wrong, 1 fragile (16 checks: 4 failed,
+    12 passed)``: counts of the summary table's rows (:func:`summary_rows`, kinds as
+    :meth:`~.results.CheckReport.counted_severity` says), plus the root causes and what fails
+    under the identified reading."""
+    rows = summary_rows(report)
     unrun = _unrun_text(report)
-    if not failed and not any(r.status == "fail" for r in report.as_identified):
+    if not report.failed and not any(r.status == "fail" for r in report.as_identified):
         if unrun:
-            return f"INCOMPLETE: 0 of {len(report.results)} property checks failed, but {unrun}"
-        return f"PASS: 0 of {len(report.results)} property checks failed"
-    text = (f"FAIL: {_counts(report) or 'nothing'} ({len(failed)} of {len(report.results)} property "
-            "checks failed)" + (f"; {unrun}" if unrun else ""))
+            return f"INCOMPLETE: no check failed ({checks_text(rows)}), but {unrun}"
+        return f"PASS: no check failed ({checks_text(rows)})"
+    text = f"FAIL: {severity_text(rows) or 'nothing'} ({checks_text(rows)})" + (f"; {unrun}" if unrun else "")
     for seq, causes in _causes_by_seq(report).items():
         kinds = ", ".join(dict.fromkeys(c.kind for c in causes))
-        still = [r for r in as_identified_rows(report, seq) if r.status == "fail"]
-        text += f"; root cause [{seq}]: {kinds}; read as {_reading_of(causes)}: " + (
-            _counts(report, still) if still else "all pass")
+        still = [r for r in summary_rows(as_identified_rows(report, seq)) if r.status == "fail"]
+        text += f"; root cause [{seq}]: {kinds}; read as {_reading_label(causes)}: " + (
+            severity_text(still) if still else "no check fails")
     return text
 
 
@@ -195,7 +231,7 @@ def _unrun_text(report: CheckReport) -> str:
 def shown_failures(report: CheckReport) -> list[PropertyResult]:
     """The failures to show in detail: on conventions with a root cause, those of the re-run
     under the identified convention (the declared ones mostly repeat the cause), else the
-    declared failures."""
+    declared failures; the marginal ones (under :data:`~.results.MARGINAL` times their bound) last."""
     causes = _causes_by_seq(report)
     out = []
     for seq in report.seqs:
@@ -203,27 +239,60 @@ def shown_failures(report: CheckReport) -> list[PropertyResult]:
             out += [r for r in as_identified_rows(report, seq) if r.status == "fail"]
         else:
             out += [r for r in report.failed if r.seq == seq]
-    return out
+    return [r for r in out if not r.marginal] + [r for r in out if r.marginal]
+
+
+def measured_line(r: PropertyResult) -> str:
+    """What a finding measured: ``"worst error 0.38 over 300 samples (281 failed), 3.8e+05x its
+    bound 1e-06"``; float32-sized errors also in float32 epsilons. The samples are the finding's
+    own (a slow target under a time budget gets few, and its worst error is a lower bound)."""
+    text = f"worst error {_err(r.max_error)}{_f32(r.max_error)} over {r.samples:,} samples"
+    if r.rows_failed:
+        text += f" ({r.rows_failed:,} failed)"
+    margin = r.margin
+    if margin is not None:
+        text += f", {_times(margin)} its bound {r.bound:.2g}" + (" (marginal)" if r.marginal else "")
+    return text
+
+
+def counterexample_error(r: PropertyResult) -> str:
+    """The counterexample's own error, named as such (it is the minimal input's, often below the
+    worst error: shrinking keeps the input simple, not the error large)."""
+    cx = r.counterexample or {}
+    error = cx.get("error")
+    if not isinstance(error, (int, float)):
+        return ""
+    return f"error at this counterexample: {_err(float(error))}{_f32(float(error))}"
+
+
+def _f32(x: float | None) -> str:
+    """`` (= 0.26 float32 eps)`` for an error of float32's size (1e-10 .. 1e-5), else empty."""
+    if x is None or not 1e-10 <= x <= 1e-5:
+        return ""
+    return f" (= {x / _F32_EPS:.2g} float32 eps)"
 
 
 def _title(report: CheckReport, r: PropertyResult) -> str:
     rerun = any(r is x for x in report.as_identified)
-    return f"{'as identified: ' if rerun else ''}{r.name} [{r.seq}] ({r.severity})"
+    marginal = ", marginal" if r.marginal else ""
+    return f"{'as identified: ' if rerun else ''}{r.name} [{r.seq}] ({r.severity}{marginal})"
 
 
 def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> None:
     """Print the root causes (if any), the summary table (a failing row's status is its kind of
-    failure), then each failure worth showing (see :func:`shown_failures`) with its
-    counterexample and reproduction, and the verdict. User text
+    failure), then each failure worth showing (see :func:`shown_failures`: the marginal ones last,
+    under their own heading) with its counterexample and reproduction, and the verdict. User text
     (the target's name, details, counterexamples, notes) is printed as is, never as markup, with
     control and bidi characters as visible escapes (:func:`eulerlab._text.printable`)."""
     lines = root_cause_lines(report)
     if lines:
         console.print(Panel(Group(*(_text(line) for line in lines)), title=Text("root cause", style="bold red"),
                             title_align="left"))
-    table = Table(title=_text(f"eulerlab check {report.target}  ({len(report.seqs)} convention(s), "
+    n = len(report.seqs)
+    limits = f", {report.limits}" if report.limits else ""
+    table = Table(title=_text(f"eulerlab check {report.target}  ({n} convention{'s' if n != 1 else ''}{limits}; "
                               f"{report.seconds:.1f} s)"))
-    for col in ("family", "property", "convention", "status", "worst error", "rows"):
+    for col in ("family", "property", "convention", "status", ERROR_HEADER, "rows"):
         table.add_column(col)
     for row in summary_rows(report):  # a failure's status is its kind (wrong, imprecise, ...): 80 columns fit
         status = row.severity if row.status == "fail" else row.status
@@ -231,7 +300,9 @@ def render(report: CheckReport, console: Console, *, max_failures: int = 12) -> 
                       _text(status, _STYLE.get(row.status, "")), _text(row.error), _text(row.rows))
     console.print(table)
     shown = shown_failures(report)
-    for r in shown[:max_failures]:
+    for k, r in enumerate(shown[:max_failures]):
+        if r.marginal and (k == 0 or not shown[k - 1].marginal):
+            console.print(Text(f"marginal: under {MARGINAL:g}x their bound (fix the others first)", style="bold"))
         console.print(_failure_panel(report, r))
     if len(shown) > max_failures:
         console.print(Text(f"... and {len(shown) - max_failures} more failures (see --json for all)"))
@@ -269,12 +340,13 @@ def run_lines(runs: list[dict[str, object]]) -> list[str]:
 
 
 def _failure_panel(report: CheckReport, r: PropertyResult) -> Panel:
-    parts: list[Text | str] = [_text(r.detail)]
+    parts: list[Text | str] = [_text(r.detail), _text(measured_line(r), "bold")]
     cx = r.counterexample or {}
     if cx:
         parts.append(_text(f"counterexample: {cx.get('input')}", "cyan"))
         parts.append(_text(f"exact bits:     {cx.get('input_hex')}", "dim"))
-        parts.append(_text(f"output:         {cx.get('output')}   error: {cx.get('error')}"))
+        parts.append(_text(f"output:         {cx.get('output')}"))
+        parts.append(_text(counterexample_error(r)))
         if r.confirmation == "not re-run":
             parts.append(_text("not confirmed: the re-run could not be made", "yellow"))
     flaky = r.not_reproduced
@@ -292,11 +364,11 @@ def _failure_panel(report: CheckReport, r: PropertyResult) -> Panel:
 def _markdown_failure(report: CheckReport, r: PropertyResult, note: str = "") -> list[str]:
     cx = r.counterexample or {}
     lines = [f"### {markdown_cell(r.family)}: {markdown_line(_title(report, r))}", "",
-             markdown_cell(r.detail) + note, ""]
+             markdown_cell(r.detail) + note, "", f"- {markdown_cell(measured_line(r))}"]
     if cx:
         lines += [f"- counterexample: {markdown_code(cx.get('input'))}",
                   f"- exact bits: {markdown_code(cx.get('input_hex'))}",
-                  f"- output: {markdown_code(cx.get('output'))}, error {markdown_cell(cx.get('error'))}"]
+                  f"- output: {markdown_code(cx.get('output'))}; {markdown_cell(counterexample_error(r))}"]
         if r.confirmation == "not re-run":
             lines.append("- not confirmed: the re-run could not be made")
     if r.not_reproduced:
@@ -327,7 +399,7 @@ def _longest_run(text: str, ch: str) -> int:
 
 
 def _markdown_table(rows: list[SummaryRow]) -> list[str]:
-    lines = ["| family | property | convention | status | severity | worst error | rows |",
+    lines = [f"| family | property | convention | status | severity | {ERROR_HEADER} | rows |",
              "|---|---|---|---|---|---|---|"]
     return lines + ["| " + " | ".join(markdown_cell(c) for c in r) + " |" for r in rows]
 

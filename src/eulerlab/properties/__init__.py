@@ -15,13 +15,14 @@ from ._catalogue import FAMILIES, PROPERTIES, Property
 from ._fixed import FIXED_PROPERTIES
 from ._lock_profile import LockProfile, lock_profile
 from ._plots import lock_profile_plot
-from ._results import SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause, parse_severities
+from ._results import MARGINAL, SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause, parse_severities
 from ._root_causes import Relabelled, TargetReading, relabel
 from ._runner import CheckOptions, check, check_convention, default_seqs, steps_per_convention
 
 __all__ = [
     "FAMILIES",
     "FIXED_PROPERTIES",
+    "MARGINAL",
     "WORST_FIRST",
     "LockProfile",
     "default_seqs",

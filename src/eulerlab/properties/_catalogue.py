@@ -420,18 +420,27 @@ def _split_rule(probe: Probe, case: str, x: np.ndarray | None, out: np.ndarray |
 
 
 def _ulps(direction: str) -> Explain:
-    """On failure: the counterexample's error in ulps against the mpmath oracle."""
+    """On failure: the counterexample's error against the mpmath oracle, in ulps of 1 (float64's
+    epsilon) or, from 2^20 of those on, in float32's epsilon (the size float32 arithmetic gives)."""
     def explain(probe: Probe, case: str, x: np.ndarray | None, out: np.ndarray | None) -> str:
         conv = probe.conv
         if x is None or out is None or conv.n_axes != 3 or not np.isfinite(out).all():
             return ""
         if direction == "compose":
             ulps = oracle.matrix_error_ulps(out, oracle.compose_exact(x.tolist(), conv))
-            return f"; {ulps:.1f} ulps of 1 from the mpmath oracle"
+            return f"; {_in_eps(ulps)} from the mpmath oracle"
         exact = [float(v) for v in oracle.decompose_exact(x, conv)]
         ulps = oracle.matrix_error_ulps(_rotations.compose(out, conv), oracle.compose_exact(exact, conv))
-        return f"; the decomposed rotation is {ulps:.1f} ulps of 1 from the exact one"
+        return f"; the decomposed rotation is {_in_eps(ulps)} from the exact one"
     return explain
+
+
+def _in_eps(ulps: float) -> str:
+    """``"6.8 ulps of 1"``, or ``"0.37 float32 eps (2^-23)"`` for float32-sized errors (2^29 ulps of 1
+    make one float32 epsilon)."""
+    if ulps < 2.0**20:
+        return f"{ulps:.1f} ulps of 1"
+    return f"{ulps / 2.0**29:.2g} float32 eps (2^-23)"
 
 
 # --- the catalogue -------------------------------------------------------------------------------

@@ -13,8 +13,8 @@ import numpy as np
 from .._json import JsonObject, strict_object
 from ..io import write_json
 
-__all__ = ["EXIT_INCOMPLETE", "NOT_RUN", "SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult", "RootCause",
-           "hexify", "is_not_run", "parse_severities"]
+__all__ = ["EXIT_INCOMPLETE", "MARGINAL", "NOT_RUN", "SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult",
+           "RootCause", "hexify", "is_not_run", "parse_severities"]
 
 #: ``not-run``: every row of the property was left unrun (its worker kept dying or hanging): neither
 #: a pass nor a failure.
@@ -36,6 +36,9 @@ Severity = Literal["wrong", "imprecise", "non-canonical", "fragile"]
 #: the precision bound; *non-canonical*: a valid member of the class, but outside the declared
 #: ranges or split inconsistently; *fragile*: bad input accepted or good input refused.
 SEVERITIES: tuple[Severity, ...] = get_args(Severity)
+
+#: A failure under this many times its bound is *marginal*: reports list it after the others.
+MARGINAL = 10.0
 
 #: When one row holds failures of several kinds, the row takes the first of them in this order.
 WORST_FIRST: tuple[Severity, ...] = ("wrong", "fragile", "imprecise", "non-canonical")
@@ -131,6 +134,8 @@ class PropertyResult:
             :data:`Confirmation`); None otherwise.
         not_reproduced: for failures whose counterexample did not fail again the same way: the
             input and what each run gave (``{"input", "input_hex", "runs": [...]}``); else None.
+        bound: the property's threshold: a row whose error exceeds it fails (None where the
+            property measures no error); a failure's :attr:`margin` is ``max_error / bound``.
     """
 
     name: str
@@ -149,6 +154,20 @@ class PropertyResult:
     rows_not_run: int = 0
     confirmation: Confirmation | None = None
     not_reproduced: dict[str, object] | None = None
+    bound: float | None = None
+
+    @property
+    def margin(self) -> float | None:
+        """How far over its bound a failure is: ``max_error / bound`` (None without either)."""
+        if self.status != "fail" or self.bound is None or self.max_error is None or self.bound <= 0:
+            return None
+        return self.max_error / self.bound
+
+    @property
+    def marginal(self) -> bool:
+        """A failure under :data:`MARGINAL` times its bound: real, but fixed last."""
+        margin = self.margin
+        return margin is not None and margin < MARGINAL
 
     def __post_init__(self) -> None:
         if self.status == "fail" and self.severity is None:
@@ -187,6 +206,8 @@ class RootCause:
             under the identified convention.
         seq: the declared convention the cause was found on.
         direction: ``"compose"``, ``"decompose"`` or ``"both"``.
+        reading: the whole identified reading in a few words, as reports name it (``"xyz,
+            transposed"``, ``"ZYX, in degrees"``); the same for every cause of one convention.
     """
 
     kind: str
@@ -195,6 +216,7 @@ class RootCause:
     families: list[str]
     seq: str
     direction: Literal["compose", "decompose", "both"]
+    reading: str = ""
 
 
 @dataclass
@@ -210,6 +232,8 @@ class CheckReport:
         root_causes: causes that explain many failures at once, in the order found.
         as_identified: the catalogue re-run under each identified convention (rows of the same
             schema as ``results``, their ``seq`` the identified sequence); empty without a root cause.
+        limits: how the inputs were counted, for reports: ``"300 samples per case"`` or
+            ``"samples as a 12 s budget per convention allows (at least 200 per case)"``.
         cut_short: what the check's deadline cut short and why, one line per run of the catalogue
             it cut (``"ZYX: 12 of 31 properties not run or cut short (...): the check ran out of
             time: ..."``); empty when nothing was. Those rows are ``not-run`` or count rows not
@@ -224,6 +248,7 @@ class CheckReport:
     root_causes: list[RootCause] = field(default_factory=list)
     as_identified: list[PropertyResult] = field(default_factory=list)
     cut_short: list[str] = field(default_factory=list)
+    limits: str = ""
 
     @property
     def failed(self) -> list[PropertyResult]:
@@ -300,8 +325,8 @@ class CheckReport:
         ``target``, ``seq``, ``root_causes`` (:class:`RootCause` objects; ``[]`` without one),
         ``properties``, ``as_identified`` (same schema as ``properties``), ``notes``, ``seconds``,
         and the totals of rows ``rows_run``, ``rows_failed``, ``rows_not_run`` and ``incomplete``
-        (declared rows), and ``cut_short`` (what the check's deadline cut short and why; ``[]``:
-        nothing). Target text is kept exactly as it came (JSON is data)."""
+        (declared rows), ``cut_short`` (what the check's deadline cut short and why; ``[]``:
+        nothing) and ``limits`` (how the inputs were counted). Target text is kept exactly as it came (JSON is data)."""
         return strict_object({
             "target": self.target,
             "seq": self.seqs[0] if len(self.seqs) == 1 else self.seqs,
@@ -315,6 +340,7 @@ class CheckReport:
             "rows_not_run": sum(r.rows_not_run for r in self.results),
             "incomplete": self.incomplete,
             "cut_short": self.cut_short,
+            "limits": self.limits,
         })
 
     def write_json(self, path: str | Path) -> Path:

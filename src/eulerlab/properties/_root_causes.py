@@ -73,6 +73,16 @@ class TargetReading:
             raise ValueError(f"unknown direction {direction!r}; expected 'compose' or 'decompose'")
         return self.compose if direction == "compose" else self.decompose
 
+    @property
+    def label(self) -> str:
+        """The whole reading in a few words (:attr:`Reading.label`): ``"xyz, transposed"``; each
+        direction's where they differ (``"compose ZYX, in degrees; decompose ZYX"``)."""
+        c, d = self.compose, self.decompose
+        if c is not None and d is not None and c.label != d.label:
+            return f"compose {c.label}; decompose {d.label}"
+        mapped = c or d
+        return mapped.label if mapped is not None else self.seq
+
     def corrects(self, declared: Convention) -> bool:
         """True when the target reading differs from the declared convention in a direction it maps."""
         mapped = [r for r in (self.compose, self.decompose) if r is not None]
@@ -346,17 +356,18 @@ def root_causes(target: Target, reading: TargetReading, families: list[str]) -> 
             both = _kinds(cc, "both", declared, target.degrees)[kind][1]
             detail = found["compose"][1] if kind == "convention" else both
             out.append(RootCause(kind=kind, detail=detail, convention=reading.seq, families=list(families),
-                                 seq=declared.seq, direction="both"))
+                                 seq=declared.seq, direction="both", reading=reading.label))
             continue
         for d, (_, detail) in found.items():
             text = f"{d} {detail}" if kind == "convention" else detail
             out.append(RootCause(kind=kind, detail=text, convention=reading.seq, families=list(families),
-                                 seq=declared.seq, direction=d))
+                                 seq=declared.seq, direction=d, reading=reading.label))
     has_both = target.compose_fn is not None and target.decompose_fn is not None
     cc, dc = reading.compose, reading.decompose
     if has_both and (cc is None or dc is None or _mapping(cc) != _mapping(dc)):
         out.append(RootCause(
             kind="disagree", convention=None, families=list(families), seq=declared.seq, direction="both",
+            reading=reading.label,
             detail=f"compose and decompose disagree (they are not inverses of each other): compose "
                    f"{_what(cc, reading.alone[0], declared, reading.seq)}; decompose "
                    f"{_what(dc, reading.alone[1], declared, reading.seq)}"))

@@ -245,7 +245,7 @@ def check(
 def _check(base: Target, seqs: Sequence[str] | None, opts: CheckOptions, progress: Progress | None) -> CheckReport:
     if seqs is None:
         seqs = default_seqs(base)
-    report = CheckReport(target=base.name, seqs=list(seqs))
+    report = CheckReport(target=base.name, seqs=list(seqs), limits=_limits(base, opts))
     t0 = time.perf_counter()
     clock = RunClock(opts.budget, target_timeout(base, opts.timeout))
     for seq in seqs:
@@ -270,6 +270,15 @@ def _check(base: Target, seqs: Sequence[str] | None, opts: CheckOptions, progres
     notes = {n for r in report.results for n in _notes_of(r)}
     report.notes = sorted(notes)
     return report
+
+
+def _limits(target: Target, opts: CheckOptions) -> str:
+    """How the check counts its inputs (:attr:`CheckReport.limits`)."""
+    if opts.samples is not None:
+        return f"{opts.samples:,} samples per case"
+    if target.batched:
+        return f"{opts.sweep:,} samples per case"
+    return f"samples as a {opts.budget:g} s budget per convention allows (at least {opts.min_samples} per case)"
 
 
 def _unresponsive(target: Target, seq: str) -> list[PropertyResult]:
@@ -485,7 +494,8 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     if not bad.any():
         detail = prop.explain(probe, case_name, None, None) if prop.explain else ""
         return PropertyResult(label, prop.family, conv.seq, "pass", max_err, seconds=seconds, rows_failed=0,
-                              detail=detail + unrun if detail or not unrun else unrun[2:], **counts)
+                              detail=detail + unrun if detail or not unrun else unrun[2:], bound=prop.threshold,
+                              **counts)
     severities = prop.severities(probe, case_name, errors)
     kind = _worst_kind(severities[bad])
     chosen = np.flatnonzero(bad & (severities == kind))
@@ -528,7 +538,7 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     return PropertyResult(label, prop.family, conv.seq, "fail", worst_err, cx, detail,
                           repro_snippet(target, direction, x[0]), seconds=seconds, severity=kind,
                           rows_failed=int(bad.sum()), confirmation=confirmation, not_reproduced=not_reproduced,
-                          **counts)
+                          bound=prop.threshold, **counts)
 
 
 class _RowCounts(TypedDict):

@@ -115,8 +115,9 @@ def _with_root_cause(report: CheckReport, r: PropertyResult) -> PropertyResult:
     c = causes[0]
     outcome = "passes" if r.family in c.families else "still fails"
     said = "" if c.detail in r.detail else f": {c.detail}"  # the convention rows name it already
-    return replace(r, detail=f"root cause: {c.kind}{said}; read as {c.convention or r.seq}, the {r.family} family "
-                             f"{outcome}. {r.detail}")
+    reading = c.reading or c.convention or r.seq
+    return replace(r, detail=f"root cause: {c.kind}{said}; read as {reading}, the {r.family} family {outcome}. "
+                             f"{r.detail}")
 
 
 def assert_holds(result: PropertyResult) -> None:
