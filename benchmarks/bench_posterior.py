@@ -1,10 +1,12 @@
 """Posterior near the lock: eulerlab's tangent-space emcee, its exact i.i.d. sampler
 (``method="exact"``) and naive emcee in Euler coordinates, side by side in one run
 (``make bench-posterior``). Reports effective samples per second, the time to the default ESS
-target, and every sampler's widths against an exact importance-sampling reference."""
+target, and every sampler's widths against an exact importance-sampling reference (``--docs`` adds the run
+to the "posterior" section of ``docs/tutorials/explore.md``: :mod:`_docs`)."""
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 import time
@@ -12,6 +14,7 @@ from pathlib import Path
 
 import emcee
 import numpy as np
+from _docs import PAGE, Column, publish
 
 import eulerlab
 from eulerlab import ambiguity, so3
@@ -42,6 +45,10 @@ def naive(m: np.ndarray, n_samples: int, n_walkers: int = 32, burn: int = 200,
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--docs", action="store_true", help="add the run to docs/tutorials/explore.md")
+    args = parser.parse_args()
+    figures: dict[str, dict[str, float]] = {}
     rng = np.random.default_rng(1)
     m = eulerlab.compose([0.4, math.pi / 2 - 0.003, -0.8], "ZYX") + SIGMA * rng.standard_normal((3, 3))
     a_ref, wt, kappa = _reference(m, 400_000, rng)
@@ -60,6 +67,9 @@ def main() -> None:
         print(f"eulerlab  n={n:6d}: {dt:5.2f} s, ESS (combination, middle) = ({p.combination_ess:.0f}, "
               f"{p.ess[1]:.0f}), {ess / dt:6.0f} ESS/s; sd ratio to exact: combination {ratio_c:.3f}, "
               f"middle {ratio_m:.3f}")
+        figures["eulerlab"] = {"seconds": dt, "ess": min(p.ess.min(), p.combination_ess),
+                               "ess_per_s": min(p.ess.min(), p.combination_ess) / dt, "acceptance": p.acceptance,
+                               "combination": ratio_c, "middle": ratio_m}
         print(f"  rounds to the default target_ess: {len(p.samples)} samples, smallest ESS of the angles and the "
               f"combination {min(p.ess.min(), p.combination_ess):.0f}, converged {p.converged}")
         if ess >= 1000:
@@ -69,6 +79,9 @@ def main() -> None:
     p = posterior(m, "ZYX", sigma=SIGMA, n_samples=200_000, seed=0, method="exact")
     dt = time.perf_counter() - t0
     s = p.summary()
+    figures["exact"] = {"seconds": dt, "ess": len(p.samples), "ess_per_s": len(p.samples) / dt,
+                        "acceptance": p.acceptance, "combination": s["identifiable"]["sd"] / exact["combination"],
+                        "middle": s["angles"][1]["sd"] / exact["middle"]}
     print(f"exact     n=200000: {dt:5.2f} s, i.i.d. (ESS = n), {len(p.samples) / dt:8.0f} ESS/s, acceptance "
           f"{p.acceptance:.2f}; sd ratio to exact: combination {s['identifiable']['sd'] / exact['combination']:.3f}, "
           f"middle {s['angles'][1]['sd'] / exact['middle']:.3f}")
@@ -82,9 +95,29 @@ def main() -> None:
         ess = min(len(flat) / tau_c, len(flat) / tau_m)
         sd_c = float(np.std(ambiguity.wrap(comb - np.angle(np.mean(np.exp(1j * comb))))))
         sd_m = float(np.std(flat[:, 1]))
+        figures[f"naive {n}"] = {"seconds": dt, "ess": ess, "ess_per_s": ess / dt, "acceptance": acc,
+                                 "combination": sd_c / exact["combination"], "middle": sd_m / exact["middle"]}
         print(f"naive     n={n:6d}: {dt:5.2f} s, acceptance {acc:.2f}, ESS {ess:.0f}, {ess / dt:6.0f} ESS/s; "
               f"sd ratio to exact: combination {sd_c / exact['combination']:.3f}, "
               f"middle {sd_m / exact['middle']:.3f}")
+
+    if args.docs:
+        columns = [Column(key="seconds", header="time", fmt="{:.2f} s"),
+                   Column(key="ess", header="smallest ESS", fmt="{:,.0f}"),
+                   Column(key="ess_per_s", header="ESS/s", fmt="{:,.0f}"),
+                   Column(key="acceptance", header="acceptance", fmt="{:.2f}"),
+                   Column(key="combination", header="width of a1 - a3 / exact", fmt="{:.3f}"),
+                   Column(key="middle", header="width of a2 / exact", fmt="{:.3f}")]
+        rows = {"eulerlab": "`posterior(m, \"ZYX\", sigma=0.01)` (tangent-space emcee, rounds to `target_ess`)",
+                "exact": "`method=\"exact\"`, 200,000 i.i.d. draws",
+                "naive 20000": "naive emcee in Euler coordinates, 20,000 samples",
+                "naive 80000": "naive emcee in Euler coordinates, 80,000 samples"}
+        publish("posterior", "make bench-posterior BENCH_ARGS=--docs", figures, rows, columns, first="sampler",
+                page=PAGE.parent / "tutorials" / "explore.md",
+                note="A noisy ZYX matrix 0.003 rad from the lock (sigma 0.01); the widths are the samplers' "
+                     "standard deviations over an exact importance-sampling reference of 400,000 draws (1 is "
+                     "right). ESS: the smallest over the three angles and the identifiable combination.")
+        print("added the run to docs/tutorials/explore.md")
 
 
 if __name__ == "__main__":

@@ -11,8 +11,10 @@ import numpy as np
 import pytest
 
 import eulerlab
+from eulerlab import so3
 from eulerlab.cli import main
 from eulerlab.fitting import PosteriorResult, corner_plot, posterior
+from eulerlab.fitting._posterior import _agreement
 
 SIGMA = 0.01
 #: the tests that share a module fixture's chain run on one xdist worker, so that it is sampled once
@@ -252,3 +254,18 @@ def test_a_posterior_that_did_not_converge_exits_1_and_says_why(options: list[st
     out = capsys.readouterr().out
     assert f"NOT converged: {why}" in out, f"expected 'NOT converged: {why}' in the output: {out[-500:]}"
     assert code == 1, f"a posterior that did not converge must exit 1 (a finding), got {code}"
+
+
+@pytest.mark.parametrize("scale", [0.0, 1e-12, 1e-6, 9.99e-5, 1.01e-4, 1e-2, 0.5, 2.0, 3.1],
+                         ids=lambda s: f"|w|={s:g}")
+def test_the_likelihood_without_matrices_is_the_trace(scale: float) -> None:
+    """log_prob's matrix-free agreement tr(C^T exp(hat w)) equals the trace formed from the matrices,
+    on both sides of its series switch (|w| = 1e-4) and out to |w| near pi."""
+    rng = np.random.default_rng(7)
+    c = so3.project(rng.normal(size=(3, 3))) @ (np.eye(3) + 0.05 * rng.normal(size=(3, 3)))
+    u = rng.normal(size=(64, 3))
+    w = scale * u / np.linalg.norm(u, axis=1, keepdims=True)
+    want = np.sum(c * so3.exp(w), axis=(1, 2))
+    got = _agreement(w, c)
+    err = float(np.max(np.abs(got - want)))
+    assert err <= 4e-15, f"|w| = {scale:g}: the matrix-free trace is off by {err:.2g} (expected <= 4e-15)"

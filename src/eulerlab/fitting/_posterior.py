@@ -57,6 +57,29 @@ def _log_haar_jacobian(theta: np.ndarray) -> np.ndarray:
         return 2 * np.log(ratio)
 
 
+def _agreement(w: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """tr(C^T exp(hat w)) for each row of ``w`` (n, 3) and one 3x3 ``c``, without forming a matrix.
+
+    With C = R_hat^T M the posterior's log-likelihood is tr(M^T R_hat exp(hat w)) / sigma^2 =
+    tr(C^T exp(hat w)) / sigma^2, and emcee asks for it twice a step: building a 3x3 matrix per walker
+    was most of its time. Rodrigues' exp(K) = I + A K + B K^2 (K = hat w, t = |w|, A = sin t / t,
+    B = 2 sin^2(t/2) / t^2) with K^2 = w w^T - t^2 I gives
+    tr C + A tr(C^T K) + B (w^T C w - t^2 tr C), where tr(C^T K) = w . vee(C - C^T).
+    """
+    t2 = np.sum(w * w, axis=1)
+    theta = np.sqrt(t2)
+    small = theta < 1e-4  # A and B by their series to t^2 there: the t^4 terms are under 1e-17
+    safe = np.where(small, 1.0, theta)
+    half = np.sin(0.5 * safe) / safe
+    a_coef = np.where(small, 1 - t2 / 6, np.sin(safe) / safe)
+    b_coef = np.where(small, 0.5 - t2 / 24, 2 * half * half)
+    trace = np.trace(c)
+    v = np.array([c[2, 1] - c[1, 2], c[0, 2] - c[2, 0], c[1, 0] - c[0, 1]])
+    quad = np.einsum("ni,ij,nj->n", w, c, w)
+    out: NDArray[np.float64] = trace + a_coef * (w @ v) + b_coef * (quad - t2 * trace)
+    return out
+
+
 def autocorrelation_time(chain: np.ndarray) -> float:
     """Integrated autocorrelation time of an (steps, walkers) chain (emcee's estimator; its
     "chain too short" warning is not raised: the ESS reported says how long the chain was).
@@ -204,12 +227,13 @@ def posterior(
         return _exact(m, sigma, conv, mle, n_samples, np.random.default_rng(seed))
 
     precision = (1.0 / sigma) ** 2  # not 1 / sigma**2: sigma**2 overflows a float long before 1 / sigma does
+    c = np.asarray(r_hat.T @ m, dtype=np.float64)
 
     def log_prob(w: np.ndarray) -> np.ndarray:
-        theta = np.linalg.norm(w, axis=1)
-        r = r_hat @ so3.exp(w)
-        lp = np.sum(m * r, axis=(1, 2)) * precision + _log_haar_jacobian(theta)
+        theta = np.sqrt(np.sum(w * w, axis=1))
+        lp = _agreement(w, c) * precision + _log_haar_jacobian(theta)
         if log_prior is not None:
+            r = r_hat @ so3.exp(w)
             a = _rotations.decompose(r, conv)
             with np.errstate(divide="ignore"):
                 lp = lp + np.asarray(log_prior(a), dtype=float) - np.log(so3.haar_density(a, conv))
