@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -94,7 +95,8 @@ def test_counterexample_is_minimal_and_reproducible() -> None:
     assert np.array_equal(x, np.array(r.counterexample["input"])), "hex and decimal inputs disagree"
     assert x[2, 0] == 1.0, f"the shrunk exact-lock example should be at theta = -pi/2, got {x.tolist()}"
     namespace: dict[str, object] = {}
-    exec(r.repro.replace("print(", "result = ("), namespace)  # the one-line snippet runs as printed
+    with pytest.raises(AssertionError, match=re.escape(f"{r.name} [{r.seq}] (wrong)")):
+        exec(r.repro.replace("print(", "result = ("), namespace)  # the snippet runs as printed, and fails
     assert np.allclose(np.asarray(namespace["result"]), r.counterexample["output"], equal_nan=True)
 
 

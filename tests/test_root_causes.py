@@ -97,7 +97,8 @@ def test_as_identified_reproduction_runs() -> None:
                if any(part.startswith("_") for part in f"{module}.{name.strip()}".split("."))]
     assert imports and not private, f"the snippet should import only public names, but imports {private}: {row.repro}"
     namespace: dict[str, object] = {}
-    exec(row.repro.replace("print(", "result = ("), namespace)  # the one-line snippet runs as printed
+    with pytest.raises(AssertionError, match=re.escape(f"{row.name} [{row.seq}] ({row.severity})")):
+        exec(row.repro.replace("print(", "result = ("), namespace)  # the snippet runs as printed, and fails
     got = np.asarray(namespace["result"]).reshape(-1)
     cx = row.counterexample or {}
     assert np.allclose(got, np.asarray(cx["output"]).reshape(-1), equal_nan=True), \

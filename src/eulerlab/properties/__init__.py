@@ -4,7 +4,8 @@
 * :func:`check` runs the whole catalogue (:data:`PROPERTIES` and the fixed-input properties) and
   returns a :class:`CheckReport`; when the implementation follows another convention than it
   declares, the report's root causes name the :class:`TargetReading` (a :class:`Reading` per
-  direction) and :func:`relabel` reads the target that way;
+  direction) and :func:`relabel` reads the target that way; every finding's reproduction ends in
+  :func:`replay`, which checks its input against the property again;
 * :mod:`eulerlab.properties.strategies` has the singularity-aware Hypothesis strategies.
 """
 
@@ -15,6 +16,7 @@ from ._catalogue import FAMILIES, PROPERTIES, Property
 from ._fixed import FIXED_PROPERTIES
 from ._lock_profile import LockProfile, lock_profile
 from ._plots import lock_profile_plot
+from ._replay import replay
 from ._results import MARGINAL, SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause, parse_severities
 from ._root_causes import Relabelled, TargetReading, relabel
 from ._runner import CheckOptions, check, check_convention, default_seqs, steps_per_convention
@@ -49,5 +51,6 @@ __all__ = [
     "load_target",
     "parse_severities",
     "relabel",
+    "replay",
     "strategies",
 ]

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import _rotations, ambiguity, so3
+from ..conventions import Convention
 from ..targets import Target
 from ..targets import describe as _describe
 from ._catalogue import ROUND_TRIP_TOL
@@ -38,6 +39,8 @@ class Failure:
         severity: what kind of wrong it is.
         error: how far off the answer is (inf where there is no measure: a refusal, a mutation).
         direction: the function called, ``"compose"`` or ``"decompose"`` (for the reproduction).
+        given: the object passed to the function, exactly (a list, a float32 or read-only array, a
+            batch of one), for a reproduction that rebuilds it; None: ``input`` as a float64 array.
     """
 
     input: Any
@@ -46,6 +49,7 @@ class Failure:
     severity: Severity
     error: float = math.inf
     direction: str = "decompose"
+    given: Any = None
 
 
 @dataclass
@@ -61,10 +65,11 @@ class Finding:
     skip: str | None = None
     samples: int = 0
 
-    def fail(self, x: Any, out: Any, message: str, severity: Severity, error: float = math.inf, *,
-             direction: str = "decompose") -> None:
-        """Record a failure."""
-        self.failures.append(Failure(x, out, message, severity, error, direction))
+    def add(self, failure: Failure | None) -> None:
+        """Count one input, and record its failure (None: it passed)."""
+        self.samples += 1
+        if failure is not None:
+            self.failures.append(failure)
 
 
 @dataclass(frozen=True)
@@ -119,21 +124,47 @@ def input_kinds(target: Target) -> Finding:
         checks.append(("compose", a if target.batched else a[0]))
     for which, base in checks:
         plain = _plain_answer(target, which, base)
-        for label, value in _variants(base):
-            f.samples += 1
-            try:
-                got = np.asarray(target.call_raw(which, value))
-            except Exception as exc:  # noqa: BLE001
-                f.fail(base, None, f"{which} raised on a {label} input: {_describe(exc)}", "fragile", direction=which)
-                continue
-            if label == "float32" and got.dtype == np.float64:
-                f.notes.append(f"{which} returns float64 for float32 input")
-            err = _kind_error(target, which, base, got, plain)
-            if not err <= (1e-5 if label == "float32" else 1e-9):
-                against = "the plain array's answer" if plain is not None else "the right answer"
-                f.fail(base, got.tolist(), f"{which} on a {label} input is off by {err:.3g} from {against}",
-                       "imprecise" if err <= ROUND_TRIP_TOL else "wrong", err, direction=which)
+        for _, value in _variants(base):
+            f.add(kind_failure(target, which, value, plain, f.notes))
     return f
+
+
+def input_kind(value: Any) -> str:
+    """What kind of input ``value`` is, as :func:`input_kinds` names them: ``"list"``,
+    ``"float32"``, ``"read-only"``, ``"Fortran-order"``, ``"strided view"`` or ``"float64"``."""
+    if not isinstance(value, np.ndarray):
+        return "list"
+    if value.dtype == np.float32:
+        return "float32"
+    if not value.flags.writeable:
+        return "read-only"
+    if value.flags.f_contiguous and not value.flags.c_contiguous:
+        return "Fortran-order"
+    return "float64" if value.flags.c_contiguous else "strided view"
+
+
+def kind_failure(target: Target, which: str, value: Any, plain: np.ndarray | None = None,
+                 notes: list[str] | None = None) -> Failure | None:
+    """``which`` on ``value`` (passed as is) against its answer on the same numbers as a plain
+    float64 array (``plain``; computed here where None): a refusal is fragile, a different answer
+    wrong above 1e-6 and imprecise below (tolerance 1e-5 for float32, 1e-9 otherwise); None where
+    it agrees. A float64 answer to float32 input is a note (in ``notes``), not a failure."""
+    label = input_kind(value)
+    base = np.array(value, dtype=float)
+    plain = _plain_answer(target, which, base) if plain is None else plain
+    try:
+        got = np.asarray(target.call_raw(which, value))
+    except Exception as exc:  # noqa: BLE001
+        return Failure(base, None, f"{which} raised on a {label} input: {_describe(exc)}", "fragile",
+                       direction=which, given=value)
+    if label == "float32" and got.dtype == np.float64 and notes is not None:
+        notes.append(f"{which} returns float64 for float32 input")
+    err = _kind_error(target, which, base, got, plain)
+    if err <= (1e-5 if label == "float32" else 1e-9):
+        return None
+    against = "the plain array's answer" if plain is not None else "the right answer"
+    return Failure(base, got.tolist(), f"{which} on a {label} input is off by {err:.3g} from {against}",
+                   "imprecise" if err <= ROUND_TRIP_TOL else "wrong", err, which, value)
 
 
 def _plain_answer(target: Target, which: str, base: np.ndarray) -> np.ndarray | None:
@@ -195,19 +226,26 @@ def non_finite(target: Target) -> Finding:
             a[0] = v
             cases.append(("compose", a))
     for which, x in cases:
-        f.samples += 1
-        try:
-            out = np.asarray(target.call_raw(which, _one_or_batch(target, x.copy())), dtype=float)
-        except ValueError:
-            continue
-        except Exception as exc:  # noqa: BLE001
-            f.fail(x, None, f"{which} raised {_describe(exc)}; expected NaN or a ValueError", "fragile",
-                   direction=which)
-            continue
-        if np.isfinite(out).all():
-            f.fail(x, out.tolist(), f"{which} returned finite values for non-finite input", "fragile",
-                   direction=which)
+        f.add(non_finite_failure(target, which, _one_or_batch(target, x.copy())))
     return f
+
+
+def non_finite_failure(target: Target, which: str, given: Any) -> Failure | None:
+    """``which`` on ``given`` (non-finite input, passed as is): a ValueError or NaN passes; finite
+    values or another exception are fragile."""
+    shown = np.asarray(given, dtype=float)
+    shown = shown[0] if target.batched and shown.ndim > (2 if which == "decompose" else 1) else shown
+    try:
+        out = np.asarray(target.call_raw(which, given), dtype=float)
+    except ValueError:
+        return None
+    except Exception as exc:  # noqa: BLE001
+        return Failure(shown, None, f"{which} raised {_describe(exc)}; expected NaN or a ValueError", "fragile",
+                       direction=which, given=given)
+    if np.isfinite(out).all():
+        return Failure(shown, out.tolist(), f"{which} returned finite values for non-finite input", "fragile",
+                       direction=which, given=given)
+    return None
 
 
 def non_rotation(target: Target) -> Finding:
@@ -218,34 +256,48 @@ def non_rotation(target: Target) -> Finding:
     if target.decompose_fn is None:
         f.skip = "no decompose"
         return f
-    conv = target.conv
     r = _family_matrix(target)[0]
     shear = np.array([[1.0, 0.3, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
-    inputs = [("reflection -R", -r, True), ("mirror R diag(1,1,-1)", r @ np.diag([1.0, 1.0, -1.0]), True),
-              ("scaled 2R", 2 * r, False), ("sheared", r @ shear, False)]
-    for label, m, reflection in inputs:
-        f.samples += 1
-        try:
-            out = _squeeze(target.call_raw("decompose", _one_or_batch(target, m.copy())), target)
-        except ValueError:
-            continue
-        except Exception as exc:  # noqa: BLE001
-            f.fail(m, None, f"{label}: raised {_describe(exc)}; expected a ValueError or NaN", "fragile")
-            continue
-        if not np.isfinite(out).all():
-            continue
-        if reflection:
-            f.fail(m, out.tolist(), f"{label}: returned finite angles for a reflection", "fragile")
-            continue
-        out = np.radians(out) if target.degrees else out
-        nearest = so3.project(m)
-        if not _right_on(target, nearest):
-            continue
-        err = float(np.max(np.abs(_rotations.compose(out, conv) - nearest)))
-        if not err <= 1e-6:
-            f.fail(m, out.tolist(), f"{label}: angles are neither an error nor those of the nearest rotation "
-                                    f"(off by {err:.3g})", "fragile", err)
+    for m in (-r, r @ np.diag([1.0, 1.0, -1.0]), 2 * r, r @ shear):  # two reflections, a scaled and a sheared R
+        f.add(non_rotation_failure(target, m))
     return f
+
+
+def _what_matrix(m: np.ndarray) -> str:
+    """A non-rotation in a few words, from the matrix alone: ``"a reflection (det -1)"``, ``"a
+    matrix 3 from orthogonal (det 8)"``."""
+    det = float(np.linalg.det(m))
+    if det < 0:
+        return f"a reflection (det {det:.3g})"
+    return f"a matrix {float(np.max(np.abs(m @ m.T - np.eye(3)))):.3g} from orthogonal (det {det:.3g})"
+
+
+def non_rotation_failure(target: Target, m: np.ndarray) -> Failure | None:
+    """decompose of the non-rotation ``m`` (3, 3): a ValueError or NaN passes; for a reflection
+    (det < 0) finite angles are fragile, otherwise angles neither an error nor the nearest
+    rotation's are (only where the implementation decomposes that nearest rotation right)."""
+    label = _what_matrix(m)
+    given = _one_or_batch(target, m.copy())
+    try:
+        out = _squeeze(target.call_raw("decompose", given), target)
+    except ValueError:
+        return None
+    except Exception as exc:  # noqa: BLE001
+        return Failure(m, None, f"{label}: raised {_describe(exc)}; expected a ValueError or NaN", "fragile",
+                       given=given)
+    if not np.isfinite(out).all():
+        return None
+    if np.linalg.det(m) < 0:
+        return Failure(m, out.tolist(), f"{label}: returned finite angles for a reflection", "fragile", given=given)
+    out = np.radians(out) if target.degrees else out
+    nearest = so3.project(m)
+    if not _right_on(target, nearest):
+        return None
+    err = float(np.max(np.abs(_rotations.compose(out, target.conv) - nearest)))
+    if err <= 1e-6:
+        return None
+    return Failure(m, out.tolist(), f"{label}: angles are neither an error nor those of the nearest rotation "
+                                    f"(off by {err:.3g})", "fragile", err, given=given)
 
 
 def _right_on(target: Target, rotation: np.ndarray) -> bool:
@@ -265,17 +317,21 @@ def no_mutation(target: Target) -> Finding:
     if target.compose_fn is not None:
         tests.append(("compose", np.array([[0.3, -0.5, 1.1][: target.conv.n_axes]] * 3) * 7.0))
     for which, batch in tests:
-        x = batch if target.batched else batch[0]
-        x = np.array(x)
-        keep = x.copy()
-        f.samples += 1
-        try:
-            target.call_raw(which, x)
-        except Exception:  # noqa: BLE001 - exceptions are other properties' business
-            pass
-        if not np.array_equal(x, keep, equal_nan=True):
-            f.fail(keep, x.tolist(), f"{which} modified its input array", "fragile", direction=which)
+        f.add(mutation_failure(target, which, np.array(batch if target.batched else batch[0])))
     return f
+
+
+def mutation_failure(target: Target, which: str, x: np.ndarray) -> Failure | None:
+    """``which`` on the array ``x``: fragile where ``x`` holds other values afterwards (whatever the
+    call returned or raised: exceptions are other properties' business)."""
+    keep = x.copy()
+    try:
+        target.call_raw(which, x)
+    except Exception:  # noqa: BLE001
+        pass
+    if np.array_equal(x, keep, equal_nan=True):
+        return None
+    return Failure(keep, x.tolist(), f"{which} modified its input array", "fragile", direction=which, given=keep)
 
 
 def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half: int = 100) -> Finding:
@@ -307,28 +363,54 @@ def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half
         path = center @ so3.exp(t[:, None] * axis)
         res = target.decompose(path)
         f.samples += path.shape[0]
-        finite = np.isfinite(res.values).all(axis=1)
-        a = np.where(finite[:, None], res.values, 0.0)
-        with np.errstate(all="ignore"):
-            right = finite & (np.max(np.abs(_rotations.compose(a, conv) - path), axis=(1, 2)) <= ROUND_TRIP_TOL)
-        pair = right[:-1] & right[1:]
-        if not pair.any():
-            continue
-        prev, nxt = a[:-1], ambiguity.nearest(a[1:], conv, a[:-1])
-        kappa = ambiguity.identifiable_sign(prev[:, 1], conv)
-        d = np.minimum(ambiguity.lock_distance(prev, conv), ambiguity.lock_distance(nxt, conv))
-        delta = nxt - prev
-        fixed = np.abs(delta[:, 0] + kappa * delta[:, 2])
-        free = np.abs(delta[:, 0] - kappa * delta[:, 2]) * np.sin(d)
-        score = np.where(pair, np.maximum(np.maximum(np.abs(delta[:, 1]), fixed), free) - 8 * step, -np.inf)
+        score, d = _jumps(conv, path, res.values, step)
         k = int(np.argmax(score))
         worst = max(worst, float(score[k]))
         if score[k] > 1e-6:
-            f.fail(path[k : k + 2], a[k : k + 2].tolist(),
-                   f"a jump of {score[k] + 8 * step:.3g} rad between neighbouring samples {step:.0e} apart, "
-                   f"{d[k]:.2g} from the lock, that is not a class move", "non-canonical", float(score[k]))
+            f.failures.append(Failure(path[k : k + 2], res.values[k : k + 2].tolist(),
+                                      _jump_message(float(score[k]), step, float(d[k])), "non-canonical",
+                                      float(score[k])))
     f.max_error = worst
     return f
+
+
+def _jumps(conv: Convention, path: np.ndarray, values: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """For neighbours along ``path`` (n, 3, 3), ``step`` rad apart, with the answers ``values`` (n, k):
+    (n - 1) how far each move of the angles exceeds what a class move allows (the middle angle and
+    the identifiable combination 8 steps, the free one 8 steps / sin(distance to the lock); -inf
+    where an answer is not its input's rotation: round-trip's finding), and the distances to the
+    lock."""
+    finite = np.isfinite(values).all(axis=1)
+    a = np.where(finite[:, None], values, 0.0)
+    with np.errstate(all="ignore"):
+        right = finite & (np.max(np.abs(_rotations.compose(a, conv) - path), axis=(1, 2)) <= ROUND_TRIP_TOL)
+    pair = right[:-1] & right[1:]
+    prev, nxt = a[:-1], ambiguity.nearest(a[1:], conv, a[:-1])
+    kappa = ambiguity.identifiable_sign(prev[:, 1], conv)
+    d = np.minimum(ambiguity.lock_distance(prev, conv), ambiguity.lock_distance(nxt, conv))
+    delta = nxt - prev
+    fixed = np.abs(delta[:, 0] + kappa * delta[:, 2])
+    free = np.abs(delta[:, 0] - kappa * delta[:, 2]) * np.sin(d)
+    score = np.where(pair, np.maximum(np.maximum(np.abs(delta[:, 1]), fixed), free) - 8 * step, -np.inf)
+    return score, d
+
+
+def _jump_message(score: float, step: float, d: float) -> str:
+    return (f"a jump of {score + 8 * step:.3g} rad between neighbouring samples {step:.0e} apart, {d:.2g} from "
+            "the lock, that is not a class move")
+
+
+def jump_failure(target: Target, pair: np.ndarray) -> Failure | None:
+    """decompose of two neighbouring rotations ``pair`` (2, 3, 3): non-canonical where the angles
+    jump by more than a class move allows (:func:`continuity`'s rule, the step being their angle
+    apart); None otherwise."""
+    step = float(so3.geodesic_distance(pair[0], pair[1]))
+    values = target.decompose(pair).values
+    score, d = _jumps(target.conv, pair, values, step)
+    if not score[0] > 1e-6:
+        return None
+    return Failure(pair, values.tolist(), _jump_message(float(score[0]), step, float(d[0])), "non-canonical",
+                   float(score[0]))
 
 
 def _no_rng(fn: Callable[[Target], Finding]) -> Callable[[Target, np.random.Generator], Finding]:

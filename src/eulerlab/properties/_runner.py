@@ -43,6 +43,7 @@ from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property
 from ._clock import RunClock, target_timeout
 from ._fixed import CONTINUITY, FIXED_PROPERTIES, Failure, Finding, FixedProperty
 from ._probe import probe_compose, probe_decompose
+from ._replay import repro_snippet
 from ._results import (
     WORST_FIRST,
     CheckReport,
@@ -53,10 +54,9 @@ from ._results import (
     counterexample,
     is_not_run,
 )
-from ._root_causes import Relabelled, TargetReading, choose_reading, declared_reading, relabel, root_causes
+from ._root_causes import TargetReading, choose_reading, declared_reading, relabel, root_causes
 
-__all__ = ["CheckOptions", "catalogue_entry", "check", "check_convention", "default_seqs", "repro_snippet",
-           "steps_per_convention"]
+__all__ = ["CheckOptions", "check", "check_convention", "default_seqs", "steps_per_convention"]
 
 Progress = Callable[[str], None]
 
@@ -106,19 +106,6 @@ class CheckOptions:
             _args.tolerance("timeout (seconds)", self.timeout, zero=False, inf=True)
 
 
-def catalogue_entry(name: str) -> Property | FixedProperty:
-    """The sampled or fixed-input property called ``name`` (e.g. ``"round-trip"``, ``"continuity"``).
-
-    Raises:
-        ValueError: naming ``name`` and listing the known properties.
-    """
-    every: tuple[Property | FixedProperty, ...] = (*PROPERTIES, *FIXED_PROPERTIES, CONTINUITY)
-    entries = {p.name: p for p in every}
-    if name not in entries:
-        raise ValueError(f"unknown property {name!r}; expected one of {', '.join(entries)}")
-    return entries[name]
-
-
 def steps_per_convention() -> int:
     """How many progress messages :func:`check_convention` sends per convention (a re-run under an
     identified convention sends as many again).
@@ -132,33 +119,6 @@ def steps_per_convention() -> int:
         True
     """
     return len(PROPERTIES) + len(FIXED_PROPERTIES) + 1
-
-
-def repro_snippet(target: Target, direction: str, x: np.ndarray) -> str:
-    """A one-line Python reproduction: loads the target (a relabelled one through
-    :func:`~.root_causes.relabel`) and calls it on the exact input bits."""
-    arr = np.asarray(x, dtype=float)
-    if target.degrees and direction == "compose":
-        arr = np.degrees(arr)
-    single_ndim = 2 if direction == "decompose" else 1
-    fn = f"t.{direction}_fn"
-    if arr.ndim == single_ndim:
-        call = f"{fn}(x[None])" if target.batched else f"{fn}(x)"
-    else:  # several inputs (e.g. neighbouring samples of a path)
-        call = f"{fn}(x)" if target.batched else f"[{fn}(v) for v in x]"
-    if isinstance(target, Relabelled):
-        imports, load = target.loader()
-    else:
-        imports = "from eulerlab.properties import load_target"
-        load = target.load_expression()
-    return (f"import numpy as np; {imports}; t = {load}; h = float.fromhex; "
-            f"x = np.array({_hex_literal(arr)}); print({call})")
-
-
-def _hex_literal(arr: np.ndarray) -> str:
-    if arr.ndim == 0:
-        return f"h('{float(arr).hex()}')"
-    return "[" + ", ".join(_hex_literal(v) for v in arr) + "]"
 
 
 def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> tuple[int, float]:
@@ -514,6 +474,8 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     else:
         again = _single(target, prop, case, tuple(np.asarray(best_params, dtype=float)))
     x = case.build(conv, np.asarray(best_params, dtype=float)[None])
+    # a property of the whole sample fails only among others: its reproduction takes a few rows that pass too
+    shown = probe.inputs[case_name][np.r_[np.flatnonzero(ran & ~bad)[:4], worst]] if prop.population else x[0]
     confirmation = _confirmation(prop, kind, again)
     detail = (f"{int(bad.sum())} of {n_run} samples fail{_kinds_note(severities[bad])}{unrun}: "
               f"{prop.description}")
@@ -535,10 +497,10 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     # the row's worst error is never below its own counterexample's (the shrink may find a worse input)
     err = first.error
     worst_err = max(max_err, err) if math.isfinite(max_err) and not math.isnan(err) else math.inf
-    return PropertyResult(label, prop.family, conv.seq, "fail", worst_err, cx, detail,
-                          repro_snippet(target, direction, x[0]), seconds=seconds, severity=kind,
-                          rows_failed=int(bad.sum()), confirmation=confirmation, not_reproduced=not_reproduced,
-                          bound=prop.threshold, **counts)
+    repro = repro_snippet(target, direction, shown, label, show=first.raised is None)
+    return PropertyResult(label, prop.family, conv.seq, "fail", worst_err, cx, detail, repro, seconds=seconds,
+                          severity=kind, rows_failed=int(bad.sum()), confirmation=confirmation,
+                          not_reproduced=not_reproduced, bound=prop.threshold, **counts)
 
 
 class _RowCounts(TypedDict):
@@ -785,10 +747,12 @@ def _from_finding(target: Target, prop: FixedProperty, f: Finding,
                               **counts)
     kind = _worst_kind([x.severity for x in failures])
     worst = max((x for x in failures if x.severity == kind), key=lambda x: x.error)  # ties: the first
-    more = f" (and {len(failures) - 1} more{_kinds_note([x.severity for x in failures])})" \
-        if len(failures) > 1 else ""
+    others = [x.message.split(":")[0] for x in failures if x is not worst]
+    more = f" (and {len(others)} more{_kinds_note([x.severity for x in failures])}: {'; '.join(others[:4])}" \
+        f"{'; ...' if len(others) > 4 else ''})" if others else ""
     errors = [x.error for x in failures] + ([f.max_error] if f.max_error is not None else [])
-    repro = repro_snippet(target, worst.direction, np.asarray(worst.input, dtype=float))
+    repro = repro_snippet(target, worst.direction, worst.input, prop.name, worst.given,
+                          show=worst.output is not None)
     confirmation, second = _confirm_fixed(worst, again)
     runs = [_failure_run(worst), _failure_run(second)]
     detail = worst.message + more + (f"; {unrun_note}" if unrun_note else "")

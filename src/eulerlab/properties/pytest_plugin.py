@@ -24,8 +24,9 @@ import pytest
 
 from ..targets import Target, TargetError, load_target
 from ._catalogue import Property
+from ._replay import catalogue_entry
 from ._results import CheckReport, PropertyResult
-from ._runner import CheckOptions, catalogue_entry, check, default_seqs
+from ._runner import CheckOptions, check, default_seqs
 
 __all__ = ["assert_holds"]
 
