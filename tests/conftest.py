@@ -8,12 +8,15 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import shutil
 import tempfile
 
 import pytest
 from hypothesis import HealthCheck, settings
+
+from eulerlab.properties._examples import EXAMPLES_ENV
 
 settings.register_profile("quick", max_examples=25, deadline=None)
 settings.register_profile(
@@ -35,6 +38,14 @@ def pytest_configure(config: pytest.Config) -> None:
     if os.environ.get("PYTEST_XDIST_WORKER") is None and SHARED not in os.environ:
         os.environ[SHARED] = tempfile.mkdtemp(prefix="eulerlab-tests-")
         config.stash[_OWNED] = os.environ[SHARED]
+
+
+@pytest.fixture(autouse=True)
+def _own_example_database(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each test its own example database (the CLI keeps failing inputs in one, and tries them in the
+    next check of the same target): a folder under the session's, made only when a check saves."""
+    name = hashlib.sha1(request.node.nodeid.encode()).hexdigest()[:16]
+    monkeypatch.setenv(EXAMPLES_ENV, os.path.join(os.environ.get(SHARED, tempfile.gettempdir()), "examples", name))
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

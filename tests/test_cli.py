@@ -86,6 +86,8 @@ USAGE_ERRORS = {
     "explore-two-axes": (["explore", "--seq", "XZ", "--middle", "1"], "'XZ'"),
     "adapters-unknown": (["adapters", "build", "no-such-adapter"], "no-such-adapter"),
     "demo-unknown-library": (["demo", "--library", "no-such-lib", "--out", "{d}/r"], "no-such-lib"),
+    "demo-negative-seed": (["demo", "--seed", "-1", "--out", "{d}/r"], "--seed must be"),
+    "check-negative-seed": (["check", "eulerlab", "--seed", "-2"], "--seed must be"),
     "check-html-unwritable": (["check", "eulerlab", "--seq", "ZYX", "--html", "/proc/eulerlab/r.html"], "/proc"),
     "check-nan-budget": (["check", "eulerlab", "--budget", "nan"], "--budget (seconds per convention) must be"),
     "check-negative-budget": (["check", "eulerlab", "--budget", "-3"], "got -3.0"),

@@ -43,6 +43,11 @@ def add_commands(command: Command) -> None:
                    help="samples per case of every property, instead of what the time budget allows: a run that "
                         "repeats exactly (with the same --seed)")
     p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
+    p.add_argument("--examples", metavar="DIR",
+                   help="the example database: the failing inputs of a check are kept here and tried again by the "
+                        "next check of the same target, where its own samples pass (default: <cache>/examples; "
+                        "$EULERLAB_EXAMPLES moves it)")
+    p.add_argument("--no-examples", action="store_true", help="keep no failing inputs and try none kept before")
     p.add_argument("--timeout", type=float, default=5.0,
                    help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
                         "per row of a batch (default 5; inf: no limit)")
@@ -66,6 +71,11 @@ def add_commands(command: Command) -> None:
                    help="samples per case of every property, instead of what the time budget allows: a run that "
                         "repeats exactly (with the same --seed)")
     p.add_argument("--seed", type=int, default=0, help="seed of the samples (default 0)")
+    p.add_argument("--examples", metavar="DIR",
+                   help="the example database: the failing inputs of a check are kept here and tried again by the "
+                        "next check of the same target, where its own samples pass (default: <cache>/examples; "
+                        "$EULERLAB_EXAMPLES moves it)")
+    p.add_argument("--no-examples", action="store_true", help="keep no failing inputs and try none kept before")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run the cells as tasks on a dask.distributed scheduler (e.g. tcp://host:8786), or 'local' "
                         "for a local cluster of --workers processes (the dask extra)")
@@ -166,12 +176,13 @@ def _check_options(args: argparse.Namespace) -> CheckOptions:
     """The check's knobs from ``--budget``, ``--samples``, ``--seed`` (and, for ``check``,
     ``--timeout``: it and the budget set the check's deadline), refused before anything runs
     (naming the option)."""
-    from ..properties import CheckOptions
+    from ..properties import CheckOptions, examples_folder
 
     budget = {} if args.budget is None else {"budget": args.budget}
     timeout = getattr(args, "timeout", None)
+    examples = None if args.no_examples else str(args.examples or examples_folder())
     try:
-        return CheckOptions(**budget, samples=args.samples, seed=args.seed, timeout=timeout)
+        return CheckOptions(**budget, samples=args.samples, seed=args.seed, timeout=timeout, examples=examples)
     except ValueError as exc:
         raise ValueError(f"--{exc}") from None
 

@@ -32,7 +32,7 @@ from ..io import check_outputs, say
 from ._progress import progress_bar
 
 if TYPE_CHECKING:
-    from ..properties import CheckReport, LockProfile
+    from ..properties import CheckOptions, CheckReport, LockProfile
 
 __all__ = ["NOTES_TARGET", "OTHER_LIBRARIES", "DemoResult", "run_demo"]
 
@@ -67,12 +67,12 @@ def _other_library(requested: str | None) -> str | None:
     return None
 
 
-def _check(name: str, seqs: Sequence[str] | None, budget: float, samples: int | None,
+def _check(name: str, seqs: Sequence[str] | None, options: CheckOptions,
            step: Callable[[str], None]) -> tuple[CheckReport, list[LockProfile | None]]:
-    from ..properties import CheckOptions, check, load_target, lock_profile
+    from ..properties import check, load_target, lock_profile
 
     target = load_target(name)
-    report = check(target, seqs, CheckOptions(budget=budget, samples=samples), progress=step)
+    report = check(target, seqs, options, progress=step)
     step(f"{name}: round-trip error near the lock")
     return report, [lock_profile(target, s) for s in report.seqs]
 
@@ -158,13 +158,13 @@ def _series_section(page: HtmlReport) -> str:
     return summary
 
 
-def _posterior_section(page: HtmlReport) -> str:
+def _posterior_section(page: HtmlReport, seed: int) -> str:
     from ..fitting import posterior
 
     sigma, dist = 0.01, 0.003
     truth = np.array([0.4, np.pi / 2 - dist, -0.7])
     m = compose(truth, "ZYX") + sigma * np.random.default_rng(3).standard_normal((3, 3))
-    post = posterior(m, "ZYX", sigma=sigma, n_samples=20_000, seed=1)
+    post = posterior(m, "ZYX", sigma=sigma, n_samples=20_000, seed=seed)
     s = post.summary()
     ident = s["identifiable"]
     page.add_posterior(f"ZYX, {dist} rad from the lock, sigma = {sigma}", post, truth=truth)
@@ -174,7 +174,7 @@ def _posterior_section(page: HtmlReport) -> str:
 
 
 def run_demo(out: str | Path = "report", *, console: Console | None = None, other: str | None = None,
-             budget: float = 4.0, samples: int | None = None) -> DemoResult:
+             budget: float = 4.0, samples: int | None = None, seed: int = 0) -> DemoResult:
     """Run the demo and write the report into ``out``; prints progress and a summary to ``console``.
 
     Args:
@@ -185,7 +185,11 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
         budget: seconds per convention for the scalar implementations.
         samples: samples per case of every property of each check (None: what the budget allows
             for the scalar implementations, the whole sweep for the batched ones).
+        seed: seed of the checks' samples and of the posterior's sampler (the demo's data are
+            fixed): with ``samples``, two demos write the same findings.
     """
+    from ..properties import CheckOptions
+
     console = console or Console()
     # before any work: the report's files must be writable (figure names are checked as written)
     check_outputs({"--out" if role == "page" else f"--out ({role})": p for role, p in HtmlReport.paths(
@@ -213,7 +217,8 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
             "comes with the minimal counterexample Hypothesis shrank it to, its exact bits and a one-line "
             "reproduction. The figures show the round-trip error against distance to the lock per convention."))
         sections: list[tuple[str, str]] = []
-        checked = [_check(name, seqs, budget, samples, step) for name, seqs in plan]
+        options = CheckOptions(budget=budget, samples=samples, seed=seed)
+        checked = [_check(name, seqs, options, step) for name, seqs in plan]
         page.add_conformance([report for report, _ in checked])
         for report, profiles in checked:
             page.add_check(report, profiles, intro=_intro(report))
@@ -228,7 +233,7 @@ def run_demo(out: str | Path = "report", *, console: Console | None = None, othe
         sections.append(("series through lock", _series_section(page)))
         page.add_heading("Explore: the posterior near gimbal lock")
         step("sampling a near-lock posterior")
-        sections.append(("posterior", _posterior_section(page)))
+        sections.append(("posterior", _posterior_section(page, seed)))
         step("writing the report")
         result.index = page.write(out)
     for label, text in sections:

@@ -45,6 +45,8 @@ def add_commands(command: Command) -> None:
     p.add_argument("--samples", type=int, metavar="N",
                    help="samples per case of every property of each check (default: what --budget allows for "
                         "scalar implementations, 20,000 for batched ones)")
+    p.add_argument("--seed", type=int, default=0,
+                   help="seed of the checks' samples and of the posterior's sampler (default 0; the data are fixed)")
     p.set_defaults(func=demo)
 
 
@@ -63,7 +65,9 @@ def demo(args: argparse.Namespace, console: Console) -> int:
 
     if args.samples is not None:
         _args.count("--samples", args.samples)
-    run_demo(args.out, console=console, other=args.library, budget=args.budget, samples=args.samples)
+    _args.seed("--seed", args.seed)
+    run_demo(args.out, console=console, other=args.library, budget=args.budget, samples=args.samples,
+             seed=args.seed)
     return 0
 
 

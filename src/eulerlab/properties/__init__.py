@@ -13,6 +13,7 @@ from .._readings import Reading
 from ..targets import Composer, Decomposer, Implementation, Target, TargetError, load_target
 from . import strategies
 from ._catalogue import FAMILIES, PROPERTIES, Property
+from ._examples import ExampleStore, examples_folder
 from ._fixed import FIXED_PROPERTIES
 from ._lock_profile import LockProfile, lock_profile
 from ._plots import lock_profile_plot
@@ -28,6 +29,7 @@ __all__ = [
     "WORST_FIRST",
     "LockProfile",
     "default_seqs",
+    "examples_folder",
     "lock_profile",
     "lock_profile_plot",
     "steps_per_convention",
@@ -37,6 +39,7 @@ __all__ = [
     "CheckReport",
     "Composer",
     "Decomposer",
+    "ExampleStore",
     "Implementation",
     "Property",
     "PropertyResult",

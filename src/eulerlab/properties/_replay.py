@@ -72,6 +72,9 @@ def replay(target: Target, finding: str, x: Any, direction: str | None = None) -
         direction: ``"compose"`` or ``"decompose"``, for ``input-kinds``, ``non-finite`` and
             ``no-mutation`` (the others know theirs).
 
+    Returns:
+        None, where the input passes (a reproduction that runs through: the bug is fixed).
+
     Raises:
         AssertionError: the input fails the property; the message is the finding's (what is wrong,
             by how much, and the bound).

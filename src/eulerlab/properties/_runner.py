@@ -26,7 +26,7 @@ import re
 import time
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, TypedDict
 
 import numpy as np
@@ -41,6 +41,7 @@ from ..targets import CallResult, NotRun, Target, current_deadline, load_target
 from ._cases import MATRIX_CASES, Case
 from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property
 from ._clock import RunClock, target_timeout
+from ._examples import ExampleStore
 from ._fixed import CONTINUITY, FIXED_PROPERTIES, Failure, Finding, FixedProperty
 from ._probe import probe_compose, probe_decompose
 from ._replay import repro_snippet
@@ -79,6 +80,11 @@ class CheckOptions:
         seed: seed of the sweep (the report is reproducible for a given seed).
         timeout: seconds one call of an isolated target may take before it counts as a hang
             (plus 1 ms per row of its batch); None keeps the target's own (default 5 s).
+        examples: the folder of the example database (:mod:`eulerlab.properties._examples`): the
+            counterexamples of failing properties are kept there, and a property the sweep passes
+            is tried on those an earlier check of the same target kept (None: no database; the
+            CLI's default is ``<cache>/examples``). It never changes what a sweep finds, so two
+            checks with the same ``samples`` and ``seed`` still report the same.
 
     A check ends within twice its budget (``budget`` plus three ``timeout`` per convention) plus
     10 s (see :mod:`eulerlab.properties._clock`); ``math.inf`` for either sets no deadline.
@@ -91,6 +97,7 @@ class CheckOptions:
     shrink_examples: int = 150
     seed: int = 0
     timeout: float | None = None
+    examples: str | None = None
 
     def __post_init__(self) -> None:
         """Refuse values that would run a check silently wrong (a negative budget used to run the
@@ -345,6 +352,7 @@ def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None
                    run_name: str) -> tuple[list[PropertyResult], TargetReading | None]:
     conv = target.conv
     rng = np.random.default_rng(opts.seed)
+    store = ExampleStore(opts.examples) if opts.examples is not None else None
     cases: dict[tuple[str, str], Case] = {}
     extra = 0
     for prop in PROPERTIES:
@@ -389,8 +397,10 @@ def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None
                     warnings.simplefilter("ignore")
                     measured[key] = (prop.measure(probes[prop.kind], name), used)
             errors, used = measured[key]
-            row = _evaluate(target, prop, case, params[(prop.kind, name)], probes[prop.kind], name, errors, used,
-                            opts, time.perf_counter() - t1)
+            row, found = _evaluate(target, prop, case, params[(prop.kind, name)], probes[prop.kind], name, errors,
+                                   used, opts, time.perf_counter() - t1)
+            if store is not None and not prop.population:
+                row = _against_stored(store, target, prop, case, row, found, opts)
             if clock.passed and (row.status == "not-run" or row.rows_not_run):
                 cut.append(label)
             rows.append((prop, row))
@@ -433,10 +443,12 @@ def _kinds_note(severities: np.ndarray | list[str]) -> str:
 
 
 def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, probe: Probe, case_name: str,
-              errors: np.ndarray, used: set[CallKey], opts: CheckOptions, seconds: float) -> PropertyResult:
+              errors: np.ndarray, used: set[CallKey], opts: CheckOptions,
+              seconds: float) -> tuple[PropertyResult, np.ndarray | None]:
     """One row of the report: the rows that ran decide pass or fail (those not run count for
     neither); a failure's counterexample is shrunk, then run once more and reported only if it
-    fails again the same way (see :func:`_confirm`)."""
+    fails again the same way (see :func:`_confirm`). Also the counterexample's parameters (None
+    without a failure)."""
     conv = target.conv
     label = f"{prop.name}[{case.name}]"
     n = len(errors)
@@ -447,7 +459,7 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     if not n_run:
         return PropertyResult(label, prop.family, conv.seq, "not-run", None, seconds=seconds, rows_failed=0,
                               detail=f"none of the {n} samples ran: {probe.not_run_reason(case_name, used)}",
-                              **counts)
+                              **counts), None
     counted = errors[ran & ~(errors > prop.upper)]
     max_err = float(np.max(counted)) if counted.size else 0.0
     bad = prop.failing(errors) & ran
@@ -455,7 +467,7 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
         detail = prop.explain(probe, case_name, None, None) if prop.explain else ""
         return PropertyResult(label, prop.family, conv.seq, "pass", max_err, seconds=seconds, rows_failed=0,
                               detail=detail + unrun if detail or not unrun else unrun[2:], bound=prop.threshold,
-                              **counts)
+                              **counts), None
     severities = prop.severities(probe, case_name, errors)
     kind = _worst_kind(severities[bad])
     chosen = np.flatnonzero(bad & (severities == kind))
@@ -500,7 +512,42 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     repro = repro_snippet(target, direction, shown, label, show=first.raised is None)
     return PropertyResult(label, prop.family, conv.seq, "fail", worst_err, cx, detail, repro, seconds=seconds,
                           severity=kind, rows_failed=int(bad.sum()), confirmation=confirmation,
-                          not_reproduced=not_reproduced, bound=prop.threshold, **counts)
+                          not_reproduced=not_reproduced, bound=prop.threshold, **counts), \
+        np.asarray(best_params, dtype=float)
+
+
+def _against_stored(store: ExampleStore, target: Target, prop: Property, case: Case, row: PropertyResult,
+                    found: np.ndarray | None, opts: CheckOptions) -> PropertyResult:
+    """The sweep's ``row``, with the example database (:mod:`._examples`): a confirmed failure keeps
+    its counterexample's parameters (``found``); a pass is tried on the inputs kept by earlier runs,
+    and fails if one of them still does (those that pass are forgotten)."""
+    if row.status == "fail":
+        if found is not None and row.confirmation == "confirmed":
+            store.save(target, row.name, found)
+        return row
+    if row.status != "pass":
+        return row
+    kept = store.fetch(target, row.name, case.width)
+    if not len(kept):
+        return row
+    t0 = time.perf_counter()
+    probe = Probe(target, {case.name: case.build(target.conv, kept)})
+    with warnings.catch_warnings(), probe.recording() as used:
+        warnings.simplefilter("ignore")
+        errors = prop.measure(probe, case.name)
+    passing = ~prop.failing(errors) & ~probe.not_run(case.name, used)
+    for p in kept[passing]:
+        store.delete(target, row.name, p)
+    if passing.all():
+        return row
+    again, _ = _evaluate(target, prop, case, kept, probe, case.name, errors, used, opts, time.perf_counter() - t0)
+    if again.status != "fail":
+        return row
+    return replace(
+        again, samples=row.samples + again.samples, rows_run=(row.rows_run or 0) + (again.rows_run or 0),
+        rows_not_run=row.rows_not_run + again.rows_not_run, seconds=row.seconds + again.seconds,
+        detail=again.detail.replace(" samples fail", " inputs kept by earlier runs fail", 1)
+        + f"; the {row.samples:,} sampled inputs pass")
 
 
 class _RowCounts(TypedDict):
