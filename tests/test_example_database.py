@@ -68,8 +68,8 @@ def test_a_kept_failure_is_tried_again_until_it_is_fixed(tmp_path: Path, capsys:
     assert without["status"] == "pass", f"40 samples should not hit one input: {without['detail']}"
     kept = _row(_check(target, tmp_path), "round-trip[haar]")
     assert kept["status"] == "fail", f"the kept input should still fail: {kept['detail']}"
-    assert "1 of 1 inputs kept by earlier runs fail" in kept["detail"] and "the 40 sampled inputs pass" in kept["detail"], \
-        kept["detail"]
+    for said in ("1 of 1 inputs kept by earlier runs fail", "the 40 sampled inputs pass"):
+        assert said in kept["detail"], f"expected {said!r} in {kept['detail']!r}"
     assert kept["counterexample"]["input"][0][1] == r01, "the kept input is the first run's counterexample, to the bit"
     assert kept["samples"] == 41, f"the kept input counts as a sample: {kept['samples']}"
 
