@@ -440,3 +440,28 @@ def test_matrix_survives_a_worker_that_dies(client: Any, monkeypatch: pytest.Mon
     deadline = time.monotonic() + 60
     while len(client.scheduler_info()["workers"]) < 2 and time.monotonic() < deadline:  # the nannies restart them
         time.sleep(0.2)
+    assert len(client.scheduler_info()["workers"]) == 2, "the nannies should have restarted the dead workers"
+
+
+def test_a_cluster_without_workers_fails_the_cells_instead_of_hanging() -> None:
+    """Every worker gone and none restarted (a cluster scaled to 0, nannies that gave up): the cells
+    still waiting fail, saying why, once the cluster has had no worker for ``no_workers_for`` s."""
+    from eulerlab.conformance._cells import CellFailure
+    from eulerlab.conformance._distributed import DaskPool
+    from eulerlab.conformance._matrix import _Job
+
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
+                                  silence_logs=40) as cluster, distributed.Client(cluster) as c:
+        cluster.scale(0)
+        deadline = time.monotonic() + 30
+        while c.scheduler_info()["workers"] and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not c.scheduler_info()["workers"], "the cluster should have no worker left"
+        got: dict[tuple[str, str], object] = {}
+        t0 = time.monotonic()
+        DaskPool(c, [], no_workers_for=1.0).run([_Job(key=("scipy", s), fn=abs, args=(-1,)) for s in ("ZYX", "XYZ")],
+                                                lambda job, result: got.__setitem__(job.key, result))
+        assert time.monotonic() - t0 < 20, "it should give up about a second after the last worker left"
+    assert set(got) == {("scipy", "ZYX"), ("scipy", "XYZ")}, got
+    for key, result in got.items():
+        assert isinstance(result, CellFailure) and "no worker left for 1 s" in result.reason, (key, result)

@@ -9,12 +9,16 @@ from __future__ import annotations
 import gc
 import os
 import shutil
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from eulerlab.properties import CheckOptions, Target, check, load_target
+from eulerlab.targets._tree import kill_tree, process_start
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = CheckOptions(budget=0.3, sweep=500, shrink_examples=5)
@@ -102,3 +106,49 @@ def test_a_check_of_a_loaded_target_leaves_it_to_its_owner(before: set[int]) -> 
         check(target, ["ZYX"], QUICK)
         assert target.decompose(np.eye(3)[None]).values.shape == (1, 3), "the check closed the caller's target"
     assert not _left(before)
+
+
+def test_a_reaped_childs_pid_is_no_evidence() -> None:
+    """Once a child is reaped its pid may be another process's (pids are reused within seconds on a
+    busy machine: the suite wraps Linux's 32,768 many times). Sweeping after a child that was reaped
+    kills only what carries its token: here the pid handed in is an unrelated process's, whose own
+    child must survive (it used to be killed as a descendant of "the child")."""
+    code = "import subprocess, sys, time; subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(60)']); " \
+           "time.sleep(60)"
+    unrelated = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    try:
+        for _ in range(500):  # until it has started its child
+            if _children_of(unrelated.pid):
+                break
+            time.sleep(0.02)
+        kids = _children_of(unrelated.pid)
+        assert kids, "the unrelated process should have started its child"
+        killed = kill_tree(unrelated.pid, token="not-its-token", since=process_start(unrelated.pid),
+                           spare_root=True, reaped=True)
+        assert not killed and all(_alive(k) for k in kids), f"a reaped child's sweep killed {killed}"
+        killed = kill_tree(unrelated.pid, token=None, since=process_start(unrelated.pid), spare_root=True)
+        assert set(kids) <= killed, "a live child's sweep takes what it started (its group, its descendants)"
+    finally:
+        unrelated.kill()
+        unrelated.wait()
+
+
+def _children_of(pid: int) -> list[int]:
+    out = []
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            try:
+                stat = Path(f"/proc/{name}/stat").read_text()
+            except OSError:
+                continue
+            if int(stat[stat.rfind(")") + 2:].split()[1]) == pid:
+                out.append(int(name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in "ZX"

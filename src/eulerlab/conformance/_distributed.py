@@ -4,12 +4,14 @@
 the longest first (task priorities). A worker that dies, as when an adapter's process takes it down,
 loses only its running tasks: the scheduler reruns them elsewhere, and a cell whose task has killed
 ``distributed.scheduler.allowed-failures`` workers (default 3) is reported as failed, the rest of the
-run going on. :class:`BuildAdapters` builds the native adapters the run needs once on each worker as
+run going on; a cluster left with no worker at all fails the cells still waiting after a minute
+rather than hang. :class:`BuildAdapters` builds the native adapters the run needs once on each worker as
 it starts (a no-op where they are built already, as on one machine).
 """
 
 from __future__ import annotations
 
+import time
 import uuid
 from collections.abc import Callable
 from typing import Any
@@ -55,10 +57,14 @@ def connect(address: str | None, workers: int | None) -> tuple[Client, LocalClus
 
 
 class DaskPool:
-    """The matrix's job runner on a dask.distributed ``client`` (the interface of ``matrix._Pool``)."""
+    """The matrix's job runner on a dask.distributed ``client`` (the interface of ``matrix._Pool``).
 
-    def __init__(self, client: Client, native: list[str]):
+    A cluster left with no worker for ``no_workers_for`` seconds while cells wait (every worker
+    gone, none restarted) fails the cells not done, naming why, instead of waiting for ever."""
+
+    def __init__(self, client: Client, native: list[str], *, no_workers_for: float = 60.0):
         self.client = client
+        self.no_workers_for = no_workers_for
         if native:
             client.register_plugin(BuildAdapters(native))
 
@@ -73,16 +79,33 @@ class DaskPool:
         run = uuid.uuid4().hex[:8]
         futures = {self.client.submit(job.fn, *job.args, key=f"eulerlab-{run}-{i}-{'-'.join(job.key)}",
                                       priority=len(jobs) - i, pure=False): job for i, job in enumerate(jobs)}
+        waiting = as_completed(futures)
+        alone_since: float | None = None  # since when the cluster has had no worker
         try:
-            for future in as_completed(futures):
-                job = futures[future]
-                try:
-                    result = future.result()
-                except KilledWorker as exc:
-                    result = CellFailure(reason=f"its task killed the workers it ran on ({exc})")
-                except Exception as exc:  # noqa: BLE001 - the job's own error: that cell fails, not the run
-                    result = CellFailure(reason=f"the job raised {describe(exc)}")
-                done(job, result)
+            while not waiting.is_empty():
+                ready = waiting.next_batch(block=False)
+                for future in ready:
+                    job = futures.pop(future)
+                    try:
+                        result = future.result()
+                    except KilledWorker as exc:
+                        result = CellFailure(reason=f"its task killed the workers it ran on ({exc})")
+                    except Exception as exc:  # noqa: BLE001 - the job's own error: that cell fails, not the run
+                        result = CellFailure(reason=f"the job raised {describe(exc)}")
+                    done(job, result)
+                if ready:
+                    continue
+                if self.client.scheduler_info().get("workers"):
+                    alone_since = None
+                elif alone_since is None:
+                    alone_since = time.monotonic()
+                elif time.monotonic() - alone_since > self.no_workers_for:
+                    self.client.cancel(list(futures))
+                    for job in futures.values():
+                        done(job, CellFailure(reason=f"the cluster had no worker left for {self.no_workers_for:g} s "
+                                                     "(every worker gone and none restarted)"))
+                    return
+                time.sleep(0.1)
         except BaseException:
             self.client.cancel(list(futures))
             raise

@@ -30,11 +30,12 @@ from .. import __version__
 from .._json import JsonValue, dumps, strict_object
 from .._text import printable
 from ..io import atomic_write_many
-from ..properties import FAMILIES, lock_profile_plot
+from ..properties import FAMILIES, MARGINAL, SEVERITY_MEANINGS, lock_profile_plot
 from ._matrix import Matrix
 from ._report import (
     ERROR_HEADER,
     counterexample_error,
+    fix_first,
     measured_line,
     recorded_runs,
     root_cause_lines,
@@ -106,6 +107,9 @@ th, td { border: 1px solid #d5dbe2; padding: 0.28em 0.65em; text-align: left; ve
 th { background: #f0f3f6; } td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 .pass { color: #1a7f37; font-weight: 600; } .fail { color: #c62828; font-weight: 700; }
 .skip { color: #8a939d; } .not-run, .incomplete { color: #9a6700; font-weight: 700; } .verdict { font-size: 1.1em; }
+.fixfirst { border-left: 4px solid #1565c0; background: #f3f7fd; padding: 0.2em 1em; margin: 0.8em 0; }
+dl.kinds { display: grid; grid-template-columns: max-content auto; gap: 0.2em 1em; font-size: 0.9em; }
+dl.kinds dt { font-weight: bold; } dl.kinds dd { margin: 0; }
 .rootcause { border-left: 4px solid #c62828; background: #fdf3f3; padding: 0.2em 1em; margin: 0.8em 0; }
 details { margin: 0.5em 0; border: 1px solid #e3e7ec; border-radius: 6px; padding: 0.4em 0.8em; }
 summary { cursor: pointer; font-weight: 600; } code, pre { font: 0.86em/1.4 ui-monospace, Menlo, monospace; }
@@ -165,6 +169,7 @@ class HtmlReport:
     _figures: list[_Figure] = field(default_factory=list)
     _data: dict[str, JsonValue] = field(default_factory=dict)
     _opened: dict[str, bool] = field(default_factory=dict)
+    _kinds_defined: bool = False
 
     # -- building blocks -----------------------------------------------------------------------
 
@@ -244,6 +249,11 @@ class HtmlReport:
         self._body.append(f"<h3>{_e(report.target)}</h3>")
         if intro:
             self.add_text(intro)
+        todo = fix_first(report)
+        if todo:
+            self._body.append('<div class="fixfirst"><p><strong>What to fix first</strong></p><ol>'
+                              + "".join(f"<li>{_e(line)}</li>" for line in todo) + "</ol></div>")
+            self._define_kinds()
         causes = root_cause_lines(report)
         if causes:
             self._body.append('<div class="rootcause"><p><strong>Root cause</strong></p><ul>'
@@ -311,6 +321,15 @@ class HtmlReport:
         self.add_data(f"check {report.target}", {"report": report.to_json(),
                                                  "lock_profiles": [p.to_json() for p in found]})
 
+    def _define_kinds(self) -> None:
+        """The kinds of failure, defined once per page (before the first check that has one)."""
+        if self._kinds_defined:
+            return
+        self._kinds_defined = True
+        items = [*SEVERITY_MEANINGS.items(), ("marginal", f"a failure under {MARGINAL:g}x its bound: real, fixed last")]
+        self._body.append('<dl class="kinds">' + "".join(f"<dt>{_e(k)}</dt><dd>{_e(v)}</dd>" for k, v in items)
+                          + "</dl>")
+
     def add_fit(self, title: str, result: FitResult, *, degrees: bool = True,
                 labels: Sequence[str] | None = None, truth: np.ndarray | None = None, max_rows: int = 50) -> None:
         """A fit table: per row the status, angles +- standard errors, residual, what is
@@ -373,9 +392,10 @@ class HtmlReport:
         d1, d3 = s["ridge"]["direction (a1, a3)"]
         self.add_text(f"ridge direction (a1, a3) = ({d1:+.3f}, {d3:+.3f}), elongation "
                       f"{s['ridge']['elongation']:.3g}; acceptance {post.acceptance:.2f}", note=True)
-        self.add_figure("posterior", lambda path: corner_plot(post, path),
+        self.add_figure("posterior", lambda path: corner_plot(post, path, truth=truth),
                         "emcee posterior (tangent-space sampler, Haar prior): the angles, and the identifiable "
-                        "combination on the right.")
+                        "combination on the right. Black: the maximum-likelihood value; dashed: the 95% interval"
+                        + ("; red: the truth the data were simulated from." if truth is not None else "."))
         self.add_data(f"posterior {title}", {"summary": s, "truth": truth})
 
     # -- output ----------------------------------------------------------------------------------

@@ -31,9 +31,9 @@ from .._text import markdown_cell, markdown_code, printable
 from ..io import atomic_write
 from ..properties import FAMILIES, MARGINAL, SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause
 
-__all__ = ["ERROR_HEADER", "SummaryRow", "as_identified_rows", "checks_text", "counterexample_error", "markdown_line",
-           "measured_line", "recorded_runs", "render", "root_cause_lines", "rows_text", "run_lines", "severity_text",
-           "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
+__all__ = ["ERROR_HEADER", "SummaryRow", "as_identified_rows", "checks_text", "counterexample_error", "fix_first",
+           "markdown_line", "measured_line", "recorded_runs", "render", "root_cause_lines", "rows_text", "run_lines",
+           "severity_text", "shown_failures", "summary_rows", "to_markdown", "verdict", "write_markdown"]
 
 #: the error column: the worst error and, for a failure, how many times its bound that is
 ERROR_HEADER = "worst error (x bound)"
@@ -192,6 +192,37 @@ def root_cause_lines(report: CheckReport) -> list[str]:
                          f"{names}{more}; {checks_text(rerun)}")
         else:
             lines.append(f"[{seq}] read as {label}: no check fails ({checks_text(rerun)})")
+    return lines
+
+
+def fix_first(report: CheckReport) -> list[str]:
+    """What to fix, in order, one line each: every root cause first (one change mends the failures
+    it explains), then the failing checks left (those of the identified reading where there is a
+    root cause), worst kind first (:data:`~.results.WORST_FIRST`), the furthest over its bound
+    first within a kind, the marginal ones (under :data:`~.results.MARGINAL` times their bound)
+    last: ``"round-trip [ZYX] (wrong): worst error 0.0019, 1.9e+03x its bound 1e-06"`` (a fixed-input
+    property, which has no bound, says what went wrong instead)."""
+    lines = []
+    for seq, causes in _causes_by_seq(report).items():
+        kinds = ", ".join(dict.fromkeys(c.kind for c in causes))
+        lines.append(f"[{seq}] root cause ({kinds}): {causes[0].detail}: declare it as \"{_reading_label(causes)}\" "
+                     f"or change the code to the declared {seq}")
+    worst: dict[tuple[str, str], PropertyResult] = {}
+    for r in shown_failures(report):
+        key = (r.name.split("[")[0], r.seq)
+        if key not in worst or (r.margin or math.inf) > (worst[key].margin or math.inf):
+            worst[key] = r
+    kind_rank = {k: n for n, k in enumerate(WORST_FIRST)}
+    order = sorted(worst.items(), key=lambda item: (item[1].marginal, kind_rank.get(item[1].severity or "wrong", 0),
+                                                    -(item[1].margin if item[1].margin is not None else math.inf)))
+    for (name, seq), r in order:
+        marginal = ", marginal" if r.marginal else ""
+        if r.bound is None:  # a fixed-input property: what went wrong, in its words
+            what = r.detail.split(" (and ")[0]
+        else:
+            what = f"worst error {_err(r.max_error)}" + (f", {_times(r.margin)} its bound {r.bound:.2g}"
+                                                        if r.margin is not None else "")
+        lines.append(f"{name} [{seq}] ({r.severity}{marginal}): {what}")
     return lines
 
 
@@ -409,6 +440,9 @@ def to_markdown(report: CheckReport) -> str:
     under an identified convention first; declared failures a root cause explains are marked).
     Target and user text is inert there (see :func:`eulerlab._text.markdown_cell`)."""
     lines = [f"# eulerlab check {markdown_cell(report.target)}", ""]
+    todo = fix_first(report)
+    if todo:
+        lines += ["## What to fix first", "", *(f"{k}. {markdown_line(line)}" for k, line in enumerate(todo, 1)), ""]
     causes = root_cause_lines(report)
     if causes:
         lines += ["## Root causes", "", *(f"- {markdown_line(line)}" for line in causes), ""]

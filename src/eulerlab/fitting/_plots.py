@@ -5,8 +5,10 @@ along a short path past the lock."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import ambiguity
 from .._extras import pyplot
@@ -16,13 +18,19 @@ from ._results import PosteriorResult, SeriesResult
 __all__ = ["corner_plot", "series_plot", "swing_plot"]
 
 
-def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True) -> Path:
+def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True,
+                truth: ArrayLike | None = None) -> Path:
     """Corner plot of the three angles plus a panel with the identifiable combination; writes PNG.
+
+    Each histogram marks the maximum-likelihood value (black) and the 95% interval (dashed), and,
+    given ``truth``, the true value (red; a red cross on the pair panels); a key in the figure says
+    which line is which.
 
     Args:
         post: a posterior (:func:`~eulerlab.fitting.posterior`).
         path: the PNG to write.
         degrees: plot degrees (default) or radians.
+        truth: (3,) the true angles in radians (a simulation's), or None.
 
     Returns:
         The path written.
@@ -43,6 +51,14 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
     scale = 180 / np.pi if degrees else 1.0
     unit = "deg" if degrees else "rad"
     x = post.samples * scale
+    s = post.summary()
+    ident = s["identifiable"]
+    mean = ident["mean"]
+    true = true_comb = None
+    if truth is not None:
+        t3 = np.asarray(truth, dtype=float).reshape(3)
+        true = t3 * scale
+        true_comb = float(ambiguity.wrap(t3[0] + post.kappa * t3[2] - mean) + mean) * scale
     names = [f"a{k + 1} ({unit})" for k in range(3)]
     fig, axes = plt.subplots(3, 4, figsize=(11, 8))
     for i in range(3):
@@ -52,17 +68,20 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
                 ax.axis("off")
             elif i == j:
                 ax.hist(x[:, i], bins=60, color="C0", histtype="stepfilled", alpha=0.7)
-                ax.axvline(post.mle[i] * scale, color="k", lw=0.8)
+                _marks(ax, post.mle[i] * scale, np.asarray(s["angles"][i]["interval"]) * scale,
+                       None if true is None else true[i])
             else:
                 ax.hist2d(x[:, j], x[:, i], bins=60, cmap="Blues")
+                if true is not None:
+                    ax.plot(true[j], true[i], "+", color="C3", ms=10, mew=1.5)
             if i == 2:
                 ax.set_xlabel(names[j])
             if j == 0 and i > 0:
                 ax.set_ylabel(names[i])
-    s = post.summary()
-    ident = s["identifiable"]
-    comb = ambiguity.wrap(post.combination - ident["mean"]) + ident["mean"]
+    comb = ambiguity.wrap(post.combination - mean) + mean
     axes[0, 3].hist(comb * scale, bins=60, color="C1", histtype="stepfilled", alpha=0.8)
+    mle_comb = float(ambiguity.wrap(post.mle[0] + post.kappa * post.mle[2] - mean) + mean) * scale
+    _marks(axes[0, 3], mle_comb, np.asarray(ident["interval"]) * scale, true_comb)
     axes[0, 3].set_title(f"{ident['combination']} (identifiable)\nsd {ident['sd'] * scale:.3g} {unit}, "
                          f"ESS {ident['ess']:.0f}", fontsize=9)
     for ax in axes[1:, 3]:
@@ -71,8 +90,22 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
                             f"({s['ridge']['direction (a1, a3)'][0]:.2f}, {s['ridge']['direction (a1, a3)'][1]:.2f})\n"
                             f"elongation {s['ridge']['elongation']:.3g}\nacceptance {post.acceptance:.2f}",
                     fontsize=9, va="center")
+    key = [plt.Line2D([], [], color="k", lw=0.9, label="maximum likelihood"),
+           plt.Line2D([], [], color="k", lw=0.9, ls="--", label="95% interval (posterior)")]
+    if true is not None:
+        key.append(plt.Line2D([], [], color="C3", lw=1.4, marker="+", ms=8, label="truth"))
+    axes[2, 3].legend(handles=key, loc="center left", frameon=False, fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path, dpi=100)
+
+
+def _marks(ax: Any, mle: float, interval: np.ndarray, truth: float | None) -> None:
+    """A histogram's marks: the maximum likelihood (black), the 95% interval (dashed), the truth (red)."""
+    ax.axvline(mle, color="k", lw=0.9)
+    for edge in interval:
+        ax.axvline(float(edge), color="k", lw=0.9, ls="--")
+    if truth is not None:
+        ax.axvline(truth, color="C3", lw=1.4)
 
 
 def swing_plot(t: np.ndarray, angles: np.ndarray, seq: str, path: str | Path, title: str = "") -> Path:

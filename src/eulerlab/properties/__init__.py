@@ -18,7 +18,16 @@ from ._fixed import FIXED_PROPERTIES
 from ._lock_profile import LockProfile, lock_profile
 from ._plots import lock_profile_plot
 from ._replay import replay
-from ._results import MARGINAL, SEVERITIES, WORST_FIRST, CheckReport, PropertyResult, RootCause, parse_severities
+from ._results import (
+    MARGINAL,
+    SEVERITIES,
+    SEVERITY_MEANINGS,
+    WORST_FIRST,
+    CheckReport,
+    PropertyResult,
+    RootCause,
+    parse_severities,
+)
 from ._root_causes import Relabelled, TargetReading, relabel
 from ._runner import CheckOptions, check, check_convention, default_seqs, steps_per_convention
 
@@ -34,6 +43,7 @@ __all__ = [
     "lock_profile_plot",
     "steps_per_convention",
     "SEVERITIES",
+    "SEVERITY_MEANINGS",
     "PROPERTIES",
     "CheckOptions",
     "CheckReport",

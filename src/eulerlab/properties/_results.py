@@ -13,8 +13,8 @@ import numpy as np
 from .._json import JsonObject, strict_object
 from ..io import write_json
 
-__all__ = ["EXIT_INCOMPLETE", "MARGINAL", "NOT_RUN", "SEVERITIES", "WORST_FIRST", "CheckReport", "PropertyResult",
-           "RootCause", "hexify", "is_not_run", "parse_severities"]
+__all__ = ["EXIT_INCOMPLETE", "MARGINAL", "NOT_RUN", "SEVERITIES", "SEVERITY_MEANINGS", "WORST_FIRST", "CheckReport",
+           "PropertyResult", "RootCause", "hexify", "is_not_run", "parse_severities"]
 
 #: ``not-run``: every row of the property was left unrun (its worker kept dying or hanging): neither
 #: a pass nor a failure.
@@ -36,6 +36,16 @@ Severity = Literal["wrong", "imprecise", "non-canonical", "fragile"]
 #: the precision bound; *non-canonical*: a valid member of the class, but outside the declared
 #: ranges or split inconsistently; *fragile*: bad input accepted or good input refused.
 SEVERITIES: tuple[Severity, ...] = get_args(Severity)
+
+#: What each kind of failure means, in the words every report (and docs/failures.md) uses.
+SEVERITY_MEANINGS: dict[Severity, str] = {
+    "wrong": "the rotation is not the input's (or a declared convention is not the one implemented)",
+    "fragile": "bad input accepted (NaN in, finite angles out; a reflection decomposed) or good input refused "
+               "(a list, float32, a read-only array)",
+    "imprecise": "the right rotation, but further from it than the precision bound (4e-15)",
+    "non-canonical": "a valid member of the rotation's class, but outside the declared ranges or split "
+                     "inconsistently at the lock",
+}
 
 #: A failure under this many times its bound is *marginal*: reports list it after the others.
 MARGINAL = 10.0

@@ -184,8 +184,8 @@ class Child:
 
     def sweep(self) -> None:
         """SIGKILL the child and everything it started, without reaping it (safe from any thread)."""
-        kill_tree(self.proc.pid, token=self.token, since=self._since,
-                  spare_root=self.proc.returncode is not None)
+        reaped = self.proc.returncode is not None  # then its pid may be another process's
+        kill_tree(self.proc.pid, token=self.token, since=self._since, spare_root=reaped, reaped=reaped)
 
     def kill(self, stderr_wait: float = 1.0) -> int:
         """Kill the child with everything it started, reap it, close its pipes and wait up to

@@ -57,8 +57,9 @@ def _has_token(pid: int, marker: bytes) -> bool:
     return env.startswith(marker) or b"\0" + marker in env
 
 
-def _members(root: int, token: str | None, since: int, known: set[int]) -> set[int]:
-    """The processes :func:`kill_tree` counts as ``root``'s (one pass over /proc)."""
+def _members(root: int, token: str | None, since: int, known: set[int], by_pid: bool = True) -> set[int]:
+    """The processes :func:`kill_tree` counts as ``root``'s (one pass over /proc); without ``by_pid``
+    only those carrying ``token`` (and their descendants), not ``root``'s pid, group or children."""
     table: dict[int, tuple[int, int, str, int]] = {}
     for name in os.listdir(_PROC):
         if name.isdigit():
@@ -68,7 +69,7 @@ def _members(root: int, token: str | None, since: int, known: set[int]) -> set[i
     me = os.getpid()
     marker = f"{TOKEN_ENV}={token}\0".encode() if token else None
     found = {pid for pid, (ppid, pgrp, _, _) in table.items()
-             if pid == root or pgrp == root or pid in known
+             if (by_pid and (pid == root or pgrp == root)) or pid in known
              or (marker is not None and pid != me and _has_token(pid, marker))}
     children: dict[int, list[int]] = {}
     for pid, (ppid, _, _, _) in table.items():
@@ -84,7 +85,7 @@ def _members(root: int, token: str | None, since: int, known: set[int]) -> set[i
 
 
 def kill_tree(root: int, *, token: str | None = None, since: int | None = None, spare_root: bool = False,
-              rounds: int = 50) -> set[int]:
+              reaped: bool = False, rounds: int = 50) -> set[int]:
     """SIGKILL ``root`` and every process it started (see the module docstring); the pids signalled.
 
     Call it before ``root`` is reaped (while it runs or is a zombie), so that its pid, and its
@@ -96,10 +97,15 @@ def kill_tree(root: int, *, token: str | None = None, since: int | None = None, 
         since: the child's :func:`process_start`; older processes are never touched. None: read it now.
         spare_root: kill only what ``root`` started, not ``root`` itself (a process cleaning up
             after itself passes its own pid).
+        reaped: ``root`` has been reaped, so its pid, and its group's id once the group is empty,
+            may be another process's by now (pids are reused, on a busy machine within seconds):
+            only what carries ``token`` is killed, never by pid, group or parentage of ``root``.
         rounds: passes over /proc at most (each stops what it finds; one that finds nothing new ends).
     """
     if since is None:
         since = process_start(root)
+    if reaped and (token is None or since is None or not os.path.isdir(_PROC)):
+        return set()  # nothing is known to be its any more
     if since is None or not os.path.isdir(_PROC):  # no /proc: the process group is all we can find
         with contextlib.suppress(OSError):
             os.killpg(root, signal.SIGKILL)
@@ -109,7 +115,7 @@ def kill_tree(root: int, *, token: str | None = None, since: int | None = None, 
         return {root}
     stopped: set[int] = set()
     for _ in range(rounds):
-        new = _members(root, token, since, stopped) - stopped
+        new = _members(root, token, since, stopped, by_pid=not reaped) - stopped
         if spare_root:
             new.discard(root)
         if not new:

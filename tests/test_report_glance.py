@@ -1,0 +1,90 @@
+"""The report at a glance: what to fix first, the kinds of failure defined on the page, and a corner
+plot that draws the truth and the intervals it is read against."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab.conformance import HtmlReport
+from eulerlab.conformance._report import fix_first, to_markdown
+from eulerlab.fitting import corner_plot, posterior
+from eulerlab.properties import SEVERITY_MEANINGS, WORST_FIRST, CheckReport, PropertyResult
+
+from ._reports import corpus_report
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _row(name: str, severity: str, error: float, bound: float) -> PropertyResult:
+    return PropertyResult(name, "round-trip", "ZYX", "fail", error, severity=severity, bound=bound)  # type: ignore[arg-type]
+
+
+def test_fix_first_orders_by_kind_then_by_how_far_over_the_bound() -> None:
+    rows = [_row("range[haar]", "non-canonical", 1.0, 1e-15), _row("precision[haar]", "imprecise", 5e-15, 4e-15),
+            _row("precision[near-lock]", "imprecise", 1e-12, 4e-15), _row("round-trip[haar]", "wrong", 0.1, 1e-6),
+            _row("input-kinds", "fragile", 1.0, 1e-9)]
+    todo = fix_first(CheckReport("t", ["ZYX"], rows))
+    names = [line.split(" [")[0] for line in todo]
+    assert names == ["round-trip", "input-kinds", "precision", "range"], \
+        f"expected wrong, fragile, imprecise, non-canonical (WORST_FIRST); got {todo}"
+    assert "(imprecise): worst error 1e-12, 2.5e+02x its bound" in todo[2], \
+        f"a property's line takes its worst case (1e-12 at near-lock, not the marginal 5e-15): {todo[2]}"
+
+
+def test_a_marginal_failure_comes_last_whatever_its_kind() -> None:
+    rows = [_row("round-trip[haar]", "wrong", 2e-6, 1e-6), _row("precision[haar]", "imprecise", 1e-12, 4e-15)]
+    todo = fix_first(CheckReport("t", ["ZYX"], rows))
+    assert todo[0].startswith("precision") and todo[1].startswith("round-trip [ZYX] (wrong, marginal)"), todo
+
+
+@pytest.mark.parametrize("name", ["bug_extrinsic_lock_band", "bug_degrees_compose"], ids=["convention", "degrees"])
+def test_the_root_cause_is_the_first_thing_to_fix(name: str) -> None:
+    report = corpus_report(name)
+    todo = fix_first(report)
+    assert todo and " root cause (" in todo[0], f"{name}: the root cause should lead, got {todo[:2]}"
+    kinds = [re.search(r"\(([a-z-]+)", line).group(1) for line in todo[1:]]  # type: ignore[union-attr]
+    ranks = [WORST_FIRST.index(k) for k in kinds]
+    assert ranks == sorted(ranks) or any("marginal" in line for line in todo), \
+        f"{name}: the rest should go worst kind first: {todo}"
+
+
+def test_the_page_leads_with_what_to_fix_and_defines_the_kinds_once() -> None:
+    page = HtmlReport("t")
+    for name in ("bug_extrinsic_lock_band", "bug_copy_false"):
+        page.add_check(corpus_report(name))
+    html = page.to_html()
+    first = html[html.index("<h3>"):]
+    assert first.index('class="fixfirst"') < first.index('class="rootcause"') < first.index("<table>"), \
+        "what to fix comes first, then the root cause, then the table"
+    assert html.count('<dl class="kinds">') == 1, "the kinds are defined once per page"
+    for kind, meaning in SEVERITY_MEANINGS.items():
+        assert f"<dt>{kind}</dt><dd>{meaning.replace(chr(39), '&#x27;')}</dd>" in html, f"{kind} is not defined"
+    md = to_markdown(corpus_report("bug_extrinsic_lock_band"))
+    assert md.index("## What to fix first") < md.index("## Root causes"), md[:800]
+    assert re.search(r"^1\. \[ZYX\] root cause \(convention\)", md, re.M), md[:800]
+
+
+def test_the_kinds_mean_what_the_failures_page_says() -> None:
+    """One wording: the failures page's table of severities is the reports' own."""
+    text = (ROOT / "docs" / "failures.md").read_text()
+    for kind, meaning in SEVERITY_MEANINGS.items():
+        row = re.search(rf"^\| `{kind}` \| (.*?) \|", text, re.M)
+        assert row and row.group(1) == meaning, \
+            f"docs/failures.md defines {kind} as {row.group(1) if row else None!r}; the reports say {meaning!r}"
+
+
+def test_the_corner_plot_draws_the_truth(tmp_path: Path) -> None:
+    truth = np.array([0.4, np.pi / 2 - 0.003, -0.7])
+    m = eulerlab.compose(truth, "ZYX") + 0.01 * np.random.default_rng(3).standard_normal((3, 3))
+    post = posterior(m, "ZYX", sigma=0.01, method="exact", n_samples=4000, seed=0)
+    plain = corner_plot(post, tmp_path / "plain.png").read_bytes()
+    drawn = corner_plot(post, tmp_path / "truth.png", truth=truth).read_bytes()
+    assert plain != drawn, "the truth should be drawn"
+    page = HtmlReport("t")
+    page.add_posterior("near the lock", post, truth=truth)
+    assert "red: the truth" in page.to_html() and "dashed: the 95% interval" in page.to_html()
