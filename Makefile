@@ -31,8 +31,9 @@ $(CKERNELS): src/eulerlab/_ckernels/kernels.c CMakeLists.txt | $(STAMP)
 demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
-# `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, not met yet: measured 2026-12-22
-# on a quiet 2-core machine, 6:16-6:43 (703-760 CPU-s) before that day's cuts, 5:51 (667 CPU-s) after;
+# `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores: measured 2026-12-24 on a quiet
+# 2-core machine, 4:47 (522 CPU-s, 3,827 tests) and, with that day's new tests, 5:24 (596 CPU-s, 3,882);
+# the same machine earlier that day, twice as slow, took 12:07; 2026-12-22: 6:16-6:43 before that day's cuts, 5:51 after;
 # under CI's ci profile 6:19 on a fresh clone in .ci/run; CPU-bound): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones

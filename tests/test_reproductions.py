@@ -2,7 +2,8 @@
 finding's words.
 
 Each corpus member is checked (the shared reports of tests/_reports.py); every confirmed failure's
-reproduction (declared and as identified) is executed in a fresh namespace. It must raise
+reproduction (declared and as identified; ``make test``: one case per failing property) is executed
+in a fresh namespace. It must raise
 AssertionError naming the finding, its convention and its kind, saying what the report says, with
 the counterexample's own error; an ``input-kinds`` line must rebuild the kind of input that
 failed (a list, float32, read-only, ...). A member whose answers are not a function of its input
@@ -40,10 +41,28 @@ def _run(snippet: str) -> tuple[str | None, dict[str, object]]:
     return None, namespace
 
 
+def _one_per_property(findings: list[PropertyResult]) -> list[PropertyResult]:
+    """The first finding of each (property, convention): its other cases reproduce the same way."""
+    seen: dict[tuple[str, str], PropertyResult] = {}
+    for r in findings:
+        seen.setdefault((r.name.split("[")[0], r.seq), r)
+    return list(seen.values())
+
+
+@pytest.mark.parametrize("name", MEMBERS, ids=[m.removeprefix("bug_") for m in MEMBERS])
+def test_a_reproduction_per_property_fails_as_reported(name: str) -> None:
+    """``make test``'s share: one case of each failing property (``make test-all`` runs every one)."""
+    _assert_reproduce(name, _one_per_property(_findings(corpus_report(name))))
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("name", MEMBERS, ids=[m.removeprefix("bug_") for m in MEMBERS])
 def test_every_reproduction_fails_as_reported(name: str) -> None:
+    _assert_reproduce(name, _findings(corpus_report(name)))
+
+
+def _assert_reproduce(name: str, findings: list[PropertyResult]) -> None:
     report = corpus_report(name)
-    findings = _findings(report)
     assert findings, f"{name}: a corpus bug should give confirmed findings with reproductions"
     random = any(r.name.startswith("deterministic[") for r in report.results if r.status == "fail")
     for r in findings:
