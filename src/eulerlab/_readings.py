@@ -104,33 +104,25 @@ class Reading:
         """How many corrections the reading makes: angles reordered, transposed, another unit."""
         return (not self.in_order) + self.transposed + (self.unit != "radians")
 
-    def _changes(self) -> list[str]:
-        """What the reading changes, in words: the order, the transpose, the unit."""
+    def _changes(self) -> list[tuple[str, str]]:
+        """What the reading changes (the order, the transpose, the unit), each in words and in short."""
+        order = ", ".join(f"a{i + 1}" for i in self.order)
         out = []
         if not self.in_order:
-            out.append(f"the angles in the order ({', '.join(f'a{i + 1}' for i in self.order)})")
+            out.append((f"the angles in the order ({order})", f"angles ({order})"))
         if self.transposed:
-            out.append("the matrix transposed (a passive rotation)")
+            out.append(("the matrix transposed (a passive rotation)", "transposed"))
         if self.unit == "degrees":
-            out.append("the angles in degrees")
+            out.append(("the angles in degrees", "in degrees"))
         elif self.unit != "radians":
-            out.append("the angles in radians where degrees are declared")
+            out.append(("the angles in radians where degrees are declared", "radians where degrees are declared"))
         return out
 
     @property
     def label(self) -> str:
         """The reading in a few words, for tables and verdicts: ``"xyz"``, ``"ZYX, transposed"``,
         ``"ZYX, in degrees"``, ``"ZYX, angles (a3, a2, a1)"``."""
-        parts = [self.seq]
-        if not self.in_order:
-            parts.append(f"angles ({', '.join(f'a{i + 1}' for i in self.order)})")
-        if self.transposed:
-            parts.append("transposed")
-        if self.unit == "degrees":
-            parts.append("in degrees")
-        elif self.unit != "radians":
-            parts.append("radians where degrees are declared")
-        return ", ".join(parts)
+        return ", ".join([self.seq, *(short for _, short in self._changes())])
 
     @property
     def phrase(self) -> str:
@@ -138,7 +130,7 @@ class Reading:
         angles in the order (a3, a2, a1), the matrix transposed (a passive rotation) and the angles in
         degrees``."""
         kind = "intrinsic" if convention(self.seq).intrinsic else "extrinsic"
-        changes = self._changes()
+        changes = [words for words, _ in self._changes()]
         if not changes:
             return f"{kind} {self.seq}"
         return f"{kind} {self.seq} with " + (changes[0] if len(changes) == 1 else
