@@ -13,7 +13,15 @@ import eulerlab
 from eulerlab.conformance import HtmlReport
 from eulerlab.conformance._report import fix_first, to_markdown
 from eulerlab.fitting import corner_plot, posterior
-from eulerlab.properties import SEVERITY_MEANINGS, WORST_FIRST, CheckReport, PropertyResult
+from eulerlab.properties import (
+    SEVERITY_MEANINGS,
+    WORST_FIRST,
+    CheckReport,
+    PropertyResult,
+    load_target,
+    lock_profile,
+    lock_profile_plot,
+)
 
 from ._reports import corpus_report
 
@@ -88,3 +96,15 @@ def test_the_corner_plot_draws_the_truth(tmp_path: Path) -> None:
     page = HtmlReport("t")
     page.add_posterior("near the lock", post, truth=truth)
     assert "red: the truth" in page.to_html() and "dashed: the 95% interval" in page.to_html()
+
+
+def test_the_lock_profile_never_calls_fine_what_the_table_calls_failing(tmp_path: Path) -> None:
+    """The profile's rotations are not the table's samples: a convention whose profile stays within
+    the precision target but whose table row fails is still drawn and named, with the table's words."""
+    with load_target("eulerlab", isolate=False) as target:
+        profile = lock_profile(target, "ZYX")
+    assert profile.worst() <= 4e-15, "eulerlab's own profile is within the precision target"
+    plain = lock_profile_plot([profile], tmp_path / "plain.png").read_bytes()
+    flagged = lock_profile_plot([profile], tmp_path / "flagged.png",
+                                failing={"ZYX": "precision[near-lock] 1e-12"}).read_bytes()
+    assert plain != flagged, "a convention the table finds failing should be drawn as such"

@@ -314,10 +314,16 @@ class HtmlReport:
             self.add_text(note, note=True)
         found = [p for p in profiles if p is not None]
         if found:
-            self.add_figure(self.lock_profile_figure(report.target), lambda path: lock_profile_plot(found, path),
+            failing: dict[str, str] = {}
+            for r in report.results:  # what the table says fails in the families the profile measures
+                if r.status == "fail" and r.family in ("round-trip", "precision") and r.seq not in failing:
+                    failing[r.seq] = f"{r.name} {_fmt_err(r.max_error)}"
+            self.add_figure(self.lock_profile_figure(report.target),
+                            lambda path: lock_profile_plot(found, path, failing=failing),
                             f"{report.target}: max |compose(decompose(R)) - R| (eulerlab's compose of its angles) for "
                             "rotations at exact distances from the lock: per convention the worst error at each "
-                            "distance, those above the precision target or the tolerance in colour and named.")
+                            "distance, those above the precision target or the tolerance in colour and named, and so "
+                            "is every convention the table finds failing round-trip or precision, with what it found.")
         self.add_data(f"check {report.target}", {"report": report.to_json(),
                                                  "lock_profiles": [p.to_json() for p in found]})
 

@@ -4,7 +4,7 @@ round-trip error against distance to the lock, every convention overlaid on one 
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +21,8 @@ _AT_LOCK = 1e-19  # distance 0 (an exact lock) is drawn here, labelled "0"
 
 
 def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, title: str = "",
-                      tolerance: float = 1e-6, precision: float = 4e-15, ncols: int | None = None) -> Path:
+                      tolerance: float = 1e-6, precision: float = 4e-15, ncols: int | None = None,
+                      failing: Mapping[str, str] | None = None) -> Path:
     """Write a PNG of every profile on one log-log set of axes: per convention the worst error at
     each distance from the lock (a line), the round-trip ``tolerance`` (dashed red), the
     ``precision`` target (dotted) and failed calls (crosses at the top).
@@ -39,6 +40,10 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
         tolerance: the round-trip tolerance drawn (dashed).
         precision: the precision target drawn (dotted).
         ncols: legend columns (None: one, two past 12 entries).
+        failing: convention -> what the check's table says fails there (``"precision: 1e-12"``):
+            such a convention is drawn in colour and named with it even where its profile stays
+            within the precision target (the profile's rotations are not the table's samples), so
+            the figure never calls fine what the table calls failing.
 
     Returns:
         The path written.
@@ -59,9 +64,11 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
     if len(profiles) == 0:
         raise ValueError("lock_profile_plot needs at least one profile")
     fig, ax = plt.subplots(figsize=(8.0, 4.6))
+    failing = dict(failing or {})
     fails = [p for p in profiles if p.worst() > tolerance]
-    imprecise = [p for p in profiles if precision < p.worst() <= tolerance]
-    fine = [p for p in profiles if p.worst() <= precision]
+    imprecise = [p for p in profiles if precision < p.worst() <= tolerance or
+                 (p.worst() <= precision and p.seq in failing)]
+    fine = [p for p in profiles if p.worst() <= precision and p.seq not in failing]
     shades = {id(p): plt.get_cmap("autumn")(k / max(len(fails), 1) * 0.6) for k, p in enumerate(fails)}
     shades |= {id(p): plt.get_cmap("Wistia")(0.4 + k / max(len(imprecise), 1) * 0.6)
                for k, p in enumerate(imprecise)}
@@ -73,11 +80,13 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
         grid = np.unique(x)
         worst = np.array([y[x == g].max() for g in grid])
         if id(p) in shades:
+            table = f"; the table: {failing[p.seq]}" if p.seq in failing else ""
             ax.plot(grid, worst, color=shades[id(p)], lw=1.6, marker="o", ms=2.5,
-                    label=f"{p.seq}: worst {p.worst():.2g}", zorder=3)
+                    label=f"{p.seq}: worst {p.worst():.2g} here{table}", zorder=3)
         else:
             ax.plot(grid, worst, color="0.65", lw=0.8, zorder=2,
-                    label=f"{len(fine)} within the precision target" if p is fine[0] else None)
+                    label=f"{len(fine)} within the precision target, here and in the table"
+                    if p is fine[0] else None)
         if (~finite).any():
             ax.scatter(x[~finite], y[~finite], s=28, color="C3", marker="x", lw=1.2, zorder=4,
                        label=None if failed_calls else "raised or non-finite")
@@ -96,7 +105,7 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
               frameon=False)
     text = title or (f"{profiles[0].target}: round-trip error against distance to the lock, "
                      f"{len(profiles)} convention(s): {len(fails)} above the tolerance, {len(imprecise)} above "
-                     "the precision target only")
+                     "the precision target only" + (", here or in the table" if failing else ""))
     ax.set_title(textwrap.fill(text, 90), fontsize=9)
     fig.tight_layout()
     return save_figure(fig, path, dpi=90)
