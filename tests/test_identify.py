@@ -549,3 +549,63 @@ def test_example_pair_is_identified() -> None:
     assert code == 0, out
     assert "extrinsic xyz transposed (a passive rotation, or the matrix stored column-major), in degrees fits all " \
            "40 rows" in out, out
+
+
+# ------------------------------------------------------------------- the tolerance the data call for
+def _imu_log(n: int = 2000, seed: int = 30) -> tuple[np.ndarray, np.ndarray]:
+    """(angles in degrees, ZYX matrices), yaw and roll over the whole turn, pitch to +-89.9 and every
+    25th row within 0.01 deg of the lock: an IMU's attitude log, before it is written."""
+    rng = np.random.default_rng(seed)
+    deg = np.column_stack([rng.uniform(-180, 180, n), rng.uniform(-89.9, 89.9, n), rng.uniform(-180, 180, n)])
+    deg[::25, 1] = 89.99 + rng.uniform(0, 0.0099, len(deg[::25]))
+    return deg, eulerlab.compose(deg, "ZYX", degrees=True)
+
+
+def _written(x: np.ndarray, fmt: str) -> np.ndarray:
+    """``x`` as a text file holds it, read back: every value formatted with ``fmt`` and parsed."""
+    return np.array([float(format(v, fmt)) for v in x.ravel()]).reshape(x.shape)
+
+
+@pytest.mark.parametrize("store, kind", [
+    (lambda x: _written(x, ".7g"), "7 significant digits"),
+    (lambda x: _written(x, ".6g"), "6 significant digits"),
+    (lambda x: _written(x, ".5f"), "5 decimals"),
+    (lambda x: x.astype(np.float32), "float32"),
+    (lambda x: x, "full float64 precision"),
+], ids=["7-digits", "6-digits", "5-decimals", "float32", "float64"])
+def test_the_tolerance_is_the_datas_own(store: Any, kind: str) -> None:
+    deg, m = _imu_log()
+    res = identify(store(deg), matrices=store(m))
+    assert res.fits_all and res.complete[0].seq in ("ZYX", "xyz"), res.summary()
+    assert res.tol_why.startswith("inferred:") and f"written with {kind}" in res.tol_why, res.tol_why
+    assert any(line.startswith(f"tol {res.tol:.3g} rad, inferred:") for line in res.summary()), res.summary()
+    assert res.tol >= 1e-6 and (res.tol < 1e-4 or kind == "5 decimals"), f"{kind}: tol {res.tol:g} is not tight"
+
+
+def test_seven_digits_did_not_fit_at_the_old_default() -> None:
+    """The case from the field: a 7-digit log fit no candidate at the old fixed 1e-6 (rows within
+    rounding of it "fit none"); the tolerance it carries fits every row."""
+    deg, m = _imu_log()
+    a7, m7 = _written(deg, ".7g"), _written(m, ".7g")
+    fixed = identify(a7, matrices=m7, tol=1e-6)
+    assert not fixed.fits_all and fixed.tol_why == "given", fixed.summary()
+    assert identify(a7, matrices=m7).fits_all
+
+
+def test_glitches_still_fail_the_inferred_tolerance() -> None:
+    deg, m = _imu_log()
+    m[700:710] = eulerlab.so3.random_rotations(10, seed=31)
+    deg[900, 0] += 0.05  # a twentieth of a degree: far above 7 digits' rounding
+    res = identify(_written(deg, ".7g"), matrices=_written(m, ".7g"))
+    assert res.unmatched == ((700, 709), (900, 900)), f"the glitched rows should fit none: {res.summary()}"
+    assert res.tol < 1e-4, f"the glitches must not loosen the tolerance: {res.tol_why}"
+
+
+def test_cli_infers_the_tolerance_of_a_seven_digit_log(tmp_path: Path) -> None:
+    deg, m = _imu_log(400)
+    (tmp_path / "m.csv").write_text("\n".join(",".join(f"{v:.7g}" for v in row) for row in m.reshape(-1, 9)) + "\n")
+    (tmp_path / "a.csv").write_text("\n".join(",".join(f"{v:.7g}" for v in row) for row in deg) + "\n")
+    code, out = _run(["identify", "--matrices", str(tmp_path / "m.csv"), "--angles", str(tmp_path / "a.csv")])
+    text = " ".join(out.split())
+    assert code == 0 and "fits all 400 rows" in text, text
+    assert "inferred: the angles are written with 7 significant digits" in text, text

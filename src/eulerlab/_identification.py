@@ -19,7 +19,12 @@ p1, p2) and extrinsic ``"cba"`` on (p2, p1, p0) are the same rotations for every
 listed, and each says which is its twin (:attr:`Candidate.twin`).
 
 The residual of a row is the rotation angle (radians) between the row's rotation and the
-candidate's; a candidate fits a row when it is at most ``tol``. Candidates are compared in
+candidate's; a candidate fits a row when it is at most ``tol``. Without ``tol`` it is inferred from
+what the data carry (:func:`_inferred_tol`): the digits the values were written with (a log of 7
+significant digits, or of 4 decimals), float32 storage, and the matrices' own orthonormality give
+the rounding a row can hold; the tolerance is twice that, and at least 1e-6. The lock does not enter:
+the residual is measured between rotations, and a rotation moves by at most the sum of its angles'
+errors (it is the angles, not the rotation, that the lock makes ill-conditioned). Candidates are compared in
 quaternion space in blocks of rows (numpy, no Python loop over rows): 1e5 rows x 864 candidates
 (x 2 layouts for quaternions) take about half a second on one core, a few seconds when every
 candidate fits every row (all angles zero).
@@ -57,6 +62,10 @@ _BLOCK = 4096
 #: the best candidate's and :data:`_EXACT` (below it residuals are rounding, not evidence).
 _RATIO = 100.0
 _EXACT = 1e-12
+#: The least tolerance :func:`identify` infers: below it rounding is no evidence either way.
+_TOL_FLOOR = 1e-6
+#: The largest departure from orthonormality that an inferred tolerance takes for rounding.
+_ROUNDING_AT_MOST = 1e-3
 #: At most this many row ranges are spelled out in a sentence; the rest are counted.
 _SHOWN_RANGES = 6
 #: At most this many parts in the account of a log that no single convention explains.
@@ -200,6 +209,8 @@ class Identification:
     Attributes:
         source: ``"matrices"`` or ``"quaternions"``.
         n_rows: rows of the data; ``n_axes``: angle columns (1 to 3); ``tol``: radians.
+        tol_why: where ``tol`` came from: ``"given"``, or the inference from the data's precision
+            (``"inferred: the angles are written with 7 significant digits ..."``).
         candidates: every candidate that fits at least one row: those that fit every row first,
             then by rows fitted; within that, plausible before weaker, the simplest (columns in
             order, not transposed, radians) first; twins next to each other.
@@ -217,6 +228,7 @@ class Identification:
     n_rows: int
     n_axes: int
     tol: float
+    tol_why: str
     candidates: tuple[Candidate, ...]
     unmatched: Ranges
     bad: tuple[BadRows, ...]
@@ -241,7 +253,7 @@ class Identification:
         complete = self.complete
         strong = [c for c in complete if c.intrinsic and not c.weaker]  # one of each twin pair
         weak = [c for c in complete if c.intrinsic and c.weaker]
-        tol = f"(tol {self.tol:g} rad)"
+        tol = f"(tol {self.tol:.3g} rad)"
         if len(strong) == 1:
             lines.append(f"{complete[0].label} fits {_all(self.n_rows)} {tol}")
         elif strong:
@@ -262,6 +274,8 @@ class Identification:
             lines.append(f"{_rows_text(self.unmatched)} fit none of the candidates")
         for b in self.bad:
             lines.append(f"{_rows_text(b.rows)} could not be checked: {b.reason}")
+        if self.tol_why != "given":
+            lines.append(f"tol {self.tol:.3g} rad, {self.tol_why}")
         if self.ambiguous and len(strong) == 1:
             lines.append(f"{_rows_text(self.ambiguous)} also fit other conventions (special angles: a zero, equal "
                          "columns, the gimbal lock...); the other rows rule those out")
@@ -278,7 +292,7 @@ class Identification:
             return [[a, b] for a, b in r]
 
         data = strict_object({
-            "source": self.source, "rows": self.n_rows, "axes": self.n_axes, "tol": self.tol,
+            "source": self.source, "rows": self.n_rows, "axes": self.n_axes, "tol": self.tol, "tol_why": self.tol_why,
             "fits_all": self.fits_all,
             "candidates": [{
                 "seq": c.seq, "intrinsic": c.intrinsic, "order": list(c.order), "unit": c.unit, "scale": c.scale,
@@ -325,12 +339,12 @@ def _rows_text(r: Ranges) -> str:
 
 
 # -------------------------------------------------------------------------------------- input
-def _inputs(angles: ArrayLike, matrices: ArrayLike | None, quaternions: ArrayLike | None, tol: float
-            ) -> tuple[np.ndarray, np.ndarray, Source, float]:
+def _inputs(angles: ArrayLike, matrices: ArrayLike | None, quaternions: ArrayLike | None, tol: float | None
+            ) -> tuple[np.ndarray, np.ndarray, Source, float | None]:
     if (matrices is None) == (quaternions is None):
         raise ValueError("give exactly one of matrices= and quaternions= (the rotations paired with the angles), "
                          f"got {'both' if matrices is not None else 'neither'}")
-    tol = _args.tolerance("tol", tol, zero=False)
+    tol = None if tol is None else _args.tolerance("tol", tol, zero=False)
     a = _args.real_array("angles", angles, ndim=(1, 2)).astype(np.float64, copy=False)
     if a.ndim == 1:
         a = a[:, None]
@@ -352,6 +366,62 @@ def _inputs(angles: ArrayLike, matrices: ArrayLike | None, quaternions: ArrayLik
     if len(a) == 0:
         raise ValueError("no rows: expected at least one row of angles and rotations")
     return a, r, source, tol
+
+
+def _precision(x: np.ndarray) -> tuple[str, float]:
+    """How the finite values of ``x`` were stored, and the largest rounding error that leaves a value:
+    ``("7 significant digits", 5e-08)``, ``("4 decimals", 5e-05)``, ``("float32", ...)`` or
+    ``("full float64 precision", ...)``. Written digits are read back from the values (a float parsed
+    from ``"0.1234567"`` prints again in 7 digits): the most digits any value needs is the format's,
+    as significant digits (the error scales with each value) or as decimals (the same for all), the
+    larger of the two errors counting. At most 4,096 values, spread over ``x``, are read."""
+    v = x[np.isfinite(x) & (x != 0)].ravel()
+    if not v.size:
+        return "only zeros", 0.0
+    v = v[np.linspace(0, v.size - 1, min(v.size, 4096)).astype(int)]
+    exponent = np.floor(np.log10(np.abs(v)))
+    digits = np.full(v.size, 17)
+    for s in range(15, 0, -1):  # the fewest significant digits that give each value back exactly
+        back = np.array([float(f"{t:.{s}g}") for t in v.tolist()])
+        digits = np.where(back == v, s, digits)
+    if digits.max() <= 15:
+        s = int(digits.max())
+        decimals = int(np.max(digits - 1 - exponent))
+        significant = float(np.max(0.5 * 10.0 ** (exponent - s + 1)))
+        fixed = 0.5 * 10.0 ** -decimals
+        if fixed > significant and decimals >= 0:
+            return f"{decimals} decimals", fixed
+        return f"{s} significant digits", significant
+    if np.array_equal(v, v.astype(np.float32)):
+        return "float32", float(np.max(np.abs(v))) * 2.0**-24
+    return "full float64 precision", float(np.max(np.abs(v))) * 2.0**-53
+
+
+def _inferred_tol(a: np.ndarray, r: np.ndarray, source: Source) -> tuple[float, str]:
+    """The tolerance the data's own precision calls for, and why: twice the rounding a row can carry
+    (each angle's rounding moves the rotation by at most as much, in radians; a matrix entry's by
+    about 3x; plus the median matrix's departure from orthonormality, which catches matrices computed
+    in float32 and written in full), at least :data:`_TOL_FLOOR`. Rows with NaN or inf are left out;
+    glitched rows do not loosen it (the median row counts, and only up to :data:`_ROUNDING_AT_MOST`)."""
+    finite = np.isfinite(a).all(axis=1) & np.isfinite(r.reshape(len(r), -1)).all(axis=1)
+    a, r = a[finite], r[finite]
+    angle_kind, angle_err = _precision(a)
+    rot_kind, rot_err = _precision(r)
+    degrees = a.size > 0 and float(np.max(np.abs(a))) > 2 * math.pi + 1e-9  # beyond a turn: degrees
+    angle_rad = angle_err * (math.pi / 180 if degrees else 1.0)
+    off, what = 0.0, ""
+    if source == "matrices" and len(r):  # (a quaternion's norm does not count: it is normalised away)
+        m = r.reshape(-1, 3, 3)
+        median = float(np.median(np.max(np.abs(m @ np.swapaxes(m, 1, 2) - np.eye(3)), axis=(1, 2))))
+        if median <= _ROUNDING_AT_MOST:  # beyond it no rounding: those rows are refused as not orthonormal
+            off, what = median, f", max |R R^T - I| {median:.2g} in half the rows"
+    rounding = a.shape[1] * angle_rad + 3 * rot_err + off
+    tol = max(_TOL_FLOOR, 2 * rounding)
+    unit = "deg" if degrees else "rad"
+    why = (f"inferred: the angles are written with {angle_kind} (up to {angle_err:.2g} {unit} each), the {source} "
+           f"with {rot_kind} (up to {rot_err:.2g} per entry{what}): a row can carry {rounding:.2g} rad of "
+           "rounding; the tolerance is " + ("twice that" if tol > _TOL_FLOOR else f"the least, {_TOL_FLOOR:g}"))
+    return tol, why
 
 
 def _checked(a: np.ndarray, r: np.ndarray, source: Source, tol: float
@@ -496,7 +566,7 @@ def _pair_one(axis: int, c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]
 
 # ---------------------------------------------------------------------------------------- api
 def identify(angles: ArrayLike, *, matrices: ArrayLike | None = None, quaternions: ArrayLike | None = None,
-             tol: float = 1e-6) -> Identification:
+             tol: float | None = None) -> Identification:
     """Every convention that turns ``angles`` into the paired rotations, row by row.
 
     Args:
@@ -507,7 +577,9 @@ def identify(angles: ArrayLike, *, matrices: ArrayLike | None = None, quaternion
             row; not of norm 1 within ``tol``: normalised, with a note.
         tol: the largest rotation angle (radians) between a row's rotation and a candidate's for
             the candidate to fit the row; also the orthonormality limit of the matrices
-            (max |R R^T - I|). Rounded data (6 digits) needs about 1e-5.
+            (max |R R^T - I|). None (the default): inferred from the data's own precision (the
+            digits written, float32 storage, the matrices' orthonormality: see the module
+            docstring), at least 1e-6; :attr:`Identification.tol_why` says how.
 
     Returns:
         An :class:`Identification`: the candidates (those that fit every row first), the rows that
@@ -524,7 +596,8 @@ def identify(angles: ArrayLike, *, matrices: ArrayLike | None = None, quaternion
         >>> [(c.reading.seq, c.reading.order, c.n_fitted) for c in found.candidates]   # xyz is ZYX read backwards
         [('xyz', (0, 1, 2), 20), ('ZYX', (2, 1, 0), 20)]
     """
-    a, r, source, tol = _inputs(angles, matrices, quaternions, tol)
+    a, r, source, given = _inputs(angles, matrices, quaternions, tol)
+    tol, why = (given, "given") if given is not None else _inferred_tol(a, r, source)
     n, k = a.shape
     good, quats, bad, notes = _checked(a, r, source, tol)
     fits, per_row = _search(np.where(good[:, None], a, 0.0), quats, good, tol)
@@ -545,8 +618,8 @@ def identify(angles: ArrayLike, *, matrices: ArrayLike | None = None, quaternion
     ambiguous = _ranges(per_row >= 2)
     cover = _cover(masks, np.packbits(good), n)
     notes += _notes(candidates, a, good, per_row, tol)
-    return Identification(source=source, n_rows=n, n_axes=k, tol=tol, candidates=candidates, unmatched=unmatched,
-                          bad=tuple(bad), ambiguous=ambiguous, cover=cover, notes=tuple(notes))
+    return Identification(source=source, n_rows=n, n_axes=k, tol=tol, tol_why=why, candidates=candidates,
+                          unmatched=unmatched, bad=tuple(bad), ambiguous=ambiguous, cover=cover, notes=tuple(notes))
 
 
 def _simplicity(seq: str, order: tuple[int, ...], unit: str, transposed: bool, li: int) -> tuple[Any, ...]:

@@ -49,9 +49,10 @@ def add_commands(command: Command) -> None:
     p.add_argument("--angle-columns", type=int, choices=(1, 2, 3), metavar="N",
                    help="the angles are the last N columns of the angle file (default: all, or all but a leading "
                         "index/time column)")
-    p.add_argument("--tol", type=float, default=1e-6,
+    p.add_argument("--tol", type=float,
                    help="the largest rotation angle (rad) between a row and a candidate that still fits, and the "
-                        "orthonormality limit of the matrices (default 1e-6; rounded data needs about 1e-5)")
+                        "orthonormality limit of the matrices (default: inferred from the files' precision, the "
+                        "digits written, float32, the matrices' orthonormality; at least 1e-6)")
     p.add_argument("--show", type=int, default=SHOW, metavar="N",
                    help=f"candidates (twin pairs) to print (default {SHOW}); --json gets them all")
     p.add_argument("--json", metavar="PATH", help="write every candidate and the row ranges as strict JSON")
@@ -106,7 +107,7 @@ def _angles(args: argparse.Namespace, stamps: np.ndarray | None) -> tuple[np.nda
 
 def identify(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab identify``: the candidates, the rows each fits, the rows none fits."""
-    tol = _args.tolerance("--tol", args.tol, zero=False)
+    tol = None if args.tol is None else _args.tolerance("--tol", args.tol, zero=False)
     if args.show < 0:
         raise ValueError(f"--show must be a number of candidates >= 0, got {args.show}")
     rot_file = args.matrices if args.matrices is not None else args.quaternions
