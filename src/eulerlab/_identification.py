@@ -372,29 +372,36 @@ def _precision(x: np.ndarray) -> tuple[str, float]:
     """How the finite values of ``x`` were stored, and the largest rounding error that leaves a value:
     ``("7 significant digits", 5e-08)``, ``("4 decimals", 5e-05)``, ``("float32", ...)`` or
     ``("full float64 precision", ...)``. Written digits are read back from the values (a float parsed
-    from ``"0.1234567"`` prints again in 7 digits): the most digits any value needs is the format's,
-    as significant digits (the error scales with each value) or as decimals (the same for all), the
-    larger of the two errors counting. At most 4,096 values, spread over ``x``, are read."""
+    from ``"0.1234567"`` prints again in 7 digits): the fewest significant digits, or decimals, that
+    give every value back is the format's; where both do, the larger error counts. At most 1,024
+    values, spread over ``x``, are read."""
     v = x[np.isfinite(x) & (x != 0)].ravel()
     if not v.size:
         return "only zeros", 0.0
-    v = v[np.linspace(0, v.size - 1, min(v.size, 4096)).astype(int)]
+    v = v[np.linspace(0, v.size - 1, min(v.size, 1024)).astype(int)]
     exponent = np.floor(np.log10(np.abs(v)))
-    digits = np.full(v.size, 17)
-    for s in range(15, 0, -1):  # the fewest significant digits that give each value back exactly
-        back = np.array([float(f"{t:.{s}g}") for t in v.tolist()])
-        digits = np.where(back == v, s, digits)
-    if digits.max() <= 15:
-        s = int(digits.max())
-        decimals = int(np.max(digits - 1 - exponent))
-        significant = float(np.max(0.5 * 10.0 ** (exponent - s + 1)))
-        fixed = 0.5 * 10.0 ** -decimals
-        if fixed > significant and decimals >= 0:
-            return f"{decimals} decimals", fixed
-        return f"{s} significant digits", significant
+    found: list[tuple[float, str]] = []  # decimals first: a tie (values of one magnitude) reads as decimals
+    decimals = _fewest(v, "f", range(16))
+    if decimals is not None:
+        found.append((0.5 * 10.0**-decimals, f"{decimals} decimals"))
+    significant = _fewest(v, "g", range(1, 16))
+    if significant is not None:
+        found.append((float(np.max(0.5 * 10.0 ** (exponent - significant + 1))), f"{significant} significant digits"))
+    if found:
+        error, kind = max(found, key=lambda item: item[0])  # the first of the largest
+        return kind, error
     if np.array_equal(v, v.astype(np.float32)):
         return "float32", float(np.max(np.abs(v))) * 2.0**-24
     return "full float64 precision", float(np.max(np.abs(v))) * 2.0**-53
+
+
+def _fewest(v: np.ndarray, kind: str, counts: range) -> int | None:
+    """The fewest digits (of ``format``'s kind ``"g"`` or ``"f"``) that give every value of ``v`` back."""
+    values = v.tolist()
+    for n in counts:
+        if all(float(format(value, f".{n}{kind}")) == value for value in values):
+            return n
+    return None
 
 
 def _inferred_tol(a: np.ndarray, r: np.ndarray, source: Source) -> tuple[float, str]:
