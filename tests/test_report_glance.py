@@ -98,13 +98,22 @@ def test_the_corner_plot_draws_the_truth(tmp_path: Path) -> None:
     assert "red: the truth" in page.to_html() and "dashed: the 95% interval" in page.to_html()
 
 
-def test_the_lock_profile_never_calls_fine_what_the_table_calls_failing(tmp_path: Path) -> None:
+def test_the_lock_profile_never_calls_fine_what_the_table_calls_failing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """The profile's rotations are not the table's samples: a convention whose profile stays within
     the precision target but whose table row fails is still drawn and named, with the table's words."""
+    import matplotlib.figure
+
+    from eulerlab.properties import _plots
+
+    drawn: list[matplotlib.figure.Figure] = []
+    save = _plots.save_figure
+    monkeypatch.setattr(_plots, "save_figure", lambda fig, path, **kw: (drawn.append(fig), save(fig, path, **kw))[1])
     with load_target("eulerlab", isolate=False) as target:
-        profile = lock_profile(target, "ZYX")
-    assert profile.worst() <= 4e-15, "eulerlab's own profile is within the precision target"
-    plain = lock_profile_plot([profile], tmp_path / "plain.png").read_bytes()
-    flagged = lock_profile_plot([profile], tmp_path / "flagged.png",
-                                failing={"ZYX": "precision[near-lock] 1e-12"}).read_bytes()
-    assert plain != flagged, "a convention the table finds failing should be drawn as such"
+        profiles = [lock_profile(target, seq) for seq in ("ZYX", "XYZ")]
+    assert max(p.worst() for p in profiles) <= 4e-15, "eulerlab's own profiles are within the precision target"
+    lock_profile_plot(profiles, tmp_path / "flagged.png", failing={"ZYX": "precision[near-lock] 1e-12"})
+    legend = [t.get_text() for t in drawn[0].axes[0].get_legend().get_texts()]
+    assert any(e.startswith("ZYX: worst ") and e.endswith(" here; the table: precision[near-lock] 1e-12")
+               for e in legend), f"the convention the table fails should be named with its words: {legend}"
+    assert "1 within the precision target, here and in the table" in legend, legend

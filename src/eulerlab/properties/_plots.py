@@ -80,12 +80,12 @@ def lock_profile_plot(profiles: Sequence[LockProfile], path: str | Path, *, titl
         grid = np.unique(x)
         worst = np.array([y[x == g].max() for g in grid])
         if id(p) in shades:
-            table = f"; the table: {failing[p.seq]}" if p.seq in failing else ""
+            table = f" here; the table: {failing[p.seq]}" if p.seq in failing else ""
             ax.plot(grid, worst, color=shades[id(p)], lw=1.6, marker="o", ms=2.5,
-                    label=f"{p.seq}: worst {p.worst():.2g} here{table}", zorder=3)
+                    label=f"{p.seq}: worst {p.worst():.2g}{table}", zorder=3)
         else:
             ax.plot(grid, worst, color="0.65", lw=0.8, zorder=2,
-                    label=f"{len(fine)} within the precision target, here and in the table"
+                    label=f"{len(fine)} within the precision target" + (", here and in the table" if failing else "")
                     if p is fine[0] else None)
         if (~finite).any():
             ax.scatter(x[~finite], y[~finite], s=28, color="C3", marker="x", lw=1.2, zorder=4,
