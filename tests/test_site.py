@@ -65,7 +65,7 @@ MODULES = ["eulerlab._rotations", "eulerlab.conventions", "eulerlab.ambiguity", 
            "eulerlab.fitting._plots", "eulerlab.io._readers", "eulerlab.properties._runner",
            "eulerlab.properties._lock_profile", "eulerlab.properties._plots", "eulerlab.properties._results",
            "eulerlab.properties._root_causes", "eulerlab.properties._replay", "eulerlab.properties._examples",
-           "eulerlab.properties.strategies", "eulerlab.targets._load"]
+           "eulerlab.properties.strategies", "eulerlab.targets._load", "eulerlab.adapters.fixes"]
 #: the packages whose public functions each carry an example
 DOCUMENTED = ["eulerlab", "eulerlab.ambiguity", "eulerlab.so3", "eulerlab.oracle", "eulerlab.conventions",
               "eulerlab.fitting", "eulerlab.properties", "eulerlab.properties.strategies"]

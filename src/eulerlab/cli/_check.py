@@ -1,9 +1,11 @@
-"""``eulerlab check``, ``eulerlab matrix`` and ``eulerlab adapters``: validating implementations."""
+"""``eulerlab check``, ``fix``, ``matrix`` and ``adapters``: validating implementations, and the fix."""
 
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
+import subprocess
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -23,18 +25,10 @@ Command = Callable[[str, str], argparse.ArgumentParser]
 def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
     p = command("check", "run the property catalogue on an Euler implementation")
-    p.add_argument("target", help="a Python file, module, module:attr, adapter name (eulerlab, scipy, ...), "
-                                  "lib:PATH.so (a C-ABI shared library) or exec:'COMMAND ARGS' (a program "
-                                  "speaking the line protocol of docs/PROTOCOL.md)")
-    p.add_argument("--seq", help="the convention to check (default: the declared one, or all an adapter offers)")
-    p.add_argument("--target-degrees", action="store_true", help="the implementation takes and returns degrees")
+    _target_options(p, "the convention to check (default: the declared one, or all an adapter offers)")
     p.add_argument("--degrees", action="store_true",
                    help="deprecated here: --target-degrees (in fit and explore --degrees is the unit of what you "
                         "read and write)")
-    p.add_argument("--compose", metavar="SYMBOL", help="lib: the compose function's symbol (default compose)")
-    p.add_argument("--decompose", metavar="SYMBOL", help="lib: the decompose function's symbol (default decompose)")
-    p.add_argument("--batched", action="store_true",
-                   help="lib: the functions take n rows per call: void f(const double *in, double *out, size_t n)")
     p.add_argument("--budget", type=float,
                    help="seconds per convention for scalar implementations (default 12); the check ends within "
                         "twice (budget + 3 x timeout) per convention plus 10 s, what it had no time for reported "
@@ -48,9 +42,6 @@ def add_commands(command: Command) -> None:
                         "next check of the same target, where its own samples pass (default: <cache>/examples; "
                         "$EULERLAB_EXAMPLES moves it)")
     p.add_argument("--no-examples", action="store_true", help="keep no failing inputs and try none kept before")
-    p.add_argument("--timeout", type=float, default=5.0,
-                   help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
-                        "per row of a batch (default 5; inf: no limit)")
     p.add_argument("--fail-on", metavar="KINDS", default="any",
                    help="the kinds of failure that make the exit status 1, comma-separated: wrong, imprecise, "
                         "non-canonical, fragile (default: any)")
@@ -59,6 +50,16 @@ def add_commands(command: Command) -> None:
     p.add_argument("--html", metavar="PATH", help="write an HTML report (a directory, or a file ending in .html) "
                                                   "with the counterexamples and the round-trip error near the lock")
     p.set_defaults(func=check)
+    p = command("fix", "write eulerlab's algorithm for a target's convention in its language and calling "
+                       "convention, and check it")
+    _target_options(p, "the convention to write (default: the one the target declares)")
+    p.add_argument("--lang", choices=("python", "c"),
+                   help="the language to write (default: C for lib: targets, Python otherwise; exec: programs "
+                        "need it)")
+    p.add_argument("-o", "--out", metavar="PATH",
+                   help="the file to write (default: NAME_fixed.py or NAME_fixed.c here, NAME the target's)")
+    p.add_argument("--no-check", action="store_true", help="write the file without checking it")
+    p.set_defaults(func=fix)
     p = command("matrix", "run the suites over every available adapter: the conformance matrix")
     p.add_argument("--json", metavar="PATH", help="write all reports as JSON")
     p.add_argument("--markdown", metavar="PATH", help="write the matrix and the counterexamples as Markdown")
@@ -170,6 +171,106 @@ def _fail_on(text: str) -> frozenset[str]:
         return frozenset(parse_severities(text))
     except ValueError as exc:
         raise ValueError(f"--fail-on: {exc}") from None
+
+
+def _target_options(p: argparse.ArgumentParser, seq_help: str) -> None:
+    """The options that name and load a target, as ``check`` and ``fix`` take them."""
+    p.add_argument("target", help="a Python file, module, module:attr, adapter name (eulerlab, scipy, ...), "
+                                  "lib:PATH.so (a C-ABI shared library) or exec:'COMMAND ARGS' (a program "
+                                  "speaking the line protocol of docs/PROTOCOL.md)")
+    p.add_argument("--seq", help=seq_help)
+    p.add_argument("--target-degrees", action="store_true", help="the implementation takes and returns degrees")
+    p.add_argument("--compose", metavar="SYMBOL", help="lib: the compose function's symbol (default compose)")
+    p.add_argument("--decompose", metavar="SYMBOL", help="lib: the decompose function's symbol (default decompose)")
+    p.add_argument("--batched", action="store_true",
+                   help="lib: the functions take n rows per call: void f(const double *in, double *out, size_t n)")
+    p.add_argument("--timeout", type=float, default=5.0,
+                   help="seconds one call of the implementation may take before it counts as a hang, plus 1 ms "
+                        "per row of a batch (default 5; inf: no limit)")
+
+
+#: samples per case of the check ``eulerlab fix`` runs on what it wrote (a count: the same on any machine)
+FIX_CHECK_SAMPLES = 4000
+
+
+def fix(args: argparse.Namespace, console: Console) -> int:
+    """``eulerlab fix TARGET``: write eulerlab's algorithm for the target's convention (three-axis) in
+    Python or C, in the target's calling convention (unit, batches, symbols), check it, and print the
+    command that checks it again; exit 1 if that check fails."""
+    from ..adapters import fixes
+    from ..conformance import render, verdict
+    from ..properties import CheckOptions, load_target
+    from ..properties import check as run_check
+
+    lang = args.lang or ("c" if args.target.startswith("lib:") else None if args.target.startswith("exec:")
+                         else "python")
+    if lang is None:
+        raise ValueError(f"{args.target!r} is a program in a language eulerlab cannot tell: pass --lang python or "
+                         "--lang c (the fix of an exec: program in C++, Rust, Java, Go or JavaScript is not written "
+                         "yet)")
+    for option, symbol in (("--compose", args.compose), ("--decompose", args.decompose)):
+        if symbol is not None:
+            try:
+                fixes.c_symbol(symbol)
+            except ValueError as exc:
+                raise ValueError(f"{option}: {exc}") from None
+    with load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
+                     decompose=args.decompose, batched=args.batched) as target:
+        seq, name = target.seq, target.name
+        degrees = args.target_degrees or target.degrees
+        batched = args.batched if lang == "c" else target.batched  # a lib: target is batched by its wrapper
+    stem = _stem(name)
+    out = Path(args.out or f"{stem}_fixed.{'py' if lang == 'python' else 'c'}")
+    library = out.with_name(f"lib{out.stem}.so")
+    check_outputs({"--out": out} | ({"--out (library)": library} if lang == "c" else {}),
+                  inputs={"TARGET": args.target})
+    compose, decompose = args.compose or "compose", args.decompose or "decompose"
+    text = (fixes.write_python(seq, degrees=degrees, batched=batched, source=name) if lang == "python" else
+            fixes.write_c(seq, degrees=degrees, batched=batched, compose=compose, decompose=decompose, source=name))
+    wrote(console, atomic_write(out, text))
+    unit = " --target-degrees" if degrees and lang == "c" else ""
+    if lang == "python":
+        spec, command = str(out), f"eulerlab check {out}"
+    else:
+        symbols = (" --batched" if batched else "") + f" --compose {compose} --decompose {decompose}"
+        spec = f"lib:{library if library.is_absolute() or library.parent != Path() else f'./{library}'}"
+        command = f"cc -O2 -shared -fPIC -o {library} {out} -lm && eulerlab check {spec} --seq {seq}{unit}{symbols}"
+    if args.no_check:
+        say(console, f"check:   {command}")
+        return 0
+    if lang == "c":
+        _compile(out, library)
+    with load_target(spec, seq=seq, compose=compose if lang == "c" else None,
+                     decompose=decompose if lang == "c" else None, batched=batched and lang == "c") as written:
+        written.degrees = degrees
+        report = run_check(written, [seq], CheckOptions(samples=FIX_CHECK_SAMPLES))
+    say(console, f"{out}: eulerlab's algorithm for {seq}" + (", in degrees" if degrees else "") +
+        f", checked at {FIX_CHECK_SAMPLES:,} samples per case: {verdict(report)}",
+        style="bold" if report.exit_code == 0 else "bold red")
+    if report.exit_code != 0:
+        render(report, console)  # not expected: every convention's fix passes in the tests
+    say(console, f"check:   {command}")
+    return 0 if report.exit_code == 0 else 1
+
+
+def _stem(name: str) -> str:
+    """A file name from a target's: ``examples/my_euler.py`` -> ``my_euler``, ``lib:./libfoo.so`` -> ``foo``."""
+    spec = name.removeprefix("lib:").partition(":")[0]
+    stem = Path(spec).name.split(".")[0] if spec else "target"
+    stem = stem.removeprefix("lib") if name.startswith("lib:") and len(stem) > 3 else stem
+    return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in stem) or "target"
+
+
+def _compile(source: Path, library: Path) -> None:
+    """Build the shared library of a written C fix (the C compiler ``cc``; ValueError without one)."""
+    cc = shutil.which("cc") or shutil.which("gcc") or shutil.which("clang")
+    if cc is None:
+        raise ValueError(f"no C compiler (cc, gcc, clang) on PATH to build {source}; build it yourself, or pass "
+                         "--no-check")
+    done = subprocess.run([cc, "-O2", "-shared", "-fPIC", "-o", str(library), str(source), "-lm"],
+                          capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise ValueError(f"{cc} could not build {source}: {done.stderr.strip()[-400:]}")
 
 
 def _check_options(args: argparse.Namespace) -> CheckOptions:

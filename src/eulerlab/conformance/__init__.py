@@ -3,7 +3,7 @@
 * :func:`run_matrix`: every adapter x every convention, in parallel processes or on a Dask cluster
   (:func:`connect`; ``distributed`` is imported only then);
 * :func:`render` (terminal), :func:`to_markdown` and :class:`HtmlReport` (a self-contained page for
-  checks, fits, series and posteriors).
+  checks, fits, series and posteriors); :func:`verdict`, a check's one line.
 """
 
 from __future__ import annotations
@@ -12,12 +12,12 @@ from typing import TYPE_CHECKING
 
 from ._html import HtmlReport
 from ._matrix import run_matrix
-from ._report import render, to_markdown
+from ._report import render, to_markdown, verdict
 
 if TYPE_CHECKING:
     from distributed import Client, LocalCluster
 
-__all__ = ["HtmlReport", "connect", "render", "run_matrix", "to_markdown"]
+__all__ = ["HtmlReport", "connect", "render", "run_matrix", "to_markdown", "verdict"]
 
 
 def connect(address: str | None, workers: int | None) -> tuple[Client, LocalCluster | None]:

@@ -1,0 +1,385 @@
+"""Verified implementations to take home: eulerlab's threshold-free algorithm written out in a
+target's language, for its convention and in its calling convention (``eulerlab fix``).
+
+The algorithm is :mod:`eulerlab._kernels`' with the convention resolved: a three-axis sequence maps
+onto the canonical ``XYZ`` (Tait–Bryan) or ``XYX`` (proper Euler) by a permutation of the axes and
+signs (:func:`eulerlab._kernels.canonical`), so every matrix entry the kernel reads is one entry of
+R, perhaps negated, and every entry compose writes is one product of sines and cosines. :func:`plan`
+resolves those once per convention into expressions that are the same text in Python and C
+(``c1 * s3 + s1 * s2 * c3``); the writers add each language's plumbing:
+
+* the input checks of eulerlab's own functions: a row with NaN or inf, a reflection (det < 0) or a
+  matrix off orthonormal by more than 1e-6 gives NaN angles (a batch never fails for one row), a
+  non-finite angle gives a NaN matrix; inputs are never written to;
+* the unit (degrees converted at the boundary; sines of multiples of 90 degrees exact) and the
+  shape (one row per call, or batches of rows).
+
+Three-axis conventions only (the 24 sequences): a one- or two-axis target is refused, naming them.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from dataclasses import dataclass
+
+from .._kernels import canonical
+from ..conventions import Convention, convention
+
+__all__ = ["LANGUAGES", "Plan", "c_symbol", "plan", "write_c", "write_python"]
+
+#: the languages a fix is written in
+LANGUAGES = ("python", "c")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Plan:
+    """eulerlab's algorithm for one convention, resolved into expressions.
+
+    Attributes:
+        seq: the convention.
+        compose: the nine entries of R, row-major, in ``s1, c1, s2, c2, s3, c3`` (the sines and
+            cosines of the angles in the canonical order, see ``angles``).
+        angles: which argument angle feeds ``s1/c1``, ``s2/c2``, ``s3/c3`` (0-based).
+        negate_third: the canonical third angle is minus the argument's (an odd Tait–Bryan triple).
+        entries: the canonical entries ``m00 .. m22`` as signed entries ``r00 .. r22`` of R.
+        proper: a proper Euler sequence (canonical ``XYX``), else Tait–Bryan (``XYZ``).
+        out: which canonical angle (``b1``, ``b2``, ``b3``) is each output angle, in argument order.
+        lock_on_third: the base angle read at the lock is ``b3`` (the argument order's last angle
+            is 0 at the exact lock), else ``b1``.
+    """
+
+    seq: str
+    compose: tuple[str, ...]
+    angles: tuple[int, int, int]
+    negate_third: bool
+    entries: dict[str, str]
+    proper: bool
+    out: tuple[str, str, str]
+    lock_on_third: bool
+
+
+def plan(seq: str | Convention) -> Plan:
+    """Resolve eulerlab's compose and decompose for the three-axis ``seq``.
+
+    Args:
+        seq: one of the 24 three-axis sequences (``"ZYX"``, ``"xyz"``, ``"ZXZ"``, ...).
+
+    Returns:
+        The :class:`Plan`.
+
+    Raises:
+        ValueError: not a three-axis sequence (naming it).
+
+    Examples:
+        >>> from eulerlab.adapters.fixes import plan
+        >>> p = plan("ZYX")
+        >>> p.compose[6], p.entries["m02"]
+        ('-(s2)', '-r20')
+    """
+    conv = convention(seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"eulerlab fix writes three-axis conventions; {conv.seq!r} has {conv.n_axes} axes")
+    perm, signs, eps = canonical(conv)
+    if conv.is_proper:  # XYX, as in _kernels.compose_entries
+        m = [["c2", "s2 * s3", "s2 * c3"],
+             ["s1 * s2", "c1 * c3 - s1 * c2 * s3", "-c1 * s3 - s1 * c2 * c3"],
+             ["-c1 * s2", "s1 * c3 + c1 * c2 * s3", "c1 * c2 * c3 - s1 * s3"]]
+    else:  # XYZ, with b3 = eps * a3
+        m = [["c2 * c3", "-c2 * s3", "s2"],
+             ["c1 * s3 + s1 * s2 * c3", "c1 * c3 - s1 * s2 * s3", "-s1 * c2"],
+             ["s1 * s3 - c1 * s2 * c3", "s1 * c3 + c1 * s2 * s3", "c1 * c2"]]
+    inv = [perm.index(r) for r in range(3)]
+    compose = tuple(_sign(m[inv[r]][inv[c]], signs[inv[r]] * signs[inv[c]]) for r in range(3) for c in range(3))
+    entries = {f"m{p}{q}": ("-" if signs[p] * signs[q] < 0 else "") + f"r{perm[p]}{perm[q]}"
+               for p in range(3) for q in range(3)}
+    order = (0, 1, 2) if conv.intrinsic else (2, 1, 0)
+    out = ("b1", "b2", "b3") if conv.intrinsic else ("b3", "b2", "b1")
+    return Plan(seq=conv.seq, compose=compose, angles=order, negate_third=not conv.is_proper and eps < 0,
+                entries=entries, proper=conv.is_proper, out=out, lock_on_third=conv.intrinsic)
+
+
+def _sign(expr: str, sign: int) -> str:
+    return expr if sign > 0 else f"-({expr})"
+
+
+def _decompose_body(p: Plan) -> list[str]:
+    """The decomposition's statements from the canonical entries on (language-neutral but for the
+    ``atan2``, ``sqrt``, ``copysign``, ``fmax``, ``fabs`` names, which both languages define)."""
+    if p.proper:
+        lines = ["h = sqrt(0.5 * (m01 * m01 + m02 * m02 + m10 * m10 + m20 * m20))",
+                 "b2 = atan2(h, m00)", "kappa = copysign(1.0, m00)",
+                 "y = m21 - kappa * m12", "x = m11 + kappa * m22"]
+        base3, base1 = ("m01", "m02"), ("m10", "-m20")
+    else:
+        lines = ["h = sqrt(0.5 * (m00 * m00 + m01 * m01 + m12 * m12 + m22 * m22))",
+                 "b2 = atan2(m02, h)", "kappa = copysign(1.0, m02)",
+                 "y = m21 + kappa * m10", "x = m11 - kappa * m20"]
+        base3, base1 = ("-m01", "m00"), ("-m12", "m22")
+    by, bx = base3 if p.lock_on_third else base1
+    lines += [f"by = {by}", f"bx = {bx}", "bx = bx + LOCKED(by, bx)",  # the base angle is 0 at the exact lock
+              "scale = fmax(fabs(bx), fabs(by))", "bx = bx / scale", "by = by / scale", "base = atan2(by, bx)"]
+    if p.lock_on_third:
+        lines += ["b3 = base", "kby = kappa * by", "b1 = atan2(y * bx - x * kby, x * bx + y * kby)"]
+    else:
+        lines += ["b1 = base", "b3 = kappa * atan2(y * bx - x * by, x * bx + y * by)"]
+    if p.negate_third:
+        lines.append("b3 = -b3")
+    return lines
+
+
+# --------------------------------------------------------------------------------------- Python
+def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool = True, source: str = "") -> str:
+    """A self-contained Python module (numpy only) implementing ``seq`` with eulerlab's algorithm, in
+    the calling convention of eulerlab's Python targets: ``convention``, ``degrees``, ``batched``,
+    ``compose(angles)`` and ``decompose(matrix)`` (one row per call, or (n, ...) batches).
+
+    Args:
+        seq: the three-axis convention.
+        degrees: angles in and out in degrees.
+        batched: the functions take (n, 3) angles / (n, 3, 3) matrices (else one row).
+        source: the target it replaces, named in the docstring.
+
+    Returns:
+        The module's source text.
+
+    Raises:
+        ValueError: not a three-axis sequence.
+
+    Examples:
+        >>> from eulerlab.adapters.fixes import write_python
+        >>> "def decompose(" in write_python("ZYX")
+        True
+    """
+    p = plan(seq)
+    conv = convention(p.seq)
+    unpack = "\n".join(f"    {n} = r[:, {n[1]}, {n[2]}]" for n in (f"r{i}{j}" for i in range(3) for j in range(3)))
+    entries = "\n".join(f"    {k} = {v}" for k, v in p.entries.items())
+    body = "\n".join("    " + line.replace("LOCKED(by, bx)", "((by == 0) & (bx == 0))")
+                     for line in _decompose_body(p))
+    trig = "\n".join(f"    s{k + 1}, c{k + 1} = _sincos(a[:, {i}])" for k, i in enumerate(p.angles))
+    flip = "    s3 = -s3\n" if p.negate_third else ""
+    rows = ",\n".join("        [" + ", ".join(p.compose[3 * r: 3 * r + 3]) + "]" for r in range(3))
+    made_from = f" It replaces {source}." if source else ""
+    kind = "proper Euler" if conv.is_proper else "Tait-Bryan"
+    intrinsic = "intrinsic" if conv.intrinsic else "extrinsic"
+    to_degrees = "    out = np.degrees(out)\n" if degrees else ""
+    unit = ", angles in degrees" if degrees else ""
+    shape = " for batches of rows" if batched else ", one row per call"
+    sincos = "return np.sin(a), np.cos(a)" if not degrees else _DEGREES_SINCOS
+    return f'''"""{intrinsic} {p.seq} ({kind}): eulerlab's threshold-free algorithm, written by
+``eulerlab fix``{unit}.{made_from}
+
+compose(angles) -> R and decompose(R) -> angles{shape}.
+decompose reads the middle angle with atan2 of a sine and a hypot, and the outer angles from O(1)
+entries, so it stays within a few ulps at every distance from the gimbal lock, where the last angle
+is set to 0; its angles lie in the canonical box. A row with NaN or inf, a reflection, or a matrix
+off orthonormal by more than 1e-6 gives NaN angles; inputs are never written to.
+
+Check it: eulerlab check THIS_FILE
+"""
+
+import numpy as np
+
+convention = {p.seq!r}
+degrees = {degrees!r}
+batched = {batched!r}
+
+
+def _sincos(a):
+    {sincos}
+
+
+def compose(angles):
+    a = np.array(angles, dtype=np.float64)
+    single = a.ndim == 1
+    a = a.reshape(-1, 3)
+{trig}
+{flip}    r = np.array([
+{rows},
+    ])
+    r = np.moveaxis(r, -1, 0)
+    r[~np.isfinite(a).all(axis=1)] = np.nan  # angles must be finite
+    return r[0] if single else r
+
+
+def decompose(matrix):
+    r = np.array(matrix, dtype=np.float64)
+    single = r.ndim == 2
+    r = r.reshape(-1, 3, 3)
+    bad = ~_rotation(r)
+    r = np.where(bad[:, None, None], np.eye(3), r)
+{unpack}
+{entries}
+{body}
+    out = np.stack([{", ".join(p.out)}], axis=-1)
+    out[bad] = np.nan  # not a rotation: NaN, as eulerlab's decompose(invalid="nan")
+{to_degrees}    return out[0] if single else out
+
+
+def _rotation(r):
+    """Per row: finite, det > 0 and max |R R^T - I| <= 1e-6."""
+    finite = np.isfinite(r).all(axis=(1, 2))
+    q = np.where(finite[:, None, None], r, np.eye(3))
+    scale = np.max(np.abs(q), axis=(1, 2))
+    det = np.linalg.det(q / np.where(scale > 0, scale, 1.0)[:, None, None])
+    dev = np.max(np.abs(q @ np.swapaxes(q, 1, 2) - np.eye(3)), axis=(1, 2))
+    return finite & (scale > 0) & (det > 0) & (dev <= 1e-6)
+
+
+atan2, sqrt, copysign, fmax, fabs = np.arctan2, np.sqrt, np.copysign, np.maximum, np.abs
+'''
+
+
+_DEGREES_SINCOS = textwrap.dedent('''\
+    """sin and cos of angles in degrees, the quadrant reduced exactly (cos(90 deg) == 0)."""
+        q = np.round(a / 90.0)
+        r = (a - 90.0 * q) * (np.pi / 180.0)
+        s, c = np.sin(r), np.cos(r)
+        k = q % 4
+        return (np.select([k == 0, k == 1, k == 2], [s, c, -s], -c),
+                np.select([k == 0, k == 1, k == 2], [c, -s, -c], s))''')
+
+
+# -------------------------------------------------------------------------------------------- C
+def write_c(seq: str | Convention, *, degrees: bool = False, batched: bool = False, compose: str = "compose",
+            decompose: str = "decompose", source: str = "") -> str:
+    """A C source file (C99, libm) exporting ``compose`` and ``decompose`` (the symbols named) with
+    eulerlab's algorithm for ``seq``, in the C ABI ``eulerlab check lib:`` calls: one row per call
+    (``void f(const double *in, double *out)``) or, ``batched``, ``n`` rows (``..., size_t n``);
+    matrices row-major, a refused row all NaN.
+
+    Args:
+        seq: the three-axis convention.
+        degrees: angles in and out in degrees.
+        batched: the functions take ``size_t n`` rows.
+        compose: the compose symbol.
+        decompose: the decompose symbol.
+        source: the target it replaces, named in the header comment.
+
+    Returns:
+        The source text.
+
+    Raises:
+        ValueError: not a three-axis sequence, or a symbol that is not a C identifier.
+
+    Examples:
+        >>> from eulerlab.adapters.fixes import write_c
+        >>> "void decompose(const double *in, double *out)" in write_c("ZYX")
+        True
+    """
+    for name in (compose, decompose):
+        c_symbol(name)
+    p = plan(seq)
+    deg_in = "    for (int k = 0; k < 3; k++) a[k] = in[k] * (M_PI / 180.0);\n" if degrees else \
+        "    for (int k = 0; k < 3; k++) a[k] = in[k];\n"
+    deg_out = "    for (int k = 0; k < 3; k++) out[k] = a[k] * (180.0 / M_PI);\n" if degrees else \
+        "    for (int k = 0; k < 3; k++) out[k] = a[k];\n"
+    trig = "\n".join(f"    double s{k + 1} = sin(a[{i}]), c{k + 1} = cos(a[{i}]);" for k, i in enumerate(p.angles))
+    flip = "    s3 = -s3;\n" if p.negate_third else ""
+    entries = "\n".join(f"    double r{i}{j} = r[{3 * i + j}];" for i in range(3) for j in range(3))
+    canon = "\n".join(f"    double {k} = {v};" for k, v in p.entries.items())
+    body = "\n".join("    " + line for line in _c_statements(_decompose_body(p)))
+    rows = "\n".join(f"    out[{k}] = {e};" for k, e in enumerate(p.compose))
+    made_from = f" It replaces {source}." if source else ""
+    if batched:
+        exports = (f"EULERLAB_EXPORT void {compose}(const double *in, double *out, size_t n) {{\n"
+                   f"    for (size_t i = 0; i < n; i++) compose_row(in + 3 * i, out + 9 * i);\n}}\n\n"
+                   f"EULERLAB_EXPORT void {decompose}(const double *in, double *out, size_t n) {{\n"
+                   f"    for (size_t i = 0; i < n; i++) decompose_row(in + 9 * i, out + 3 * i);\n}}\n")
+        check = f"--batched --compose {compose} --decompose {decompose}"
+    else:
+        exports = (f"EULERLAB_EXPORT void {compose}(const double *in, double *out) {{ compose_row(in, out); }}\n\n"
+                   f"EULERLAB_EXPORT void {decompose}(const double *in, double *out) {{ decompose_row(in, out); }}\n")
+        check = f"--compose {compose} --decompose {decompose}"
+    unit = ", angles in degrees" if degrees else ""
+    return f'''/* {p.seq}: eulerlab's threshold-free algorithm, written by `eulerlab fix`{unit}.{made_from}
+ *
+ * decompose reads the middle angle with atan2 of a sine and a hypot, and the outer angles from O(1)
+ * entries: within a few ulps at every distance from the gimbal lock (where the last angle is 0),
+ * angles in the canonical box. A row with NaN or inf, a reflection or a matrix off orthonormal by
+ * more than 1e-6 gives NaN angles; a non-finite angle a NaN matrix. Matrices are row-major.
+ *
+ *   build:  cc -O2 -shared -fPIC -o libfixed.so THIS_FILE -lm
+ *   check:  eulerlab check lib:./libfixed.so --seq {p.seq}{" --target-degrees" if degrees else ""} {check}
+ */
+#include <math.h>
+#include <stddef.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+#if defined(_WIN32)
+#define EULERLAB_EXPORT __declspec(dllexport)
+#else
+#define EULERLAB_EXPORT __attribute__((visibility("default")))
+#endif
+
+static void refuse(double *out, size_t n) {{
+    for (size_t i = 0; i < n; i++) out[i] = NAN;
+}}
+
+static void compose_row(const double *in, double *out) {{
+    double a[3];
+{deg_in}    for (int k = 0; k < 3; k++) {{
+        if (!isfinite(a[k])) {{
+            refuse(out, 9);
+            return;
+        }}
+    }}
+{trig}
+{flip}{rows}
+}}
+
+/* Finite, det > 0 and max |R R^T - I| <= 1e-6. */
+static int is_rotation(const double *r) {{
+    double scale = 0;
+    for (int k = 0; k < 9; k++) {{
+        if (!isfinite(r[k])) return 0;
+        scale = fmax(scale, fabs(r[k]));
+    }}
+    if (scale == 0) return 0;
+    double q[9];
+    for (int k = 0; k < 9; k++) q[k] = r[k] / scale;
+    double det = q[0] * (q[4] * q[8] - q[5] * q[7]) - q[1] * (q[3] * q[8] - q[5] * q[6]) +
+                 q[2] * (q[3] * q[7] - q[4] * q[6]);
+    double dev = 0;
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++) {{
+            double dot = r[3 * i] * r[3 * k] + r[3 * i + 1] * r[3 * k + 1] + r[3 * i + 2] * r[3 * k + 2];
+            dev = fmax(dev, fabs(dot - (i == k ? 1.0 : 0.0)));
+        }}
+    return det > 0 && dev <= 1e-6;
+}}
+
+static void decompose_row(const double *r, double *out) {{
+    if (!is_rotation(r)) {{
+        refuse(out, 3);
+        return;
+    }}
+{entries}
+{canon}
+{body}
+    double a[3] = {{{", ".join(p.out)}}};
+{deg_out}}}
+
+{exports}'''
+
+
+def c_symbol(name: str) -> str:
+    """``name`` if it is a C identifier, else ValueError naming it."""
+    if not (name.isidentifier() and name.isascii()):
+        raise ValueError(f"{name!r} is not a C identifier; expected a symbol name such as 'decompose'")
+    return name
+
+
+def _c_statements(lines: list[str]) -> list[str]:
+    """Neutral statements as C: each name declared where it is first assigned, the lock test
+    written out."""
+    declared: set[str] = set()
+    out = []
+    for line in lines:
+        name, _, expr = line.partition(" = ")
+        expr = expr.replace("LOCKED(by, bx)", "((by == 0 && bx == 0) ? 1.0 : 0.0)")
+        out.append(f"{name} = {expr};" if name in declared else f"double {name} = {expr};")
+        declared.add(name)
+    return out
