@@ -2,7 +2,7 @@
 the target's calling convention, passes every family of the catalogue.
 
 Every one of the 24 conventions is written and checked in each form (``make test-all``; ``make
-test`` checks a sample: an intrinsic and an extrinsic Tait-Bryan and proper Euler sequence), and the
+test`` checks a sample: an intrinsic Tait-Bryan and an extrinsic proper Euler sequence), and the
 command is run on the repository's own examples: ``examples/my_euler.py`` and the C library built
 from ``examples/zyx.c``.
 """
@@ -25,7 +25,7 @@ from eulerlab.properties import CheckOptions, check, load_target
 ROOT = Path(__file__).resolve().parents[1]
 OPTIONS = CheckOptions(samples=1500, shrink_examples=20)
 THREE_AXES = [s for s in SEQUENCES if len(s) == 3]
-SAMPLE = ["ZYX", "xzy", "ZXZ", "yxy"]
+SAMPLE = ["ZYX", "yxy"]  # intrinsic Tait-Bryan of odd parity, extrinsic proper Euler
 #: the forms a fix is written in: (language, degrees, batched, compose symbol, decompose symbol)
 FORMS = {
     "python-batched": ("python", False, True, "compose", "decompose"),
