@@ -32,6 +32,7 @@ MUST_NOT_LOAD = {
 #: the module paths without a leading underscore: each is documented (docs/ARCHITECTURE.md)
 PUBLIC_MODULES = {
     "eulerlab.adapters",
+    "eulerlab.adapters.fixes",
     "eulerlab.adapters.templates",
     "eulerlab.ambiguity",
     "eulerlab.cli",
