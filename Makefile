@@ -32,8 +32,9 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores: measured 2026-12-24 on a quiet
-# 2-core machine, 4:47 (522 CPU-s, 3,827 tests) and, with that day's new tests, 5:24 (596 CPU-s, 3,882);
-# the same machine earlier that day, twice as slow, took 12:07; 2026-12-22: 6:16-6:43 before that day's cuts, 5:51 after;
+# 2-core machine, 4:13-4:47 (454-522 CPU-s, 3,827-3,891 tests) while a 10M-step Python loop took 0.74 s;
+# 6:14 (704 CPU-s, 3,915 tests) once the same machine ran that loop in 1.29 s, 12:07 at 1.8-2.9 s;
+# 2026-12-22: 6:16-6:43 before that day's cuts, 5:51 after;
 # under CI's ci profile 6:19 on a fresh clone in .ci/run; CPU-bound): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
