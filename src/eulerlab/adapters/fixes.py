@@ -14,6 +14,11 @@ resolves those once per convention into expressions that are the same text in Py
 * the unit (degrees converted at the boundary; sines of multiples of 90 degrees exact) and the
   shape (one row per call, or batches of rows).
 
+The statements are :func:`eulerlab._kernels.decompose_angles`' (lock policy ``"third"``) and
+``compose_entries``' written out as text, a second copy of the algorithm by necessity: every
+convention's fix, in every form, is checked against the whole catalogue (``tests/test_fix.py``), so
+a change to one that the other does not follow fails there.
+
 Three-axis conventions only (the 24 sequences): a one- or two-axis target is refused, naming them.
 """
 
