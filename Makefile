@@ -32,7 +32,7 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores: measured 2026-12-24 on a quiet
-# 2-core machine, 4:13-4:47 (454-522 CPU-s, 3,827-3,891 tests) while a 10M-step Python loop took 0.74 s;
+# 2-core machine, 4:13-4:47 (454-522 CPU-s, 3,827-3,915 tests) while a 10M-step Python loop took 0.74-1.0 s;
 # 6:14 (704 CPU-s, 3,915 tests) once the same machine ran that loop in 1.29 s, 12:07 at 1.8-2.9 s;
 # 2026-12-22: 6:16-6:43 before that day's cuts, 5:51 after;
 # under CI's ci profile 6:19 on a fresh clone in .ci/run; CPU-bound): the
