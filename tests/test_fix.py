@@ -1,15 +1,16 @@
-"""``eulerlab fix``: eulerlab's algorithm written out for a target's convention, in Python or C, in
-the target's calling convention, passes every family of the catalogue.
+"""``eulerlab fix``: eulerlab's algorithm written out for a target's convention, in Python, C or
+JavaScript, in the target's calling convention, passes every family of the catalogue.
 
 Every one of the 24 conventions is written and checked in each form (``make test-all``; ``make
 test`` checks a sample: an intrinsic Tait-Bryan and an extrinsic proper Euler sequence), and the
-command is run on the repository's own examples: ``examples/my_euler.py`` and the C library built
-from ``examples/zyx.c``.
+command is run on the repository's own examples: ``examples/my_euler.py``, the C library built
+from ``examples/zyx.c`` and the program ``examples/zyx.js``.
 """
 
 from __future__ import annotations
 
 import io
+import os
 import shutil
 import subprocess
 from pathlib import Path
@@ -17,7 +18,8 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from eulerlab.adapters.fixes import plan, write_c, write_python
+from eulerlab.adapters import templates
+from eulerlab.adapters.fixes import javascript_body, plan, write_c, write_python
 from eulerlab.cli import main
 from eulerlab.conventions import SEQUENCES
 from eulerlab.properties import CheckOptions, check, load_target
@@ -32,8 +34,11 @@ FORMS = {
     "python-scalar-degrees": ("python", True, False, "compose", "decompose"),
     "c-one-row": ("c", False, False, "compose", "decompose"),
     "c-batched-degrees-symbols": ("c", True, True, "to_matrix", "from_matrix"),
+    "javascript": ("javascript", False, False, "compose", "decompose"),
+    "javascript-degrees": ("javascript", True, False, "compose", "decompose"),
 }
 CC = shutil.which("cc")
+NODE = shutil.which("node")
 
 
 def _cases(seqs: list[str], slow: bool) -> list[object]:
@@ -48,13 +53,24 @@ def _written(tmp_path: Path, seq: str, form: str) -> tuple[str, dict[str, object
         path = tmp_path / "fixed.py"
         path.write_text(write_python(seq, degrees=degrees, batched=batched))
         return str(path), {}, degrees
-    if CC is None:
-        pytest.skip("no C compiler (cc) on PATH")
+    if lang == "javascript":
+        _need("node", NODE)
+        info = templates.render("javascript", seq, tmp_path / "js")
+        templates.fill(info.source, javascript_body(seq, degrees=degrees))
+        return info.target, {}, degrees
+    _need("cc", CC)
     source, library = tmp_path / "fixed.c", tmp_path / "libfixed.so"
     source.write_text(write_c(seq, degrees=degrees, batched=batched, compose=compose, decompose=decompose))
     subprocess.run([CC, "-O2", "-shared", "-fPIC", "-Wall", "-Werror", "-o", str(library), str(source), "-lm"],
                    check=True)
     return f"lib:{library}", {"compose": compose, "decompose": decompose, "batched": batched}, degrees
+
+
+def _need(tool: str, path: str | None) -> None:
+    if path is None:
+        if os.environ.get("EULERLAB_REQUIRE_TOOLCHAINS"):
+            pytest.fail(f"EULERLAB_REQUIRE_TOOLCHAINS is set but {tool} is not on PATH")
+        pytest.skip(f"no {tool} on PATH")
 
 
 def _assert_passes(spec: str, seq: str, options: dict[str, object], degrees: bool) -> None:
@@ -109,8 +125,16 @@ def test_fix_of_a_c_library_writes_c_that_passes(tmp_path: Path) -> None:
     assert "void decompose(const double *in, double *out)" in out.read_text(), "one row per call, as the original"
 
 
+@pytest.mark.skipif(NODE is None, reason="no node on PATH")
+def test_fix_of_a_javascript_program_writes_javascript_that_passes(tmp_path: Path) -> None:
+    out = tmp_path / "zyx_js"
+    code, text = _run(["fix", f"exec:node {ROOT / 'examples' / 'zyx.js'}", "--seq", "ZYX", "-o", str(out)])
+    assert code == 0 and "PASS: no check failed" in text, text
+    assert f"eulerlab check exec:'node {out / 'adapter.js'}' --seq ZYX" in text, text
+
+
 @pytest.mark.parametrize("argv, fragment", [
-    (["fix", "exec:node examples/zyx.js"], "pass --lang python or --lang c"),
+    (["fix", "exec:./eulerlab-adapter"], "pass --lang (python, c or javascript"),
     (["fix", "eulerlab", "--seq", "XZ"], "writes three-axis conventions; 'XZ' has 2 axes"),
     (["fix", "lib:./libeuler.so", "--compose", "2bad"], "--compose: '2bad' is not a C identifier"),
 ], ids=["exec-without-lang", "two-axis", "bad-symbol"])

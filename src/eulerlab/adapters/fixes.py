@@ -1,17 +1,20 @@
 """Verified implementations to take home: eulerlab's threshold-free algorithm written out in a
-target's language, for its convention and in its calling convention (``eulerlab fix``).
+target's language (Python, C, JavaScript), for its convention and in its calling convention
+(``eulerlab fix``).
 
 The algorithm is :mod:`eulerlab._kernels`' with the convention resolved: a three-axis sequence maps
 onto the canonical ``XYZ`` (Tait–Bryan) or ``XYX`` (proper Euler) by a permutation of the axes and
 signs (:func:`eulerlab._kernels.canonical`), so every matrix entry the kernel reads is one entry of
 R, perhaps negated, and every entry compose writes is one product of sines and cosines. :func:`plan`
 resolves those once per convention into expressions that are the same text in Python and C
-(``c1 * s3 + s1 * s2 * c3``); the writers add each language's plumbing:
+(``c1 * s3 + s1 * s2 * c3``, the same in JavaScript); the writers add each language's plumbing (for
+JavaScript, the body of the template's marked region: :mod:`eulerlab.adapters.templates` has the
+protocol):
 
 * the input checks of eulerlab's own functions: a row with NaN or inf, a reflection (det < 0) or a
   matrix off orthonormal by more than 1e-6 gives NaN angles (a batch never fails for one row), a
   non-finite angle gives a NaN matrix; inputs are never written to;
-* the unit (degrees converted at the boundary; sines of multiples of 90 degrees exact) and the
+* the unit (degrees converted at the boundary; in Python the sines of multiples of 90 degrees exact) and the
   shape (one row per call, or batches of rows).
 
 The statements are :func:`eulerlab._kernels.decompose_angles`' (lock policy ``"third"``) and
@@ -30,10 +33,10 @@ from dataclasses import dataclass
 from .._kernels import canonical
 from ..conventions import Convention, convention
 
-__all__ = ["LANGUAGES", "Plan", "c_symbol", "plan", "write_c", "write_python"]
+__all__ = ["LANGUAGES", "Plan", "c_symbol", "javascript_body", "plan", "write_c", "write_python"]
 
 #: the languages a fix is written in
-LANGUAGES = ("python", "c")
+LANGUAGES = ("python", "c", "javascript")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -368,6 +371,85 @@ static void decompose_row(const double *r, double *out) {{
 {deg_out}}}
 
 {exports}'''
+
+
+# ----------------------------------------------------------------------------------- JavaScript
+def javascript_body(seq: str | Convention, *, degrees: bool = False) -> str:
+    """The marked region of the JavaScript template (``eulerlab adapters template javascript``):
+    ``compose(a)`` and ``decompose(r)``, one row each, with eulerlab's algorithm for ``seq``; bad
+    input is refused with the template's ``refuse(message)``. The template speaks the line
+    protocol (``eulerlab check exec:'node adapter.js'``).
+
+    Args:
+        seq: the three-axis convention.
+        degrees: angles in and out in degrees.
+
+    Returns:
+        The JavaScript text of the region.
+
+    Raises:
+        ValueError: not a three-axis sequence.
+
+    Examples:
+        >>> from eulerlab.adapters.fixes import javascript_body
+        >>> "function decompose(r)" in javascript_body("ZYX")
+        True
+    """
+    p = plan(seq)
+    to_rad = ".map((v) => v * (Math.PI / 180))" if degrees else ""
+    to_deg = ".map((v) => v * (180 / Math.PI))" if degrees else ""
+    trig = "\n".join(f"  {'let' if k == 2 and p.negate_third else 'const'} s{k + 1} = Math.sin(a[{i}]), "
+                     f"c{k + 1} = Math.cos(a[{i}]);" for k, i in enumerate(p.angles))
+    flip = "  s3 = -s3;\n" if p.negate_third else ""
+    rows = "\n".join("    " + ", ".join(p.compose[3 * r: 3 * r + 3]) + "," for r in range(3))
+    entries = "\n".join(f"  const r{i}{j} = r[{3 * i + j}];" for i in range(3) for j in range(3))
+    canon = "\n".join(f"  const {k} = {v};" for k, v in p.entries.items())
+    declared: set[str] = set()
+    body = []
+    for line in _decompose_body(p):
+        name, _, expr = line.partition(" = ")
+        expr = expr.replace("LOCKED(by, bx)", "(by === 0 && bx === 0 ? 1 : 0)")
+        body.append(f"  {name} = {expr};" if name in declared else f"  let {name} = {expr};")
+        declared.add(name)
+    steps = "\n".join(body)
+    unit = ", angles in degrees" if degrees else ""
+    return f'''// {p.seq}: eulerlab's threshold-free algorithm, written by `eulerlab fix`{unit}.
+const atan2 = Math.atan2, sqrt = Math.sqrt, fmax = Math.max, fabs = Math.abs;
+const copysign = (m, s) => (s < 0 || Object.is(s, -0) ? -Math.abs(m) : Math.abs(m));
+
+/** @param {{number[]}} angles @returns {{number[]}} */
+function compose(angles) {{
+  if (!angles.every(Number.isFinite)) refuse("angles must be finite");
+  const a = angles{to_rad};
+{trig}
+{flip}  return [
+{rows}
+  ];
+}}
+
+/** @param {{number[]}} r @returns {{number[]}} */
+function decompose(r) {{
+  if (!r.every(Number.isFinite)) refuse("the matrix holds NaN or inf");
+  const top = Math.max(...r.map(Math.abs));
+  if (top === 0) refuse("the zero matrix is not a rotation");
+  const q = r.map((v) => v / top); // det's sign from the matrix at max-norm 1 (no overflow)
+  const det = q[0] * (q[4] * q[8] - q[5] * q[7]) - q[1] * (q[3] * q[8] - q[5] * q[6]) +
+    q[2] * (q[3] * q[7] - q[4] * q[6]);
+  if (det < 0) refuse("a reflection (det < 0) is not a rotation");
+  let dev = 0;
+  for (let i = 0; i < 3; i++) {{
+    for (let k = i; k < 3; k++) {{
+      const dot = r[3 * i] * r[3 * k] + r[3 * i + 1] * r[3 * k + 1] + r[3 * i + 2] * r[3 * k + 2];
+      dev = Math.max(dev, Math.abs(dot - (i === k ? 1 : 0)));
+    }}
+  }}
+  if (!(dev <= 1e-6)) refuse("the matrix is far from orthogonal");
+{entries}
+{canon}
+{steps}
+  return [{", ".join(p.out)}]{to_deg};
+}}
+'''
 
 
 def c_symbol(name: str) -> str:

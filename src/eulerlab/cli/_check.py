@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shlex
 import shutil
 import subprocess
 from collections.abc import Callable, Sequence
@@ -53,11 +54,12 @@ def add_commands(command: Command) -> None:
     p = command("fix", "write eulerlab's algorithm for a target's convention in its language and calling "
                        "convention, and check it")
     _target_options(p, "the convention to write (default: the one the target declares)")
-    p.add_argument("--lang", choices=("python", "c"),
-                   help="the language to write (default: C for lib: targets, Python otherwise; exec: programs "
-                        "need it)")
+    p.add_argument("--lang", choices=("python", "c", "javascript"),
+                   help="the language to write (default: C for lib: targets, JavaScript for exec:node programs, "
+                        "Python for the rest)")
     p.add_argument("-o", "--out", metavar="PATH",
-                   help="the file to write (default: NAME_fixed.py or NAME_fixed.c here, NAME the target's)")
+                   help="the file (Python, C) or folder (JavaScript) to write (default: NAME_fixed.py, NAME_fixed.c "
+                        "or NAME_fixed_js/ here, NAME the target's)")
     p.add_argument("--no-check", action="store_true", help="write the file without checking it")
     p.set_defaults(func=fix)
     p = command("matrix", "run the suites over every available adapter: the conformance matrix")
@@ -195,19 +197,14 @@ FIX_CHECK_SAMPLES = 4000
 
 def fix(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab fix TARGET``: write eulerlab's algorithm for the target's convention (three-axis) in
-    Python or C, in the target's calling convention (unit, batches, symbols), check it, and print the
-    command that checks it again; exit 1 if that check fails."""
-    from ..adapters import fixes
+    Python, C or JavaScript, in the target's calling convention (unit, batches, symbols), check it,
+    and print the command that checks it again; exit 1 if that check fails."""
+    from ..adapters import fixes, templates
     from ..conformance import render, verdict
     from ..properties import CheckOptions, load_target
     from ..properties import check as run_check
 
-    lang = args.lang or ("c" if args.target.startswith("lib:") else None if args.target.startswith("exec:")
-                         else "python")
-    if lang is None:
-        raise ValueError(f"{args.target!r} is a program in a language eulerlab cannot tell: pass --lang python or "
-                         "--lang c (the fix of an exec: program in C++, Rust, Java, Go or JavaScript is not written "
-                         "yet)")
+    lang = args.lang or _language(args.target)
     for option, symbol in (("--compose", args.compose), ("--decompose", args.decompose)):
         if symbol is not None:
             try:
@@ -219,29 +216,36 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         seq, name = target.seq, target.name
         degrees = args.target_degrees or target.degrees
         batched = args.batched if lang == "c" else target.batched  # a lib: target is batched by its wrapper
+    fixes.plan(seq)  # a convention it cannot write is refused before anything is
     stem = _stem(name)
-    out = Path(args.out or f"{stem}_fixed.{'py' if lang == 'python' else 'c'}")
+    out = Path(args.out or {"python": f"{stem}_fixed.py", "c": f"{stem}_fixed.c"}.get(lang, f"{stem}_fixed_js"))
     library = out.with_name(f"lib{out.stem}.so")
     check_outputs({"--out": out} | ({"--out (library)": library} if lang == "c" else {}),
                   inputs={"TARGET": args.target})
     compose, decompose = args.compose or "compose", args.decompose or "decompose"
-    text = (fixes.write_python(seq, degrees=degrees, batched=batched, source=name) if lang == "python" else
-            fixes.write_c(seq, degrees=degrees, batched=batched, compose=compose, decompose=decompose, source=name))
-    wrote(console, atomic_write(out, text))
-    unit = " --target-degrees" if degrees and lang == "c" else ""
+    unit = " --target-degrees" if degrees and lang != "python" else ""
+    load: dict[str, object] = {}
     if lang == "python":
+        wrote(console, atomic_write(out, fixes.write_python(seq, degrees=degrees, batched=batched, source=name)))
         spec, command = str(out), f"eulerlab check {out}"
-    else:
+    elif lang == "c":
+        wrote(console, atomic_write(out, fixes.write_c(seq, degrees=degrees, batched=batched, compose=compose,
+                                                       decompose=decompose, source=name)))
         symbols = (" --batched" if batched else "") + f" --compose {compose} --decompose {decompose}"
         spec = f"lib:{library if library.is_absolute() or library.parent != Path() else f'./{library}'}"
         command = f"cc -O2 -shared -fPIC -o {library} {out} -lm && eulerlab check {spec} --seq {seq}{unit}{symbols}"
+        load = {"compose": compose, "decompose": decompose, "batched": batched}
+    else:  # the JavaScript template, its marked region filled
+        info = templates.render("javascript", seq, out)
+        templates.fill(info.source, fixes.javascript_body(seq, degrees=degrees))
+        say(console, f"wrote {out}/ (the JavaScript template for {seq}, its implementation filled in)")
+        spec, command = info.target, info.check_command + unit
     if args.no_check:
         say(console, f"check:   {command}")
         return 0
     if lang == "c":
         _compile(out, library)
-    with load_target(spec, seq=seq, compose=compose if lang == "c" else None,
-                     decompose=decompose if lang == "c" else None, batched=batched and lang == "c") as written:
+    with load_target(spec, seq=seq, **load) as written:  # type: ignore[arg-type]
         written.degrees = degrees
         report = run_check(written, [seq], CheckOptions(samples=FIX_CHECK_SAMPLES))
     say(console, f"{out}: eulerlab's algorithm for {seq}" + (", in degrees" if degrees else "") +
@@ -253,9 +257,28 @@ def fix(args: argparse.Namespace, console: Console) -> int:
     return 0 if report.exit_code == 0 else 1
 
 
+def _language(spec: str) -> str:
+    """The language of a target, for its fix: C for ``lib:``, JavaScript for ``exec:node ...``,
+    Python for the rest; ValueError for a program in another language."""
+    if spec.startswith("lib:"):
+        return "c"
+    if not spec.startswith("exec:"):
+        return "python"
+    words = shlex.split(spec.removeprefix("exec:"))
+    if words and (Path(words[0]).name == "node" or words[-1].endswith((".js", ".mjs", ".cjs"))):
+        return "javascript"
+    raise ValueError(f"{spec!r} is a program in a language eulerlab cannot tell: pass --lang (python, c or "
+                     "javascript; the fix of a program in C++, Rust, Java or Go is not written yet)")
+
+
 def _stem(name: str) -> str:
-    """A file name from a target's: ``examples/my_euler.py`` -> ``my_euler``, ``lib:./libfoo.so`` -> ``foo``."""
-    spec = name.removeprefix("lib:").partition(":")[0]
+    """A file name from a target's: ``examples/my_euler.py`` -> ``my_euler``, ``lib:./libfoo.so`` -> ``foo``,
+    ``exec:node zyx.js`` -> ``zyx``."""
+    if name.startswith("exec:"):
+        words = shlex.split(name.removeprefix("exec:")) or ["target"]
+        spec = words[-1]
+    else:
+        spec = name.removeprefix("lib:").partition(":")[0]
     stem = Path(spec).name.split(".")[0] if spec else "target"
     stem = stem.removeprefix("lib") if name.startswith("lib:") and len(stem) > 3 else stem
     return "".join(ch if ch.isalnum() or ch == "_" else "_" for ch in stem) or "target"
