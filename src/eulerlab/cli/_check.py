@@ -220,8 +220,9 @@ def fix(args: argparse.Namespace, console: Console) -> int:
     stem = _stem(name)
     out = Path(args.out or {"python": f"{stem}_fixed.py", "c": f"{stem}_fixed.c"}.get(lang, f"{stem}_fixed_js"))
     library = out.with_name(f"lib{out.stem}.so")
-    check_outputs({"--out": out} | ({"--out (library)": library} if lang == "c" else {}),
-                  inputs={"TARGET": args.target})
+    if lang != "javascript":  # (a folder for JavaScript: the template refuses one that is not empty)
+        check_outputs({"--out": out} | ({"--out (library)": library} if lang == "c" else {}),
+                      inputs={"TARGET": args.target})
     compose, decompose = args.compose or "compose", args.decompose or "decompose"
     unit = " --target-degrees" if degrees and lang != "python" else ""
     load: dict[str, object] = {}
