@@ -2,7 +2,7 @@
 JavaScript, in the target's calling convention, passes every family of the catalogue.
 
 Every one of the 24 conventions is written and checked in each form (``make test-all``; ``make
-test`` checks a sample: an intrinsic Tait-Bryan and an extrinsic proper Euler sequence), and the
+test`` checks each form once, on an intrinsic Tait-Bryan or an extrinsic proper Euler sequence), and the
 command is run on the repository's own examples: ``examples/my_euler.py``, the C library built
 from ``examples/zyx.c`` and the program ``examples/zyx.js``.
 """
@@ -41,9 +41,11 @@ CC = shutil.which("cc")
 NODE = shutil.which("node")
 
 
-def _cases(seqs: list[str], slow: bool) -> list[object]:
-    marks = [pytest.mark.slow] if slow else []
-    return [pytest.param(seq, form, id=f"{seq}-{form}", marks=marks) for seq in seqs for form in FORMS]
+#: ``make test``'s share: each form once, the two sample conventions taking turns (each language meets both)
+QUICK = [pytest.param(SAMPLE[k % 2], form, id=f"{SAMPLE[k % 2]}-{form}") for k, form in enumerate(FORMS)]
+#: the rest, in ``make test-all``
+REST = [pytest.param(seq, form, id=f"{seq}-{form}", marks=[pytest.mark.slow])
+        for seq in THREE_AXES for form in FORMS if (seq, form) not in {(p.values[0], p.values[1]) for p in QUICK}]
 
 
 def _written(tmp_path: Path, seq: str, form: str) -> tuple[str, dict[str, object], bool]:
@@ -83,13 +85,13 @@ def _assert_passes(spec: str, seq: str, options: dict[str, object], degrees: boo
         "convention", "validity", "round-trip", "range", "uniqueness", "continuity", "robustness", "precision"}
 
 
-@pytest.mark.parametrize("seq, form", _cases(SAMPLE, slow=False))
+@pytest.mark.parametrize("seq, form", QUICK)
 def test_a_fix_passes_every_family(seq: str, form: str, tmp_path: Path) -> None:
     spec, options, degrees = _written(tmp_path, seq, form)
     _assert_passes(spec, seq, options, degrees)
 
 
-@pytest.mark.parametrize("seq, form", _cases([s for s in THREE_AXES if s not in SAMPLE], slow=True))
+@pytest.mark.parametrize("seq, form", REST)
 def test_every_conventions_fix_passes_every_family(seq: str, form: str, tmp_path: Path) -> None:
     spec, options, degrees = _written(tmp_path, seq, form)
     _assert_passes(spec, seq, options, degrees)
