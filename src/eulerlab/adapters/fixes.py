@@ -286,7 +286,8 @@ def write_c(seq: str | Convention, *, degrees: bool = False, batched: bool = Fal
     flip = "    s3 = -s3;\n" if p.negate_third else ""
     entries = "\n".join(f"    double r{i}{j} = r[{3 * i + j}];" for i in range(3) for j in range(3))
     canon = "\n".join(f"    double {k} = {v};" for k, v in p.entries.items())
-    body = "\n".join("    " + line for line in _c_statements(_decompose_body(p)))
+    body = "\n".join("    " + line for line in _statements(_decompose_body(p), "double",
+                                                              "((by == 0 && bx == 0) ? 1.0 : 0.0)"))
     rows = "\n".join(f"    out[{k}] = {e};" for k, e in enumerate(p.compose))
     made_from = f" It replaces {source}." if source else ""
     if batched:
@@ -404,14 +405,8 @@ def javascript_body(seq: str | Convention, *, degrees: bool = False) -> str:
     rows = "\n".join("    " + ", ".join(p.compose[3 * r: 3 * r + 3]) + "," for r in range(3))
     entries = "\n".join(f"  const r{i}{j} = r[{3 * i + j}];" for i in range(3) for j in range(3))
     canon = "\n".join(f"  const {k} = {v};" for k, v in p.entries.items())
-    declared: set[str] = set()
-    body = []
-    for line in _decompose_body(p):
-        name, _, expr = line.partition(" = ")
-        expr = expr.replace("LOCKED(by, bx)", "(by === 0 && bx === 0 ? 1 : 0)")
-        body.append(f"  {name} = {expr};" if name in declared else f"  let {name} = {expr};")
-        declared.add(name)
-    steps = "\n".join(body)
+    steps = "\n".join("  " + line for line in _statements(_decompose_body(p), "let",
+                                                            "(by === 0 && bx === 0 ? 1 : 0)"))
     unit = ", angles in degrees" if degrees else ""
     return f'''// {p.seq}: eulerlab's threshold-free algorithm, written by `eulerlab fix`{unit}.
 const atan2 = Math.atan2, sqrt = Math.sqrt, fmax = Math.max, fabs = Math.abs;
@@ -459,14 +454,14 @@ def c_symbol(name: str) -> str:
     return name
 
 
-def _c_statements(lines: list[str]) -> list[str]:
-    """Neutral statements as C: each name declared where it is first assigned, the lock test
-    written out."""
+def _statements(lines: list[str], declare: str, locked: str) -> list[str]:
+    """Neutral statements in a C-like language: each name declared (``declare``: ``"double"``,
+    ``"let"``) where it is first assigned, ``;`` ended, the lock test written as ``locked``."""
     declared: set[str] = set()
     out = []
     for line in lines:
         name, _, expr = line.partition(" = ")
-        expr = expr.replace("LOCKED(by, bx)", "((by == 0 && bx == 0) ? 1.0 : 0.0)")
-        out.append(f"{name} = {expr};" if name in declared else f"double {name} = {expr};")
+        expr = expr.replace("LOCKED(by, bx)", locked)
+        out.append(f"{name} = {expr};" if name in declared else f"{declare} {name} = {expr};")
         declared.add(name)
     return out
