@@ -114,8 +114,9 @@ def test_fix_of_the_python_example_writes_code_that_passes(tmp_path: Path) -> No
             "the fix keeps the example's convention, unit and calling form"
 
 
-@pytest.mark.skipif(CC is None, reason="no C compiler (cc) on PATH")
 def test_fix_of_a_c_library_writes_c_that_passes(tmp_path: Path) -> None:
+    _need("cc", CC)
+    assert CC is not None
     library = tmp_path / "libzyx.so"
     subprocess.run([CC, "-O2", "-shared", "-fPIC", "-o", str(library), str(ROOT / "examples" / "zyx.c"), "-lm"],
                    check=True)
@@ -127,8 +128,8 @@ def test_fix_of_a_c_library_writes_c_that_passes(tmp_path: Path) -> None:
     assert "void decompose(const double *in, double *out)" in out.read_text(), "one row per call, as the original"
 
 
-@pytest.mark.skipif(NODE is None, reason="no node on PATH")
 def test_fix_of_a_javascript_program_writes_javascript_that_passes(tmp_path: Path) -> None:
+    _need("node", NODE)
     out = tmp_path / "zyx_js"
     code, text = _run(["fix", f"exec:node {ROOT / 'examples' / 'zyx.js'}", "--seq", "ZYX", "-o", str(out)])
     assert code == 0 and "PASS: no check failed" in text, text

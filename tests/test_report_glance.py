@@ -86,13 +86,29 @@ def test_the_kinds_mean_what_the_failures_page_says() -> None:
             f"docs/failures.md defines {kind} as {row.group(1) if row else None!r}; the reports say {meaning!r}"
 
 
-def test_the_corner_plot_draws_the_truth(tmp_path: Path) -> None:
+def test_the_corner_plot_draws_the_truth(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each histogram marks the maximum likelihood (black), the 95% interval (dashed) and the truth
+    (red), and a key says which is which."""
+    import matplotlib.figure
+
+    from eulerlab.fitting import _plots
+
+    drawn: list[matplotlib.figure.Figure] = []
+    save = _plots.save_figure
+    monkeypatch.setattr(_plots, "save_figure", lambda fig, path, **kw: (drawn.append(fig), save(fig, path, **kw))[1])
     truth = np.array([0.4, np.pi / 2 - 0.003, -0.7])
     m = eulerlab.compose(truth, "ZYX") + 0.01 * np.random.default_rng(3).standard_normal((3, 3))
     post = posterior(m, "ZYX", sigma=0.01, method="exact", n_samples=4000, seed=0)
-    plain = corner_plot(post, tmp_path / "plain.png").read_bytes()
-    drawn = corner_plot(post, tmp_path / "truth.png", truth=truth).read_bytes()
-    assert plain != drawn, "the truth should be drawn"
+    corner_plot(post, tmp_path / "truth.png", truth=truth)
+    axes = drawn[0].axes
+    for k in range(3):
+        lines = axes[4 * k + k].get_lines()  # the diagonal of the 3 x 4 grid
+        red = [float(np.asarray(line.get_xdata())[0]) for line in lines if line.get_color() == "C3"]
+        dashed = [line for line in lines if line.get_linestyle() == "--"]
+        assert red == pytest.approx([np.degrees(truth[k])]), f"a{k + 1}: the truth should be drawn in red, got {red}"
+        assert len(dashed) == 2, f"a{k + 1}: the 95% interval's two edges should be dashed, got {len(dashed)}"
+    key = [t.get_text() for t in axes[11].get_legend().get_texts()]
+    assert key == ["maximum likelihood", "95% interval (posterior)", "truth"], key
     page = HtmlReport("t")
     page.add_posterior("near the lock", post, truth=truth)
     assert "red: the truth" in page.to_html() and "dashed: the 95% interval" in page.to_html()

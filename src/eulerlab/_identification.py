@@ -418,8 +418,8 @@ def _inferred_tol(a: np.ndarray, r: np.ndarray, source: Source) -> tuple[float, 
     angle_rad = angle_err * (math.pi / 180 if degrees else 1.0)
     off, what = 0.0, ""
     if source == "matrices" and len(r):  # (a quaternion's norm does not count: it is normalised away)
-        m = r.reshape(-1, 3, 3)
-        median = float(np.median(np.max(np.abs(m @ np.swapaxes(m, 1, 2) - np.eye(3)), axis=(1, 2))))
+        _, _, dev = matrix_status(np, r.reshape(-1, 3, 3), _ROUNDING_AT_MOST)
+        median = float(np.median(np.asarray(dev)))
         if median <= _ROUNDING_AT_MOST:  # beyond it no rounding: those rows are refused as not orthonormal
             off, what = median, f", max |R R^T - I| {median:.2g} in half the rows"
     rounding = a.shape[1] * angle_rad + 3 * rot_err + off

@@ -47,23 +47,34 @@ class Plan:
         seq: the convention.
         compose: the nine entries of R, row-major, in ``s1, c1, s2, c2, s3, c3`` (the sines and
             cosines of the angles in the canonical order, see ``angles``).
-        angles: which argument angle feeds ``s1/c1``, ``s2/c2``, ``s3/c3`` (0-based).
         negate_third: the canonical third angle is minus the argument's (an odd Tait–Bryan triple).
         entries: the canonical entries ``m00 .. m22`` as signed entries ``r00 .. r22`` of R.
         proper: a proper Euler sequence (canonical ``XYX``), else Tait–Bryan (``XYZ``).
-        out: which canonical angle (``b1``, ``b2``, ``b3``) is each output angle, in argument order.
-        lock_on_third: the base angle read at the lock is ``b3`` (the argument order's last angle
-            is 0 at the exact lock), else ``b1``.
+        intrinsic: an intrinsic sequence; else extrinsic, whose angles run in reverse canonical order.
     """
 
     seq: str
     compose: tuple[str, ...]
-    angles: tuple[int, int, int]
     negate_third: bool
     entries: dict[str, str]
     proper: bool
-    out: tuple[str, str, str]
-    lock_on_third: bool
+    intrinsic: bool
+
+    @property
+    def angles(self) -> tuple[int, int, int]:
+        """Which argument angle feeds ``s1/c1``, ``s2/c2``, ``s3/c3`` (0-based)."""
+        return (0, 1, 2) if self.intrinsic else (2, 1, 0)
+
+    @property
+    def out(self) -> tuple[str, str, str]:
+        """Which canonical angle (``b1``, ``b2``, ``b3``) is each output angle, in argument order."""
+        return ("b1", "b2", "b3") if self.intrinsic else ("b3", "b2", "b1")
+
+    @property
+    def lock_on_third(self) -> bool:
+        """The base angle read at the lock is ``b3`` (the argument order's last angle is 0 at the exact
+        lock: lock policy ``"third"``), else ``b1``."""
+        return self.intrinsic
 
 
 def plan(seq: str | Convention) -> Plan:
@@ -100,10 +111,8 @@ def plan(seq: str | Convention) -> Plan:
     compose = tuple(_sign(m[inv[r]][inv[c]], signs[inv[r]] * signs[inv[c]]) for r in range(3) for c in range(3))
     entries = {f"m{p}{q}": ("-" if signs[p] * signs[q] < 0 else "") + f"r{perm[p]}{perm[q]}"
                for p in range(3) for q in range(3)}
-    order = (0, 1, 2) if conv.intrinsic else (2, 1, 0)
-    out = ("b1", "b2", "b3") if conv.intrinsic else ("b3", "b2", "b1")
-    return Plan(seq=conv.seq, compose=compose, angles=order, negate_third=not conv.is_proper and eps < 0,
-                entries=entries, proper=conv.is_proper, out=out, lock_on_third=conv.intrinsic)
+    return Plan(seq=conv.seq, compose=compose, negate_third=not conv.is_proper and eps < 0, entries=entries,
+                proper=conv.is_proper, intrinsic=conv.intrinsic)
 
 
 def _sign(expr: str, sign: int) -> str:
@@ -159,7 +168,6 @@ def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool 
         True
     """
     p = plan(seq)
-    conv = convention(p.seq)
     unpack = "\n".join(f"    {n} = r[:, {n[1]}, {n[2]}]" for n in (f"r{i}{j}" for i in range(3) for j in range(3)))
     entries = "\n".join(f"    {k} = {v}" for k, v in p.entries.items())
     body = "\n".join("    " + line.replace("LOCKED(by, bx)", "((by == 0) & (bx == 0))")
@@ -168,8 +176,8 @@ def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool 
     flip = "    s3 = -s3\n" if p.negate_third else ""
     rows = ",\n".join("        [" + ", ".join(p.compose[3 * r: 3 * r + 3]) + "]" for r in range(3))
     made_from = f" It replaces {source}." if source else ""
-    kind = "proper Euler" if conv.is_proper else "Tait-Bryan"
-    intrinsic = "intrinsic" if conv.intrinsic else "extrinsic"
+    kind = "proper Euler" if p.proper else "Tait-Bryan"
+    intrinsic = "intrinsic" if p.intrinsic else "extrinsic"
     to_degrees = "    out = np.degrees(out)\n" if degrees else ""
     unit = ", angles in degrees" if degrees else ""
     shape = " for batches of rows" if batched else ", one row per call"

@@ -11,6 +11,7 @@ it starts (a no-op where they are built already, as on one machine).
 
 from __future__ import annotations
 
+import math
 import time
 import uuid
 from collections.abc import Callable
@@ -80,32 +81,52 @@ class DaskPool:
         futures = {self.client.submit(job.fn, *job.args, key=f"eulerlab-{run}-{i}-{'-'.join(job.key)}",
                                       priority=len(jobs) - i, pure=False): job for i, job in enumerate(jobs)}
         waiting = as_completed(futures)
-        alone_since: float | None = None  # since when the cluster has had no worker
+        alone = _Alone(self.client, self.no_workers_for)
         try:
             while not waiting.is_empty():
                 ready = waiting.next_batch(block=False)
                 for future in ready:
-                    job = futures.pop(future)
-                    try:
-                        result = future.result()
-                    except KilledWorker as exc:
-                        result = CellFailure(reason=f"its task killed the workers it ran on ({exc})")
-                    except Exception as exc:  # noqa: BLE001 - the job's own error: that cell fails, not the run
-                        result = CellFailure(reason=f"the job raised {describe(exc)}")
-                    done(job, result)
+                    done(futures.pop(future), _result(future, KilledWorker))
                 if ready:
                     continue
-                if self.client.scheduler_info().get("workers"):
-                    alone_since = None
-                elif alone_since is None:
-                    alone_since = time.monotonic()
-                elif time.monotonic() - alone_since > self.no_workers_for:
+                if alone.given_up():
                     self.client.cancel(list(futures))
                     for job in futures.values():
-                        done(job, CellFailure(reason=f"the cluster had no worker left for {self.no_workers_for:g} s "
-                                                     "(every worker gone and none restarted)"))
+                        done(job, CellFailure(reason=alone.reason))
                     return
                 time.sleep(0.1)
         except BaseException:
             self.client.cancel(list(futures))
             raise
+
+
+def _result(future: Any, killed: type[Exception]) -> Any:
+    """A finished task's result, or the cell failure that names what went wrong."""
+    try:
+        return future.result()
+    except killed as exc:
+        return CellFailure(reason=f"its task killed the workers it ran on ({exc})")
+    except Exception as exc:  # noqa: BLE001 - the job's own error: that cell fails, not the run
+        return CellFailure(reason=f"the job raised {describe(exc)}")
+
+
+class _Alone:
+    """Whether a cluster has had no worker for ``limit`` seconds (the scheduler asked at most once a
+    second)."""
+
+    def __init__(self, client: Client, limit: float):
+        self.client, self.limit = client, limit
+        self.since: float | None = None  # when the workers were last seen gone
+        self.asked = -math.inf
+        self.reason = f"the cluster had no worker left for {limit:g} s (every worker gone and none restarted)"
+
+    def given_up(self) -> bool:
+        now = time.monotonic()
+        if now - self.asked < 1.0:
+            return False
+        self.asked = now
+        if self.client.scheduler_info().get("workers"):
+            self.since = None
+        elif self.since is None:
+            self.since = now
+        return self.since is not None and now - self.since > self.limit

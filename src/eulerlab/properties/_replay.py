@@ -39,8 +39,8 @@ from ._root_causes import Relabelled
 
 __all__ = ["catalogue_entry", "replay", "repro_snippet"]
 
-#: the fixed-input properties one input can be replayed against (continuity: two neighbours)
-_FIXED = ("input-kinds", "non-finite", "non-rotation", "no-mutation", "continuity")
+#: the fixed-input properties that run in both directions: their replay is told which
+_BOTH_WAYS = ("input-kinds", "non-finite", "no-mutation")
 
 
 def catalogue_entry(name: str) -> Property | FixedProperty:
@@ -95,7 +95,7 @@ def replay(target: Target, finding: str, x: Any, direction: str | None = None) -
                              f"'{name}[CASE]' with one of them")
         _replay_sampled(target, entry, case, np.asarray(x, dtype=float))
         return
-    if name in ("input-kinds", "non-finite", "no-mutation") and direction not in ("compose", "decompose"):
+    if name in _BOTH_WAYS and direction not in ("compose", "decompose"):
         raise ValueError(f"{finding!r} needs the direction: 'compose' or 'decompose', got {direction!r}")
     failure = _fixed_failure(target, name, x, direction or "decompose")
     if failure is not None:
@@ -162,7 +162,7 @@ def repro_snippet(target: Target, direction: str, x: ArrayLike, finding: str, gi
     else:
         imports, load = "from eulerlab.properties import load_target", target.load_expression()
     name = finding.partition("[")[0]
-    needs = f", {direction!r}" if name in ("input-kinds", "non-finite", "no-mutation") else ""
+    needs = f", {direction!r}" if name in _BOTH_WAYS else ""
     shown = f"print({call}); " if show and name != "no-mutation" else ""
     return (f"import numpy as np; {imports}; from eulerlab.properties import replay; t = {load}; "
             f"h = float.fromhex; {build}; {shown}replay(t, {finding!r}, x{needs})")
