@@ -59,9 +59,9 @@ def _target_key(target: Target) -> str:
     if isinstance(target, Relabelled):
         return f"{_target_key(target.inner)} read as {target.reading!r}"
     spec = target.name
-    path = Path(spec.partition(":")[0])
-    if path.suffix == ".py" and path.exists():
-        spec = str(path.resolve()) + spec[len(spec.partition(":")[0]):]
+    module, colon, attr = spec.partition(":")
+    if module.endswith(".py") and Path(module).exists():
+        spec = f"{Path(module).resolve()}{colon}{attr}"
     return f"{spec} {sorted(target.load_options.items())!r}"
 
 

@@ -99,15 +99,15 @@ def _squeeze(out: Any, target: Target) -> np.ndarray:
     return arr[0] if target.batched and arr.ndim > 1 else arr
 
 
-def _variants(base: np.ndarray) -> list[tuple[str, Any]]:
-    """The same numbers as a list, float32, Fortran-ordered, read-only and strided array."""
+def _variants(base: np.ndarray) -> list[Any]:
+    """The same numbers as a list, float32, Fortran-ordered, read-only and strided array (each named
+    by :func:`input_kind`; a 1-d Fortran-ordered array is a plain one)."""
     ro = base.copy()
     ro.flags.writeable = False
     big = np.zeros(tuple(2 * n for n in base.shape))
     view = big[tuple(slice(None, None, 2) for _ in base.shape)]
     view[...] = base
-    return [("list", base.tolist()), ("float32", base.astype(np.float32)),
-            ("Fortran-order", np.asfortranarray(base)), ("read-only", ro), ("strided view", view)]
+    return [base.tolist(), base.astype(np.float32), np.asfortranarray(base), ro, view]
 
 
 def input_kinds(target: Target) -> Finding:
@@ -124,7 +124,7 @@ def input_kinds(target: Target) -> Finding:
         checks.append(("compose", a if target.batched else a[0]))
     for which, base in checks:
         plain = _plain_answer(target, which, base)
-        for _, value in _variants(base):
+        for value in _variants(base):
             f.add(kind_failure(target, which, value, plain, f.notes))
     return f
 

@@ -443,12 +443,12 @@ def _kinds_note(severities: np.ndarray | list[str]) -> str:
 
 
 def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, probe: Probe, case_name: str,
-              errors: np.ndarray, used: set[CallKey], opts: CheckOptions,
-              seconds: float) -> tuple[PropertyResult, np.ndarray | None]:
+              errors: np.ndarray, used: set[CallKey], opts: CheckOptions, seconds: float,
+              inputs: str = "samples") -> tuple[PropertyResult, np.ndarray | None]:
     """One row of the report: the rows that ran decide pass or fail (those not run count for
     neither); a failure's counterexample is shrunk, then run once more and reported only if it
     fails again the same way (see :func:`_confirm`). Also the counterexample's parameters (None
-    without a failure)."""
+    without a failure). ``inputs`` names the rows in the detail (``"samples"``)."""
     conv = target.conv
     label = f"{prop.name}[{case.name}]"
     n = len(errors)
@@ -489,7 +489,7 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     # a property of the whole sample fails only among others: its reproduction takes a few rows that pass too
     shown = probe.inputs[case_name][np.r_[np.flatnonzero(ran & ~bad)[:4], worst]] if prop.population else x[0]
     confirmation = _confirmation(prop, kind, again)
-    detail = (f"{int(bad.sum())} of {n_run} samples fail{_kinds_note(severities[bad])}{unrun}: "
+    detail = (f"{int(bad.sum())} of {n_run} {inputs} fail{_kinds_note(severities[bad])}{unrun}: "
               f"{prop.description}")
     if first.raised:
         detail += f"; it raised {first.raised}"
@@ -540,14 +540,14 @@ def _against_stored(store: ExampleStore, target: Target, prop: Property, case: C
         store.delete(target, row.name, p)
     if passing.all():
         return row
-    again, _ = _evaluate(target, prop, case, kept, probe, case.name, errors, used, opts, time.perf_counter() - t0)
+    again, _ = _evaluate(target, prop, case, kept, probe, case.name, errors, used, opts, time.perf_counter() - t0,
+                         inputs="inputs kept by earlier runs")
     if again.status != "fail":
         return row
     return replace(
         again, samples=row.samples + again.samples, rows_run=(row.rows_run or 0) + (again.rows_run or 0),
         rows_not_run=row.rows_not_run + again.rows_not_run, seconds=row.seconds + again.seconds,
-        detail=again.detail.replace(" samples fail", " inputs kept by earlier runs fail", 1)
-        + f"; the {row.samples:,} sampled inputs pass")
+        detail=f"{again.detail}; the {row.samples:,} sampled inputs pass")
 
 
 class _RowCounts(TypedDict):
