@@ -34,6 +34,54 @@ def made_once(stored: Path, make: Callable[[], bytes]) -> bytes:
         return stored.read_bytes()
 
 
+#: CI sets EULERLAB_REQUIRE_TOOLCHAINS: there a missing toolchain (or an unreachable npm registry) fails a test
+REQUIRE_TOOLCHAINS = bool(os.environ.get("EULERLAB_REQUIRE_TOOLCHAINS"))
+
+
+def shared_folder(factory: pytest.TempPathFactory, name: str) -> Path:
+    """The folder ``name`` below the session's temporary folder that every xdist worker of the session
+    shares (each worker's own basetemp is one level below it); made on first use."""
+    base = factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        base = base.parent
+    folder = base / name
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def toolchain(what: str, missing: list[str]) -> dict[str, str]:
+    """A build's outcome where the tools ``missing`` are not on PATH: ``{}`` when none is, else a skip
+    (a failure under EULERLAB_REQUIRE_TOOLCHAINS) naming them (see :func:`settle`)."""
+    if not missing:
+        return {}
+    reason = f"{what}: the toolchain is missing: {', '.join(missing)} not on PATH"
+    return {"fail": f"{reason} (EULERLAB_REQUIRE_TOOLCHAINS is set)"} if REQUIRE_TOOLCHAINS else {"skip": reason}
+
+
+def run_build(steps: tuple[tuple[str, ...], ...], cwd: Path, what: str) -> dict[str, str]:
+    """Run the build ``steps`` (argv each) in ``cwd``: ``{}`` when each exits 0, else ``{"fail": ...}``
+    with the step, its exit status and the end of its output, or ``{"skip": ...}`` where the step is
+    ``npm install`` and EULERLAB_REQUIRE_TOOLCHAINS is not set (the registry may be out of reach)."""
+    for step in steps:
+        proc = subprocess.run(step, cwd=cwd, capture_output=True, text=True, timeout=600)
+        output = (proc.stdout + proc.stderr)[-3000:]
+        if proc.returncode == 0:
+            continue
+        if step[:2] == ("npm", "install") and not REQUIRE_TOOLCHAINS:
+            return {"skip": f"{what}: `npm install` failed (is the npm registry reachable?):\n{output}"}
+        return {"fail": f"building {what}: `{' '.join(step)}` exited {proc.returncode}, expected 0:\n{output}"}
+    return {}
+
+
+def settle(outcome: dict[str, str]) -> None:
+    """Skip or fail the test as a build's outcome (:func:`toolchain`, :func:`run_build`) says; nothing
+    where it built."""
+    if "skip" in outcome:
+        pytest.skip(outcome["skip"])
+    if "fail" in outcome:
+        pytest.fail(outcome["fail"])
+
+
 def check_report(target: str | Path, tmp_path: Path, *extra: str, budget: str = "1",
                  timeout: str | None = "0.5") -> tuple[int, str, dict[str, Any] | None]:
     """``eulerlab check TARGET --budget 1 --timeout 0.5 --json tmp_path/report.json EXTRA...``:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import shlex
 import subprocess
 import tomllib
@@ -28,11 +27,10 @@ import eulerlab
 from eulerlab.adapters import templates
 from eulerlab.cli import main
 from eulerlab.properties._catalogue import FAMILIES
-from tests._runs import made_once
+from tests._runs import made_once, run_build, settle, shared_folder, toolchain
 
 BODIES = Path(__file__).parent / "templates"
 EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescript": "ts", "java": "java", "go": "go"}
-REQUIRE_TOOLCHAINS = bool(os.environ.get("EULERLAB_REQUIRE_TOOLCHAINS"))
 # a generous timeout (the machine may be busy); 4,000 samples a case (not the 20,000 sweep of a batched target):
 # the corpus's sweep (tests/_reports.py), within which every template's bug is caught too
 CHECK_OPTIONS = ("--budget", "2", "--samples", "4000", "--timeout", "20")
@@ -184,43 +182,24 @@ class Workshop:
         skips (or, with EULERLAB_REQUIRE_TOOLCHAINS, fails) where the toolchain is missing."""
         folder = self.root / f"{lang}-{variant}"
         record = self.root / f"{lang}-{variant}.outcome.json"
-        outcome = json.loads(made_once(record, lambda: json.dumps(self._build(lang, variant, folder)).encode()))
-        if "skip" in outcome:
-            pytest.skip(outcome["skip"])
-        if "fail" in outcome:
-            pytest.fail(outcome["fail"])
+        settle(json.loads(made_once(record, lambda: json.dumps(self._build(lang, variant, folder)).encode())))
         return templates.describe(lang, "ZYX", folder)
 
     @staticmethod
     def _build(lang: str, variant: str, folder: Path) -> dict[str, str]:
         """Render and build; ``{}`` when built, else ``{"skip": reason}`` or ``{"fail": reason}``."""
         info = templates.render(lang, "ZYX", folder)
-        missing = info.missing_tools()
+        missing = toolchain(lang, info.missing_tools())
         if missing:
-            reason = f"{lang}: the toolchain is missing: {', '.join(missing)} not on PATH"
-            if REQUIRE_TOOLCHAINS:
-                return {"fail": f"{reason} (EULERLAB_REQUIRE_TOOLCHAINS is set)"}
-            return {"skip": reason}
+            return missing
         if variant != "shipped":
             templates.fill(info.source, _body(lang, variant))
-        for step in info.build_steps:
-            proc = subprocess.run(step, cwd=info.path, capture_output=True, text=True, timeout=600)
-            output = (proc.stdout + proc.stderr)[-3000:]
-            if proc.returncode == 0:
-                continue
-            if step[:2] == ("npm", "install") and not REQUIRE_TOOLCHAINS:
-                return {"skip": f"{lang}: `npm install` failed (is the npm registry reachable?):\n{output}"}
-            return {"fail": f"building the {lang} template ({variant}): `{' '.join(step)}` exited {proc.returncode}, "
-                            f"expected 0:\n{output}"}
-        return {}
+        return run_build(info.build_steps, info.path, f"the {lang} template ({variant})")
 
 
 @pytest.fixture(scope="module")
 def workshop(tmp_path_factory: pytest.TempPathFactory) -> Workshop:
-    base = tmp_path_factory.getbasetemp()
-    if os.environ.get("PYTEST_XDIST_WORKER"):  # each worker has its own basetemp below a shared one
-        base = base.parent
-    return Workshop(base / "eulerlab-templates")
+    return Workshop(shared_folder(tmp_path_factory, "eulerlab-templates"))
 
 
 def _check(info: templates.Template, tmp_path: Path) -> tuple[int, dict[str, Any], str]:

@@ -1,19 +1,22 @@
 """Verified implementations to take home: eulerlab's threshold-free algorithm written out in a
-target's language (Python, C, JavaScript), for its convention and in its calling convention
-(``eulerlab fix``).
+target's language (Python, C, C++, Rust, Java, Go, JavaScript, TypeScript), for its convention and
+in its calling convention (``eulerlab fix``).
 
 The algorithm is :mod:`eulerlab._kernels`' with the convention resolved: a three-axis sequence maps
 onto the canonical ``XYZ`` (Tait–Bryan) or ``XYX`` (proper Euler) by a permutation of the axes and
 signs (:func:`eulerlab._kernels.canonical`), so every matrix entry the kernel reads is one entry of
 R, perhaps negated, and every entry compose writes is one product of sines and cosines. :func:`plan`
-resolves those once per convention into expressions that are the same text in Python and C
-(``c1 * s3 + s1 * s2 * c3``, the same in JavaScript); the writers add each language's plumbing (for
-JavaScript, the body of the template's marked region: :mod:`eulerlab.adapters.templates` has the
-protocol):
+resolves those once per convention into expressions that are the same text in every language
+(``c1 * s3 + s1 * s2 * c3``); the writers add each language's plumbing. Python is a module
+(:func:`write_python`) and C a library source (:func:`write_c`); for the other languages the fix is
+the template of :mod:`eulerlab.adapters.templates` with its marked region filled
+(:func:`template_body`: one text per language, with slots for the convention's statements, which
+:func:`_statements` declares in the language's way):
 
 * the input checks of eulerlab's own functions: a row with NaN or inf, a reflection (det < 0) or a
   matrix off orthonormal by more than 1e-6 gives NaN angles (a batch never fails for one row), a
-  non-finite angle gives a NaN matrix; inputs are never written to;
+  non-finite angle gives a NaN matrix (a template's program refuses such a row, saying why); inputs
+  are never written to;
 * the unit (degrees converted at the boundary; in Python the sines of multiples of 90 degrees exact) and the
   shape (one row per call, or batches of rows).
 
@@ -27,16 +30,19 @@ Three-axis conventions only (the 24 sequences): a one- or two-axis target is ref
 
 from __future__ import annotations
 
+import re
+import string
 import textwrap
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 from .._kernels import canonical
 from ..conventions import Convention, convention
 
-__all__ = ["LANGUAGES", "Plan", "c_symbol", "javascript_body", "plan", "write_c", "write_python"]
+__all__ = ["LANGUAGES", "TEMPLATE_LANGUAGES", "Plan", "c_symbol", "language_name", "plan", "template_body", "write_c",
+           "write_python"]
 
 #: the languages a fix is written in
-LANGUAGES = ("python", "c", "javascript")
+LANGUAGES = ("python", "c", "cpp", "rust", "java", "go", "javascript", "typescript")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -121,7 +127,7 @@ def _sign(expr: str, sign: int) -> str:
 
 def _decompose_body(p: Plan) -> list[str]:
     """The decomposition's statements from the canonical entries on (language-neutral but for the
-    ``atan2``, ``sqrt``, ``copysign``, ``fmax``, ``fabs`` names, which both languages define)."""
+    ``atan2``, ``sqrt``, ``copysign``, ``fmax``, ``fabs`` names, which each writer maps or defines)."""
     if p.proper:
         lines = ["h = sqrt(0.5 * (m01 * m01 + m02 * m02 + m10 * m10 + m20 * m20))",
                  "b2 = atan2(h, m00)", "kappa = copysign(1.0, m00)",
@@ -292,10 +298,7 @@ def write_c(seq: str | Convention, *, degrees: bool = False, batched: bool = Fal
         "    for (int k = 0; k < 3; k++) out[k] = a[k];\n"
     trig = "\n".join(f"    double s{k + 1} = sin(a[{i}]), c{k + 1} = cos(a[{i}]);" for k, i in enumerate(p.angles))
     flip = "    s3 = -s3;\n" if p.negate_third else ""
-    entries = "\n".join(f"    double r{i}{j} = r[{3 * i + j}];" for i in range(3) for j in range(3))
-    canon = "\n".join(f"    double {k} = {v};" for k, v in p.entries.items())
-    body = "\n".join("    " + line for line in _statements(_decompose_body(p), "double",
-                                                              "((by == 0 && bx == 0) ? 1.0 : 0.0)"))
+    body = "\n".join("    " + line for line in _statements(_decompose_statements(p), _C))
     rows = "\n".join(f"    out[{k}] = {e};" for k, e in enumerate(p.compose))
     made_from = f" It replaces {source}." if source else ""
     if batched:
@@ -373,8 +376,6 @@ static void decompose_row(const double *r, double *out) {{
         refuse(out, 3);
         return;
     }}
-{entries}
-{canon}
 {body}
     double a[3] = {{{", ".join(p.out)}}};
 {deg_out}}}
@@ -382,56 +383,262 @@ static void decompose_row(const double *r, double *out) {{
 {exports}'''
 
 
-# ----------------------------------------------------------------------------------- JavaScript
-def javascript_body(seq: str | Convention, *, degrees: bool = False) -> str:
-    """The marked region of the JavaScript template (``eulerlab adapters template javascript``):
-    ``compose(a)`` and ``decompose(r)``, one row each, with eulerlab's algorithm for ``seq``; bad
-    input is refused with the template's ``refuse(message)``. The template speaks the line
-    protocol (``eulerlab check exec:'node adapter.js'``).
+# ------------------------------------------------------------------------- the template languages
+@dataclass(frozen=True, kw_only=True)
+class _Statements:
+    """How a C-like language writes the neutral statements (formats of ``{name}`` and ``{expr}``)."""
 
-    Args:
-        seq: the three-axis convention.
-        degrees: angles in and out in degrees.
+    declare: str  #: a name's first assignment: ``"double {name} = {expr};"``
+    declare_reassigned: str  #: the first assignment of a name assigned again (Rust's ``let mut``)
+    assign: str  #: a later assignment
+    locked: str  #: ``LOCKED(by, bx)``: 1 at the exact lock (by and bx both 0), else 0
+    #: the language's names of ``atan2``, ``sqrt``, ``copysign``, ``fmax``, ``fabs`` (a name not
+    #: listed is defined by the text around the statements)
+    functions: dict[str, str] = field(default_factory=dict)
 
-    Returns:
-        The JavaScript text of the region.
 
-    Raises:
-        ValueError: not a three-axis sequence.
+@dataclass(frozen=True, kw_only=True)
+class _Language:
+    """One template language's text of the marked region (:func:`template_body`).
 
-    Examples:
-        >>> from eulerlab.adapters.fixes import javascript_body
-        >>> "function decompose(r)" in javascript_body("ZYX")
-        True
+    ``region`` is a :class:`string.Template` with the slots ``$title`` (the comment line naming the
+    convention), ``$radians`` (``a``, the angles in radians), ``$trig`` (the sines and
+    cosines), ``$rows`` (the nine entries of R, three a line), ``$steps`` (decompose from the
+    unpacked entries of R on) and ``$out`` (the three angles, in argument order and in the unit),
+    and any slot of ``extra``; it holds the input checks and the refusals in the template's way.
     """
-    p = plan(seq)
-    to_rad = ".map((v) => v * (Math.PI / 180))" if degrees else ""
-    to_deg = ".map((v) => v * (180 / Math.PI))" if degrees else ""
-    trig = "\n".join(f"  {'let' if k == 2 and p.negate_third else 'const'} s{k + 1} = Math.sin(a[{i}]), "
-                     f"c{k + 1} = Math.cos(a[{i}]);" for k, i in enumerate(p.angles))
-    flip = "  s3 = -s3;\n" if p.negate_third else ""
-    rows = "\n".join("    " + ", ".join(p.compose[3 * r: 3 * r + 3]) + "," for r in range(3))
-    entries = "\n".join(f"  const r{i}{j} = r[{3 * i + j}];" for i in range(3) for j in range(3))
-    canon = "\n".join(f"  const {k} = {v};" for k, v in p.entries.items())
-    steps = "\n".join("  " + line for line in _statements(_decompose_body(p), "let",
-                                                            "(by === 0 && bx === 0 ? 1 : 0)"))
-    unit = ", angles in degrees" if degrees else ""
-    return f'''// {p.seq}: eulerlab's threshold-free algorithm, written by `eulerlab fix`{unit}.
+
+    name: str  #: the language's name in messages ("C++")
+    region: str
+    statements: _Statements
+    trig: str  #: the ``k``-th sine and cosine of angle ``a[i]`` (``{neg}``: ``-`` on the sine, or nothing)
+    radians: str  #: ``a``, the angles in radians, where ``angles`` are
+    from_degrees: str  #: ``a``, the angles in radians, from ``angles`` in degrees
+    to_degrees: str  #: the output angle ``{x}`` in degrees
+    indent: str  #: the indentation of a function's body
+    step: str  #: one more level of indentation
+    extra: dict[str, str] = field(default_factory=dict)
+
+
+#: the math functions the neutral statements call (libm's names)
+_MATH = ("atan2", "sqrt", "copysign", "fmax", "fabs")
+_FUNCTION = re.compile(rf"\b({'|'.join(_MATH)})\(")
+#: C's statements (C++ and Java rename the math functions)
+_C = _Statements(declare="double {name} = {expr};", declare_reassigned="double {name} = {expr};",
+                 assign="{name} = {expr};", locked="((by == 0 && bx == 0) ? 1.0 : 0.0)")
+
+_CPP_REGION = '''\
+// $title
+static Matrix compose(const Angles& angles) {
+  for (double v : angles)
+    if (!std::isfinite(v)) refuse("angles must be finite");
+$radians
+$trig
+  return {
+$rows
+  };
+}
+
+static Angles decompose(const Matrix& r) {
+  double top = 0;
+  for (double v : r) {
+    if (!std::isfinite(v)) refuse("the matrix holds NaN or inf");
+    top = std::fmax(top, std::fabs(v));
+  }
+  if (top == 0) refuse("the zero matrix is not a rotation");
+  double q[9];  // det's sign from the matrix at max-norm 1 (no overflow)
+  for (int k = 0; k < 9; k++) q[k] = r[k] / top;
+  const double det = q[0] * (q[4] * q[8] - q[5] * q[7]) - q[1] * (q[3] * q[8] - q[5] * q[6]) +
+                     q[2] * (q[3] * q[7] - q[4] * q[6]);
+  if (det < 0) refuse("a reflection (det < 0) is not a rotation");
+  double dev = 0;
+  for (int i = 0; i < 3; i++)
+    for (int k = i; k < 3; k++) {
+      const double dot = r[3 * i] * r[3 * k] + r[3 * i + 1] * r[3 * k + 1] + r[3 * i + 2] * r[3 * k + 2];
+      dev = std::fmax(dev, std::fabs(dot - (i == k ? 1.0 : 0.0)));
+    }
+  if (!(dev <= 1e-6)) refuse("the matrix is far from orthogonal");
+$steps
+  return {$out};
+}
+'''
+
+_RUST_REGION = '''\
+// $title
+// libm's names, for the statements of decompose.
+fn atan2(y: f64, x: f64) -> f64 { y.atan2(x) }
+fn sqrt(v: f64) -> f64 { v.sqrt() }
+fn copysign(magnitude: f64, sign: f64) -> f64 { magnitude.copysign(sign) }
+fn fmax(a: f64, b: f64) -> f64 { a.max(b) }
+fn fabs(v: f64) -> f64 { v.abs() }
+
+fn compose(angles: &Angles) -> Result<Matrix, String> {
+    if !angles.iter().all(|v| v.is_finite()) {
+        return Err("angles must be finite".to_string());
+    }
+$radians
+$trig
+    Ok([
+$rows
+    ])
+}
+
+fn decompose(r: &Matrix) -> Result<Angles, String> {
+    if !r.iter().all(|v| v.is_finite()) {
+        return Err("the matrix holds NaN or inf".to_string());
+    }
+    let top = r.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    if top == 0.0 {
+        return Err("the zero matrix is not a rotation".to_string());
+    }
+    let q = r.map(|v| v / top); // det's sign from the matrix at max-norm 1 (no overflow)
+    let det = q[0] * (q[4] * q[8] - q[5] * q[7]) - q[1] * (q[3] * q[8] - q[5] * q[6])
+        + q[2] * (q[3] * q[7] - q[4] * q[6]);
+    if det < 0.0 {
+        return Err("a reflection (det < 0) is not a rotation".to_string());
+    }
+    let mut dev = 0.0_f64;
+    for i in 0..3 {
+        for k in i..3 {
+            let dot = r[3 * i] * r[3 * k] + r[3 * i + 1] * r[3 * k + 1] + r[3 * i + 2] * r[3 * k + 2];
+            dev = dev.max((dot - if i == k { 1.0 } else { 0.0 }).abs());
+        }
+    }
+    if !(dev <= 1e-6) {
+        return Err("the matrix is far from orthogonal".to_string());
+    }
+$steps
+    Ok([$out])
+}
+'''
+
+_JAVA_REGION = '''\
+    // $title
+    static double[] compose(double[] angles) {
+        for (double v : angles) {
+            if (!Double.isFinite(v)) {
+                throw refuse("angles must be finite");
+            }
+        }
+$radians
+$trig
+        return new double[] {
+$rows
+        };
+    }
+
+    static double[] decompose(double[] r) {
+        double top = 0;
+        for (double v : r) {
+            if (!Double.isFinite(v)) {
+                throw refuse("the matrix holds NaN or inf");
+            }
+            top = Math.max(top, Math.abs(v));
+        }
+        if (top == 0) {
+            throw refuse("the zero matrix is not a rotation");
+        }
+        double[] q = new double[9]; // det's sign from the matrix at max-norm 1 (no overflow)
+        for (int k = 0; k < 9; k++) {
+            q[k] = r[k] / top;
+        }
+        double det = q[0] * (q[4] * q[8] - q[5] * q[7]) - q[1] * (q[3] * q[8] - q[5] * q[6])
+                + q[2] * (q[3] * q[7] - q[4] * q[6]);
+        if (det < 0) {
+            throw refuse("a reflection (det < 0) is not a rotation");
+        }
+        double dev = 0;
+        for (int i = 0; i < 3; i++) {
+            for (int k = i; k < 3; k++) {
+                double dot = r[3 * i] * r[3 * k] + r[3 * i + 1] * r[3 * k + 1] + r[3 * i + 2] * r[3 * k + 2];
+                dev = Math.max(dev, Math.abs(dot - (i == k ? 1.0 : 0.0)));
+            }
+        }
+        if (!(dev <= 1e-6)) {
+            throw refuse("the matrix is far from orthogonal");
+        }
+$steps
+        return new double[] {$out};
+    }
+'''
+
+_GO_REGION = '''\
+// $title
+func compose(angles Angles) (Matrix, error) {
+	for _, v := range angles {
+		if math.IsNaN(v) || math.IsInf(v, 0) {
+			return Matrix{}, refuse("angles must be finite")
+		}
+	}
+$radians
+$trig
+	return Matrix{
+$rows
+	}, nil
+}
+
+// atLock is 1 at the exact lock (by and bx both 0, where the base angle is 0), else 0.
+func atLock(by, bx float64) float64 {
+	if by == 0 && bx == 0 {
+		return 1
+	}
+	return 0
+}
+
+func decompose(r Matrix) (Angles, error) {
+	top := 0.0
+	for _, v := range r {
+		if math.IsNaN(v) || math.IsInf(v, 0) {
+			return Angles{}, refuse("the matrix holds NaN or inf")
+		}
+		top = math.Max(top, math.Abs(v))
+	}
+	if top == 0 {
+		return Angles{}, refuse("the zero matrix is not a rotation")
+	}
+	var q Matrix // det's sign from the matrix at max-norm 1 (no overflow)
+	for k, v := range r {
+		q[k] = v / top
+	}
+	det := q[0]*(q[4]*q[8]-q[5]*q[7]) - q[1]*(q[3]*q[8]-q[5]*q[6]) + q[2]*(q[3]*q[7]-q[4]*q[6])
+	if det < 0 {
+		return Angles{}, refuse("a reflection (det < 0) is not a rotation")
+	}
+	dev := 0.0
+	for i := 0; i < 3; i++ {
+		for k := i; k < 3; k++ {
+			dot := r[3*i]*r[3*k] + r[3*i+1]*r[3*k+1] + r[3*i+2]*r[3*k+2]
+			if i == k {
+				dot--
+			}
+			dev = math.Max(dev, math.Abs(dot))
+		}
+	}
+	if !(dev <= 1e-6) {
+		return Angles{}, refuse("the matrix is far from orthogonal")
+	}
+$steps
+	return Angles{$out}, nil
+}
+
+'''
+
+#: JavaScript and TypeScript: the same text but for the types ($copysign, $compose, $decompose)
+_ECMASCRIPT_REGION = '''\
+// $title
 const atan2 = Math.atan2, sqrt = Math.sqrt, fmax = Math.max, fabs = Math.abs;
-const copysign = (m, s) => (s < 0 || Object.is(s, -0) ? -Math.abs(m) : Math.abs(m));
+const copysign = $copysign => (s < 0 || Object.is(s, -0) ? -Math.abs(m) : Math.abs(m));
 
-/** @param {{number[]}} angles @returns {{number[]}} */
-function compose(angles) {{
+$compose {
   if (!angles.every(Number.isFinite)) refuse("angles must be finite");
-  const a = angles{to_rad};
-{trig}
-{flip}  return [
-{rows}
+$radians
+$trig
+  return [
+$rows
   ];
-}}
+}
 
-/** @param {{number[]}} r @returns {{number[]}} */
-function decompose(r) {{
+$decompose {
   if (!r.every(Number.isFinite)) refuse("the matrix holds NaN or inf");
   const top = Math.max(...r.map(Math.abs));
   if (top === 0) refuse("the zero matrix is not a rotation");
@@ -440,19 +647,111 @@ function decompose(r) {{
     q[2] * (q[3] * q[7] - q[4] * q[6]);
   if (det < 0) refuse("a reflection (det < 0) is not a rotation");
   let dev = 0;
-  for (let i = 0; i < 3; i++) {{
-    for (let k = i; k < 3; k++) {{
+  for (let i = 0; i < 3; i++) {
+    for (let k = i; k < 3; k++) {
       const dot = r[3 * i] * r[3 * k] + r[3 * i + 1] * r[3 * k + 1] + r[3 * i + 2] * r[3 * k + 2];
       dev = Math.max(dev, Math.abs(dot - (i === k ? 1 : 0)));
-    }}
-  }}
+    }
+  }
   if (!(dev <= 1e-6)) refuse("the matrix is far from orthogonal");
-{entries}
-{canon}
-{steps}
-  return [{", ".join(p.out)}]{to_deg};
-}}
+$steps
+  return [$out];
+}
 '''
+_JAVASCRIPT = _Language(
+    name="JavaScript", region=_ECMASCRIPT_REGION, indent="  ", step="  ", radians="const a = angles;",
+    from_degrees="const a = angles.map((v) => v * (Math.PI / 180));", to_degrees="{x} * (180 / Math.PI)",
+    trig="const s{k} = {neg}Math.sin(a[{i}]), c{k} = Math.cos(a[{i}]);",
+    statements=_Statements(declare="const {name} = {expr};", declare_reassigned="let {name} = {expr};",
+                           assign="{name} = {expr};", locked="(by === 0 && bx === 0 ? 1 : 0)"),
+    extra={"copysign": "(m, s)",
+           "compose": "/** @param {number[]} angles @returns {number[]} */\nfunction compose(angles)",
+           "decompose": "/** @param {number[]} r @returns {number[]} */\nfunction decompose(r)"})
+
+_LANGUAGES: dict[str, _Language] = {
+    "cpp": _Language(name="C++", region=_CPP_REGION, indent="  ", step="  ", radians="const Angles& a = angles;",
+                     from_degrees="Angles a = angles;\n  for (double& v : a) v *= 3.141592653589793 / 180.0;",
+                     to_degrees="{x} * (180.0 / 3.141592653589793)",
+                     trig="double s{k} = {neg}std::sin(a[{i}]), c{k} = std::cos(a[{i}]);",
+                     statements=replace(_C, functions={f: f"std::{f}" for f in _MATH})),
+    "rust": _Language(name="Rust", region=_RUST_REGION, indent="    ", step="    ", radians="let a = angles;",
+                      from_degrees="let a = angles.map(f64::to_radians);", to_degrees="{x}.to_degrees()",
+                      trig="let (s{k}, c{k}) = ({neg}a[{i}].sin(), a[{i}].cos());",
+                      statements=_Statements(declare="let {name} = {expr};",
+                                             declare_reassigned="let mut {name} = {expr};", assign="{name} = {expr};",
+                                             locked="(if by == 0.0 && bx == 0.0 { 1.0 } else { 0.0 })")),
+    "java": _Language(name="Java", region=_JAVA_REGION, indent="        ", step="    ", radians="double[] a = angles;",
+                      from_degrees="double[] a = {Math.toRadians(angles[0]), Math.toRadians(angles[1]), "
+                                   "Math.toRadians(angles[2])};", to_degrees="Math.toDegrees({x})",
+                      trig="double s{k} = {neg}Math.sin(a[{i}]), c{k} = Math.cos(a[{i}]);",
+                      statements=replace(_C, functions={
+                          "atan2": "Math.atan2", "sqrt": "Math.sqrt", "copysign": "Math.copySign",
+                          "fmax": "Math.max", "fabs": "Math.abs"})),
+    "go": _Language(name="Go", region=_GO_REGION, indent="\t", step="\t", radians="a := angles",
+                    from_degrees="a := Angles{angles[0] * (math.Pi / 180), angles[1] * (math.Pi / 180), "
+                                 "angles[2] * (math.Pi / 180)}", to_degrees="{x} * (180 / math.Pi)",
+                    trig="s{k}, c{k} := {neg}math.Sin(a[{i}]), math.Cos(a[{i}])",
+                    statements=_Statements(declare="{name} := {expr}", declare_reassigned="{name} := {expr}",
+                                           assign="{name} = {expr}", locked="atLock(by, bx)", functions={
+                                               "atan2": "math.Atan2", "sqrt": "math.Sqrt", "copysign": "math.Copysign",
+                                               "fmax": "math.Max", "fabs": "math.Abs"})),
+    "javascript": _JAVASCRIPT,
+    "typescript": replace(_JAVASCRIPT, name="TypeScript", extra={
+        "copysign": "(m: number, s: number): number", "compose": "function compose(angles: Angles): Matrix",
+        "decompose": "function decompose(r: Matrix): Angles"}),
+}
+
+#: the languages whose fix is the template (:mod:`eulerlab.adapters.templates`) with its marked
+#: region filled by :func:`template_body`
+TEMPLATE_LANGUAGES: tuple[str, ...] = tuple(_LANGUAGES)
+
+
+def template_body(lang: str, seq: str | Convention, *, degrees: bool = False) -> str:
+    """The marked region of ``lang``'s template (``eulerlab adapters template LANG``): its
+    ``compose`` and ``decompose``, one row each, with eulerlab's algorithm for ``seq``, in the
+    template's types; bad input is refused the template's way (C++ and TypeScript ``refuse(message)``,
+    Rust ``Err(message)``, Java ``throw refuse(message)``, Go ``refuse(message)`` as the error). The
+    template speaks the line protocol (``eulerlab check exec:'COMMAND'``); :func:`templates.fill
+    <eulerlab.adapters.templates.fill>` splices the region in.
+
+    Args:
+        lang: one of :data:`TEMPLATE_LANGUAGES`.
+        seq: the three-axis convention.
+        degrees: angles in and out in degrees (converted at the boundary, ``a * (pi / 180)``).
+
+    Returns:
+        The source text of the region (lines ending in newlines).
+
+    Raises:
+        ValueError: an unknown language (listing them) or not a three-axis sequence.
+
+    Examples:
+        >>> from eulerlab.adapters.fixes import template_body
+        >>> "fn decompose(r: &Matrix) -> Result<Angles, String>" in template_body("rust", "ZYX")
+        True
+    """
+    if lang not in _LANGUAGES:
+        raise ValueError(f"no template body for {lang!r}; expected one of {', '.join(TEMPLATE_LANGUAGES)}")
+    syntax, p = _LANGUAGES[lang], plan(seq)
+    body = syntax.indent
+    trig = [syntax.trig.format(k=k + 1, i=i, neg="-" if k == 2 and p.negate_third else "")  # s3 = -sin: exact
+            for k, i in enumerate(p.angles)]
+    slots = {
+        "title": f"{p.seq}: eulerlab's threshold-free algorithm, written by `eulerlab fix`"
+                 + (", angles in degrees." if degrees else "."),
+        "radians": body + (syntax.from_degrees if degrees else syntax.radians),
+        "trig": "\n".join(body + line for line in trig),
+        "rows": "\n".join(body + syntax.step + ", ".join(p.compose[3 * r: 3 * r + 3]) + "," for r in range(3)),
+        "steps": "\n".join(body + line for line in _statements(_decompose_statements(p), syntax.statements)),
+        "out": ", ".join(syntax.to_degrees.format(x=name) if degrees else name for name in p.out),
+        **syntax.extra,
+    }
+    return string.Template(syntax.region).substitute(slots)
+
+
+def language_name(lang: str) -> str:
+    """How messages name ``lang`` (one of :data:`LANGUAGES`): ``"cpp"`` -> ``"C++"``."""
+    return {"python": "Python", "c": "C"}.get(lang) or _LANGUAGES[lang].name
 
 
 def c_symbol(name: str) -> str:
@@ -462,14 +761,25 @@ def c_symbol(name: str) -> str:
     return name
 
 
-def _statements(lines: list[str], declare: str, locked: str) -> list[str]:
-    """Neutral statements in a C-like language: each name declared (``declare``: ``"double"``,
-    ``"let"``) where it is first assigned, ``;`` ended, the lock test written as ``locked``."""
+def _decompose_statements(p: Plan) -> list[str]:
+    """decompose's neutral statements from a row-major ``r`` on: its entries ``r00 .. r22``, the
+    canonical ``m00 .. m22``, then :func:`_decompose_body`."""
+    unpack = [f"r{i}{j} = r[{3 * i + j}]" for i in range(3) for j in range(3)]
+    return unpack + [f"{k} = {v}" for k, v in p.entries.items()] + _decompose_body(p)
+
+
+def _statements(lines: list[str], style: _Statements) -> list[str]:
+    """Neutral statements (``name = expr``) in a C-like language: each name declared where it is
+    first assigned (as ``style.declare_reassigned`` where it is assigned again later), the math
+    functions renamed as ``style.functions`` says, the lock test written as ``style.locked``."""
+    names = [line.partition(" = ")[0] for line in lines]
+    again = {name for name in names if names.count(name) > 1}
     declared: set[str] = set()
     out = []
-    for line in lines:
-        name, _, expr = line.partition(" = ")
-        expr = expr.replace("LOCKED(by, bx)", locked)
-        out.append(f"{name} = {expr};" if name in declared else f"{declare} {name} = {expr};")
+    for name, line in zip(names, lines):
+        expr = _FUNCTION.sub(lambda m: style.functions.get(m[1], m[1]) + "(", line.partition(" = ")[2])
+        expr = expr.replace("LOCKED(by, bx)", style.locked)
+        form = style.assign if name in declared else style.declare_reassigned if name in again else style.declare
+        out.append(form.format(name=name, expr=expr))
         declared.add(name)
     return out

@@ -14,10 +14,12 @@ from typing import TYPE_CHECKING
 from rich.console import Console
 
 from .._extras import require
+from ..adapters.fixes import LANGUAGES as FIX_LANGUAGES
 from ..io import atomic_write, check_outputs, say, wrote
 from ._progress import progress_bar
 
 if TYPE_CHECKING:  # imported when a command runs: the properties pull in Hypothesis
+    from ..adapters import templates
     from ..properties import CheckOptions
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -54,13 +56,15 @@ def add_commands(command: Command) -> None:
     p = command("fix", "write eulerlab's algorithm for a target's convention in its language and calling "
                        "convention, and check it")
     _target_options(p, "the convention to write (default: the one the target declares)")
-    p.add_argument("--lang", choices=("python", "c", "javascript"),
-                   help="the language to write (default: C for lib: targets, JavaScript for exec:node programs, "
-                        "Python for the rest)")
+    p.add_argument("--lang", choices=FIX_LANGUAGES,
+                   help="the language to write (default: C for lib: targets, Python for Python targets, and for an "
+                        "exec: program the language its command tells: JavaScript for node x.js, TypeScript for "
+                        "x.ts, ts-node, tsx or a .js with a tsconfig.json in its folder or the one above, Java for "
+                        "java ..., Go for go run, Rust for cargo run)")
     p.add_argument("-o", "--out", metavar="PATH",
-                   help="the file (Python, C) or folder (JavaScript) to write (default: NAME_fixed.py, NAME_fixed.c "
-                        "or NAME_fixed_js/ here, NAME the target's)")
-    p.add_argument("--no-check", action="store_true", help="write the file without checking it")
+                   help="the file (Python, C) or folder (the other languages: the template, filled in) to write "
+                        "(default: NAME_fixed.py, NAME_fixed.c or NAME_fixed_LANG/ here, NAME the target's)")
+    p.add_argument("--no-check", action="store_true", help="write the fix without building and checking it")
     p.set_defaults(func=fix)
     p = command("matrix", "run the suites over every available adapter: the conformance matrix")
     p.add_argument("--json", metavar="PATH", help="write all reports as JSON")
@@ -197,8 +201,16 @@ FIX_CHECK_SAMPLES = 4000
 
 def fix(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab fix TARGET``: write eulerlab's algorithm for the target's convention (three-axis) in
-    Python, C or JavaScript, in the target's calling convention (unit, batches, symbols), check it,
-    and print the command that checks it again; exit 1 if that check fails."""
+    its language (:data:`eulerlab.adapters.fixes.LANGUAGES`; ``--lang``, else as :func:`_language`
+    tells) and its calling convention (unit, batches, symbols): a Python module, a C source, or the
+    language's template with its marked region filled. Build it (C: ``cc``; a template: its build
+    steps), check it at :data:`FIX_CHECK_SAMPLES` samples per case, and print the build and check
+    commands; exit 1 if that check fails. ``--no-check`` only writes.
+
+    Raises:
+        ValueError: a usage error (exit 2): a convention it cannot write, a bad symbol, an output that
+            is there, a language it cannot tell, a missing build tool (before anything is written) or
+            a build that fails (with the end of its output)."""
     from ..adapters import fixes, templates
     from ..conformance import render, verdict
     from ..properties import CheckOptions, load_target
@@ -218,14 +230,20 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         batched = args.batched if lang == "c" else target.batched  # a lib: target is batched by its wrapper
     fixes.plan(seq)  # a convention it cannot write is refused before anything is
     stem = _stem(name)
-    out = Path(args.out or {"python": f"{stem}_fixed.py", "c": f"{stem}_fixed.c"}.get(lang, f"{stem}_fixed_js"))
+    out = Path(args.out or {"python": f"{stem}_fixed.py", "c": f"{stem}_fixed.c"}.get(lang, f"{stem}_fixed_{lang}"))
     library = out.with_name(f"lib{out.stem}.so")
-    if lang != "javascript":  # (a folder for JavaScript: the template refuses one that is not empty)
+    template = lang in fixes.TEMPLATE_LANGUAGES
+    if not template:  # (a folder for a template: render refuses one that is not empty)
         check_outputs({"--out": out} | ({"--out (library)": library} if lang == "c" else {}),
                       inputs={"TARGET": args.target})
     compose, decompose = args.compose or "compose", args.decompose or "decompose"
     unit = " --target-degrees" if degrees and lang != "python" else ""
     load: dict[str, object] = {}
+    info = templates.describe(lang, seq, out) if template else None
+    if info is not None and not args.no_check and info.missing_tools():
+        raise ValueError(f"{', '.join(info.missing_tools())} not on PATH: the {fixes.language_name(lang)} fix is "
+                         f"built and run with {', '.join(info.tools)}; install what is missing, or pass --no-check to "
+                         "write it only (nothing was written)")
     if lang == "python":
         wrote(console, atomic_write(out, fixes.write_python(seq, degrees=degrees, batched=batched, source=name)))
         spec, command = str(out), f"eulerlab check {out}"
@@ -236,15 +254,20 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         spec = f"lib:{library if library.is_absolute() or library.parent != Path() else f'./{library}'}"
         command = f"cc -O2 -shared -fPIC -o {library} {out} -lm && eulerlab check {spec} --seq {seq}{unit}{symbols}"
         load = {"compose": compose, "decompose": decompose, "batched": batched}
-    else:  # the JavaScript template, its marked region filled
-        info = templates.render("javascript", seq, out)
-        templates.fill(info.source, fixes.javascript_body(seq, degrees=degrees))
-        say(console, f"wrote {out}/ (the JavaScript template for {seq}, its implementation filled in)")
+    else:  # the language's template, its marked region filled
+        info = templates.render(lang, seq, out)
+        templates.fill(info.source, fixes.template_body(lang, seq, degrees=degrees))
+        say(console, f"wrote {out}/ (the {fixes.language_name(lang)} template for {seq}, its implementation "
+                     "filled in)")
         spec, command = info.target, info.check_command + unit
+    if info is not None:
+        say(console, f"build:   {info.build_command}")
     if args.no_check:
         say(console, f"check:   {command}")
         return 0
-    if lang == "c":
+    if info is not None:
+        _build(info)
+    elif lang == "c":
         _compile(out, library)
     with load_target(spec, seq=seq, **load) as written:  # type: ignore[arg-type]
         written.degrees = degrees
@@ -258,26 +281,49 @@ def fix(args: argparse.Namespace, console: Console) -> int:
     return 0 if report.exit_code == 0 else 1
 
 
+#: the programs an ``exec:`` command starts, by language (their file name; ``npx`` is looked past)
+_LAUNCHERS = {"node": "javascript", "nodejs": "javascript", "ts-node": "typescript", "tsx": "typescript",
+              "java": "java"}
+#: the commands ``PROGRAM VERB ...`` that build and run a project, by language
+_RUNNERS = {("go", "run"): "go", ("cargo", "run"): "rust"}
+_JAVASCRIPT, _TYPESCRIPT = (".js", ".mjs", ".cjs"), (".ts", ".mts", ".cts")
+
+
 def _language(spec: str) -> str:
-    """The language of a target, for its fix: C for ``lib:``, JavaScript for ``exec:node ...``,
-    Python for the rest; ValueError for a program in another language."""
+    """The language of a target, for its fix: C for ``lib:``, Python for a target that is not ``exec:``;
+    for an ``exec:`` program what its command tells: TypeScript for a ``.ts`` file, ``ts-node`` or
+    ``tsx``, or a ``.js`` file with a ``tsconfig.json`` in its folder or the one above (a compiled
+    project, ``dist/x.js``); JavaScript for another ``.js`` file or ``node``; Java for ``java ...``;
+    Go for ``go run``; Rust for ``cargo run``. ValueError for another program (a compiled one's
+    command does not tell), listing the languages ``--lang`` takes."""
     if spec.startswith("lib:"):
         return "c"
     if not spec.startswith("exec:"):
         return "python"
     words = shlex.split(spec.removeprefix("exec:"))
-    if words and (Path(words[0]).name == "node" or words[-1].endswith((".js", ".mjs", ".cjs"))):
-        return "javascript"
-    raise ValueError(f"{spec!r} is a program in a language eulerlab cannot tell: pass --lang (python, c or "
-                     "javascript; the fix of a program in C++, Rust, Java or Go is not written yet)")
+    words = words[1:] if words and Path(words[0]).name == "npx" else words
+    program, verb = Path((words + [""])[0]).name, (words + ["", ""])[1]
+    lang = _LAUNCHERS.get(program) or _RUNNERS.get((program, verb))
+    scripts = [Path(w) for w in words if w.endswith(_JAVASCRIPT + _TYPESCRIPT)]
+    if lang in (None, "javascript", "typescript") and scripts:
+        if any(s.name.endswith(_TYPESCRIPT) for s in scripts) or lang == "typescript":
+            return "typescript"
+        compiled = any((folder / "tsconfig.json").is_file() for s in scripts for folder in (s.parent, s.parent.parent))
+        return "typescript" if compiled else "javascript"
+    if lang is not None:
+        return lang
+    raise ValueError(f"{spec!r} is a program whose language eulerlab cannot tell from its command: pass --lang, one "
+                     f"of {', '.join(FIX_LANGUAGES)}")
 
 
 def _stem(name: str) -> str:
     """A file name from a target's: ``examples/my_euler.py`` -> ``my_euler``, ``lib:./libfoo.so`` -> ``foo``,
-    ``exec:node zyx.js`` -> ``zyx``."""
+    ``exec:node zyx.js`` -> ``zyx`` (the command's last word that is not an option, past ``go run`` or
+    ``cargo run``)."""
     if name.startswith("exec:"):
-        words = shlex.split(name.removeprefix("exec:")) or ["target"]
-        spec = words[-1]
+        words = shlex.split(name.removeprefix("exec:"))
+        words = words[2:] if tuple(words[:2]) in _RUNNERS else words
+        spec = ([w for w in words if not w.startswith("-")] or ["target"])[-1]
     else:
         spec = name.removeprefix("lib:").partition(":")[0]
     stem = Path(spec).name.split(".")[0] if spec else "target"
@@ -295,6 +341,25 @@ def _compile(source: Path, library: Path) -> None:
                           capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise ValueError(f"{cc} could not build {source}: {done.stderr.strip()[-400:]}")
+
+
+#: seconds one build step of a template's fix may take (``npm install`` fetches its packages)
+FIX_BUILD_TIMEOUT = 600.0
+
+
+def _build(info: templates.Template) -> None:
+    """Build a written template's fix with its recipe's steps, in its folder; ValueError naming the
+    step that failed (or ran past :data:`FIX_BUILD_TIMEOUT`), with the end of its output."""
+    for step in info.build_steps:
+        try:
+            done = subprocess.run(step, cwd=info.path, capture_output=True, text=True, timeout=FIX_BUILD_TIMEOUT,
+                                  check=False)
+        except subprocess.TimeoutExpired:
+            raise ValueError(f"`{shlex.join(step)}` ran past {FIX_BUILD_TIMEOUT:g} s building {info.path}; expected "
+                             "it to finish (build it yourself: the build line above)") from None
+        if done.returncode != 0:
+            tail = (done.stdout + done.stderr).strip()[-800:]
+            raise ValueError(f"`{shlex.join(step)}` exited {done.returncode} building {info.path}, expected 0: {tail}")
 
 
 def _check_options(args: argparse.Namespace) -> CheckOptions:
