@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import os
 import re
 import tempfile
 from collections.abc import Iterator
@@ -125,7 +126,8 @@ def reference_csv(data: bytes) -> tuple[np.ndarray, np.ndarray | None]:
 def _read(data: bytes, suffix: str) -> tuple[Path, Any]:
     """Write ``data`` to a fresh file, read it; returns (path, result or the ValueError). Asserts the
     common contract: only ValueError, one line, naming the file; the file unchanged."""
-    folder = Path(tempfile.mkdtemp(prefix="fuzz-"))
+    # under the session's folder, which conftest removes at the end (thousands of examples a run)
+    folder = Path(tempfile.mkdtemp(prefix="fuzz-", dir=os.environ.get("EULERLAB_TEST_SHARED")))
     path = folder / f"in{suffix}"
     path.write_bytes(data)
     try:

@@ -11,6 +11,7 @@ import inspect
 import json
 import re
 import sys
+import tempfile
 import typing
 from pathlib import Path
 
@@ -84,7 +85,8 @@ def test_every_public_function_has_arguments_and_an_example(package: str) -> Non
 
 
 @pytest.mark.parametrize("module", MODULES)
-def test_the_docstring_examples_run(module: str) -> None:
+def test_the_docstring_examples_run(module: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # the examples' mkdtemp() folders go with tmp_path
     mod = importlib.import_module(module)
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
