@@ -37,17 +37,22 @@ pytestmark = pytest.mark.xdist_group("dask-cluster")  # one cluster per xdist wo
 
 @pytest.fixture(scope="module")
 def client() -> Iterator[Any]:
+    from eulerlab.conformance._distributed import LOST_WORKER_TIMEOUT
+
     # a task may kill 2 workers, not 4 (the default allowed-failures 3): each death restarts a worker
     # process, and the test of a cell that kills every worker it runs on need not pay for 4; no
     # profiler sampling each worker's threads every 10 ms, no event-loop health check every 20 ms:
-    # together 0.1 CPU-s a second while the cluster waits for a test, and no test reads them
+    # together 0.1 CPU-s a second while the cluster waits for a test, and no test reads
+    # them; and a worker killed by a test is waited for as long as its restart takes (the default
+    # 15 s, on a loaded machine, closed its nanny and left one worker for the tests after)
     quiet = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "1s"}
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1, **quiet}):
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1, **quiet,
+                          "distributed.deploy.lost-worker-timeout": LOST_WORKER_TIMEOUT}):
         cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                                            silence_logs=40)
-    with distributed.Client(cluster) as c:
-        yield c
-    cluster.close()
+        with distributed.Client(cluster) as c:
+            yield c
+        cluster.close()
 
 
 @pytest.fixture(scope="module")
@@ -429,7 +434,10 @@ def test_matrix_survives_a_worker_that_dies(client: Any, monkeypatch: pytest.Mon
     marker = str(tmp_path / "marker") if once else "always"
     monkeypatch.setattr(matrix_module, "_run_cell", functools.partial(_die_first, marker))
     names = ["pyglm", "numpy-quaternion"]
-    m = matrix_module.run_matrix(names, DYING_OPTIONS, client=client)
+    # a cluster set to close a lost worker's nanny at once: the run keeps the nannies all the same
+    # (while it runs, LOST_WORKER_TIMEOUT), or the assertion on two workers at the end fails
+    with dask.config.set({"distributed.deploy.lost-worker-timeout": "0s"}):
+        m = matrix_module.run_matrix(names, DYING_OPTIONS, client=client)
     assert m.reports["numpy-quaternion"].results, "the other adapter's cells must come back"
     if once:
         assert (tmp_path / "marker").exists(), "the cell was expected to kill its worker once"

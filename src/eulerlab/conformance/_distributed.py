@@ -5,7 +5,9 @@ the longest first (task priorities). A worker that dies, as when an adapter's pr
 loses only its running tasks: the scheduler reruns them elsewhere, and a cell whose task has killed
 ``distributed.scheduler.allowed-failures`` workers (default 3) is reported as failed, the rest of the
 run going on; a cluster left with no worker at all fails the cells still waiting after a minute
-rather than hang. :class:`BuildAdapters` builds the native adapters the run needs once on each worker as
+rather than hang. While it runs, a cluster object in this process (``--scheduler local``) does not
+close the nanny of a worker that is slow to come back (see :data:`LOST_WORKER_TIMEOUT`).
+:class:`BuildAdapters` builds the native adapters the run needs once on each worker as
 it starts (a no-op where they are built already, as on one machine).
 """
 
@@ -17,6 +19,7 @@ import uuid
 from collections.abc import Callable
 from typing import Any
 
+import dask
 from distributed import Client, LocalCluster, as_completed
 from distributed.diagnostics.plugin import WorkerPlugin
 
@@ -24,7 +27,14 @@ from .. import adapters
 from ..targets import describe
 from ._cells import CellFailure
 
-__all__ = ["BuildAdapters", "DaskPool", "connect"]
+__all__ = ["LOST_WORKER_TIMEOUT", "BuildAdapters", "DaskPool", "connect"]
+
+#: How long a ``LocalCluster`` waits for a lost worker to re-register before it closes that worker's
+#: nanny, while the matrix runs. Dask's default, 15 s, is shorter than a restart on a loaded machine
+#: (measured 2026-12-24, 2 cores at load 4: a worker killed by its cell registered again after 15 s,
+#: and the cluster closed its nanny just then, leaving one worker for the rest of the run); the
+#: nannies' restarts are what keeps a matrix going when a cell kills its worker.
+LOST_WORKER_TIMEOUT = "10 minutes"
 
 
 class BuildAdapters(WorkerPlugin):
@@ -82,22 +92,23 @@ class DaskPool:
                                       priority=len(jobs) - i, pure=False): job for i, job in enumerate(jobs)}
         waiting = as_completed(futures)
         alone = _Alone(self.client, self.no_workers_for)
-        try:
-            while not waiting.is_empty():
-                ready = waiting.next_batch(block=False)
-                for future in ready:
-                    done(futures.pop(future), _result(future, KilledWorker))
-                if ready:
-                    continue
-                if alone.given_up():
-                    self.client.cancel(list(futures))
-                    for job in futures.values():
-                        done(job, CellFailure(reason=alone.reason))
-                    return
-                time.sleep(0.1)
-        except BaseException:
-            self.client.cancel(list(futures))
-            raise
+        with dask.config.set({"distributed.deploy.lost-worker-timeout": LOST_WORKER_TIMEOUT}):
+            try:
+                while not waiting.is_empty():
+                    ready = waiting.next_batch(block=False)
+                    for future in ready:
+                        done(futures.pop(future), _result(future, KilledWorker))
+                    if ready:
+                        continue
+                    if alone.given_up():
+                        self.client.cancel(list(futures))
+                        for job in futures.values():
+                            done(job, CellFailure(reason=alone.reason))
+                        return
+                    time.sleep(0.1)
+            except BaseException:
+                self.client.cancel(list(futures))
+                raise
 
 
 def _result(future: Any, killed: type[Exception]) -> Any:
