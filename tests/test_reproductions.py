@@ -2,7 +2,7 @@
 finding's words.
 
 Each corpus member is checked (the shared reports of tests/_reports.py); every confirmed failure's
-reproduction (declared and as identified; ``make test``: one case per failing property) is executed
+reproduction (declared and as identified; ``make test``: each failing property once) is executed
 in a fresh namespace. It must raise
 AssertionError naming the finding, its convention and its kind, saying what the report says, with
 the counterexample's own error; an ``input-kinds`` line must rebuild the kind of input that
@@ -49,10 +49,25 @@ def _one_per_property(findings: list[PropertyResult]) -> list[PropertyResult]:
     return list(seen.values())
 
 
-@pytest.mark.parametrize("name", MEMBERS, ids=[m.removeprefix("bug_") for m in MEMBERS])
-def test_a_reproduction_per_property_fails_as_reported(name: str) -> None:
-    """``make test``'s share: one case of each failing property (``make test-all`` runs every one)."""
-    _assert_reproduce(name, _one_per_property(_findings(corpus_report(name))))
+#: ``make test``'s share: each property that fails in the corpus, reproduced once, on a member that
+#: fails it (the first in name order); ``make test-all`` runs every finding of every member
+ONE_PER_PROPERTY = [
+    ("bug_accepts_reflection", "non-finite"), ("bug_accepts_reflection", "non-rotation"),
+    ("bug_acos_sign", "round-trip"), ("bug_acos_sign", "round-trip-angles"), ("bug_acos_sign", "precision"),
+    ("bug_acos_sign", "input-kinds"), ("bug_angles_reversed", "compose-convention"),
+    ("bug_angles_reversed", "decompose-convention"), ("bug_angles_reversed", "compose-precision"),
+    ("bug_first_angle_range", "range"), ("bug_first_angle_range", "lock-split"),
+    ("bug_float32_inside", "non-orthogonal"), ("bug_mutates_input", "no-mutation"),
+    ("bug_random_split", "deterministic"),
+]
+
+
+@pytest.mark.parametrize("name, prop", ONE_PER_PROPERTY,
+                         ids=[f"{m.removeprefix('bug_')}-{p}" for m, p in ONE_PER_PROPERTY])
+def test_a_reproduction_per_property_fails_as_reported(name: str, prop: str) -> None:
+    findings = [r for r in _one_per_property(_findings(corpus_report(name))) if r.name.split("[")[0] == prop]
+    assert findings, f"{name}: expected a confirmed {prop} finding with a reproduction, got none"
+    _assert_reproduce(name, findings[:1])
 
 
 @pytest.mark.slow
