@@ -33,7 +33,8 @@ demo: $(STAMP) $(CKERNELS)
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, met only in the machine's faster
 # spells: measured 2026-12-24, 3,827-3,921 tests, nothing else running: 4:13-4:47 (454-522 CPU-s) and
-# 5:04-6:14 (567-704 CPU-s) as a 10M-step Python loop took 0.6-1.3 s; 12:07 at 1.8-2.9 s;
+# 5:04-6:14 (567-704 CPU-s) as a 10M-step Python loop took 0.6-1.3 s; 12:07 at 1.8-2.9 s; late that
+# day, 3,932-3,939 tests (the fixes in every language added): 5:14-5:16 (586 CPU-s) at 0.2-0.4 s;
 # 2026-12-22: 6:16-6:43 before that day's cuts, 5:51 after;
 # under CI's ci profile 6:19 on a fresh clone in .ci/run; CPU-bound): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
