@@ -733,16 +733,16 @@ def template_body(lang: str, seq: str | Convention, *, degrees: bool = False) ->
     if lang not in _LANGUAGES:
         raise ValueError(f"no template body for {lang!r}; expected one of {', '.join(TEMPLATE_LANGUAGES)}")
     syntax, p = _LANGUAGES[lang], plan(seq)
-    body = syntax.indent
+    indent = syntax.indent
     trig = [syntax.trig.format(k=k + 1, i=i, neg="-" if k == 2 and p.negate_third else "")  # s3 = -sin: exact
             for k, i in enumerate(p.angles)]
     slots = {
         "title": f"{p.seq}: eulerlab's threshold-free algorithm, written by `eulerlab fix`"
                  + (", angles in degrees." if degrees else "."),
-        "radians": body + (syntax.from_degrees if degrees else syntax.radians),
-        "trig": "\n".join(body + line for line in trig),
-        "rows": "\n".join(body + syntax.step + ", ".join(p.compose[3 * r: 3 * r + 3]) + "," for r in range(3)),
-        "steps": "\n".join(body + line for line in _statements(_decompose_statements(p), syntax.statements)),
+        "radians": indent + (syntax.from_degrees if degrees else syntax.radians),
+        "trig": "\n".join(indent + line for line in trig),
+        "rows": "\n".join(indent + syntax.step + ", ".join(p.compose[3 * r: 3 * r + 3]) + "," for r in range(3)),
+        "steps": "\n".join(indent + line for line in _statements(_decompose_statements(p), syntax.statements)),
         "out": ", ".join(syntax.to_degrees.format(x=name) if degrees else name for name in p.out),
         **syntax.extra,
     }

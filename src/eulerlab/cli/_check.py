@@ -8,18 +8,19 @@ import shlex
 import shutil
 import subprocess
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rich.console import Console
 
 from .._extras import require
+from ..adapters import fixes, templates
 from ..adapters.fixes import LANGUAGES as FIX_LANGUAGES
 from ..io import atomic_write, check_outputs, say, wrote
 from ._progress import progress_bar
 
 if TYPE_CHECKING:  # imported when a command runs: the properties pull in Hypothesis
-    from ..adapters import templates
     from ..properties import CheckOptions
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -199,6 +200,18 @@ def _target_options(p: argparse.ArgumentParser, seq_help: str) -> None:
 FIX_CHECK_SAMPLES = 4000
 
 
+@dataclass(frozen=True, kw_only=True)
+class _Fix:
+    """A fix to write: its text, where, and how it is built, loaded and checked again."""
+
+    out: Path  #: the file or folder written
+    write: Callable[[], None]  #: writes it (and says so)
+    build: Callable[[], None]  #: builds what was written (a no-op for Python)
+    spec: str  #: the target that loads what was built
+    load: dict[str, object]  #: the options :func:`load_target` loads it with
+    commands: tuple[str, ...]  #: the lines printed: the build (a template's), then the check
+
+
 def fix(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab fix TARGET``: write eulerlab's algorithm for the target's convention (three-axis) in
     its language (:data:`eulerlab.adapters.fixes.LANGUAGES`; ``--lang``, else as :func:`_language`
@@ -211,7 +224,6 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         ValueError: a usage error (exit 2): a convention it cannot write, a bad symbol, an output that
             is there, a language it cannot tell, a missing build tool (before anything is written) or
             a build that fails (with the end of its output)."""
-    from ..adapters import fixes, templates
     from ..conformance import render, verdict
     from ..properties import CheckOptions, load_target
     from ..properties import check as run_check
@@ -228,57 +240,71 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         seq, name = target.seq, target.name
         degrees = args.target_degrees or target.degrees
         batched = args.batched if lang == "c" else target.batched  # a lib: target is batched by its wrapper
-    fixes.plan(seq)  # a convention it cannot write is refused before anything is
     stem = _stem(name)
-    out = Path(args.out or {"python": f"{stem}_fixed.py", "c": f"{stem}_fixed.c"}.get(lang, f"{stem}_fixed_{lang}"))
-    library = out.with_name(f"lib{out.stem}.so")
-    template = lang in fixes.TEMPLATE_LANGUAGES
-    if not template:  # (a folder for a template: render refuses one that is not empty)
-        check_outputs({"--out": out} | ({"--out (library)": library} if lang == "c" else {}),
-                      inputs={"TARGET": args.target})
-    compose, decompose = args.compose or "compose", args.decompose or "decompose"
-    unit = " --target-degrees" if degrees and lang != "python" else ""
-    load: dict[str, object] = {}
-    info = templates.describe(lang, seq, out) if template else None
-    if info is not None and not args.no_check and info.missing_tools():
-        raise ValueError(f"{', '.join(info.missing_tools())} not on PATH: the {fixes.language_name(lang)} fix is "
-                         f"built and run with {', '.join(info.tools)}; install what is missing, or pass --no-check to "
-                         "write it only (nothing was written)")
-    if lang == "python":
-        wrote(console, atomic_write(out, fixes.write_python(seq, degrees=degrees, batched=batched, source=name)))
-        spec, command = str(out), f"eulerlab check {out}"
+    if lang in fixes.TEMPLATE_LANGUAGES:
+        todo = _template_fix(lang, seq, degrees, Path(args.out or f"{stem}_fixed_{lang}"), console,
+                             need_tools=not args.no_check)
     elif lang == "c":
-        wrote(console, atomic_write(out, fixes.write_c(seq, degrees=degrees, batched=batched, compose=compose,
-                                                       decompose=decompose, source=name)))
-        symbols = (" --batched" if batched else "") + f" --compose {compose} --decompose {decompose}"
-        spec = f"lib:{library if library.is_absolute() or library.parent != Path() else f'./{library}'}"
-        command = f"cc -O2 -shared -fPIC -o {library} {out} -lm && eulerlab check {spec} --seq {seq}{unit}{symbols}"
-        load = {"compose": compose, "decompose": decompose, "batched": batched}
-    else:  # the language's template, its marked region filled
-        info = templates.render(lang, seq, out)
-        templates.fill(info.source, fixes.template_body(lang, seq, degrees=degrees))
-        say(console, f"wrote {out}/ (the {fixes.language_name(lang)} template for {seq}, its implementation "
-                     "filled in)")
-        spec, command = info.target, info.check_command + unit
-    if info is not None:
-        say(console, f"build:   {info.build_command}")
+        todo = _c_fix(seq, degrees, batched, args, Path(args.out or f"{stem}_fixed.c"), name, console)
+    else:
+        out = Path(args.out or f"{stem}_fixed.py")
+        text = fixes.write_python(seq, degrees=degrees, batched=batched, source=name)
+        check_outputs({"--out": out}, inputs={"TARGET": args.target})
+        todo = _Fix(out=out, write=lambda: wrote(console, atomic_write(out, text)), build=lambda: None, spec=str(out),
+                    load={}, commands=(f"check:   eulerlab check {out}",))
+    todo.write()
+    for line in todo.commands[:-1]:
+        say(console, line)
     if args.no_check:
-        say(console, f"check:   {command}")
+        say(console, todo.commands[-1])
         return 0
-    if info is not None:
-        _build(info)
-    elif lang == "c":
-        _compile(out, library)
-    with load_target(spec, seq=seq, **load) as written:  # type: ignore[arg-type]
+    todo.build()
+    with load_target(todo.spec, seq=seq, **todo.load) as written:  # type: ignore[arg-type]
         written.degrees = degrees
         report = run_check(written, [seq], CheckOptions(samples=FIX_CHECK_SAMPLES))
-    say(console, f"{out}: eulerlab's algorithm for {seq}" + (", in degrees" if degrees else "") +
+    say(console, f"{todo.out}: eulerlab's algorithm for {seq}" + (", in degrees" if degrees else "") +
         f", checked at {FIX_CHECK_SAMPLES:,} samples per case: {verdict(report)}",
         style="bold" if report.exit_code == 0 else "bold red")
     if report.exit_code != 0:
         render(report, console)  # not expected: every convention's fix passes in the tests
-    say(console, f"check:   {command}")
+    say(console, todo.commands[-1])
     return 0 if report.exit_code == 0 else 1
+
+
+def _c_fix(seq: str, degrees: bool, batched: bool, args: argparse.Namespace, out: Path, name: str,
+           console: Console) -> _Fix:
+    """The C fix: the source at ``out``, built by ``cc`` into ``lib<out's stem>.so`` beside it."""
+    library = out.with_name(f"lib{out.stem}.so")
+    compose, decompose = args.compose or "compose", args.decompose or "decompose"
+    text = fixes.write_c(seq, degrees=degrees, batched=batched, compose=compose, decompose=decompose, source=name)
+    check_outputs({"--out": out, "--out (library)": library}, inputs={"TARGET": args.target})
+    spec = f"lib:{library if library.is_absolute() or library.parent != Path() else f'./{library}'}"
+    options = (" --target-degrees" if degrees else "") + (" --batched" if batched else "") + \
+        f" --compose {compose} --decompose {decompose}"
+    return _Fix(out=out, write=lambda: wrote(console, atomic_write(out, text)), build=lambda: _compile(out, library),
+                spec=spec, load={"compose": compose, "decompose": decompose, "batched": batched},
+                commands=(f"check:   cc -O2 -shared -fPIC -o {library} {out} -lm && eulerlab check {spec} --seq {seq}"
+                          f"{options}",))
+
+
+def _template_fix(lang: str, seq: str, degrees: bool, out: Path, console: Console, *, need_tools: bool) -> _Fix:
+    """A template language's fix: the template rendered into the folder ``out``, its marked region
+    filled, built by its recipe; ValueError, before anything is written, where a tool is missing."""
+    body = fixes.template_body(lang, seq, degrees=degrees)
+    info = templates.describe(lang, seq, out)
+    if need_tools and info.missing_tools():
+        raise ValueError(f"{', '.join(info.missing_tools())} not on PATH: the {fixes.language_name(lang)} fix is "
+                         f"built and run with {', '.join(info.tools)}; install what is missing, or pass --no-check to "
+                         "write it only (nothing was written)")
+
+    def write() -> None:  # render refuses a folder that is not empty
+        templates.fill(templates.render(lang, seq, out).source, body)
+        say(console, f"wrote {out}/ (the {fixes.language_name(lang)} template for {seq}, its implementation "
+                     "filled in)")
+
+    unit = " --target-degrees" if degrees else ""
+    return _Fix(out=out, write=write, build=lambda: _build(info), spec=info.target, load={},
+                commands=(f"build:   {info.build_command}", f"check:   {info.check_command}{unit}"))
 
 
 #: the programs an ``exec:`` command starts, by language (their file name; ``npx`` is looked past)
@@ -476,8 +502,6 @@ def adapters(args: argparse.Namespace, console: Console) -> int:
 
 def _template(args: argparse.Namespace, console: Console) -> int:
     """``eulerlab adapters template LANG [--seq SEQ] [-o PATH]``: write the template, print its commands."""
-    from ..adapters import templates
-
     if len(args.names) != 1:
         raise ValueError(f"adapters template takes one language, got {' '.join(args.names) or 'none'}; expected "
                          f"one of {', '.join(templates.LANGUAGES)}")

@@ -20,7 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 import dask
-from distributed import Client, LocalCluster, as_completed
+from distributed import Client, KilledWorker, LocalCluster, as_completed
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from .. import adapters
@@ -85,8 +85,6 @@ class DaskPool:
     def run(self, jobs: list[Any], done: Callable[[Any, Any], None]) -> None:
         """Submit every job (the first with the highest priority) and hand each result, or a cell
         failure naming the exception, to ``done`` as it finishes."""
-        from distributed import KilledWorker
-
         run = uuid.uuid4().hex[:8]
         futures = {self.client.submit(job.fn, *job.args, key=f"eulerlab-{run}-{i}-{'-'.join(job.key)}",
                                       priority=len(jobs) - i, pure=False): job for i, job in enumerate(jobs)}
@@ -97,7 +95,7 @@ class DaskPool:
                 while not waiting.is_empty():
                     ready = waiting.next_batch(block=False)
                     for future in ready:
-                        done(futures.pop(future), _result(future, KilledWorker))
+                        done(futures.pop(future), _result(future))
                     if ready:
                         continue
                     if alone.given_up():
@@ -111,11 +109,11 @@ class DaskPool:
                 raise
 
 
-def _result(future: Any, killed: type[Exception]) -> Any:
+def _result(future: Any) -> Any:
     """A finished task's result, or the cell failure that names what went wrong."""
     try:
         return future.result()
-    except killed as exc:
+    except KilledWorker as exc:
         return CellFailure(reason=f"its task killed the workers it ran on ({exc})")
     except Exception as exc:  # noqa: BLE001 - the job's own error: that cell fails, not the run
         return CellFailure(reason=f"the job raised {describe(exc)}")

@@ -54,11 +54,16 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
     s = post.summary()
     ident = s["identifiable"]
     mean = ident["mean"]
+
+    def near_mean(comb: ArrayLike) -> np.ndarray:  # a1 + kappa a3 on the branch of the samples' mean
+        out: np.ndarray = (ambiguity.wrap(np.asarray(comb) - mean) + mean) * scale
+        return out
+
     true = true_comb = None
     if truth is not None:
         t3 = np.asarray(truth, dtype=float).reshape(3)
         true = t3 * scale
-        true_comb = float(ambiguity.wrap(t3[0] + post.kappa * t3[2] - mean) + mean) * scale
+        true_comb = float(near_mean(t3[0] + post.kappa * t3[2]))
     names = [f"a{k + 1} ({unit})" for k in range(3)]
     fig, axes = plt.subplots(3, 4, figsize=(11, 8))
     for i in range(3):
@@ -78,10 +83,9 @@ def corner_plot(post: PosteriorResult, path: str | Path, *, degrees: bool = True
                 ax.set_xlabel(names[j])
             if j == 0 and i > 0:
                 ax.set_ylabel(names[i])
-    comb = ambiguity.wrap(post.combination - mean) + mean
-    axes[0, 3].hist(comb * scale, bins=60, color="C1", histtype="stepfilled", alpha=0.8)
-    mle_comb = float(ambiguity.wrap(post.mle[0] + post.kappa * post.mle[2] - mean) + mean) * scale
-    _marks(axes[0, 3], mle_comb, np.asarray(ident["interval"]) * scale, true_comb)
+    axes[0, 3].hist(near_mean(post.combination), bins=60, color="C1", histtype="stepfilled", alpha=0.8)
+    _marks(axes[0, 3], float(near_mean(post.mle[0] + post.kappa * post.mle[2])), np.asarray(ident["interval"]) * scale,
+           true_comb)
     axes[0, 3].set_title(f"{ident['combination']} (identifiable)\nsd {ident['sd'] * scale:.3g} {unit}, "
                          f"ESS {ident['ess']:.0f}", fontsize=9)
     for ax in axes[1:, 3]:
