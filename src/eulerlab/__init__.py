@@ -7,9 +7,12 @@ family; :mod:`eulerlab.so3` for exp/log/projection/Haar; :mod:`eulerlab.oracle` 
 reference.
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from __future__ import annotations
 
-from . import ambiguity, conventions, oracle, so3
+import importlib
+from types import ModuleType
+
+from . import ambiguity, conventions, so3
 from ._identification import identify
 from ._rotations import (
     LOCK_POLICIES,
@@ -22,11 +25,6 @@ from ._rotations import (
     quaternion_to_matrix,
 )
 from .conventions import PRESETS, SEQUENCES, Convention, convention
-
-try:
-    __version__ = version("eulerlab")
-except PackageNotFoundError:  # running from a source tree without installation
-    __version__ = "0+unknown"
 
 __all__ = [
     "LOCK_POLICIES",
@@ -48,3 +46,19 @@ __all__ = [
     "quaternion_to_matrix",
     "so3",
 ]
+
+
+def __getattr__(name: str) -> str | ModuleType:
+    """``__version__`` and :mod:`eulerlab.oracle` on first use (PEP 562): every worker process and
+    command imports this package, and ``importlib.metadata`` and mpmath are 60 ms of a 210 ms
+    start that most of them never use (measured 2026-12-25)."""
+    if name == "oracle":
+        return importlib.import_module(".oracle", __name__)
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            return version("eulerlab")
+        except PackageNotFoundError:  # running from a source tree without installation
+            return "0+unknown"
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

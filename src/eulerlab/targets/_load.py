@@ -28,7 +28,7 @@ from ..errors import MissingLibrary, RowErrors, TargetError
 from ._contract import Composer, Decomposer
 from ._exec import ProcessAdapter, check_timeout, executable
 from ._library import load_library
-from ._names import adapter_names, load_adapter, out_of_process
+from ._names import adapter_names, is_adapter, load_adapter, out_of_process
 from ._rows import describe, numeric, run_rows
 from ._supervisor import Terminated
 from ._worker import Worker
@@ -361,7 +361,7 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
         target.load_options = {k: v for k, v in library.items() if v}
         return target
 
-    if spec in adapter_names():
+    if is_adapter(spec):
         try:
             adapter = load_adapter(spec)
         except MissingLibrary as exc:
