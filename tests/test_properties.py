@@ -123,7 +123,7 @@ def test_scalar_and_batched_targets_and_skips() -> None:
 
 @pytest.mark.parametrize("spec, fragment", [("no_such_module_xyz", "unknown target"),
                                              ("tests/corpus/missing.py", "no such file"),
-                                             ("math", "neither compose")],
+                                             ("math", "none of compose")],
                          ids=["unknown", "missing-file", "not-an-implementation"])
 def test_bad_targets_are_usage_errors(spec: str, fragment: str) -> None:
     with pytest.raises(TargetError, match=fragment):
@@ -384,7 +384,7 @@ def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyP
     """Renaming every property changes nothing but the names in the report."""
     from dataclasses import replace
 
-    from eulerlab.properties import _runner
+    from eulerlab.properties import _catalogue, _fixed
 
     spec = str(CORPUS / "bug_first_angle_range.py")  # range, lock-split (a population property), precision
 
@@ -392,11 +392,11 @@ def test_behaviour_does_not_depend_on_property_names(monkeypatch: pytest.MonkeyP
         return [(r.status, r.severity, r.max_error, r.detail, r.samples) for r in report.results]
 
     before = corpus_report("bug_first_angle_range")  # the session's check of it, with CORPUS_OPTIONS
-    monkeypatch.setattr(_runner, "PROPERTIES",
-                        tuple(replace(p, name=f"x{k}") for k, p in enumerate(_runner.PROPERTIES)))
-    monkeypatch.setattr(_runner, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
-                                                          for k, p in enumerate(_runner.FIXED_PROPERTIES)))
-    monkeypatch.setattr(_runner, "CONTINUITY", replace(_runner.CONTINUITY, name="z"))
+    monkeypatch.setattr(_catalogue, "PROPERTIES",
+                        tuple(replace(p, name=f"x{k}") for k, p in enumerate(_catalogue.PROPERTIES)))
+    monkeypatch.setattr(_fixed, "FIXED_PROPERTIES", tuple(replace(p, name=f"y{k}")
+                                                         for k, p in enumerate(_fixed.FIXED_PROPERTIES)))
+    monkeypatch.setattr(_fixed, "CONTINUITY", replace(_fixed.CONTINUITY, name="z"))
     after = check(spec, options=CORPUS_OPTIONS)
     assert [r.name for r in after.results] != [r.name for r in before.results]
     assert outcome(after) == outcome(before), "renaming the properties changed the findings"

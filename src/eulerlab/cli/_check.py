@@ -135,7 +135,7 @@ def check(args: argparse.Namespace, console: Console) -> int:
         target.degrees = True
     seqs = default_seqs(target)
     with progress_bar(console) as bar:
-        total = len(seqs) * (steps_per_convention() + bool(args.html))
+        total = len(seqs) * (steps_per_convention(target) + bool(args.html))
         task = bar.add_task("checking", total=total)
         done = [0]
 

@@ -80,10 +80,10 @@ def _check(name: str, seqs: Sequence[str] | None, options: CheckOptions,
 def _check_steps(name: str, seqs: Sequence[str] | None) -> int:
     """Progress steps of checking ``name`` on ``seqs`` (one per property and convention, and one for
     the lock profiles)."""
-    from ..properties import FIXED_PROPERTIES, PROPERTIES, default_seqs, load_target
+    from ..properties import default_seqs, load_target, steps_per_convention
 
     n = len(seqs) if seqs is not None else len(default_seqs(load_target(name)))
-    return n * (len(PROPERTIES) + len(FIXED_PROPERTIES) + 1) + 1
+    return n * steps_per_convention() + 1  # the demo's libraries have matrix functions only
 
 
 def _worst(report: CheckReport, family: str) -> float:

@@ -1,9 +1,10 @@
 """Input families ("cases") for the property catalogue, each drawn two ways from one parameter vector.
 
-A case maps a parameter vector ``p`` (a row of floats) to one input (an angle triple or a rotation
-matrix) with :meth:`Case.build`. The engine draws parameters in bulk with numpy for the sweep
-(:meth:`Case.sample`) and with Hypothesis for shrinking (:meth:`Case.strategy`); the strategies
-put the lock and the boundary values first, so Hypothesis shrinks toward them.
+A case maps a parameter vector ``p`` (a row of floats) to one input (an angle triple, a rotation
+matrix or a quaternion, as (x, y, z, w)) with :meth:`Case.build`. The engine draws parameters in
+bulk with numpy for the sweep (:meth:`Case.sample`) and with Hypothesis for shrinking
+(:meth:`Case.strategy`); the strategies put the lock and the boundary values first, so Hypothesis
+shrinks toward them.
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ from hypothesis import strategies as st
 from .. import _rotations, so3
 from ..conventions import Convention
 
-__all__ = ["ANGLE_CASES", "MATRIX_CASES", "Case"]
+__all__ = ["ANGLE_CASES", "MATRIX_CASES", "QUATERNION_CASES", "Case"]
 
-Output = Literal["angles", "matrix"]
+Output = Literal["angles", "matrix", "quaternion"]
 
 _BOUNDARY = np.array([0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi])
 
@@ -32,7 +33,8 @@ class Case:
 
     Attributes:
         name: readable id, e.g. ``"near-lock"``.
-        output: whether :meth:`build` gives ``"angles"`` (n, k) or ``"matrix"`` (n, 3, 3).
+        output: whether :meth:`build` gives ``"angles"`` (n, k), ``"matrix"`` (n, 3, 3) or
+            ``"quaternion"`` (n, 4), as (x, y, z, w).
         width: length of a parameter vector.
         sample_fn: ``(conv, rng, n) -> (n, width)`` parameters.
         strategy_fn: ``conv -> strategy of width-tuples``.
@@ -120,9 +122,13 @@ def _near_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarr
                      _outer(n, rng), rng.choice([-1.0, 1.0], n)], -1)
 
 
-def _near_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]:
+def _near_elements() -> tuple[st.SearchStrategy[float], ...]:
     dist = st.one_of(st.just(0.0), st.sampled_from([1e-17, 1e-16, 1e-12, 1e-8, 1e-4]), st.floats(1e-17, 1e-2))
-    return st.tuples(_angle, st.sampled_from([1.0, 0.0]), dist, _angle, st.sampled_from([1.0, -1.0]))
+    return _angle, st.sampled_from([1.0, 0.0]), dist, _angle, st.sampled_from([1.0, -1.0])
+
+
+def _near_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]:
+    return st.tuples(*_near_elements())
 
 
 def _near_angles(conv: Convention, p: np.ndarray) -> np.ndarray:
@@ -232,6 +238,83 @@ def _family_build(conv: Convention, p: np.ndarray) -> np.ndarray:
     return _rotations.compose(p[:, : conv.n_axes], conv)
 
 
+# --- quaternion-valued cases -------------------------------------------------------------------
+# Built from the angles as the product of the elementary rotations' quaternions (no matrix in
+# between), as integrators and engines hold them: at the exact lock the components a formula tests
+# (2 (w y - x z) = 1 for ZYX) come out one rounding either side of their exact values.
+
+def _unit_quaternion(conv: Convention, p: np.ndarray) -> np.ndarray:
+    scale = np.max(np.abs(p), axis=1, keepdims=True)  # tiny components must not underflow
+    q = np.where(scale > 0, p / np.where(scale > 0, scale, 1.0), [0.0, 0.0, 0.0, 1.0])
+    unit: np.ndarray = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return unit
+
+
+def _q_family(conv: Convention, p: np.ndarray) -> np.ndarray:
+    return _rotations.compose_quaternion(p[:, : conv.n_axes], conv)
+
+
+def _q_exact_lock(conv: Convention, p: np.ndarray) -> np.ndarray:
+    deg = np.stack([p[:, 0], np.degrees(_lock_middle(conv, p[:, 1])), p[:, 2]], -1)
+    return _rotations.compose_quaternion(np.round(deg, 12), conv, degrees=True)
+
+
+def _q_near(conv: Convention, p: np.ndarray) -> np.ndarray:
+    return _rotations.compose_quaternion(_near_angles(conv, p), conv)
+
+
+def _q_boundary(conv: Convention, p: np.ndarray) -> np.ndarray:
+    return _rotations.compose_quaternion(_boundary_angles(conv, p), conv)
+
+
+def _at_or_near_lock_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarray:
+    """Near-lock parameters, half of them exactly at the lock (distance 0)."""
+    p = _near_sample(conv, rng, n)
+    p[rng.random(n) < 0.5, 2] = 0.0
+    return p
+
+
+def _drift_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarray:
+    return np.concatenate([_at_or_near_lock_sample(conv, rng, n), rng.uniform(-10, -6.7, (n, 1)),
+                           rng.choice([-1.0, 1.0], (n, 1))], axis=1)
+
+
+def _drift_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]:
+    expo = st.one_of(st.sampled_from([-7.0, -6.7, -8.0]), st.floats(-10, -6.7))
+    return st.tuples(*_near_elements(), expo, st.sampled_from([1.0, -1.0]))
+
+
+def _q_drifted(conv: Convention, p: np.ndarray) -> np.ndarray:
+    """Norms 1 +- 2e-7 down to 1e-10 (an integrator's drift between renormalisations), at and near the lock."""
+    drift: np.ndarray = _q_near(conv, p[:, :5]) * (1.0 + p[:, 6:7] * 10 ** p[:, 5:6])
+    return drift
+
+
+def _q_float32(conv: Convention, p: np.ndarray) -> np.ndarray:
+    """Unit quaternions normalised in float32 (as a float32 filter stores them: norms 1 +- 1e-7), at
+    and near the lock."""
+    q = _q_near(conv, p).astype(np.float32)
+    q = q / np.linalg.norm(q, axis=1, keepdims=True).astype(np.float32)
+    out: np.ndarray = q.astype(np.float64)
+    return out
+
+
+def _scaled_sample(conv: Convention, rng: np.random.Generator, n: int) -> np.ndarray:
+    return np.concatenate([_haar_sample(conv, rng, n), rng.uniform(-3, 3, (n, 1))], axis=1)
+
+
+def _scaled_strategy(conv: Convention) -> st.SearchStrategy[tuple[float, ...]]:
+    comp = st.one_of(st.sampled_from([0.0, 1.0, 0.5]), st.floats(-1, 1))
+    return st.tuples(comp, comp, comp, comp, st.one_of(st.sampled_from([1.0, -1.0, 0.3]), st.floats(-3, 3)))
+
+
+def _q_scaled(conv: Convention, p: np.ndarray) -> np.ndarray:
+    """Quaternions of norm 1e-3 to 1e3 (never normalised: a sum of weighted quaternions, a raw
+    filter state): the rotation of q / |q|."""
+    scaled: np.ndarray = _unit_quaternion(conv, p[:, :4]) * 10 ** p[:, 4:5]
+    return scaled
+
+
 _THREE = (3,)
 _FEW = (1, 2)
 
@@ -252,6 +335,21 @@ MATRIX_CASES: dict[str, Case] = {
         _case("near-lock-noise", "matrix", 8, _noise_sample, _noise_strategy, _noise_build, _THREE),
         _case("boundary", "matrix", 6, _boundary_sample, _boundary_strategy, _boundary_build),
         _case("non-orthogonal", "matrix", 13, _nonorth_sample, _nonorth_strategy, _nonorth_build),
+    ]
+}
+
+#: Quaternion-valued cases (inputs of from_quaternion), as (x, y, z, w).
+QUATERNION_CASES: dict[str, Case] = {
+    c.name: c
+    for c in [
+        _case("haar", "quaternion", 4, _haar_sample, _haar_strategy, _unit_quaternion, _THREE),
+        _case("family", "quaternion", 3, _random_sample, _random_strategy, _q_family, _FEW),
+        _case("exact-lock", "quaternion", 3, _lock_angle_sample, _lock_angle_strategy, _q_exact_lock, _THREE),
+        _case("near-lock", "quaternion", 5, _near_sample, _near_strategy, _q_near, _THREE),
+        _case("boundary", "quaternion", 6, _boundary_sample, _boundary_strategy, _q_boundary),
+        _case("drifted", "quaternion", 7, _drift_sample, _drift_strategy, _q_drifted, _THREE),
+        _case("float32", "quaternion", 5, _at_or_near_lock_sample, _near_strategy, _q_float32, _THREE),
+        _case("scaled", "quaternion", 5, _scaled_sample, _scaled_strategy, _q_scaled, _THREE),
     ]
 }
 

@@ -53,11 +53,11 @@ import numpy as np
 from .. import _rotations, ambiguity, oracle, so3
 from ..conventions import Convention
 from ..targets import CallResult, Target, declared_ranges
-from ._cases import ANGLE_CASES, MATRIX_CASES, Case
+from ._cases import ANGLE_CASES, MATRIX_CASES, QUATERNION_CASES, Case
 from ._results import Severity, is_not_run
 
-__all__ = ["FAMILIES", "NON_ORTHOGONAL_TOL", "PRECISION_TOL", "PROPERTIES", "ROUND_TRIP_TOL", "Probe", "Property",
-           "split_policy_errors"]
+__all__ = ["FAMILIES", "NON_ORTHOGONAL_TOL", "PRECISION_TOL", "PROPERTIES", "QUATERNION_PROPERTIES", "ROUND_TRIP_TOL",
+           "Probe", "Property", "offered_properties", "split_policy_errors"]
 
 FAMILIES = ("convention", "validity", "round-trip", "range", "uniqueness", "continuity", "robustness", "precision")
 ROUND_TRIP_TOL = 1e-6
@@ -65,7 +65,17 @@ PRECISION_TOL = 4e-15
 RANGE_SLACK = 4 * float(np.spacing(math.pi))
 NON_ORTHOGONAL_TOL = 1e-9
 
-Needs = Literal["compose", "decompose", "both"]
+#: the functions a property calls: one of the four, or both of a pair (matrices: compose and
+#: decompose; quaternions: to_quaternion and from_quaternion)
+Needs = Literal["compose", "decompose", "both", "from_quaternion", "to_quaternion", "quaternions"]
+_NEEDED: dict[str, tuple[str, ...]] = {
+    "compose": ("compose",), "decompose": ("decompose",), "both": ("compose", "decompose"),
+    "from_quaternion": ("from_quaternion",), "to_quaternion": ("to_quaternion",),
+    "quaternions": ("to_quaternion", "from_quaternion"),
+}
+#: the function that takes a case's inputs, for a property of either group
+_TAKES = {("matrices", "matrix"): "decompose", ("matrices", "angles"): "compose",
+          ("quaternions", "quaternion"): "from_quaternion", ("quaternions", "angles"): "to_quaternion"}
 
 
 def _ref_compose(angles: np.ndarray, conv: Convention) -> np.ndarray:
@@ -124,7 +134,7 @@ class Probe:
             x = make()
             self._in[key] = x
             self._rows[key] = np.arange(len(x)) if rows is None else np.asarray(rows, dtype=int)
-            self._out[key] = self.target.decompose(x) if direction == "decompose" else self.target.compose(x)
+            self._out[key] = self.target.call(direction, x)
         if self._used is not None:
             self._used.add(key)
         return self._out[key]
@@ -187,7 +197,7 @@ class Probe:
             values, errors = res.values.copy(), list(res.errors)
             for j in where:
                 x = self._in[key][j : j + 1]
-                again = self.target.decompose(x) if key[0] == "decompose" else self.target.compose(x)
+                again = self.target.call(key[0], x)
                 values[j], errors[j] = again.values[0], again.errors[0]
             fresh._out[key] = CallResult(values, errors, res.seconds)
             fresh._in[key], fresh._rows[key] = self._in[key], self._rows[key]
@@ -209,8 +219,9 @@ class Property:
         name: e.g. ``"round-trip"``; reports add the case: ``round-trip[near-lock]``.
         family: one of :data:`FAMILIES`.
         needs: the implementation functions it calls.
-        cases: the cases (names in :data:`MATRIX_CASES` or :data:`ANGLE_CASES`) it runs on.
-        kind: whether its cases are ``"matrix"`` or ``"angles"``.
+        cases: the cases (names in :data:`MATRIX_CASES`, :data:`ANGLE_CASES` or
+            :data:`QUATERNION_CASES`) it runs on.
+        kind: whether its cases are ``"matrix"``, ``"angles"`` or ``"quaternion"``.
         measure: ``(probe, case) -> errors`` (one per input row).
         threshold: fail where an error exceeds it.
         description: one line for reports.
@@ -227,7 +238,7 @@ class Property:
     family: str
     needs: Needs
     cases: tuple[str, ...]
-    kind: Literal["matrix", "angles"]
+    kind: Literal["matrix", "angles", "quaternion"]
     measure: Callable[[Probe, str], np.ndarray]
     threshold: float
     description: str
@@ -238,16 +249,25 @@ class Property:
     explain: Explain | None = None
     extra_calls: int = 0
 
+    @property
+    def group(self) -> Literal["matrices", "quaternions"]:
+        """Whose functions it calls: the matrix pair or the quaternion pair. A check runs the
+        properties of the groups the target offers a function of (:func:`offered_properties`)."""
+        return "quaternions" if "quaternion" in self.needs else "matrices"
+
+    @property
+    def direction(self) -> str:
+        """The function that takes this property's inputs (its counterexample's call)."""
+        return _TAKES[(self.group, self.kind)]
+
     def applies(self, target: Target) -> str | None:
         """None if the property can run on ``target``, else the reason to skip."""
-        have = {"compose": target.compose_fn is not None, "decompose": target.decompose_fn is not None}
-        wanted = ["compose", "decompose"] if self.needs == "both" else [self.needs]
-        missing = [w for w in wanted if not have[w]]
+        missing = [w for w in _NEEDED[self.needs] if target.function(w) is None]
         return f"no {' or '.join(missing)}" if missing else None
 
     def case_table(self) -> dict[str, Case]:
-        """The input cases this property draws from (matrix- or angle-valued)."""
-        return MATRIX_CASES if self.kind == "matrix" else ANGLE_CASES
+        """The input cases this property draws from (matrix-, angle- or quaternion-valued)."""
+        return {"matrix": MATRIX_CASES, "angles": ANGLE_CASES, "quaternion": QUATERNION_CASES}[self.kind]
 
     def failing(self, errors: np.ndarray) -> np.ndarray:
         """Rows that fail: error above the threshold (and not above ``upper``); NaN fails."""
@@ -443,10 +463,179 @@ def _in_eps(ulps: float) -> str:
     return f"{ulps / 2.0**29:.2g} float32 eps (2^-23)"
 
 
+# --- quaternion measures -----------------------------------------------------------------------------
+# The inputs are (x, y, z, w) quaternions (Target.from_quaternion gives them in the target's layout);
+# the rotation each stands for is that of q / |q| (eulerlab's quaternion_to_matrix).
+
+def _rotation_of(q: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotations of (n, 4) quaternions; NaN rows where a quaternion is zero or not finite."""
+    with np.errstate(all="ignore"):
+        norm = np.linalg.norm(q, axis=1)
+    ok = np.isfinite(q).all(axis=1) & (norm > 0)
+    out: np.ndarray = _rotations.quaternion_to_matrix(np.where(ok[:, None], q, [0.0, 0.0, 0.0, 1.0]))
+    return np.where(ok[:, None, None], out, np.nan)
+
+
+def _q_round_trip(probe: Probe, case: str) -> np.ndarray:
+    """max |compose(from_quaternion(q)) - R(q)|, inf where the answer is not finite."""
+    return probe.memo("quaternion-round-trip", case, lambda: _angles_error(
+        probe.call("from_quaternion", case).values, _rotation_of(probe.inputs[case]), probe.conv))
+
+
+def _q_right(probe: Probe, case: str) -> np.ndarray:
+    return _q_round_trip(probe, case) <= ROUND_TRIP_TOL
+
+
+def _q_range_excess(probe: Probe, case: str) -> np.ndarray:
+    out = probe.call("from_quaternion", case).values
+    excess = np.zeros(out.shape[0])
+    for k, (lo, hi) in enumerate(declared_ranges(probe.target)):
+        with np.errstate(invalid="ignore"):
+            excess = np.maximum(excess, np.maximum(lo - out[:, k], out[:, k] - hi))
+    return np.where(_q_right(probe, case), np.maximum(excess, 0.0), 0.0)
+
+
+def _negated(probe: Probe, case: str) -> CallResult:
+    return probe.extra("from_quaternion", case, "negated", lambda: -probe.inputs[case])
+
+
+def _q_sign(probe: Probe, case: str) -> np.ndarray:
+    """q and -q are one rotation: the rotation error of -q's answer against q's rotation; 0 where
+    q's own answer is wrong (round-trip's). Other angles of that rotation are right (a note): the
+    two signs reach a formula through different roundings, which near the lock move the angles."""
+    rotation = _angles_error(_negated(probe, case).values, _rotation_of(probe.inputs[case]), probe.conv)
+    return np.where(_q_right(probe, case), rotation, 0.0)
+
+
+def _sign_note(probe: Probe, case: str, x: np.ndarray | None, out: np.ndarray | None) -> str:
+    if x is not None:
+        return ""
+    first, again = probe.call("from_quaternion", case).values, _negated(probe, case).values
+    with np.errstate(invalid="ignore"):
+        d = np.max(np.abs(ambiguity.wrap(first - again)), axis=1)
+    d = d[_q_right(probe, case) & np.isfinite(d)]
+    worst = float(np.max(d)) if d.size else 0.0
+    return f"note: q and -q give angles up to {worst:.3g} apart (the same rotation)" if worst > 1e-9 else ""
+
+
+def _q_norm(probe: Probe, case: str) -> np.ndarray:
+    """The rotation error against q / |q|; 0 where the call raised (refusing a quaternion that is not
+    unit is a policy, stated in the detail: answering NaN or a wrong rotation is not)."""
+    res = probe.call("from_quaternion", case)
+    return np.where(res.failed, 0.0, _q_round_trip(probe, case))
+
+
+def _norm_policy(probe: Probe, case: str, x: np.ndarray | None, out: np.ndarray | None) -> str:
+    res = probe.call("from_quaternion", case)
+    refused, n = int(res.failed.sum()), len(res.errors)
+    norms = np.linalg.norm(probe.inputs[case], axis=1)
+    spread = f"norms {float(np.min(norms)):.9g} to {float(np.max(norms)):.9g}"
+    policy = ("policy: normalises them" if not refused else
+              "policy: refuses them" if refused == n else f"policy: refuses {refused} of {n}, normalises the others")
+    return f"{policy} ({spread})" if x is None else f"; {policy}"
+
+
+def _to_q(probe: Probe, case: str) -> CallResult:
+    return probe.call("to_quaternion", case)
+
+
+def _to_q_error(probe: Probe, case: str) -> np.ndarray:
+    """max |R(to_quaternion(a)) - compose(a)| (either sign is right), inf where not finite or zero."""
+    q = _to_q(probe, case).values
+    return _max_abs(_rotation_of(q), _ref_compose(probe.inputs[case], probe.conv))
+
+
+def _to_q_unit(probe: Probe, case: str) -> np.ndarray:
+    """| |to_quaternion(a)| - 1 |, inf where not finite."""
+    with np.errstate(invalid="ignore"):
+        dev = np.abs(np.linalg.norm(_to_q(probe, case).values, axis=1) - 1.0)
+    return np.where(np.isfinite(dev), dev, np.inf)
+
+
+def _q_of_to_q(probe: Probe, case: str) -> CallResult:
+    """from_quaternion of the target's own to_quaternion outputs (the identity where it failed)."""
+    def make() -> np.ndarray:
+        q = _to_q(probe, case).values
+        ok = np.isfinite(q).all(axis=1) & (np.abs(q).max(axis=1) > 0)
+        return np.where(ok[:, None], q, [0.0, 0.0, 0.0, 1.0])
+    return probe.extra("from_quaternion", case, "of-to-quaternion", make)
+
+
+def _angles_via_q(probe: Probe, case: str) -> np.ndarray:
+    """from_quaternion(to_quaternion(a)) compared with a as rotations; inf where either failed."""
+    q = _to_q(probe, case).values
+    ok = np.isfinite(q).all(axis=1)
+    back = _q_of_to_q(probe, case)
+    err = _max_abs(_ref_compose(back.values, probe.conv), _ref_compose(probe.inputs[case], probe.conv))
+    return np.where(ok & np.isfinite(back.values).all(axis=1), err, np.inf)
+
+
+def _to_q_of_angles(probe: Probe, case: str) -> CallResult:
+    """to_quaternion of the target's own from_quaternion answers (zeros where it failed)."""
+    def make() -> np.ndarray:
+        a = probe.call("from_quaternion", case).values
+        return np.where(np.isfinite(a).all(axis=1)[:, None], a, 0.0)
+    return probe.extra("to_quaternion", case, "of-from-quaternion", make)
+
+
+def _q_via_angles(probe: Probe, case: str) -> np.ndarray:
+    """to_quaternion(from_quaternion(q)) against q, up to sign (both unit: q's cases are); inf where
+    either failed."""
+    q = probe.inputs[case]
+    first = probe.call("from_quaternion", case).values
+    back = _to_q_of_angles(probe, case).values
+    with np.errstate(invalid="ignore"):
+        err = np.minimum(np.max(np.abs(back - q), axis=1), np.max(np.abs(back + q), axis=1))
+    ok = np.isfinite(first).all(axis=1) & np.isfinite(err)
+    return np.where(ok, err, np.inf)
+
+
+def _from_q_call(probe: Probe, case: str) -> CallResult:
+    return probe.call("from_quaternion", case)
+
+
 # --- the catalogue -------------------------------------------------------------------------------
 
 _M_ROUND = ("haar", "family", "exact-lock", "near-lock", "near-lock-noise", "boundary")
+_Q_ROUND = ("haar", "family", "exact-lock", "near-lock", "boundary")
 _A_ROUND = ("random", "lock", "near-lock", "boundary")
+
+#: The quaternion group: run on targets with from_quaternion or to_quaternion.
+QUATERNION_PROPERTIES: tuple[Property, ...] = (
+    Property("quaternion-convention", "convention", "from_quaternion", ("haar", "family"), "quaternion",
+             _q_round_trip, ROUND_TRIP_TOL,
+             "from_quaternion(q) gives angles of the declared sequence, reading the declared layout",
+             classify=_refusals(_from_q_call)),
+    Property("quaternion-round-trip", "round-trip", "from_quaternion", _Q_ROUND, "quaternion", _q_round_trip,
+             ROUND_TRIP_TOL, "compose(from_quaternion(q)) is the rotation of q, to 1e-6",
+             classify=_refusals(_from_q_call)),
+    Property("quaternion-range", "range", "from_quaternion", _Q_ROUND, "quaternion", _q_range_excess, RANGE_SLACK,
+             "from_quaternion's angles lie in the declared ranges (default: the canonical box)",
+             severity="non-canonical", classify=_range_severity),
+    Property("quaternion-sign", "uniqueness", "from_quaternion", ("haar", "exact-lock", "near-lock"), "quaternion",
+             _q_sign, ROUND_TRIP_TOL, "q and -q (one rotation) give angles of that rotation",
+             classify=_refusals(_negated), explain=_sign_note, extra_calls=1),
+    Property("quaternion-norm", "robustness", "from_quaternion", ("drifted", "float32", "scaled"), "quaternion",
+             _q_norm, ROUND_TRIP_TOL, "a quaternion that is not quite unit (drift, float32) or not unit at all "
+             "gives the angles of q / |q| or a ValueError, never NaN or another rotation", explain=_norm_policy),
+    Property("quaternion-precision", "precision", "from_quaternion", _Q_ROUND, "quaternion", _q_round_trip,
+             PRECISION_TOL, "from_quaternion's round-trip error within 4e-15 (counted where it is below 1e-6)",
+             ROUND_TRIP_TOL, severity="imprecise"),
+    Property("to-quaternion-convention", "convention", "to_quaternion", ("random",), "angles", _to_q_error,
+             ROUND_TRIP_TOL, "to_quaternion(a) is the rotation of the declared sequence, written in the declared "
+             "layout (either sign)", classify=_refusals(_to_q)),
+    Property("to-quaternion-unit", "validity", "to_quaternion", _A_ROUND, "angles", _to_q_unit, 1e-9,
+             "to_quaternion(a) has norm 1 (to 1e-9)", classify=_by_magnitude(_to_q)),
+    Property("quaternion-round-trip-angles", "round-trip", "quaternions", _A_ROUND, "angles", _angles_via_q,
+             ROUND_TRIP_TOL, "from_quaternion(to_quaternion(a)) is in the class of a (compared as rotations)",
+             classify=_refusals(_to_q, _q_of_to_q), extra_calls=1),
+    Property("to-quaternion-round-trip", "round-trip", "quaternions", ("haar", "exact-lock", "near-lock"), "quaternion",
+             _q_via_angles, ROUND_TRIP_TOL, "to_quaternion(from_quaternion(q)) is q or -q, to 1e-6",
+             classify=_refusals(_from_q_call, _to_q_of_angles), extra_calls=1),
+    Property("to-quaternion-precision", "precision", "to_quaternion", _A_ROUND, "angles", _to_q_error, PRECISION_TOL,
+             "to_quaternion within 4e-15 of the exact rotation (counted where below 1e-6)", ROUND_TRIP_TOL,
+             severity="imprecise"),
+)
 
 PROPERTIES: tuple[Property, ...] = (
     Property("compose-convention", "convention", "compose", ("random",), "angles", _compose_error,
@@ -482,4 +671,13 @@ PROPERTIES: tuple[Property, ...] = (
     Property("compose-precision", "precision", "compose", _A_ROUND, "angles", _compose_error, PRECISION_TOL,
              "compose within 4e-15 of the exact rotation (counted where below 1e-6)", ROUND_TRIP_TOL,
              severity="imprecise", explain=_ulps("compose")),
+    *QUATERNION_PROPERTIES,
 )
+
+
+def offered_properties(target: Target) -> tuple[Property, ...]:
+    """The properties of the groups ``target`` offers a function of: the matrix properties where it
+    has compose or decompose, the quaternion ones where it has from_quaternion or to_quaternion (a
+    matrix-only target's report is as before; within a group a missing function skips)."""
+    groups = {"matrices": target.offers_matrices, "quaternions": target.offers_quaternions}
+    return tuple(p for p in PROPERTIES if groups[p.group])

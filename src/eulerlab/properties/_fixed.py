@@ -24,8 +24,9 @@ from ..targets import describe as _describe
 from ._catalogue import ROUND_TRIP_TOL
 from ._results import Severity
 
-__all__ = ["CONTINUITY", "FIXED_PROPERTIES", "Failure", "Finding", "FixedProperty", "continuity", "input_kinds",
-           "no_mutation", "non_finite", "non_rotation"]
+__all__ = ["CONTINUITY", "FIXED_PROPERTIES", "QUATERNION_FIXED", "Failure", "Finding", "FixedProperty", "continuity",
+           "input_kinds", "no_mutation", "non_finite", "non_rotation", "offered_fixed", "quaternion_input",
+           "quaternion_no_mutation", "quaternion_no_rotation_failure"]
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,7 @@ class Failure:
         message: one sentence for reports.
         severity: what kind of wrong it is.
         error: how far off the answer is (inf where there is no measure: a refusal, a mutation).
-        direction: the function called, ``"compose"`` or ``"decompose"`` (for the reproduction).
+        direction: the function called, one of :data:`~eulerlab.targets.DIRECTIONS` (for the reproduction).
         given: the object passed to the function, exactly (a list, a float32 or read-only array, a
             batch of one), for a reproduction that rebuilds it; None: ``input`` as a float64 array.
     """
@@ -81,12 +82,15 @@ class FixedProperty:
         family: its family.
         description: one line.
         run: ``(target, rng) -> Finding``.
+        group: whose functions it calls, ``"matrices"`` or ``"quaternions"`` (as
+            :attr:`~._catalogue.Property.group`).
     """
 
     name: str
     family: str
     description: str
     run: Callable[[Target, np.random.Generator], Finding]
+    group: str = "matrices"
 
 
 def _one_or_batch(target: Target, x: np.ndarray) -> Any:
@@ -230,9 +234,9 @@ def non_finite(target: Target) -> Finding:
     return f
 
 
-def non_finite_failure(target: Target, which: str, given: Any) -> Failure | None:
-    """``which`` on ``given`` (non-finite input, passed as is): a ValueError or NaN passes; finite
-    values or another exception are fragile."""
+def non_finite_failure(target: Target, which: str, given: Any, what: str = "non-finite input") -> Failure | None:
+    """``which`` on ``given`` (input with no answer, passed as is: ``what`` it is): a ValueError or
+    NaN passes; finite values or another exception are fragile."""
     shown = np.asarray(given, dtype=float)
     shown = shown[0] if target.batched and shown.ndim > (2 if which == "decompose" else 1) else shown
     try:
@@ -240,10 +244,10 @@ def non_finite_failure(target: Target, which: str, given: Any) -> Failure | None
     except ValueError:
         return None
     except Exception as exc:  # noqa: BLE001
-        return Failure(shown, None, f"{which} raised {_describe(exc)}; expected NaN or a ValueError", "fragile",
-                       direction=which, given=given)
+        return Failure(shown, None, f"{which} raised {_describe(exc)} on {what}; expected NaN or a ValueError",
+                       "fragile", direction=which, given=given)
     if np.isfinite(out).all():
-        return Failure(shown, out.tolist(), f"{which} returned finite values for non-finite input", "fragile",
+        return Failure(shown, out.tolist(), f"{which} returned finite values for {what}", "fragile",
                        direction=which, given=given)
     return None
 
@@ -413,6 +417,60 @@ def jump_failure(target: Target, pair: np.ndarray) -> Failure | None:
                    float(score[0]))
 
 
+#: quaternions in (x, y, z, w) with no rotation (reordered for the target's layout)
+_NO_ROTATION = ([np.nan, 0.0, 0.0, 1.0], [0.0, np.inf, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0], [1e-320, 0.0, 0.0, 0.0])
+
+
+def quaternion_input(target: Target, q: np.ndarray) -> np.ndarray:
+    """``q`` (x, y, z, w) as ``target``'s from_quaternion takes it: in its layout."""
+    return target.as_given("from_quaternion", q)
+
+
+def quaternion_no_rotation(target: Target) -> Finding:
+    """NaN, inf, zero (and subnormal: no unit quaternion within rounding) quaternions to
+    from_quaternion, NaN and inf angles to to_quaternion: NaN out or a ValueError, never a finite
+    answer (``atan2(0, 0)`` gives zero angles for the zero quaternion, silently)."""
+    f = Finding("quaternion-input", "robustness", "NaN, inf and zero quaternions give NaN or a ValueError")
+    cases: list[tuple[str, np.ndarray]] = []
+    if target.from_quaternion_fn is not None:
+        cases += [("from_quaternion", quaternion_input(target, np.array(q))) for q in _NO_ROTATION]
+    if target.to_quaternion_fn is not None:
+        for v in (np.nan, np.inf):
+            a = np.array([0.3, -0.5, 1.1][: target.conv.n_axes])
+            a[0] = v
+            cases.append(("to_quaternion", a))
+    for which, x in cases:
+        f.add(quaternion_no_rotation_failure(target, which, _one_or_batch(target, x.copy())))
+    return f
+
+
+def quaternion_no_rotation_failure(target: Target, which: str, given: Any) -> Failure | None:
+    """``which`` on ``given`` (a quaternion with no rotation for from_quaternion, non-finite angles
+    for to_quaternion; passed as is): as :func:`non_finite_failure`, in words for what it was given."""
+    x = np.asarray(given, dtype=float)
+    if which != "from_quaternion":
+        what = "non-finite angles"
+    elif not np.isfinite(x).all():
+        what = "a NaN quaternion" if np.isnan(x).any() else "an infinite quaternion"
+    else:
+        what = "the zero quaternion" if not x.any() else f"a quaternion of norm {float(np.linalg.norm(x)):.3g}"
+    return non_finite_failure(target, which, given, what)
+
+
+def quaternion_no_mutation(target: Target) -> Finding:
+    """from_quaternion and to_quaternion leave their input arrays untouched (one that normalises in
+    place changes the caller's quaternion)."""
+    f = Finding("quaternion-no-mutation", "robustness", "input arrays are not modified")
+    tests = []
+    if target.from_quaternion_fn is not None:  # not unit: normalising in place would show
+        tests.append(("from_quaternion", np.array([[0.2, -0.4, 0.6, 1.5]] * 3)))
+    if target.to_quaternion_fn is not None:
+        tests.append(("to_quaternion", np.array([[0.3, -0.5, 1.1][: target.conv.n_axes]] * 3) * 7.0))
+    for which, batch in tests:
+        f.add(mutation_failure(target, which, np.array(batch if target.batched else batch[0])))
+    return f
+
+
 def _no_rng(fn: Callable[[Target], Finding]) -> Callable[[Target, np.random.Generator], Finding]:
     return lambda target, rng: fn(target)
 
@@ -430,3 +488,17 @@ FIXED_PROPERTIES: tuple[FixedProperty, ...] = (
 #: Continuity along lock paths (it draws the paths from the check's random generator).
 CONTINUITY = FixedProperty("continuity", "continuity",
                            "geodesics through/near the lock: angles jump only by class moves", continuity)
+#: The quaternion functions' robustness on fixed inputs.
+QUATERNION_FIXED: tuple[FixedProperty, ...] = (
+    FixedProperty("quaternion-input", "robustness", "NaN, inf and zero quaternions give NaN or a ValueError",
+                  _no_rng(quaternion_no_rotation), "quaternions"),
+    FixedProperty("quaternion-no-mutation", "robustness", "input arrays are not modified",
+                  _no_rng(quaternion_no_mutation), "quaternions"),
+)
+
+
+def offered_fixed(target: Target) -> tuple[FixedProperty, ...]:
+    """The fixed-input properties of the groups ``target`` offers a function of, in the order they
+    run (as :func:`~._catalogue.offered_properties`)."""
+    return ((*FIXED_PROPERTIES, CONTINUITY) if target.offers_matrices else ()) + \
+        (QUATERNION_FIXED if target.offers_quaternions else ())

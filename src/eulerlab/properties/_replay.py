@@ -26,6 +26,7 @@ from ._catalogue import PROPERTIES, Probe, Property
 from ._fixed import (
     CONTINUITY,
     FIXED_PROPERTIES,
+    QUATERNION_FIXED,
     Failure,
     FixedProperty,
     input_kind,
@@ -34,13 +35,14 @@ from ._fixed import (
     mutation_failure,
     non_finite_failure,
     non_rotation_failure,
+    quaternion_no_rotation_failure,
 )
 from ._root_causes import Relabelled
 
 __all__ = ["catalogue_entry", "replay", "repro_snippet"]
 
 #: the fixed-input properties that run in both directions: their replay is told which
-_BOTH_WAYS = ("input-kinds", "non-finite", "no-mutation")
+_BOTH_WAYS = ("input-kinds", "non-finite", "no-mutation", "quaternion-input", "quaternion-no-mutation")
 
 
 def catalogue_entry(name: str) -> Property | FixedProperty:
@@ -49,7 +51,7 @@ def catalogue_entry(name: str) -> Property | FixedProperty:
     Raises:
         ValueError: naming ``name`` and listing the known properties.
     """
-    every: tuple[Property | FixedProperty, ...] = (*PROPERTIES, *FIXED_PROPERTIES, CONTINUITY)
+    every: tuple[Property | FixedProperty, ...] = (*PROPERTIES, *FIXED_PROPERTIES, CONTINUITY, *QUATERNION_FIXED)
     entries = {p.name: p for p in every}
     if name not in entries:
         raise ValueError(f"unknown property {name!r}; expected one of {', '.join(entries)}")
@@ -66,11 +68,12 @@ def replay(target: Target, finding: str, x: Any, direction: str | None = None) -
             property and its case), ``"input-kinds"``, ``"non-finite"``, ``"non-rotation"``,
             ``"no-mutation"`` or ``"continuity"``.
         x: the input exactly as the function takes it: for a sampled property one input (a (3, 3)
-            matrix, or angles in the target's own unit) or several (for ``lock-split``, a property of
-            the whole sample); for a fixed-input one the object passed, kind and batch included;
-            for ``continuity`` two neighbouring matrices (2, 3, 3).
+            matrix, angles in the target's own unit, or a quaternion in its own layout) or several
+            (for ``lock-split``, a property of the whole sample); for a fixed-input one the object
+            passed, kind and batch included; for ``continuity`` two neighbouring matrices (2, 3, 3).
         direction: ``"compose"`` or ``"decompose"``, for ``input-kinds``, ``non-finite`` and
-            ``no-mutation`` (the others know theirs).
+            ``no-mutation``; ``"from_quaternion"`` or ``"to_quaternion"`` for ``quaternion-input``
+            and ``quaternion-no-mutation`` (the others know theirs).
 
     Returns:
         None, where the input passes (a reproduction that runs through: the bug is fixed).
@@ -95,9 +98,10 @@ def replay(target: Target, finding: str, x: Any, direction: str | None = None) -
                              f"'{name}[CASE]' with one of them")
         _replay_sampled(target, entry, case, np.asarray(x, dtype=float))
         return
-    if name in _BOTH_WAYS and direction not in ("compose", "decompose"):
-        raise ValueError(f"{finding!r} needs the direction: 'compose' or 'decompose', got {direction!r}")
-    failure = _fixed_failure(target, name, x, direction or "decompose")
+    ways = ("to_quaternion", "from_quaternion") if entry.group == "quaternions" else ("compose", "decompose")
+    if name in _BOTH_WAYS and direction not in ways:
+        raise ValueError(f"{finding!r} needs the direction: {ways[0]!r} or {ways[1]!r}, got {direction!r}")
+    failure = _fixed_failure(target, name, x, direction or ways[1])
     if failure is not None:
         raise AssertionError(f"{finding} [{target.seq}] ({failure.severity}): {failure.message}")
 
@@ -107,7 +111,9 @@ def _fixed_failure(target: Target, name: str, x: Any, direction: str) -> Failure
         return kind_failure(target, direction, x)
     if name == "non-finite":
         return non_finite_failure(target, direction, x)
-    if name == "no-mutation":
+    if name == "quaternion-input":
+        return quaternion_no_rotation_failure(target, direction, x)
+    if name in ("no-mutation", "quaternion-no-mutation"):
         return mutation_failure(target, direction, np.asarray(x))
     m = np.asarray(x, dtype=float)
     if name == "continuity":
@@ -117,10 +123,8 @@ def _fixed_failure(target: Target, name: str, x: Any, direction: str) -> Failure
 
 def _replay_sampled(target: Target, prop: Property, case: str, x: np.ndarray) -> None:
     """``prop`` on the rows of ``x`` (one input, or several), as the sweep measures it."""
-    direction = "decompose" if prop.case_table()[case].output == "matrix" else "compose"
-    rows = x[None] if x.ndim == (2 if direction == "decompose" else 1) else x
-    if direction == "compose" and target.degrees:
-        rows = np.radians(rows)
+    direction = prop.direction
+    rows = target.from_given(direction, x[None] if x.ndim == (2 if direction == "decompose" else 1) else x)
     probe = Probe(target, {case: rows})
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
@@ -149,9 +153,7 @@ def repro_snippet(target: Target, direction: str, x: ArrayLike, finding: str, gi
     if given is not None:
         build, call = _literal(given), f"{fn}(x)"
     else:
-        arr = np.asarray(x, dtype=float)
-        if target.degrees and direction == "compose":
-            arr = np.degrees(arr)
+        arr = target.as_given(direction, x)
         build = f"x = np.array({_hex_literal(arr)})"
         if arr.ndim == (2 if direction == "decompose" else 1):
             call = f"{fn}(x[None])" if target.batched else f"{fn}(x)"

@@ -37,12 +37,12 @@ from .. import _args
 from .._readings import Reading
 from ..conventions import convention
 from ..errors import ProtocolError
-from ..targets import CallResult, NotRun, Target, current_deadline, load_target
-from ._cases import MATRIX_CASES, Case
-from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property
+from ..targets import DIRECTIONS, CallResult, NotRun, Target, current_deadline, load_target
+from ._cases import MATRIX_CASES, QUATERNION_CASES, Case
+from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property, offered_properties
 from ._clock import RunClock, target_timeout
 from ._examples import ExampleStore
-from ._fixed import CONTINUITY, FIXED_PROPERTIES, Failure, Finding, FixedProperty
+from ._fixed import FIXED_PROPERTIES, Failure, Finding, FixedProperty, offered_fixed
 from ._probe import probe_compose, probe_decompose
 from ._replay import repro_snippet
 from ._results import (
@@ -113,9 +113,12 @@ class CheckOptions:
             _args.tolerance("timeout (seconds)", self.timeout, zero=False, inf=True)
 
 
-def steps_per_convention() -> int:
+def steps_per_convention(target: Target | None = None) -> int:
     """How many progress messages :func:`check_convention` sends per convention (a re-run under an
     identified convention sends as many again).
+
+    Args:
+        target: the target to be checked (None: one with matrix functions only).
 
     Returns:
         The number of messages, an integer >= 1.
@@ -125,7 +128,9 @@ def steps_per_convention() -> int:
         >>> steps_per_convention() > 0
         True
     """
-    return len(PROPERTIES) + len(FIXED_PROPERTIES) + 1
+    if target is None:
+        return len([p for p in PROPERTIES if p.group == "matrices"]) + len(FIXED_PROPERTIES) + 1
+    return len(offered_properties(target)) + len(offered_fixed(target))
 
 
 def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int) -> tuple[int, float]:
@@ -138,15 +143,14 @@ def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int)
         return opts.samples, 0.0
     if target.batched:
         return opts.sweep, 0.0
-    pilot = MATRIX_CASES["family" if target.conv.n_axes < 3 else "haar"]
-    x = pilot.build(target.conv, pilot.sample(target.conv, np.random.default_rng(1), 40))
+    pilots = _pilots(target)
     cost, answered = 0.0, True
     for _ in range(2):  # the first round warms caches and imports up (a target that failed it: once is enough)
         if not answered:
             break
         cost = 0.0
-        for res in ((target.decompose(x),) if target.decompose_fn is not None else ()) + \
-                   ((target.compose(np.zeros((len(x), target.conv.n_axes))),) if target.compose_fn is not None else ()):
+        for which, x in pilots:
+            res = target.call(which, x)
             cost += res.seconds / len(x)
             answered = answered and not any(res.errors)
     per_sample = max(cost * calls_per_sample / 2, 1e-9)
@@ -155,6 +159,20 @@ def _samples_per_case(target: Target, opts: CheckOptions, calls_per_sample: int)
         return opts.sweep, 0.0
     n = max(opts.min_samples, int(affordable))
     return n, (n * per_sample / 0.8 - opts.budget) if answered else 0.0
+
+
+def _pilots(target: Target) -> list[tuple[str, np.ndarray]]:
+    """40 valid inputs for each function ``target`` offers, to time its calls on."""
+    rng, conv = np.random.default_rng(1), target.conv
+    name = "family" if conv.n_axes < 3 else "haar"
+    inputs = {"decompose": MATRIX_CASES[name], "from_quaternion": QUATERNION_CASES[name]}
+    out = []
+    for which in ("decompose", "compose", "from_quaternion", "to_quaternion"):
+        if target.function(which) is not None:
+            case = inputs.get(which)
+            x = case.build(conv, case.sample(conv, rng, 40)) if case else np.zeros((40, conv.n_axes))
+            out.append((which, x))
+    return out
 
 
 def check(
@@ -312,9 +330,9 @@ def _not_run_convention(target: Target, seq: str, reason: str) -> list[PropertyR
     """A ``not-run`` row for each property of ``seq``, for a convention the check had no time for."""
     conv = target.conv if seq == target.seq else convention(seq)
     rows = [PropertyResult(f"{prop.name}[{name}]", prop.family, conv.seq, "not-run", detail=reason)
-            for prop in PROPERTIES for name in prop.cases if prop.case_table()[name].applies_to(conv)]
+            for prop in offered_properties(target) for name in prop.cases if prop.case_table()[name].applies_to(conv)]
     return rows + [PropertyResult(f.name, f.family, conv.seq, "not-run", detail=reason)
-                   for f in (*FIXED_PROPERTIES, CONTINUITY)]
+                   for f in offered_fixed(target)]
 
 
 def _root_causes(target: Target, results: list[PropertyResult], reading: TargetReading, opts: CheckOptions,
@@ -355,7 +373,8 @@ def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None
     store = ExampleStore(opts.examples) if opts.examples is not None else None
     cases: dict[tuple[str, str], Case] = {}
     extra = 0
-    for prop in PROPERTIES:
+    catalogue = offered_properties(target)
+    for prop in catalogue:
         table = prop.case_table()
         for name in prop.cases:
             case = table[name]
@@ -368,12 +387,12 @@ def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None
     probes = {
         kind: Probe(target, {name: cases[(k, name)].build(conv, params[(k, name)])
                              for (k, name) in cases if k == kind})
-        for kind in ("matrix", "angles")
+        for kind in ("matrix", "angles", "quaternion")
     }
     rows: list[tuple[Property, PropertyResult]] = []
     measured: dict[tuple[Callable[[Probe, str], np.ndarray], str, str], tuple[np.ndarray, set[CallKey]]] = {}
     cut: list[str] = []  # the properties the deadline left unrun or cut short
-    for prop in PROPERTIES:
+    for prop in catalogue:
         if progress:
             progress(f"{conv.seq} {prop.name}")
         skip = prop.applies(target)
@@ -411,7 +430,7 @@ def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None
         if clock.passed:
             rows, reading = saved, None
     results = [r for _, r in rows]
-    for fixed in (*FIXED_PROPERTIES, CONTINUITY):
+    for fixed in offered_fixed(target):
         if progress:
             progress(f"{conv.seq} {fixed.name}")
         if clock.passed:
@@ -472,7 +491,7 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     kind = _worst_kind(severities[bad])
     chosen = np.flatnonzero(bad & (severities == kind))
     worst = int(chosen[np.argmax(np.where(np.isfinite(errors[chosen]), errors[chosen], np.inf))])
-    direction = "decompose" if case.output == "matrix" else "compose"
+    direction = prop.direction
     sweep = probe.call(direction, case_name)
     first: _Run | None = None
     if prop.population:  # a property of the whole sample: the sweep's worst row, as it is
@@ -600,7 +619,7 @@ def _single(target: Target, prop: Property, case: Case, p: tuple[float, ...]) ->
     """One parameter vector, run in fresh calls: its error, severity and output."""
     x = case.build(target.conv, np.asarray(p, dtype=float)[None])
     probe = Probe(target, {case.name: x})
-    direction = "decompose" if case.output == "matrix" else "compose"
+    direction = prop.direction
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         warnings.simplefilter("ignore")
         errors = prop.measure(probe, case.name)
@@ -619,8 +638,7 @@ def _rerun_population(probe: Probe, prop: Property, case_name: str, row: int) ->
         warnings.simplefilter("ignore")
         errors = prop.measure(fresh, case_name)
         severity = prop.severities(fresh, case_name, errors)[row]
-    direction = "decompose" if prop.case_table()[case_name].output == "matrix" else "compose"
-    call = fresh.call(direction, case_name)
+    call = fresh.call(prop.direction, case_name)
     not_run = bool(fresh.not_run(case_name)[row])
     return _Run(float(errors[row]), severity, not_run, call.values[row], call.errors[row])
 
@@ -686,7 +704,7 @@ def _name_conventions(target: Target, rows: list[tuple[Property, PropertyResult]
     reading of both directions that explains them (None: none does, or it is the declared one).
     A decompose that no convention explains is not a convention mix-up: that failure is left to
     round-trip."""
-    failing = [(p, r) for p, r in rows if r.status == "fail" and p.family == "convention"]
+    failing = [(p, r) for p, r in rows if r.status == "fail" and p.family == "convention" and p.group == "matrices"]
     if not failing:
         return None
     declared = declared_reading(target.conv)
@@ -764,8 +782,8 @@ class _Watch:
             return run
 
         setattr(watched, "call_raw", call_raw)  # noqa: B010 - an instance's own, over the method
-        setattr(watched, "compose", batch(target.compose))  # noqa: B010
-        setattr(watched, "decompose", batch(target.decompose))  # noqa: B010
+        for which in DIRECTIONS:
+            setattr(watched, which, batch(getattr(target, which)))
         self.target = watched
 
 

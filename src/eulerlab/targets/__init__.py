@@ -14,7 +14,16 @@
 """
 
 from ._adapter import BatchedAdapter, ScalarAdapter, require
-from ._contract import Adapter, Composer, Decomposer, Implementation
+from ._contract import (
+    DIRECTIONS,
+    QUATERNION_LAYOUTS,
+    Adapter,
+    Composer,
+    Decomposer,
+    Implementation,
+    QuaternionComposer,
+    QuaternionDecomposer,
+)
 from ._exec import ProcessAdapter, cache_dir, check_timeout, executable
 from ._library import load_library
 from ._limits import NotRun, RunDeadline, current_deadline, run_deadline, using_deadline
@@ -24,6 +33,7 @@ from ._rows import describe
 from ._supervisor import Terminated, terminate_on_sigterm
 
 __all__ = [
+    "DIRECTIONS",
     "EXEC_PREFIX",
     "LIBRARY_PREFIX",
     "Adapter",
@@ -34,6 +44,9 @@ __all__ = [
     "Implementation",
     "NotRun",
     "ProcessAdapter",
+    "QUATERNION_LAYOUTS",
+    "QuaternionComposer",
+    "QuaternionDecomposer",
     "RunDeadline",
     "ScalarAdapter",
     "Target",

@@ -1,10 +1,14 @@
 """The implementation under test: loading it, and calling it safely on batches.
 
-An implementation is any module or object with ``compose(angles)`` and/or ``decompose(matrix)``,
-a ``convention`` (sequence string) and optional ``degrees`` (bool, default False), ``batched``
-(bool, default False) and ``ranges`` (per-angle ``(lo, hi)`` in radians, overriding the canonical
-box). Scalar implementations get (k,) angles / (3, 3) matrices one at a time; batched ones get
-(n, k) / (n, 3, 3) arrays. A failure on one row never loses the rest of the batch.
+An implementation is any module or object with ``compose(angles)``, ``decompose(matrix)``,
+``from_quaternion(q)`` and/or ``to_quaternion(angles)`` (at least one), a ``convention`` (sequence
+string), ``quaternion_layout`` (``"wxyz"`` or ``"xyzw"``: required with a quaternion function) and
+optional ``degrees`` (bool, default False), ``batched`` (bool, default False) and ``ranges``
+(per-angle ``(lo, hi)`` in radians, overriding the canonical box). Scalar implementations get (k,)
+angles / (3, 3) matrices / (4,) quaternions one at a time; batched ones get (n, k) / (n, 3, 3) /
+(n, 4) arrays. A failure on one row never loses the rest of the batch. The engine speaks
+quaternions as (x, y, z, w), as eulerlab's core does: :meth:`Target.from_quaternion` and
+:meth:`Target.to_quaternion` reorder them for the target's layout (exactly: a permutation).
 """
 
 from __future__ import annotations
@@ -22,10 +26,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..conventions import Convention, convention
 from ..errors import MissingLibrary, RowErrors, TargetError
-from ._contract import Composer, Decomposer
+from ._contract import DIRECTIONS, QUATERNION_LAYOUTS, Composer, Decomposer
 from ._exec import ProcessAdapter, check_timeout, executable
 from ._library import load_library
 from ._names import adapter_names, is_adapter, load_adapter, out_of_process
@@ -55,8 +60,13 @@ class CallResult:
         return np.array([e is not None for e in self.errors], dtype=bool)
 
 
+#: (x, y, z, w) -> the layout's order, and back
+_TO_LAYOUT = {"xyzw": [0, 1, 2, 3], "wxyz": [3, 0, 1, 2]}
+_FROM_LAYOUT = {"xyzw": [0, 1, 2, 3], "wxyz": [1, 2, 3, 0]}
+
+
 class _RemoteFunction:
-    """``compose`` or ``decompose`` of an isolated target, callable as the original (raw)."""
+    """One of the functions of an isolated target, callable as the original (raw)."""
 
     def __init__(self, worker: Worker, which: str, seq: str):
         self.worker, self.which, self.seq = worker, which, seq
@@ -75,8 +85,10 @@ class Target:
     Attributes:
         name: how the user named it (the spec), used in reports and reproduction snippets.
         conv: the convention it declares (or that ``--seq`` imposed).
-        compose_fn / decompose_fn: the callables, or None when missing (those properties skip).
-            For an isolated target they forward to its worker process.
+        compose_fn / decompose_fn / from_quaternion_fn / to_quaternion_fn: the callables, or None
+            when missing (those properties skip). For an isolated target they forward to its worker
+            process.
+        quaternion_layout: ``"wxyz"`` or ``"xyzw"`` with a quaternion function, else None.
         degrees: angles in degrees.
         batched: takes whole arrays.
         ranges: declared output ranges (radians) or None for the canonical box.
@@ -92,6 +104,9 @@ class Target:
     conv: Convention
     compose_fn: Callable[..., object] | None  # called with what each property sends (arrays, or bad input)
     decompose_fn: Callable[..., object] | None
+    from_quaternion_fn: Callable[..., object] | None = None
+    to_quaternion_fn: Callable[..., object] | None = None
+    quaternion_layout: str | None = None
     degrees: bool = False
     batched: bool = False
     ranges: tuple[tuple[float, float], ...] | None = None
@@ -106,6 +121,23 @@ class Target:
     def seq(self) -> str:
         """The convention's sequence string."""
         return self.conv.seq
+
+    def function(self, which: str) -> Callable[..., object] | None:
+        """The callable of ``which`` (one of :data:`~eulerlab.targets.DIRECTIONS`), None when missing."""
+        if which not in DIRECTIONS:
+            raise ValueError(f"unknown function {which!r}; expected one of {', '.join(DIRECTIONS)}")
+        fn: Callable[..., object] | None = getattr(self, f"{which}_fn")
+        return fn
+
+    @property
+    def offers_matrices(self) -> bool:
+        """True when it has compose or decompose (the matrix properties apply)."""
+        return self.compose_fn is not None or self.decompose_fn is not None
+
+    @property
+    def offers_quaternions(self) -> bool:
+        """True when it has from_quaternion or to_quaternion (the quaternion properties apply)."""
+        return self.from_quaternion_fn is not None or self.to_quaternion_fn is not None
 
     @property
     def deaths(self) -> int:
@@ -156,36 +188,81 @@ class Target:
         if self.worker is None and for_seq is not None:
             return _from_object(for_seq(seq), self.name, seq)
         conv = convention(seq)
-        return Target(name=self.name, conv=conv, compose_fn=self._function("compose", conv.seq, self.compose_fn),
-                      decompose_fn=self._function("decompose", conv.seq, self.decompose_fn), degrees=self.degrees,
-                      batched=self.batched, ranges=self.ranges, seq_fixed=True, offered=self.offered,
-                      notes=list(self.notes), worker=self.worker, obj=self.obj, load_options=dict(self.load_options))
+        def fn(which: str) -> Callable[..., Any] | None:
+            return self._function(which, conv.seq)
 
-    def _function(self, which: str, seq: str, fn: Callable[..., Any] | None) -> Callable[..., Any] | None:
+        return Target(name=self.name, conv=conv, compose_fn=fn("compose"), decompose_fn=fn("decompose"),
+                      from_quaternion_fn=fn("from_quaternion"), to_quaternion_fn=fn("to_quaternion"),
+                      quaternion_layout=self.quaternion_layout, degrees=self.degrees, batched=self.batched, ranges=self.ranges, seq_fixed=True,
+                      offered=self.offered, notes=list(self.notes), worker=self.worker, obj=self.obj,
+                      load_options=dict(self.load_options))
+
+    def _function(self, which: str, seq: str) -> Callable[..., Any] | None:
+        fn = self.function(which)
         if fn is None or self.worker is None:
             return fn
         return _RemoteFunction(self.worker, which, seq)
 
     # -- calls -----------------------------------------------------------------------------
 
+    def call(self, which: str, inputs: np.ndarray) -> CallResult:
+        """``which`` (one of :data:`~eulerlab.targets.DIRECTIONS`) on a batch, as the methods below."""
+        if which not in DIRECTIONS:
+            raise ValueError(f"unknown function {which!r}; expected one of {', '.join(DIRECTIONS)}")
+        method: Callable[[np.ndarray], CallResult] = getattr(self, which)
+        return method(inputs)
+
     def compose(self, angles: np.ndarray) -> CallResult:
         """(n, k) radians -> (n, 3, 3) via the implementation (degrees converted for it)."""
-        if self.compose_fn is None:
-            raise TargetError(f"{self.name} has no compose")
-        arg = np.degrees(angles) if self.degrees else angles
-        return self._call("compose", self.compose_fn, arg, (3, 3), lambda out: out)
+        return self._call("compose", angles, (3, 3), _same)
 
     def decompose(self, matrices: np.ndarray) -> CallResult:
         """(n, 3, 3) -> (n, k) radians via the implementation."""
-        if self.decompose_fn is None:
-            raise TargetError(f"{self.name} has no decompose")
-        conv = np.radians if self.degrees else (lambda out: out)
-        return self._call("decompose", self.decompose_fn, matrices, (self.conv.n_axes,), conv)
+        return self._call("decompose", matrices, (self.conv.n_axes,), np.radians if self.degrees else _same)
 
-    def _call(self, which: str, fn: Callable[..., Any], inputs: np.ndarray, tail: tuple[int, ...],
+    def from_quaternion(self, quaternions: np.ndarray) -> CallResult:
+        """(n, 4) quaternions as (x, y, z, w) -> (n, k) radians via the implementation (given them in
+        its layout)."""
+        return self._call("from_quaternion", quaternions, (self.conv.n_axes,), np.radians if self.degrees else _same)
+
+    def to_quaternion(self, angles: np.ndarray) -> CallResult:
+        """(n, k) radians -> (n, 4) quaternions as (x, y, z, w) via the implementation (its answers
+        reordered from its layout)."""
+        order = _FROM_LAYOUT[self._layout("to_quaternion")]
+        return self._call("to_quaternion", angles, (4,), lambda out: np.take(out, order, axis=-1))
+
+    def as_given(self, which: str, inputs: ArrayLike) -> np.ndarray:
+        """The engine's inputs of ``which`` (radians, quaternions as (x, y, z, w)) as the function
+        takes them: in degrees for a ``degrees`` target, in its ``quaternion_layout``."""
+        x: np.ndarray = np.asarray(inputs, dtype=float)
+        if which in ("compose", "to_quaternion") and self.degrees:
+            x = np.degrees(x)
+        elif which == "from_quaternion":
+            x = np.take(x, _TO_LAYOUT[self._layout(which)], axis=-1)
+        return x
+
+    def from_given(self, which: str, inputs: ArrayLike) -> np.ndarray:
+        """The inverse of :meth:`as_given`: inputs as the function takes them, in the engine's form."""
+        x: np.ndarray = np.asarray(inputs, dtype=float)
+        if which in ("compose", "to_quaternion") and self.degrees:
+            x = np.radians(x)
+        elif which == "from_quaternion":
+            x = np.take(x, _FROM_LAYOUT[self._layout(which)], axis=-1)
+        return x
+
+    def _layout(self, which: str) -> str:
+        if self.quaternion_layout is None:  # _from_object refuses such a target: one built by hand
+            raise TargetError(f"{self.name} has {which} but no quaternion_layout; expected one of "
+                              f"{', '.join(QUATERNION_LAYOUTS)}")
+        return self.quaternion_layout
+
+    def _call(self, which: str, inputs: np.ndarray, tail: tuple[int, ...],
               post: Callable[[np.ndarray], np.ndarray]) -> CallResult:
+        fn = self.function(which)
+        if fn is None:
+            raise TargetError(f"{self.name} has no {which}")
         t0 = time.perf_counter()
-        inputs = np.asarray(inputs, dtype=float)
+        inputs = self.as_given(which, inputs)
         if self.worker is not None:
             values, errors = self.worker.call(which, self.seq, inputs, tail)
         else:
@@ -204,11 +281,11 @@ class Target:
         return CallResult(values, errors, time.perf_counter() - t0)
 
     def call_raw(self, which: str, arg: object) -> np.ndarray:
-        """Call compose/decompose on ``arg`` exactly as given (for robustness properties): the
+        """Call ``which`` on ``arg`` exactly as given (for robustness properties): the
         answer as a numeric array in its own dtype. The implementation's exceptions propagate
         (isolated: its ValueError as ValueError, others as TargetFailure, a crash or hang as
         ProtocolError); an answer that is not numbers raises ValueError saying what came back."""
-        fn = self.compose_fn if which == "compose" else self.decompose_fn
+        fn = self.function(which)
         if fn is None:
             raise TargetError(f"{self.name} has no {which}")
         if self.worker is not None:
@@ -223,6 +300,10 @@ class Target:
         return numeric(out, cast=False)
 
 
+def _same(out: np.ndarray) -> np.ndarray:
+    return out
+
+
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
     """The implementation's own warnings and floating-point warnings are not the report's."""
@@ -233,17 +314,19 @@ def _quiet() -> Iterator[None]:
 
 def describe_target(target: Target) -> dict[str, Any]:
     """What a worker reports about the target it loaded (plain data)."""
-    return {"seq": target.seq, "compose": target.compose_fn is not None, "decompose": target.decompose_fn is not None,
-            "degrees": target.degrees, "batched": target.batched, "ranges": target.ranges,
-            "seq_fixed": target.seq_fixed, "offered": target.offered}
+    return {"seq": target.seq, **{which: target.function(which) is not None for which in DIRECTIONS},
+            "quaternion_layout": target.quaternion_layout, "degrees": target.degrees, "batched": target.batched,
+            "ranges": target.ranges, "seq_fixed": target.seq_fixed, "offered": target.offered}
 
 
 def _from_info(info: dict[str, Any], name: str, worker: Worker) -> Target:
     seq = info["seq"]
-    return Target(name=name, conv=convention(seq),
-                  compose_fn=_RemoteFunction(worker, "compose", seq) if info["compose"] else None,
-                  decompose_fn=_RemoteFunction(worker, "decompose", seq) if info["decompose"] else None,
-                  degrees=info["degrees"], batched=info["batched"], ranges=info["ranges"],
+    def remote(which: str) -> _RemoteFunction | None:
+        return _RemoteFunction(worker, which, seq) if info[which] else None
+
+    return Target(name=name, conv=convention(seq), compose_fn=remote("compose"), decompose_fn=remote("decompose"),
+                  from_quaternion_fn=remote("from_quaternion"), to_quaternion_fn=remote("to_quaternion"),
+                  quaternion_layout=info["quaternion_layout"], degrees=info["degrees"], batched=info["batched"], ranges=info["ranges"],
                   seq_fixed=info["seq_fixed"], offered=info["offered"], worker=worker)
 
 
@@ -253,11 +336,16 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
             obj = obj.for_seq(seq)  # a multi-convention adapter: its object for that sequence
         except ValueError as exc:
             raise TargetError(str(exc)) from None
-    compose_fn = getattr(obj, "compose", None)
-    decompose_fn = getattr(obj, "decompose", None)
-    if not callable(compose_fn) and not callable(decompose_fn):
-        raise TargetError(f"{name!r} has neither compose(angles) nor decompose(matrix); expected an "
-                          "Euler implementation exposing at least one of them and `convention`")
+    found = {which: fn for which in DIRECTIONS if callable(fn := getattr(obj, which, None))}
+    if not found:
+        raise TargetError(f"{name!r} has none of compose(angles), decompose(matrix), from_quaternion(q) and "
+                          "to_quaternion(angles); expected an Euler implementation exposing at least one of "
+                          "them and `convention`")
+    layout = getattr(obj, "quaternion_layout", None)
+    if ("from_quaternion" in found or "to_quaternion" in found) and layout not in QUATERNION_LAYOUTS:
+        raise TargetError(f"{name!r} has {' and '.join(w for w in found if 'quaternion' in w)} but "
+                          f"quaternion_layout = {layout!r}; expected one of {', '.join(map(repr, QUATERNION_LAYOUTS))} "
+                          "(the order of the components it reads and writes)")
     declared = getattr(obj, "convention", None)
     if seq is None and declared is None:
         raise TargetError(f"{name!r} declares no `convention` (a sequence string such as 'ZYX'); pass --seq")
@@ -271,10 +359,14 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
         if len(ranges) != conv.n_axes:
             raise TargetError(f"{name!r} declares {len(ranges)} ranges for {conv.n_axes} angles")
     offered = getattr(obj, "conventions", None)
+    if getattr(obj, "decompose_only", False):
+        found.pop("compose", None)
+    if getattr(obj, "compose_only", False):
+        found.pop("decompose", None)
     return Target(
-        name=name, conv=conv,
-        compose_fn=compose_fn if callable(compose_fn) and not getattr(obj, "decompose_only", False) else None,
-        decompose_fn=decompose_fn if callable(decompose_fn) and not getattr(obj, "compose_only", False) else None,
+        name=name, conv=conv, compose_fn=found.get("compose"), decompose_fn=found.get("decompose"),
+        from_quaternion_fn=found.get("from_quaternion"), to_quaternion_fn=found.get("to_quaternion"),
+        quaternion_layout=layout if "from_quaternion" in found or "to_quaternion" in found else None,
         degrees=bool(getattr(obj, "degrees", False)), batched=bool(getattr(obj, "batched", False)),
         ranges=ranges, seq_fixed=seq is not None, obj=obj,
         offered=tuple(str(c) for c in offered) if offered and callable(getattr(obj, "for_seq", None)) else None,

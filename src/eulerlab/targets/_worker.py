@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ProtocolError, TargetError, TargetFailure, TargetValueError
+from ._contract import DIRECTIONS
 from ._frames import (
     KEY_BYTES,
     MAX_FRAME_BYTES,
@@ -180,7 +181,7 @@ class Worker:
                  startup_timeout: float = 60.0, library: dict[str, Any] | None = None):
         self.spec, self.seq, self.library = spec, seq, dict(library or {})
         self.timeout, self.per_row, self.startup_timeout = timeout, per_row, startup_timeout
-        self.stats = {"compose": _Stats(), "decompose": _Stats()}
+        self.stats = {which: _Stats() for which in DIRECTIONS}
         self.budget = DeathBudget(DEATHS_PER_CALL, DEATHS_BEFORE_STRICT)
         self._held = _Held()
         # the finalizer runs once: at close(), at exit, or when the worker can no longer be reached

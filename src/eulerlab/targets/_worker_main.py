@@ -69,7 +69,7 @@ class _Worker:
 
     def call(self, req: dict[str, Any]) -> tuple[Any, ...]:
         t = self.target(req["seq"])
-        fn = t.compose_fn if req["which"] == "compose" else t.decompose_fn
+        fn = t.function(req["which"])
         inputs: np.ndarray = req["inputs"]
         tail: tuple[int, ...] = req["tail"]
         values = np.full((inputs.shape[0], *tail), np.nan)
@@ -103,7 +103,7 @@ class _Worker:
 
     def raw(self, req: dict[str, Any]) -> tuple[Any, ...]:
         t = self.target(req["seq"])
-        fn = t.compose_fn if req["which"] == "compose" else t.decompose_fn
+        fn = t.function(req["which"])
         arg = unpack_argument(req["arg"])
         keep = copy.deepcopy(arg)
         try:
