@@ -32,6 +32,8 @@ PLANTED = {
     "bug_angles_reversed": ({"order"}, "ZYX", "both"),
     "bug_passive_degrees": ({"transpose", "degrees"}, "YZX", "both"),
     "bug_extrinsic_lock_band": ({"convention"}, "zyx", "both"),
+    "bug_q_layout": ({"layout"}, "ZYX", "both"),
+    "bug_q_jpl": ({"handedness"}, "ZYX", "both"),
 }
 
 #: the options of every shared corpus check: 1 s per convention for the quick profile of `make test`

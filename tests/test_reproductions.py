@@ -59,6 +59,10 @@ ONE_PER_PROPERTY = [
     ("bug_first_angle_range", "range"), ("bug_first_angle_range", "lock-split"),
     ("bug_float32_inside", "non-orthogonal"), ("bug_mutates_input", "no-mutation"),
     ("bug_random_split", "deterministic"),
+    ("bug_q_asin_nan", "quaternion-round-trip"), ("bug_q_asin_nan", "quaternion-norm"),
+    ("bug_q_asin_nan", "quaternion-precision"), ("bug_q_asin_nan", "quaternion-input"),
+    ("bug_q_half_angle_range", "quaternion-range"), ("bug_q_jpl", "quaternion-convention"),
+    ("bug_q_jpl", "to-quaternion-convention"),
 ]
 
 

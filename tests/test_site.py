@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from eulerlab.properties import FIXED_PROPERTIES, PROPERTIES, SEVERITIES, PropertyResult, RootCause
+from eulerlab.properties import FIXED_PROPERTIES, PROPERTIES, QUATERNION_FIXED, SEVERITIES, PropertyResult, RootCause
 from eulerlab.properties._fixed import CONTINUITY
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,7 +30,7 @@ def _literal_values(cls: type, field: str) -> tuple[str, ...]:
 
 
 @pytest.mark.parametrize("name", [p.name for p in PROPERTIES] + [p.name for p in FIXED_PROPERTIES]
-                         + [CONTINUITY.name, "responsive"])
+                         + [CONTINUITY.name, "responsive"] + [p.name for p in QUATERNION_FIXED])
 def test_every_property_is_on_the_failures_page(name: str) -> None:
     assert f"| `{name}` |" in FAILURES, f"docs/failures.md has no row for the property {name!r}"
 
@@ -43,9 +43,10 @@ def test_every_severity_and_status_is_defined_on_the_failures_page(word: str) ->
 def test_every_root_cause_kind_is_on_the_failures_page() -> None:
     doc = RootCause.__doc__ or ""
     kinds = re.findall(r'``"([a-z]+)"``', doc.split("Attributes:")[1].split("detail:")[0])
-    assert set(kinds) == {"convention", "order", "transpose", "degrees", "disagree"}, kinds
+    assert set(kinds) == {"convention", "order", "transpose", "degrees", "disagree", "layout", "handedness"}, kinds
     named = {"convention": "another convention", "order": "angles in another order", "transpose": "transposed",
-             "degrees": "degrees", "disagree": "disagree"}
+             "degrees": "degrees", "disagree": "disagree", "layout": "quaternion layout",
+             "handedness": "JPL handedness"}
     missing = [k for k in kinds if f"| {named[k]} |" not in FAILURES]
     assert not missing, f"docs/failures.md lacks the root causes {missing}"
 

@@ -4,19 +4,31 @@
 * :func:`check` runs the whole catalogue (:data:`PROPERTIES` and the fixed-input properties) and
   returns a :class:`CheckReport`; when the implementation follows another convention than it
   declares, the report's root causes name the :class:`TargetReading` (a :class:`Reading` per
-  direction) and :func:`relabel` reads the target that way; every finding's reproduction ends in
-  :func:`replay`, which checks its input against the property again;
+  direction) and :func:`relabel` reads the target that way (for quaternion functions the
+  :class:`QuaternionReading`, the component order and handedness, and :func:`relabel_quaternions`);
+  every finding's reproduction ends in :func:`replay`, which checks its input against the property
+  again;
 * :mod:`eulerlab.properties.strategies` has the singularity-aware Hypothesis strategies.
 """
 
 from .._readings import Reading
-from ..targets import Composer, Decomposer, Implementation, Target, TargetError, load_target
+from ..targets import (
+    Composer,
+    Decomposer,
+    Implementation,
+    QuaternionComposer,
+    QuaternionDecomposer,
+    Target,
+    TargetError,
+    load_target,
+)
 from . import strategies
-from ._catalogue import FAMILIES, PROPERTIES, Property
+from ._catalogue import FAMILIES, PROPERTIES, QUATERNION_PROPERTIES, Property
 from ._examples import ExampleStore, examples_folder
-from ._fixed import FIXED_PROPERTIES
+from ._fixed import FIXED_PROPERTIES, QUATERNION_FIXED
 from ._lock_profile import LockProfile, lock_profile
 from ._plots import lock_profile_plot
+from ._quaternion_readings import QuaternionReading, QuaternionRelabelled, relabel_quaternions
 from ._replay import replay
 from ._results import (
     MARGINAL,
@@ -45,6 +57,8 @@ __all__ = [
     "SEVERITIES",
     "SEVERITY_MEANINGS",
     "PROPERTIES",
+    "QUATERNION_FIXED",
+    "QUATERNION_PROPERTIES",
     "CheckOptions",
     "CheckReport",
     "Composer",
@@ -53,6 +67,10 @@ __all__ = [
     "Implementation",
     "Property",
     "PropertyResult",
+    "QuaternionComposer",
+    "QuaternionDecomposer",
+    "QuaternionReading",
+    "QuaternionRelabelled",
     "Reading",
     "Relabelled",
     "RootCause",
@@ -64,6 +82,7 @@ __all__ = [
     "load_target",
     "parse_severities",
     "relabel",
+    "relabel_quaternions",
     "replay",
     "strategies",
 ]

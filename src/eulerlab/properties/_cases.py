@@ -227,11 +227,15 @@ def _nonorth_build(conv: Convention, p: np.ndarray) -> np.ndarray:
         base = _haar_build(conv, p[:, :4])
     else:  # a member of the sequence's family
         base = _rotations.compose(np.pi * p[:, : conv.n_axes], conv)
-    pert = p[:, 4:]
-    scale = np.max(np.abs(pert), axis=1, keepdims=True)
+    # only the perturbation's part off the rotations counts: R S with S symmetric (a tangent one, R W
+    # with W antisymmetric, leaves R R^T = I to first order, and the input orthogonal to rounding)
+    body = np.swapaxes(base, -1, -2) @ p[:, 4:].reshape(-1, 3, 3)
+    sym = body + np.swapaxes(body, -1, -2)
+    sym = np.where((np.abs(sym).max(axis=(1, 2)) > 0)[:, None, None], sym, np.diag([1.0, 0.0, 0.0]))
+    pert = base @ sym
     # the largest entry of the perturbation is 1e-12: never exactly orthogonal, never underflowing
-    pert = np.where(scale > 0, pert / np.where(scale > 0, scale, 1.0), np.eye(1, 9))
-    return base + 1e-12 * pert.reshape(-1, 3, 3)
+    pert /= np.max(np.abs(pert), axis=(1, 2), keepdims=True)
+    return base + 1e-12 * pert
 
 
 def _family_build(conv: Convention, p: np.ndarray) -> np.ndarray:

@@ -418,7 +418,7 @@ def jump_failure(target: Target, pair: np.ndarray) -> Failure | None:
 
 
 #: quaternions in (x, y, z, w) with no rotation (reordered for the target's layout)
-_NO_ROTATION = ([np.nan, 0.0, 0.0, 1.0], [0.0, np.inf, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0], [1e-320, 0.0, 0.0, 0.0])
+_NO_ROTATION = ([np.nan, 0.0, 0.0, 1.0], [0.0, np.inf, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0])
 
 
 def quaternion_input(target: Target, q: np.ndarray) -> np.ndarray:
@@ -427,9 +427,9 @@ def quaternion_input(target: Target, q: np.ndarray) -> np.ndarray:
 
 
 def quaternion_no_rotation(target: Target) -> Finding:
-    """NaN, inf, zero (and subnormal: no unit quaternion within rounding) quaternions to
-    from_quaternion, NaN and inf angles to to_quaternion: NaN out or a ValueError, never a finite
-    answer (``atan2(0, 0)`` gives zero angles for the zero quaternion, silently)."""
+    """NaN, inf and zero quaternions to from_quaternion, NaN and inf angles to to_quaternion: NaN
+    out or a ValueError, never a finite answer (``atan2(0, 0)`` gives zero angles for the zero
+    quaternion, silently). Any other nonzero quaternion stands for the rotation of q / |q|."""
     f = Finding("quaternion-input", "robustness", "NaN, inf and zero quaternions give NaN or a ValueError")
     cases: list[tuple[str, np.ndarray]] = []
     if target.from_quaternion_fn is not None:

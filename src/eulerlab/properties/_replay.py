@@ -37,6 +37,7 @@ from ._fixed import (
     non_rotation_failure,
     quaternion_no_rotation_failure,
 )
+from ._quaternion_readings import QuaternionRelabelled
 from ._root_causes import Relabelled
 
 __all__ = ["catalogue_entry", "replay", "repro_snippet"]
@@ -159,7 +160,7 @@ def repro_snippet(target: Target, direction: str, x: ArrayLike, finding: str, gi
             call = f"{fn}(x[None])" if target.batched else f"{fn}(x)"
         else:  # several inputs (neighbouring samples of a path, a sample's rows)
             call = f"{fn}(x)" if target.batched else f"[{fn}(v) for v in x]"
-    if isinstance(target, Relabelled):
+    if isinstance(target, Relabelled | QuaternionRelabelled):
         imports, load = target.loader()
     else:
         imports, load = "from eulerlab.properties import load_target", target.load_expression()

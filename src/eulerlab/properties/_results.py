@@ -209,13 +209,15 @@ class RootCause:
         kind: ``"convention"`` (another sequence, e.g. extrinsic for intrinsic), ``"order"`` (the
             angles permuted), ``"transpose"`` (a passive rotation), ``"degrees"`` (the angle unit)
             or ``"disagree"`` (compose and decompose follow different conventions: they are not
-            inverses of each other).
+            inverses of each other); for the quaternion functions ``"layout"`` (the components
+            read in another order) and ``"handedness"`` (JPL quaternions: the inverse rotation).
         detail: one sentence for reports.
         convention: the sequence the implementation really follows (None for ``"disagree"``).
         families: the failing families this cause explains: those that fail as declared and pass
             under the identified convention.
         seq: the declared convention the cause was found on.
-        direction: ``"compose"``, ``"decompose"`` or ``"both"``.
+        direction: ``"compose"``, ``"decompose"`` or ``"both"``; ``"from_quaternion"`` or
+            ``"to_quaternion"`` for a quaternion cause of one of them.
         reading: the whole identified reading in a few words, as reports name it (``"xyz,
             transposed"``, ``"ZYX, in degrees"``); the same for every cause of one convention.
     """
@@ -225,7 +227,7 @@ class RootCause:
     convention: str | None
     families: list[str]
     seq: str
-    direction: Literal["compose", "decompose", "both"]
+    direction: Literal["compose", "decompose", "both", "from_quaternion", "to_quaternion"]
     reading: str = ""
 
 

@@ -39,11 +39,12 @@ from ..conventions import convention
 from ..errors import ProtocolError
 from ..targets import DIRECTIONS, CallResult, NotRun, Target, current_deadline, load_target
 from ._cases import MATRIX_CASES, QUATERNION_CASES, Case
-from ._catalogue import FAMILIES, PROPERTIES, CallKey, Probe, Property, offered_properties
+from ._catalogue import FAMILIES, PROPERTIES, QUATERNION_PROPERTIES, CallKey, Probe, Property, offered_properties
 from ._clock import RunClock, target_timeout
 from ._examples import ExampleStore
-from ._fixed import FIXED_PROPERTIES, Failure, Finding, FixedProperty, offered_fixed
+from ._fixed import FIXED_PROPERTIES, QUATERNION_FIXED, Failure, Finding, FixedProperty, offered_fixed
 from ._probe import probe_compose, probe_decompose
+from ._quaternion_readings import name_quaternion_reading, quaternion_root_causes, relabel_quaternions
 from ._replay import repro_snippet
 from ._results import (
     WORST_FIRST,
@@ -249,6 +250,9 @@ def _check(base: Target, seqs: Sequence[str] | None, opts: CheckOptions, progres
             causes, rerun = _root_causes(target, results, reading, opts, progress, clock)
             report.root_causes += causes
             report.as_identified += rerun
+        causes, rerun = _quaternion_causes(target, results, opts, progress, clock)
+        report.root_causes += causes
+        report.as_identified += rerun
     report.results += _unresponsive(base, report.seqs[0])
     report.cut_short = list(clock.cut)
     report.seconds = time.perf_counter() - t0
@@ -364,6 +368,31 @@ def _check_convention(target: Target, opts: CheckOptions, progress: Progress | N
     clock.begin_run()
     with clock.active():
         return _run_catalogue(target, opts, progress, clock, label or target.seq)
+
+
+def _quaternion_causes(target: Target, results: list[PropertyResult], opts: CheckOptions,
+                       progress: Progress | None, clock: RunClock) -> tuple[list[RootCause], list[PropertyResult]]:
+    """Where a quaternion convention property failed and another reading of the quaternion functions
+    (layout, handedness) is right on a probe: the quaternion group re-run under it, and its causes
+    with the families it explains (nothing where it explains none, or the clock has run out)."""
+    names = {f"{p.name}[{c}]" for p in QUATERNION_PROPERTIES if p.family == "convention" for c in p.cases}
+    if clock.passed or not any(r.status == "fail" and r.name in names for r in results):
+        return [], []
+    with clock.active():
+        reading = name_quaternion_reading(target, np.random.default_rng(opts.seed))
+    if reading is None or clock.passed:
+        return [], []
+    wrapped = relabel_quaternions(target, reading)
+    say = None if progress is None else (lambda text: progress(f"as {reading.label}: {text}"))
+    rerun = _check_convention(wrapped, opts, say, clock, label=f"{target.seq} as {reading.label}")[0]
+    quaternion_rows = {f"{p.name}[{c}]" for p in QUATERNION_PROPERTIES for c in p.cases} | \
+        {f.name for f in QUATERNION_FIXED}
+    before = {r.family for r in results if r.status == "fail" and r.name in quaternion_rows}
+    after = {r.family for r in rerun if r.status in ("fail", "not-run") or r.rows_not_run}
+    families = [f for f in FAMILIES if f in before - after]
+    if not families:
+        return [], []
+    return quaternion_root_causes(target, reading, families), rerun
 
 
 def _run_catalogue(target: Target, opts: CheckOptions, progress: Progress | None, clock: RunClock,
@@ -517,14 +546,19 @@ def _evaluate(target: Target, prop: Property, case: Case, params: np.ndarray, pr
     runs = [first.summary(), again.summary()]
     cx: dict[str, Any] | None = None
     not_reproduced = None
+    given, output = x[0], first.output
+    if prop.group == "quaternions":  # the report shows quaternions as the target reads and writes them
+        detail += f"; quaternions as ({', '.join(target.quaternion_layout or '')})"
+        given = target.in_layout(given) if direction == "from_quaternion" else given
+        output = target.in_layout(output) if direction == "to_quaternion" and output is not None else output
     if confirmation == "not reproduced":
         detail += f"; the counterexample did not fail again when re-run (flaky): {_runs_text(first, again, prop)}"
-        not_reproduced = {**counterexample(x[0], None, first.error), "runs": runs}
+        not_reproduced = {**counterexample(given, None, first.error), "runs": runs}
         not_reproduced.pop("output")
     else:
         if confirmation == "not re-run":
             detail += f"; the counterexample could not be re-run ({again.raised})"
-        cx = counterexample(x[0], first.output, first.error, confirmation=confirmation, runs=runs)
+        cx = counterexample(given, output, first.error, confirmation=confirmation, runs=runs)
     # the row's worst error is never below its own counterexample's (the shrink may find a worse input)
     err = first.error
     worst_err = max(max_err, err) if math.isfinite(max_err) and not math.isnan(err) else math.inf

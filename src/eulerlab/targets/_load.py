@@ -188,14 +188,15 @@ class Target:
         if self.worker is None and for_seq is not None:
             return _from_object(for_seq(seq), self.name, seq)
         conv = convention(seq)
+
         def fn(which: str) -> Callable[..., Any] | None:
             return self._function(which, conv.seq)
 
         return Target(name=self.name, conv=conv, compose_fn=fn("compose"), decompose_fn=fn("decompose"),
                       from_quaternion_fn=fn("from_quaternion"), to_quaternion_fn=fn("to_quaternion"),
-                      quaternion_layout=self.quaternion_layout, degrees=self.degrees, batched=self.batched, ranges=self.ranges, seq_fixed=True,
-                      offered=self.offered, notes=list(self.notes), worker=self.worker, obj=self.obj,
-                      load_options=dict(self.load_options))
+                      quaternion_layout=self.quaternion_layout, degrees=self.degrees, batched=self.batched,
+                      ranges=self.ranges, seq_fixed=True, offered=self.offered, notes=list(self.notes),
+                      worker=self.worker, obj=self.obj, load_options=dict(self.load_options))
 
     def _function(self, which: str, seq: str) -> Callable[..., Any] | None:
         fn = self.function(which)
@@ -238,7 +239,7 @@ class Target:
         if which in ("compose", "to_quaternion") and self.degrees:
             x = np.degrees(x)
         elif which == "from_quaternion":
-            x = np.take(x, _TO_LAYOUT[self._layout(which)], axis=-1)
+            x = self.in_layout(x)
         return x
 
     def from_given(self, which: str, inputs: ArrayLike) -> np.ndarray:
@@ -249,6 +250,12 @@ class Target:
         elif which == "from_quaternion":
             x = np.take(x, _FROM_LAYOUT[self._layout(which)], axis=-1)
         return x
+
+    def in_layout(self, quaternions: ArrayLike) -> np.ndarray:
+        """(..., 4) quaternions as (x, y, z, w) in the target's ``quaternion_layout`` (for reports:
+        what its functions read and write)."""
+        out: np.ndarray = np.take(np.asarray(quaternions, dtype=float), _TO_LAYOUT[self._layout("in_layout")], axis=-1)
+        return out
 
     def _layout(self, which: str) -> str:
         if self.quaternion_layout is None:  # _from_object refuses such a target: one built by hand
@@ -321,13 +328,14 @@ def describe_target(target: Target) -> dict[str, Any]:
 
 def _from_info(info: dict[str, Any], name: str, worker: Worker) -> Target:
     seq = info["seq"]
+
     def remote(which: str) -> _RemoteFunction | None:
         return _RemoteFunction(worker, which, seq) if info[which] else None
 
     return Target(name=name, conv=convention(seq), compose_fn=remote("compose"), decompose_fn=remote("decompose"),
                   from_quaternion_fn=remote("from_quaternion"), to_quaternion_fn=remote("to_quaternion"),
-                  quaternion_layout=info["quaternion_layout"], degrees=info["degrees"], batched=info["batched"], ranges=info["ranges"],
-                  seq_fixed=info["seq_fixed"], offered=info["offered"], worker=worker)
+                  quaternion_layout=info["quaternion_layout"], degrees=info["degrees"], batched=info["batched"],
+                  ranges=info["ranges"], seq_fixed=info["seq_fixed"], offered=info["offered"], worker=worker)
 
 
 def _from_object(obj: Any, name: str, seq: str | None) -> Target:

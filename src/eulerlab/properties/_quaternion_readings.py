@@ -1,0 +1,205 @@
+"""Root causes of a quaternion path: the component order it really reads, and its handedness.
+
+Two misreadings explain most failing quaternion code at once. **Layout**: a target that declares
+(w, x, y, z) but reads (x, y, z, w) (or the other way round: scipy and Eigen's storage put w last,
+most papers and engines first) decomposes every quaternion as another rotation. **Handedness**: a
+JPL quaternion (Trawny & Roumeliotis, used in much navigation code) with the same components as a
+Hamilton one is the inverse rotation, so a JPL implementation declared as Hamilton answers with
+the angles of R^T; its conjugate reads right.
+
+When a quaternion convention property fails, :func:`name_quaternion_reading` tries the three other
+readings (the other layout, JPL, both) on a probe of random rotations through the target's own
+functions; the first that makes every probe right is the target's reading. :func:`relabel_quaternions`
+wraps the target so that it reads that way (the layout swapped, the conjugate sent and taken back),
+the engine re-runs the quaternion group on the wrapper, and :func:`quaternion_root_causes` names the
+causes with the families they explain. The implementation is never changed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .. import _rotations
+from ..targets import QUATERNION_LAYOUTS, CallResult, Target
+from ._catalogue import ROUND_TRIP_TOL
+from ._results import RootCause
+
+__all__ = ["QuaternionReading", "QuaternionRelabelled", "name_quaternion_reading", "quaternion_root_causes",
+           "relabel_quaternions"]
+
+#: the rows of the probe: random rotations, enough that a reading right on all of them is no chance
+PROBE_ROWS = 32
+
+
+@dataclass(frozen=True, kw_only=True)
+class QuaternionReading:
+    """How a target's quaternion functions read and write quaternions.
+
+    Attributes:
+        layout: the component order they really use, ``"wxyz"`` or ``"xyzw"``.
+        jpl: True where they follow the JPL convention (the inverse rotation of Hamilton's for the
+            same components).
+    """
+
+    layout: str
+    jpl: bool = False
+
+    @property
+    def label(self) -> str:
+        """In a few words: ``"(x, y, z, w), JPL"``."""
+        order = "(" + ", ".join(self.layout) + ")"
+        return f"{order}, JPL" if self.jpl else order
+
+
+def _conjugate(q: np.ndarray) -> np.ndarray:
+    """(..., 4) quaternions as (x, y, z, w), conjugated (the inverse rotation)."""
+    out: np.ndarray = np.asarray(q, dtype=float) * np.array([-1.0, -1.0, -1.0, 1.0])
+    return out
+
+
+@dataclass(kw_only=True)
+class QuaternionRelabelled(Target):
+    """A target's quaternion functions read as ``reading`` (the matrix functions left out: the
+    re-run is of the quaternion group). Calls go through ``inner`` with the reading's layout, and
+    through the conjugate where the reading is JPL.
+
+    Attributes:
+        inner: the target as loaded, with the reading's layout.
+        reading: how to read it.
+    """
+
+    inner: Target
+    reading: QuaternionReading
+
+    def from_quaternion(self, quaternions: np.ndarray) -> CallResult:
+        """(n, 4) (x, y, z, w) -> (n, k) radians, through the reading."""
+        q = np.asarray(quaternions, dtype=float)
+        return self.inner.from_quaternion(_conjugate(q) if self.reading.jpl else q)
+
+    def to_quaternion(self, angles: np.ndarray) -> CallResult:
+        """(n, k) radians -> (n, 4) (x, y, z, w), through the reading."""
+        res = self.inner.to_quaternion(angles)
+        return CallResult(_conjugate(res.values), res.errors, res.seconds) if self.reading.jpl else res
+
+    def call_raw(self, which: str, arg: object) -> np.ndarray:
+        """As :meth:`Target.call_raw` on ``inner`` (the layout is the reading's already), the
+        conjugate taken for a JPL reading (of a copy: what the implementation does to it is its own)."""
+        if not self.reading.jpl or which not in ("from_quaternion", "to_quaternion"):
+            return self.inner.call_raw(which, arg)
+        if which == "to_quaternion":
+            return self._conjugate_given(self.inner.call_raw(which, arg))
+        return self.inner.call_raw(which, self._conjugate_given(np.asarray(arg, dtype=float)))
+
+    def loader(self) -> tuple[str, str]:
+        """(imports, expression) that load this target again, for reproduction snippets."""
+        imports = "from eulerlab.properties import QuaternionReading, load_target, relabel_quaternions"
+        return imports, f"relabel_quaternions({self.inner.load_expression()}, {self.reading!r})"
+
+    def _conjugate_given(self, q: np.ndarray) -> np.ndarray:
+        """The conjugate of quaternions in the layout the reading says."""
+        sign = np.array([1.0, -1.0, -1.0, -1.0] if self.reading.layout == "wxyz" else [-1.0, -1.0, -1.0, 1.0])
+        out: np.ndarray = np.asarray(q, dtype=float) * sign
+        return out
+
+
+def relabel_quaternions(target: Target, reading: QuaternionReading) -> QuaternionRelabelled:
+    """``target``'s quaternion functions read as ``reading`` (see :class:`QuaternionRelabelled`).
+
+    Args:
+        target: a loaded target with from_quaternion or to_quaternion (in-process or isolated).
+        reading: the layout its functions really use, and whether they are JPL's.
+
+    Returns:
+        A :class:`QuaternionRelabelled` target that declares ``reading.layout`` (Hamilton's), its
+        matrix functions left out.
+
+    Raises:
+        ValueError: ``reading.layout`` is not one of ``"wxyz"``, ``"xyzw"``.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from types import SimpleNamespace
+        >>> from eulerlab.properties import QuaternionReading, load_target, relabel_quaternions
+        >>> last = SimpleNamespace(convention="ZYX", quaternion_layout="wxyz", batched=True,  # w last, in fact
+        ...                        from_quaternion=lambda q: eulerlab.decompose_quaternion(q, "ZYX"))
+        >>> read = relabel_quaternions(load_target(last), QuaternionReading(layout="xyzw"))
+        >>> q = eulerlab.compose_quaternion([[0.3, -0.2, 1.1]], "ZYX")          # (x, y, z, w)
+        >>> read.from_quaternion(q).values.round(12).tolist()
+        [[0.3, -0.2, 1.1]]
+    """
+    if reading.layout not in QUATERNION_LAYOUTS:
+        raise ValueError(f"unknown quaternion layout {reading.layout!r}; expected one of "
+                         f"{', '.join(QUATERNION_LAYOUTS)}")
+    inner = dataclasses.replace(target, quaternion_layout=reading.layout)
+    return QuaternionRelabelled(name=target.name, conv=target.conv, compose_fn=None, decompose_fn=None,
+                                from_quaternion_fn=target.from_quaternion_fn, to_quaternion_fn=target.to_quaternion_fn,
+                                quaternion_layout=reading.layout, degrees=target.degrees, batched=target.batched,
+                                ranges=target.ranges, seq_fixed=True, worker=target.worker, inner=inner,
+                                reading=reading)
+
+
+def _explains(target: Target, rng: np.random.Generator) -> bool:
+    """True when ``target``'s quaternion functions are right on every probe (NaN and refusals are not)."""
+    conv = target.conv
+    q = rng.standard_normal((PROBE_ROWS, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    if target.from_quaternion_fn is not None:
+        out = target.from_quaternion(q).values
+        with np.errstate(all="ignore"):
+            err = np.max(np.abs(_rotations.compose(np.where(np.isfinite(out), out, 0.0), conv)
+                                - _rotations.quaternion_to_matrix(q)), axis=(1, 2))
+        if not (np.isfinite(out).all() and np.all(err <= ROUND_TRIP_TOL)):
+            return False
+    if target.to_quaternion_fn is not None:
+        a = rng.uniform(-np.pi, np.pi, (PROBE_ROWS, conv.n_axes))
+        got = target.to_quaternion(a).values
+        if not np.isfinite(got).all() or not np.all(np.linalg.norm(got, axis=1) > 0):
+            return False
+        err = np.max(np.abs(_rotations.quaternion_to_matrix(got) - _rotations.compose(a, conv)), axis=(1, 2))
+        if not np.all(err <= ROUND_TRIP_TOL):
+            return False
+    return True
+
+
+def name_quaternion_reading(target: Target, rng: np.random.Generator) -> QuaternionReading | None:
+    """The reading of ``target``'s quaternion functions that makes them right on a probe of random
+    rotations, where it is not the declared one (None: the declared reading is right, or none of the
+    others is: the failures are not a misreading)."""
+    declared = target.quaternion_layout
+    if declared is None or target.conv.n_axes != 3:
+        return None
+    other = next(x for x in QUATERNION_LAYOUTS if x != declared)
+    if _explains(target, rng):
+        return None
+    for reading in (QuaternionReading(layout=other), QuaternionReading(layout=declared, jpl=True),
+                    QuaternionReading(layout=other, jpl=True)):
+        if _explains(relabel_quaternions(target, reading), rng):
+            return reading
+    return None
+
+
+def quaternion_root_causes(target: Target, reading: QuaternionReading, families: list[str]) -> list[RootCause]:
+    """The causes ``reading`` names on ``target`` (one per kind: ``"layout"``, ``"handedness"``),
+    each with the ``families`` the re-run under the reading explains."""
+    direction: Literal["both", "from_quaternion", "to_quaternion"] = "both"
+    if target.from_quaternion_fn is None or target.to_quaternion_fn is None:
+        direction = "from_quaternion" if target.from_quaternion_fn is not None else "to_quaternion"
+    out = []
+    declared = target.quaternion_layout or ""
+    if reading.layout != declared:
+        out.append(RootCause(
+            kind="layout", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
+            reading=reading.label,
+            detail=f"reads (and writes) quaternions as ({', '.join(reading.layout)}), not the declared "
+                   f"({', '.join(declared)}): set quaternion_layout = {reading.layout!r}"))
+    if reading.jpl:
+        out.append(RootCause(
+            kind="handedness", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
+            reading=reading.label,
+            detail="JPL quaternions: with the same components they are the inverse rotation of Hamilton's "
+                   "(every answer is that of R^T); conjugate them, or declare them as JPL's inverse"))
+    return out
