@@ -36,10 +36,12 @@ PLANTED = {
     "bug_q_jpl": ({"handedness"}, "ZYX", "both"),
 }
 
-#: the options of every shared corpus check: 1 s per convention for the quick profile of `make test`
-#: (a scalar member's sweep is what 0.8 s of calls allows), 3 s for the ci and longer profiles
-CORPUS_OPTIONS = CheckOptions(sweep=4000, budget=1.0 if os.environ.get("HYPOTHESIS_PROFILE") == "quick" else 3.0,
-                              shrink_examples=80)
+#: the options of every shared corpus check: for the quick profile of `make test` 1 s per convention
+#: (a scalar member's sweep is what 0.8 s of calls allows) and 30 shrinking steps a finding (at 80,
+#: shrinking was 53% of a member's check: 8.8 CPU-s for five members, 7.2 at 40, 4.1 at none;
+#: measured 2026-12-25); 3 s and 80 steps for the ci and longer profiles
+_QUICK = os.environ.get("HYPOTHESIS_PROFILE") == "quick"
+CORPUS_OPTIONS = CheckOptions(sweep=4000, budget=1.0 if _QUICK else 3.0, shrink_examples=30 if _QUICK else 80)
 
 
 @functools.cache

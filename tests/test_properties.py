@@ -23,7 +23,7 @@ from ._reports import CORPUS, CORPUS_OPTIONS, corpus_report
 BUGS = sorted(p.stem for p in CORPUS.glob("bug_*.py"))
 CORRECT = sorted(p.stem for p in CORPUS.glob("correct_*.py"))
 #: the checks of targets that are not corpus members (or not as they are): the corpus's options
-FAST = CheckOptions(sweep=4000, budget=3.0, shrink_examples=80)
+FAST = CheckOptions(sweep=4000, budget=3.0, shrink_examples=CORPUS_OPTIONS.shrink_examples)
 
 
 def test_the_corpus_is_big_enough() -> None:

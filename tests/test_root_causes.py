@@ -18,9 +18,9 @@ from eulerlab.properties._catalogue import FAMILIES
 from eulerlab.properties._root_causes import choose_reading, declared_reading
 from eulerlab.targets._load import TargetError
 
-from ._reports import CORPUS, PLANTED, corpus_report
+from ._reports import CORPUS, CORPUS_OPTIONS, PLANTED, corpus_report
 
-FAST = CheckOptions(sweep=3000, budget=2.0, shrink_examples=60)
+FAST = CheckOptions(sweep=3000, budget=2.0, shrink_examples=min(60, CORPUS_OPTIONS.shrink_examples))
 ROOT_CAUSE_KEYS = {"kind", "detail", "convention", "families", "seq", "direction", "reading"}
 
 
