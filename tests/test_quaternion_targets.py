@@ -218,3 +218,103 @@ def test_quaternion_cases_hold_what_their_names_say() -> None:
 def test_corpus_quaternion_members_are_files() -> None:
     members = sorted(p.stem for p in Path(CORPUS).glob("bug_q_*.py"))
     assert len(members) >= 6, members
+
+
+# -- lib: ---------------------------------------------------------------------------------------------
+
+#: ZYX quaternion functions in C, (w, x, y, z): from_quaternion normalises (NaN for the zero or a
+#: non-finite quaternion) and decomposes the matrix of q / |q| threshold-free (as
+#: tests/corpus/correct_zyx_scalar.py); to_quaternion multiplies the half-angle quaternions;
+#: textbook_from is the three textbook formulas, clamped, with no lock branch (kornia's)
+QUATERNION_C = r"""
+#include <math.h>
+void from_quaternion(const double *q, double *a) {
+    double n = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (!(n > 0) || !isfinite(n)) { a[0] = a[1] = a[2] = NAN; return; }
+    double w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n;
+    double r00 = 1 - 2 * (y * y + z * z), r01 = 2 * (x * y - w * z), r02 = 2 * (x * z + w * y);
+    double r10 = 2 * (x * y + w * z), r11 = 1 - 2 * (x * x + z * z), r12 = 2 * (y * z - w * x);
+    double r20 = 2 * (x * z - w * y), r21 = 2 * (y * z + w * x), r22 = 1 - 2 * (x * x + y * y);
+    double h = sqrt(0.5 * (r00 * r00 + r10 * r10 + r21 * r21 + r22 * r22));
+    a[1] = atan2(-r20, h);
+    double c = r22, s = r21;
+    if (c == 0 && s == 0) c = 1;
+    double m = fmax(fabs(c), fabs(s)); c /= m; s /= m;
+    a[2] = atan2(s, c);
+    if (-r20 >= 0) { double yy = r12 - r01, xx = r11 + r02; a[0] = atan2(yy * c + xx * s, xx * c - yy * s); }
+    else { double yy = -(r12 + r01), xx = r11 - r02; a[0] = atan2(yy * c - xx * s, xx * c + yy * s); }
+}
+void to_quaternion(const double *a, double *q) {
+    double c1 = cos(a[0] / 2), s1 = sin(a[0] / 2), c2 = cos(a[1] / 2), s2 = sin(a[1] / 2);
+    double c3 = cos(a[2] / 2), s3 = sin(a[2] / 2);
+    q[0] = c1 * c2 * c3 + s1 * s2 * s3; q[1] = c1 * c2 * s3 - s1 * s2 * c3;
+    q[2] = c1 * s2 * c3 + s1 * c2 * s3; q[3] = s1 * c2 * c3 - c1 * s2 * s3;
+}
+void textbook_from(const double *q, double *a) {
+    double w = q[0], x = q[1], y = q[2], z = q[3], s = 2 * (w * y - x * z);
+    a[0] = atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z));
+    a[1] = asin(s > 1 ? 1 : s < -1 ? -1 : s);
+    a[2] = atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y));
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def quaternion_library(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    from ._runs import build_library
+
+    return build_library(tmp_path_factory.mktemp("qlib"), "q", QUATERNION_C)
+
+
+def test_a_quaternion_library_is_checked_end_to_end(quaternion_library: Path, tmp_path: Path) -> None:
+    from ._runs import check_report
+
+    code, printed, data = check_report(f"lib:{quaternion_library}", tmp_path, "--seq", "ZYX",
+                                       "--quaternion-layout", "wxyz", timeout=None)
+    assert data is not None and code == 0, f"the careful C functions should pass (exit {code}):\n{printed[-2000:]}"
+    names = {p["name"].split("[")[0] for p in data["properties"]}
+    assert names == QUATERNION_ROWS, f"expected the quaternion group only, got {sorted(names ^ QUATERNION_ROWS)}"
+
+
+@pytest.mark.parametrize("options, kind", [
+    (["--from-quaternion", "textbook_from", "--to-quaternion", "to_quaternion", "--quaternion-layout", "wxyz"],
+     None),
+    (["--quaternion-layout", "xyzw"], "layout"),
+], ids=["textbook-formulas", "declared-w-last"])
+def test_a_quaternion_library_s_bugs_are_found(quaternion_library: Path, tmp_path: Path, options: list[str],
+                                               kind: str | None) -> None:
+    from ._runs import check_report
+
+    code, printed, data = check_report(f"lib:{quaternion_library}", tmp_path, "--seq", "ZYX", *options, timeout=None)
+    assert data is not None and code == 1, f"expected exit 1, got {code}:\n{printed[-2000:]}"
+    failed = {p["name"] for p in data["properties"] if p["status"] == "fail"}
+    assert "quaternion-round-trip[exact-lock]" in failed, sorted(failed)
+    assert [c["kind"] for c in data["root_causes"]] == ([kind] if kind else []), data["root_causes"]
+    if kind:
+        assert "--quaternion-layout wxyz" in data["root_causes"][0]["detail"], data["root_causes"][0]
+    else:  # the reproduction loads the library with the symbols it was checked with
+        repro = next(p["repro"] for p in data["properties"] if p["name"] == "quaternion-round-trip[exact-lock]")
+        assert "from_quaternion='textbook_from'" in repro and "quaternion_layout='wxyz'" in repro, repro
+
+
+@pytest.mark.parametrize("options, expected", [
+    (["--from-quaternion", "from_quaternion"], "needs the order of its components: pass --quaternion-layout"),
+    (["--quaternion-layout", "wxyz", "--to-quaternion", "nowhere"], "has no symbol 'nowhere' (--to-quaternion)"),
+], ids=["no-layout", "missing-symbol"])
+def test_a_quaternion_library_s_usage_errors_are_one_line(quaternion_library: Path, tmp_path: Path,
+                                                          options: list[str], expected: str,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    from ._runs import check_report
+
+    code, _, data = check_report(f"lib:{quaternion_library}", tmp_path, "--seq", "ZYX", *options)
+    said = capsys.readouterr().err
+    assert code == 2 and data is None and expected in said and said.count("\n") == 1, \
+        f"exit {code}, expected one line with {expected!r}, got:\n{said}"
+
+
+def test_quaternion_options_are_for_a_library_only(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from ._runs import check_report
+
+    code, _, _ = check_report(str(CORPUS / "correct_quaternion_zyx.py"), tmp_path, "--quaternion-layout", "wxyz")
+    said = capsys.readouterr().err
+    assert code == 2 and "name a shared library's functions" in said, said

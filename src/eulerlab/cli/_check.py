@@ -30,6 +30,14 @@ def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
     p = command("check", "run the property catalogue on an Euler implementation")
     _target_options(p, "the convention to check (default: the declared one, or all an adapter offers)")
+    p.add_argument("--from-quaternion", metavar="SYMBOL",
+                   help="lib: the quaternion -> angles function's symbol (default from_quaternion, with "
+                        "--quaternion-layout): void f(const double *q, double *angles)")
+    p.add_argument("--to-quaternion", metavar="SYMBOL",
+                   help="lib: the angles -> quaternion function's symbol (default to_quaternion, with "
+                        "--quaternion-layout)")
+    p.add_argument("--quaternion-layout", choices=("wxyz", "xyzw"),
+                   help="lib: the order of the quaternion functions' components (w first or last)")
     p.add_argument("--degrees", action="store_true",
                    help="deprecated here: --target-degrees (in fit and explore --degrees is the unit of what you "
                         "read and write)")
@@ -123,7 +131,9 @@ def check(args: argparse.Namespace, console: Console) -> int:
         raise ValueError(f"--timeout must be a positive number of seconds, got {args.timeout!r}")
     options = _check_options(args)
     target = load_target(args.target, seq=args.seq, timeout=args.timeout, compose=args.compose,
-                         decompose=args.decompose, batched=args.batched)
+                         decompose=args.decompose, from_quaternion=args.from_quaternion,
+                         to_quaternion=args.to_quaternion, quaternion_layout=args.quaternion_layout,
+                         batched=args.batched)
     if args.html:  # now the figure's name is known: check it too
         from ..conformance import HtmlReport
 

@@ -195,7 +195,8 @@ def quaternion_root_causes(target: Target, reading: QuaternionReading, families:
             kind="layout", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
             reading=reading.label,
             detail=f"reads (and writes) quaternions as ({', '.join(reading.layout)}), not the declared "
-                   f"({', '.join(declared)}): set quaternion_layout = {reading.layout!r}"))
+                   f"({', '.join(declared)}): declare the layout {reading.layout!r} (quaternion_layout; for lib: "
+                   f"--quaternion-layout {reading.layout})"))
     if reading.jpl:
         out.append(RootCause(
             kind="handedness", convention=target.seq, families=list(families), seq=target.seq, direction=direction,

@@ -5,6 +5,11 @@ The library exports plain C functions; by default, one row per call, radians, ro
     void compose(const double *in, double *out);    /* k angles, in argument order -> 9 entries */
     void decompose(const double *in, double *out);  /* 9 entries -> k angles */
 
+and, with a ``quaternion_layout`` (``--quaternion-layout wxyz|xyzw``: the order of the components)::
+
+    void from_quaternion(const double *in, double *out);  /* 4 components -> k angles */
+    void to_quaternion(const double *in, double *out);    /* k angles -> 4 components */
+
 or, with ``batched=True`` (``--batched``), ``void SYMBOL(const double *in, double *out, size_t n)``
 for ``n`` rows at once. A function refuses a row (bad input) by writing NaN into that row's outputs.
 
@@ -52,11 +57,12 @@ import numpy as np
 
 from ..conventions import convention
 from ..errors import TargetError
+from ._contract import DIRECTIONS, QUATERNION_LAYOUTS
 
 __all__ = ["DEFAULT_SYMBOLS", "GUARD_BYTES", "SharedLibrary", "load_library"]
 
-#: the symbols looked up when none is named
-DEFAULT_SYMBOLS = {"compose": "compose", "decompose": "decompose"}
+#: the symbols looked up when none is named (the quaternion ones where a layout is given)
+DEFAULT_SYMBOLS = {which: which for which in DIRECTIONS}
 #: a NaN with a payload no arithmetic produces ("eulrlab!" in the low bytes): an untouched entry
 _MARKER = np.uint64(0x7FF4_7572_6C61_6221)
 _MARKER_BYTES = _MARKER.tobytes()
@@ -235,14 +241,16 @@ class SharedLibrary:
     Attributes:
         path: the shared library file.
         convention: the sequence its functions implement (``--seq``).
-        symbols: ``{"compose": name or None, "decompose": name or None}``, the functions found.
+        symbols: the symbol of each function found (``{"compose": name or None, ...}``).
         takes_n: the C functions take ``size_t n`` and n rows per call (``--batched``).
+        quaternion_layout: the quaternion functions' component order, None without them.
     """
 
     path: str
     convention: str
     symbols: dict[str, str | None] = field(default_factory=dict)
     takes_n: bool = False
+    quaternion_layout: str | None = None
     batched: bool = True
     _functions: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
     #: guarded areas kept between calls, by (role, doubles): mapping and protecting fresh pages for
@@ -268,14 +276,9 @@ class SharedLibrary:
         self._areas[(role, area.count)] = area
 
     @property
-    def compose_only(self) -> bool:
-        """True when the library has no decompose."""
-        return self._functions.get("decompose") is None
-
-    @property
-    def decompose_only(self) -> bool:
-        """True when the library has no compose."""
-        return self._functions.get("compose") is None
+    def target_functions(self) -> tuple[str, ...]:
+        """The functions the library exports (the others are methods here, but not offered)."""
+        return tuple(w for w in DIRECTIONS if self._functions.get(w) is not None)
 
     def for_seq(self, seq: str) -> SharedLibrary:
         """The same functions declared for ``seq`` (the library cannot be asked which it implements)."""
@@ -349,6 +352,17 @@ class SharedLibrary:
         m = np.asarray(matrix, dtype=np.float64)
         return self._call("decompose", m, 9, len(self.convention)).reshape(*m.shape[:-2], len(self.convention))
 
+    def from_quaternion(self, quaternion: Any) -> np.ndarray:
+        """(4,) or (n, 4) in ``quaternion_layout`` -> (k,) or (n, k) radians, computed by the library."""
+        q = np.asarray(quaternion, dtype=np.float64)
+        k = len(self.convention)
+        return self._call("from_quaternion", q, 4, k).reshape(*q.shape[:-1], k)
+
+    def to_quaternion(self, angles: Any) -> np.ndarray:
+        """(k,) or (n, k) radians -> (4,) or (n, 4) in ``quaternion_layout``, computed by the library."""
+        a = np.asarray(angles, dtype=np.float64)
+        return self._call("to_quaternion", a, len(self.convention), 4).reshape(*a.shape[:-1], 4)
+
 
 def _check_canaries(area: _GuardedArea, name: str, entries: int, row: int | None) -> None:
     """RuntimeError naming how far ``name`` wrote outside its ``entries`` outputs (on ``row`` of a
@@ -364,12 +378,15 @@ def _check_canaries(area: _GuardedArea, name: str, entries: int, row: int | None
 
 
 def load_library(path: str, seq: str | None, *, compose: str | None = None, decompose: str | None = None,
-                 batched: bool = False) -> SharedLibrary:
-    """Open ``path`` and look up its functions (``compose`` / ``decompose`` unless named).
+                 from_quaternion: str | None = None, to_quaternion: str | None = None,
+                 quaternion_layout: str | None = None, batched: bool = False) -> SharedLibrary:
+    """Open ``path`` and look up its functions (``compose`` / ``decompose`` unless named; with a
+    ``quaternion_layout``, ``from_quaternion`` / ``to_quaternion`` unless named too).
 
     Raises:
-        TargetError: no sequence, no such file, not a loadable library, a named symbol missing, or
-            neither function found; each message names what was expected and what was found.
+        TargetError: no sequence, no such file, not a loadable library, a named symbol missing, a
+            quaternion symbol named without a layout or a layout that is not ``"wxyz"`` / ``"xyzw"``,
+            or no function found; each message names what was expected and what was found.
     """
     if seq is None:
         raise TargetError(f"lib:{path}: a shared library cannot declare its convention; pass --seq (e.g. --seq ZYX)")
@@ -384,16 +401,26 @@ def load_library(path: str, seq: str | None, *, compose: str | None = None, deco
         lib = ctypes.CDLL(str(file.resolve()))
     except OSError as exc:
         raise TargetError(f"lib:{path}: cannot be loaded as a shared library ({exc})") from None
-    named = {"compose": compose, "decompose": decompose}
+    named = {"compose": compose, "decompose": decompose, "from_quaternion": from_quaternion,
+             "to_quaternion": to_quaternion}
+    if quaternion_layout is None and (from_quaternion or to_quaternion):
+        raise TargetError(f"lib:{path}: a quaternion function needs the order of its components: pass "
+                          f"--quaternion-layout {' or '.join(QUATERNION_LAYOUTS)}")
+    if quaternion_layout is not None and quaternion_layout not in QUATERNION_LAYOUTS:
+        raise TargetError(f"lib:{path}: --quaternion-layout {quaternion_layout!r}; expected one of "
+                          f"{', '.join(QUATERNION_LAYOUTS)}")
     functions: dict[str, Any] = {}
     symbols: dict[str, str | None] = {}
     for which, name in named.items():
+        if "quaternion" in which and quaternion_layout is None:
+            continue
         symbol = name or DEFAULT_SYMBOLS[which]
         try:
             fn = getattr(lib, symbol)
         except AttributeError:
             if name is not None:
-                raise TargetError(f"lib:{path} has no symbol {name!r} (--{which}); expected an exported C function "
+                option = which.replace("_", "-")
+                raise TargetError(f"lib:{path} has no symbol {name!r} (--{option}); expected an exported C function "
                                   f"`void {name}(const double *in, double *out{', size_t n' if batched else ''})`"
                                   ) from None
             functions[which], symbols[which] = None, None
@@ -402,10 +429,13 @@ def load_library(path: str, seq: str | None, *, compose: str | None = None, deco
         fn.argtypes = [ctypes.c_void_p] * 2 + ([ctypes.c_size_t] if batched else [])
         functions[which], symbols[which] = fn, symbol
     if not any(functions.values()):
+        quaternions = " (nor from_quaternion, to_quaternion)" if quaternion_layout else ""
         raise TargetError(f"lib:{path} exports neither {DEFAULT_SYMBOLS['compose']!r} nor "
-                          f"{DEFAULT_SYMBOLS['decompose']!r}; name its functions with --compose SYMBOL / "
-                          "--decompose SYMBOL")
-    library = SharedLibrary(path=path, convention=seq, symbols=symbols, takes_n=batched, _functions=functions)
+                          f"{DEFAULT_SYMBOLS['decompose']!r}{quaternions}; name its functions with --compose SYMBOL / "
+                          "--decompose SYMBOL (--from-quaternion / --to-quaternion SYMBOL with --quaternion-layout)")
+    layout = quaternion_layout if any(functions.get(w) for w in ("from_quaternion", "to_quaternion")) else None
+    library = SharedLibrary(path=path, convention=seq, symbols=symbols, takes_n=batched, quaternion_layout=layout,
+                            _functions=functions)
     _first_answer(library)
     return library
 
@@ -414,13 +444,16 @@ def _first_answer(library: SharedLibrary) -> None:
     """One call of each function on a plain input: an entry left unwritten or a write past the
     outputs here is a signature mismatch (a usage error), not a property failure."""
     k = len(library.convention)
-    probes = {"compose": np.array([0.1, 0.2, 0.3][:k]), "decompose": np.eye(3)}
+    angles = np.array([0.1, 0.2, 0.3][:k])
+    probes = {"compose": angles, "decompose": np.eye(3), "from_quaternion": np.array([0.5, 0.5, 0.5, 0.5]),
+              "to_quaternion": angles}
+    widths = {"compose": 9, "decompose": k, "from_quaternion": k, "to_quaternion": 4}
     for which, x in probes.items():
         if library.symbols.get(which) is None:
             continue
         try:
             getattr(library, which)(x)
         except RuntimeError as exc:
-            width = 9 if which == "compose" else k
+            width = widths[which]
             raise TargetError(f"lib:{library.path}: the first call of {library.symbols[which]} did not match the "
                               f"signature: expected {width} output entries per row; {exc}") from None

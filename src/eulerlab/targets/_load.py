@@ -344,7 +344,8 @@ def _from_object(obj: Any, name: str, seq: str | None) -> Target:
             obj = obj.for_seq(seq)  # a multi-convention adapter: its object for that sequence
         except ValueError as exc:
             raise TargetError(str(exc)) from None
-    found = {which: fn for which in DIRECTIONS if callable(fn := getattr(obj, which, None))}
+    offered_fns = getattr(obj, "target_functions", DIRECTIONS)  # an object whose methods outnumber its functions
+    found = {which: fn for which in DIRECTIONS if which in offered_fns and callable(fn := getattr(obj, which, None))}
     if not found:
         raise TargetError(f"{name!r} has none of compose(angles), decompose(matrix), from_quaternion(q) and "
                           "to_quaternion(angles); expected an Euler implementation exposing at least one of "
@@ -411,7 +412,8 @@ def _import_file(path: Path) -> Any:
 
 def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, isolate: bool = True,
                 timeout: float = 5.0, compose: str | None = None, decompose: str | None = None,
-                batched: bool = False) -> Target:
+                from_quaternion: str | None = None, to_quaternion: str | None = None,
+                quaternion_layout: str | None = None, batched: bool = False) -> Target:
     """Load an implementation from a file path (``impl.py``), ``module:attr``, a module name, a
     built-in adapter name (``eulerlab``, ``scipy``; see :mod:`eulerlab.adapters`), a C-ABI shared
     library (``lib:PATH.so``, see :mod:`eulerlab.targets._library`), any program that speaks
@@ -426,6 +428,12 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
     Args:
         compose: for ``lib:``, the symbol of the compose function (default ``compose``).
         decompose: for ``lib:``, the symbol of the decompose function (default ``decompose``).
+        from_quaternion: for ``lib:``, the symbol of the quaternion -> angles function (default
+            ``from_quaternion``, looked up where ``quaternion_layout`` is given).
+        to_quaternion: for ``lib:``, the symbol of the angles -> quaternion function (default
+            ``to_quaternion``, likewise).
+        quaternion_layout: for ``lib:``, the quaternion functions' component order, ``"wxyz"``
+            or ``"xyzw"`` (a Python target declares its own).
         batched: for ``lib:``, the functions take ``size_t n`` rows per call.
 
     Returns:
@@ -445,10 +453,12 @@ def load_target(spec: str | Composer | Decomposer, seq: str | None = None, *, is
     timeout = check_timeout("timeout", timeout)
     if not isinstance(spec, str):
         return _from_object(spec, getattr(spec, "__name__", repr(spec)), seq)
-    library: dict[str, Any] = {"compose": compose, "decompose": decompose, "batched": batched}
-    if not spec.startswith(LIBRARY_PREFIX) and (compose or decompose or batched):
-        raise TargetError(f"--compose, --decompose and --batched name a shared library's functions; {spec!r} is not "
-                          f"a {LIBRARY_PREFIX}PATH target")
+    library: dict[str, Any] = {"compose": compose, "decompose": decompose, "from_quaternion": from_quaternion,
+                               "to_quaternion": to_quaternion, "quaternion_layout": quaternion_layout,
+                               "batched": batched}
+    if not spec.startswith(LIBRARY_PREFIX) and any(library.values()):
+        raise TargetError(f"--compose, --decompose, --from-quaternion, --to-quaternion, --quaternion-layout and "
+                          f"--batched name a shared library's functions; {spec!r} is not a {LIBRARY_PREFIX}PATH target")
     if spec.startswith(EXEC_PREFIX):
         return _from_object(executable(spec[len(EXEC_PREFIX):], seq, timeout=max(timeout, 1.0)), spec, None)
     if isolate and not out_of_process(spec):
