@@ -284,7 +284,7 @@ def test_a_multi_convention_program_is_checked_for_each(program: Path) -> None:
     (f"exec:{sys.executable} -c 'import sys; sys.stdin.readline(); print(\"ok 1 1 2 3\", flush=True)'",
      "got 3 value(s)"),
     (f"exec:{sys.executable} -c 'import time; time.sleep(60)'", "did not answer within"),
-    (f"exec:{sys.executable} -c 'print(\"hello eulerlab-protocol 2\", flush=True)'", "protocol version '2'"),
+    (f"exec:{sys.executable} -c 'print(\"hello eulerlab-protocol 3\", flush=True)'", "protocol version '3'"),
     (f"exec:{sys.executable} -c 'print(\"hello eulerlab-protocol 1 colour=red\", flush=True)'",
      "unexpected field 'colour=red'"),
     (f"exec:{sys.executable} -c 'print(\"hello eulerlab-protocol 1 conventions=XYZ\", flush=True)'",

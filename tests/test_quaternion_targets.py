@@ -291,7 +291,7 @@ def test_a_quaternion_library_s_bugs_are_found(quaternion_library: Path, tmp_pat
     assert "quaternion-round-trip[exact-lock]" in failed, sorted(failed)
     assert [c["kind"] for c in data["root_causes"]] == ([kind] if kind else []), data["root_causes"]
     if kind:
-        assert "--quaternion-layout wxyz" in data["root_causes"][0]["detail"], data["root_causes"][0]
+        assert data["root_causes"][0]["detail"].endswith("declare --quaternion-layout wxyz"), data["root_causes"][0]
     else:  # the reproduction loads the library with the symbols it was checked with
         repro = next(p["repro"] for p in data["properties"] if p["name"] == "quaternion-round-trip[exact-lock]")
         assert "from_quaternion='textbook_from'" in repro and "quaternion_layout='wxyz'" in repro, repro
@@ -318,3 +318,46 @@ def test_quaternion_options_are_for_a_library_only(tmp_path: Path, capsys: pytes
     code, _, _ = check_report(str(CORPUS / "correct_quaternion_zyx.py"), tmp_path, "--quaternion-layout", "wxyz")
     said = capsys.readouterr().err
     assert code == 2 and "name a shared library's functions" in said, said
+
+
+# -- exec: (protocol version 2) --------------------------------------------------------------------------
+
+PROGRAM = Path(__file__).parent / "quaternion_program.py"
+
+
+@pytest.mark.parametrize("reads, cause", [("xyzw", None), ("wxyz", "layout")], ids=["as-declared", "reads-w-first"])
+def test_a_quaternion_program_is_checked_end_to_end(tmp_path: Path, reads: str, cause: str | None) -> None:
+    import sys
+
+    from ._runs import check_report
+
+    code, printed, data = check_report(f"exec:{sys.executable} {PROGRAM} {reads}", tmp_path, timeout=None)
+    assert data is not None, printed[-2000:]
+    assert code == (1 if cause else 0), f"exit {code}:\n{printed[-2000:]}"
+    names = {p["name"].split("[")[0] for p in data["properties"]}
+    assert names == QUATERNION_ROWS, f"expected the quaternion group only, got {sorted(names ^ QUATERNION_ROWS)}"
+    assert [c["kind"] for c in data["root_causes"]] == ([cause] if cause else []), data["root_causes"]
+    if cause:
+        assert data["root_causes"][0]["detail"].endswith("declare quaternion_layout=wxyz in its hello"), \
+            data["root_causes"][0]
+
+
+@pytest.mark.parametrize("hello, expected", [
+    ("hello eulerlab-protocol 1 conventions=ZYX ops=from_quaternion quaternion_layout=wxyz",
+     "unexpected field 'quaternion_layout=wxyz'"),
+    ("hello eulerlab-protocol 1 conventions=ZYX ops=from_quaternion",
+     "expected some of compose,decompose (protocol version 1)"),
+    ("hello eulerlab-protocol 2 conventions=ZYX ops=from_quaternion", "with quaternion_layout=None; expected"),
+    ("hello eulerlab-protocol 2 conventions=ZYX ops=compose quaternion_layout=wxyz",
+     "quaternion_layout=wxyz without from_quaternion or to_quaternion"),
+    ("hello eulerlab-protocol 3 conventions=ZYX", "speaks protocol version '3'"),
+], ids=["layout-in-version-1", "quaternion-op-in-version-1", "no-layout", "layout-without-op", "version-3"])
+def test_a_bad_quaternion_hello_is_a_usage_error(tmp_path: Path, hello: str, expected: str) -> None:
+    import sys
+
+    from eulerlab.targets import executable
+
+    program = tmp_path / "hello.py"
+    program.write_text(f"import sys\nprint({hello!r}, flush=True)\nsys.stdin.read()\n")
+    with pytest.raises(TargetError, match=re.escape(expected)):
+        executable(f"{sys.executable} {program}", None, timeout=2.0)

@@ -92,14 +92,14 @@ NATIVE: dict[str, ProcessAdapter] = {
     a.name: a
     for a in [
         _adapter("three", "js", TAIT_BRYAN),  # Euler(x, y, z, "ZYX") is R = Rz Ry Rx
-        _adapter("gl-matrix", "js", TAIT_BRYAN, compose_only=True, degrees=True),  # quat.fromEuler(.., "zyx")
+        _adapter("gl-matrix", "js", TAIT_BRYAN, ops=("compose",), degrees=True),  # quat.fromEuler(.., "zyx")
         # Quaternion.RotationYawPitchRoll / toEulerAngles = Ry Rx Rz; RotationAlphaBetaGamma = Rz(g) Rx(b) Rz(a)
         _adapter("babylonjs", "js", ("YXZ", "zxz")),
         # Quat.setFromEulerAngles(ex, ey, ez) / getEulerAngles, degrees, documented as "intrinsic XYZ" (its code
         # builds qz qy qx, extrinsic xyz: the suite reports that as the root cause; docs/LIBRARIES.md)
         _adapter("playcanvas", "js", ("XYZ",), degrees=True),
         _adapter("cannon-es", "js", ("YZX",)),  # setFromEuler(x, y, z, "YZX") / toEuler, the only order it decodes
-        _adapter("cannon-es-compose", "js", TAIT_BRYAN, compose_only=True),  # setFromEuler(x, y, z, "ABC"): R_A R_B R_C
+        _adapter("cannon-es-compose", "js", TAIT_BRYAN, ops=("compose",)),  # setFromEuler(x, y, z, "ABC"): R_A R_B R_C
         _adapter("glam", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # EulerRot::ZYX (intrinsic), ZYXEx
         _adapter("nalgebra", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # euler_angles_ordered; "xyz": rpy API
         _adapter("cgmath", "rust", ("XYZ",)),  # Matrix3::from(Euler { x, y, z }) = Rx Ry Rz

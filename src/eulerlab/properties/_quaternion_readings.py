@@ -195,8 +195,7 @@ def quaternion_root_causes(target: Target, reading: QuaternionReading, families:
             kind="layout", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
             reading=reading.label,
             detail=f"reads (and writes) quaternions as ({', '.join(reading.layout)}), not the declared "
-                   f"({', '.join(declared)}): declare the layout {reading.layout!r} (quaternion_layout; for lib: "
-                   f"--quaternion-layout {reading.layout})"))
+                   f"({', '.join(declared)}): declare {_declaration(target, reading.layout)}"))
     if reading.jpl:
         out.append(RootCause(
             kind="handedness", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
@@ -204,3 +203,12 @@ def quaternion_root_causes(target: Target, reading: QuaternionReading, families:
             detail="JPL quaternions: with the same components they are the inverse rotation of Hamilton's "
                    "(every answer is that of R^T); conjugate them, or declare them as JPL's inverse"))
     return out
+
+
+def _declaration(target: Target, layout: str) -> str:
+    """How ``target`` declares ``layout``: its option, hello field or attribute."""
+    if target.name.startswith("lib:"):
+        return f"--quaternion-layout {layout}"
+    if target.name.startswith("exec:"):
+        return f"quaternion_layout={layout} in its hello"
+    return f"quaternion_layout = {layout!r}"

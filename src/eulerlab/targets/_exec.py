@@ -1,17 +1,21 @@
 """Implementations in other languages: eulerlab's line protocol over a subprocess.
 
-The protocol (version 1; the full text is ``docs/PROTOCOL.md``): one request line in, one
+The protocol (version 2; the full text is ``docs/PROTOCOL.md``): one request line in, one
 response line out, numbers as shortest round-trip decimals, ``NaN`` / ``Infinity`` /
 ``-Infinity`` for non-finite values::
 
     compose <seq> <n> a11 a12 a13 a21 ...        n rows of k angles (k = len(seq))
     decompose <seq> <n> r11 r12 ... r33 ...      n rows of 9 entries, row-major
+    from_quaternion <seq> <n> q1 q2 q3 q4 ...    n rows of 4 components (version 2) -> k angles
+    to_quaternion <seq> <n> a11 a12 a13 ...      n rows of k angles (version 2) -> 4 components
     -> ok <n> <row> <row> ...                    each row: its values, or one token "!message"
                                                  (the implementation refused that row; no spaces)
 
-A program may first write one line ``hello eulerlab-protocol 1 key=value ...`` declaring its
-``name``, ``version``, ``conventions``, ``ops``, ``degrees`` and ``batch`` (rows per request); a
-program that does not is just as valid. A refused row counts as a ValueError (the right answer
+A program may first write one line ``hello eulerlab-protocol 2 key=value ...`` declaring its
+``name``, ``version``, ``conventions``, ``ops``, ``quaternion_layout`` (``wxyz`` or ``xyzw``,
+with a quaternion op), ``degrees`` and ``batch`` (rows per request); a program that does not is
+just as valid (its ops are compose and decompose). Version 1 hellos are read as before (no
+quaternion ops). A refused row counts as a ValueError (the right answer
 to bad input), like a Python implementation's.
 
 The adapter process is isolated: a crash, a hang (timeout), a panic or garbage on stdout becomes
@@ -55,6 +59,7 @@ from .._cache import cache_root
 from ..conventions import convention
 from ..errors import ProtocolError, RowErrors, TargetError, TargetValueError
 from ._adapter import BatchedAdapter
+from ._contract import DIRECTIONS, QUATERNION_LAYOUTS
 from ._limits import DeathBudget, NotRun, RunDeadline, call_end
 from ._supervisor import STDERR_TAIL_BYTES, Child, StderrTail, last_line, signal_name
 
@@ -62,10 +67,10 @@ __all__ = ["HELLO_KEYS", "PROTOCOL_VERSION", "REPLY_BYTES", "STDERR_BYTES", "Ada
            "ProtocolError", "cache_dir", "check_timeout", "executable", "format_number", "format_numbers",
            "parse_hello", "parse_response"]
 
-#: the protocol version this eulerlab speaks (``docs/PROTOCOL.md``)
-PROTOCOL_VERSION = 1
-#: the fields a ``hello`` line may declare
-HELLO_KEYS = ("name", "version", "conventions", "ops", "degrees", "batch")
+#: the protocol version this eulerlab speaks (``docs/PROTOCOL.md``); it reads version 1 hellos too
+PROTOCOL_VERSION = 2
+#: the fields a ``hello`` line may declare (``quaternion_layout`` from version 2 on)
+HELLO_KEYS = ("name", "version", "conventions", "ops", "quaternion_layout", "degrees", "batch")
 
 
 def cache_dir() -> Path:
@@ -389,21 +394,25 @@ class AdapterProcess:
 def parse_hello(line: str) -> dict[str, str]:
     """The ``key=value`` fields of a ``hello eulerlab-protocol VERSION key=value ...`` line.
 
+    The protocol version is the field ``protocol`` of the result (``"1"`` or ``"2"``).
+
     Raises:
-        ProtocolError: not a hello line of a protocol version this eulerlab speaks.
+        ProtocolError: not a hello line of a protocol version this eulerlab speaks, or a field
+            that version does not have.
     """
     toks = line.split()
     if len(toks) < 3 or toks[0] != "hello" or toks[1] != "eulerlab-protocol":
         raise ProtocolError(f"expected 'hello eulerlab-protocol {PROTOCOL_VERSION} key=value ...', got {line[:200]!r}")
-    if toks[2] != str(PROTOCOL_VERSION):
-        raise ProtocolError(f"the program speaks protocol version {toks[2]!r}; this eulerlab speaks "
+    if toks[2] not in ("1", "2"):
+        raise ProtocolError(f"the program speaks protocol version {toks[2]!r}; this eulerlab speaks 1 and "
                             f"{PROTOCOL_VERSION}")
-    fields: dict[str, str] = {}
+    keys = HELLO_KEYS if toks[2] == "2" else tuple(k for k in HELLO_KEYS if k != "quaternion_layout")
+    fields: dict[str, str] = {"protocol": toks[2]}
     for tok in toks[3:]:
         key, eq, value = tok.partition("=")
-        if not eq or key not in HELLO_KEYS:
+        if not eq or key not in keys:
             raise ProtocolError(f"hello: unexpected field {tok!r}; expected key=value with a key among "
-                                f"{', '.join(HELLO_KEYS)}")
+                                f"{', '.join(keys)} (protocol version {toks[2]})")
         fields[key] = value
     return fields
 
@@ -425,7 +434,8 @@ class ProcessAdapter(BatchedAdapter):
         name: adapter name (``three``, ``glam``, ...) or the ``exec:`` spec.
         language: ``js``, ``rust``, ``cpp``, ``java``, or ``exec`` for any program.
         argv: the command that runs it; ``{build}`` is replaced by the build directory.
-        compose_only / decompose_only: the implementation offers only one direction.
+        ops: the functions the implementation offers (the others are methods here, not offered).
+        quaternion_layout: the order of the quaternion functions' components, None without them.
         timeout: seconds per call (writing the request and reading the answer), plus ``per_row``
             seconds per row of the batch; ``math.inf``: no limit.
         batch: the most rows per request (0: no limit); larger batches are split.
@@ -436,8 +446,8 @@ class ProcessAdapter(BatchedAdapter):
     name: str = ""
     language: str = ""
     argv: tuple[str, ...] = ()
-    compose_only: bool = False
-    decompose_only: bool = False
+    ops: tuple[str, ...] = ("compose", "decompose")
+    quaternion_layout: str | None = None
     timeout: float = 10.0
     per_row: float = 2e-4
     batch: int = 0
@@ -449,6 +459,11 @@ class ProcessAdapter(BatchedAdapter):
     def label(self) -> str:
         """The adapter's name, or the ``exec:`` spec, in messages."""
         return self.name or "the program"
+
+    @property
+    def target_functions(self) -> tuple[str, ...]:
+        """The functions the program offers (its ``ops``)."""
+        return self.ops
 
     def __post_init__(self) -> None:
         """Refuse a timeout that would fail every call (zero, negative, NaN) or a negative ``per_row``."""
@@ -543,6 +558,17 @@ class ProcessAdapter(BatchedAdapter):
         out = self._call("decompose", m, 9, k)
         return out.reshape(*m.shape[:-2], k)
 
+    def from_quaternion(self, quaternion: ArrayLike) -> NDArray[np.float64]:
+        """(4,) or (n, 4) in ``quaternion_layout`` -> (k,) or (n, k) radians, computed by the program."""
+        q = np.asarray(quaternion, dtype=float)
+        k = len(self.convention)
+        return self._call("from_quaternion", q, 4, k).reshape(*q.shape[:-1], k)
+
+    def to_quaternion(self, angles: ArrayLike) -> NDArray[np.float64]:
+        """(k,) or (n, k) radians -> (4,) or (n, 4) in ``quaternion_layout``, computed by the program."""
+        a = np.asarray(angles, dtype=float)
+        return self._call("to_quaternion", a, len(self.convention), 4).reshape(*a.shape[:-1], 4)
+
 
 def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_timeout: float = 10.0,
                ) -> ProcessAdapter:
@@ -593,10 +619,10 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
             previous.close()
         _PROCESSES[argv] = proc
         k = len(adapter.convention)
-        if not adapter.decompose_only:
-            _first_answer(*(first or _ask(proc, "compose", adapter.convention, timeout)), 9)
-        if not adapter.compose_only:
-            _first_answer(*_ask(proc, "decompose", adapter.convention, timeout), k)
+        widths = {"compose": 9, "decompose": k, "from_quaternion": k, "to_quaternion": 4}
+        for op in adapter.ops:
+            asked = first if op == "compose" and first is not None else _ask(proc, op, adapter.convention, timeout)
+            _first_answer(*asked, widths[op])
         proc.answered = False  # the probes do not count: has it answered a request of the run?
     except (ProtocolError, ValueError) as exc:
         proc.close()
@@ -607,12 +633,13 @@ def executable(command: str, seq: str | None, *, timeout: float = 10.0, startup_
     return adapter
 
 
-_PROBES = {"compose": [0.1, 0.2, 0.3], "decompose": np.eye(3).ravel().tolist()}
+_PROBES = {"compose": [0.1, 0.2, 0.3], "decompose": np.eye(3).ravel().tolist(),
+           "from_quaternion": [0.5, 0.5, 0.5, 0.5], "to_quaternion": [0.1, 0.2, 0.3]}
 
 
 def _ask(proc: AdapterProcess, op: str, seq: str, timeout: float) -> tuple[str, str]:
     """(request, answer) of the first call of ``op``: a plain input, with time for a JIT to warm up."""
-    values = _PROBES[op][: len(seq)] if op == "compose" else _PROBES[op]
+    values = _PROBES[op][: len(seq)] if op in ("compose", "to_quaternion") else _PROBES[op]
     line = f"{op} {seq} 1 " + format_numbers(np.array(values))
     try:
         return line, proc.request(line, 2 * timeout + 2.0)
@@ -645,14 +672,24 @@ def _from_hello(spec: str, argv: tuple[str, ...], seq: str | None, hello: dict[s
         raise TargetError(f"{spec}: hello conventions: {exc}") from None
     if declared and seq not in declared:
         raise TargetError(f"{spec} declares {', '.join(declared)} in its hello; {seq!r} is not among them")
+    version = hello.get("protocol", "1")
+    offered = DIRECTIONS if version == "2" else ("compose", "decompose")
     ops = tuple(hello.get("ops", "compose,decompose").split(","))
-    if not ops or not set(ops) <= {"compose", "decompose"}:
-        raise TargetError(f"{spec}: hello ops={hello.get('ops')!r}; expected compose, decompose or compose,decompose")
+    if not ops or not set(ops) <= set(offered):
+        raise TargetError(f"{spec}: hello ops={hello.get('ops')!r}; expected some of {','.join(offered)} "
+                          f"(protocol version {version}), comma separated")
+    layout = hello.get("quaternion_layout")
+    quaternions = [op for op in ops if "quaternion" in op]
+    if quaternions and layout not in QUATERNION_LAYOUTS:
+        raise TargetError(f"{spec}: hello ops={','.join(ops)} with quaternion_layout={layout!r}; expected "
+                          f"quaternion_layout={' or '.join(QUATERNION_LAYOUTS)} (the order of the components)")
+    if layout is not None and not quaternions:
+        raise TargetError(f"{spec}: hello quaternion_layout={layout} without from_quaternion or to_quaternion in ops")
     degrees = _hello_int(spec, hello, "degrees", 0)
     if degrees not in (0, 1):
         raise TargetError(f"{spec}: hello degrees={degrees}; expected 0 (radians) or 1 (degrees)")
     return ProcessAdapter(convention=seq, conventions=declared or (seq,), name=spec, language="exec", argv=argv,
-                          compose_only="decompose" not in ops, decompose_only="compose" not in ops,
+                          ops=tuple(op for op in DIRECTIONS if op in ops), quaternion_layout=layout,
                           timeout=timeout, batch=_hello_int(spec, hello, "batch", 0), degrees=bool(degrees),
                           extra={"hello": hello})
 
