@@ -17,6 +17,7 @@ Targets (issue 13): first closed-form fit of 1e4 < 0.3 s; steady scipy loop / fi
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import statistics
 import subprocess
@@ -34,7 +35,7 @@ from scipy.spatial.transform import Rotation
 
 import eulerlab
 from eulerlab import so3
-from eulerlab.fitting import fit
+from eulerlab.fitting import fit, fit_quaternions
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_cli import run_cli, write_csv  # noqa: E402
@@ -118,6 +119,23 @@ def robust_section(n: int, k: int) -> dict[str, dict[str, float]]:
     return figures
 
 
+def quaternion_section(n: int, k: int, sigma: float) -> dict[str, dict[str, float]]:
+    """fit_quaternions of n noisy quaternions against fit of the same n rotations as noisy matrices
+    (issue 24's target: within 2x), medians of k runs; the figures for the docs."""
+    rng = np.random.default_rng(5)
+    q = rng.standard_normal((n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    matrices = eulerlab.quaternion_to_matrix(q, scalar_first=True) + sigma * rng.standard_normal((n, 3, 3))
+    quats = q + sigma / math.sqrt(8) * rng.standard_normal((n, 4))  # the same tangent noise
+    fq = [steady(lambda: fit_quaternions(quats, "ZYX", sigma=sigma / math.sqrt(8))) for _ in range(k)]
+    fm = [steady(lambda: fit(matrices, "ZYX", sigma=sigma)) for _ in range(k)]
+    show(f"fit_quaternions, {n:,} quaternions", fq, n)
+    show(f"fit, {n:,} matrices", fm, n)
+    ratio = statistics.median(fq) / statistics.median(fm)
+    print(f"  ratio fit_quaternions / fit        {ratio:8.2f}x  (target <= 2x)")
+    return {f"fit_quaternions, {n:,} rows": {"us": statistics.median(fq) / n * 1e6, "fit": ratio}}
+
+
 def first_call(n: int, sigma: float, method: str, cache: Path | None, preload_jax: bool = False) -> float:
     """Seconds of the first fit() in a fresh interpreter (after ``import eulerlab``, and with
     ``preload_jax`` after ``import jax`` too); ``cache``: the EULERLAB_CACHE folder to use (None:
@@ -158,6 +176,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--csv-rows", type=int, default=1000)
     parser.add_argument("--robust-n", type=int, default=2000)
+    parser.add_argument("--quaternion-n", type=int, default=1_000_000)
     parser.add_argument("--docs", action="store_true", help="add the run to docs/tutorials/fit-matrices.md")
     args = parser.parse_args()
     n, k = args.n, args.repeat
@@ -212,6 +231,7 @@ def main() -> None:
           f"|R_scipy - R_svd| (200 rows) = "
           f"{np.max(np.abs(eulerlab.compose(ref, 'ZYX') - so3.project(m[:200]))):.2e}")
     robust = robust_section(args.robust_n, k)
+    quaternions = quaternion_section(args.quaternion_n, k, args.sigma)
     if args.docs:
         first_of = {name: statistics.median(times) for name, times in first.items()}
         figures = {
@@ -222,13 +242,15 @@ def main() -> None:
             "iterative, no jax cache": {"first": first_of["iterative, no jax cache"]},
             f"scipy least_squares loop, {n:,} rows": {"us": sp / n * 1e6},
             **robust,
+            **quaternions,
             f"`eulerlab fit` of a {args.csv_rows:,}-row CSV (the interpreter's start included)":
                 {"first": statistics.median(cli)},
         }
         columns = [Column(key="us", header="per fit", fmt="{:.1f} us"),
                    Column(key="ratio", header="scipy loop / eulerlab", fmt="{:.0f}x"),
                    Column(key="svd", header="/ bare SVD + decompose", fmt="{:.2f}x"),
-                   Column(key="first", header="first call, fresh process", fmt="{:.2f} s")]
+                   Column(key="first", header="first call, fresh process", fmt="{:.2f} s"),
+                   Column(key="fit", header="/ fit of as many matrices", fmt="{:.2f}x")]
         publish("fit", "make bench-fit BENCH_ARGS=--docs", figures, {key: key for key in figures}, columns,
                 first="fit", page=Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "fit-matrices.md",
                 note=f"Medians of {k} runs each; sigma = {args.sigma}. The steady-state rows are in one process after "

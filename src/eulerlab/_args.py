@@ -102,7 +102,7 @@ def real_array(
     if kind not in "iubf" or (kind == "f" and arr.dtype.itemsize > 8):
         raise _real_dtype_error(name, value, arr.dtype)
     if ndim is not None and (arr.ndim not in ndim or tuple(arr.shape[arr.ndim - len(tail):]) != tail):
-        shapes = " or ".join("(" + ", ".join(["n"] * (d - len(tail)) + [str(t) for t in tail]) + ")" for d in ndim)
+        shapes = " or ".join(str(tuple(["n"] * (d - len(tail)) + list(tail))).replace("'", "") for d in ndim)
         way_out = ""
         if arr.ndim > max(ndim) > len(tail) and tuple(arr.shape[arr.ndim - len(tail):]) == tail:
             way_out = f"; reshape it to (-1, {', '.join(str(t) for t in tail)}) to treat it as one batch"

@@ -1,0 +1,128 @@
+"""Fitting Euler angles to measured quaternions: the maximum-likelihood rotation and its covariance.
+
+Noise model: a measured quaternion is q_m = q + e, e ~ N(0, sigma^2 I_4) per component (an
+estimator's or a sensor's quaternion output, before or after its normalisation). Of e, the radial
+part (along q) changes only the norm; the tangent part e_t (3 dimensions, orthogonal to q) is the
+rotation error: q_m / |q_m| = q (1, w / 2) to first order with w = 2 vec(q* e_t) in the body frame,
+so w ~ N(0, 4 sigma^2 I_3).
+
+Solution: the likelihood of one quaternion is maximal at its own rotation, so R_hat = R(q_m / |q_m|)
+(either sign: q and -q are one rotation); no solver runs. Curvature: the Fisher information of w
+is I_3 / (4 sigma^2), so cov_tangent = 4 sigma^2 I_3, the Cramér-Rao bound, which is what
+:func:`~eulerlab.fitting.fit` reports for matrices with entry noise sigma_m when sigma_m^2 / 2 =
+4 sigma^2: the angles' covariance, the lock diagnosis and the identifiable combination are then
+:func:`~._closed_form.least_squares_result`'s, with that equivalent entry noise.
+
+sigma: given (the component noise), or estimated from the norms, whose deviation from 1 is the
+radial part of e (one degree of freedom a row; pooled over the batch): E (|q_m| - 1)^2 = sigma^2
+to first order. Normalised quaternions carry no such information, and then sigma must be given.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .. import _args, _rotations
+from ..conventions import Convention, convention
+from ._closed_form import least_squares_result
+from ._results import FitResult
+
+__all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions"]
+
+#: the component orders a quaternion may come in
+LAYOUTS = ("wxyz", "xyzw")
+#: quaternions whose norms are all within this of 1 were normalised: their norms say nothing of sigma
+UNIT_NORM_TOL = 1e-9
+#: cov_tangent = 4 sigma^2 I is fit's sigma_m^2 / 2 I with sigma_m = sqrt(8) sigma
+_ENTRY_PER_COMPONENT = math.sqrt(8.0)
+
+
+def _status(q: np.ndarray) -> np.ndarray:
+    """(n,) "ok" or why a row is not fitted: "non-finite" or "zero (no rotation)"."""
+    finite = np.isfinite(q).all(axis=1)
+    status = np.full(len(q), "ok", dtype=object)
+    status[~finite] = "non-finite"
+    status[finite & ~(np.abs(q).max(axis=1) > 0)] = "zero (no rotation)"
+    return status
+
+
+def fit_quaternions(
+    quats: ArrayLike,
+    seq: str | Convention,
+    *,
+    layout: str = "wxyz",
+    sigma: ArrayLike | None = None,
+    weights: ArrayLike | None = None,
+) -> FitResult:
+    """Fit Euler angles to measured quaternions (the maximum-likelihood rotation of each, with its
+    Cramér-Rao covariance): the same result, standard errors and lock diagnosis as
+    :func:`~eulerlab.fitting.fit` (see the module for the noise model).
+
+    Args:
+        quats: (4,) or (n, 4) measured quaternions, Hamilton's, any nonzero norm (normalised here;
+            q and -q are one rotation).
+        seq: the convention of the angles (three axes).
+        layout: the order of the components, ``"wxyz"`` (default) or ``"xyzw"``.
+        sigma: the noise of each component (scalar or one per quaternion; 1e-3 is a rotation error
+            of about 2e-3 rad per axis); None: estimated from the norms' deviation from 1, pooled
+            over the batch (unit quaternions carry none: then it must be given).
+        weights: optional relative weights per quaternion (sigma_i = sigma / sqrt(w_i)).
+
+    Returns:
+        :class:`~eulerlab.fitting.FitResult` with ``sigma`` the component noise used and
+        ``residual`` | |q| - 1 |. Rows that are not finite or zero are not fitted (NaN, with the
+        reason in ``status``); the rest of the batch is.
+
+    Raises:
+        ValueError: a wrong shape ((4,) or (n, 4)), a non-real dtype, an unknown ``layout``, a
+            sequence of fewer than three axes, a bad ``sigma`` or ``weights``, or ``sigma=None`` with
+            unit quaternions.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit_quaternions
+        >>> q = eulerlab.compose_quaternion([0.3, 1.2, -0.5], "ZYX", scalar_first=True)
+        >>> noisy = q + 1e-3 * np.random.default_rng(0).standard_normal(4)
+        >>> res = fit_quaternions(noisy, "ZYX", sigma=1e-3)
+        >>> res.angles.round(3).tolist(), res.stderr.round(4).tolist()
+        ([0.3, 1.201, -0.5], [0.0055, 0.002, 0.0055])
+    """
+    conv = convention(seq)
+    if conv.n_axes != 3:
+        raise ValueError(f"fit_quaternions fits three-axis sequences; {conv.seq!r} has {conv.n_axes} axes (a "
+                         "quaternion is any rotation: fit a three-axis sequence and read the angles you need)")
+    layout = _args.choice("layout", layout, LAYOUTS)
+    given = _args.real_array("quats", quats, (4,), ndim=(1, 2)).astype(np.float64, copy=False)
+    single = given.ndim == 1
+    q = given.reshape(-1, 4)
+    q = q[:, [1, 2, 3, 0]] if layout == "wxyz" else q  # (x, y, z, w), as eulerlab's core reads them
+    for name, value in (("sigma", sigma), ("weights", weights)):
+        _args.positive_values(name, value, len(q))
+    status = _status(q)
+    good = status == "ok"
+    qg = np.where(good[:, None], q, [0.0, 0.0, 0.0, 1.0])
+    with np.errstate(over="ignore", invalid="ignore"):
+        norm = np.linalg.norm(qg, axis=1)
+    if sigma is None:
+        sigma = _pooled_sigma(norm[good])
+    rot: NDArray[np.float64] = _rotations.quaternion_to_matrix(qg).astype(np.float64, copy=False)
+    angles = _rotations.decompose(rot, conv).astype(np.float64, copy=False)
+    entry = np.broadcast_to(np.asarray(sigma, dtype=float), (len(q),)) * _ENTRY_PER_COMPONENT
+    res = least_squares_result(rot, good, status, conv, rot, angles, np.zeros(len(q), dtype=int), entry, weights)
+    residual = np.where(good, np.abs(norm - 1.0), np.nan)
+    res = dataclasses.replace(res, sigma=res.sigma / _ENTRY_PER_COMPONENT, residual=residual)
+    return res.first() if single else res
+
+
+def _pooled_sigma(norms: np.ndarray) -> float:
+    """The component noise the norms' deviation from 1 gives (pooled RMS); ValueError where they
+    are all unit (normalised quaternions say nothing of their noise) or there are none."""
+    if norms.size == 0 or float(np.max(np.abs(norms - 1.0))) <= UNIT_NORM_TOL:
+        raise ValueError("sigma=None estimates the noise from the quaternions' norms, but they are unit (to "
+                         f"{UNIT_NORM_TOL:g}): normalised quaternions carry no noise estimate; pass sigma, the noise "
+                         "of each component (e.g. sigma=1e-3)")
+    return float(np.sqrt(np.mean((norms - 1.0) ** 2)))

@@ -1,0 +1,77 @@
+"""fit_quaternions (issue 24): the result fit gives for the same rotation, either sign and either
+layout, rows that are not quaternions flagged without losing the batch, and bad arguments named.
+Its statistics against the Cramér–Rao bound are fitting/test_quaternion_crb.py's study."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+import eulerlab
+from eulerlab.fitting import fit, fit_quaternions
+
+ANGLES = np.array([[0.3, 1.2, -0.5], [-2.0, -0.4, 2.9], [0.7, math.pi / 2, -1.1], [1.0, 0.0, 0.5]])
+
+
+@pytest.mark.parametrize("seq", ["ZYX", "xyz", "ZXZ", "yxy"])
+@pytest.mark.parametrize("layout", ["wxyz", "xyzw"])
+def test_the_angles_and_errors_are_fit_s_for_the_same_rotation(seq: str, layout: str) -> None:
+    angles = ANGLES.copy()
+    if seq[0].lower() == seq[2].lower():  # proper Euler: the middle angle in [0, pi]
+        angles[:, 1] = np.abs(angles[:, 1])
+    q = eulerlab.compose_quaternion(angles, seq, scalar_first=layout == "wxyz")
+    got = fit_quaternions(-q, seq, layout=layout, sigma=1e-3)  # the other sign: the same rotation
+    # fit's errors for the same rotation: its entry noise sigma_m with sigma_m^2 / 2 = 4 sigma^2
+    ref = fit(eulerlab.compose(angles, seq), seq, sigma=math.sqrt(8) * 1e-3)
+    # at the lock (row 2) one rounding of the rotation moves the split of a1 and a3: the combination is fixed
+    away = [0, 1, 3]
+    assert np.allclose(got.angles[away], ref.angles[away], atol=1e-12), f"angles {got.angles} vs fit's {ref.angles}"
+    assert np.allclose(got.rotation, ref.rotation, atol=1e-15), "the same rotation"
+    assert np.allclose(got.combination, ref.combination, atol=1e-12), (got.combination, ref.combination)
+    assert np.allclose(got.stderr, ref.stderr, rtol=1e-9, equal_nan=True), f"stderr {got.stderr} vs {ref.stderr}"
+    assert np.array_equal(got.locked, ref.locked) and np.allclose(got.sigma, 1e-3), (got.locked, got.sigma)
+    assert np.allclose(got.cov_tangent, 4e-6 * np.eye(3)), "the tangent covariance is 4 sigma^2 I"
+
+
+def test_a_bad_row_is_flagged_and_the_rest_fitted() -> None:
+    q = eulerlab.compose_quaternion(ANGLES, "ZYX", scalar_first=True)
+    batch = np.concatenate([q[:2], [[0.0, 0.0, 0.0, 0.0], [np.nan, 1.0, 0.0, 0.0]], q[2:]])
+    kept = batch.copy()
+    res = fit_quaternions(batch, "ZYX", sigma=1e-3)
+    assert res.status.tolist() == ["ok", "ok", "zero (no rotation)", "non-finite", "ok", "ok"], res.status
+    assert np.isnan(res.angles[2:4]).all() and np.isfinite(res.angles[[0, 1, 4, 5]]).all(), res.angles
+    assert np.array_equal(batch, kept, equal_nan=True), "the input must not be modified"
+
+
+def test_one_quaternion_gives_one_result() -> None:
+    q = eulerlab.compose_quaternion([0.3, 1.2, -0.5], "ZYX", scalar_first=True)
+    res = fit_quaternions(2.5 * q, "ZYX", sigma=1e-3)  # any norm: normalised
+    assert res.angles.shape == (3,) and np.allclose(res.angles, [0.3, 1.2, -0.5]), res.angles
+    assert math.isclose(float(res.residual), 1.5), f"residual | |q| - 1 | = 1.5, got {res.residual}"
+
+
+def test_sigma_from_the_norms_and_from_weights() -> None:
+    rng = np.random.default_rng(4)
+    q = eulerlab.compose_quaternion(ANGLES[:1], "ZYX", scalar_first=True) + 2e-3 * rng.standard_normal((20000, 4))
+    est = fit_quaternions(q, "ZYX")
+    assert abs(float(est.sigma[0]) / 2e-3 - 1) < 0.03, f"pooled sigma {est.sigma[0]}, expected 2e-3 +- 3%"
+    weighted = fit_quaternions(q[:2], "ZYX", sigma=1e-3, weights=[1.0, 4.0])
+    assert np.allclose(weighted.sigma, [1e-3, 5e-4]), f"sigma_i = sigma / sqrt(w_i), got {weighted.sigma}"
+
+
+@pytest.mark.parametrize("call, expected", [
+    (lambda: fit_quaternions([1.0, 0.0, 0.0], "ZYX", sigma=1e-3),
+     "quats must have shape (4,) or (n, 4), got shape (3,)"),
+    (lambda: fit_quaternions([1.0, 0.0, 0.0, 0.0], "ZYX", layout="wzyx", sigma=1e-3),
+     "layout must be one of ('wxyz', 'xyzw'), got 'wzyx'"),
+    (lambda: fit_quaternions([1.0, 0.0, 0.0, 0.0], "XY", sigma=1e-3), "'XY' has 2 axes"),
+    (lambda: fit_quaternions([1.0, 0.0, 0.0, 0.0], "ZYX"), "normalised quaternions carry no noise estimate"),
+    (lambda: fit_quaternions([1.0, 0.0, 0.0, 0.0], "ZYX", sigma=-1.0), "sigma must be"),
+    (lambda: fit_quaternions(["a", "b", "c", "d"], "ZYX", sigma=1e-3), "quats"),
+], ids=["three-components", "bad-layout", "two-axes", "unit-without-sigma", "negative-sigma", "strings"])
+def test_bad_arguments_are_named(call: object, expected: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(expected)):
+        call()  # type: ignore[operator]
