@@ -4,13 +4,18 @@ Its statistics against the Cramér–Rao bound are fitting/test_quaternion_crb.p
 
 from __future__ import annotations
 
+import io
+import json
 import math
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
+from rich.console import Console
 
 import eulerlab
+from eulerlab.cli import main
 from eulerlab.fitting import fit, fit_quaternions
 
 ANGLES = np.array([[0.3, 1.2, -0.5], [-2.0, -0.4, 2.9], [0.7, math.pi / 2, -1.1], [1.0, 0.0, 0.5]])
@@ -75,3 +80,66 @@ def test_sigma_from_the_norms_and_from_weights() -> None:
 def test_bad_arguments_are_named(call: object, expected: str) -> None:
     with pytest.raises(ValueError, match=re.escape(expected)):
         call()  # type: ignore[operator]
+
+
+# -- eulerlab fit --quaternions ------------------------------------------------------------------------
+
+def _series(n: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, truth angles, noisy (w, x, y, z) quaternions) through the lock at t = 1."""
+    rng = np.random.default_rng(2)
+    t = np.linspace(0.0, 2.0, n)
+    truth = np.column_stack([0.3 + 0.2 * t, np.pi / 2 - 0.5 * np.abs(t - 1), -0.2 + 0.1 * t])
+    q = eulerlab.compose_quaternion(truth, "ZYX", scalar_first=True) + 1e-4 * rng.standard_normal((n, 4))
+    return t, truth, q
+
+
+def _write(path: Path, t: np.ndarray, q: np.ndarray) -> None:
+    if path.suffix == ".npy":
+        np.save(path, q)
+    elif path.suffix == ".json":
+        path.write_text(json.dumps({"quaternions": q.tolist(), "timestamps": t.tolist()}))
+    else:
+        np.savetxt(path, np.column_stack([t, q]), delimiter=",", header="t,w,x,y,z", comments="")
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npy", ".json"])
+@pytest.mark.parametrize("layout", ["wxyz", "xyzw"])
+def test_the_command_fits_quaternion_files(tmp_path: Path, suffix: str, layout: str) -> None:
+    t, truth, q = _series()
+    stored = q if layout == "wxyz" else q[:, [1, 2, 3, 0]]
+    path = tmp_path / f"q{suffix}"
+    _write(path, t, stored)
+    out = io.StringIO()
+    code = main(["fit", "--quaternions", str(path), "--layout", layout, "--seq", "ZYX", "--sigma", "1e-4",
+                 "--json", str(tmp_path / "fit.json")], console=Console(file=out, width=200))
+    assert code == 0, f"exit {code}:\n{out.getvalue()}"
+    data = json.loads((tmp_path / "fit.json").read_text())
+    assert data["kind"] == "quaternions" and len(data["rows"]) == len(t), (data["kind"], len(data["rows"]))
+    got, err = np.array([r["angles"] for r in data["rows"]]), np.array([r["stderr"] for r in data["rows"]])
+    off = np.abs(eulerlab.ambiguity.wrap(got - truth))
+    away = np.abs(truth[:, 1] - np.pi / 2) > 0.3  # nearer the lock only a2 and the combination are fixed
+    assert np.all(off[away] < 5 * err[away]), f"the fit is off by more than 5 standard errors: {off[away].max()}"
+    if suffix != ".npy":  # CSV's first column and JSON's timestamps are the times
+        assert np.allclose([r["t"] for r in data["rows"]], t), "the timestamps are kept"
+    assert "quaternions" in out.getvalue(), out.getvalue()
+
+
+@pytest.mark.parametrize("extra, expected", [
+    ([], "--quaternions FILE needs --layout wxyz or xyzw"),
+    (["--layout", "wxyz", "--loss", "huber"], "--loss huber is for matrices and vectors"),
+    (["--layout", "wxyz", "--vectors", "v.csv"], "not both --vectors and --quaternions"),
+], ids=["no-layout", "robust-loss", "with-vectors"])
+def test_the_command_s_quaternion_mistakes_are_usage_errors(tmp_path: Path, extra: list[str], expected: str,
+                                                            capsys: pytest.CaptureFixture[str]) -> None:
+    t, _, q = _series()
+    _write(tmp_path / "q.csv", t, q)
+    code = main(["fit", "--quaternions", str(tmp_path / "q.csv"), "--seq", "ZYX", *extra])
+    said = capsys.readouterr().err
+    assert code == 2 and expected in said, f"exit {code}, expected {expected!r} in {said!r}"
+
+
+def test_a_bad_quaternion_file_names_the_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "q.csv").write_text("1,0,0,0\n1,0,zero,0\n")
+    code = main(["fit", "--quaternions", str(tmp_path / "q.csv"), "--layout", "wxyz", "--seq", "ZYX"])
+    said = capsys.readouterr().err
+    assert code == 2 and "line 2" in said and "zero" in said, said

@@ -29,7 +29,7 @@ from rich.text import Text
 from .. import _args
 from .._extras import needs, require
 from ..conventions import convention
-from ..fitting import FitResult, corner_plot, fit_vectors
+from ..fitting import FitResult, corner_plot, fit_quaternions, fit_vectors
 from ..fitting import fit as run_fit
 from ..fitting import posterior as sample
 from ..io import (
@@ -42,6 +42,7 @@ from ..io import (
     JsonRows,
     MatrixReader,
     Prefetch,
+    QuaternionChunk,
     ResultWriter,
     RowBlock,
     Sink,
@@ -51,6 +52,7 @@ from ..io import (
     check_outputs,
     lazy_matrices,
     lazy_vectors,
+    read_quaternions,
     read_vectors,
     say,
     write_json,
@@ -84,7 +86,7 @@ _FORMAT_HELP = "the format of FILE when it is - (standard input), which is never
 
 def add_commands(command: Command) -> None:
     """Declare the commands of this module on the parser."""
-    p = command("fit", "fit Euler angles, with standard errors, to measured matrices or --vectors")
+    p = command("fit", "fit Euler angles, with standard errors, to measured matrices, --vectors or --quaternions")
     p.add_argument("file", nargs="?",
                    help="matrices: .npy (n, 3, 3), CSV (9 columns row-major, optional timestamp first), JSON; "
                         "- reads standard input (with --format)")
@@ -93,9 +95,16 @@ def add_commands(command: Command) -> None:
                    help="fit vector observations instead (Wahba's problem): CSV or .npy rows of 6 numbers per "
                         "direction (body x y z, reference x y z), optional timestamp first; .npy (n, k, 2, 3); "
                         'JSON {"body": (n, k, 3), "reference": ..., "weights": ..., "timestamps": ...}')
+    p.add_argument("--quaternions", metavar="FILE",
+                   help="fit measured quaternions instead (with --layout): CSV (4 columns, optional timestamp "
+                        'first), .npy (n, 4) or (n, 5), JSON [[q1, q2, q3, q4], ...] or {"quaternions": ..., '
+                        '"timestamps": ...}')
+    p.add_argument("--layout", choices=("wxyz", "xyzw"),
+                   help="--quaternions: the order of the components (w first or last); required, never guessed")
     p.add_argument("--seq", required=True, help="the convention of the angles (e.g. ZYX, xyz, XZ)")
     p.add_argument("--sigma", type=float,
-                   help="entry noise of matrices, or direction noise (rad) of vectors (default: estimated per row)")
+                   help="entry noise of matrices, direction noise (rad) of vectors, or component noise of quaternions "
+                        "(default: estimated per row; for quaternions from their norms)")
     p.add_argument("--weights", type=_weights_option, metavar="W1,W2,...",
                    help="--vectors: relative weight of each direction (e.g. 1,0.0625), the same for every row")
     p.add_argument("--loss", choices=("l2", "huber", "cauchy"), default="l2",
@@ -265,9 +274,18 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     free axis) or did not converge: every row is still written, as for a check's findings."""
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
-    if (args.file is None) == (args.vectors is None):
-        raise ValueError("give either FILE (measured matrices) or --vectors FILE (vector observations), "
-                         + ("not both" if args.file else "got neither"))
+    given = [name for name, value in (("FILE", args.file), ("--vectors", args.vectors),
+                                      ("--quaternions", args.quaternions)) if value is not None]
+    if len(given) != 1:
+        raise ValueError("give one of FILE (measured matrices), --vectors FILE (vector observations) and "
+                         "--quaternions FILE (measured quaternions), " + (f"not both {' and '.join(given)}" if given
+                                                                         else "got neither"))
+    if (args.quaternions is None) != (args.layout is None):
+        raise ValueError("--quaternions FILE needs --layout wxyz or xyzw (the order of its components: w first or "
+                         "last; never guessed)" if args.layout is None else
+                         "--layout is the order of the components of --quaternions FILE; there is none")
+    if args.quaternions is not None and args.loss != "l2":
+        raise ValueError(f"--loss {args.loss} is for matrices and vectors: a quaternion's own rotation is its fit")
     if args.weights is not None and args.vectors is None:
         raise ValueError("--weights weighs the directions of --vectors; matrices are weighted by --sigma")
     if args.scale is not None:
@@ -275,8 +293,11 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     if args.vectors == "-":
         raise ValueError("--vectors - : vector observations are read from a file (CSV, .npy, JSON, Zarr, Parquet), "
                          "not from standard input; FILE - reads matrices")
+    if args.quaternions == "-":
+        raise ValueError("--quaternions - : quaternions are read from a file (CSV, .npy, JSON), not from standard "
+                         "input; FILE - reads matrices")
     stdin = _stdin(args)
-    path = args.file if args.vectors is None else args.vectors
+    path = _input_path(args)
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
         raise ValueError(f"--out {args.out!r}: expected a path ending in {' or '.join(OUT_SUFFIXES)}")
     # a Zarr store is a folder, which check_outputs refuses as a file path: the stores' own check
@@ -301,7 +322,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         writer: ResultWriter | None = None
         sinks: list[Sink] = []
         if args.json:
-            kind = "matrices" if args.vectors is None else "vectors"
+            kind = "vectors" if args.vectors else "quaternions" if args.quaternions else "matrices"
             json_sink = JsonRows(args.json, FitResult.json_head(file=str(path), kind=kind, seq=seq, unit=unit,
                                                                 sigma=args.sigma, loss=args.loss), scale=scale)
             stack.callback(json_sink.abort)  # a no-op once closed
@@ -366,7 +387,18 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
     vector observations (a :class:`~eulerlab.io.VectorFile`, fitted by :func:`fit_vectors`) or a
     lazy input (Zarr, Parquet, or anything with ``--scheduler``: :class:`_LazySource`, whose blocks
     dask has fitted already)."""
-    path = args.file if args.vectors is None else args.vectors
+    path = _input_path(args)
+    if args.quaternions is not None:
+        if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
+            raise ValueError(f"--quaternions {path}: quaternions are read from CSV, .npy or JSON files, without "
+                             "--scheduler (Zarr, Parquet and Dask take matrices and vectors)")
+        with timings.phase("read"):
+            quats = read_quaternions(path, chunk=CHUNK)
+
+        def fit_block(ch: QuaternionChunk) -> FitResult:
+            return fit_quaternions(ch.quaternions, seq, layout=args.layout, sigma=args.sigma)
+
+        return quats, fit_block
     if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
         return _LazySource(args, seq), _fitted
     if args.vectors is None:
@@ -510,6 +542,12 @@ class _PlainTable:
         text = "\n".join("  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths))).rstrip()
                          for r in cells)
         self.console.out(text, highlight=False)
+
+
+def _input_path(args: argparse.Namespace) -> str:
+    """The file ``eulerlab fit`` reads: FILE, --vectors or --quaternions."""
+    path: str = args.vectors or args.quaternions or args.file
+    return path
 
 
 def _stdin(args: argparse.Namespace) -> bool:

@@ -30,7 +30,6 @@ TIME_NAMES = frozenset({"t", "time", "timestamp", "timestamps", "stamp", "index"
                         "frame", "id", "#", "sec", "seconds", "s", "ms", "us", "ns"})
 
 _ANGLE_WIDTHS = "expected 1 to 3 angles, optionally after an index or time column"
-_QUAT_WIDTHS = "expected 4 (a quaternion) or 5 (an index or time, then the quaternion)"
 
 
 def add_commands(command: Command) -> None:
@@ -61,17 +60,14 @@ def add_commands(command: Command) -> None:
 
 def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None, str, str]:
     """(matrices (n, 3, 3) or quaternions (n, 4), the file's time column or None, what was read, noun)."""
-    from ..io import MatrixReader, read_table
+    from ..io import MatrixReader, read_quaternions
 
     if args.matrices is not None:
         reader = MatrixReader(args.matrices)
         mats, stamps = reader.read()
         return mats, stamps, reader.describe(), "matrices"
-    table = read_table(args.quaternions, widths=(4, 5), name="quaternions", expected=_QUAT_WIDTHS)
-    values = table.values
-    stamps = values[:, 0] if values.shape[1] == 5 else table.timestamps
-    text = table.describe("quaternions") + ("; the first column is an index or time" if values.shape[1] == 5 else "")
-    return values[:, -4:], stamps, text, "quaternions"
+    quats = read_quaternions(args.quaternions)
+    return quats.quaternions, quats.timestamps, quats.describe(), "quaternions"
 
 
 def _angles(args: argparse.Namespace, stamps: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None, str]:

@@ -45,8 +45,9 @@ from typing import Any, BinaryIO, NamedTuple
 
 import numpy as np
 
-__all__ = ["PYARROW_CSV", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader", "RowBlock", "Table", "VectorChunk",
-           "VectorFile", "iter_matrices", "read_matrices", "read_table", "read_vectors"]
+__all__ = ["PYARROW_CSV", "QUATERNION_WIDTHS", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader", "QuaternionChunk",
+           "QuaternionFile", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices", "read_matrices",
+           "read_quaternions", "read_table", "read_vectors"]
 
 #: the formats a stream (standard input, a pipe) can be read in: ``--format`` with ``-``
 STREAM_KINDS = ("csv", "json")
@@ -1054,6 +1055,75 @@ class VectorFile:
     def row_count(self) -> int:
         """The number of rows (the file is read whole)."""
         return len(self.body)
+
+
+@dataclass(frozen=True, kw_only=True)
+class QuaternionChunk(RowBlock):
+    """A block of consecutive rows of a quaternion file: ``quaternions`` (m, 4) float64 in the file's
+    order of components, and the fields of :class:`RowBlock` (progress in rows)."""
+
+    quaternions: np.ndarray
+
+    @property
+    def size(self) -> int:
+        """The number of rows in the block."""
+        return len(self.quaternions)
+
+
+#: what a quaternion table's rows may hold
+QUATERNION_WIDTHS = "expected 4 (a quaternion) or 5 (an index or time, then the quaternion)"
+
+
+@dataclass(frozen=True)
+class QuaternionFile:
+    """The quaternions of a file (:func:`read_quaternions`): ``quaternions`` (n, 4) float64 in the
+    file's order of components, ``timestamps`` (n,) or None, ``lines`` (CSV) or None, and what was
+    read. Read whole; a source (:class:`eulerlab.io.Source`) of :class:`QuaternionChunk` s."""
+
+    quaternions: np.ndarray
+    timestamps: np.ndarray | None
+    lines: np.ndarray | None
+    text: str
+    chunk: int = DEFAULT_CHUNK
+
+    def __iter__(self) -> Iterator[QuaternionChunk]:
+        """The rows in blocks of :attr:`chunk` rows (the last may be shorter; progress in rows)."""
+        n = len(self.quaternions)
+        for start in range(0, n, self.chunk):
+            stop = min(n, start + self.chunk)
+            part = slice(start, stop)
+            yield QuaternionChunk(quaternions=self.quaternions[part],
+                                  timestamps=None if self.timestamps is None else self.timestamps[part],
+                                  lines=None if self.lines is None else self.lines[part], start=start, done=stop,
+                                  total=n)
+
+    def describe(self) -> str:
+        """E.g. ``read 500 quaternions of 5 columns from q.csv (lines 2-501); the first column is an
+        index or time``."""
+        return self.text
+
+    def row_count(self) -> int:
+        """The number of rows (the file is read whole)."""
+        return len(self.quaternions)
+
+
+def read_quaternions(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> QuaternionFile:
+    """Quaternions (4 numbers a row, in the order the file holds them), optionally after an index or
+    time column, from a CSV (4 or 5 columns), JSON (a list of rows, or ``{"quaternions": [...],
+    "timestamps": [...]}``) or ``.npy`` ((n, 4) or (n, 5)) file, with the checks and messages of
+    :func:`read_table`. The file is read whole; iterating over the result gives blocks of ``chunk`` rows.
+
+    Raises:
+        ValueError: one line naming the file and the problem (line and column, row and entry, shape).
+    """
+    if int(chunk) < 1:
+        raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
+    table = read_table(path, widths=(4, 5), name="quaternions", expected=QUATERNION_WIDTHS)
+    values = table.values
+    timed = values.shape[1] == 5
+    text = table.describe("quaternions") + ("; the first column is an index or time" if timed else "")
+    return QuaternionFile(values[:, -4:].copy(), values[:, 0].copy() if timed else table.timestamps, table.lines,
+                          text, int(chunk))
 
 
 def read_vectors(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> VectorFile:
