@@ -6,7 +6,9 @@ and the correct template bodies of ``tests/templates/`` in C, C++, Rust and Java
 Per way: rows per second of ``decompose`` and ``compose`` on a batch (20,000 rows; 2,000 for scalar
 Python; best of 3), and a whole ``check --seq ZYX`` (budget 4 s for scalar Python; a C library is
 always handed whole batches, looped over in its worker): wall time and sampled inputs per second.
-Every way must report the same failing families (none). Run: ``make bench-languages`` (``--docs`` adds
+Every way must report the same failing families (none). Then a whole check of eulerlab's algorithm
+as quaternion functions against the same as matrix functions, in a worker (the quaternion group has
+no continuity paths and fewer fixed inputs, hence less work). Run: ``make bench-languages`` (``--docs`` adds
 the run to the "languages" section of ``docs/performance.md``: :mod:`_docs`).
 """
 
@@ -83,6 +85,42 @@ def _ways(root: Path) -> list[tuple[str, Callable[[], Target]]]:
     ]
 
 
+#: the same algorithm (eulerlab's kernels) as a matrix target and as a quaternion target, as files for
+#: the worker; the quaternion one takes (w, x, y, z)
+_MATRIX_TARGET = """import eulerlab
+convention, batched = "ZYX", True
+def compose(a): return eulerlab.compose(a, "ZYX")
+def decompose(m): return eulerlab.decompose(m, "ZYX")
+"""
+_QUATERNION_TARGET = """import eulerlab
+convention, batched, quaternion_layout = "ZYX", True, "wxyz"
+def to_quaternion(a): return eulerlab.compose_quaternion(a, "ZYX", scalar_first=True)
+def from_quaternion(q): return eulerlab.decompose_quaternion(q, "ZYX", scalar_first=True)
+"""
+
+
+def quaternion_section(root: Path, repeat: int = 3) -> dict[str, dict[str, float]]:
+    """A whole check of the quaternion target against one of the matrix target (issue 24's target: at
+    most 1.2x), in a worker, 20,000 samples a case; medians of ``repeat`` checks each."""
+    out: dict[str, dict[str, float]] = {}
+    times: dict[str, list[float]] = {"matrix": [], "quaternion": []}
+    for name, text in (("matrix", _MATRIX_TARGET), ("quaternion", _QUATERNION_TARGET)):
+        path = root / f"{name}_target.py"
+        path.write_text(text)
+        for _ in range(repeat):
+            with load_target(str(path)) as target:
+                t0 = time.perf_counter()
+                report = check(target, options=CheckOptions(budget=4.0))
+                times[name].append(time.perf_counter() - t0)
+            assert not report.failed, f"the {name} target should pass: {[r.name for r in report.failed]}"
+    med = {k: sorted(v)[len(v) // 2] for k, v in times.items()}
+    ratio = med["quaternion"] / med["matrix"]
+    print(f"check of the same algorithm in a worker: matrix functions {med['matrix']:.2f} s, quaternion functions "
+          f"{med['quaternion']:.2f} s: ratio {ratio:.2f}x (target <= 1.2x)")
+    out["quaternion check / matrix check (worker)"] = {"check": med["quaternion"], "ratio": ratio}
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--docs", action="store_true", help="add the run to docs/performance.md")
@@ -113,6 +151,7 @@ def main() -> None:
                               "check": t_check, "samples": samples / t_check / 1e3}
             failing_seen.add(failing)
             target.close()
+        quaternions = quaternion_section(Path(tmp))
     if args.docs:
         columns = [Column(key="load", header="load", fmt="{:.2f} s"),
                    Column(key="decompose", header="decompose (k rows/s)", fmt="{:,.0f}"),
@@ -121,6 +160,8 @@ def main() -> None:
                    Column(key="samples", header="check (k samples/s)", fmt="{:,.0f}")]
         same = f"every way reported the same failing families: {failing_seen.pop()}" if len(failing_seen) == 1 \
             else f"the ways reported different failing families: {'; '.join(sorted(failing_seen))}"
+        figures.update(quaternions)
+        columns.append(Column(key="ratio", header="quaternion / matrix check", fmt="{:.2f}x"))
         publish("languages", "make bench-languages BENCH_ARGS=--docs", figures, {k: k for k in figures}, columns,
                 first="way in",
                 note="The same correct intrinsic ZYX in each language; a batch of 20,000 rows (2,000 one row per "
