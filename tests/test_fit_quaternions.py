@@ -143,3 +143,51 @@ def test_a_bad_quaternion_file_names_the_line(tmp_path: Path, capsys: pytest.Cap
     code = main(["fit", "--quaternions", str(tmp_path / "q.csv"), "--layout", "wxyz", "--seq", "ZYX"])
     said = capsys.readouterr().err
     assert code == 2 and "line 2" in said and "zero" in said, said
+
+
+# -- fit_series_quaternions ------------------------------------------------------------------------------
+
+def test_a_series_is_continuous_through_the_lock_whatever_the_signs() -> None:
+    from eulerlab.fitting import fit_series, fit_series_quaternions
+
+    t, truth, q = _series(201)  # t = 1, the lock, is a sample
+    flipped = q * np.where(np.random.default_rng(3).random(len(q)) < 0.5, -1.0, 1.0)[:, None]
+    got = fit_series_quaternions(flipped, "ZYX", sigma=1e-4, timestamps=t)
+    steps = np.abs(np.diff(got.angles, axis=0))
+    assert steps.max() < 0.2, f"a jump of {steps.max():.3g} rad between samples 0.01 s apart"
+    assert got.near_lock.any() and np.array_equal(got.timestamps, t), "samples at the lock are flagged"
+    same = fit_series(eulerlab.quaternion_to_matrix(q, scalar_first=True), "ZYX", sigma=math.sqrt(8) * 1e-4)
+    assert np.allclose(got.angles, same.angles, atol=1e-9), "as fit_series of the same rotations' matrices"
+
+
+def test_smoothing_averages_a_window_and_its_errors_say_so() -> None:
+    from eulerlab.fitting import fit_series_quaternions
+
+    rng = np.random.default_rng(6)
+    truth = np.array([0.4, 0.9, -1.3])
+    q = eulerlab.compose_quaternion(np.tile(truth, (3000, 1)), "ZYX", scalar_first=True)
+    noisy = q + 1e-3 * rng.standard_normal(q.shape)
+    unit = noisy / np.linalg.norm(noisy, axis=1, keepdims=True)  # normalised: sigma from the windows' scatter
+    raw = fit_series_quaternions(noisy, "ZYX", sigma=1e-3)
+    smooth = fit_series_quaternions(unit, "ZYX", smooth=9)
+    inner = slice(10, -10)  # whole windows only
+    spread = np.std(smooth.angles[inner] - truth, axis=0)
+    reported = smooth.fit.stderr[inner].mean(axis=0)
+    raw_spread = np.std(raw.angles - truth, axis=0)
+    # neighbouring windows share samples: the spread is a window's, sigma / sqrt(9) (Markley's average)
+    assert np.allclose(spread, raw_spread / 3, rtol=0.1), f"spread {spread}, expected {raw_spread / 3} (1/3 of raw)"
+    assert np.allclose(reported, spread, rtol=0.1), f"reported {reported} against the spread {spread}"
+
+
+def test_a_bad_sample_keeps_its_reason_and_stays_out_of_its_neighbours_windows() -> None:
+    from eulerlab.fitting import fit_series_quaternions
+
+    _, _, q = _series(30)
+    bad = q.copy()
+    bad[10] = np.nan
+    bad[11] = 0.0
+    got = fit_series_quaternions(bad, "ZYX", sigma=1e-4, smooth=5)
+    assert got.fit.status[10] == "non-finite" and got.fit.status[11] == "zero (no rotation)", got.fit.status[8:14]
+    assert np.isnan(got.angles[10:12]).all() and np.isfinite(got.angles[[9, 12]]).all(), got.angles[8:14]
+    clean = fit_series_quaternions(np.delete(q, [10, 11], axis=0), "ZYX", sigma=1e-4, smooth=5)
+    assert np.isfinite(clean.angles).all()

@@ -4,7 +4,8 @@
 * :func:`fit_vectors`: the same from vector observations (Wahba's problem, Shuster's covariance);
 * :func:`fit_quaternions`: the same from measured quaternions (their own rotations, the Cramér-Rao
   covariance of component noise);
-* :func:`fit_series` / :func:`fit_series_vectors`: a time series with continuity through the lock;
+* :func:`fit_series` / :func:`fit_series_vectors` / :func:`fit_series_quaternions`: a time series
+  with continuity through the lock;
 * :func:`search` / :func:`global_search` (nlopt): gimbal limits, constraints, every class member;
 * :func:`posterior` (emcee, or exact draws): what the data can and cannot say about the angles near
   the lock; :func:`posterior_vectors` the same from vector observations;
@@ -29,9 +30,9 @@ from ._posterior import posterior, posterior_vectors
 from ._quaternions import fit_quaternions
 from ._results import FitResult, Minimum, PosteriorResult, SearchResult, SeriesResult
 from ._search import global_search, search
-from ._series import fit_series, fit_series_vectors
+from ._series import fit_series, fit_series_quaternions, fit_series_vectors
 from ._vectors import fit_vectors
 
 __all__ = ["FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult", "corner_plot", "fit",
-           "fit_quaternions", "fit_series", "fit_series_vectors", "fit_vectors", "global_search", "posterior",
-           "posterior_vectors", "read_matrices", "search", "series_plot", "swing_plot"]
+           "fit_quaternions", "fit_series", "fit_series_quaternions", "fit_series_vectors", "fit_vectors",
+           "global_search", "posterior", "posterior_vectors", "read_matrices", "search", "series_plot", "swing_plot"]

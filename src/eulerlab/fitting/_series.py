@@ -12,6 +12,12 @@ angles, and never enters its neighbours' windows.
 :func:`fit_series_vectors` does the same for vector observations (:func:`fit_vectors` per frame);
 its smoothing fits one rotation to all the directions of a window (the MLE of a constant attitude,
 with Shuster's covariance of all of them and the robust loss, if any, over all of them).
+
+:func:`fit_series_quaternions` does it for measured quaternions (:func:`fit_quaternions` per
+sample); its smoothing averages a window's quaternions as the principal eigenvector of the sum of
+their outer products q q^T (Markley's average: the MLE of a constant rotation under isotropic
+tangent noise, the same for q and -q, so a log whose sign flips between samples needs no
+alignment), with the component noise divided by sqrt(quaternions in the window).
 """
 
 from __future__ import annotations
@@ -26,10 +32,11 @@ from .. import _args, _dask, ambiguity, so3
 from ..conventions import Convention, convention
 from ._fit import fit
 from ._measured import row_status
+from ._quaternions import fit_quaternions
 from ._results import FitResult, SeriesResult
 from ._vectors import directions, fit_vectors
 
-__all__ = ["fit_series", "fit_series_vectors"]
+__all__ = ["fit_series", "fit_series_quaternions", "fit_series_vectors"]
 
 
 def _check_window(smooth: Any) -> int:
@@ -38,6 +45,15 @@ def _check_window(smooth: Any) -> int:
         raise ValueError(f"smooth must be an odd window length >= 1 (centred windows), got {window!r}; "
                          f"use {window - 1} or {window + 1}")
     return window
+
+
+def _window_sum(x: np.ndarray, window: int) -> np.ndarray:
+    """The sum of each centred window of ``window`` rows of ``x`` (zeros past the ends), over each
+    window's own rows (no running sums: a chunk's result does not depend on where it starts)."""
+    half = window // 2
+    padded = np.pad(x, [(half, half)] + [(0, 0)] * (x.ndim - 1))
+    out: np.ndarray = np.lib.stride_tricks.sliding_window_view(padded, window, axis=0).sum(axis=-1)
+    return out
 
 
 def _smooth(m: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -50,20 +66,13 @@ def _smooth(m: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, n
     Each window's sums are taken over its own rows (zeros past the ends), not as differences of
     running sums, so a sample's result does not depend on where the series starts: a dask chunk
     with its neighbours' rows overlapping gives the same bits as the whole series."""
-    half = window // 2
     if len(m) == 0:  # no windows (sliding_window_view needs at least one)
         return np.empty((0, 3, 3)), np.empty(0, dtype=np.int64), np.empty(0)
     clean = np.where(good[:, None, None], m, np.eye(3))
     rss = np.where(good, np.sum((clean - so3.project(clean)) ** 2, axis=(1, 2)), 0.0)
-
-    def window_sum(x: np.ndarray) -> np.ndarray:
-        padded = np.pad(x, [(half, half)] + [(0, 0)] * (x.ndim - 1))
-        out: np.ndarray = np.lib.stride_tricks.sliding_window_view(padded, window, axis=0).sum(axis=-1)
-        return out
-
-    count = np.maximum(window_sum(good.astype(np.int64)), 1)
-    out = so3.project(window_sum(np.where(good[:, None, None], m, 0.0)))
-    sigma = np.sqrt(window_sum(rss / 6) / count) / np.sqrt(count)
+    count = np.maximum(_window_sum(good.astype(np.int64), window), 1)
+    out = so3.project(_window_sum(np.where(good[:, None, None], m, 0.0), window))
+    sigma = np.sqrt(_window_sum(rss / 6, window) / count) / np.sqrt(count)
     return np.where(good[:, None, None], out, np.nan), count, sigma
 
 
@@ -118,6 +127,82 @@ def fit_series(
     if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
         res = replace(res, status=np.where(status == "ok", res.status, status))
     return _continuous(res, conv, stamps)
+
+
+def fit_series_quaternions(
+    quats: ArrayLike, seq: str | Convention, *, layout: str = "wxyz", sigma: ArrayLike | None = None,
+    smooth: int | None = None, timestamps: ArrayLike | None = None,
+) -> SeriesResult:
+    """Fit a time-ordered (N, 4) sequence of measured quaternions with continuity through the lock.
+
+    Args:
+        quats: (N, 4), in time order, any nonzero norms, either sign from sample to sample.
+        seq: a three-axis convention.
+        layout: the order of the components, ``"wxyz"`` (default) or ``"xyzw"``.
+        sigma: the noise of each component, scalar or (N,) (None: from the norms, as
+            :func:`~eulerlab.fitting.fit_quaternions`; with ``smooth``, from the scatter of each
+            window's quaternions about their average where the norms say nothing).
+        smooth: odd window length for smoothing, an integer >= 1 (None: none): each sample is fitted
+            to the average of the finite, nonzero quaternions of its centred window (shorter at the
+            ends), with sigma / sqrt(their number).
+        timestamps: optional (N,) finite real times, carried along.
+
+    Returns:
+        A :class:`~eulerlab.fitting.SeriesResult`, as :func:`fit_series` gives it.
+
+    Raises:
+        ValueError: as :func:`~eulerlab.fitting.fit_quaternions`, or a shape other than (N, 4), a
+            bad ``smooth`` or timestamps.
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import fit_series_quaternions
+        >>> a = np.column_stack([np.full(9, 0.2), np.linspace(1.4, 1.74, 9), np.zeros(9)])  # through +90 deg
+        >>> q = eulerlab.compose_quaternion(a, "ZYX", scalar_first=True)
+        >>> flipped = q * np.where(np.arange(9) % 2, -1.0, 1.0)[:, None]      # the sign flips every sample
+        >>> s = fit_series_quaternions(flipped, "ZYX", sigma=1e-3, smooth=3)
+        >>> bool(np.all(np.abs(np.diff(s.angles, axis=0)) < 0.5)), int(s.near_lock.sum()) >= 1
+        (True, True)
+    """
+    conv = convention(seq)
+    q = _args.real_array("quats", quats, (4,), ndim=(2,)).astype(np.float64, copy=False)
+    stamps = _timestamps(timestamps, len(q))
+    sig = _args.positive_values("sigma", sigma, len(q))
+    status = None
+    if smooth is not None:
+        window = _check_window(smooth)
+        finite = np.asarray(np.isfinite(q).all(axis=1))
+        good = finite & (np.abs(np.where(finite[:, None], q, 0.0)).max(axis=1) > 0)
+        status = np.where(good, "ok", np.where(finite, "zero (no rotation)", "non-finite")).astype(object)
+        averaged, count, scatter = _average_quaternions(q, window, good)
+        if sig is None:
+            norms = np.linalg.norm(np.where(good[:, None], q, 1.0), axis=1)
+            unit = not good.any() or float(np.max(np.abs(norms[good] - 1.0))) <= 1e-9
+            sig = scatter if unit else np.full(len(q), float(np.sqrt(np.mean((norms[good] - 1.0) ** 2))))
+        sig = np.maximum(sig / np.sqrt(count), np.finfo(float).tiny)
+        q = np.where(good[:, None], averaged, np.nan)
+    res = fit_quaternions(q, conv, layout=layout, sigma=sig)
+    if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
+        res = replace(res, status=np.where(status == "ok", res.status, status))
+    return _continuous(res, conv, stamps)
+
+
+def _average_quaternions(q: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each centred window of the (N, 4) quaternions, over its ``good`` rows only: the principal
+    eigenvector of sum q q^T / |q|^2 (unit, in the input's layout), the number of good rows, and the
+    component noise their scatter about it gives: each unit quaternion's part orthogonal to the
+    average has 3 components of variance sigma^2, so sigma^2 = (count - lambda_max) / (3 (count - 1))
+    (0 for a window of one). Sums over each window's own rows, as :func:`_smooth`."""
+    if len(q) == 0:
+        return np.empty((0, 4)), np.empty(0, dtype=np.int64), np.empty(0)
+    unit = np.where(good[:, None], q, 0.0)
+    unit = unit / np.where(good, np.linalg.norm(unit, axis=1), 1.0)[:, None]
+    count = np.maximum(_window_sum(good.astype(np.int64), window), 1)
+    lam, vec = np.linalg.eigh(_window_sum(np.einsum("ni,nj->nij", unit, unit), window))
+    average = vec[:, :, -1]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scatter = np.sqrt(np.maximum(count - lam[:, -1], 0.0) / (3 * np.maximum(count - 1, 1)))
+    return average, count, np.where(count > 1, scatter, 0.0)
 
 
 def fit_series_vectors(
