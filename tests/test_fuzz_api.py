@@ -451,6 +451,32 @@ def test_fuzz_fit_series(matrices: Any, smooth: Any, timestamps: Any, sigma: Any
         assert np.isnan(res.angles[bad]).all(), "flagged samples must have NaN angles"
 
 
+@NUMPY_SETTINGS
+@given(quats=values((4,)), seq=SEQ, layout=arg(st.sampled_from(["wxyz", "xyzw"])),
+       sigma=arg(st.sampled_from([None, 1e-3])), weights=_weighted([st.none(), values(())], [3, 1]))
+def test_fuzz_fit_quaternions(quats: Any, seq: Any, layout: Any, sigma: Any, weights: Any) -> None:
+    res = _call(fitting_pkg.fit_quaternions, {"quats": quats, "seq": seq, "layout": layout, "sigma": sigma,
+                                              "weights": weights},
+                ("quats", "seq", "Euler sequence", "axes", "layout", "sigma", "weights", "unit"))
+    if res is not None:
+        status = np.atleast_1d(res.status)
+        angles = np.atleast_2d(res.angles)
+        assert np.isfinite(angles[status == "ok"]).all(), f"fitted rows must have finite angles: {status}"
+        assert np.isnan(angles[status != "ok"]).all(), f"rows not fitted must have NaN angles: {status}"
+
+
+@SLOW_SETTINGS
+@given(quats=values((4,)), smooth=arg(st.sampled_from([None, 1, 3])),
+       timestamps=_weighted([st.none(), values(())], [3, 1]), sigma=arg(st.sampled_from([None, 1e-3])))
+def test_fuzz_fit_series_quaternions(quats: Any, smooth: Any, timestamps: Any, sigma: Any) -> None:
+    res = _call(fitting_pkg.fit_series_quaternions, {"quats": quats, "seq": "ZYX", "smooth": smooth,
+                                                     "timestamps": timestamps, "sigma": sigma},
+                ("quats", "smooth", "timestamps", "sigma", "unit"))
+    if res is not None:
+        bad = res.fit.status != "ok"
+        assert np.isnan(res.angles[bad]).all(), "flagged samples must have NaN angles"
+
+
 @SLOW_SETTINGS
 @given(matrix=values((3, 3), single=True), seq=arg(st.sampled_from(["ZYX", "XZ"])),
        bounds=arg(st.sampled_from([None, [(-1.0, 1.0), (-0.5, 0.5), (-1.0, 1.0)], [(-1.0, 1.0), (-1.0, 1.0)],

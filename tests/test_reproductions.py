@@ -50,10 +50,12 @@ def _one_per_property(findings: list[PropertyResult]) -> list[PropertyResult]:
 
 
 #: ``make test``'s share: each property that fails in the corpus, reproduced once, on a member that
-#: fails it (the first in name order); ``make test-all`` runs every finding of every member
+#: fails it in many of its samples (a scalar member's sweep is what its time budget allows: under
+#: load a finding of 5 rows in 1,500 was not drawn at all); ``make test-all`` runs every finding of
+#: every member
 ONE_PER_PROPERTY = [
     ("bug_accepts_reflection", "non-finite"), ("bug_accepts_reflection", "non-rotation"),
-    ("bug_acos_sign", "round-trip"), ("bug_acos_sign", "round-trip-angles"), ("bug_acos_sign", "precision"),
+    ("bug_acos_sign", "round-trip"), ("bug_acos_sign", "round-trip-angles"), ("bug_asin_unclamped", "precision"),
     ("bug_acos_sign", "input-kinds"), ("bug_angles_reversed", "compose-convention"),
     ("bug_angles_reversed", "decompose-convention"), ("bug_angles_reversed", "compose-precision"),
     ("bug_first_angle_range", "range"), ("bug_first_angle_range", "lock-split"),
