@@ -25,6 +25,8 @@ import eulerlab
 from eulerlab._extras import EXTRAS, needs
 from eulerlab.errors import MissingLibrary
 
+from ._logs import write_ulog
+
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
 
@@ -96,6 +98,8 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> Path:
     rng = np.random.default_rng(3)
     m = eulerlab.compose(rng.uniform(-1, 1, (20, 3)), "ZYX") + 1e-3 * rng.standard_normal((20, 3, 3))
     np.save(folder / "m.npy", m)
+    write_ulog(folder / "a.ulg", np.arange(3) * 0.01, np.tile([1.0, 0.0, 0.0, 0.0], (3, 1)))
+    (folder / "bag").mkdir()  # the reader asks for rosbags before it reads a bag
     return folder
 
 
@@ -130,6 +134,9 @@ EXTRA_COMMANDS = [
     ("fit-zarr", ["fit", "m.zarr", "--seq", "ZYX"], "dask"),
     ("fit-out-parquet", ["fit", "m.npy", "--seq", "ZYX", "--out", "r.parquet"], "dask"),
     ("fit-scheduler", ["fit", "m.npy", "--seq", "ZYX", "--scheduler", "tcp://127.0.0.1:9"], "dask"),
+    ("fit-ulog", ["fit", "--ulog", "a.ulg", "--seq", "ZYX", "--sigma", "1e-3"], "ulog"),
+    ("fit-rosbag", ["fit", "--rosbag", "bag", "--seq", "ZYX", "--sigma", "1e-3"], "ros"),
+    ("identify-ulog", ["identify", "--ulog", "a.ulg", "--angles", "m.npy"], "ulog"),
 ]
 
 

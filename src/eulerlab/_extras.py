@@ -30,6 +30,8 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "fit": ("jax", "optimistix", "nlopt", "emcee"),
     "plots": ("matplotlib",),
     "dask": ("dask", "distributed", "zarr", "pyarrow"),
+    "ulog": ("pyulog",),
+    "ros": ("rosbags",),
 }
 #: what the figures are, in the message of a missing extra
 FIGURES = "figures (corner_plot, series_plot, swing_plot, an HTML report's plots)"

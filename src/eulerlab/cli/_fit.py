@@ -53,6 +53,8 @@ from ..io import (
     lazy_matrices,
     lazy_vectors,
     read_quaternions,
+    read_rosbag,
+    read_ulog,
     read_vectors,
     say,
     write_json,
@@ -101,6 +103,14 @@ def add_commands(command: Command) -> None:
                         '"timestamps": ...}')
     p.add_argument("--layout", choices=("wxyz", "xyzw"),
                    help="--quaternions: the order of the components (w first or last); required, never guessed")
+    p.add_argument("--ulog", metavar="FILE",
+                   help="fit the attitude of a PX4 ULog file (pyulog: pip install 'eulerlab[ulog]'): the quaternion "
+                        "q of --topic (default vehicle_attitude), w first, with its timestamps (s)")
+    p.add_argument("--rosbag", metavar="PATH",
+                   help="fit the orientations of a ROS 2 bag's sensor_msgs/msg/Imu messages (rosbags: pip install "
+                        "'eulerlab[ros]'): the folder or its .db3 / .mcap file; --topic names the Imu topic")
+    p.add_argument("--topic", help="--ulog: the topic (default vehicle_attitude); --rosbag: the Imu topic (default: "
+                                   "the only one)")
     p.add_argument("--seq", required=True, help="the convention of the angles (e.g. ZYX, xyz, XZ)")
     p.add_argument("--sigma", type=float,
                    help="entry noise of matrices, direction noise (rad) of vectors, or component noise of quaternions "
@@ -275,16 +285,23 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     seq = convention(args.seq).seq  # a bad sequence, sigma or output is reported before any work starts
     _check_sigma(args.sigma)
     given = [name for name, value in (("FILE", args.file), ("--vectors", args.vectors),
-                                      ("--quaternions", args.quaternions)) if value is not None]
+                                      ("--quaternions", args.quaternions), ("--ulog", args.ulog),
+                                      ("--rosbag", args.rosbag)) if value is not None]
     if len(given) != 1:
-        raise ValueError("give one of FILE (measured matrices), --vectors FILE (vector observations) and "
-                         "--quaternions FILE (measured quaternions), " + (f"not both {' and '.join(given)}" if given
-                                                                         else "got neither"))
-    if (args.quaternions is None) != (args.layout is None):
+        raise ValueError("give one of FILE (measured matrices), --vectors FILE (vector observations), "
+                         "--quaternions FILE (measured quaternions), --ulog FILE and --rosbag PATH (logs), "
+                         + (f"not both {' and '.join(given)}" if given else "got neither"))
+    logged = args.ulog is not None or args.rosbag is not None
+    if args.quaternions is not None and args.layout is None:
         raise ValueError("--quaternions FILE needs --layout wxyz or xyzw (the order of its components: w first or "
-                         "last; never guessed)" if args.layout is None else
-                         "--layout is the order of the components of --quaternions FILE; there is none")
-    if args.quaternions is not None and args.loss != "l2":
+                         "last; never guessed)")
+    if args.layout is not None and args.quaternions is None:
+        raise ValueError("--layout is the order of the components of --quaternions FILE; "
+                         + ("a log's format fixes its own (ULog: w first; ROS: w last)" if logged else "there is none"))
+    if args.topic is not None and not logged:
+        raise ValueError("--topic names the topic of --ulog FILE or --rosbag PATH; there is none")
+    quaternions = args.quaternions is not None or logged
+    if quaternions and args.loss != "l2":
         raise ValueError(f"--loss {args.loss} is for matrices and vectors: a quaternion's own rotation is its fit")
     if args.weights is not None and args.vectors is None:
         raise ValueError("--weights weighs the directions of --vectors; matrices are weighted by --sigma")
@@ -322,7 +339,7 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         writer: ResultWriter | None = None
         sinks: list[Sink] = []
         if args.json:
-            kind = "vectors" if args.vectors else "quaternions" if args.quaternions else "matrices"
+            kind = "vectors" if args.vectors else "quaternions" if quaternions else "matrices"
             json_sink = JsonRows(args.json, FitResult.json_head(file=str(path), kind=kind, seq=seq, unit=unit,
                                                                 sigma=args.sigma, loss=args.loss), scale=scale)
             stack.callback(json_sink.abort)  # a no-op once closed
@@ -388,15 +405,21 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
     lazy input (Zarr, Parquet, or anything with ``--scheduler``: :class:`_LazySource`, whose blocks
     dask has fitted already)."""
     path = _input_path(args)
-    if args.quaternions is not None:
-        if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
-            raise ValueError(f"--quaternions {path}: quaternions are read from CSV, .npy or JSON files, without "
+    if args.quaternions is not None or args.ulog is not None or args.rosbag is not None:
+        if args.scheduler is not None or (args.quaternions is not None and Path(path).suffix.lower() in LAZY_SUFFIXES):
+            raise ValueError(f"{path}: quaternions are read from CSV, .npy, JSON, ULog and ROS 2 bag files, without "
                              "--scheduler (Zarr, Parquet and Dask take matrices and vectors)")
         with timings.phase("read"):
-            quats = read_quaternions(path, chunk=CHUNK)
+            if args.ulog is not None:
+                quats = read_ulog(path, topic=args.topic or "vehicle_attitude", chunk=CHUNK)
+            elif args.rosbag is not None:
+                quats = read_rosbag(path, topic=args.topic, chunk=CHUNK)
+            else:
+                quats = read_quaternions(path, chunk=CHUNK)
+        layout = quats.layout or args.layout
 
         def fit_block(ch: QuaternionChunk) -> FitResult:
-            return fit_quaternions(ch.quaternions, seq, layout=args.layout, sigma=args.sigma)
+            return fit_quaternions(ch.quaternions, seq, layout=layout, sigma=args.sigma)
 
         return quats, fit_block
     if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
@@ -546,7 +569,7 @@ class _PlainTable:
 
 def _input_path(args: argparse.Namespace) -> str:
     """The file ``eulerlab fit`` reads: FILE, --vectors or --quaternions."""
-    path: str = args.vectors or args.quaternions or args.file
+    path: str = args.vectors or args.quaternions or args.ulog or args.rosbag or args.file
     return path
 
 

@@ -41,6 +41,13 @@ def add_commands(command: Command) -> None:
     rot.add_argument("--quaternions", metavar="FILE",
                      help="quaternions, wxyz or xyzw (both are tried): .npy (n, 4), CSV (4 columns, optional time "
                           "first), JSON")
+    rot.add_argument("--ulog", metavar="FILE",
+                     help="the attitude quaternions of a PX4 ULog file (pyulog: pip install 'eulerlab[ulog]'), "
+                          "--topic (default vehicle_attitude)")
+    rot.add_argument("--rosbag", metavar="PATH",
+                     help="the orientations of a ROS 2 bag's sensor_msgs/msg/Imu messages (rosbags: pip install "
+                          "'eulerlab[ros]'), --topic the Imu topic (default: the only one)")
+    p.add_argument("--topic", help="--ulog / --rosbag: the topic to read")
     p.add_argument("--angles", metavar="FILE", required=True,
                    help="the angles, one row per rotation: 1 to 3 columns, optionally after an index or time column "
                         "(4 columns, a header naming it, e.g. 't' or 'time', or equal to the rotation file's time "
@@ -60,13 +67,20 @@ def add_commands(command: Command) -> None:
 
 def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None, str, str]:
     """(matrices (n, 3, 3) or quaternions (n, 4), the file's time column or None, what was read, noun)."""
-    from ..io import MatrixReader, read_quaternions
+    from ..io import MatrixReader, read_quaternions, read_rosbag, read_ulog
 
+    if args.topic is not None and args.ulog is None and args.rosbag is None:
+        raise ValueError("--topic names the topic of --ulog FILE or --rosbag PATH; there is none")
     if args.matrices is not None:
         reader = MatrixReader(args.matrices)
         mats, stamps = reader.read()
         return mats, stamps, reader.describe(), "matrices"
-    quats = read_quaternions(args.quaternions)
+    if args.ulog is not None:
+        quats = read_ulog(args.ulog, topic=args.topic or "vehicle_attitude")
+    elif args.rosbag is not None:
+        quats = read_rosbag(args.rosbag, topic=args.topic)
+    else:
+        quats = read_quaternions(args.quaternions)
     return quats.quaternions, quats.timestamps, quats.describe(), "quaternions"
 
 
@@ -106,8 +120,9 @@ def identify(args: argparse.Namespace, console: Console) -> int:
     tol = None if args.tol is None else _args.tolerance("--tol", args.tol, zero=False)
     if args.show < 0:
         raise ValueError(f"--show must be a number of candidates >= 0, got {args.show}")
-    rot_file = args.matrices if args.matrices is not None else args.quaternions
-    rot_option = "--matrices" if args.matrices is not None else "--quaternions"
+    rot_option, rot_file = next((f"--{name}", getattr(args, name)) for name in ("matrices", "quaternions", "ulog",
+                                                                                 "rosbag")
+                                if getattr(args, name) is not None)
     if Path(rot_file).resolve() == Path(args.angles).resolve():
         raise ValueError(f"{rot_option} and --angles are the same file {str(args.angles)!r}; expected two files")
     check_outputs({"--json": args.json}, inputs={rot_option: rot_file, "--angles": args.angles})

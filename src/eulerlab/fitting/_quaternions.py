@@ -15,7 +15,8 @@ is I_3 / (4 sigma^2), so cov_tangent = 4 sigma^2 I_3, the Cramér-Rao bound, whi
 
 sigma: given (the component noise), or estimated from the norms, whose deviation from 1 is the
 radial part of e (one degree of freedom a row; pooled over the batch): E (|q_m| - 1)^2 = sigma^2
-to first order. Normalised quaternions carry no such information, and then sigma must be given.
+to first order. Normalised quaternions carry no such information (norms within 1e-6 of 1: float32
+storage leaves 2e-7), and then sigma must be given.
 """
 
 from __future__ import annotations
@@ -35,8 +36,9 @@ __all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions"]
 
 #: the component orders a quaternion may come in
 LAYOUTS = ("wxyz", "xyzw")
-#: quaternions whose norms are all within this of 1 were normalised: their norms say nothing of sigma
-UNIT_NORM_TOL = 1e-9
+#: quaternions whose norms are all within this of 1 were normalised (float32 storage, a ULog's, leaves
+#: up to 2e-7): their norms say nothing of sigma
+UNIT_NORM_TOL = 1e-6
 #: cov_tangent = 4 sigma^2 I is fit's sigma_m^2 / 2 I with sigma_m = sqrt(8) sigma
 _ENTRY_PER_COMPONENT = math.sqrt(8.0)
 

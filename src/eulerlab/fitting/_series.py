@@ -32,7 +32,7 @@ from .. import _args, _dask, ambiguity, so3
 from ..conventions import Convention, convention
 from ._fit import fit
 from ._measured import row_status
-from ._quaternions import fit_quaternions
+from ._quaternions import UNIT_NORM_TOL, fit_quaternions
 from ._results import FitResult, SeriesResult
 from ._vectors import directions, fit_vectors
 
@@ -177,7 +177,7 @@ def fit_series_quaternions(
         averaged, count, scatter = _average_quaternions(q, window, good)
         if sig is None:
             norms = np.linalg.norm(np.where(good[:, None], q, 1.0), axis=1)
-            unit = not good.any() or float(np.max(np.abs(norms[good] - 1.0))) <= 1e-9
+            unit = not good.any() or float(np.max(np.abs(norms[good] - 1.0))) <= UNIT_NORM_TOL
             sig = scatter if unit else np.full(len(q), float(np.sqrt(np.mean((norms[good] - 1.0) ** 2))))
         sig = np.maximum(sig / np.sqrt(count), np.finfo(float).tiny)
         q = np.where(good[:, None], averaged, np.nan)

@@ -34,7 +34,9 @@ from ._readers import (
     VectorFile,
     read_matrices,
     read_quaternions,
+    read_rosbag,
     read_table,
+    read_ulog,
     read_vectors,
 )
 from ._sinks import Block, JsonRows, Prefetch, Rows, Sink, Source
@@ -69,7 +71,9 @@ __all__ = [
     "names_stdout",
     "read_matrices",
     "read_quaternions",
+    "read_rosbag",
     "read_table",
+    "read_ulog",
     "read_vectors",
     "save_figure",
     "say",

@@ -45,9 +45,11 @@ from typing import Any, BinaryIO, NamedTuple
 
 import numpy as np
 
+from .._extras import needs
+
 __all__ = ["PYARROW_CSV", "QUATERNION_WIDTHS", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader", "QuaternionChunk",
            "QuaternionFile", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices", "read_matrices",
-           "read_quaternions", "read_table", "read_vectors"]
+           "read_quaternions", "read_rosbag", "read_table", "read_ulog", "read_vectors"]
 
 #: the formats a stream (standard input, a pipe) can be read in: ``--format`` with ``-``
 STREAM_KINDS = ("csv", "json")
@@ -1076,15 +1078,18 @@ QUATERNION_WIDTHS = "expected 4 (a quaternion) or 5 (an index or time, then the 
 
 @dataclass(frozen=True)
 class QuaternionFile:
-    """The quaternions of a file (:func:`read_quaternions`): ``quaternions`` (n, 4) float64 in the
-    file's order of components, ``timestamps`` (n,) or None, ``lines`` (CSV) or None, and what was
-    read. Read whole; a source (:class:`eulerlab.io.Source`) of :class:`QuaternionChunk` s."""
+    """The quaternions of a file (:func:`read_quaternions`, :func:`read_ulog`, :func:`read_rosbag`):
+    ``quaternions`` (n, 4) float64 in the file's order of components, ``timestamps`` (n,) or None,
+    ``lines`` (CSV) or None, what was read, and ``layout``: the order the format defines (``"wxyz"``
+    for a ULog, ``"xyzw"`` for a ROS message), None where the file does not say (CSV, JSON, .npy).
+    Read whole; a source (:class:`eulerlab.io.Source`) of :class:`QuaternionChunk` s."""
 
     quaternions: np.ndarray
     timestamps: np.ndarray | None
     lines: np.ndarray | None
     text: str
     chunk: int = DEFAULT_CHUNK
+    layout: str | None = None
 
     def __iter__(self) -> Iterator[QuaternionChunk]:
         """The rows in blocks of :attr:`chunk` rows (the last may be shorter; progress in rows)."""
@@ -1124,6 +1129,90 @@ def read_quaternions(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> Quatern
     text = table.describe("quaternions") + ("; the first column is an index or time" if timed else "")
     return QuaternionFile(values[:, -4:].copy(), values[:, 0].copy() if timed else table.timestamps, table.lines,
                           text, int(chunk))
+
+
+def _log_file(path: str | Path, what: str) -> Path:
+    p = Path(path)
+    if not p.exists():
+        raise ValueError(f"no such file: {str(p)!r}; expected {what}")
+    return p
+
+
+def read_ulog(path: str | Path, *, topic: str = "vehicle_attitude", instance: int = 0,
+              chunk: int = DEFAULT_CHUNK) -> QuaternionFile:
+    """The attitude quaternions of a PX4 ULog file (with pyulog, the ``ulog`` extra): the field ``q``
+    of ``topic`` (default ``vehicle_attitude``: (w, x, y, z), Hamilton's, body FRD to earth NED),
+    its ``timestamp`` as seconds since boot.
+
+    Raises:
+        ValueError: no such file, not a ULog, no such topic or instance (the message lists the topics
+            that have a ``q``), or a topic without one.
+        MissingLibrary: pyulog is not installed (``pip install 'eulerlab[ulog]'``).
+    """
+    p = _log_file(path, "a PX4 ULog file (.ulg)")
+    with needs("ulog", f"reading the ULog {p.name}"):
+        from pyulog import ULog  # noqa: PLC0415 - an optional extra's library, imported where it is used
+    try:
+        log = ULog(str(p), [topic])
+    except Exception as exc:  # noqa: BLE001 - pyulog raises anything on a file that is not a ULog
+        raise ValueError(f"{p}: not a ULog file pyulog can read ({type(exc).__name__}: {exc})") from None
+    sets = [d for d in log.data_list if d.name == topic]
+    every = ULog(str(p)) if not sets else None
+    if not sets:
+        having = sorted({d.name for d in (every.data_list if every else []) if "q[0]" in d.data})
+        raise ValueError(f"{p}: no topic {topic!r}; the topics with a quaternion q are: {', '.join(having) or 'none'}")
+    chosen = next((d for d in sets if d.multi_id == instance), None)
+    if chosen is None:
+        raise ValueError(f"{p}: {topic!r} has instances {sorted(d.multi_id for d in sets)}, not {instance}")
+    if "q[0]" not in chosen.data:
+        raise ValueError(f"{p}: {topic!r} has no quaternion field q; its fields are {', '.join(chosen.data)}")
+    q = np.column_stack([np.asarray(chosen.data[f"q[{i}]"], dtype=np.float64) for i in range(4)])
+    stamps = np.asarray(chosen.data["timestamp"], dtype=np.float64) * 1e-6
+    return QuaternionFile(q, stamps, None, f"read {len(q)} quaternions of {topic} (instance {instance}) from {p}",
+                          int(chunk), layout="wxyz")
+
+
+def read_rosbag(path: str | Path, *, topic: str | None = None, chunk: int = DEFAULT_CHUNK) -> QuaternionFile:
+    """The orientations of the ``sensor_msgs/msg/Imu`` messages of a ROS 2 bag (a folder, or its
+    .db3 / .mcap file; with rosbags, the ``ros`` extra): (x, y, z, w) as ROS writes them, the
+    header stamps as seconds. ``topic``: which Imu topic (None: the only one).
+
+    Raises:
+        ValueError: no such bag, none readable, no Imu topic, several without ``topic``, or an
+            unknown ``topic`` (the message lists the Imu topics).
+        MissingLibrary: rosbags is not installed (``pip install 'eulerlab[ros]'``).
+    """
+    p = _log_file(path, "a ROS 2 bag (its folder, or the .db3 / .mcap file in it)")
+    with needs("ros", f"reading the ROS 2 bag {p.name}"):
+        from rosbags.highlevel import AnyReader  # noqa: PLC0415 - an optional extra's library
+        from rosbags.typesys import Stores, get_typestore  # noqa: PLC0415
+    bag = p.parent if p.is_file() else p
+    imu = "sensor_msgs/msg/Imu"
+    try:
+        with AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+            topics = sorted({c.topic for c in reader.connections if c.msgtype == imu})
+            if topic is None and len(topics) != 1:
+                raise ValueError(f"{bag}: {len(topics)} {imu} topics ({', '.join(topics) or 'none'}); "
+                                 + ("name one with --topic" if topics else "expected one"))
+            chosen = topic if topic is not None else topics[0]
+            if chosen not in topics:
+                raise ValueError(f"{bag}: no {imu} topic {chosen!r}; its {imu} topics are: "
+                                 f"{', '.join(topics) or 'none'}")
+            rows, stamps = [], []
+            wanted = [c for c in reader.connections if c.topic == chosen]
+            for conn, _, raw in reader.messages(connections=wanted):
+                msg: Any = reader.deserialize(raw, conn.msgtype)
+                o = msg.orientation
+                rows.append((o.x, o.y, o.z, o.w))
+                stamps.append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+    except ValueError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - rosbags raises its own errors for a folder that is no bag
+        raise ValueError(f"{bag}: not a ROS 2 bag rosbags can read ({type(exc).__name__}: {exc})") from None
+    if not rows:
+        raise ValueError(f"{bag}: the topic {chosen!r} holds no messages")
+    return QuaternionFile(np.array(rows, dtype=np.float64), np.array(stamps), None,
+                          f"read {len(rows)} orientations of {chosen} from {bag}", int(chunk), layout="xyzw")
 
 
 def read_vectors(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> VectorFile:
