@@ -21,7 +21,6 @@ from eulerlab.io import read_rosbag, read_ulog
 from ._logs import write_rosbag, write_ulog
 
 
-
 def _flight(n: int = 101) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t s, ZYX angles through pitch +90 deg at t = 1, (w, x, y, z) quaternions)."""
     t = np.linspace(0.0, 2.0, n)
