@@ -9,6 +9,7 @@ import json
 import math
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -191,3 +192,34 @@ def test_a_bad_sample_keeps_its_reason_and_stays_out_of_its_neighbours_windows()
     assert np.isnan(got.angles[10:12]).all() and np.isfinite(got.angles[[9, 12]]).all(), got.angles[8:14]
     clean = fit_series_quaternions(np.delete(q, [10, 11], axis=0), "ZYX", sigma=1e-4, smooth=5)
     assert np.isfinite(clean.angles).all()
+
+
+# -- posterior_quaternions -------------------------------------------------------------------------------
+
+def test_the_posterior_of_quaternions_is_the_matrix_fisher_one_of_their_mean_rotation() -> None:
+    from eulerlab.fitting import posterior, posterior_quaternions
+
+    q = eulerlab.compose_quaternion([0.4, 0.9, -0.7], "ZYX", scalar_first=True)
+    noisy = q + 3e-3 * np.random.default_rng(8).standard_normal((6, 4))
+    flipped = noisy * np.array([1, -1, 1, -1, -1, 1])[:, None]  # either sign is one rotation
+    got = posterior_quaternions(flipped, "ZYX", sigma=3e-3, method="exact", n_samples=3000, seed=4)
+    mean = eulerlab.quaternion_to_matrix(noisy, scalar_first=True).mean(axis=0)
+    ref = posterior(mean, "ZYX", sigma=math.sqrt(8) * 3e-3 / math.sqrt(6), method="exact", n_samples=3000, seed=4)
+    assert np.array_equal(got.samples, ref.samples), "the same posterior, drawn with the same seed"
+    # and its width is what fit_quaternions reports for one quaternion, over sqrt(6) for six
+    one = fit_quaternions(noisy[0], "ZYX", sigma=3e-3)
+    width = got.samples.std(axis=0)
+    assert np.allclose(width, one.stderr / math.sqrt(6), rtol=0.1), f"widths {width} vs {one.stderr / math.sqrt(6)}"
+
+
+@pytest.mark.parametrize("call, expected", [
+    (lambda f: f([0.0, 0.0, 0.0, 0.0], "ZYX", sigma=1e-3), "quats[0] is zero (no rotation)"),
+    (lambda f: f([1.0, 0.0, 0.0, 0.0], "ZYX", sigma=1e-3, layout="wzxy"), "layout must be one of"),
+    (lambda f: f([1.0, 0.0, 0.0, 0.0], "ZYX", sigma=0.0), "sigma"),
+    (lambda f: f([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]], "ZYX", sigma=1e-3), "far from"),
+], ids=["zero", "layout", "sigma", "two-rotations"])
+def test_a_bad_posterior_argument_is_named(call: Any, expected: str) -> None:
+    from eulerlab.fitting import posterior_quaternions
+
+    with pytest.raises(ValueError, match=re.escape(expected)):
+        call(posterior_quaternions)

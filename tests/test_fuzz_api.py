@@ -466,6 +466,16 @@ def test_fuzz_fit_quaternions(quats: Any, seq: Any, layout: Any, sigma: Any, wei
 
 
 @SLOW_SETTINGS
+@given(quats=values((4,)), sigma=arg(st.sampled_from([1e-3, 0.05])), layout=arg(st.sampled_from(["wxyz", "xyzw"])))
+def test_fuzz_posterior_quaternions(quats: Any, sigma: Any, layout: Any) -> None:
+    res = _call(fitting_pkg.posterior_quaternions, {"quats": quats, "seq": "ZYX", "sigma": sigma, "layout": layout,
+                                                    "method": "exact", "n_samples": 64, "seed": 0},
+                ("quats", "sigma", "layout", "far from", "matrix", "rotation"))
+    if res is not None:
+        assert res.samples.shape[1] == 3 and np.isfinite(res.samples).all()
+
+
+@SLOW_SETTINGS
 @given(quats=values((4,)), smooth=arg(st.sampled_from([None, 1, 3])),
        timestamps=_weighted([st.none(), values(())], [3, 1]), sigma=arg(st.sampled_from([None, 1e-3])))
 def test_fuzz_fit_series_quaternions(quats: Any, smooth: Any, timestamps: Any, sigma: Any) -> None:

@@ -8,7 +8,8 @@
   with continuity through the lock;
 * :func:`search` / :func:`global_search` (nlopt): gimbal limits, constraints, every class member;
 * :func:`posterior` (emcee, or exact draws): what the data can and cannot say about the angles near
-  the lock; :func:`posterior_vectors` the same from vector observations;
+  the lock; :func:`posterior_vectors` the same from vector observations, :func:`posterior_quaternions`
+  from one or several noisy quaternions;
 * :func:`read_matrices`: ``.npy``, CSV and JSON input;
 * :func:`corner_plot`, :func:`series_plot`, :func:`swing_plot`: the figures (matplotlib, PNG).
 
@@ -27,7 +28,7 @@ from ..io import read_matrices
 from ._fit import fit
 from ._plots import corner_plot, series_plot, swing_plot
 from ._posterior import posterior, posterior_vectors
-from ._quaternions import fit_quaternions
+from ._quaternions import fit_quaternions, posterior_quaternions
 from ._results import FitResult, Minimum, PosteriorResult, SearchResult, SeriesResult
 from ._search import global_search, search
 from ._series import fit_series, fit_series_quaternions, fit_series_vectors
@@ -35,4 +36,5 @@ from ._vectors import fit_vectors
 
 __all__ = ["FitResult", "Minimum", "PosteriorResult", "SearchResult", "SeriesResult", "corner_plot", "fit",
            "fit_quaternions", "fit_series", "fit_series_quaternions", "fit_series_vectors", "fit_vectors",
-           "global_search", "posterior", "posterior_vectors", "read_matrices", "search", "series_plot", "swing_plot"]
+           "global_search", "posterior", "posterior_quaternions", "posterior_vectors", "read_matrices", "search",
+           "series_plot", "swing_plot"]

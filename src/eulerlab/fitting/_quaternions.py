@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -30,9 +31,10 @@ from numpy.typing import ArrayLike, NDArray
 from .. import _args, _rotations
 from ..conventions import Convention, convention
 from ._closed_form import least_squares_result
-from ._results import FitResult
+from ._posterior import posterior
+from ._results import FitResult, PosteriorResult
 
-__all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions"]
+__all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions", "posterior_quaternions", "quaternion_norms"]
 
 #: the component orders a quaternion may come in
 LAYOUTS = ("wxyz", "xyzw")
@@ -41,6 +43,15 @@ LAYOUTS = ("wxyz", "xyzw")
 UNIT_NORM_TOL = 1e-6
 #: cov_tangent = 4 sigma^2 I is fit's sigma_m^2 / 2 I with sigma_m = sqrt(8) sigma
 _ENTRY_PER_COMPONENT = math.sqrt(8.0)
+
+
+def quaternion_norms(q: np.ndarray) -> np.ndarray:
+    """(n,) norms of (n, 4) finite quaternions, scaled by their largest component first so that
+    norms from 1e-300 to 1e300 neither underflow nor overflow (0 for the zero quaternion)."""
+    scale = np.max(np.abs(q), axis=1)
+    safe = np.where(scale > 0, scale, 1.0)
+    out: np.ndarray = np.linalg.norm(q / safe[:, None], axis=1) * scale
+    return out
 
 
 def _status(q: np.ndarray) -> np.ndarray:
@@ -107,8 +118,7 @@ def fit_quaternions(
     status = _status(q)
     good = status == "ok"
     qg = np.where(good[:, None], q, [0.0, 0.0, 0.0, 1.0])
-    with np.errstate(over="ignore", invalid="ignore"):
-        norm = np.linalg.norm(qg, axis=1)
+    norm = quaternion_norms(qg)
     if sigma is None:
         sigma = _pooled_sigma(norm[good])
     rot: NDArray[np.float64] = _rotations.quaternion_to_matrix(qg).astype(np.float64, copy=False)
@@ -127,4 +137,78 @@ def _pooled_sigma(norms: np.ndarray) -> float:
         raise ValueError("sigma=None estimates the noise from the quaternions' norms, but they are unit (to "
                          f"{UNIT_NORM_TOL:g}): normalised quaternions carry no noise estimate; pass sigma, the noise "
                          "of each component (e.g. sigma=1e-3)")
-    return float(np.sqrt(np.mean((norms - 1.0) ** 2)))
+    with np.errstate(over="ignore"):
+        pooled = float(np.sqrt(np.mean((norms - 1.0) ** 2)))
+    if not 0 < pooled <= 1e12:
+        raise ValueError(f"sigma=None estimates the noise from the quaternions' norms, which are {norms.min():.3g} to "
+                         f"{norms.max():.3g}: no component noise gives those; pass sigma, the noise of each component")
+    return pooled
+
+
+def posterior_quaternions(
+    quats: ArrayLike,
+    seq: str | Convention,
+    *,
+    sigma: float,
+    layout: str = "wxyz",
+    prior: str | Callable[[np.ndarray], np.ndarray] = "haar",
+    log_prior: Callable[[np.ndarray], np.ndarray] | None = None,
+    n_samples: int = 20_000,
+    n_walkers: int = 32,
+    burn: int = 200,
+    seed: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    target_ess: float = 2000.0,
+    max_seconds: float = 60.0,
+    method: str = "emcee",
+) -> PosteriorResult:
+    """The posterior of the angles of one rotation measured as one or several noisy quaternions.
+
+    Likelihood: with component noise sigma the quaternions' density about the rotation q is, to
+    the noise model's order, Bingham's exp(sum_i (q_i . q)^2 / (2 sigma^2)) (the same for q_i and -q_i).
+    As tr(R(q_i)^T R(q)) = 4 (q_i . q)^2 - 1 this is exp(tr(M^T R) / sigma_m^2) with M the mean of the
+    rotations R(q_i / |q_i|) and sigma_m^2 = 8 sigma^2 / n: the matrix-Fisher posterior that
+    :func:`~eulerlab.fitting.posterior` samples, to which every argument but ``quats`` and
+    ``layout`` goes unchanged.
+
+    Args:
+        quats: (4,) or (n, 4) quaternions of the one rotation, any nonzero norms and signs.
+        seq: a three-axis sequence.
+        sigma: the noise of each component (a number > 0).
+        layout: the order of the components, ``"wxyz"`` (default) or ``"xyzw"``.
+        prior, log_prior, n_samples, n_walkers, burn, seed, progress, target_ess, max_seconds,
+            method: as :func:`~eulerlab.fitting.posterior`.
+
+    Returns:
+        A :class:`~eulerlab.fitting.PosteriorResult`, as :func:`~eulerlab.fitting.posterior` gives it.
+
+    Raises:
+        ValueError: a wrong shape, an unknown ``layout``, a zero or non-finite quaternion, quaternions
+            so spread that their mean rotation is far from one (as ``posterior`` refuses), or a bad
+            argument of ``posterior``.
+        MissingLibrary: ``method="emcee"`` without emcee (the ``fit`` extra).
+
+    Examples:
+        >>> import numpy as np, eulerlab
+        >>> from eulerlab.fitting import posterior_quaternions
+        >>> q = eulerlab.compose_quaternion([0.4, 1.5678, -0.7], "ZYX", scalar_first=True)   # 0.003 from the lock
+        >>> noisy = q + 2e-3 * np.random.default_rng(1).standard_normal((5, 4))
+        >>> post = posterior_quaternions(noisy, "ZYX", sigma=2e-3, method="exact", n_samples=4000, seed=0)
+        >>> post.samples.shape, post.summary()["identifiable"]["combination"]
+        ((4000, 3), 'a1 - a3')
+    """
+    layout = _args.choice("layout", layout, LAYOUTS)
+    q = _args.real_array("quats", quats, (4,), ndim=(1, 2)).astype(np.float64, copy=False).reshape(-1, 4)
+    if not len(q):
+        raise ValueError("quats holds no quaternion (shape (0, 4)); expected one or more of the one rotation")
+    status = _status(q)
+    if (status != "ok").any():
+        i = int(np.flatnonzero(status != "ok")[0])
+        raise ValueError(f"quats[{i}] is {status[i]}: {q[i].tolist()}; expected finite, nonzero quaternions of one "
+                         "rotation")
+    sigma = _args.tolerance("sigma", sigma, zero=False)
+    xyzw = q[:, [1, 2, 3, 0]] if layout == "wxyz" else q
+    mean = _rotations.quaternion_to_matrix(xyzw).mean(axis=0)
+    return posterior(mean, seq, sigma=_ENTRY_PER_COMPONENT * sigma / math.sqrt(len(q)), prior=prior,
+                     log_prior=log_prior, n_samples=n_samples, n_walkers=n_walkers, burn=burn, seed=seed,
+                     progress=progress, target_ess=target_ess, max_seconds=max_seconds, method=method)

@@ -32,7 +32,7 @@ from .. import _args, _dask, ambiguity, so3
 from ..conventions import Convention, convention
 from ._fit import fit
 from ._measured import row_status
-from ._quaternions import UNIT_NORM_TOL, fit_quaternions
+from ._quaternions import UNIT_NORM_TOL, fit_quaternions, quaternion_norms
 from ._results import FitResult, SeriesResult
 from ._vectors import directions, fit_vectors
 
@@ -176,9 +176,11 @@ def fit_series_quaternions(
         status = np.where(good, "ok", np.where(finite, "zero (no rotation)", "non-finite")).astype(object)
         averaged, count, scatter = _average_quaternions(q, window, good)
         if sig is None:
-            norms = np.linalg.norm(np.where(good[:, None], q, 1.0), axis=1)
+            norms = quaternion_norms(np.where(good[:, None], q, 1.0))
             unit = not good.any() or float(np.max(np.abs(norms[good] - 1.0))) <= UNIT_NORM_TOL
-            sig = scatter if unit else np.full(len(q), float(np.sqrt(np.mean((norms[good] - 1.0) ** 2))))
+            with np.errstate(over="ignore"):
+                pooled = float(np.sqrt(np.mean((norms[good] - 1.0) ** 2))) if good.any() else 0.0
+            sig = scatter if unit or not np.isfinite(pooled) else np.full(len(q), pooled)
         sig = np.maximum(sig / np.sqrt(count), np.finfo(float).tiny)
         q = np.where(good[:, None], averaged, np.nan)
     res = fit_quaternions(q, conv, layout=layout, sigma=sig)
@@ -196,7 +198,7 @@ def _average_quaternions(q: np.ndarray, window: int, good: np.ndarray) -> tuple[
     if len(q) == 0:
         return np.empty((0, 4)), np.empty(0, dtype=np.int64), np.empty(0)
     unit = np.where(good[:, None], q, 0.0)
-    unit = unit / np.where(good, np.linalg.norm(unit, axis=1), 1.0)[:, None]
+    unit = unit / np.where(good, quaternion_norms(unit), 1.0)[:, None]
     count = np.maximum(_window_sum(good.astype(np.int64), window), 1)
     lam, vec = np.linalg.eigh(_window_sum(np.einsum("ni,nj->nij", unit, unit), window))
     average = vec[:, :, -1]
