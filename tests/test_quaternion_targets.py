@@ -33,6 +33,9 @@ from ._reports import CORPUS, corpus_report
 #: in-process checks of the small targets below: every sample runs in this process
 QUICK = CheckOptions(sweep=1500, budget=1.0, shrink_examples=40)
 QUATERNION_ROWS = {p.name for p in QUATERNION_PROPERTIES} | {p.name for p in QUATERNION_FIXED}
+#: the command-line checks of other processes' targets: 2,000 samples a case (not a batched target's
+#: 20,000: a Python program parses every row) find what these tests look for
+SAMPLES = ("--samples", "2000")
 
 
 def _wxyz(q: np.ndarray) -> np.ndarray:
@@ -270,7 +273,7 @@ def test_a_quaternion_library_is_checked_end_to_end(quaternion_library: Path, tm
     from ._runs import check_report
 
     code, printed, data = check_report(f"lib:{quaternion_library}", tmp_path, "--seq", "ZYX",
-                                       "--quaternion-layout", "wxyz", timeout=None)
+                                       "--quaternion-layout", "wxyz", *SAMPLES, timeout=None)
     assert data is not None and code == 0, f"the careful C functions should pass (exit {code}):\n{printed[-2000:]}"
     names = {p["name"].split("[")[0] for p in data["properties"]}
     assert names == QUATERNION_ROWS, f"expected the quaternion group only, got {sorted(names ^ QUATERNION_ROWS)}"
@@ -285,7 +288,8 @@ def test_a_quaternion_library_s_bugs_are_found(quaternion_library: Path, tmp_pat
                                                kind: str | None) -> None:
     from ._runs import check_report
 
-    code, printed, data = check_report(f"lib:{quaternion_library}", tmp_path, "--seq", "ZYX", *options, timeout=None)
+    code, printed, data = check_report(f"lib:{quaternion_library}", tmp_path, "--seq", "ZYX", *options, *SAMPLES,
+                                       timeout=None)
     assert data is not None and code == 1, f"expected exit 1, got {code}:\n{printed[-2000:]}"
     failed = {p["name"] for p in data["properties"] if p["status"] == "fail"}
     assert "quaternion-round-trip[exact-lock]" in failed, sorted(failed)
@@ -331,7 +335,7 @@ def test_a_quaternion_program_is_checked_end_to_end(tmp_path: Path, reads: str, 
 
     from ._runs import check_report
 
-    code, printed, data = check_report(f"exec:{sys.executable} {PROGRAM} {reads}", tmp_path, timeout=None)
+    code, printed, data = check_report(f"exec:{sys.executable} {PROGRAM} {reads}", tmp_path, *SAMPLES, timeout=None)
     assert data is not None, printed[-2000:]
     assert code == (1 if cause else 0), f"exit {code}:\n{printed[-2000:]}"
     names = {p["name"].split("[")[0] for p in data["properties"]}
