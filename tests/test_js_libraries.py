@@ -173,3 +173,33 @@ def test_cannon_set_from_euler_is_right_in_all_six_orders() -> None:
     assert report.exit_code == 0, f"expected no failures, got {[(r.seq, r.name) for r in report.failed]}"
     for seq in _native.NATIVE["cannon-es-compose"].conventions:
         _assert_pass(report, seq, ("convention", "validity", "precision"))
+
+
+# -- the same libraries' quaternion paths ------------------------------------------------------------
+
+QUATERNION_PATHS = ("three-quaternion", "babylonjs-quaternion", "playcanvas-quaternion", "cannon-es-quaternion")
+Q_CASES = [(name, seq) for name in QUATERNION_PATHS for seq in _native.NATIVE[name].conventions]
+
+
+@pytest.mark.parametrize("name, seq", Q_CASES, ids=[f"{n}-{s}" for n, s in Q_CASES])
+def test_to_quaternion_matches_the_reference(name: str, seq: str) -> None:
+    _require(name)
+    target = load_target(name, seq=seq)
+    a = _angles(seq)
+    res = target.to_quaternion(a)
+    assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
+    computes = "xyz" if name == "playcanvas-quaternion" else seq  # PlayCanvas's "XYZ" is extrinsic xyz
+    ref = eulerlab.compose_quaternion(a, computes)
+    err = float(np.max(np.minimum(np.abs(res.values - ref), np.abs(res.values + ref)).max(axis=1)))
+    assert err < 1e-12, f"{name} to_quaternion differs from compose_quaternion(a, {computes!r}) by {err:.3g}"
+
+
+@pytest.mark.parametrize("name, seq", [("three-quaternion", "ZYX"), pytest.param("cannon-es-quaternion", "YZX",
+                                                                                 marks=pytest.mark.slow)])
+def test_a_quaternion_path_does_not_normalise(name: str, seq: str) -> None:
+    """docs/LIBRARIES.md: the engines' quaternion -> Euler functions assume a unit quaternion (their
+    matrix paths are handed one): a scaled quaternion gives another rotation, silently."""
+    _require(name)
+    failed = {r.name: r for r in check(name, seqs=[seq], options=OPTIONS).failed}
+    row = failed.get("quaternion-norm[scaled]")
+    assert row is not None and row.severity == "wrong", f"{name}: expected quaternion-norm[scaled] wrong: {failed}"

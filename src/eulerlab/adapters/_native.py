@@ -87,6 +87,9 @@ def _adapter(name: str, toolchain: str, conventions: tuple[str, ...], **kw: obje
                           argv=(*t.run, name), build_dir=str(t.build_dir), **kw)  # type: ignore[arg-type]
 
 
+#: the ops of an adapter of a library's quaternion path
+_QUATERNION_OPS = ("from_quaternion", "to_quaternion")
+
 #: adapter name -> adapter (its library's conventions, mapped as its documentation says)
 NATIVE: dict[str, ProcessAdapter] = {
     a.name: a
@@ -100,6 +103,13 @@ NATIVE: dict[str, ProcessAdapter] = {
         _adapter("playcanvas", "js", ("XYZ",), degrees=True),
         _adapter("cannon-es", "js", ("YZX",)),  # setFromEuler(x, y, z, "YZX") / toEuler, the only order it decodes
         _adapter("cannon-es-compose", "js", TAIT_BRYAN, ops=("compose",)),  # setFromEuler(x, y, z, "ABC"): R_A R_B R_C
+        # the same libraries' quaternion paths (Euler.setFromQuaternion, toEulerAngles, getEulerAngles,
+        # toEuler, and their inverses), quaternions as (x, y, z, w): rows of their own in the matrix
+        _adapter("three-quaternion", "js", TAIT_BRYAN, ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
+        _adapter("babylonjs-quaternion", "js", ("YXZ", "zxz"), ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
+        _adapter("playcanvas-quaternion", "js", ("XYZ", "xyz"), degrees=True, ops=_QUATERNION_OPS,
+                 quaternion_layout="xyzw"),  # "XYZ" as documented, "xyz" as computed
+        _adapter("cannon-es-quaternion", "js", ("YZX",), ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
         _adapter("glam", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # EulerRot::ZYX (intrinsic), ZYXEx
         _adapter("nalgebra", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # euler_angles_ordered; "xyz": rpy API
         _adapter("cgmath", "rust", ("XYZ",)),  # Matrix3::from(Euler { x, y, z }) = Rx Ry Rz

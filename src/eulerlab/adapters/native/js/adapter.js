@@ -1,6 +1,8 @@
 // eulerlab line-protocol adapter for JavaScript libraries:
 //   node adapter.js three|gl-matrix|babylonjs|playcanvas|cannon-es|cannon-es-compose
-// Request:  compose <seq> <n> values... | decompose <seq> <n> values...
+//   node adapter.js three-quaternion|babylonjs-quaternion|playcanvas-quaternion|cannon-es-quaternion
+// Request:  compose <seq> <n> values... | decompose <seq> <n> values... (the libraries' matrix paths)
+//           from_quaternion <seq> <n> values... | to_quaternion ... (their quaternion paths, (x, y, z, w))
 // Response: ok <n> row row ...   (a row is its numbers, or one "!message" token)
 // Matrices travel row-major as eulerlab's R (active, column vectors: v' = R v).
 "use strict";
@@ -62,7 +64,87 @@ function quatFromMatrix(r) {
   return [(r[2] + r[6]) / s, (r[5] + r[7]) / s, s / 4, (r[3] - r[1]) / s];
 }
 
+// The libraries' own quaternion <-> Euler functions (protocol version 2), quaternions as (x, y, z, w),
+// the order of every constructor below: the paths most code calls, without a matrix of eulerlab's.
+async function loadQuaternions(name) {
+  if (name === "three") {
+    const THREE = require("three");
+    return {
+      from_quaternion(seq, q) {
+        const e = new THREE.Euler().setFromQuaternion(new THREE.Quaternion(q[0], q[1], q[2], q[3]), seq);
+        const v = { X: e.x, Y: e.y, Z: e.z };
+        return [v[seq[0]], v[seq[1]], v[seq[2]]];
+      },
+      to_quaternion(seq, a) {
+        const v = byAxis(seq, a);
+        const q = new THREE.Quaternion().setFromEuler(new THREE.Euler(v.X, v.Y, v.Z, seq));
+        return [q.x, q.y, q.z, q.w];
+      },
+    };
+  }
+  if (name === "babylonjs") {
+    const { Quaternion, Vector3 } = await import("@babylonjs/core/Maths/math.vector.js");
+    const seqs = ["YXZ", "zxz"];
+    return {
+      from_quaternion(seq, q) {
+        only(seqs, seq);
+        const quat = new Quaternion(q[0], q[1], q[2], q[3]);
+        if (seq === "YXZ") {
+          const e = quat.toEulerAngles();
+          return [e.y, e.x, e.z];
+        }
+        const e = quat.toAlphaBetaGammaToRef(new Vector3());
+        return [e.x, e.y, e.z];
+      },
+      to_quaternion(seq, a) {
+        only(seqs, seq);
+        const q = seq === "YXZ" ? Quaternion.RotationYawPitchRoll(a[0], a[1], a[2])
+          : Quaternion.RotationAlphaBetaGamma(a[0], a[1], a[2]);
+        return [q.x, q.y, q.z, q.w];
+      },
+    };
+  }
+  if (name === "playcanvas") {
+    const pc = await import("playcanvas");
+    const seqs = ["xyz", "XYZ"];
+    return {
+      from_quaternion(seq, q) {
+        only(seqs, seq);
+        const e = new pc.Quat(q[0], q[1], q[2], q[3]).getEulerAngles();
+        return [e.x, e.y, e.z];
+      },
+      to_quaternion(seq, a) {
+        only(seqs, seq);
+        const q = new pc.Quat().setFromEulerAngles(a[0], a[1], a[2]);
+        return [q.x, q.y, q.z, q.w];
+      },
+    };
+  }
+  if (name === "cannon-es") {
+    const CANNON = require("cannon-es");
+    return {
+      from_quaternion(seq, q) {
+        only(["YZX"], seq);
+        const e = new CANNON.Vec3();
+        new CANNON.Quaternion(q[0], q[1], q[2], q[3]).toEuler(e, "YZX");
+        return [e.y, e.z, e.x];
+      },
+      to_quaternion(seq, a) {
+        only(["YZX"], seq);
+        const v = byAxis(seq, a);
+        const q = new CANNON.Quaternion().setFromEuler(v.X, v.Y, v.Z, seq);
+        return [q.x, q.y, q.z, q.w];
+      },
+    };
+  }
+  return null;
+}
+
 async function load() {
+  if (lib.endsWith("-quaternion")) {
+    const impl = await loadQuaternions(lib.slice(0, -"-quaternion".length));
+    if (impl) return impl;
+  }
   if (lib === "three") {
     const THREE = require("three");
     // three's Euler(x, y, z, order) with order "ZYX" is R = Rz(z) Ry(y) Rx(x): eulerlab's intrinsic
@@ -202,7 +284,7 @@ function serve(impl) {
   rl.on("line", (line) => {
     const t = line.trim().split(/\s+/);
     const op = t[0], seq = t[1], n = parseInt(t[2], 10);
-    const width = op === "compose" ? seq.length : 9;
+    const width = op === "decompose" ? 9 : op === "from_quaternion" ? 4 : seq.length;
     const out = ["ok", String(n)];
     for (let i = 0; i < n; i++) {
       const row = t.slice(3 + i * width, 3 + (i + 1) * width).map(Number);
