@@ -86,7 +86,8 @@ def test_parse_response() -> None:
             parse_response(bad, 1, 3)
 
 
-NATIVE_CASES = [(name, seq) for name, a in _native.NATIVE.items() for seq in a.conventions]
+#: the adapters with compose (a quaternion path's adapter has to_quaternion instead: tests/test_js_libraries.py)
+NATIVE_CASES = [(name, seq) for name, a in _native.NATIVE.items() if "compose" in a.ops for seq in a.conventions]
 
 
 @pytest.mark.parametrize("name, seq", NATIVE_CASES, ids=[f"{n}-{s}" for n, s in NATIVE_CASES])
