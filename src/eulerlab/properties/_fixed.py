@@ -25,8 +25,9 @@ from ._catalogue import ROUND_TRIP_TOL
 from ._results import Severity
 
 __all__ = ["CONTINUITY", "FIXED_PROPERTIES", "QUATERNION_FIXED", "Failure", "Finding", "FixedProperty", "continuity",
-           "input_kinds", "no_mutation", "non_finite", "non_rotation", "offered_fixed", "quaternion_input",
-           "quaternion_no_mutation", "quaternion_no_rotation_failure"]
+           "input_kinds", "no_mutation", "non_finite", "non_rotation", "offered_fixed", "quaternion_no_mutation",
+           "quaternion_no_rotation",
+           "quaternion_no_rotation_failure"]
 
 
 @dataclass(frozen=True)
@@ -225,13 +226,20 @@ def non_finite(target: Target) -> Finding:
             m[i, j] = v
             cases.append(("decompose", m))
     if target.compose_fn is not None:
-        for v in (np.nan, np.inf):
-            a = np.array([0.3, -0.5, 1.1][: target.conv.n_axes])
-            a[0] = v
-            cases.append(("compose", a))
+        cases += [("compose", a) for a in _non_finite_angles(target)]
     for which, x in cases:
         f.add(non_finite_failure(target, which, _one_or_batch(target, x.copy())))
     return f
+
+
+def _non_finite_angles(target: Target) -> list[np.ndarray]:
+    """Angles of the target's sequence with a NaN, and with an inf, first."""
+    out = []
+    for v in (np.nan, np.inf):
+        a = np.array([0.3, -0.5, 1.1][: target.conv.n_axes])
+        a[0] = v
+        out.append(a)
+    return out
 
 
 def non_finite_failure(target: Target, which: str, given: Any, what: str = "non-finite input") -> Failure | None:
@@ -421,24 +429,16 @@ def jump_failure(target: Target, pair: np.ndarray) -> Failure | None:
 _NO_ROTATION = ([np.nan, 0.0, 0.0, 1.0], [0.0, np.inf, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0])
 
 
-def quaternion_input(target: Target, q: np.ndarray) -> np.ndarray:
-    """``q`` (x, y, z, w) as ``target``'s from_quaternion takes it: in its layout."""
-    return target.as_given("from_quaternion", q)
-
-
 def quaternion_no_rotation(target: Target) -> Finding:
     """NaN, inf and zero quaternions to from_quaternion, NaN and inf angles to to_quaternion: NaN
     out or a ValueError, never a finite answer (``atan2(0, 0)`` gives zero angles for the zero
     quaternion, silently). Any other nonzero quaternion stands for the rotation of q / |q|."""
     f = Finding("quaternion-input", "robustness", "NaN, inf and zero quaternions give NaN or a ValueError")
     cases: list[tuple[str, np.ndarray]] = []
-    if target.from_quaternion_fn is not None:
-        cases += [("from_quaternion", quaternion_input(target, np.array(q))) for q in _NO_ROTATION]
+    if target.from_quaternion_fn is not None:  # in the target's layout
+        cases += [("from_quaternion", target.as_given("from_quaternion", np.array(q))) for q in _NO_ROTATION]
     if target.to_quaternion_fn is not None:
-        for v in (np.nan, np.inf):
-            a = np.array([0.3, -0.5, 1.1][: target.conv.n_axes])
-            a[0] = v
-            cases.append(("to_quaternion", a))
+        cases += [("to_quaternion", a) for a in _non_finite_angles(target)]
     for which, x in cases:
         f.add(quaternion_no_rotation_failure(target, which, _one_or_batch(target, x.copy())))
     return f
