@@ -176,8 +176,16 @@ def posterior_quaternions(
         seq: a three-axis sequence.
         sigma: the noise of each component (a number > 0).
         layout: the order of the components, ``"wxyz"`` (default) or ``"xyzw"``.
-        prior, log_prior, n_samples, n_walkers, burn, seed, progress, target_ess, max_seconds,
-            method: as :func:`~eulerlab.fitting.posterior`.
+        prior: as :func:`~eulerlab.fitting.posterior` (so are the arguments below).
+        log_prior: the log of the prior density, instead of ``prior``.
+        n_samples: the least samples kept.
+        n_walkers: emcee walkers.
+        burn: steps per walker discarded.
+        seed: None or an integer >= 0.
+        progress: called as ``progress(steps_done, steps_planned)``.
+        target_ess: the effective sample size to reach.
+        max_seconds: the wall-time limit of the rounds.
+        method: ``"emcee"`` or ``"exact"``.
 
     Returns:
         A :class:`~eulerlab.fitting.PosteriorResult`, as :func:`~eulerlab.fitting.posterior` gives it.
