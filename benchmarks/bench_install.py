@@ -1,7 +1,8 @@
 """``make bench-install``: what ``pip install eulerlab`` costs, the core and each extra, in fresh venvs.
 
 The wheel is built once (``pip wheel --no-deps``); then for each of ``eulerlab`` (the core),
-``eulerlab[fit]``, ``eulerlab[plots]``, ``eulerlab[dask]``, ``eulerlab[all]`` and ``eulerlab[fit,plots]``
+``eulerlab[fit]``, ``eulerlab[plots]``, ``eulerlab[dask]``, ``eulerlab[ulog,ros]``, ``eulerlab[all]``
+and ``eulerlab[fit,plots]``
 (what the core was before the extras were split off) a new venv is made and
 the wheel installed into it with its dependencies from the package index. Printed per install: the
 wall time of ``pip install`` (with pip's cache as this machine has it: say whether it was warm), the size
@@ -28,7 +29,7 @@ from _docs import write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 #: name -> the extras; "fit,plots" is what the core held before the split (version 0.2's dependencies)
-INSTALLS = {"core": "", "fit": "[fit]", "plots": "[plots]", "dask": "[dask]", "all": "[all]",
+INSTALLS = {"core": "", "fit": "[fit]", "plots": "[plots]", "dask": "[dask]", "logs": "[ulog,ros]", "all": "[all]",
             "fit,plots": "[fit,plots]"}
 
 _SIZES = """
@@ -90,7 +91,7 @@ def _one(name: str, wheel: Path, folder: Path) -> Install:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="+", choices=list(INSTALLS), default=list(INSTALLS),
-                        help="which installs (default: all six)")
+                        help="which installs (default: all seven)")
     parser.add_argument("--keep", type=Path, help="keep the venvs in this folder")
     parser.add_argument("--docs", action="store_true", help="write the table into docs/performance.md")
     args = parser.parse_args()

@@ -27,4 +27,4 @@ CASES: dict[str, Case] = {
 #: names another one. The adapter declares what the documentation says (and the suite reports the
 #: mismatch as a root cause); tests of the adapter's mapping compare against what it really computes.
 #: PlayCanvas documents setFromEulerAngles as intrinsic XYZ; its code builds qz qy qx (docs/LIBRARIES.md).
-MISLABELLED: dict[tuple[str, str], str] = {("playcanvas", "XYZ"): "xyz"}
+MISLABELLED: dict[tuple[str, str], str] = {("playcanvas", "XYZ"): "xyz", ("playcanvas-quaternion", "XYZ"): "xyz"}

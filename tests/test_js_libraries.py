@@ -45,15 +45,20 @@ def _angles(seq: str) -> np.ndarray:
     return np.concatenate([box, locked, boundary])
 
 
+def _answers(name: str, seq: str, which: str) -> tuple[np.ndarray, np.ndarray, str]:
+    """(the angles of :func:`_angles`, the library's ``which`` of them, the sequence it computes:
+    the declared one, or the one a documented convention really is)."""
+    _require(name)
+    a = _angles(seq)
+    res = load_target(name, seq=seq).call(which, a)
+    assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
+    return a, res.values, MISLABELLED.get((name, seq), seq)
+
+
 @pytest.mark.parametrize("name, seq", CASES, ids=[f"{n}-{s}" for n, s in CASES])
 def test_compose_matches_the_reference(name: str, seq: str) -> None:
-    _require(name)
-    target = load_target(name, seq=seq)
-    a = _angles(seq)
-    res = target.compose(a)
-    assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
-    computes = MISLABELLED.get((name, seq), seq)  # a documented convention the library does not compute
-    err = float(np.max(np.abs(res.values - eulerlab.compose(a, computes))))
+    a, got, computes = _answers(name, seq, "compose")
+    err = float(np.max(np.abs(got - eulerlab.compose(a, computes))))
     assert err < 1e-12, (f"{name} compose differs from eulerlab.compose(a, {computes!r}) by {err:.3g} "
                          "(expected < 1e-12)")
 
@@ -183,14 +188,10 @@ Q_CASES = [(name, seq) for name in QUATERNION_PATHS for seq in _native.NATIVE[na
 
 @pytest.mark.parametrize("name, seq", Q_CASES, ids=[f"{n}-{s}" for n, s in Q_CASES])
 def test_to_quaternion_matches_the_reference(name: str, seq: str) -> None:
-    _require(name)
-    target = load_target(name, seq=seq)
-    a = _angles(seq)
-    res = target.to_quaternion(a)
-    assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
-    computes = "xyz" if name == "playcanvas-quaternion" else seq  # PlayCanvas's "XYZ" is extrinsic xyz
+    a, got, computes = _answers(name, seq, "to_quaternion")
     ref = eulerlab.compose_quaternion(a, computes)
-    err = float(np.max(np.minimum(np.abs(res.values - ref), np.abs(res.values + ref)).max(axis=1)))
+    # either sign, row by row (one sign for the whole quaternion)
+    err = float(np.max(np.minimum(np.abs(got - ref).max(axis=1), np.abs(got + ref).max(axis=1))))
     assert err < 1e-12, f"{name} to_quaternion differs from compose_quaternion(a, {computes!r}) by {err:.3g}"
 
 

@@ -94,7 +94,7 @@ def test_the_worker_calls_a_file_s_quaternion_functions() -> None:
         got = target.from_quaternion(q)
         assert np.allclose(got.values, [[0.3, -0.2, 1.1]]) and got.errors == [None], got
         back = target.to_quaternion(np.array([[0.3, -0.2, 1.1]]))
-        assert np.allclose(np.abs(back.values), np.abs(q)), f"expected ±{q}, got {back.values}"
+        assert np.allclose(back.values, q) or np.allclose(back.values, -q), f"expected ±{q}, got {back.values}"
 
 
 @pytest.mark.parametrize("layout, expected", [

@@ -1157,9 +1157,8 @@ def read_ulog(path: str | Path, *, topic: str = "vehicle_attitude", instance: in
     except Exception as exc:  # noqa: BLE001 - pyulog raises anything on a file that is not a ULog
         raise ValueError(f"{p}: not a ULog file pyulog can read ({type(exc).__name__}: {exc})") from None
     sets = [d for d in log.data_list if d.name == topic]
-    every = ULog(str(p)) if not sets else None
-    if not sets:
-        having = sorted({d.name for d in (every.data_list if every else []) if "q[0]" in d.data})
+    if not sets:  # read the whole log, to say which topics it has
+        having = sorted({d.name for d in ULog(str(p)).data_list if "q[0]" in d.data})
         raise ValueError(f"{p}: no topic {topic!r}; the topics with a quaternion q are: {', '.join(having) or 'none'}")
     chosen = next((d for d in sets if d.multi_id == instance), None)
     if chosen is None:

@@ -476,10 +476,15 @@ def _rotation_of(q: np.ndarray) -> np.ndarray:
     return np.where(ok[:, None, None], out, np.nan)
 
 
+def _q_rotation(probe: Probe, case: str) -> np.ndarray:
+    """The rotations of the case's quaternions, computed once per case."""
+    return probe.memo("quaternion-rotation", case, lambda: _rotation_of(probe.inputs[case]))
+
+
 def _q_round_trip(probe: Probe, case: str) -> np.ndarray:
     """max |compose(from_quaternion(q)) - R(q)|, inf where the answer is not finite."""
     return probe.memo("quaternion-round-trip", case, lambda: _angles_error(
-        probe.call("from_quaternion", case).values, _rotation_of(probe.inputs[case]), probe.conv))
+        probe.call("from_quaternion", case).values, _q_rotation(probe, case), probe.conv))
 
 
 def _q_right(probe: Probe, case: str) -> np.ndarray:
@@ -503,7 +508,7 @@ def _q_sign(probe: Probe, case: str) -> np.ndarray:
     """q and -q are one rotation: the rotation error of -q's answer against q's rotation; 0 where
     q's own answer is wrong (round-trip's). Other angles of that rotation are right (a note): the
     two signs reach a formula through different roundings, which near the lock move the angles."""
-    rotation = _angles_error(_negated(probe, case).values, _rotation_of(probe.inputs[case]), probe.conv)
+    rotation = _angles_error(_negated(probe, case).values, _q_rotation(probe, case), probe.conv)
     return np.where(_q_right(probe, case), rotation, 0.0)
 
 

@@ -55,9 +55,10 @@ class QuaternionReading:
         return f"{order}, JPL" if self.jpl else order
 
 
-def _conjugate(q: np.ndarray) -> np.ndarray:
-    """(..., 4) quaternions as (x, y, z, w), conjugated (the inverse rotation)."""
-    out: np.ndarray = np.asarray(q, dtype=float) * np.array([-1.0, -1.0, -1.0, 1.0])
+def _conjugate(q: object, layout: str = "xyzw") -> np.ndarray:
+    """(..., 4) quaternions in ``layout``, conjugated (the inverse rotation): the vector part negated."""
+    sign = np.array([1.0, -1.0, -1.0, -1.0] if layout == "wxyz" else [-1.0, -1.0, -1.0, 1.0])
+    out: np.ndarray = np.asarray(q, dtype=float) * sign
     return out
 
 
@@ -91,19 +92,14 @@ class QuaternionRelabelled(Target):
         if not self.reading.jpl or which not in ("from_quaternion", "to_quaternion"):
             return self.inner.call_raw(which, arg)
         if which == "to_quaternion":
-            return self._conjugate_given(self.inner.call_raw(which, arg))
-        return self.inner.call_raw(which, self._conjugate_given(np.asarray(arg, dtype=float)))
+            return _conjugate(self.inner.call_raw(which, arg), self.reading.layout)
+        return self.inner.call_raw(which, _conjugate(arg, self.reading.layout))
 
     def loader(self) -> tuple[str, str]:
         """(imports, expression) that load this target again, for reproduction snippets."""
         imports = "from eulerlab.properties import QuaternionReading, load_target, relabel_quaternions"
         return imports, f"relabel_quaternions({self.inner.load_expression()}, {self.reading!r})"
 
-    def _conjugate_given(self, q: np.ndarray) -> np.ndarray:
-        """The conjugate of quaternions in the layout the reading says."""
-        sign = np.array([1.0, -1.0, -1.0, -1.0] if self.reading.layout == "wxyz" else [-1.0, -1.0, -1.0, 1.0])
-        out: np.ndarray = np.asarray(q, dtype=float) * sign
-        return out
 
 
 def relabel_quaternions(target: Target, reading: QuaternionReading) -> QuaternionRelabelled:
