@@ -17,7 +17,7 @@ import pytest
 
 import eulerlab
 from eulerlab import so3
-from eulerlab.fitting import fit, fit_series, fit_series_vectors, fit_vectors
+from eulerlab.fitting import fit, fit_quaternions, fit_series, fit_series_vectors, fit_vectors
 
 da = pytest.importorskip("dask.array", reason="the Dask paths need the dask extra (pip install 'eulerlab[dask]')")
 dask = pytest.importorskip("dask")
@@ -58,7 +58,8 @@ def client() -> Iterator[Any]:
 @pytest.fixture(scope="module")
 def data() -> dict[str, np.ndarray]:
     """A trajectory through pitch = +90 deg (row LOCK exactly): noisy matrices (row 40 NaN, row 41 a
-    reflection) and vector observations (row 50 NaN)."""
+    reflection), vector observations (row 50 NaN) and quaternions, w first, of either sign (row 60
+    NaN, row 61 zero)."""
     rng = np.random.default_rng(1)
     t = np.linspace(-1, 1, N)
     angles = np.column_stack([0.3 + 0.5 * t, np.pi / 2 - 0.4 * np.abs(t) * np.sign(t), -0.2 + 0.1 * t])
@@ -70,7 +71,12 @@ def data() -> dict[str, np.ndarray]:
     ref = np.array([[0.0, 0.0, 1.0], [0.5, 0.0, 0.75**0.5], [0.0, 1.0, 0.0]])
     body = np.einsum("nji,kj->nki", rot, ref) + 1e-3 * rng.normal(size=(N, 3, 3))
     body[50, 1, 2] = np.nan
-    return {"angles": angles, "matrices": m, "body": body, "reference": np.broadcast_to(ref, (N, 3, 3)).copy()}
+    q = eulerlab.compose_quaternion(angles, "ZYX", scalar_first=True) * rng.choice([-1.0, 1.0], size=(N, 1))
+    q += 1e-3 * rng.normal(size=q.shape)
+    q[60, 2] = np.nan
+    q[61] = 0.0
+    return {"angles": angles, "matrices": m, "body": body, "reference": np.broadcast_to(ref, (N, 3, 3)).copy(),
+            "quaternions": q}
 
 
 def _lazy(x: np.ndarray, chunks: tuple[int, ...]) -> Any:
@@ -106,6 +112,9 @@ CASES = {
     "fit_series-smooth": lambda d, lz: fit_series(lz(d["matrices"]), "ZYX", smooth=5),
     "fit_series_vectors-smooth": lambda d, lz: fit_series_vectors(lz(d["body"]), lz(d["reference"]), "ZYX",
                                                                   smooth=7, sigma=1e-3),
+    "fit_quaternions": lambda d, lz: fit_quaternions(lz(d["quaternions"]), "XYZ", sigma=1e-3),
+    "fit_quaternions-sigma-per-row": lambda d, lz: fit_quaternions(lz(d["quaternions"]), "ZYX",
+                                                                   sigma=np.linspace(1e-3, 2e-3, N)),
 }
 
 
@@ -124,7 +133,8 @@ _BLOCKWISE = ("compose", "decompose", "decompose-reference", "project")
 
 @pytest.mark.parametrize("case, chunking", [
     pytest.param(case, chunking, id=f"{case}-{chunking}",
-                 marks=[pytest.mark.slow] if chunking == "rows-of-7" and case not in _BLOCKWISE else [])
+                 marks=[pytest.mark.slow] if chunking == "rows-of-7" and case not in _BLOCKWISE
+                 and not case.startswith("fit_quaternions") else [])  # no solver runs for quaternions
     for chunking in CHUNKINGS for case in CASES])
 def test_dask_results_equal_the_numpy_path(client: Any, data: dict[str, np.ndarray], case: str, chunking: str) -> None:
     lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
@@ -133,7 +143,7 @@ def test_dask_results_equal_the_numpy_path(client: Any, data: dict[str, np.ndarr
 
 
 #: the calls whose graph is checked layer by layer: one task per chunk in each layer eulerlab adds
-_GRAPHED = ("compose", "decompose", "decompose-reference", "project", "fit")
+_GRAPHED = ("compose", "decompose", "decompose-reference", "project", "fit", "fit_quaternions")
 
 
 @pytest.mark.parametrize("case, chunking", [pytest.param(case, chunking, id=f"{case}-{chunking}")
@@ -227,6 +237,31 @@ def test_results_are_lazy(data: dict[str, np.ndarray]) -> None:
         res.compute(scheduler="sync")
 
 
+@pytest.mark.parametrize("chunking", CHUNKINGS)
+def test_fit_quaternions_pools_sigma_over_the_whole_array(data: dict[str, np.ndarray], chunking: str) -> None:
+    """sigma=None: the noise the norms give, pooled over every chunk (not chunk by chunk), so the
+    lazy fit is the numpy path's up to the pooled sum's order (a few ulps); angles bit for bit."""
+    want = fit_quaternions(data["quaternions"], "ZYX")
+    got = fit_quaternions(_lazy(data["quaternions"], CHUNKINGS[chunking]), "ZYX").compute()
+    assert np.array_equal(got.angles, want.angles, equal_nan=True), f"[{chunking}]: angles differ"
+    assert (got.status == want.status).all(), f"[{chunking}]: statuses differ"
+    for name in ("sigma", "stderr"):
+        g, w = getattr(got, name), getattr(want, name)
+        assert np.allclose(g, w, rtol=1e-13, atol=0, equal_nan=True), (
+            f"[{chunking}]: {name} differs from the numpy path's by up to {np.nanmax(np.abs(g / w - 1)):.3g}, "
+            "relative; expected at most 1e-13")
+
+
+def test_fit_quaternions_refuses_unit_norms_and_bad_sigma_before_fitting(data: dict[str, np.ndarray]) -> None:
+    unit = data["quaternions"][:50] / np.linalg.norm(data["quaternions"][:50], axis=1, keepdims=True)
+    with pytest.raises(ValueError, match="normalised quaternions carry no noise estimate"):
+        fit_quaternions(_lazy(unit, (10,) * 5), "ZYX")
+    with pytest.raises(ValueError, match="sigma must be a positive finite number, got -1"):
+        fit_quaternions(_lazy(data["quaternions"], (100,) * 6), "ZYX", sigma=-1.0)
+    with pytest.raises(ValueError, match=r"quats: a dask array must have shape \(n, 4\)"):
+        fit_quaternions(_lazy(data["angles"], (100,) * 6), "ZYX", sigma=1e-3)
+
+
 def test_bad_rows_stay_per_row_statuses(data: dict[str, np.ndarray]) -> None:
     res = fit(_lazy(data["matrices"], (37,) * 16 + (8,)), "ZYX").compute(scheduler="threads")
     assert res.status[40] == "non-finite" and res.status[41] == "reflection (det <= 0)"
@@ -283,7 +318,7 @@ def _cli(argv: list[str]) -> tuple[int, str]:
 @pytest.fixture(scope="module")
 def stores(tmp_path_factory: pytest.TempPathFactory, data: dict[str, np.ndarray]) -> dict[str, Any]:
     """The matrices as .npy, as a Zarr group (with timestamps) and as Parquet (4 row groups); the
-    vectors as a Zarr group."""
+    vectors as a Zarr group; the quaternions as .npy (a first time column), a Zarr group and Parquet."""
     import pyarrow as pa
     import pyarrow.parquet as pq
     import zarr
@@ -299,6 +334,13 @@ def stores(tmp_path_factory: pytest.TempPathFactory, data: dict[str, np.ndarray]
     vec = zarr.open_group(str(tmp / "v.zarr"), mode="w")
     vec.create_array("body", shape=data["body"].shape, chunks=(100, 3, 3), dtype="f8")[:] = data["body"]
     vec.create_array("reference", shape=data["body"].shape, chunks=(100, 3, 3), dtype="f8")[:] = data["reference"]
+    q = data["quaternions"]
+    np.save(tmp / "q.npy", np.column_stack([t, q]))
+    quats = zarr.open_group(str(tmp / "q.zarr"), mode="w")
+    quats.create_array("quaternions", shape=q.shape, chunks=(128, 4), dtype="f8")[:] = q
+    quats.create_array("timestamps", shape=(N,), chunks=(128,), dtype="f8")[:] = t
+    pq.write_table(pa.table({"time": t, **{c: q[:, i] for i, c in enumerate("wxyz")}}), str(tmp / "q.parquet"),
+                   row_group_size=150)
     return {"dir": tmp, "t": t}
 
 
@@ -320,6 +362,25 @@ def test_cli_reads_zarr_and_parquet_as_the_npy_file(stores: dict[str, Any], tmp_
     lazy, eager = _json_rows(tmp_path / "lazy.json"), _json_rows(tmp_path / "npy.json")
     assert [r["t"] for r in lazy] == stores["t"].tolist()
     assert [{k: v for k, v in r.items() if k != "t"} for r in lazy] == eager, f"{name}: rows differ from the .npy fit"
+
+
+@pytest.mark.parametrize("name", ["q.zarr", "q.parquet", "q.npy-on-a-scheduler"])
+def test_cli_reads_quaternions_from_zarr_parquet_and_a_scheduler_as_from_the_npy_file(
+        client: Any, stores: dict[str, Any], tmp_path: Any, name: str) -> None:
+    argv = ["--seq", "ZYX", "--layout", "wxyz", "--sigma", "1e-3", "--table", "none"]
+    code, out = _cli(["fit", "--quaternions", str(stores["dir"] / "q.npy"), *argv, "--json", str(tmp_path / "e.json")])
+    assert code == 1, out  # rows 60 and 61 are not fitted
+    lazy = ["--quaternions", str(stores["dir"] / name)]
+    if name.endswith("-on-a-scheduler"):
+        lazy = ["--quaternions", str(stores["dir"] / "q.npy"), "--scheduler", client.scheduler.address]
+    code, out = _cli(["fit", *lazy, *argv, "--json", str(tmp_path / "lazy.json")])
+    assert code == 1, out
+    where = f"fitted on {client.scheduler.address}" if "scheduler" in name else "fitted with dask's threads"
+    assert f"read {N} quaternions from" in out and where in out and "with timestamps" in out, out
+    assert "flagged 2" in out, out
+    lazy_rows, eager = _json_rows(tmp_path / "lazy.json"), _json_rows(tmp_path / "e.json")
+    assert [r["t"] for r in lazy_rows] == stores["t"].tolist(), f"{name}: the timestamps differ"
+    assert lazy_rows == eager, f"{name}: rows differ from the .npy file's fit"
 
 
 @pytest.mark.parametrize("out", ["r.zarr", "r.parquet"])
@@ -370,14 +431,20 @@ def test_cli_vectors_from_zarr(stores: dict[str, Any], data: dict[str, np.ndarra
     (["fit", "EMPTY", "--seq", "ZYX"], "needs a 'matrices' array"),
     (["fit", "MZARR", "--seq", "ZYX", "--out", "r.hdf5"], "expected a path ending in .zarr or .parquet"),
     (["fit", "MNPY", "--seq", "ZYX", "--scheduler", "tcp://127.0.0.1:9"], "no dask scheduler answers there"),
-], ids=["group-without-matrices", "bad-out", "no-scheduler"])
+    (["fit", "--quaternions", "MZARR", "--layout", "xyzw", "--seq", "ZYX"], "needs a 'quaternions' array"),
+    (["fit", "--quaternions", "QZARR", "--seq", "ZYX"], "--quaternions FILE needs --layout wxyz or xyzw"),
+    (["fit", "--quaternions", "MPARQUET", "--layout", "wxyz", "--seq", "ZYX"],
+     "expected 4 columns (a quaternion), or 5 with a first time column"),
+], ids=["group-without-matrices", "bad-out", "no-scheduler", "group-without-quaternions", "quaternions-without-layout",
+        "parquet-of-matrices-as-quaternions"])
 def test_cli_store_errors_are_one_line(stores: dict[str, Any], tmp_path: Any, capsys: pytest.CaptureFixture[str],
                                        argv: list[str], message: str) -> None:
     import zarr
 
     zarr.open_group(str(tmp_path / "empty.zarr"), mode="w").create_array("x", shape=(3,), dtype="f8")
     paths = {"EMPTY": str(tmp_path / "empty.zarr"), "MZARR": str(stores["dir"] / "m.zarr"),
-             "MNPY": str(stores["dir"] / "m.npy")}
+             "MNPY": str(stores["dir"] / "m.npy"), "QZARR": str(stores["dir"] / "q.zarr"),
+             "MPARQUET": str(stores["dir"] / "m.parquet")}
     code, out = _cli([paths.get(a, a) for a in argv])
     text = out + capsys.readouterr().err
     assert code != 0 and message in text, f"expected {message!r}, got {text!r}"

@@ -52,6 +52,14 @@ def test_a_bad_row_is_flagged_and_the_rest_fitted() -> None:
     assert np.array_equal(batch, kept, equal_nan=True), "the input must not be modified"
 
 
+def test_a_batch_with_no_row_to_fit_reports_each_row_and_needs_no_sigma() -> None:
+    """Nothing to fit, so no noise to estimate: every row's reason, sigma NaN (it used to raise
+    "the norms are unit" for a batch of NaN and zero quaternions, which have no norm to speak of)."""
+    res = fit_quaternions([[np.nan, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0]], "ZYX")
+    assert res.status.tolist() == ["non-finite", "zero (no rotation)"], res.status
+    assert np.isnan(res.angles).all() and np.isnan(res.sigma).all(), (res.angles, res.sigma)
+
+
 def test_one_quaternion_gives_one_result() -> None:
     q = eulerlab.compose_quaternion([0.3, 1.2, -0.5], "ZYX", scalar_first=True)
     res = fit_quaternions(2.5 * q, "ZYX", sigma=1e-3)  # any norm: normalised

@@ -86,7 +86,8 @@ def test_identify_names_the_convention_of_a_log(logs: dict[str, Path], tmp_path:
     (["--quaternions", "{ulog}", "--layout", "wxyz", "--topic", "x"], "--topic names the topic of --ulog"),
     (["--ulog", "{missing}"], "no such file"),
     (["--ulog", "{ulog}"], "pass sigma"),  # float32 quaternions are unit to 1e-7: no noise estimate
-], ids=["ulog-topic", "rosbag-topic", "layout", "topic-without-log", "no-file", "no-sigma"])
+    (["--rosbag", "{rosbag}", "--scheduler", "tcp://127.0.0.1:9"], "a log is read whole, without --scheduler"),
+], ids=["ulog-topic", "rosbag-topic", "layout", "topic-without-log", "no-file", "no-sigma", "on-a-scheduler"])
 def test_a_log_s_mistakes_are_one_line(logs: dict[str, Path], tmp_path: Path, argv: list[str], expected: str,
                                        capsys: pytest.CaptureFixture[str]) -> None:
     paths = {"ulog": str(logs["ulog"]), "rosbag": str(logs["rosbag"]), "missing": str(tmp_path / "none.ulg")}

@@ -51,6 +51,7 @@ from ..io import (
     check_output,
     check_outputs,
     lazy_matrices,
+    lazy_quaternions,
     lazy_vectors,
     read_quaternions,
     read_rosbag,
@@ -100,7 +101,8 @@ def add_commands(command: Command) -> None:
     p.add_argument("--quaternions", metavar="FILE",
                    help="fit measured quaternions instead (with --layout): CSV (4 columns, optional timestamp "
                         'first), .npy (n, 4) or (n, 5), JSON [[q1, q2, q3, q4], ...] or {"quaternions": ..., '
-                        '"timestamps": ...}')
+                        '"timestamps": ...}, Zarr (n, 4) or a group of quaternions and timestamps, Parquet (4 or 5 '
+                        "columns)")
     p.add_argument("--layout", choices=("wxyz", "xyzw"),
                    help="--quaternions: the order of the components (w first or last); required, never guessed")
     p.add_argument("--ulog", metavar="FILE",
@@ -311,8 +313,8 @@ def fit(args: argparse.Namespace, console: Console) -> int:
         raise ValueError("--vectors - : vector observations are read from a file (CSV, .npy, JSON, Zarr, Parquet), "
                          "not from standard input; FILE - reads matrices")
     if args.quaternions == "-":
-        raise ValueError("--quaternions - : quaternions are read from a file (CSV, .npy, JSON), not from standard "
-                         "input; FILE - reads matrices")
+        raise ValueError("--quaternions - : quaternions are read from a file (CSV, .npy, JSON, Zarr, Parquet), not "
+                         "from standard input; FILE - reads matrices")
     stdin = _stdin(args)
     path = _input_path(args)
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
@@ -405,10 +407,12 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
     lazy input (Zarr, Parquet, or anything with ``--scheduler``: :class:`_LazySource`, whose blocks
     dask has fitted already)."""
     path = _input_path(args)
+    if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
+        if args.ulog is not None or args.rosbag is not None:
+            raise ValueError(f"{path}: a log is read whole, without --scheduler (Zarr, Parquet and .npy files are "
+                             "fitted on a scheduler)")
+        return _LazySource(args, seq), _fitted
     if args.quaternions is not None or args.ulog is not None or args.rosbag is not None:
-        if args.scheduler is not None or (args.quaternions is not None and Path(path).suffix.lower() in LAZY_SUFFIXES):
-            raise ValueError(f"{path}: quaternions are read from CSV, .npy, JSON, ULog and ROS 2 bag files, without "
-                             "--scheduler (Zarr, Parquet and Dask take matrices and vectors)")
         with timings.phase("read"):
             if args.ulog is not None:
                 quats = read_ulog(path, topic=args.topic or "vehicle_attitude", chunk=CHUNK)
@@ -422,8 +426,6 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
             return fit_quaternions(ch.quaternions, seq, layout=layout, sigma=args.sigma)
 
         return quats, fit_block
-    if args.scheduler is not None or Path(path).suffix.lower() in LAZY_SUFFIXES:
-        return _LazySource(args, seq), _fitted
     if args.vectors is None:
         def fit_matrices(ch: Chunk) -> FitResult:
             return run_fit(ch.matrices, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
@@ -464,7 +466,11 @@ class _LazySource:
             except OSError as exc:
                 raise ValueError(f"--scheduler {args.scheduler}: no dask scheduler answers there ({exc})") from None
             self.address = str(getattr(self.client.scheduler, "address", args.scheduler))
-        if args.vectors is None:
+        if args.quaternions is not None:
+            q, self.stamps = lazy_quaternions(args.quaternions, CHUNK)
+            self.res = fit_quaternions(q, seq, layout=args.layout, sigma=args.sigma)
+            self.what, self.n = "quaternions", int(q.shape[0])
+        elif args.vectors is None:
             m, self.stamps = lazy_matrices(args.file, CHUNK)
             self.res = run_fit(m, seq, sigma=args.sigma, loss=args.loss, scale=args.scale)
             self.what, self.n = "matrices", int(m.shape[0])
@@ -476,7 +482,7 @@ class _LazySource:
             self.res = fit_vectors(body, reference, seq, sigma=args.sigma, weights=args.weights, loss=args.loss,
                                    scale=args.scale)
             self.what, self.n = "rows of vector observations", int(body.shape[0])
-        self.path = args.file if args.vectors is None else args.vectors
+        self.path = _input_path(args)
         angles: Any = self.res.angles  # a dask array
         self.n_chunks = len(angles.chunks[0])
 

@@ -24,15 +24,19 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .. import _args, _rotations
+from .. import _args, _dask, _rotations
 from ..conventions import Convention, convention
 from ._closed_form import least_squares_result
 from ._posterior import posterior
 from ._results import FitResult, PosteriorResult
+
+if TYPE_CHECKING:
+    from .._typing import DaskArray
 
 __all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions", "posterior_quaternions", "quaternion_norms"]
 
@@ -77,7 +81,9 @@ def fit_quaternions(
 
     Args:
         quats: (4,) or (n, 4) measured quaternions, Hamilton's, any nonzero norm (normalised here;
-            q and -q are one rotation).
+            q and -q are one rotation); a dask array (n, 4) gives a result of dask arrays, one fit
+            per chunk (with ``sigma=None`` the norms are pooled over the whole array first: one
+            pass over it before the lazy fit).
         seq: the convention of the angles (three axes).
         layout: the order of the components, ``"wxyz"`` (default) or ``"xyzw"``.
         sigma: the noise of each component (scalar or one per quaternion; 1e-3 is a rotation error
@@ -88,7 +94,8 @@ def fit_quaternions(
     Returns:
         :class:`~eulerlab.fitting.FitResult` with ``sigma`` the component noise used and
         ``residual`` | |q| - 1 |. Rows that are not finite or zero are not fitted (NaN, with the
-        reason in ``status``); the rest of the batch is.
+        reason in ``status``); the rest of the batch is (a batch with no row to fit has ``sigma``
+        NaN where it was to be estimated).
 
     Raises:
         ValueError: a wrong shape ((4,) or (n, 4)), a non-real dtype, an unknown ``layout``, a
@@ -109,6 +116,16 @@ def fit_quaternions(
         raise ValueError(f"fit_quaternions fits three-axis sequences; {conv.seq!r} has {conv.n_axes} axes (a "
                          "quaternion is any rotation: fit a three-axis sequence and read the angles you need)")
     layout = _args.choice("layout", layout, LAYOUTS)
+    if _dask.is_dask(quats):  # lazy, one fit per chunk (eulerlab._dask): the fields are dask arrays
+        q_rows = _dask.rows_of(quats, "quats", (4,))
+        for name, value in (("sigma", sigma), ("weights", weights)):  # refused before any work
+            if not _dask.is_dask(value):
+                _args.positive_values(name, value, int(q_rows.shape[0]))
+        lazy: FitResult = _dask.lazy_fit(fit_quaternions, {"quats": (q_rows, (4,))},
+                                         {"sigma": (_lazy_pooled_sigma(q_rows) if sigma is None else sigma, 1),
+                                          "weights": (weights, 1)},
+                                         {"seq": seq, "layout": layout})
+        return lazy
     given = _args.real_array("quats", quats, (4,), ndim=(1, 2)).astype(np.float64, copy=False)
     single = given.ndim == 1
     q = given.reshape(-1, 4)
@@ -119,8 +136,8 @@ def fit_quaternions(
     good = status == "ok"
     qg = np.where(good[:, None], q, [0.0, 0.0, 0.0, 1.0])
     norm = quaternion_norms(qg)
-    if sigma is None:
-        sigma = _pooled_sigma(norm[good])
+    if sigma is None:  # a batch with nothing to fit (every row not finite or zero) needs no noise
+        sigma = _pooled_sigma(norm[good]) if good.any() else math.nan
     rot: NDArray[np.float64] = _rotations.quaternion_to_matrix(qg).astype(np.float64, copy=False)
     angles = _rotations.decompose(rot, conv).astype(np.float64, copy=False)
     entry = np.broadcast_to(np.asarray(sigma, dtype=float), (len(q),)) * _ENTRY_PER_COMPONENT
@@ -131,18 +148,49 @@ def fit_quaternions(
 
 
 def _pooled_sigma(norms: np.ndarray) -> float:
-    """The component noise the norms' deviation from 1 gives (pooled RMS); ValueError where they
-    are all unit (normalised quaternions say nothing of their noise) or there are none."""
-    if norms.size == 0 or float(np.max(np.abs(norms - 1.0))) <= UNIT_NORM_TOL:
+    """The component noise the norms' deviation from 1 gives (pooled RMS) of one or more norms."""
+    with np.errstate(over="ignore"):
+        pooled = float(np.sqrt(np.mean((norms - 1.0) ** 2)))
+    return _checked_sigma(pooled, float(np.max(np.abs(norms - 1.0))), float(norms.min()), float(norms.max()))
+
+
+def _checked_sigma(pooled: float, deviation: float, smallest: float, largest: float) -> float:
+    """``pooled``, the RMS of the norms' deviations from 1, as sigma; ValueError where the norms
+    (their largest ``deviation`` from 1, ``smallest`` and ``largest``) are all unit (normalised
+    quaternions say nothing of their noise) or no noise gives them."""
+    if deviation <= UNIT_NORM_TOL:
         raise ValueError("sigma=None estimates the noise from the quaternions' norms, but they are unit (to "
                          f"{UNIT_NORM_TOL:g}): normalised quaternions carry no noise estimate; pass sigma, the noise "
                          "of each component (e.g. sigma=1e-3)")
-    with np.errstate(over="ignore"):
-        pooled = float(np.sqrt(np.mean((norms - 1.0) ** 2)))
     if not 0 < pooled <= 1e12:
-        raise ValueError(f"sigma=None estimates the noise from the quaternions' norms, which are {norms.min():.3g} to "
-                         f"{norms.max():.3g}: no component noise gives those; pass sigma, the noise of each component")
+        raise ValueError(f"sigma=None estimates the noise from the quaternions' norms, which are {smallest:.3g} to "
+                         f"{largest:.3g}: no component noise gives those; pass sigma, the noise of each component")
     return pooled
+
+
+def _norm_deviations(q: np.ndarray) -> np.ndarray:
+    """(n,) |q| - 1 of (n, 4) quaternions, NaN for the rows that are not fitted (non-finite, zero)."""
+    good = _status(q) == "ok"
+    norms = quaternion_norms(np.where(good[:, None], q, 1.0))
+    return np.where(good, norms - 1.0, np.nan)
+
+
+def _lazy_pooled_sigma(q: DaskArray) -> float | None:
+    """The sigma the norms of the dask array ``q`` (n, 4) give, pooled over all its rows as the
+    numpy path pools them (one pass over the array, reductions only: sums in another order, so
+    equal to the numpy path's to a few ulps); None where no row is fitted."""
+    import dask
+    import dask.array as da
+
+    dev = da.map_blocks(_norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
+    ok = ~da.isnan(dev)
+    count, square, smallest, largest = dask.compute(ok.sum(), (da.where(ok, dev, 0.0) ** 2).sum(),
+                                                    da.where(ok, dev, np.inf).min(), da.where(ok, dev, -np.inf).max())
+    if not count:
+        return None
+    with np.errstate(over="ignore"):
+        pooled = float(np.sqrt(square / count))
+    return _checked_sigma(pooled, max(-float(smallest), float(largest)), 1.0 + float(smallest), 1.0 + float(largest))
 
 
 def posterior_quaternions(

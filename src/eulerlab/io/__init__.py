@@ -2,8 +2,8 @@
 
 * sources: :func:`read_matrices` / :class:`MatrixReader` (``.npy``, CSV, JSON, streamed in
   :class:`Chunk` s), :func:`read_vectors` (a :class:`VectorFile` of :class:`VectorChunk` s; both kinds
-  of block are :class:`RowBlock` s), :func:`read_table`, and :func:`lazy_matrices` /
-  :func:`lazy_vectors` (Zarr and Parquet as Dask arrays); :class:`Prefetch` reads the next block
+  of block are :class:`RowBlock` s), :func:`read_table`, and :func:`lazy_matrices`, :func:`lazy_vectors` and
+  :func:`lazy_quaternions` (Zarr and Parquet as Dask arrays); :class:`Prefetch` reads the next block
   in a background thread;
 * sinks (:class:`Sink`, taking the :class:`Rows` of each :class:`Block` of a :class:`Source`):
   :class:`JsonRows` (``--json``, streamed) and :class:`ResultWriter` (Zarr / Parquet fit results,
@@ -40,7 +40,15 @@ from ._readers import (
     read_vectors,
 )
 from ._sinks import Block, JsonRows, Prefetch, Rows, Sink, Source
-from ._stores import LAZY_SUFFIXES, OUT_SUFFIXES, ResultWriter, check_output, lazy_matrices, lazy_vectors
+from ._stores import (
+    LAZY_SUFFIXES,
+    OUT_SUFFIXES,
+    ResultWriter,
+    check_output,
+    lazy_matrices,
+    lazy_quaternions,
+    lazy_vectors,
+)
 
 __all__ = [
     "LAZY_SUFFIXES",
@@ -67,6 +75,7 @@ __all__ = [
     "check_output",
     "check_outputs",
     "lazy_matrices",
+    "lazy_quaternions",
     "lazy_vectors",
     "names_stdout",
     "read_matrices",

@@ -6,11 +6,14 @@ Inputs (never guessed):
 
 * Zarr: an array of shape (n, 3, 3) or (n, 9), or a group holding ``matrices`` (and optionally
   ``timestamps`` (n,)); for ``--vectors`` a group holding ``body`` and ``reference`` (n, k, 3)
-  (optionally ``timestamps``). Read in the store's own chunks along the first axis.
+  (optionally ``timestamps``); for ``--quaternions`` an array (n, 4) or a group holding
+  ``quaternions`` (optionally ``timestamps``). Read in the store's own chunks along the first
+  axis.
 * Parquet: 9 numeric columns (a row-major matrix), or 10 with the first named ``t``, ``time`` or
-  ``timestamp``; for ``--vectors`` 6 k or 6 k + 1 columns as in CSV. Read one row group per chunk,
-  verifying page checksums where the writer stored them (a file without them can only be checked
-  as far as its compression and encoding go: flipped bits in an uncompressed page read as numbers).
+  ``timestamp``; for ``--vectors`` 6 k or 6 k + 1 columns as in CSV; for ``--quaternions`` 4 or 5.
+  Read one row group per chunk, verifying page checksums where the writer stored them (a file
+  without them can only be checked as far as its compression and encoding go: flipped bits in an
+  uncompressed page read as numbers).
 * ``.npy``: memory-mapped, in chunks of ``chunk`` rows.
 
 Damaged inputs are refused with one ``ValueError`` naming the store, the array and the rows, never
@@ -49,7 +52,7 @@ if TYPE_CHECKING:
 from ._sinks import Block, Rows
 
 __all__ = ["LAZY_SUFFIXES", "OUT_SUFFIXES", "RESULTS_MARK", "ResultWriter", "check_output", "lazy_matrices",
-           "lazy_vectors"]
+           "lazy_quaternions", "lazy_vectors"]
 
 #: what the stores are, in the message of a missing extra
 STORES = "Zarr and Parquet files (and .npy with --scheduler)"
@@ -197,49 +200,79 @@ def lazy_matrices(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray | 
         ValueError: naming the file and what it holds instead of matrices.
         MissingLibrary: the dask extra is not installed.
     """
+    return _lazy_rows(Path(path), chunk, key="matrices", tail=(3, 3),
+                      expected="9 columns (a row-major matrix), or 10 with a first time column")
+
+
+def lazy_quaternions(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray | None]:
+    """(quaternions (n, 4) in the file's order of components, timestamps (n,) or None) of a Zarr
+    store (an (n, 4) array, or a group holding ``quaternions`` and optionally ``timestamps``), a
+    Parquet file (4 columns, or 5 with a first time column) or a ``.npy`` file ((n, 4), or (n, 5)
+    with a first time column) as dask arrays.
+
+    Raises:
+        ValueError: naming the file and what it holds instead of quaternions.
+        MissingLibrary: the dask extra is not installed.
+    """
+    return _lazy_rows(Path(path), chunk, key="quaternions", tail=(4,),
+                      expected="4 columns (a quaternion), or 5 with a first time column")
+
+
+def _lazy_rows(p: Path, chunk: int, *, key: str, tail: tuple[int, ...],
+               expected: str) -> tuple[DaskArray, DaskArray | None]:
+    """(rows (n, *tail), timestamps or None) of a Zarr, Parquet or ``.npy`` file of ``key``
+    (``"matrices"``, ``"quaternions"``): flat rows of ``width`` numbers are reshaped to ``tail``, a
+    ``.npy`` of ``width + 1`` columns or a Parquet file's first time column give the timestamps."""
     require("dask", STORES)
     import dask.array as da
 
-    p = Path(path)
+    width = int(np.prod(tail))
     suffix = p.suffix.lower()
-    _check_path(p, "a Zarr store, a Parquet file or a .npy file of matrices")
+    _check_path(p, f"a Zarr store, a Parquet file or a .npy file of {key}")
     stamps = None
     if suffix == ".zarr":
         node = _zarr_group_or_array(p)
         if hasattr(node, "array_keys"):  # a group
             keys = set(node.array_keys())
-            if "matrices" not in keys:
-                raise ValueError(f"{p}: a Zarr group needs a 'matrices' array (and optionally 'timestamps'); "
+            if key not in keys:
+                raise ValueError(f"{p}: a Zarr group needs a {key!r} array (and optionally 'timestamps'); "
                                  f"it holds {sorted(keys)}")
-            m = _zarr_dask(p, node, "matrices")
+            rows = _zarr_dask(p, node, key)
             if "timestamps" in keys:
                 stamps = _real(p, "timestamps", _zarr_dask(p, node, "timestamps"), ())
         else:
-            m = _zarr_dask(p, node, "")
-        if m.ndim == 2 and m.shape[1] == 9:
-            m = m.reshape(m.shape[0], 3, 3)
-        m = _real(p, "matrices", m, (3, 3))
+            rows = _zarr_dask(p, node, "")
+        if rows.ndim == 2 and rows.shape[1] == width:
+            rows = rows.reshape(rows.shape[0], *tail)
+        rows = _real(p, key, rows, tail)
     elif suffix == ".parquet":
-        values, stamps = _parquet(p, (9,), "9 columns (a row-major matrix), or 10 with a first time column")
-        m = values.reshape(values.shape[0], 3, 3)
+        values, stamps = _parquet(p, (width,), expected)
+        rows = values.reshape(values.shape[0], *tail)
     elif suffix == ".npy":
         from ._readers import _npy_check, _npy_header
 
         shape, _, dtype, offset = _npy_header(p)
-        _npy_check(p, shape, dtype, offset)  # a damaged or foreign .npy: one line, before mapping it
+        # a damaged or foreign .npy: one line, before mapping it
+        if tail == (3, 3):
+            _npy_check(p, shape, dtype, offset)
+        else:
+            _npy_check(p, shape, dtype, offset, widths=(width, width + 1), what=key)
         arr = np.load(p, mmap_mode="r", allow_pickle=False)
-        if arr.shape == (3, 3):
+        if arr.shape == tail:
             arr = arr[None]
         if arr.shape[0] == 0:
-            raise ValueError(f"{p}: no matrices found (an array of shape {arr.shape})")
-        if arr.ndim == 2 and arr.shape[1] == 9:
-            arr = arr.reshape(arr.shape[0], 3, 3)
-        m = _real(p, "the array", da.from_array(arr, chunks=(chunk, 3, 3)), (3, 3))
+            raise ValueError(f"{p}: no {key} found (an array of shape {arr.shape})")
+        if arr.ndim == 2 and arr.shape[1] == width + 1 and len(tail) == 1:  # a first time column
+            stamps = _real(p, "the first column", da.from_array(arr[:, 0], chunks=(chunk,)), ())
+            arr = arr[:, 1:]
+        if arr.ndim == 2 and arr.shape[1] == width:
+            arr = arr.reshape(arr.shape[0], *tail)
+        rows = _real(p, "the array", da.from_array(arr, chunks=(chunk, *tail)), tail)
     else:
         raise ValueError(f"{p}: {suffix!r} is not read lazily; expected {', '.join(LAZY_SUFFIXES)} or .npy")
-    if stamps is not None and stamps.shape != (m.shape[0],):
-        raise ValueError(f"{p}: {stamps.shape[0]} timestamps for {m.shape[0]} matrices")
-    return m, stamps
+    if stamps is not None and stamps.shape != (rows.shape[0],):
+        raise ValueError(f"{p}: {stamps.shape[0]} timestamps for {rows.shape[0]} {key}")
+    return rows, stamps
 
 
 def lazy_vectors(path: str | Path, chunk: int) -> tuple[DaskArray, DaskArray, DaskArray | None]:
