@@ -412,6 +412,8 @@ def test_fit_reads_standard_input_in_the_format_given(fmt: str, text: str) -> No
                  id="vectors-from-stdin"),
     pytest.param(["fit", "-", "--seq", "ZYX", "--format", "csv", "--scheduler", "tcp://127.0.0.1:9"],
                  "--scheduler fits files", id="scheduler-from-stdin"),
+    pytest.param(["fit", "--quaternions", "-", "--layout", "wxyz", "--seq", "ZYX"], "--quaternions - reads standard "
+                 "input, whose format is not guessed: add --format csv or --format json", id="quaternions-no-format"),
 ])
 def test_standard_input_without_a_format_or_where_none_is_read_is_one_line(argv: list[str], message: str) -> None:
     proc = subprocess.run([sys.executable, "-m", "eulerlab.cli", *argv], input=_TWO_CSV, capture_output=True,

@@ -8,6 +8,8 @@ import io
 import json
 import math
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -130,14 +132,32 @@ def test_the_command_fits_quaternion_files(tmp_path: Path, suffix: str, layout: 
     assert np.all(off[away] < 5 * err[away]), f"the fit is off by more than 5 standard errors: {off[away].max()}"
     if suffix != ".npy":  # CSV's first column and JSON's timestamps are the times
         assert np.allclose([r["t"] for r in data["rows"]], t), "the timestamps are kept"
-    assert "quaternions" in out.getvalue(), out.getvalue()
+    title = " ".join(out.getvalue().split())  # the title wraps where the path is long
+    assert f"eulerlab fit --quaternions {path} --seq ZYX" in title, f"the title should name the input:\n{title}"
+
+
+@pytest.mark.parametrize("fmt", ["csv", "json"])
+def test_the_command_reads_quaternions_from_standard_input_as_from_the_file(tmp_path: Path, fmt: str) -> None:
+    t, _, q = _series()
+    path = tmp_path / f"q.{fmt}"
+    _write(path, t, q)
+    argv = ["--layout", "wxyz", "--seq", "ZYX", "--sigma", "1e-4", "--json", "-"]
+    from_file = subprocess.run([sys.executable, "-m", "eulerlab.cli", "fit", "--quaternions", str(path), *argv],
+                               capture_output=True, text=True, timeout=300)
+    piped = subprocess.run([sys.executable, "-m", "eulerlab.cli", "fit", "--quaternions", "-", "--format", fmt, *argv],
+                           input=path.read_text(), capture_output=True, text=True, timeout=300)
+    assert piped.returncode == from_file.returncode == 0, (piped.stderr, from_file.stderr)
+    assert f"read {len(t)} quaternions of " in piped.stderr and "from standard input" in piped.stderr, piped.stderr
+    got, want = json.loads(piped.stdout), json.loads(from_file.stdout)
+    assert got["file"] == "-" and got["rows"] == want["rows"], "standard input should give the file's rows"
 
 
 @pytest.mark.parametrize("extra, expected", [
     ([], "--quaternions FILE needs --layout wxyz or xyzw"),
     (["--layout", "wxyz", "--loss", "huber"], "--loss huber is for matrices and vectors"),
     (["--layout", "wxyz", "--vectors", "v.csv"], "not both --vectors and --quaternions"),
-], ids=["no-layout", "robust-loss", "with-vectors"])
+    (["--layout", "wxyz", "--format", "csv"], "--format csv is for --quaternions - (standard input); the format of"),
+], ids=["no-layout", "robust-loss", "with-vectors", "format-of-a-file"])
 def test_the_command_s_quaternion_mistakes_are_usage_errors(tmp_path: Path, extra: list[str], expected: str,
                                                             capsys: pytest.CaptureFixture[str]) -> None:
     t, _, q = _series()

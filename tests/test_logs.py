@@ -64,6 +64,8 @@ def test_the_command_fits_a_log(logs: dict[str, Path], tmp_path: Path, option: s
     stamps = np.array([r["t"] for r in rows])
     assert np.allclose(stamps - stamps[0], t, atol=1e-6), "every row keeps its log time"
     assert any(r["locked"] for r in rows), "the sample at pitch +90 deg is called locked"
+    title = " ".join(out.getvalue().split())
+    assert f"eulerlab fit {option} {logs[option[2:]]} --seq ZYX" in title, f"the title names the log:\n{title[:300]}"
 
 
 def test_identify_names_the_convention_of_a_log(logs: dict[str, Path], tmp_path: Path) -> None:

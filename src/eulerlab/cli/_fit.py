@@ -84,7 +84,8 @@ _TABLE_HELP = ("which rows to show: 'auto' (default: every row up to 200 rows; p
                "(the summary only). --json always gets every row")
 
 
-_FORMAT_HELP = "the format of FILE when it is - (standard input), which is never guessed: csv or json"
+_FORMAT_HELP = ("the format of FILE (or --quaternions FILE) when it is - (standard input), which is never guessed: "
+                "csv or json")
 
 
 def add_commands(command: Command) -> None:
@@ -312,9 +313,6 @@ def fit(args: argparse.Namespace, console: Console) -> int:
     if args.vectors == "-":
         raise ValueError("--vectors - : vector observations are read from a file (CSV, .npy, JSON, Zarr, Parquet), "
                          "not from standard input; FILE - reads matrices")
-    if args.quaternions == "-":
-        raise ValueError("--quaternions - : quaternions are read from a file (CSV, .npy, JSON, Zarr, Parquet), not "
-                         "from standard input; FILE - reads matrices")
     stdin = _stdin(args)
     path = _input_path(args)
     if args.out is not None and Path(args.out).suffix.lower() not in OUT_SUFFIXES:
@@ -418,6 +416,8 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
                 quats = read_ulog(path, topic=args.topic or "vehicle_attitude", chunk=CHUNK)
             elif args.rosbag is not None:
                 quats = read_rosbag(path, topic=args.topic, chunk=CHUNK)
+            elif path == "-":
+                quats = read_quaternions(STDIN, chunk=CHUNK, kind=args.format)
             else:
                 quats = read_quaternions(path, chunk=CHUNK)
         layout = quats.layout or args.layout
@@ -541,8 +541,7 @@ def _print_table(console: Console, args: argparse.Namespace, rows: _Rows, seq: s
             parts.append(f"the first {len(rows.flagged)} flagged")
         note = (f"{len(shown)} of {rows.n} rows: {', '.join(parts)}; --table all shows every row"
                 if len(shown) < rows.n else "")
-    what = args.file if args.vectors is None else f"--vectors {args.vectors}"
-    title = Text(f"eulerlab fit {what} --seq {seq} ({unit}, +- one standard error)")
+    title = Text(f"eulerlab fit {_input_words(args)} --seq {seq} ({unit}, +- one standard error)")
     table = Table(title=title, caption=Text(note) if note else None)
     for col in _columns(k, rows.has_t):
         table.add_column(col, justify="right" if col.startswith("a") else "left")
@@ -579,19 +578,31 @@ def _input_path(args: argparse.Namespace) -> str:
     return path
 
 
+def _input_words(args: argparse.Namespace) -> str:
+    """The input as the command line gave it: ``FILE``, ``--vectors FILE``, ``--quaternions FILE``,
+    ``--ulog FILE`` or ``--rosbag PATH``."""
+    for option in ("vectors", "quaternions", "ulog", "rosbag"):
+        if getattr(args, option) is not None:
+            return f"--{option} {getattr(args, option)}"
+    return str(args.file)
+
+
 def _stdin(args: argparse.Namespace) -> bool:
-    """Whether FILE is ``-``, standard input, whose format ``--format`` must name (the readers never
-    guess); ``--format`` names the format of ``-`` only (a file's format is its suffix)."""
-    if args.file == "-":
+    """Whether FILE (or ``--quaternions FILE``) is ``-``, standard input, whose format ``--format``
+    must name (the readers never guess); ``--format`` names the format of ``-`` only (a file's
+    format is its suffix)."""
+    quaternions = getattr(args, "quaternions", None)
+    option, path = ("FILE", args.file) if quaternions is None else ("--quaternions FILE", quaternions)
+    if path == "-":
         if args.format is None:
-            raise ValueError(f"FILE - reads standard input, whose format is not guessed: add --format "
-                             f"{' or --format '.join(STREAM_KINDS)}")
+            raise ValueError(f"{option.removesuffix(' FILE')} - reads standard input, whose format is not guessed: "
+                             f"add --format {' or --format '.join(STREAM_KINDS)}")
         if getattr(args, "scheduler", None) is not None:
             raise ValueError("--scheduler fits files (.npy, Zarr, Parquet), not standard input")
         return True
     if args.format is not None:
-        raise ValueError(f"--format {args.format} is for FILE - (standard input); the format of {args.file!r} is "
-                         "its suffix")
+        raise ValueError(f"--format {args.format} is for {option.removesuffix(' FILE')} - (standard input); the "
+                         f"format of {path!r} is its suffix")
     return False
 
 

@@ -891,7 +891,8 @@ class Table(NamedTuple):
         return f"read {n} {noun} of {w} column{'s' if w != 1 else ''} from {self.path}{extra}"
 
 
-def read_table(path: str | Path, *, widths: tuple[int, ...], name: str, expected: str) -> Table:
+def read_table(path: str | Path, *, widths: tuple[int, ...], name: str, expected: str,
+               kind: str | None = None) -> Table:
     """A numeric table (rows of ``w`` numbers, the same ``w`` for every row, ``w`` in ``widths``)
     from a CSV, JSON or ``.npy`` file, with the checks and messages of the matrix readers.
 
@@ -907,11 +908,18 @@ def read_table(path: str | Path, *, widths: tuple[int, ...], name: str, expected
         name: what the rows are, plural (``"angles"``): the JSON object's key and the noun of the
             messages.
         expected: the end of the message for a wrong number of columns (``"expected 1 to 3 angles"``).
+        kind: ``"csv"`` or ``"json"``: read ``path`` as that, whatever its name (a stream:
+            :data:`STDIN`, a pipe); None: as its suffix says.
 
     Raises:
         ValueError: one line naming the file and the problem (line and column, row and entry, shape).
     """
     p = Path(path)
+    if kind is not None:  # given (standard input, a pipe): never guessed
+        if kind not in STREAM_KINDS:
+            raise ValueError(f"{str(p)!r}: {kind!r} cannot be read as a stream; expected one of "
+                             f"{', '.join(STREAM_KINDS)}")
+        return (_json_table if kind == "json" else _csv_table)(p, widths, name, expected)
     if p.is_dir():
         raise ValueError(f"{str(p)!r} is a folder; expected a .npy, .csv or .json file of {name}")
     if not p.is_file():
@@ -1112,21 +1120,25 @@ class QuaternionFile:
         return len(self.quaternions)
 
 
-def read_quaternions(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> QuaternionFile:
+def read_quaternions(path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None) -> QuaternionFile:
     """Quaternions (4 numbers a row, in the order the file holds them), optionally after an index or
     time column, from a CSV (4 or 5 columns), JSON (a list of rows, or ``{"quaternions": [...],
     "timestamps": [...]}``) or ``.npy`` ((n, 4) or (n, 5)) file, with the checks and messages of
-    :func:`read_table`. The file is read whole; iterating over the result gives blocks of ``chunk`` rows.
+    :func:`read_table`; ``kind`` (``"csv"``, ``"json"``) reads ``path`` as that whatever its name
+    (standard input: :data:`STDIN`). The file is read whole; iterating over the result gives blocks
+    of ``chunk`` rows.
 
     Raises:
         ValueError: one line naming the file and the problem (line and column, row and entry, shape).
     """
     if int(chunk) < 1:
         raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
-    table = read_table(path, widths=(4, 5), name="quaternions", expected=QUATERNION_WIDTHS)
+    table = read_table(path, widths=(4, 5), name="quaternions", expected=QUATERNION_WIDTHS, kind=kind)
     values = table.values
     timed = values.shape[1] == 5
     text = table.describe("quaternions") + ("; the first column is an index or time" if timed else "")
+    if str(path) == STDIN:
+        text = text.replace(f"from {table.path}", "from standard input", 1)
     return QuaternionFile(values[:, -4:].copy(), values[:, 0].copy() if timed else table.timestamps, table.lines,
                           text, int(chunk))
 
