@@ -14,10 +14,9 @@ import pytest
 
 import eulerlab
 from eulerlab.adapters import _native
-from eulerlab.conventions import convention
 from eulerlab.properties import CheckOptions, CheckReport, PropertyResult, check, load_target
 
-from .cases import MISLABELLED
+from .cases import MISLABELLED, angles_with_locks
 
 JS_LIBRARIES = ("babylonjs", "playcanvas", "cannon-es", "cannon-es-compose")
 CASES = [(name, seq) for name in JS_LIBRARIES for seq in _native.NATIVE[name].conventions]
@@ -31,25 +30,11 @@ def _require(name: str) -> None:
         pytest.skip(f"{name}: {state}")
 
 
-def _angles(seq: str) -> np.ndarray:
-    """(n, 3) radians: uniform over the canonical box, the middle angle at its locks, and the
-    boundary values 0, ±pi/2, ±pi in every slot."""
-    conv = convention(seq)
-    rng = np.random.default_rng(7)
-    (lo1, hi1), (lo2, hi2), (lo3, hi3) = conv.ranges
-    box = rng.uniform([lo1, lo2, lo3], [hi1, hi2, hi3], (40, 3))
-    locked = rng.uniform(-math.pi, math.pi, (2 * len(conv.lock_values), 3))
-    locked[:, 1] = np.repeat(conv.lock_values, 2)
-    edges = np.array([0.0, HALF_PI, -HALF_PI, math.pi, -math.pi])
-    boundary = np.stack(np.meshgrid(edges, edges, edges), axis=-1).reshape(-1, 3)
-    return np.concatenate([box, locked, boundary])
-
-
 def _answers(name: str, seq: str, which: str) -> tuple[np.ndarray, np.ndarray, str]:
-    """(the angles of :func:`_angles`, the library's ``which`` of them, the sequence it computes:
+    """(the angles of :func:`~tests.cases.angles_with_locks`, the library's ``which`` of them, the sequence it computes:
     the declared one, or the one a documented convention really is)."""
     _require(name)
-    a = _angles(seq)
+    a = angles_with_locks(seq)
     res = load_target(name, seq=seq).call(which, a)
     assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
     return a, res.values, MISLABELLED.get((name, seq), seq)
@@ -180,27 +165,3 @@ def test_cannon_set_from_euler_is_right_in_all_six_orders() -> None:
         _assert_pass(report, seq, ("convention", "validity", "precision"))
 
 
-# -- the same libraries' quaternion paths ------------------------------------------------------------
-
-QUATERNION_PATHS = ("three-quaternion", "babylonjs-quaternion", "playcanvas-quaternion", "cannon-es-quaternion")
-Q_CASES = [(name, seq) for name in QUATERNION_PATHS for seq in _native.NATIVE[name].conventions]
-
-
-@pytest.mark.parametrize("name, seq", Q_CASES, ids=[f"{n}-{s}" for n, s in Q_CASES])
-def test_to_quaternion_matches_the_reference(name: str, seq: str) -> None:
-    a, got, computes = _answers(name, seq, "to_quaternion")
-    ref = eulerlab.compose_quaternion(a, computes)
-    # either sign, row by row (one sign for the whole quaternion)
-    err = float(np.max(np.minimum(np.abs(got - ref).max(axis=1), np.abs(got + ref).max(axis=1))))
-    assert err < 1e-12, f"{name} to_quaternion differs from compose_quaternion(a, {computes!r}) by {err:.3g}"
-
-
-@pytest.mark.parametrize("name, seq", [("three-quaternion", "ZYX"), pytest.param("cannon-es-quaternion", "YZX",
-                                                                                 marks=pytest.mark.slow)])
-def test_a_quaternion_path_does_not_normalise(name: str, seq: str) -> None:
-    """docs/LIBRARIES.md: the engines' quaternion -> Euler functions assume a unit quaternion (their
-    matrix paths are handed one): a scaled quaternion gives another rotation, silently."""
-    _require(name)
-    failed = {r.name: r for r in check(name, seqs=[seq], options=OPTIONS).failed}
-    row = failed.get("quaternion-norm[scaled]")
-    assert row is not None and row.severity == "wrong", f"{name}: expected quaternion-norm[scaled] wrong: {failed}"

@@ -14,7 +14,7 @@ from eulerlab.adapters import _native
 from eulerlab.properties import CheckOptions, check, load_target
 from eulerlab.targets._exec import ProcessAdapter, format_numbers, parse_response
 
-from .cases import MISLABELLED
+from .cases import MISLABELLED, angles_with_locks
 
 FAKE = str(Path(__file__).parent / "fake_adapter.py")
 
@@ -103,6 +103,49 @@ def test_native_compose_matches_the_reference(name: str, seq: str) -> None:
     computes = MISLABELLED.get((name, seq), seq)  # a documented convention the library does not compute
     err = float(np.max(np.abs(res.values - eulerlab.compose(a, computes))))
     assert err < tol, f"{name} compose differs from eulerlab.compose(a, {computes!r}) by {err:.3g}"
+
+
+#: the adapters of a library's quaternion path (from_quaternion and to_quaternion, no compose)
+QUATERNION_CASES = [(name, seq) for name, a in _native.NATIVE.items() if "to_quaternion" in a.ops
+                    for seq in a.conventions]
+
+
+@pytest.mark.parametrize("name, seq", QUATERNION_CASES, ids=[f"{n}-{s}" for n, s in QUATERNION_CASES])
+def test_native_to_quaternion_matches_the_reference(name: str, seq: str) -> None:
+    state = _native.status(name)
+    if state != "available":
+        pytest.skip(f"{name}: {state}")
+    a = angles_with_locks(seq)
+    res = load_target(name, seq=seq).call("to_quaternion", a)
+    assert not any(res.errors), f"{name} {seq}: expected no row errors, got {res.errors[:2]}"
+    computes = MISLABELLED.get((name, seq), seq)
+    ref = eulerlab.compose_quaternion(a, computes)  # (x, y, z, w), the layout of every such adapter
+    # either sign, row by row (one sign for the whole quaternion)
+    err = float(np.max(np.minimum(np.abs(res.values - ref).max(axis=1), np.abs(res.values + ref).max(axis=1))))
+    assert err < 1e-12, f"{name} to_quaternion differs from compose_quaternion(a, {computes!r}) by {err:.3g}"
+
+
+@pytest.mark.parametrize("name, seq, normalises", [
+    ("three-quaternion", "ZYX", False),
+    ("glam-quaternion", "ZYX", False),
+    ("nalgebra-quaternion", "xyz", True),  # UnitQuaternion::from_quaternion normalises
+    pytest.param("cannon-es-quaternion", "YZX", False, marks=pytest.mark.slow),
+    pytest.param("cgmath-quaternion", "XYZ", False, marks=pytest.mark.slow),
+])
+def test_a_quaternion_path_normalises_as_the_libraries_page_says(name: str, seq: str, normalises: bool) -> None:
+    """docs/LIBRARIES.md: most quaternion -> Euler functions assume a unit quaternion (their matrix
+    paths are handed one), so a scaled quaternion silently gives another rotation; nalgebra's
+    UnitQuaternion normalises on the way in."""
+    state = _native.status(name)
+    if state != "available":
+        pytest.skip(f"{name}: {state}")
+    report = check(name, seqs=[seq], options=CheckOptions(sweep=2000, budget=1.0, shrink_examples=20))
+    row = next(r for r in report.results if r.name == "quaternion-norm[scaled]")
+    if normalises:
+        assert row.status == "pass", f"{name}: expected quaternion-norm[scaled] to pass, got {row.status}: {row.detail}"
+    else:
+        assert row.status == "fail" and row.severity == "wrong", (
+            f"{name}: expected quaternion-norm[scaled] wrong, got {row.status} ({row.severity}): {row.detail}")
 
 
 def test_matrix_markdown_links_each_failure() -> None:

@@ -113,6 +113,12 @@ NATIVE: dict[str, ProcessAdapter] = {
         _adapter("glam", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # EulerRot::ZYX (intrinsic), ZYXEx
         _adapter("nalgebra", "rust", _INTRINSIC_12 + _EXTRINSIC_12),  # euler_angles_ordered; "xyz": rpy API
         _adapter("cgmath", "rust", ("XYZ",)),  # Matrix3::from(Euler { x, y, z }) = Rx Ry Rz
+        # their quaternion paths: DQuat::to_euler / from_euler; UnitQuaternion::from_quaternion(..).euler_angles /
+        # from_euler_angles (roll, pitch, yaw only); Euler::from(Quaternion) / Quaternion::from(Euler)
+        _adapter("glam-quaternion", "rust", _INTRINSIC_12 + _EXTRINSIC_12, ops=_QUATERNION_OPS,
+                 quaternion_layout="xyzw"),
+        _adapter("nalgebra-quaternion", "rust", ("xyz",), ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
+        _adapter("cgmath-quaternion", "rust", ("XYZ",), ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
         _adapter("eigen", "cpp", _INTRINSIC_12),  # eulerAngles(i, j, k): R = R_i R_j R_k
         _adapter("eigen-unsupported", "cpp", _INTRINSIC_12),  # EulerAngles<double, EulerSystemZYX>
         _adapter("glm", "cpp", _INTRINSIC_12),  # eulerAngleZYX / extractEulerAngleZYX

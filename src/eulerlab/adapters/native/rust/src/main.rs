@@ -1,5 +1,7 @@
-// eulerlab line-protocol adapter for Rust libraries: eulerlab-rust-adapters glam|nalgebra|cgmath
+// eulerlab line-protocol adapter for Rust libraries:
+//   eulerlab-rust-adapters glam|nalgebra|cgmath|glam-quaternion|nalgebra-quaternion|cgmath-quaternion
 // Request:  compose <seq> <n> values... | decompose <seq> <n> values...
+//           from_quaternion <seq> <n> values... | to_quaternion ... (the quaternion paths, (x, y, z, w))
 // Response: ok <n> row row ...   (a row is its numbers, or one "!message" token; panics are caught)
 use std::io::{self, BufRead, Write};
 use std::panic;
@@ -29,6 +31,21 @@ fn glam_op(op: &str, seq: &str, v: &[f64]) -> Result<Row, String> {
         let m = glam::DMat3::from_cols_array(&[v[0], v[3], v[6], v[1], v[4], v[7], v[2], v[5], v[8]]);
         let (a, b, c) = glam::DQuat::from_mat3(&m).to_euler(rot);
         Ok(vec![a, b, c])
+    }
+}
+
+// glam's own quaternion <-> Euler functions: DQuat::from_xyzw(..).to_euler and DQuat::from_euler, the
+// quaternion as given (glam normalises nothing: to_euler assumes a unit quaternion)
+fn glam_quaternion_op(op: &str, seq: &str, v: &[f64]) -> Result<Row, String> {
+    let rot = glam_rot(seq).ok_or("unknown sequence")?;
+    if op == "from_quaternion" {
+        let (a, b, c) = glam::DQuat::from_xyzw(v[0], v[1], v[2], v[3]).to_euler(rot);
+        Ok(vec![a, b, c])
+    } else if op == "to_quaternion" {
+        let q = glam::DQuat::from_euler(rot, v[0], v[1], v[2]);
+        Ok(vec![q.x, q.y, q.z, q.w])
+    } else {
+        Err(format!("glam-quaternion has no {}", op))
     }
 }
 
@@ -66,6 +83,38 @@ fn nalgebra_op(op: &str, seq: &str, v: &[f64]) -> Result<Row, String> {
     }
 }
 
+// nalgebra's quaternion path: UnitQuaternion::from_quaternion (which normalises) then euler_angles (roll,
+// pitch, yaw: extrinsic xyz, its only Euler function on quaternions), and from_euler_angles
+fn nalgebra_quaternion_op(op: &str, seq: &str, v: &[f64]) -> Result<Row, String> {
+    use nalgebra::{Quaternion, UnitQuaternion};
+    if seq != "xyz" {
+        return Err("nalgebra's UnitQuaternion has euler_angles for xyz (roll, pitch, yaw) only".to_string());
+    }
+    if op == "from_quaternion" {
+        let (a, b, c) = UnitQuaternion::from_quaternion(Quaternion::new(v[3], v[0], v[1], v[2])).euler_angles();
+        Ok(vec![a, b, c])
+    } else if op == "to_quaternion" {
+        let q = UnitQuaternion::from_euler_angles(v[0], v[1], v[2]);
+        Ok(vec![q.i, q.j, q.k, q.w])
+    } else {
+        Err(format!("nalgebra-quaternion has no {}", op))
+    }
+}
+
+// cgmath's quaternion path: Euler::from(Quaternion::new(w, x, y, z)) and Quaternion::from(Euler { x, y, z })
+fn cgmath_quaternion_op(op: &str, _seq: &str, v: &[f64]) -> Result<Row, String> {
+    use cgmath::{Euler, Quaternion, Rad};
+    if op == "from_quaternion" {
+        let e: Euler<Rad<f64>> = Quaternion::new(v[3], v[0], v[1], v[2]).into();
+        Ok(vec![e.x.0, e.y.0, e.z.0])
+    } else if op == "to_quaternion" {
+        let q: Quaternion<f64> = Euler { x: Rad(v[0]), y: Rad(v[1]), z: Rad(v[2]) }.into();
+        Ok(vec![q.v.x, q.v.y, q.v.z, q.s])
+    } else {
+        Err(format!("cgmath-quaternion has no {}", op))
+    }
+}
+
 fn cgmath_op(op: &str, _seq: &str, v: &[f64]) -> Result<Row, String> {
     use cgmath::{Euler, Matrix3, Quaternion, Rad};
     if op == "compose" {
@@ -85,8 +134,12 @@ fn main() {
         "glam" => glam_op,
         "nalgebra" => nalgebra_op,
         "cgmath" => cgmath_op,
+        "glam-quaternion" => glam_quaternion_op,
+        "nalgebra-quaternion" => nalgebra_quaternion_op,
+        "cgmath-quaternion" => cgmath_quaternion_op,
         _ => {
-            eprintln!("usage: eulerlab-rust-adapters glam|nalgebra|cgmath");
+            eprintln!("usage: eulerlab-rust-adapters glam|nalgebra|cgmath|glam-quaternion|nalgebra-quaternion|\
+                       cgmath-quaternion");
             std::process::exit(2);
         }
     };
@@ -99,7 +152,7 @@ fn main() {
         if t.len() < 3 { continue; }
         let (op, seq) = (t[0], t[1]);
         let n: usize = t[2].parse().unwrap_or(0);
-        let width = if op == "compose" { seq.len() } else { 9 };
+        let width = match op { "compose" | "to_quaternion" => seq.len(), "from_quaternion" => 4, _ => 9 };
         let mut resp = vec![format!("ok {}", n)];
         for i in 0..n {
             let row: Vec<f64> = t[3 + i * width..3 + (i + 1) * width].iter().map(|s| s.parse().unwrap_or(f64::NAN)).collect();
