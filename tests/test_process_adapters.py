@@ -129,8 +129,10 @@ def test_native_to_quaternion_matches_the_reference(name: str, seq: str) -> None
     ("three-quaternion", "ZYX", False),
     ("glam-quaternion", "ZYX", False),
     ("nalgebra-quaternion", "xyz", True),  # UnitQuaternion::from_quaternion normalises
+    ("eigen-quaternion", "ZYX", False),
     pytest.param("cannon-es-quaternion", "YZX", False, marks=pytest.mark.slow),
     pytest.param("cgmath-quaternion", "XYZ", False, marks=pytest.mark.slow),
+    pytest.param("joml-quaternion", "ZYX", False, marks=pytest.mark.slow),
 ])
 def test_a_quaternion_path_normalises_as_the_libraries_page_says(name: str, seq: str, normalises: bool) -> None:
     """docs/LIBRARIES.md: most quaternion -> Euler functions assume a unit quaternion (their matrix
@@ -146,6 +148,24 @@ def test_a_quaternion_path_normalises_as_the_libraries_page_says(name: str, seq:
     else:
         assert row.status == "fail" and row.severity == "wrong", (
             f"{name}: expected quaternion-norm[scaled] wrong, got {row.status} ({row.severity}): {row.detail}")
+
+
+def test_glm_s_quaternion_path_is_wrong_at_the_lock_where_its_matrix_path_is_right() -> None:
+    """docs/LIBRARIES.md: glm::eulerAngles of R_y(pi/2) (xyz's lock, w**2 - y**2 = -2.2e-16 in
+    doubles) reads roll as atan2(+0, -2.2e-16) = pi: another rotation; extractEulerAngleZYX of the
+    same rotation's matrix (ZYX = xyz reversed) gives it back to the last bits."""
+    for name in ("glm-quaternion", "glm"):
+        state = _native.status(name)
+        if state != "available":
+            pytest.skip(f"{name}: {state}")
+    q = np.array([[0.0, 0.7071067811865476, 0.0, 0.7071067811865475]])  # (x, y, z, w)
+    rot = eulerlab.quaternion_to_matrix(q)
+    via_q = load_target("glm-quaternion", seq="xyz").call("from_quaternion", q).values
+    err_q = float(np.max(np.abs(eulerlab.compose(via_q, "xyz") - rot)))
+    via_m = load_target("glm", seq="ZYX").call("decompose", rot).values
+    err_m = float(np.max(np.abs(eulerlab.compose(via_m, "ZYX") - rot)))
+    assert err_q > 1 and err_m < 1e-15, (f"expected glm's quaternion path off by about 2 and its matrix path "
+                                         f"exact; got {err_q:.3g} ({via_q}) and {err_m:.3g} ({via_m})")
 
 
 def test_matrix_markdown_links_each_failure() -> None:

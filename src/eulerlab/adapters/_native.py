@@ -122,7 +122,13 @@ NATIVE: dict[str, ProcessAdapter] = {
         _adapter("eigen", "cpp", _INTRINSIC_12),  # eulerAngles(i, j, k): R = R_i R_j R_k
         _adapter("eigen-unsupported", "cpp", _INTRINSIC_12),  # EulerAngles<double, EulerSystemZYX>
         _adapter("glm", "cpp", _INTRINSIC_12),  # eulerAngleZYX / extractEulerAngleZYX
+        # their quaternion paths: Quaterniond::toRotationMatrix().eulerAngles / a product of AngleAxis;
+        # glm::eulerAngles(dquat) = (pitch, yaw, roll) / dquat(dvec3): q_z q_y q_x
+        _adapter("eigen-quaternion", "cpp", _INTRINSIC_12, ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
+        _adapter("glm-quaternion", "cpp", ("xyz",), ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
         _adapter("joml", "java", ("XYZ", "ZYX", "YXZ")),  # rotateZYX / getEulerAnglesZYX
+        # its quaternion path: Quaterniond.getEulerAnglesZYX / rotationZYX
+        _adapter("joml-quaternion", "java", ("XYZ", "ZYX", "YXZ"), ops=_QUATERNION_OPS, quaternion_layout="xyzw"),
         # Rotation(RotationOrder.XYZ, VECTOR_OPERATOR, a1, a2, a3): a1 about X, then a2 about the new Y, ...
         _adapter("commons-math", "java", _INTRINSIC_12),
     ]

@@ -1,5 +1,7 @@
-// eulerlab line-protocol adapter for C++ libraries: adapter eigen|eigen-unsupported|glm
+// eulerlab line-protocol adapter for C++ libraries:
+//   adapter eigen|eigen-unsupported|glm|eigen-quaternion|glm-quaternion
 // Request:  compose <seq> <n> values... | decompose <seq> <n> values...
+//           from_quaternion <seq> <n> values... | to_quaternion ... (the quaternion paths, (x, y, z, w))
 // Response: ok <n> row row ...   (a row is its numbers, or one "!message" token)
 #include <cmath>
 #include <cstdio>
@@ -16,6 +18,7 @@
 
 #define GLM_ENABLE_EXPERIMENTAL
 #include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
 #include <glm/gtx/euler_angles.hpp>
 
 using Row = std::vector<double>;
@@ -47,6 +50,36 @@ static Row eigen_op(const std::string& op, const std::string& seq, const Row& v)
   }
   Eigen::Vector3d e = to_eigen(v).eulerAngles(a[0], a[1], a[2]);
   return {e[0], e[1], e[2]};
+}
+
+// Eigen's quaternion path: a Quaterniond has no Euler function of its own, so code reads its angles
+// through toRotationMatrix().eulerAngles(i, j, k) (which assumes a unit quaternion), and builds one
+// from a product of AngleAxis.
+static Row eigen_quaternion_op(const std::string& op, const std::string& seq, const Row& v) {
+  int a[3] = {axis_index(seq[0]), axis_index(seq[1]), axis_index(seq[2])};
+  if (op == "from_quaternion") {
+    Eigen::Quaterniond q(v[3], v[0], v[1], v[2]);  // (w, x, y, z)
+    Eigen::Vector3d e = q.toRotationMatrix().eulerAngles(a[0], a[1], a[2]);
+    return {e[0], e[1], e[2]};
+  }
+  if (op != "to_quaternion") throw std::runtime_error("eigen-quaternion has no " + op);
+  Eigen::Quaterniond q(Eigen::AngleAxisd(v[0], Eigen::Vector3d::Unit(a[0])) *
+                       Eigen::AngleAxisd(v[1], Eigen::Vector3d::Unit(a[1])) *
+                       Eigen::AngleAxisd(v[2], Eigen::Vector3d::Unit(a[2])));
+  return {q.x(), q.y(), q.z(), q.w()};
+}
+
+// glm's quaternion path: glm::eulerAngles(q) = (pitch, yaw, roll), the angles about x, y and z of
+// quat(vec3(x, y, z)) = q_z q_y q_x: extrinsic xyz, the angles in that order.
+static Row glm_quaternion_op(const std::string& op, const std::string& seq, const Row& v) {
+  if (seq != "xyz") throw std::runtime_error("glm's quaternions have eulerAngles for xyz only, not " + seq);
+  if (op == "from_quaternion") {
+    glm::dvec3 e = glm::eulerAngles(glm::dquat(v[3], v[0], v[1], v[2]));  // dquat(w, x, y, z)
+    return {e.x, e.y, e.z};
+  }
+  if (op != "to_quaternion") throw std::runtime_error("glm-quaternion has no " + op);
+  glm::dquat q(glm::dvec3(v[0], v[1], v[2]));
+  return {q.x, q.y, q.z, q.w};
 }
 
 template <class System>
@@ -112,8 +145,10 @@ int main(int argc, char** argv) {
   if (lib == "eigen") f = eigen_op;
   else if (lib == "eigen-unsupported") f = eigen_unsupported_op;
   else if (lib == "glm") f = glm_op;
+  else if (lib == "eigen-quaternion") f = eigen_quaternion_op;
+  else if (lib == "glm-quaternion") f = glm_quaternion_op;
   else {
-    std::cerr << "usage: adapter eigen|eigen-unsupported|glm\n";
+    std::cerr << "usage: adapter eigen|eigen-unsupported|glm|eigen-quaternion|glm-quaternion\n";
     return 2;
   }
   std::string line;
@@ -122,7 +157,7 @@ int main(int argc, char** argv) {
     std::string op, seq;
     size_t n = 0;
     in >> op >> seq >> n;
-    size_t width = op == "compose" ? seq.size() : 9;
+    size_t width = op == "compose" || op == "to_quaternion" ? seq.size() : op == "from_quaternion" ? 4 : 9;
     std::string out = "ok " + std::to_string(n);
     for (size_t i = 0; i < n; i++) {
       Row row(width);

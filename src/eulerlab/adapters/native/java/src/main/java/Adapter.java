@@ -1,5 +1,6 @@
-// eulerlab line-protocol adapter for Java libraries: java -cp ... Adapter joml|commons-math
+// eulerlab line-protocol adapter for Java libraries: java -cp ... Adapter joml|commons-math|joml-quaternion
 // Request:  compose <seq> <n> values... | decompose <seq> <n> values...
+//           from_quaternion <seq> <n> values... | to_quaternion ... (the quaternion path, (x, y, z, w))
 // Response: ok <n> row row ...   (a row is its numbers, or one "!message" token)
 import java.io.BufferedReader;
 import java.io.InputStreamReader;
@@ -9,6 +10,7 @@ import org.apache.commons.math3.geometry.euclidean.threed.Rotation;
 import org.apache.commons.math3.geometry.euclidean.threed.RotationConvention;
 import org.apache.commons.math3.geometry.euclidean.threed.RotationOrder;
 import org.joml.Matrix3d;
+import org.joml.Quaterniond;
 import org.joml.Vector3d;
 
 public final class Adapter {
@@ -40,6 +42,30 @@ public final class Adapter {
     }
   }
 
+  // JOML's quaternion path: Quaterniond(x, y, z, w).getEulerAnglesXYZ/ZYX/YXZ, and rotationXYZ(x, y, z) =
+  // q_x q_y q_z, rotationZYX(z, y, x), rotationYXZ(y, x, z): the same conventions as its matrices.
+  static double[] jomlQuaternion(String op, String seq, double[] v) {
+    if (op.equals("to_quaternion")) {
+      Quaterniond q = new Quaterniond();
+      switch (seq) {
+        case "XYZ": q.rotationXYZ(v[0], v[1], v[2]); break;
+        case "ZYX": q.rotationZYX(v[0], v[1], v[2]); break;
+        case "YXZ": q.rotationYXZ(v[0], v[1], v[2]); break;
+        default: throw new IllegalArgumentException("unknown sequence " + seq);
+      }
+      return new double[] {q.x, q.y, q.z, q.w};
+    }
+    if (!op.equals("from_quaternion")) throw new IllegalArgumentException("joml-quaternion has no " + op);
+    Quaterniond q = new Quaterniond(v[0], v[1], v[2], v[3]);
+    Vector3d e = new Vector3d();
+    switch (seq) {
+      case "XYZ": q.getEulerAnglesXYZ(e); return new double[] {e.x, e.y, e.z};
+      case "ZYX": q.getEulerAnglesZYX(e); return new double[] {e.z, e.y, e.x};
+      case "YXZ": q.getEulerAnglesYXZ(e); return new double[] {e.y, e.x, e.z};
+      default: throw new IllegalArgumentException("unknown sequence " + seq);
+    }
+  }
+
   // commons-math3: Rotation(order, VECTOR_OPERATOR, a1, a2, a3) rotates by a1 about the order's first
   // axis, then about the moved axes (its documentation): eulerlab's intrinsic sequence; getAngles(order, ...).
   static double[] commons(String op, String seq, double[] v) throws ReflectiveOperationException {
@@ -66,7 +92,8 @@ public final class Adapter {
     Op f;
     if (lib.equals("joml")) f = Adapter::joml;
     else if (lib.equals("commons-math")) f = Adapter::commons;
-    else { System.err.println("usage: Adapter joml|commons-math"); System.exit(2); return; }
+    else if (lib.equals("joml-quaternion")) f = Adapter::jomlQuaternion;
+    else { System.err.println("usage: Adapter joml|commons-math|joml-quaternion"); System.exit(2); return; }
     BufferedReader in = new BufferedReader(new InputStreamReader(System.in));
     PrintStream out = new PrintStream(System.out, false);
     String line;
@@ -74,7 +101,8 @@ public final class Adapter {
       String[] t = line.trim().split("\\s+");
       String op = t[0], seq = t[1];
       int n = Integer.parseInt(t[2]);
-      int width = op.equals("compose") ? seq.length() : 9;
+      int width = op.equals("compose") || op.equals("to_quaternion") ? seq.length()
+          : op.equals("from_quaternion") ? 4 : 9;
       StringBuilder sb = new StringBuilder("ok ").append(n);
       for (int i = 0; i < n; i++) {
         double[] row = new double[width];
