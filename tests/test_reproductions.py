@@ -17,6 +17,7 @@ import re
 import numpy as np
 import pytest
 
+import eulerlab
 from eulerlab.properties import CheckReport, PropertyResult, load_target, replay
 from eulerlab.properties._fixed import input_kind
 
@@ -130,6 +131,15 @@ def test_replay_passes_a_correct_implementation(finding: str, x: object, directi
     with load_target("eulerlab", seq="ZYX", isolate=False) as target:
         assert target.batched, "this test passes batches"
         replay(target, finding, x, direction)  # raises AssertionError where the input fails
+
+
+def test_replay_of_quaternion_continuity_reads_the_pair_in_the_target_s_layout() -> None:
+    """Two neighbouring quaternions near the lock, w first as the target takes them: a correct
+    target passes."""
+    q = eulerlab.compose_quaternion([[0.3, 1.5707, -0.2], [0.3, 1.5708, -0.2]], "ZYX", scalar_first=True)
+    with load_target(str(CORPUS / "correct_quaternion_zyx.py"), isolate=False) as target:
+        assert target.quaternion_layout == "wxyz", target.quaternion_layout
+        replay(target, "quaternion-continuity", q)  # raises AssertionError where the pair fails
 
 
 @pytest.mark.parametrize("finding, direction, fragment", [

@@ -1,5 +1,6 @@
 """Properties on fixed, hand-made inputs: robustness to input kinds, non-finite values,
-non-rotations and mutation, and continuity along geodesics through and near the lock.
+non-rotations and mutation, and continuity along geodesics through and near the lock (of decompose,
+and of from_quaternion on the same paths as quaternions).
 
 Each failure of a :class:`Finding` carries its severity (see :mod:`.catalogue`): input handling
 (refusals, non-finite or non-rotation input accepted, mutated inputs) is *fragile*; an input kind
@@ -11,7 +12,7 @@ along a lock path that is not a class move (both answers being rotations of thei
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,9 +26,8 @@ from ._catalogue import ROUND_TRIP_TOL
 from ._results import Severity
 
 __all__ = ["CONTINUITY", "FIXED_PROPERTIES", "QUATERNION_FIXED", "Failure", "Finding", "FixedProperty", "continuity",
-           "input_kinds", "no_mutation", "non_finite", "non_rotation", "offered_fixed", "quaternion_no_mutation",
-           "quaternion_no_rotation",
-           "quaternion_no_rotation_failure"]
+           "input_kinds", "no_mutation", "non_finite", "non_rotation", "offered_fixed", "quaternion_continuity",
+           "quaternion_no_mutation", "quaternion_no_rotation", "quaternion_no_rotation_failure"]
 
 
 @dataclass(frozen=True)
@@ -353,29 +353,13 @@ def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half
     neighbours whose answers are both rotations of their inputs count (a wrong or NaN answer is
     round-trip's finding)."""
     f = Finding("continuity", "continuity", "geodesics through/near the lock: angles jump only by class moves")
-    conv = target.conv
-    if target.decompose_fn is None:
-        f.skip = "no decompose"
+    if _skips_continuity(f, target, "decompose"):
         return f
-    if not conv.has_lock:
-        f.skip = f"{conv.seq!r} has no lock"
-        return f
-    step = 1e-3 / half
-    t = np.linspace(-1e-3, 1e-3, 2 * half + 1)
-    t[half] = 0.0
-    worst = 0.0
-    for p in range(n_paths):
-        lock = conv.lock_values[p % 2]
-        center = _rotations.compose([rng.uniform(-180, 180), math.degrees(lock), rng.uniform(-180, 180)], conv,
-                                   degrees=True)
-        if p % 3 == 2:  # near, not through, the lock
-            center = center @ so3.exp(rng.standard_normal(3) * 10 ** rng.uniform(-12, -5))
-        axis = rng.standard_normal(3)
-        axis /= np.linalg.norm(axis)
-        path = center @ so3.exp(t[:, None] * axis)
+    step, worst = 1e-3 / half, 0.0
+    for path in _lock_paths(target.conv, rng, n_paths, half):
         res = target.decompose(path)
         f.samples += path.shape[0]
-        score, d = _jumps(conv, path, res.values, step)
+        score, d = _jumps(target.conv, path, res.values, step)
         k = int(np.argmax(score))
         worst = max(worst, float(score[k]))
         if score[k] > 1e-6:
@@ -384,6 +368,65 @@ def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half
                                       float(score[k])))
     f.max_error = worst
     return f
+
+
+def quaternion_continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half: int = 100) -> Finding:
+    """:func:`continuity` for from_quaternion: the same geodesics through and near the lock, as the
+    quaternions a filter's output moves along (signs kept continuous, so neighbours are close as
+    4-vectors too), with the same rule for the angles' jumps."""
+    f = Finding("quaternion-continuity", "continuity",
+                "quaternion paths through/near the lock: angles jump only by class moves")
+    if _skips_continuity(f, target, "from_quaternion"):
+        return f
+    step, worst = 1e-3 / half, 0.0
+    for path in _lock_paths(target.conv, rng, n_paths, half):
+        q = _sign_continuous(_rotations.matrix_to_quaternion(path))
+        rot = _rotations.quaternion_to_matrix(q)
+        res = target.from_quaternion(q)
+        f.samples += q.shape[0]
+        score, d = _jumps(target.conv, rot, res.values, step)
+        k = int(np.argmax(score))
+        worst = max(worst, float(score[k]))
+        if score[k] > 1e-6:
+            f.failures.append(Failure(q[k : k + 2], res.values[k : k + 2].tolist(),
+                                      _jump_message(float(score[k]), step, float(d[k])), "non-canonical",
+                                      float(score[k]), direction="from_quaternion"))
+    f.max_error = worst
+    return f
+
+
+def _skips_continuity(f: Finding, target: Target, which: str) -> bool:
+    """Set ``f.skip`` where ``target`` lacks ``which`` or its convention has no lock."""
+    if target.function(which) is None:
+        f.skip = f"no {which}"
+    elif not target.conv.has_lock:
+        f.skip = f"{target.conv.seq!r} has no lock"
+    return f.skip is not None
+
+
+def _lock_paths(conv: Convention, rng: np.random.Generator, n_paths: int, half: int) -> Iterator[np.ndarray]:
+    """``n_paths`` geodesics (2 half + 1, 3, 3) of 2e-3 rad, through the lock (two in three of them:
+    at a random split, alternately at each lock value) or 1e-12 to 1e-5 beside it, the middle
+    sample exactly at their centre."""
+    t = np.linspace(-1e-3, 1e-3, 2 * half + 1)
+    t[half] = 0.0
+    for p in range(n_paths):
+        lock = conv.lock_values[p % 2]
+        center = _rotations.compose([rng.uniform(-180, 180), math.degrees(lock), rng.uniform(-180, 180)], conv,
+                                   degrees=True)
+        if p % 3 == 2:  # near, not through, the lock
+            center = center @ so3.exp(rng.standard_normal(3) * 10 ** rng.uniform(-12, -5))
+        axis = rng.standard_normal(3)
+        axis /= np.linalg.norm(axis)
+        yield center @ so3.exp(t[:, None] * axis)
+
+
+def _sign_continuous(q: np.ndarray) -> np.ndarray:
+    """(n, 4) quaternions with each one's sign flipped where it points away from the one before
+    (q and -q are one rotation): a path of rotations as a path of nearby 4-vectors."""
+    flips = np.concatenate([[0], np.cumsum(np.einsum("ij,ij->i", q[1:], q[:-1]) < 0)])
+    out: np.ndarray = np.where((flips % 2 == 1)[:, None], -q, q)
+    return out
 
 
 def _jumps(conv: Convention, path: np.ndarray, values: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
@@ -413,16 +456,19 @@ def _jump_message(score: float, step: float, d: float) -> str:
 
 
 def jump_failure(target: Target, pair: np.ndarray) -> Failure | None:
-    """decompose of two neighbouring rotations ``pair`` (2, 3, 3): non-canonical where the angles
-    jump by more than a class move allows (:func:`continuity`'s rule, the step being their angle
-    apart); None otherwise."""
-    step = float(so3.geodesic_distance(pair[0], pair[1]))
-    values = target.decompose(pair).values
-    score, d = _jumps(target.conv, pair, values, step)
+    """decompose of two neighbouring rotations ``pair`` (2, 3, 3), or from_quaternion of two
+    neighbouring quaternions (2, 4), as (x, y, z, w): non-canonical where the angles jump by more
+    than a class move allows (:func:`continuity`'s rule, the step being their angle apart); None
+    otherwise."""
+    quaternions = pair.shape[-1] == 4
+    rot = _rotations.quaternion_to_matrix(pair) if quaternions else pair
+    step = float(so3.geodesic_distance(rot[0], rot[1]))
+    values = (target.from_quaternion(pair) if quaternions else target.decompose(pair)).values
+    score, d = _jumps(target.conv, rot, values, step)
     if not score[0] > 1e-6:
         return None
     return Failure(pair, values.tolist(), _jump_message(float(score[0]), step, float(d[0])), "non-canonical",
-                   float(score[0]))
+                   float(score[0]), direction="from_quaternion" if quaternions else "decompose")
 
 
 #: quaternions in (x, y, z, w) with no rotation (reordered for the target's layout)
@@ -488,12 +534,15 @@ FIXED_PROPERTIES: tuple[FixedProperty, ...] = (
 #: Continuity along lock paths (it draws the paths from the check's random generator).
 CONTINUITY = FixedProperty("continuity", "continuity",
                            "geodesics through/near the lock: angles jump only by class moves", continuity)
-#: The quaternion functions' robustness on fixed inputs.
+#: The quaternion functions' robustness on fixed inputs, and from_quaternion's continuity along lock paths.
 QUATERNION_FIXED: tuple[FixedProperty, ...] = (
     FixedProperty("quaternion-input", "robustness", "NaN, inf and zero quaternions give NaN or a ValueError",
                   _no_rng(quaternion_no_rotation), "quaternions"),
     FixedProperty("quaternion-no-mutation", "robustness", "input arrays are not modified",
                   _no_rng(quaternion_no_mutation), "quaternions"),
+    FixedProperty("quaternion-continuity", "continuity",
+                  "quaternion paths through/near the lock: angles jump only by class moves", quaternion_continuity,
+                  "quaternions"),
 )
 
 

@@ -67,11 +67,12 @@ def replay(target: Target, finding: str, x: Any, direction: str | None = None) -
             :func:`~eulerlab.properties.relabel` gives it).
         finding: the finding's name in the report: ``"round-trip[near-lock]"`` (a sampled
             property and its case), ``"input-kinds"``, ``"non-finite"``, ``"non-rotation"``,
-            ``"no-mutation"`` or ``"continuity"``.
+            ``"no-mutation"``, ``"continuity"`` or ``"quaternion-continuity"``.
         x: the input exactly as the function takes it: for a sampled property one input (a (3, 3)
             matrix, angles in the target's own unit, or a quaternion in its own layout) or several
             (for ``lock-split``, a property of the whole sample); for a fixed-input one the object
-            passed, kind and batch included; for ``continuity`` two neighbouring matrices (2, 3, 3).
+            passed, kind and batch included; for ``continuity`` two neighbouring matrices (2, 3, 3),
+            for ``quaternion-continuity`` two neighbouring quaternions (2, 4) in the target's layout.
         direction: ``"compose"`` or ``"decompose"``, for ``input-kinds``, ``non-finite`` and
             ``no-mutation``; ``"from_quaternion"`` or ``"to_quaternion"`` for ``quaternion-input``
             and ``quaternion-no-mutation`` (the others know theirs).
@@ -119,6 +120,8 @@ def _fixed_failure(target: Target, name: str, x: Any, direction: str) -> Failure
     m = np.asarray(x, dtype=float)
     if name == "continuity":
         return jump_failure(target, m.reshape(2, 3, 3))
+    if name == "quaternion-continuity":  # two neighbouring quaternions in the target's layout
+        return jump_failure(target, target.from_given("from_quaternion", m.reshape(2, 4)))
     return non_rotation_failure(target, m.reshape(-1, 3, 3)[0])
 
 
