@@ -353,21 +353,7 @@ def continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half
     neighbours whose answers are both rotations of their inputs count (a wrong or NaN answer is
     round-trip's finding)."""
     f = Finding("continuity", "continuity", "geodesics through/near the lock: angles jump only by class moves")
-    if _skips_continuity(f, target, "decompose"):
-        return f
-    step, worst = 1e-3 / half, 0.0
-    for path in _lock_paths(target.conv, rng, n_paths, half):
-        res = target.decompose(path)
-        f.samples += path.shape[0]
-        score, d = _jumps(target.conv, path, res.values, step)
-        k = int(np.argmax(score))
-        worst = max(worst, float(score[k]))
-        if score[k] > 1e-6:
-            f.failures.append(Failure(path[k : k + 2], res.values[k : k + 2].tolist(),
-                                      _jump_message(float(score[k]), step, float(d[k])), "non-canonical",
-                                      float(score[k])))
-    f.max_error = worst
-    return f
+    return _along_lock_paths(f, target, "decompose", rng, n_paths, half)
 
 
 def quaternion_continuity(target: Target, rng: np.random.Generator, n_paths: int = 12, half: int = 100) -> Finding:
@@ -376,32 +362,37 @@ def quaternion_continuity(target: Target, rng: np.random.Generator, n_paths: int
     4-vectors too), with the same rule for the angles' jumps."""
     f = Finding("quaternion-continuity", "continuity",
                 "quaternion paths through/near the lock: angles jump only by class moves")
-    if _skips_continuity(f, target, "from_quaternion"):
+    return _along_lock_paths(f, target, "from_quaternion", rng, n_paths, half)
+
+
+def _along_lock_paths(f: Finding, target: Target, which: str, rng: np.random.Generator, n_paths: int,
+                      half: int) -> Finding:
+    """``f`` with the jumps of ``which`` (decompose, or from_quaternion of the rotations as
+    sign-continuous (x, y, z, w) quaternions) along :func:`_lock_paths`: one failure per path
+    whose worst jump is not a class move."""
+    if target.function(which) is None:
+        f.skip = f"no {which}"
+        return f
+    if not target.conv.has_lock:
+        f.skip = f"{target.conv.seq!r} has no lock"
         return f
     step, worst = 1e-3 / half, 0.0
     for path in _lock_paths(target.conv, rng, n_paths, half):
-        q = _sign_continuous(_rotations.matrix_to_quaternion(path))
-        rot = _rotations.quaternion_to_matrix(q)
-        res = target.from_quaternion(q)
-        f.samples += q.shape[0]
+        x, rot = path, path
+        if which == "from_quaternion":
+            x = _sign_continuous(_rotations.matrix_to_quaternion(path))
+            rot = _rotations.quaternion_to_matrix(x)
+        res = target.call(which, x)
+        f.samples += path.shape[0]
         score, d = _jumps(target.conv, rot, res.values, step)
         k = int(np.argmax(score))
         worst = max(worst, float(score[k]))
         if score[k] > 1e-6:
-            f.failures.append(Failure(q[k : k + 2], res.values[k : k + 2].tolist(),
+            f.failures.append(Failure(x[k : k + 2], res.values[k : k + 2].tolist(),
                                       _jump_message(float(score[k]), step, float(d[k])), "non-canonical",
-                                      float(score[k]), direction="from_quaternion"))
+                                      float(score[k]), direction=which))
     f.max_error = worst
     return f
-
-
-def _skips_continuity(f: Finding, target: Target, which: str) -> bool:
-    """Set ``f.skip`` where ``target`` lacks ``which`` or its convention has no lock."""
-    if target.function(which) is None:
-        f.skip = f"no {which}"
-    elif not target.conv.has_lock:
-        f.skip = f"{target.conv.seq!r} has no lock"
-    return f.skip is not None
 
 
 def _lock_paths(conv: Convention, rng: np.random.Generator, n_paths: int, half: int) -> Iterator[np.ndarray]:
