@@ -149,8 +149,8 @@ def test_a_lazy_input_is_a_source_of_fitted_blocks(tmp_path: Path) -> None:
     mats = so3.random_rotations(300, seed=4)
     flat = mats.reshape(300, 9)
     pq.write_table(pa.table({f"r{i}": flat[:, i] for i in range(9)}), str(tmp_path / "m.parquet"), row_group_size=120)
-    args = argparse.Namespace(file=str(tmp_path / "m.parquet"), vectors=None, scheduler=None, sigma=None, loss="l2",
-                              scale=None, weights=None)
+    args = argparse.Namespace(file=str(tmp_path / "m.parquet"), vectors=None, quaternions=None, ulog=None,
+                              rosbag=None, scheduler=None, sigma=None, loss="l2", scale=None, weights=None)
     source: Source = _fit._LazySource(args, "ZYX")
     blocks = list(source)
     assert [b.start for b in blocks] == [0, 120, 240] and [b.size for b in blocks] == [120, 120, 60]
