@@ -237,7 +237,8 @@ def test_results_are_lazy(data: dict[str, np.ndarray]) -> None:
         res.compute(scheduler="sync")
 
 
-@pytest.mark.parametrize("chunking", CHUNKINGS)
+@pytest.mark.parametrize("chunking", [pytest.param(c, marks=[pytest.mark.slow] if c == "rows-of-7" else [])
+                                      for c in CHUNKINGS])  # 86 chunks: 5 CPU-s, the others cover the pooling
 def test_fit_quaternions_pools_sigma_over_the_whole_array(data: dict[str, np.ndarray], chunking: str) -> None:
     """sigma=None: the noise the norms give, pooled over every chunk (not chunk by chunk), so the
     lazy fit is the numpy path's up to the pooled sum's order (a few ulps); angles bit for bit."""
