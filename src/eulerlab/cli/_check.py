@@ -18,6 +18,7 @@ from .._extras import require
 from ..adapters import fixes, templates
 from ..adapters.fixes import LANGUAGES as FIX_LANGUAGES
 from ..io import atomic_write, check_outputs, say, wrote
+from ..targets import QUATERNION_LAYOUTS
 from ._progress import progress_bar
 
 if TYPE_CHECKING:  # imported when a command runs: the properties pull in Hypothesis
@@ -36,7 +37,7 @@ def add_commands(command: Command) -> None:
     p.add_argument("--to-quaternion", metavar="SYMBOL",
                    help="lib: the angles -> quaternion function's symbol (default to_quaternion, with "
                         "--quaternion-layout)")
-    p.add_argument("--quaternion-layout", choices=("wxyz", "xyzw"),
+    p.add_argument("--quaternion-layout", choices=QUATERNION_LAYOUTS,
                    help="lib: the order of the quaternion functions' components (w first or last)")
     p.add_argument("--degrees", action="store_true",
                    help="deprecated here: --target-degrees (in fit and explore --degrees is the unit of what you "

@@ -54,13 +54,13 @@ from ..io import (
     lazy_quaternions,
     lazy_vectors,
     read_quaternions,
-    read_rosbag,
-    read_ulog,
     read_vectors,
     say,
     write_json,
     wrote,
 )
+from ..targets import QUATERNION_LAYOUTS
+from ._logs import add_log_options, read_log
 from ._progress import progress_bar
 from ._timings import Timings
 
@@ -104,16 +104,9 @@ def add_commands(command: Command) -> None:
                         'first), .npy (n, 4) or (n, 5), JSON [[q1, q2, q3, q4], ...] or {"quaternions": ..., '
                         '"timestamps": ...}, Zarr (n, 4) or a group of quaternions and timestamps, Parquet (4 or 5 '
                         "columns)")
-    p.add_argument("--layout", choices=("wxyz", "xyzw"),
+    p.add_argument("--layout", choices=QUATERNION_LAYOUTS,
                    help="--quaternions: the order of the components (w first or last); required, never guessed")
-    p.add_argument("--ulog", metavar="FILE",
-                   help="fit the attitude of a PX4 ULog file (pyulog: pip install 'eulerlab[ulog]'): the quaternion "
-                        "q of --topic (default vehicle_attitude), w first, with its timestamps (s)")
-    p.add_argument("--rosbag", metavar="PATH",
-                   help="fit the orientations of a ROS 2 bag's sensor_msgs/msg/Imu messages (rosbags: pip install "
-                        "'eulerlab[ros]'): the folder or its .db3 / .mcap file; --topic names the Imu topic")
-    p.add_argument("--topic", help="--ulog: the topic (default vehicle_attitude); --rosbag: the Imu topic (default: "
-                                   "the only one)")
+    add_log_options(p.add_argument, p.add_argument)
     p.add_argument("--seq", required=True, help="the convention of the angles (e.g. ZYX, xyz, XZ)")
     p.add_argument("--sigma", type=float,
                    help="entry noise of matrices, direction noise (rad) of vectors, or component noise of quaternions "
@@ -412,10 +405,8 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
         return _LazySource(args, seq), _fitted
     if args.quaternions is not None or args.ulog is not None or args.rosbag is not None:
         with timings.phase("read"):
-            if args.ulog is not None:
-                quats = read_ulog(path, topic=args.topic or "vehicle_attitude", chunk=CHUNK)
-            elif args.rosbag is not None:
-                quats = read_rosbag(path, topic=args.topic, chunk=CHUNK)
+            if args.ulog is not None or args.rosbag is not None:
+                quats = read_log(args, CHUNK)
             elif path == "-":
                 quats = read_quaternions(STDIN, chunk=CHUNK, kind=args.format)
             else:

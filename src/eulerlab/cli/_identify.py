@@ -20,6 +20,8 @@ from .. import _args
 from .._identification import Identification
 from .._identification import identify as identify_log
 from ..io import check_outputs, say, write_json, wrote
+from ._fit import CHUNK
+from ._logs import add_log_options, read_log
 
 Command = Callable[[str, str], argparse.ArgumentParser]
 
@@ -41,13 +43,7 @@ def add_commands(command: Command) -> None:
     rot.add_argument("--quaternions", metavar="FILE",
                      help="quaternions, wxyz or xyzw (both are tried): .npy (n, 4), CSV (4 columns, optional time "
                           "first), JSON")
-    rot.add_argument("--ulog", metavar="FILE",
-                     help="the attitude quaternions of a PX4 ULog file (pyulog: pip install 'eulerlab[ulog]'), "
-                          "--topic (default vehicle_attitude)")
-    rot.add_argument("--rosbag", metavar="PATH",
-                     help="the orientations of a ROS 2 bag's sensor_msgs/msg/Imu messages (rosbags: pip install "
-                          "'eulerlab[ros]'), --topic the Imu topic (default: the only one)")
-    p.add_argument("--topic", help="--ulog / --rosbag: the topic to read")
+    add_log_options(rot.add_argument, p.add_argument)
     p.add_argument("--angles", metavar="FILE", required=True,
                    help="the angles, one row per rotation: 1 to 3 columns, optionally after an index or time column "
                         "(4 columns, a header naming it, e.g. 't' or 'time', or equal to the rotation file's time "
@@ -67,7 +63,7 @@ def add_commands(command: Command) -> None:
 
 def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None, str, str]:
     """(matrices (n, 3, 3) or quaternions (n, 4), the file's time column or None, what was read, noun)."""
-    from ..io import MatrixReader, read_quaternions, read_rosbag, read_ulog
+    from ..io import MatrixReader, read_quaternions
 
     if args.topic is not None and args.ulog is None and args.rosbag is None:
         raise ValueError("--topic names the topic of --ulog FILE or --rosbag PATH; there is none")
@@ -75,10 +71,8 @@ def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None,
         reader = MatrixReader(args.matrices)
         mats, stamps = reader.read()
         return mats, stamps, reader.describe(), "matrices"
-    if args.ulog is not None:
-        quats = read_ulog(args.ulog, topic=args.topic or "vehicle_attitude")
-    elif args.rosbag is not None:
-        quats = read_rosbag(args.rosbag, topic=args.topic)
+    if args.ulog is not None or args.rosbag is not None:
+        quats = read_log(args, chunk=CHUNK)  # read whole: the blocks' size does not matter here
     else:
         quats = read_quaternions(args.quaternions)
     return quats.quaternions, quats.timestamps, quats.describe(), "quaternions"

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import _args, _dask, _rotations
+from .._readings import LAYOUTS
 from ..conventions import Convention, convention
 from ._closed_form import least_squares_result
 from ._posterior import posterior
@@ -40,8 +41,6 @@ if TYPE_CHECKING:
 
 __all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions", "posterior_quaternions", "quaternion_norms"]
 
-#: the component orders a quaternion may come in
-LAYOUTS = ("wxyz", "xyzw")
 #: quaternions whose norms are all within this of 1 were normalised (float32 storage, a ULog's, leaves
 #: up to 2e-7): their norms say nothing of sigma
 UNIT_NORM_TOL = 1e-6
