@@ -145,6 +145,24 @@ def test_fit_of_a_million_rows_stays_under_the_memory_target(tmp_path: Path, end
     assert rss < RSS_LIMIT_MIB, f"expected a peak RSS under {RSS_LIMIT_MIB} MiB, got {rss:.0f} MiB"
 
 
+@pytest.mark.slow  # 5-20 s, nearly all of it the fit of 3e6 rows
+def test_fit_of_three_million_quaternions_stays_under_the_memory_target(tmp_path: Path) -> None:
+    """The quaternion reader streams as the matrix reader does: 3e6 rows of 5 columns (a 70 MB file)
+    in 112 MiB, where reading the file whole took 367 MiB (measured 2026-12-25)."""
+    path = tmp_path / "attitude.csv"
+    with open(path, "wb") as fh:
+        block = b"".join(b"%d,0.5,0.5,-0.5,0.5\n" % i for i in range(10_000))
+        for _ in range(300):
+            fh.write(block)
+    code, text, rss = _fit_rss(["fit", "--quaternions", str(path), "--layout", "wxyz", "--seq", "ZYX", "--sigma",
+                                "0.01", "--table", "none"], tmp_path)
+    path.unlink()
+    assert code == 0, f"expected exit 0, got {code}: {text[-500:]!r}"
+    assert "read 3000000 quaternions of 5 columns" in text and "lines 1-3000000" in text, (
+        f"expected all 3e6 rows on lines 1-3000000, got {text[-500:]!r}")
+    assert rss < RSS_LIMIT_MIB, f"expected a peak RSS under {RSS_LIMIT_MIB} MiB, got {rss:.0f} MiB"
+
+
 def test_a_300_mb_line_is_refused_in_bounded_memory(tmp_path: Path) -> None:
     path = tmp_path / "one-line.csv"
     with open(path, "wb") as fh:

@@ -7,9 +7,11 @@ from __future__ import annotations
 import io
 import json
 import math
+import os
 import re
 import subprocess
 import sys
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -165,6 +167,64 @@ def test_the_command_s_quaternion_mistakes_are_usage_errors(tmp_path: Path, extr
     code = main(["fit", "--quaternions", str(tmp_path / "q.csv"), "--seq", "ZYX", *extra])
     said = capsys.readouterr().err
     assert code == 2 and expected in said, f"exit {code}, expected {expected!r} in {said!r}"
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 10_000], ids=["rows-of-one", "uneven-chunks", "one-chunk"])
+@pytest.mark.parametrize("suffix", [".csv", ".npy", ".json"])
+def test_the_streamed_reader_gives_the_whole_file_s_rows(tmp_path: Path, suffix: str, chunk: int) -> None:
+    """QuaternionReader (what `eulerlab fit --quaternions` streams) against read_quaternions (the
+    file read whole): the same rows, times, lines and account, in chunks of ``chunk`` rows."""
+    from eulerlab.io import QuaternionReader, read_quaternions
+
+    t, _, q = _series(40)
+    path = tmp_path / f"q{suffix}"
+    _write(path, t, q)
+    whole = read_quaternions(path)
+    reader = QuaternionReader(path, chunk=chunk)
+    blocks = list(reader)
+    assert [b.size for b in blocks[:-1]] == [chunk] * (len(blocks) - 1) and 0 < blocks[-1].size <= chunk, (
+        f"expected chunks of {chunk} rows, got {[b.size for b in blocks]}")
+    assert [b.start for b in blocks] == list(range(0, len(t), chunk)), [b.start for b in blocks]
+    got = np.concatenate([b.quaternions for b in blocks])
+    assert np.array_equal(got, whole.quaternions), "the streamed rows differ from the file's"
+    for name in ("timestamps", "lines"):
+        parts = [getattr(b, name) for b in blocks]
+        want = getattr(whole, name)
+        assert (want is None and all(x is None for x in parts)) or np.array_equal(np.concatenate(parts), want), (
+            f"the streamed {name} differ from the file's: {parts[:2]} ... against {want}")
+    assert blocks[-1].done == blocks[-1].total, "the last chunk should complete the progress"
+    assert reader.describe() == whole.describe(), (reader.describe(), whole.describe())
+    assert reader.row_count() == (None if suffix == ".csv" else len(t)), reader.row_count()
+
+
+def test_the_streamed_reader_hands_out_a_chunk_before_the_pipe_is_written_to_its_end(tmp_path: Path) -> None:
+    """A CSV stream is fitted as it comes: the first chunk is out while the writer still waits to
+    write the rest (a reader that read the whole stream first would see it only after the timeout)."""
+    from eulerlab.io import QuaternionReader
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    line = b"0.5,0.5,0.5,0.5\n"
+    first = line * ((2 << 20) // len(line))  # 2 MiB: past the reader's first block of bytes
+    chunk_seen = threading.Event()
+    finished_early: list[bool] = []
+
+    def write() -> None:
+        with open(fifo, "wb") as fh:
+            fh.write(first)
+            fh.flush()
+            finished_early.append(not chunk_seen.wait(30))
+            fh.write(line * 10)
+
+    writer = threading.Thread(target=write)
+    writer.start()
+    rows = 0
+    for block in QuaternionReader(fifo, chunk=1000, kind="csv"):
+        chunk_seen.set()
+        rows += block.size
+    writer.join(60)
+    assert finished_early == [False], "the first chunk should come out before the stream ends"
+    assert rows == len(first) // len(line) + 10, f"read {rows} rows, expected every row of the stream"
 
 
 def test_a_bad_quaternion_file_names_the_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,8 +1,9 @@
 """``eulerlab adapters template LANG``: each template builds with its own build file and speaks the
 line protocol (or, for C, the C ABI); ``eulerlab check`` passes a correct ZYX body (tests/templates/
-<lang>/correct.*) in every family, catches a buggy one in the family its bug belongs to, and fails the
-template as shipped. The buggy body is the correct one with the substitutions of tests/templates/<lang>/
-bug.toml applied (see ``plant``), so it follows the correct body as that changes.
+<lang>/correct.*, with the optional quaternion region filled by correct_quaternion.*) in every family,
+catches a buggy one in the family its bug belongs to, and fails the template as shipped (which offers
+no quaternion function). The buggy body is the correct one with the substitutions of tests/templates/
+<lang>/bug.toml applied (see ``plant``), so it follows the correct body as that changes.
 
 A language whose toolchain is missing skips with the reason, unless ``EULERLAB_REQUIRE_TOOLCHAINS``
 is set (CI sets it: there a missing toolchain is a failure). Each build is made once per session.
@@ -34,6 +35,13 @@ EXTENSIONS = {"c": "c", "cpp": "cpp", "rust": "rs", "javascript": "js", "typescr
 # a generous timeout (the machine may be busy); 4,000 samples a case (not the 20,000 sweep of a batched target):
 # the corpus's sweep (tests/_reports.py), within which every template's bug is caught too
 CHECK_OPTIONS = ("--budget", "2", "--samples", "4000", "--timeout", "20")
+#: the component order of each language's correct_quaternion.* (both orders are covered); a C library
+#: cannot declare it, so its check is told (--quaternion-layout)
+LAYOUTS = {"c": "wxyz", "cpp": "xyzw", "rust": "wxyz", "javascript": "xyzw", "typescript": "wxyz", "java": "xyzw",
+           "go": "wxyz"}
+#: the variants of a template the tests build: as shipped, the correct bodies (both regions), the buggy
+#: body (its implementation region only) and the correct bodies offering quaternion functions only
+VARIANTS = ("shipped", "correct", "buggy", "quaternion-only")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -130,6 +138,26 @@ def _body(lang: str, variant: str) -> str:
     raise ValueError(f"variant {variant!r}, expected 'correct' or 'buggy'")
 
 
+#: the line of each language's quaternion region that offers compose and decompose, and the same line
+#: offering quaternion functions only
+_MATRICES_ON = {"c": "#define EULERLAB_MATRICES 1", "cpp": "constexpr bool kMatrices = true;",
+                "rust": "const MATRICES: bool = true;", "javascript": "const MATRICES = true;",
+                "typescript": "const MATRICES: boolean = true;", "java": "static final boolean MATRICES = true;",
+                "go": "const matrices = true"}
+_MATRICES_OFF = {lang: line.replace("true", "false").replace(" 1", " 0") for lang, line in _MATRICES_ON.items()}
+
+
+def _quaternion_body(lang: str, variant: str) -> str:
+    """The quaternion region for ``variant`` "correct" (tests/templates/<lang>/correct_quaternion.*) or
+    "quaternion-only" (the same, not offering compose and decompose)."""
+    body = (BODIES / lang / f"correct_quaternion.{EXTENSIONS[lang]}").read_text(encoding="utf-8")
+    assert body.count(_MATRICES_ON[lang]) == 1, (
+        f"{lang}: expected correct_quaternion.{EXTENSIONS[lang]} to hold {_MATRICES_ON[lang]!r} once")
+    assert f'"{LAYOUTS[lang]}"' in body or lang == "c", (
+        f"{lang}: expected correct_quaternion.{EXTENSIONS[lang]} to declare the layout {LAYOUTS[lang]!r}")
+    return body if variant == "correct" else body.replace(_MATRICES_ON[lang], _MATRICES_OFF[lang])
+
+
 @pytest.mark.parametrize("lang", templates.LANGUAGES)
 def test_the_bug_plants_into_the_correct_body(lang: str) -> None:
     """Toolchain-free, so a bug.toml that no longer fits correct.* fails even where the build would skip."""
@@ -192,8 +220,10 @@ class Workshop:
         missing = toolchain(lang, info.missing_tools())
         if missing:
             return missing
-        if variant != "shipped":
-            templates.fill(info.source, _body(lang, variant))
+        if variant in ("correct", "buggy", "quaternion-only"):
+            templates.fill(info.source, _body(lang, "buggy" if variant == "buggy" else "correct"))
+        if variant in ("correct", "quaternion-only"):
+            templates.fill(info.source, _quaternion_body(lang, variant), region="quaternion")
         return run_build(info.build_steps, info.path, f"the {lang} template ({variant})")
 
 
@@ -202,11 +232,12 @@ def workshop(tmp_path_factory: pytest.TempPathFactory) -> Workshop:
     return Workshop(shared_folder(tmp_path_factory, "eulerlab-templates"))
 
 
-def _check(info: templates.Template, tmp_path: Path) -> tuple[int, dict[str, Any], str]:
-    """``eulerlab check`` of a built template: exit status, JSON report, printed output."""
+def _check(info: templates.Template, tmp_path: Path, *options: str) -> tuple[int, dict[str, Any], str]:
+    """``eulerlab check`` of a built template (with ``options``): exit status, JSON report, printed output."""
     report = tmp_path / "report.json"
     out = io.StringIO()
-    code = main([*info.check_args, *CHECK_OPTIONS, "--json", str(report)], console=Console(file=out, width=200))
+    code = main([*info.check_args, *CHECK_OPTIONS, *options, "--json", str(report)],
+                console=Console(file=out, width=200))
     assert report.exists(), f"eulerlab check {info.target} exited {code} without a report:\n{out.getvalue()[-3000:]}"
     return code, json.loads(report.read_text()), out.getvalue()
 
@@ -229,16 +260,51 @@ def _summary(failures: list[dict[str, Any]]) -> str:
     return "; ".join(f"{p['name']} ({p['family']}): {p['detail'][:160]}" for p in failures) or "none"
 
 
+def _layout_options(lang: str, layout: str | None = None) -> tuple[str, ...]:
+    """What the check of a template with quaternion functions is told: for C, their layout."""
+    return ("--quaternion-layout", layout or LAYOUTS[lang]) if lang == "c" else ()
+
+
+def _quaternion_properties(data: dict[str, Any]) -> list[str]:
+    return [p["name"] for p in data["properties"] if "quaternion" in p["name"]]
+
+
 @pytest.mark.parametrize("lang", _langs(templates.LANGUAGES))
 def test_correct_body_passes_every_family(lang: str, workshop: Workshop, tmp_path: Path) -> None:
+    """Both regions filled: the matrix pair and the quaternion pair pass every property."""
     info = workshop.build(lang, "correct")
-    code, data, out = _check(info, tmp_path)
+    code, data, out = _check(info, tmp_path, *_layout_options(lang))
     failures = _failures(data)
     assert not failures and code == 0, (
-        f"{lang}: the correct ZYX body should pass every property; exit {code}, failed: {_summary(failures)}")
+        f"{lang}: the correct ZYX bodies should pass every property; exit {code}, failed: {_summary(failures)}")
     passed = {p["family"] for p in data["properties"] if p["status"] == "pass"}
     assert passed == set(FAMILIES), f"{lang}: families with a passing property: {sorted(passed)}, expected all of " \
                                     f"{sorted(FAMILIES)}"
+    ran = {p["name"].partition("[")[0] for p in data["properties"] if p["status"] == "pass"}
+    expected = {"round-trip", "quaternion-round-trip", "to-quaternion-round-trip", "quaternion-sign"}
+    assert expected <= ran, f"{lang}: expected the matrix and quaternion properties {sorted(expected - ran)} to run"
+
+
+@pytest.mark.parametrize("lang", _langs(templates.LANGUAGES))
+def test_a_template_with_quaternion_functions_only_is_a_complete_target(lang: str, workshop: Workshop,
+                                                                       tmp_path: Path) -> None:
+    info = workshop.build(lang, "quaternion-only")
+    code, data, out = _check(info, tmp_path, *_layout_options(lang))
+    failures = _failures(data)
+    assert not failures and code == 0, (
+        f"{lang}: the quaternion functions alone should pass; exit {code}, failed: {_summary(failures)}")
+    matrix_ones = [p["name"] for p in data["properties"] if "quaternion" not in p["name"] and p["status"] != "skip"]
+    assert _quaternion_properties(data) and not matrix_ones, (
+        f"{lang}: expected quaternion properties only, got also {matrix_ones}")
+
+
+def test_a_template_checked_in_the_wrong_layout_is_told_the_right_one(workshop: Workshop, tmp_path: Path) -> None:
+    """The C library's (w, x, y, z) functions checked as (x, y, z, w): the root cause says what they read."""
+    info = workshop.build("c", "correct")
+    code, data, out = _check(info, tmp_path, *_layout_options("c", "xyzw"))
+    causes = [(c["kind"], c["detail"]) for c in data["root_causes"]]
+    assert code == 1 and [kind for kind, _ in causes] == ["layout"], f"exit {code}, root causes {causes}"
+    assert "declare --quaternion-layout wxyz" in causes[0][1], causes
 
 
 @pytest.mark.parametrize("bug", [
@@ -260,6 +326,8 @@ def test_shipped_template_builds_and_fails_honestly(lang: str, workshop: Worksho
     code, data, out = _check(info, tmp_path)
     failures = _failures(data)
     assert code == 1 and failures, f"{lang}: the template as shipped should fail the check; exit {code}"
+    assert not _quaternion_properties(data), (
+        f"{lang}: the template as shipped offers no quaternion function, yet {_quaternion_properties(data)} ran")
     round_trip = [p for p in failures if p["name"].startswith("round-trip[")]
     assert round_trip, f"{lang}: expected round-trip failures, got: {_summary(failures)}"
     if lang == "c":  # a C function refuses by writing NaN: it cannot say why
@@ -278,6 +346,10 @@ _PROBES = {  # name -> (request line, the first tokens of the response, its numb
                                ["ok", "1", "!this_program_implements_ZYX,_not_XYZ"], 3),
     "one-row-of-a-batch-refused": ("compose ZYX 2 NaN 0 0 0.5 -0.25 1", ["ok", "2", "!angles_must_be_finite"], 12),
     "malformed-request": ("compose ZYX 2 0.1", ["error"], None),
+    "from-quaternion": ("from_quaternion ZYX 1 0.5 0.5 0.5 0.5", ["ok", "1"], 5),
+    "to-quaternion": ("to_quaternion ZYX 1 0.5 -0.25 1", ["ok", "1"], 6),
+    "other-sequence-refused-for-quaternions": ("to_quaternion XYZ 1 0 0 0",
+                                               ["ok", "1", "!this_program_implements_ZYX,_not_XYZ"], 3),
 }
 
 
@@ -289,8 +361,10 @@ def test_the_program_speaks_the_protocol(lang: str, probe: str, workshop: Worksh
     command = shlex.split(info.target.removeprefix("exec:"))
     proc = subprocess.run(command, input=line + "\n", capture_output=True, text=True, timeout=60)
     hello, *answers = proc.stdout.splitlines() or [""]
-    assert hello.startswith("hello eulerlab-protocol 1 ") and "conventions=ZYX" in hello.split(), (
-        f"{lang}: expected a hello line declaring ZYX first, got {hello!r}")
+    declared = ["conventions=ZYX", "ops=compose,decompose,from_quaternion,to_quaternion",
+                f"quaternion_layout={LAYOUTS[lang]}"]
+    assert hello.startswith("hello eulerlab-protocol 2 ") and set(declared) <= set(hello.split()), (
+        f"{lang}: expected a hello line declaring {declared} first, got {hello!r}")
     toks = answers[0].split() if len(answers) == 1 else []
     assert toks[: len(head)] == head and (count is None or len(toks) == count), (
         f"{lang}, {probe}: sent {line!r}, got {answers!r}; expected one line starting {' '.join(head)!r}"
@@ -299,6 +373,11 @@ def test_the_program_speaks_the_protocol(lang: str, probe: str, workshop: Worksh
         got = np.array([float(t) for t in toks[3:]]).reshape(3, 3)
         err = float(np.max(np.abs(got - eulerlab.compose([0.5, -0.25, 1.0], "ZYX"))))
         assert err <= 1e-15, f"{lang}: compose(0.5, -0.25, 1) is off by {err:.3g} from eulerlab.compose"
+    if probe == "to-quaternion":  # the rotation of (0.5, -0.25, 1), either sign, in the declared layout
+        got = np.array([float(t) for t in toks[2:]])
+        err = float(np.max(np.abs(eulerlab.quaternion_to_matrix(got, scalar_first=LAYOUTS[lang] == "wxyz")
+                                  - eulerlab.compose([0.5, -0.25, 1.0], "ZYX"))))
+        assert err <= 1e-15, f"{lang}: to_quaternion(0.5, -0.25, 1) = {got} is off by {err:.3g} as a rotation"
 
 
 # --- rendering and the command line (no toolchain needed) ---------------------------------------
@@ -310,8 +389,11 @@ def test_render_substitutes_the_sequence(lang: str, tmp_path: Path) -> None:
     left = [str(f) for f in info.files if "{{" in f.read_text(encoding="utf-8")]
     assert not left, f"{lang}: placeholders left in {left}"
     text = info.source.read_text(encoding="utf-8")
-    assert text.count(templates.BEGIN_MARKER) == 1 and text.count(templates.END_MARKER) == 1, (
-        f"{lang}: expected one marked region in {info.source.name}")
+    counts = {marker: text.count(marker) for pair in templates.REGIONS.values() for marker in pair}
+    assert set(counts.values()) == {1}, f"{lang}: expected each marker once in {info.source.name}, got {counts}"
+    quaternions = text.index(templates.QUATERNION_BEGIN_MARKER)
+    assert text.index(templates.END_MARKER) < quaternions < text.index(templates.QUATERNION_END_MARKER), (
+        f"{lang}: expected the quaternion region after the implementation's in {info.source.name}")
     assert "zxz" in text and "extrinsic proper Euler" in text and "a2 in [0, pi]" in text, (
         f"{lang}: the sequence, its kind and its ranges should be in {info.source.name}")
     assert (info.path / "README.md").is_file(), f"{lang}: no README.md in the template"
@@ -373,6 +455,21 @@ def test_cli_refuses_to_overwrite(existing: str, tmp_path: Path, capsys: pytest.
         f"exit {code}, stderr {err!r}; expected 2 and a message that the {existing} is there")
     kept = dest.read_text() if existing == "file" else (dest / "main.go").read_text()
     assert kept == "keep me", f"the {existing} was overwritten: {kept[:80]!r}"
+
+
+def test_fill_names_the_regions_it_knows(tmp_path: Path) -> None:
+    info = templates.render("javascript", "ZYX", tmp_path / "t")
+    before = info.source.read_text(encoding="utf-8")
+    with pytest.raises(ValueError, match="unknown template region 'quaternions'; expected one of implementation, "
+                                         "quaternion"):
+        templates.fill(info.source, "x\n", region="quaternions")
+    assert info.source.read_text(encoding="utf-8") == before, "a refused fill changed the file"
+    templates.fill(info.source, "const QUATERNION_LAYOUT = \"wxyz\";\n", region="quaternion")
+    after = info.source.read_text(encoding="utf-8")
+    begin, end = (after.index(marker) for marker in templates.REGIONS["quaternion"])
+    assert after[begin:end].splitlines()[1:] == ['const QUATERNION_LAYOUT = "wxyz";', "// "], after[begin:end]
+    assert after.split(templates.QUATERNION_BEGIN_MARKER)[0] == before.split(templates.QUATERNION_BEGIN_MARKER)[0], (
+        "filling the quaternion region changed the text before it")
 
 
 def test_render_into_an_empty_folder(tmp_path: Path) -> None:

@@ -4,10 +4,17 @@ Each template under ``eulerlab/templates/<lang>/`` is a complete, buildable proj
 speaks eulerlab's line protocol (checked with ``eulerlab check exec:'COMMAND'``) or, for C, a
 shared library with a C ABI (``eulerlab check lib:PATH.so``). The protocol plumbing is done (parsing,
 number formatting that round-trips doubles, ``NaN`` / ``Infinity`` tokens, per-row ``!message``
-refusals, the ``hello`` line declaring the sequence); one marked region, between
-:data:`BEGIN_MARKER` and :data:`END_MARKER`, holds the ``compose`` / ``decompose`` functions the user
-fills in. As shipped they refuse every row ("not implemented"), so the template builds and runs and
-``eulerlab check`` fails honestly until they are written.
+refusals, the ``hello`` line declaring the sequence and the functions offered); one marked region,
+between :data:`BEGIN_MARKER` and :data:`END_MARKER`, holds the ``compose`` / ``decompose`` functions
+the user fills in. As shipped they refuse every row ("not implemented"), so the template builds and
+runs and ``eulerlab check`` fails honestly until they are written.
+
+A second, optional region (:data:`QUATERNION_BEGIN_MARKER` ... :data:`QUATERNION_END_MARKER`) holds
+``from_quaternion`` / ``to_quaternion`` (protocol version 2, ``docs/PROTOCOL.md``). As shipped they
+are not offered: a program offers them once its region names their component order
+(``QUATERNION_LAYOUT`` = ``"wxyz"`` or ``"xyzw"``), and may then stop offering the matrix pair
+(``MATRICES`` = false: a quaternion-only target). The C library exports them always;
+``eulerlab check lib:... --quaternion-layout wxyz|xyzw`` checks them.
 
 :func:`render` copies a template, substituting the sequence (``{{SEQ}}``, and its kind, formula and
 angle ranges in comments), and returns a :class:`Template` with the build and check commands;
@@ -24,13 +31,20 @@ from typing import Literal
 
 from ..conventions import SEQUENCES, Convention, convention
 
-__all__ = ["BEGIN_MARKER", "END_MARKER", "LANGUAGES", "Template", "describe", "fill", "render"]
+__all__ = ["BEGIN_MARKER", "END_MARKER", "LANGUAGES", "QUATERNION_BEGIN_MARKER", "QUATERNION_END_MARKER", "REGIONS",
+           "Template", "describe", "fill", "render"]
 
 SOURCES = Path(__file__).resolve().parent.parent / "templates"
 
 #: The text on the line that opens the region the user fills in (and, below, the one that closes it).
 BEGIN_MARKER = "==== eulerlab: your implementation below ===="
 END_MARKER = "==== eulerlab: end of your implementation ===="
+#: The lines around the optional region of the quaternion functions.
+QUATERNION_BEGIN_MARKER = "==== eulerlab: your quaternion functions below (optional) ===="
+QUATERNION_END_MARKER = "==== eulerlab: end of your quaternion functions ===="
+#: region name (as :func:`fill` takes it) -> its (begin, end) markers
+REGIONS: dict[str, tuple[str, str]] = {"implementation": (BEGIN_MARKER, END_MARKER),
+                                       "quaternion": (QUATERNION_BEGIN_MARKER, QUATERNION_END_MARKER)}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -191,18 +205,27 @@ def render(lang: str, seq: str = "ZYX", dest: str | Path | None = None) -> Templ
     return info
 
 
-def fill(source: str | Path, body: str) -> None:
-    """Replace the lines between the markers of a rendered template's ``source`` file with ``body``
-    (what a user does by hand; the tests and benchmarks splice in known bodies).
+def fill(source: str | Path, body: str, region: str = "implementation") -> None:
+    """Replace the lines between the markers of ``region`` in a rendered template's ``source`` file
+    with ``body`` (what a user does by hand; the tests and benchmarks splice in known bodies).
+
+    Args:
+        source: the template's :attr:`Template.source` file.
+        body: the new lines of the region (the markers stay).
+        region: one of :data:`REGIONS`: ``"implementation"`` (compose and decompose) or
+            ``"quaternion"`` (the optional quaternion functions).
 
     Raises:
-        ValueError: the file does not hold exactly one marked region.
+        ValueError: an unknown region, or the file does not hold exactly one such marked region.
     """
+    if region not in REGIONS:
+        raise ValueError(f"unknown template region {region!r}; expected one of {', '.join(REGIONS)}")
+    begin_marker, end_marker = REGIONS[region]
     path = Path(source)
     lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
-    begin = [i for i, line in enumerate(lines) if BEGIN_MARKER in line]
-    end = [i for i, line in enumerate(lines) if END_MARKER in line]
+    begin = [i for i, line in enumerate(lines) if begin_marker in line]
+    end = [i for i, line in enumerate(lines) if end_marker in line]
     if len(begin) != 1 or len(end) != 1 or begin[0] > end[0]:
-        raise ValueError(f"{path}: expected one marked region ({BEGIN_MARKER!r} ... {END_MARKER!r}), found begin "
+        raise ValueError(f"{path}: expected one marked region ({begin_marker!r} ... {end_marker!r}), found begin "
                          f"markers on lines {[i + 1 for i in begin]} and end markers on lines {[i + 1 for i in end]}")
     path.write_text("".join(lines[: begin[0] + 1]) + body + "".join(lines[end[0]:]), encoding="utf-8")

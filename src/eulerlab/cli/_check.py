@@ -519,7 +519,10 @@ def _template(args: argparse.Namespace, console: Console) -> int:
     info = templates.render(args.names[0], args.seq or "ZYX", args.output)
     say(console, f"wrote the {info.language} template for {info.seq} to {info.path}")
     say(console, f"fill in: {info.source} (between the lines '{templates.BEGIN_MARKER}' and "
-                 f"'{templates.END_MARKER}')")
+                 f"'{templates.END_MARKER}'; quaternion functions, if you have them, below "
+                 f"'{templates.QUATERNION_BEGIN_MARKER}')")
     say(console, f"build:   {info.build_command}")
     say(console, f"check:   {info.check_command}")
+    if info.target.startswith("lib:"):
+        say(console, "         (with the quaternion functions: add --quaternion-layout wxyz or xyzw, their order)")
     return 0

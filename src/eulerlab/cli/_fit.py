@@ -1,9 +1,9 @@
 """``eulerlab fit`` and ``eulerlab posterior``: angles from measured matrices.
 
 ``fit`` streams source -> fit -> sinks, the same way for every input: it reads the file in chunks of
-:data:`CHUNK` rows (a :class:`~eulerlab.io.Source`: matrices, vector observations, or a lazy input
-that dask fits chunk by chunk), the next chunk in a background thread while the current one is
-fitted (:class:`~eulerlab.io.Prefetch`), fits each chunk, hands its rows to the sinks at once
+:data:`CHUNK` rows (a :class:`~eulerlab.io.Source`: matrices, quaternions, vector observations, or a
+lazy input that dask fits chunk by chunk), the next chunk in a background thread while the current
+one is fitted (:class:`~eulerlab.io.Prefetch`), fits each chunk, hands its rows to the sinks at once
 (``--json``: the rows as :meth:`~eulerlab.fitting.FitResult.json_bytes` writes them; ``--out``: the
 columns of :meth:`~eulerlab.fitting.FitResult.columns`) and keeps only what the table and the summary
 need (the first rows, the rows with the largest residuals, the first flagged rows, counts). Memory is
@@ -43,6 +43,8 @@ from ..io import (
     MatrixReader,
     Prefetch,
     QuaternionChunk,
+    QuaternionFile,
+    QuaternionReader,
     ResultWriter,
     RowBlock,
     Sink,
@@ -53,7 +55,6 @@ from ..io import (
     lazy_matrices,
     lazy_quaternions,
     lazy_vectors,
-    read_quaternions,
     read_vectors,
     say,
     write_json,
@@ -404,13 +405,13 @@ def _open_source(args: argparse.Namespace, seq: str, timings: Timings) -> tuple[
                              "fitted on a scheduler)")
         return _LazySource(args, seq), _fitted
     if args.quaternions is not None or args.ulog is not None or args.rosbag is not None:
-        with timings.phase("read"):
-            if args.ulog is not None or args.rosbag is not None:
+        quats: QuaternionFile | QuaternionReader
+        if args.ulog is not None or args.rosbag is not None:
+            with timings.phase("read"):
                 quats = read_log(args, CHUNK)
-            elif path == "-":
-                quats = read_quaternions(STDIN, chunk=CHUNK, kind=args.format)
-            else:
-                quats = read_quaternions(path, chunk=CHUNK)
+        else:  # streamed: a chunk at a time, while fitting
+            quats = QuaternionReader(STDIN if path == "-" else path, chunk=CHUNK,
+                                     kind=args.format if path == "-" else None)
         layout = quats.layout or args.layout
 
         def fit_block(ch: QuaternionChunk) -> FitResult:

@@ -2,7 +2,8 @@
 
 * sources: :func:`read_matrices` / :class:`MatrixReader` (``.npy``, CSV, JSON, streamed in
   :class:`Chunk` s), :func:`read_vectors` (a :class:`VectorFile` of :class:`VectorChunk` s; both kinds
-  of block are :class:`RowBlock` s), :func:`read_table`, and :func:`lazy_matrices`, :func:`lazy_vectors` and
+  of block are :class:`RowBlock` s), :func:`read_quaternions` / :class:`QuaternionReader` (CSV and
+  .npy streamed in :class:`QuaternionChunk` s), :func:`read_table`, and :func:`lazy_matrices`, :func:`lazy_vectors` and
   :func:`lazy_quaternions` (Zarr and Parquet as Dask arrays); :class:`Prefetch` reads the next block
   in a background thread;
 * sinks (:class:`Sink`, taking the :class:`Rows` of each :class:`Block` of a :class:`Source`):
@@ -29,6 +30,7 @@ from ._readers import (
     MatrixReader,
     QuaternionChunk,
     QuaternionFile,
+    QuaternionReader,
     RowBlock,
     VectorChunk,
     VectorFile,
@@ -62,6 +64,7 @@ __all__ = [
     "Prefetch",
     "QuaternionChunk",
     "QuaternionFile",
+    "QuaternionReader",
     "ResultWriter",
     "RowBlock",
     "Rows",

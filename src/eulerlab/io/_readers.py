@@ -48,8 +48,8 @@ import numpy as np
 from .._extras import needs
 
 __all__ = ["PYARROW_CSV", "QUATERNION_WIDTHS", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader", "QuaternionChunk",
-           "QuaternionFile", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices", "read_matrices",
-           "read_quaternions", "read_rosbag", "read_table", "read_ulog", "read_vectors"]
+           "QuaternionFile", "QuaternionReader", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices",
+           "read_matrices", "read_quaternions", "read_rosbag", "read_table", "read_ulog", "read_vectors"]
 
 #: the formats a stream (standard input, a pipe) can be read in: ``--format`` with ``-``
 STREAM_KINDS = ("csv", "json")
@@ -243,43 +243,46 @@ class MatrixReader:
 
     # ------------------------------------------------------------------------------------ CSV
     def _csv(self) -> Iterator[Chunk]:
-        p = self.path
-        total = p.stat().st_size
-        parser = _CsvParser(p)
-        done = start = have = 0
-        values: list[np.ndarray] = []
-        lines: list[np.ndarray] = []
-        with open(p, "rb") as fh:
-            for text, count in _csv_texts(fh, p):
-                done += len(text)
-                v, ln = parser.parse(text, count)
-                self.header_line = parser.header_line
-                if len(v):
-                    values.append(v)
-                    lines.append(ln)
-                    have += len(v)
-                while have >= self.chunk:
-                    v, ln = ((values[0], lines[0]) if len(values) == 1
-                             else (np.concatenate(values), np.concatenate(lines)))
-                    yield self._csv_chunk(v[: self.chunk], ln[: self.chunk], start, done, total)
-                    start += self.chunk
-                    have -= self.chunk
-                    values, lines = ([v[self.chunk:]], [ln[self.chunk:]]) if have else ([], [])
+        parser = _CsvParser(self.path)
+        for values, lines, start, done, total in _chunked_csv(parser, self.chunk):
+            self.header_line = parser.header_line
+            yield self._csv_chunk(values, lines, start, done, total)
         self.header_line = parser.header_line
-        if have:
-            yield self._csv_chunk(np.concatenate(values), np.concatenate(lines), start, total, total)
-        if parser.header_line is not None:
-            self._empty_reason = f" (only a header, on line {parser.header_line})"
-        elif parser.lines_seen:
-            self._empty_reason = " (only blank and comment lines)"
-        else:
-            self._empty_reason = " (the file is empty)"
+        self._empty_reason = f" ({parser.why_empty()})"
 
     def _csv_chunk(self, values: np.ndarray, lines: np.ndarray, start: int, done: int, total: int) -> Chunk:
         stamped = values.shape[1] == 10
         return Chunk(matrices=(values[:, 1:] if stamped else values).reshape(-1, 3, 3),
                      timestamps=values[:, 0].copy() if stamped else None, lines=lines, start=start, done=done,
                      total=total)
+
+
+def _chunked_csv(parser: _CsvParser, chunk: int) -> Iterator[tuple[np.ndarray, np.ndarray, int, int, int]]:
+    """The data rows of ``parser``'s file in blocks of ``chunk`` rows (the last may be shorter), read
+    a block of bytes at a time: (values (k, width), 1-based lines (k,), the 0-based index of the
+    first row, bytes read so far (the size, for the last block), the file's size in bytes (0 for a
+    stream)). Memory is bounded by a block of bytes and a chunk of values."""
+    p = parser.path
+    total = p.stat().st_size
+    done = start = have = 0
+    values: list[np.ndarray] = []
+    lines: list[np.ndarray] = []
+    with open(p, "rb") as fh:
+        for text, count in _csv_texts(fh, p):
+            done += len(text)
+            v, ln = parser.parse(text, count)
+            if len(v):
+                values.append(v)
+                lines.append(ln)
+                have += len(v)
+            while have >= chunk:
+                v, ln = (values[0], lines[0]) if len(values) == 1 else (np.concatenate(values), np.concatenate(lines))
+                yield v[:chunk], ln[:chunk], start, done, total
+                start += chunk
+                have -= chunk
+                values, lines = ([v[chunk:]], [ln[chunk:]]) if have else ([], [])
+    if have:
+        yield np.concatenate(values), np.concatenate(lines), start, total, total
 
 
 def iter_matrices(path: str | Path, *, chunk: int = DEFAULT_CHUNK) -> Iterator[Chunk]:
@@ -509,6 +512,13 @@ class _CsvParser:
         if len(parts) == 1:
             return parts[0], lines[0]
         return np.concatenate(parts), np.concatenate(lines)
+
+    def why_empty(self) -> str:
+        """Why a file of no data lines has none: ``only a header, on line 1``, ``only blank and
+        comment lines`` or ``the file is empty``."""
+        if self.header_line is not None:
+            return f"only a header, on line {self.header_line}"
+        return "only blank and comment lines" if self.lines_seen else "the file is empty"
 
     def _take(self, values: np.ndarray, size: int, parts: list[np.ndarray], lines: list[np.ndarray]) -> None:
         """Keep the bulk parser's ``values`` of the next ``len(values)`` lines (``size`` bytes)."""
@@ -915,40 +925,38 @@ def read_table(path: str | Path, *, widths: tuple[int, ...], name: str, expected
         ValueError: one line naming the file and the problem (line and column, row and entry, shape).
     """
     p = Path(path)
+    read = {"npy": lambda: _npy_table(p, widths, name), "json": lambda: _json_table(p, widths, name, expected),
+            "csv": lambda: _csv_table(p, widths, name, expected)}
+    return read[_table_kind(p, kind, name)]()
+
+
+def _table_kind(p: Path, kind: str | None, name: str) -> str:
+    """How to read the table ``p`` of ``name``: ``kind`` where given (a stream, checked), else as its
+    suffix says: ``"npy"``, ``"json"`` or ``"csv"``; ValueError for a folder, a missing file or an
+    unknown suffix."""
     if kind is not None:  # given (standard input, a pipe): never guessed
         if kind not in STREAM_KINDS:
             raise ValueError(f"{str(p)!r}: {kind!r} cannot be read as a stream; expected one of "
                              f"{', '.join(STREAM_KINDS)}")
-        return (_json_table if kind == "json" else _csv_table)(p, widths, name, expected)
+        return kind
     if p.is_dir():
         raise ValueError(f"{str(p)!r} is a folder; expected a .npy, .csv or .json file of {name}")
     if not p.is_file():
         raise ValueError(f"no such file: {str(p)!r}; expected a .npy, .csv or .json file of {name}")
+    kinds = {".npy": "npy", ".json": "json", ".csv": "csv", ".txt": "csv"}
     suffix = p.suffix.lower()
-    if suffix not in (".npy", ".json", ".csv", ".txt"):
+    if suffix not in kinds:
         raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
-    if suffix == ".npy":
-        return _npy_table(p, widths, name)
-    if suffix == ".json":
-        return _json_table(p, widths, name, expected)
-    return _csv_table(p, widths, name, expected)
+    return kinds[suffix]
 
 
 def _csv_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> Table:
     parser = _CsvParser(p, widths, expected)
-    values: list[np.ndarray] = []
-    lines: list[np.ndarray] = []
-    with open(p, "rb") as fh:
-        for text, count in _csv_texts(fh, p):
-            v, ln = parser.parse(text, count)
-            if len(v):
-                values.append(v)
-                lines.append(ln)
-    if not values:
-        why = (f"only a header, on line {parser.header_line}" if parser.header_line is not None
-               else "only blank and comment lines" if parser.lines_seen else "the file is empty")
-        raise ValueError(f"{p}: no {name} found ({why})")
-    return Table(np.concatenate(values), None, np.concatenate(lines), parser.header, parser.header_line, p)
+    blocks = list(_chunked_csv(parser, sys.maxsize))
+    if not blocks:
+        raise ValueError(f"{p}: no {name} found ({parser.why_empty()})")
+    values, lines = blocks[0][:2]
+    return Table(values, None, lines, parser.header, parser.header_line, p)
 
 
 def _json_table(p: Path, widths: tuple[int, ...], name: str, expected: str) -> Table:
@@ -1118,6 +1126,103 @@ class QuaternionFile:
     def row_count(self) -> int:
         """The number of rows (the file is read whole)."""
         return len(self.quaternions)
+
+
+#: a block of a table read in chunks: (values (k, width), timestamps (k,) or None, 1-based CSV lines (k,)
+#: or None, the index of its first row, progress done, progress total)
+_TableBlock = tuple[np.ndarray, np.ndarray | None, np.ndarray | None, int, int, int]
+
+
+class QuaternionReader:
+    """Iterate over the quaternions of a CSV, JSON or ``.npy`` file (4 numbers a row in the file's
+    order of components, after an optional index or time column: 5 columns) in
+    :class:`QuaternionChunk` s of ``chunk`` rows, the last maybe shorter. CSV and ``.npy`` are read a
+    block at a time, so memory is bounded by a chunk, not by the file; JSON is parsed whole. The
+    checks and the one-line messages are :func:`read_table`'s; ``kind`` (``"csv"``, ``"json"``) reads
+    ``path`` as that whatever its name (standard input: :data:`STDIN`). A source
+    (:class:`eulerlab.io.Source`); ``layout`` is None: the file does not say its order.
+
+    Raises (while iterating):
+        ValueError: one line naming the file and the problem (line and column, row and entry, shape).
+    """
+
+    layout: str | None = None
+
+    def __init__(self, path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None):
+        if int(chunk) < 1:
+            raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
+        self.path = Path(path)
+        self.chunk = int(chunk)
+        self.kind = _table_kind(self.path, kind, "quaternions")
+        self.rows = 0
+        self.width: int | None = None
+        self.header_line: int | None = None
+        self.first_line: int | None = None
+        self.last_line: int | None = None
+        self.has_timestamps = False
+        self._known_rows: int | None = None
+
+    def __iter__(self) -> Iterator[QuaternionChunk]:
+        blocks = {"npy": self._npy, "json": self._json, "csv": self._csv}[self.kind]()
+        for values, stamps, lines, start, done, total in blocks:
+            self.width = values.shape[1]
+            timed = self.width == 5
+            self.rows = start + len(values)
+            self.has_timestamps = timed or stamps is not None
+            if lines is not None and len(lines):
+                self.first_line = int(lines[0]) if self.first_line is None else self.first_line
+                self.last_line = int(lines[-1])
+            yield QuaternionChunk(quaternions=values[:, -4:], timestamps=values[:, 0].copy() if timed else stamps,
+                                  lines=lines, start=start, done=done, total=total)
+
+    def describe(self) -> str:
+        """E.g. ``read 500 quaternions of 5 columns from q.csv (lines 2-501; header on line 1); the
+        first column is an index or time``."""
+        parts = []
+        if self.first_line is not None:
+            parts.append(f"lines {self.first_line}-{self.last_line}")
+        if self.header_line is not None:
+            parts.append(f"header on line {self.header_line}")
+        if self.has_timestamps and self.width == 4:
+            parts.append("with timestamps")
+        extra = f" ({'; '.join(parts)})" if parts else ""
+        where = "standard input" if str(self.path) == STDIN else str(self.path)
+        noun = "quaternion" if self.rows == 1 else "quaternions"
+        timed = "; the first column is an index or time" if self.width == 5 else ""
+        return f"read {self.rows} {noun} of {self.width} columns from {where}{extra}{timed}"
+
+    def row_count(self) -> int | None:
+        """The number of rows of the whole file once its first chunk is read: known for .npy (its
+        header says) and JSON (parsed whole), None for CSV (known only at the end)."""
+        return self._known_rows
+
+    def _csv(self) -> Iterator[_TableBlock]:
+        parser = _CsvParser(self.path, (4, 5), QUATERNION_WIDTHS)
+        for values, lines, start, done, total in _chunked_csv(parser, self.chunk):
+            self.header_line = parser.header_line
+            yield values, None, lines, start, done, total
+        if not self.rows:
+            raise ValueError(f"{self.path}: no quaternions found ({parser.why_empty()})")
+
+    def _json(self) -> Iterator[_TableBlock]:
+        table = _json_table(self.path, (4, 5), "quaternions", QUATERNION_WIDTHS)
+        n = self._known_rows = len(table.values)
+        for start in range(0, n, self.chunk):
+            part = slice(start, min(n, start + self.chunk))
+            yield (table.values[part], None if table.timestamps is None else table.timestamps[part], None, start,
+                   part.stop, n)
+
+    def _npy(self) -> Iterator[_TableBlock]:
+        p = self.path
+        shape, fortran, dtype, offset = _npy_header(p)
+        _npy_check(p, shape, dtype, offset, widths=(4, 5), what="quaternions")
+        n = self._known_rows = shape[0]
+        if n == 0:
+            raise ValueError(f"{p}: no quaternions found (an array of shape {shape})")
+        data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+        for start in range(0, n, self.chunk):  # a copy of one chunk at a time: memory bounded by a chunk
+            yield np.array(data[start : start + self.chunk], dtype=np.float64), None, None, start, \
+                min(n, start + self.chunk), n
 
 
 def read_quaternions(path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None) -> QuaternionFile:

@@ -1,7 +1,8 @@
 // eulerlab template (Go): a program that speaks eulerlab's line protocol on stdin/stdout.
 //
 // It implements the sequence {{SEQ}} ({{KIND}}): {{FORMULA}}, angles in radians.
-// Fill in compose and decompose in the marked region below; everything else is the protocol.
+// Fill in compose and decompose in the first marked region below and, if you have them, the
+// quaternion functions in the second (optional); everything else is the protocol.
 //
 //	build:  go build -o eulerlab-adapter .
 //	check:  eulerlab check exec:'./eulerlab-adapter' --seq {{SEQ}}
@@ -10,6 +11,8 @@
 //
 //	compose <seq> <n> a11 a12 a13 a21 ...     n rows of 3 angles
 //	decompose <seq> <n> r11 r12 ... r33 ...   n rows of 9 entries, row-major
+//	from_quaternion <seq> <n> q1 q2 q3 q4 ... n rows of 4 components, in quaternionLayout
+//	to_quaternion <seq> <n> a11 a12 a13 ...   n rows of 3 angles
 //	-> ok <n> <row> <row> ...                 a row: its numbers, or one token "!message"
 //
 // Numbers are shortest round-trip decimals, or NaN, Infinity, -Infinity.
@@ -36,6 +39,9 @@ type Angles = [3]float64
 // Matrix is a rotation matrix, row-major: r[3*i+j] is R_ij.
 type Matrix = [9]float64
 
+// Quaternion is a quaternion's 4 components, in the order quaternionLayout names.
+type Quaternion = [4]float64
+
 // refuse makes the error that refuses a row with this message.
 func refuse(message string) error {
 	return errors.New(message)
@@ -54,7 +60,80 @@ func decompose(r Matrix) (Angles, error) {
 
 // ==== eulerlab: end of your implementation ====
 
+// ==== eulerlab: your quaternion functions below (optional) ====
+// fromQuaternion: q, 4 components in quaternionLayout -> 3 angles (canonical box as for decompose).
+// toQuaternion: 3 angles of {{SEQ}} (radians) -> q, 4 components in quaternionLayout (either sign).
+// Hamilton quaternions (v -> q v q*); a q that is not unit stands for q / |q|.
+// Offer them by naming their component order: quaternionLayout = "wxyz" (w first) or "xyzw" (w last);
+// "" offers neither. With quaternion functions only, set matrices = false (compose and decompose are
+// then not offered; a program with only quaternion functions is a complete target).
+const quaternionLayout = ""
+const matrices = true
+
+func fromQuaternion(q Quaternion) (Angles, error) {
+	return Angles{}, refuse("not implemented")
+}
+
+func toQuaternion(a Angles) (Quaternion, error) {
+	return Quaternion{}, refuse("not implemented")
+}
+
+// ==== eulerlab: end of your quaternion functions ====
+
 const seqImplemented = "{{SEQ}}"
+
+// op is one request kind the program answers.
+type op struct {
+	name   string
+	perRow int // the number of values in a row; 0: one per axis of the request's sequence
+	fn     func(values []float64) ([]float64, error)
+}
+
+// offered lists the request kinds, in the hello's order.
+func offered() []op {
+	var ops []op
+	if matrices {
+		ops = append(ops,
+			op{"compose", 0, func(v []float64) ([]float64, error) {
+				var a Angles
+				copy(a[:], v)
+				r, err := compose(a)
+				return r[:], err
+			}},
+			op{"decompose", 9, func(v []float64) ([]float64, error) {
+				var r Matrix
+				copy(r[:], v)
+				a, err := decompose(r)
+				return a[:], err
+			}})
+	}
+	if quaternionLayout != "" {
+		ops = append(ops,
+			op{"from_quaternion", 4, func(v []float64) ([]float64, error) {
+				var q Quaternion
+				copy(q[:], v)
+				a, err := fromQuaternion(q)
+				return a[:], err
+			}},
+			op{"to_quaternion", 0, func(v []float64) ([]float64, error) {
+				var a Angles
+				copy(a[:], v)
+				q, err := toQuaternion(a)
+				return q[:], err
+			}})
+	}
+	return ops
+}
+
+var ops = offered()
+
+func opNames() string {
+	names := make([]string, len(ops))
+	for i, o := range ops {
+		names[i] = o.name
+	}
+	return strings.Join(names, ",")
+}
 
 func putNumber(out *strings.Builder, x float64) {
 	switch {
@@ -85,13 +164,18 @@ func putRefusal(out *strings.Builder, message string) {
 // answer is the response to one request line ("error ..." for a malformed request).
 func answer(line string) string {
 	toks := strings.Fields(line)
-	if len(toks) < 3 || (toks[0] != "compose" && toks[0] != "decompose") {
-		return "error expected 'compose|decompose <seq> <n> values...'"
+	var kind *op
+	for i := range ops {
+		if len(toks) >= 3 && toks[0] == ops[i].name {
+			kind = &ops[i]
+		}
 	}
-	isCompose := toks[0] == "compose"
+	if kind == nil {
+		return "error expected '" + strings.ReplaceAll(opNames(), ",", "|") + " <seq> <n> values...'"
+	}
 	seq := toks[1]
-	width := 9
-	if isCompose {
+	width := kind.perRow
+	if width == 0 {
 		width = len(seq)
 	}
 	n, err := strconv.Atoi(toks[2])
@@ -118,20 +202,7 @@ func answer(line string) string {
 			putRefusal(&out, "this program implements "+seqImplemented+", not "+seq)
 			continue
 		}
-		var result []float64
-		if isCompose {
-			var a Angles
-			copy(a[:], values)
-			var m Matrix
-			m, err = compose(a)
-			result = m[:]
-		} else {
-			var r Matrix
-			copy(r[:], values)
-			var a Angles
-			a, err = decompose(r)
-			result = a[:]
-		}
+		result, err := kind.fn(values)
 		if err != nil {
 			putRefusal(&out, err.Error())
 			continue
@@ -149,8 +220,12 @@ func answer(line string) string {
 func main() {
 	in := bufio.NewReaderSize(os.Stdin, 1<<20)
 	out := bufio.NewWriterSize(os.Stdout, 1<<20)
-	fmt.Fprintf(out, "hello eulerlab-protocol 1 name=eulerlab-go-template version=0.1.0 conventions=%s "+
-		"ops=compose,decompose degrees=0 batch=0\n", seqImplemented)
+	layout := ""
+	if quaternionLayout != "" {
+		layout = " quaternion_layout=" + quaternionLayout
+	}
+	fmt.Fprintf(out, "hello eulerlab-protocol 2 name=eulerlab-go-template version=0.2.0 conventions=%s "+
+		"ops=%s%s degrees=0 batch=0\n", seqImplemented, opNames(), layout)
 	out.Flush()
 	for {
 		line, err := in.ReadString('\n')

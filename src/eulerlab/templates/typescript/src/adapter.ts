@@ -1,7 +1,8 @@
 // eulerlab template (TypeScript): a program that speaks eulerlab's line protocol on stdin/stdout.
 //
 // It implements the sequence {{SEQ}} ({{KIND}}): {{FORMULA}}, angles in radians.
-// Fill in compose and decompose in the marked region below; everything else is the protocol.
+// Fill in compose and decompose in the first marked region below and, if you have them, the
+// quaternion functions in the second (optional); everything else is the protocol.
 //
 //   build:  npm install && npx tsc
 //   check:  eulerlab check exec:'node dist/adapter.js' --seq {{SEQ}}
@@ -9,6 +10,8 @@
 // Protocol (one request line in, one response line out, flushed):
 //   compose <seq> <n> a11 a12 a13 a21 ...     n rows of 3 angles
 //   decompose <seq> <n> r11 r12 ... r33 ...   n rows of 9 entries, row-major
+//   from_quaternion <seq> <n> q1 q2 q3 q4 ... n rows of 4 components, in QUATERNION_LAYOUT
+//   to_quaternion <seq> <n> a11 a12 a13 ...   n rows of 3 angles
 //   -> ok <n> <row> <row> ...                 a row: its numbers, or one token "!message"
 // Numbers are shortest round-trip decimals, or NaN, Infinity, -Infinity.
 import * as readline from "readline";
@@ -17,6 +20,8 @@ import * as readline from "readline";
 type Angles = [number, number, number];
 /** A rotation matrix, row-major: r[3 * i + j] is R_ij. */
 type Matrix = [number, number, number, number, number, number, number, number, number];
+/** A quaternion's 4 components, in the order QUATERNION_LAYOUT names. */
+type Quaternion = [number, number, number, number];
 
 /**
  * Refuse a row (bad input: NaN, a reflection, ...): eulerlab counts a refusal as the right answer
@@ -39,7 +44,39 @@ function decompose(r: Matrix): Angles {
 }
 // ==== eulerlab: end of your implementation ====
 
+// ==== eulerlab: your quaternion functions below (optional) ====
+// fromQuaternion: q, 4 components in QUATERNION_LAYOUT -> 3 angles (canonical box as for decompose).
+// toQuaternion: 3 angles of {{SEQ}} (radians) -> q, 4 components in QUATERNION_LAYOUT (either sign).
+// Hamilton quaternions (v -> q v q*); a q that is not unit stands for q / |q|.
+// Offer them by naming their component order: QUATERNION_LAYOUT = "wxyz" (w first) or "xyzw" (w last);
+// "" offers neither. With quaternion functions only, set MATRICES = false (compose and decompose are
+// then not offered; a program with only quaternion functions is a complete target).
+const QUATERNION_LAYOUT: "" | "wxyz" | "xyzw" = "";
+const MATRICES: boolean = true;
+
+function fromQuaternion(q: Quaternion): Angles {
+  void q;
+  refuse("not implemented");
+}
+
+function toQuaternion(a: Angles): Quaternion {
+  void a;
+  refuse("not implemented");
+}
+// ==== eulerlab: end of your quaternion functions ====
+
 const SEQ = "{{SEQ}}";
+type Op = [(values: number[]) => number[], number];
+// request kind -> [the function, the number of values in a row; 0: one per axis of the request's sequence]
+const OPS = new Map<string, Op>();
+if (MATRICES) {
+  OPS.set("compose", [(v) => compose(v as Angles), 0]);
+  OPS.set("decompose", [(v) => decompose(v as Matrix), 9]);
+}
+if (QUATERNION_LAYOUT) {
+  OPS.set("from_quaternion", [(v) => fromQuaternion(v as Quaternion), 4]);
+  OPS.set("to_quaternion", [(v) => toQuaternion(v as Angles), 0]);
+}
 
 function formatNumber(x: number): string {
   if (Number.isNaN(x)) return "NaN";
@@ -60,12 +97,11 @@ function refusal(message: string): string {
 /** The response to one request line ("error ..." for a malformed request). */
 function answer(line: string): string {
   const toks = line.trim().split(/\s+/);
-  if (toks.length < 3 || (toks[0] !== "compose" && toks[0] !== "decompose")) {
-    return "error expected 'compose|decompose <seq> <n> values...'";
-  }
-  const isCompose = toks[0] === "compose";
+  const op = toks.length >= 3 ? OPS.get(toks[0]) : undefined;
+  if (op === undefined) return `error expected '${[...OPS.keys()].join("|")} <seq> <n> values...'`;
+  const [fn, perRow] = op;
   const seq = toks[1];
-  const width = isCompose ? seq.length : 9;
+  const width = perRow || seq.length;
   const n = /^\d+$/.test(toks[2]) ? Number(toks[2]) : -1;
   if (n < 0 || toks.length !== 3 + n * width) return `error expected <n> and then n rows of ${width} numbers`;
   const out = [`ok ${n}`];
@@ -80,7 +116,7 @@ function answer(line: string): string {
       continue;
     }
     try {
-      const result: number[] = isCompose ? compose(values as Angles) : decompose(values as Matrix);
+      const result = fn(values as number[]);
       out.push(result.map(formatNumber).join(" "));
     } catch (e) {
       if (!(e instanceof RangeError)) throw e;
@@ -94,8 +130,9 @@ function main(): void {
   const write = (text: string): void => {
     process.stdout.write(text + "\n");
   };
-  write(`hello eulerlab-protocol 1 name=eulerlab-typescript-template version=0.1.0 conventions=${SEQ} ` +
-        "ops=compose,decompose degrees=0 batch=0");
+  const layout = QUATERNION_LAYOUT ? ` quaternion_layout=${QUATERNION_LAYOUT}` : "";
+  write(`hello eulerlab-protocol 2 name=eulerlab-typescript-template version=0.2.0 conventions=${SEQ} ` +
+        `ops=${[...OPS.keys()].join(",")}${layout} degrees=0 batch=0`);
   const lines = readline.createInterface({ input: process.stdin, crlfDelay: Infinity });
   lines.on("line", (line: string) => {
     if (line.trim()) write(answer(line)); // stdout is synchronous on pipes: each line goes out at once
