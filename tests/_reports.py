@@ -34,6 +34,7 @@ PLANTED = {
     "bug_extrinsic_lock_band": ({"convention"}, "zyx", "both"),
     "bug_q_layout": ({"layout"}, "ZYX", "both"),
     "bug_q_jpl": ({"handedness"}, "ZYX", "both"),
+    "bug_q_extrinsic": ({"convention"}, "xyz", "both"),
 }
 
 #: the options of every shared corpus check: for the quick profile of `make test` 1 s per convention

@@ -246,6 +246,50 @@ def test_fix_of_the_python_example_writes_code_that_passes(tmp_path: Path) -> No
             "the fix keeps the example's convention, unit and calling form"
 
 
+_QUATERNION_TARGET = """
+import numpy as np
+convention = {seq!r}
+quaternion_layout = {layout!r}
+degrees = {degrees!r}
+batched = True
+def from_quaternion(q):  # wrong everywhere: the fix replaces it
+    return np.full((len(q), 3), 0.5)
+"""
+
+
+@pytest.mark.parametrize("seq, layout, degrees", [("ZYX", "wxyz", False), ("zxz", "xyzw", True)],
+                         ids=["ZYX-wxyz-radians", "zxz-xyzw-degrees"])
+def test_fix_of_a_quaternion_target_keeps_its_quaternion_functions(seq: str, layout: str, degrees: bool,
+                                                                    tmp_path: Path) -> None:
+    """The fix of a quaternion-only target offers from_quaternion and to_quaternion in its layout and
+    unit (and compose and decompose beside them), and they pass the quaternion properties."""
+    original = tmp_path / "mine.py"
+    original.write_text(_QUATERNION_TARGET.format(seq=seq, layout=layout, degrees=degrees))
+    out = tmp_path / "mine_fixed.py"
+    code, text = _run(["fix", str(original), "-o", str(out)])
+    assert code == 0 and "PASS: no check failed" in text, text
+    with load_target(str(out), isolate=False) as written:
+        offered = [w for w in ("compose", "decompose", "from_quaternion", "to_quaternion") if written.function(w)]
+        assert offered == ["compose", "decompose", "from_quaternion", "to_quaternion"], offered
+        assert (written.seq, written.quaternion_layout, written.degrees) == (seq, layout, degrees), (
+            "the fix keeps the target's convention, layout and unit")
+        report = check(written, options=CheckOptions(sweep=2000))
+    ran = {r.name.partition("[")[0] for r in report.results if r.status == "pass"}
+    assert {"quaternion-round-trip", "quaternion-norm", "to-quaternion-round-trip"} <= ran, sorted(ran)
+
+
+def test_fix_of_a_program_with_quaternion_functions_says_they_are_not_written(tmp_path: Path) -> None:
+    _need("node")
+    program = tmp_path / "q.js"
+    info = templates.render("javascript", "ZYX", tmp_path / "t")
+    templates.fill(info.source, (ROOT / "tests" / "templates" / "javascript" / "correct_quaternion.js")
+                   .read_text(encoding="utf-8"), region="quaternion")
+    program.write_text(info.source.read_text(encoding="utf-8"))
+    code, text = _run(["fix", f"exec:node {program}", "--seq", "ZYX", "--no-check", "-o", str(tmp_path / "out")])
+    expected = "has quaternion functions; the JavaScript fix has compose and decompose only"
+    assert code == 0 and expected in " ".join(text.split()), text
+
+
 def test_fix_of_a_c_library_writes_c_that_passes(tmp_path: Path) -> None:
     _need("cc")
     assert CC is not None

@@ -164,7 +164,8 @@ def test_refusing_a_quaternion_that_is_not_unit_is_a_stated_policy() -> None:
 @pytest.mark.parametrize("name, kind, label", [
     ("bug_q_layout", "layout", "(x, y, z, w)"),
     ("bug_q_jpl", "handedness", "(w, x, y, z), JPL"),
-], ids=["layout", "handedness"])
+    ("bug_q_extrinsic", "convention", "(w, x, y, z), as xyz"),
+], ids=["layout", "handedness", "convention"])
 def test_the_misreading_is_named_and_the_rerun_passes(name: str, kind: str, label: str) -> None:
     report = corpus_report(name)
     [cause] = report.root_causes

@@ -151,28 +151,36 @@ def _decompose_body(p: Plan) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------- Python
-def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool = True, source: str = "") -> str:
+def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool = True, source: str = "",
+                 quaternion_layout: str | None = None) -> str:
     """A self-contained Python module (numpy only) implementing ``seq`` with eulerlab's algorithm, in
     the calling convention of eulerlab's Python targets: ``convention``, ``degrees``, ``batched``,
-    ``compose(angles)`` and ``decompose(matrix)`` (one row per call, or (n, ...) batches).
+    ``compose(angles)`` and ``decompose(matrix)`` (one row per call, or (n, ...) batches), and with a
+    ``quaternion_layout`` also ``from_quaternion(q)`` and ``to_quaternion(angles)``.
 
     Args:
         seq: the three-axis convention.
         degrees: angles in and out in degrees.
         batched: the functions take (n, 3) angles / (n, 3, 3) matrices (else one row).
         source: the target it replaces, named in the docstring.
+        quaternion_layout: ``"wxyz"`` or ``"xyzw"``: the replaced target's quaternion functions'
+            order of components, for the module to offer them too (None: it offers none).
 
     Returns:
         The module's source text.
 
     Raises:
-        ValueError: not a three-axis sequence.
+        ValueError: not a three-axis sequence, or an unknown quaternion layout.
 
     Examples:
         >>> from eulerlab.adapters.fixes import write_python
         >>> "def decompose(" in write_python("ZYX")
         True
+        >>> "def from_quaternion(" in write_python("ZYX", quaternion_layout="wxyz")
+        True
     """
+    if quaternion_layout not in (None, "wxyz", "xyzw"):
+        raise ValueError(f"unknown quaternion layout {quaternion_layout!r}; expected 'wxyz' or 'xyzw'")
     p = plan(seq)
     unpack = "\n".join(f"    {n} = r[:, {n[1]}, {n[2]}]" for n in (f"r{i}{j}" for i in range(3) for j in range(3)))
     entries = "\n".join(f"    {k} = {v}" for k, v in p.entries.items())
@@ -188,10 +196,14 @@ def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool 
     unit = ", angles in degrees" if degrees else ""
     shape = " for batches of rows" if batched else ", one row per call"
     sincos = "return np.sin(a), np.cos(a)" if not degrees else _DEGREES_SINCOS
+    quaternions = "" if quaternion_layout is None else _python_quaternions(p, quaternion_layout)
+    offers = "" if quaternion_layout is None else (
+        f"\nfrom_quaternion(q) -> angles and to_quaternion(angles) -> q, q as {tuple(quaternion_layout)}\n"
+        "(Hamilton's; a q that is not unit stands for q / |q|, a zero or non-finite one gives NaN angles).")
     return f'''"""{intrinsic} {p.seq} ({kind}): eulerlab's threshold-free algorithm, written by
 ``eulerlab fix``{unit}.{made_from}
 
-compose(angles) -> R and decompose(R) -> angles{shape}.
+compose(angles) -> R and decompose(R) -> angles{shape}.{offers}
 decompose reads the middle angle with atan2 of a sine and a hypot, and the outer angles from O(1)
 entries, so it stays within a few ulps at every distance from the gimbal lock, where the last angle
 is set to 0; its angles lie in the canonical box. A row with NaN or inf, a reflection, or a matrix
@@ -246,10 +258,75 @@ def _rotation(r):
     det = np.linalg.det(q / np.where(scale > 0, scale, 1.0)[:, None, None])
     dev = np.max(np.abs(q @ np.swapaxes(q, 1, 2) - np.eye(3)), axis=(1, 2))
     return finite & (scale > 0) & (det > 0) & (dev <= 1e-6)
-
+{quaternions}
 
 atan2, sqrt, copysign, fmax, fabs = np.arctan2, np.sqrt, np.copysign, np.maximum, np.abs
 '''
+
+
+def _python_quaternions(p: Plan, layout: str) -> str:
+    """``from_quaternion`` and ``to_quaternion`` of :func:`write_python`'s module, ``layout`` their order.
+
+    from_quaternion: the matrix of q / |q| (q first scaled by its largest component, so that no norm
+    overflows or underflows), decomposed by the module's own ``decompose``. to_quaternion: the
+    product of the three axis quaternions (cos(a/2), sin(a/2) about the axis), in the order the
+    rotations compose: R = R1(a1) R2(a2) R3(a3) intrinsic is q1 q2 q3; extrinsic R3 R2 R1 is q3 q2 q1.
+    """
+    w_at = layout.index("w")
+    parts = [w_at, *(layout.index(c) for c in "xyz")]  # where w, x, y, z are in a row
+    axes = ["xyz".index(c) for c in p.seq.lower()]
+    factors = list(enumerate(axes)) if p.intrinsic else list(enumerate(axes))[::-1]
+    product = "\n".join(f"    q = _times(q, {k}, {axis}, s{k + 1}, c{k + 1})" for k, axis in factors)
+    out_order = ", ".join(["w", "x", "y", "z"][i] for i in (sorted(range(4), key=lambda i: parts[i])))
+    return f'''
+
+quaternion_layout = {layout!r}
+
+
+def from_quaternion(quaternion):
+    q = np.array(quaternion, dtype=np.float64)
+    single = q.ndim == 1
+    q = q.reshape(-1, 4)
+    finite = np.isfinite(q).all(axis=1)
+    big = np.max(np.abs(np.where(finite[:, None], q, 0.0)), axis=1)
+    bad = ~finite | (big == 0)
+    q = np.where(bad[:, None], [1.0, 0.0, 0.0, 0.0] if {w_at} == 0 else [0.0, 0.0, 0.0, 1.0], q)
+    q = q / np.where(bad, 1.0, big)[:, None]
+    q = q / np.sqrt(np.sum(q * q, axis=1))[:, None]
+    w, x, y, z = q[:, {parts[0]}], q[:, {parts[1]}], q[:, {parts[2]}], q[:, {parts[3]}]
+    r = np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+    ], axis=-2)
+    out = np.array(decompose(r), dtype=np.float64).reshape(-1, 3)
+    out[bad] = np.nan  # zero or not finite: no rotation
+    return out[0] if single else out
+
+
+def _times(q, k, axis, s, c):
+    """q (n, 4) as (w, x, y, z) times the quaternion (c, s about axis) of angle k."""
+    e = np.zeros((len(c), 4))
+    e[:, 0], e[:, 1 + axis] = c, s
+    w1, x1, y1, z1 = q.T
+    w2, x2, y2, z2 = e.T
+    return np.stack([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2], axis=-1)
+
+
+def to_quaternion(angles):
+    a = np.array(angles, dtype=np.float64)
+    single = a.ndim == 1
+    a = a.reshape(-1, 3)
+    s1, c1 = _sincos(a[:, 0] / 2)
+    s2, c2 = _sincos(a[:, 1] / 2)
+    s3, c3 = _sincos(a[:, 2] / 2)
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (len(a), 1))
+{product}
+    w, x, y, z = q.T
+    q = np.stack([{out_order}], axis=-1)
+    q[~np.isfinite(a).all(axis=1)] = np.nan  # angles must be finite
+    return q[0] if single else q'''
 
 
 _DEGREES_SINCOS = textwrap.dedent('''\

@@ -251,6 +251,7 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         seq, name = target.seq, target.name
         degrees = args.target_degrees or target.degrees
         batched = args.batched if lang == "c" else target.batched  # a lib: target is batched by its wrapper
+        layout = target.quaternion_layout if target.offers_quaternions else None
     stem = _stem(name)
     if lang in fixes.TEMPLATE_LANGUAGES:
         todo = _template_fix(lang, seq, degrees, Path(args.out or f"{stem}_fixed_{lang}"), console,
@@ -259,11 +260,14 @@ def fix(args: argparse.Namespace, console: Console) -> int:
         todo = _c_fix(seq, degrees, batched, args, Path(args.out or f"{stem}_fixed.c"), name, console)
     else:
         out = Path(args.out or f"{stem}_fixed.py")
-        text = fixes.write_python(seq, degrees=degrees, batched=batched, source=name)
+        text = fixes.write_python(seq, degrees=degrees, batched=batched, source=name, quaternion_layout=layout)
         check_outputs({"--out": out}, inputs={"TARGET": args.target})
         todo = _Fix(out=out, write=lambda: wrote(console, atomic_write(out, text)), build=lambda: None, spec=str(out),
                     load={}, commands=(f"check:   eulerlab check {out}",))
     todo.write()
+    if layout is not None and lang != "python":
+        say(console, f"note: {name} has quaternion functions; the {fixes.language_name(lang)} fix has compose and "
+                     "decompose only (eulerlab fix writes quaternion functions in Python)")
     for line in todo.commands[:-1]:
         say(console, line)
     if args.no_check:

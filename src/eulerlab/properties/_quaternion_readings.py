@@ -1,17 +1,20 @@
 """Root causes of a quaternion path: the component order it really reads, and its handedness.
 
-Two misreadings explain most failing quaternion code at once. **Layout**: a target that declares
+Three misreadings explain most failing quaternion code at once. **Layout**: a target that declares
 (w, x, y, z) but reads (x, y, z, w) (or the other way round: scipy and Eigen's storage put w last,
 most papers and engines first) decomposes every quaternion as another rotation. **Handedness**: a
 JPL quaternion (Trawny & Roumeliotis, used in much navigation code) with the same components as a
 Hamilton one is the inverse rotation, so a JPL implementation declared as Hamilton answers with
-the angles of R^T; its conjugate reads right.
+the angles of R^T; its conjugate reads right. **Convention**: the angles are those of another of
+the 24 sequences (an engine documenting intrinsic XYZ whose quaternion path is extrinsic xyz).
 
-When a quaternion convention property fails, :func:`name_quaternion_reading` tries the three other
-readings (the other layout, JPL, both) on a probe of random rotations through the target's own
-functions; the first that makes every probe right is the target's reading. :func:`relabel_quaternions`
-wraps the target so that it reads that way (the layout swapped, the conjugate sent and taken back),
-the engine re-runs the quaternion group on the wrapper, and :func:`quaternion_root_causes` names the
+When a quaternion convention property fails, :func:`name_quaternion_reading` tries the other
+readings (the other layout, JPL, both; then each under each other sequence) on a probe of random
+rotations through the target's own functions: one call of each function per layout and handedness,
+each sequence judged on those answers; the first reading that makes every probe right is the
+target's. :func:`relabel_quaternions` wraps the target so that it reads that way (the layout
+swapped, the conjugate sent and taken back, the angles judged as the identified sequence's), the
+engine re-runs the quaternion group on the wrapper, and :func:`quaternion_root_causes` names the
 causes with the families they explain. The implementation is never changed.
 """
 
@@ -24,9 +27,11 @@ from typing import Literal
 import numpy as np
 
 from .. import _rotations
+from ..conventions import SEQUENCES, convention
 from ..targets import QUATERNION_LAYOUTS, CallResult, Target
 from ._catalogue import ROUND_TRIP_TOL
 from ._results import RootCause
+from ._root_causes import _kind_word
 
 __all__ = ["QuaternionReading", "QuaternionRelabelled", "name_quaternion_reading", "quaternion_root_causes",
            "relabel_quaternions"]
@@ -43,16 +48,19 @@ class QuaternionReading:
         layout: the component order they really use, ``"wxyz"`` or ``"xyzw"``.
         jpl: True where they follow the JPL convention (the inverse rotation of Hamilton's for the
             same components).
+        seq: the sequence their angles really follow, where it is not the declared one (None: it is).
     """
 
     layout: str
     jpl: bool = False
+    seq: str | None = None
 
     @property
     def label(self) -> str:
-        """In a few words: ``"(x, y, z, w), JPL"``."""
-        order = "(" + ", ".join(self.layout) + ")"
-        return f"{order}, JPL" if self.jpl else order
+        """In a few words: ``"(x, y, z, w), JPL"``, ``"(w, x, y, z), as xyz"``."""
+        words = ["(" + ", ".join(self.layout) + ")", *(["JPL"] if self.jpl else []),
+                 *([f"as {self.seq}"] if self.seq else [])]
+        return ", ".join(words)
 
 
 def _conjugate(q: object, layout: str = "xyzw") -> np.ndarray:
@@ -130,51 +138,90 @@ def relabel_quaternions(target: Target, reading: QuaternionReading) -> Quaternio
     if reading.layout not in QUATERNION_LAYOUTS:
         raise ValueError(f"unknown quaternion layout {reading.layout!r}; expected one of "
                          f"{', '.join(QUATERNION_LAYOUTS)}")
+    if reading.seq is not None and (reading.seq not in SEQUENCES or len(reading.seq) != target.conv.n_axes):
+        raise ValueError(f"reading {reading.seq!r}: expected one of the {target.conv.n_axes}-axis sequences, as the "
+                         f"target's {target.seq}")
     inner = dataclasses.replace(target, quaternion_layout=reading.layout)
-    return QuaternionRelabelled(name=target.name, conv=target.conv, compose_fn=None, decompose_fn=None,
-                                from_quaternion_fn=target.from_quaternion_fn, to_quaternion_fn=target.to_quaternion_fn,
-                                quaternion_layout=reading.layout, degrees=target.degrees, batched=target.batched,
-                                ranges=target.ranges, seq_fixed=True, worker=target.worker, inner=inner,
-                                reading=reading)
+    conv = target.conv if reading.seq is None or reading.seq == target.seq else convention(reading.seq)
+    seq_changed = conv is not target.conv
+    # the calls go to inner as declared; the answers are judged as the reading's sequence's, in its
+    # canonical box (the declared ranges are the declared sequence's)
+    return QuaternionRelabelled(name=target.name, conv=conv,
+                                compose_fn=None, decompose_fn=None, from_quaternion_fn=target.from_quaternion_fn,
+                                to_quaternion_fn=target.to_quaternion_fn, quaternion_layout=reading.layout,
+                                degrees=target.degrees, batched=target.batched,
+                                ranges=None if seq_changed else target.ranges, seq_fixed=True, worker=target.worker,
+                                inner=inner, reading=reading)
 
 
-def _explains(target: Target, rng: np.random.Generator) -> bool:
-    """True when ``target``'s quaternion functions are right on every probe (NaN and refusals are not)."""
-    conv = target.conv
-    q = rng.standard_normal((PROBE_ROWS, 4))
-    q /= np.linalg.norm(q, axis=1, keepdims=True)
+@dataclass(frozen=True)
+class _Answers:
+    """What a target's quaternion functions answered on the probe: ``q`` (n, 4) unit quaternions,
+    (x, y, z, w), and ``angles`` (n, 3) radians, sent; ``from_q`` and ``to_q`` the answers (None for a
+    function the target lacks, or answers that are not all finite and nonzero)."""
+
+    q: np.ndarray
+    angles: np.ndarray
+    from_q: np.ndarray | None
+    to_q: np.ndarray | None
+    offered: tuple[bool, bool]
+
+    def right_as(self, seq: str) -> bool:
+        """True when every answer is right (within the round-trip tolerance) as ``seq``'s angles."""
+        conv = convention(seq)
+        if (self.offered[0] and self.from_q is None) or (self.offered[1] and self.to_q is None):
+            return False
+        if self.from_q is not None:
+            err = np.max(np.abs(_rotations.compose(self.from_q, conv) - _rotations.quaternion_to_matrix(self.q)),
+                         axis=(1, 2))
+            if not np.all(err <= ROUND_TRIP_TOL):
+                return False
+        if self.to_q is not None:
+            err = np.max(np.abs(_rotations.quaternion_to_matrix(self.to_q) - _rotations.compose(self.angles, conv)),
+                         axis=(1, 2))
+            if not np.all(err <= ROUND_TRIP_TOL):
+                return False
+        return True
+
+
+def _answers(target: Target, q: np.ndarray, angles: np.ndarray) -> _Answers:
+    """One call of each of ``target``'s quaternion functions on the probe (NaN and refusals spoil it)."""
+    from_q = to_q = None
     if target.from_quaternion_fn is not None:
         out = target.from_quaternion(q).values
-        with np.errstate(all="ignore"):
-            err = np.max(np.abs(_rotations.compose(np.where(np.isfinite(out), out, 0.0), conv)
-                                - _rotations.quaternion_to_matrix(q)), axis=(1, 2))
-        if not (np.isfinite(out).all() and np.all(err <= ROUND_TRIP_TOL)):
-            return False
+        from_q = out if np.isfinite(out).all() else None
     if target.to_quaternion_fn is not None:
-        a = rng.uniform(-np.pi, np.pi, (PROBE_ROWS, conv.n_axes))
-        got = target.to_quaternion(a).values
-        if not np.isfinite(got).all() or not np.all(np.linalg.norm(got, axis=1) > 0):
-            return False
-        err = np.max(np.abs(_rotations.quaternion_to_matrix(got) - _rotations.compose(a, conv)), axis=(1, 2))
-        if not np.all(err <= ROUND_TRIP_TOL):
-            return False
-    return True
+        got = target.to_quaternion(angles).values
+        to_q = got if np.isfinite(got).all() and np.all(np.linalg.norm(got, axis=1) > 0) else None
+    return _Answers(q=q, angles=angles, from_q=from_q, to_q=to_q,
+                    offered=(target.from_quaternion_fn is not None, target.to_quaternion_fn is not None))
 
 
 def name_quaternion_reading(target: Target, rng: np.random.Generator) -> QuaternionReading | None:
     """The reading of ``target``'s quaternion functions that makes them right on a probe of random
     rotations, where it is not the declared one (None: the declared reading is right, or none of the
-    others is: the failures are not a misreading)."""
+    others is: the failures are not a misreading). The fewest changes first: the layout, the
+    handedness, both; then each of those under each other sequence (intrinsic before extrinsic, as
+    :data:`~eulerlab.conventions.SEQUENCES` lists them)."""
     declared = target.quaternion_layout
     if declared is None or target.conv.n_axes != 3:
         return None
     other = next(x for x in QUATERNION_LAYOUTS if x != declared)
-    if _explains(target, rng):
+    q = rng.standard_normal((PROBE_ROWS, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    angles = rng.uniform(-np.pi, np.pi, (PROBE_ROWS, 3))
+    readings = [QuaternionReading(layout=layout, jpl=jpl) for jpl in (False, True) for layout in (declared, other)]
+    answers = [_answers(target if r == readings[0] else relabel_quaternions(target, r), q, angles) for r in readings]
+    if answers[0].right_as(target.seq):
         return None
-    for reading in (QuaternionReading(layout=other), QuaternionReading(layout=declared, jpl=True),
-                    QuaternionReading(layout=other, jpl=True)):
-        if _explains(relabel_quaternions(target, reading), rng):
+    for reading, said in zip(readings[1:], answers[1:]):
+        if said.right_as(target.seq):
             return reading
+    others = [s for s in SEQUENCES if len(s) == 3 and s != target.seq]
+    for reading, said in zip(readings, answers):
+        seq = next((s for s in others if said.right_as(s)), None)
+        if seq is not None:
+            return dataclasses.replace(reading, seq=seq)
     return None
 
 
@@ -185,17 +232,26 @@ def quaternion_root_causes(target: Target, reading: QuaternionReading, families:
     if target.from_quaternion_fn is None or target.to_quaternion_fn is None:
         direction = "from_quaternion" if target.from_quaternion_fn is not None else "to_quaternion"
     out = []
+    if reading.seq is not None and reading.seq != target.seq:
+        found, conv = convention(reading.seq), target.conv
+        subject = {"both": "the quaternion functions", "from_quaternion": "from_quaternion",
+                   "to_quaternion": "to_quaternion"}[direction]
+        out.append(RootCause(
+            kind="convention", convention=reading.seq, families=list(families), seq=target.seq, direction=direction,
+            reading=reading.label,
+            detail=f"{subject} {'implement' if direction == 'both' else 'implements'} {_kind_word(found)} "
+                   f"{reading.seq}, not {_kind_word(conv)} {target.seq}"))
     declared = target.quaternion_layout or ""
     if reading.layout != declared:
         out.append(RootCause(
-            kind="layout", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
-            reading=reading.label,
+            kind="layout", convention=reading.seq or target.seq, families=list(families), seq=target.seq,
+            direction=direction, reading=reading.label,
             detail=f"reads (and writes) quaternions as ({', '.join(reading.layout)}), not the declared "
                    f"({', '.join(declared)}): declare {_declaration(target, reading.layout)}"))
     if reading.jpl:
         out.append(RootCause(
-            kind="handedness", convention=target.seq, families=list(families), seq=target.seq, direction=direction,
-            reading=reading.label,
+            kind="handedness", convention=reading.seq or target.seq, families=list(families), seq=target.seq,
+            direction=direction, reading=reading.label,
             detail="JPL quaternions: with the same components they are the inverse rotation of Hamilton's "
                    "(every answer is that of R^T); conjugate them, or declare them as JPL's inverse"))
     return out
