@@ -17,7 +17,7 @@ import pytest
 
 import eulerlab
 from eulerlab import so3
-from eulerlab.fitting import fit, fit_quaternions, fit_series, fit_series_vectors, fit_vectors
+from eulerlab.fitting import fit, fit_quaternions, fit_series, fit_series_quaternions, fit_series_vectors, fit_vectors
 
 da = pytest.importorskip("dask.array", reason="the Dask paths need the dask extra (pip install 'eulerlab[dask]')")
 dask = pytest.importorskip("dask")
@@ -115,6 +115,9 @@ CASES = {
     "fit_quaternions": lambda d, lz: fit_quaternions(lz(d["quaternions"]), "XYZ", sigma=1e-3),
     "fit_quaternions-sigma-per-row": lambda d, lz: fit_quaternions(lz(d["quaternions"]), "ZYX",
                                                                    sigma=np.linspace(1e-3, 2e-3, N)),
+    "fit_series_quaternions": lambda d, lz: fit_series_quaternions(lz(d["quaternions"]), "ZYX", sigma=1e-3),
+    "fit_series_quaternions-smooth": lambda d, lz: fit_series_quaternions(lz(d["quaternions"]), "ZYX", smooth=5,
+                                                                          sigma=1e-3),
 }
 
 
@@ -251,6 +254,39 @@ def test_fit_quaternions_pools_sigma_over_the_whole_array(data: dict[str, np.nda
         assert np.allclose(g, w, rtol=1e-13, atol=0, equal_nan=True), (
             f"[{chunking}]: {name} differs from the numpy path's by up to {np.nanmax(np.abs(g / w - 1)):.3g}, "
             "relative; expected at most 1e-13")
+
+
+@pytest.mark.parametrize("norms", ["drifted", "unit"])
+@pytest.mark.parametrize("chunking", ["edge-at-the-lock", "uneven"])
+def test_a_smoothed_quaternion_series_pools_sigma_as_the_numpy_path(data: dict[str, np.ndarray], chunking: str,
+                                                                     norms: str) -> None:
+    """fit_series_quaternions(smooth=5) without sigma: the norms pooled over the whole array (drifted:
+    to a few ulps of numpy's), or the windows' scatter (unit norms: bit for bit), a window with no
+    good neighbour taking the series' scatter (rows 59 and 62 sit beside the NaN and zero rows)."""
+    q = data["quaternions"].copy()
+    if norms == "unit":
+        q /= np.linalg.norm(q, axis=1, keepdims=True)
+        q[[58, 63]] = np.nan  # rows 59 and 62: windows of 3 with themselves alone
+    smooth = 3 if norms == "unit" else 5
+    want = fit_series_quaternions(q, "ZYX", smooth=smooth)
+    got = fit_series_quaternions(_lazy(q, CHUNKINGS[chunking]), "ZYX", smooth=smooth).compute()
+    assert np.array_equal(got.angles, want.angles, equal_nan=True), f"[{chunking}]: angles differ"
+    assert (got.fit.status == want.fit.status).all(), f"[{chunking}]: statuses differ"
+    rtol = 1e-13 if norms == "drifted" else 0.0
+    g, w = got.fit.stderr, want.fit.stderr
+    assert np.allclose(g, w, rtol=rtol, atol=0, equal_nan=True), (
+        f"[{chunking}]: stderr differs from the numpy path's by up to {np.nanmax(np.abs(g / w - 1)):.3g}, "
+        f"relative; expected at most {rtol:g}")
+    if norms == "unit":
+        alone = want.fit.stderr[[59, 62]]
+        assert np.isfinite(alone).all() and (alone > 0).all(), f"rows without a good neighbour: stderr {alone}"
+
+
+def test_a_series_of_unit_quaternions_without_windows_asks_for_sigma(data: dict[str, np.ndarray]) -> None:
+    unit = data["quaternions"] / np.linalg.norm(data["quaternions"], axis=1, keepdims=True)
+    for given in (unit, _lazy(unit, CHUNKINGS["uneven"])):
+        with pytest.raises(ValueError, match="no window holds two good quaternions"):
+            fit_series_quaternions(given, "ZYX", smooth=1)
 
 
 def test_fit_quaternions_refuses_unit_norms_and_bad_sigma_before_fitting(data: dict[str, np.ndarray]) -> None:

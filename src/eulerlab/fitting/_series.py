@@ -22,6 +22,7 @@ alignment), with the component noise divided by sqrt(quaternions in the window).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from typing import Any
 
@@ -136,7 +137,9 @@ def fit_series_quaternions(
     """Fit a time-ordered (N, 4) sequence of measured quaternions with continuity through the lock.
 
     Args:
-        quats: (N, 4), in time order, any nonzero norms, either sign from sample to sample.
+        quats: (N, 4), in time order, any nonzero norms, either sign from sample to sample; a dask
+            array is fitted lazily chunk by chunk (the windows reach into the neighbouring chunks),
+            equal to the numpy path's result.
         seq: a three-axis convention.
         layout: the order of the components, ``"wxyz"`` (default) or ``"xyzw"``.
         sigma: the noise of each component, scalar or (N,) (None: from the norms, as
@@ -165,28 +168,118 @@ def fit_series_quaternions(
         (True, True)
     """
     conv = convention(seq)
+    if _dask.is_dask(quats):
+        return _series_quaternions_lazy(quats, conv, layout, sigma, smooth, timestamps)
     q = _args.real_array("quats", quats, (4,), ndim=(2,)).astype(np.float64, copy=False)
     stamps = _timestamps(timestamps, len(q))
     sig = _args.positive_values("sigma", sigma, len(q))
     status = None
     if smooth is not None:
         window = _check_window(smooth)
-        finite = np.asarray(np.isfinite(q).all(axis=1))
-        good = finite & (np.abs(np.where(finite[:, None], q, 0.0)).max(axis=1) > 0)
-        status = np.where(good, "ok", np.where(finite, "zero (no rotation)", "non-finite")).astype(object)
+        status = quaternion_status(q)
+        good = status == "ok"
         averaged, count, scatter = _average_quaternions(q, window, good)
         if sig is None:
-            norms = quaternion_norms(np.where(good[:, None], q, 1.0))
-            unit = not good.any() or float(np.max(np.abs(norms[good] - 1.0))) <= UNIT_NORM_TOL
+            dev = _norm_deviations(q, good)[good]
+            unit = not good.any() or float(np.max(np.abs(dev))) <= UNIT_NORM_TOL
             with np.errstate(over="ignore"):
-                pooled = float(np.sqrt(np.mean((norms[good] - 1.0) ** 2))) if good.any() else 0.0
-            sig = scatter if unit or not np.isfinite(pooled) else np.full(len(q), pooled)
-        sig = np.maximum(sig / np.sqrt(count), np.finfo(float).tiny)
+                pooled = float(np.sqrt(np.mean(dev**2))) if good.any() else 0.0
+            if unit or not np.isfinite(pooled):
+                alone = good & (count < 2)
+                sig = np.where(alone, _series_scatter(int((good & ~alone).sum()), np.sum(scatter[good & ~alone] ** 2)),
+                               scatter)
+            else:
+                sig = np.full(len(q), pooled)
+        # a sample that is not fitted (its NaN placeholder) takes any valid sigma: its window may hold no scatter
+        sig = np.where(good, np.maximum(sig / np.sqrt(count), np.finfo(float).tiny), 1.0)
         q = np.where(good[:, None], averaged, np.nan)
     res = fit_quaternions(q, conv, layout=layout, sigma=sig)
     if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
         res = replace(res, status=np.where(status == "ok", res.status, status))
     return _continuous(res, conv, stamps)
+
+
+def _series_scatter(windows: int, squares: float) -> float:
+    """The component noise of a series from the scatter of its ``windows`` windows of two or more
+    good quaternions (``squares``: the sum of their squared scatters), for the samples whose window
+    holds only themselves; ValueError where there is none (unit norms then say nothing of the noise)."""
+    if windows == 0:
+        raise ValueError("sigma=None estimates the noise from the quaternions' norms or, where they are unit, "
+                         "from the scatter within the smoothing windows, but no window holds two good quaternions "
+                         "(smooth=1, or samples with no good neighbour): pass sigma, the noise of each component "
+                         "(e.g. sigma=1e-3)")
+    return math.sqrt(squares / windows)
+
+
+def quaternion_status(q: np.ndarray) -> np.ndarray:
+    """(n,) object: ``"ok"`` for each of the (n, 4) quaternions that enters a smoothing window (finite
+    and nonzero), else why not (``"zero (no rotation)"``, ``"non-finite"``)."""
+    finite = np.asarray(np.isfinite(q).all(axis=1))
+    good = finite & (np.abs(np.where(finite[:, None], q, 0.0)).max(axis=1) > 0)
+    return np.where(good, "ok", np.where(finite, "zero (no rotation)", "non-finite")).astype(object)
+
+
+def _norm_deviations(q: np.ndarray, good: np.ndarray | None = None) -> np.ndarray:
+    """(n,) |q| - 1 of the ``good`` rows of (n, 4) quaternions (default: those of
+    :func:`quaternion_status`), NaN for the others."""
+    good = quaternion_status(q) == "ok" if good is None else good
+    return np.where(good, quaternion_norms(np.where(good[:, None], q, 1.0)) - 1.0, np.nan)
+
+
+def _series_quaternions_lazy(quats: Any, conv: Convention, layout: str, sigma: Any, smooth: Any,
+                             timestamps: Any) -> SeriesResult:
+    """:func:`fit_series_quaternions` of a dask array, as :func:`_series_lazy` for matrices: each
+    window's average from its chunk and an overlap of half a window into the neighbours, the fit
+    chunk by chunk, the continuity pass as a chain of one task per chunk. Without ``sigma`` the norms
+    are pooled over the whole array by reductions (sums in another order than numpy's: sigma equal
+    to the numpy path's to a few ulps where the norms say it; bit for bit where the windows' scatter
+    does)."""
+    import dask
+    import dask.array as da
+
+    q = _dask.rows_of(quats, "quats", (4,)).astype(np.float64)
+    n = q.shape[0]
+    stamps = _lazy_timestamps(timestamps, n)
+    if smooth is None:
+        return _lazy_continuous(fit_quaternions(q, conv, layout=layout, sigma=sigma), conv, stamps)
+    window = _check_window(smooth)
+    half = window // 2
+    q = q.rechunk({0: _dask.at_least(q.chunks[0], half)})  # a window reaches at most one chunk over
+    last = len(q.chunks[0]) - 1
+    status = _dask.map_rows(quaternion_status, q, "quats", (4,))
+    good = status == "ok"
+
+    def averaged(block: np.ndarray, block_info: Any = None) -> np.ndarray:  # (rows, 6): average, count, scatter
+        i = block_info[None]["chunk-location"][0] if block_info else 0
+        mean, count, scatter = _average_quaternions(block, window, quaternion_status(block) == "ok")
+        packed = np.concatenate([mean, count[:, None], scatter[:, None]], axis=1)
+        return packed[(half if i > 0 else 0): len(packed) - (half if i < last else 0)]
+
+    ext = da.overlap.overlap(q, depth={0: half, 1: 0}, boundary="none") if half else q
+    packed = da.map_blocks(averaged, ext, chunks=(q.chunks[0], (6,)), dtype=np.float64,
+                           meta=np.empty((0, 0), dtype=np.float64))
+    count, scatter = packed[:, 4], packed[:, 5]
+    if sigma is None:  # pooled now, in one pass of reductions, as the numpy path pools (and refuses)
+        dev = da.map_blocks(_norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
+        ok = ~da.isnan(dev)
+        many = good & (count >= 2)
+        n_ok, largest, squares, windows, scattered = dask.compute(
+            ok.sum(), da.where(ok, da.fabs(dev), 0.0).max(), (da.where(ok, dev, 0.0) ** 2).sum(), many.sum(),
+            (da.where(many, scatter, 0.0) ** 2).sum())
+        with np.errstate(over="ignore", invalid="ignore"):
+            pooled = float(np.sqrt(squares / max(int(n_ok), 1)))
+        if not n_ok or float(largest) <= UNIT_NORM_TOL or not np.isfinite(pooled):
+            sig = da.where(good & ~many, _series_scatter(int(windows), float(scattered)), scatter)
+        else:
+            sig = da.full(n, pooled, chunks=q.chunks[0])
+    elif _dask.is_dask(sigma):
+        sig = sigma
+    else:
+        _args.positive_values("sigma", sigma, n)  # refused before any work
+        sig = np.broadcast_to(np.asarray(sigma, dtype=float), (n,))
+    sig = da.where(good, da.maximum(da.asarray(sig) / da.sqrt(count), np.finfo(float).tiny), 1.0)
+    res = fit_quaternions(da.where(good[:, None], packed[:, :4], np.nan), conv, layout=layout, sigma=sig)
+    return _lazy_continuous(replace(res, status=da.where(good, res.status, status)), conv, stamps)
 
 
 def _average_quaternions(q: np.ndarray, window: int, good: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
