@@ -195,15 +195,8 @@ class MatrixReader:
 
     def describe(self) -> str:
         """E.g. ``read 60 matrices from imu.csv (lines 2-61; header on line 1; with timestamps)``."""
-        parts = []
-        if self.first_line is not None:
-            parts.append(f"lines {self.first_line}-{self.last_line}")
-        if self.header_line is not None:
-            parts.append(f"header on line {self.header_line}")
-        if self.has_timestamps:
-            parts.append("with timestamps")
-        extra = f" ({'; '.join(parts)})" if parts else ""
         where = "standard input" if str(self.path) == STDIN else str(self.path)
+        extra = _account(self.first_line, self.last_line, self.header_line, self.has_timestamps)
         return f"read {self.rows} matrices from {where}{extra}"
 
     def row_count(self) -> int | None:
@@ -255,6 +248,15 @@ class MatrixReader:
         return Chunk(matrices=(values[:, 1:] if stamped else values).reshape(-1, 3, 3),
                      timestamps=values[:, 0].copy() if stamped else None, lines=lines, start=start, done=done,
                      total=total)
+
+
+def _account(first_line: int | None, last_line: int | None, header_line: int | None, stamped: bool) -> str:
+    """What a reader's one-line account adds after the file: `` (lines 2-61; header on line 1; with
+    timestamps)``, each part where it applies (nothing where none does)."""
+    parts = [*([f"lines {first_line}-{last_line}"] if first_line is not None else []),
+             *([f"header on line {header_line}"] if header_line is not None else []),
+             *(["with timestamps"] if stamped else [])]
+    return f" ({'; '.join(parts)})" if parts else ""
 
 
 def _chunked_csv(parser: _CsvParser, chunk: int) -> Iterator[tuple[np.ndarray, np.ndarray, int, int, int]]:
@@ -890,14 +892,8 @@ class Table(NamedTuple):
     def describe(self, noun: str = "rows") -> str:
         """E.g. ``read 500 rows of 4 columns from a.csv (lines 2-501; header on line 1)``."""
         n, w = self.values.shape
-        parts = []
-        if self.lines is not None:
-            parts.append(f"lines {int(self.lines[0])}-{int(self.lines[-1])}")
-        if self.header_line is not None:
-            parts.append(f"header on line {self.header_line}")
-        if self.timestamps is not None:
-            parts.append("with timestamps")
-        extra = f" ({'; '.join(parts)})" if parts else ""
+        first, last = (None, None) if self.lines is None else (int(self.lines[0]), int(self.lines[-1]))
+        extra = _account(first, last, self.header_line, self.timestamps is not None)
         return f"read {n} {noun} of {w} column{'s' if w != 1 else ''} from {self.path}{extra}"
 
 
@@ -1178,14 +1174,7 @@ class QuaternionReader:
     def describe(self) -> str:
         """E.g. ``read 500 quaternions of 5 columns from q.csv (lines 2-501; header on line 1); the
         first column is an index or time``."""
-        parts = []
-        if self.first_line is not None:
-            parts.append(f"lines {self.first_line}-{self.last_line}")
-        if self.header_line is not None:
-            parts.append(f"header on line {self.header_line}")
-        if self.has_timestamps and self.width == 4:
-            parts.append("with timestamps")
-        extra = f" ({'; '.join(parts)})" if parts else ""
+        extra = _account(self.first_line, self.last_line, self.header_line, self.has_timestamps and self.width == 4)
         where = "standard input" if str(self.path) == STDIN else str(self.path)
         noun = "quaternion" if self.rows == 1 else "quaternions"
         timed = "; the first column is an index or time" if self.width == 5 else ""
