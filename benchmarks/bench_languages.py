@@ -99,15 +99,19 @@ def from_quaternion(q): return eulerlab.decompose_quaternion(q, "ZYX", scalar_fi
 """
 
 
-def quaternion_section(root: Path, repeat: int = 3) -> dict[str, dict[str, float]]:
+def quaternion_section(root: Path, repeat: int = 9) -> dict[str, dict[str, float]]:
     """A whole check of the quaternion target against one of the matrix target (issue 24's target: at
-    most 1.2x), in a worker, 20,000 samples a case; medians of ``repeat`` checks each."""
+    most 1.2x), in a worker, 20,000 samples a case; medians of ``repeat`` checks each, the two kinds
+    taking turns (a check is about 0.5 s: with 3 runs of one kind after the other, the machine's
+    drift moved the ratio between 0.91x and 1.27x on one morning, 2026-12-25)."""
     out: dict[str, dict[str, float]] = {}
     times: dict[str, list[float]] = {"matrix": [], "quaternion": []}
+    paths = {}
     for name, text in (("matrix", _MATRIX_TARGET), ("quaternion", _QUATERNION_TARGET)):
-        path = root / f"{name}_target.py"
-        path.write_text(text)
-        for _ in range(repeat):
+        paths[name] = root / f"{name}_target.py"
+        paths[name].write_text(text)
+    for _ in range(repeat):
+        for name, path in paths.items():
             with load_target(str(path)) as target:
                 t0 = time.perf_counter()
                 report = check(target, options=CheckOptions(budget=4.0))

@@ -57,6 +57,8 @@ class CallResult:
     @property
     def failed(self) -> np.ndarray:
         """(n,) True where the call raised."""
+        if self.errors.count(None) == len(self.errors):  # the common case, scanned in C
+            return np.zeros(len(self.errors), dtype=bool)
         return np.array([e is not None for e in self.errors], dtype=bool)
 
 
