@@ -197,6 +197,27 @@ def test_the_streamed_reader_gives_the_whole_file_s_rows(tmp_path: Path, suffix:
     assert reader.row_count() == (None if suffix == ".csv" else len(t)), reader.row_count()
 
 
+@pytest.mark.parametrize("name, options, expected", [
+    ("missing.csv", {"kind": "csv"}, "no such file: '{path}'; expected a csv stream of quaternions"),
+    ("q.csv", {"kind": "npy"}, "'npy' cannot be read as a stream; expected one of csv, json"),
+    ("folder", {}, "is a folder; expected a .npy, .csv or .json file of quaternions"),
+    ("q.parquet.gz", {}, "unknown file type '.gz'; expected .npy, .csv or .json"),
+    ("q.csv", {"chunk": 0}, "chunk must be a positive number of rows, got 0"),
+], ids=["missing-stream", "npy-stream", "folder", "unknown-suffix", "chunk-0"])
+def test_the_streamed_reader_refuses_before_reading(tmp_path: Path, name: str, options: dict[str, Any],
+                                                   expected: str) -> None:
+    from eulerlab.io import QuaternionReader
+
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "q.csv").write_text("1,0,0,0\n")
+    (tmp_path / "q.parquet.gz").write_bytes(b"")
+    path = tmp_path / name
+    with pytest.raises(ValueError) as caught:
+        QuaternionReader(path, **options)
+    message = str(caught.value)
+    assert expected.format(path=path) in message, f"expected {expected.format(path=path)!r} in {message!r}"
+
+
 def test_the_streamed_reader_hands_out_a_chunk_before_the_pipe_is_written_to_its_end(tmp_path: Path) -> None:
     """A CSV stream is fitted as it comes: the first chunk is out while the writer still waits to
     write the rest (a reader that read the whole stream first would see it only after the timeout)."""

@@ -934,6 +934,8 @@ def _table_kind(p: Path, kind: str | None, name: str) -> str:
         if kind not in STREAM_KINDS:
             raise ValueError(f"{str(p)!r}: {kind!r} cannot be read as a stream; expected one of "
                              f"{', '.join(STREAM_KINDS)}")
+        if not p.exists():
+            raise ValueError(f"no such file: {str(p)!r}; expected a {kind} stream of {name}")
         return kind
     if p.is_dir():
         raise ValueError(f"{str(p)!r} is a folder; expected a .npy, .csv or .json file of {name}")
