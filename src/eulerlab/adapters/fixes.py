@@ -37,6 +37,7 @@ from dataclasses import dataclass, field, replace
 
 from .._kernels import canonical
 from ..conventions import Convention, convention
+from ..targets import QUATERNION_LAYOUTS
 
 __all__ = ["LANGUAGES", "TEMPLATE_LANGUAGES", "Plan", "c_symbol", "language_name", "plan", "template_body", "write_c",
            "write_python"]
@@ -179,8 +180,9 @@ def write_python(seq: str | Convention, *, degrees: bool = False, batched: bool 
         >>> "def from_quaternion(" in write_python("ZYX", quaternion_layout="wxyz")
         True
     """
-    if quaternion_layout not in (None, "wxyz", "xyzw"):
-        raise ValueError(f"unknown quaternion layout {quaternion_layout!r}; expected 'wxyz' or 'xyzw'")
+    if quaternion_layout is not None and quaternion_layout not in QUATERNION_LAYOUTS:
+        raise ValueError(f"unknown quaternion layout {quaternion_layout!r}; expected one of "
+                         f"{', '.join(QUATERNION_LAYOUTS)}")
     p = plan(seq)
     unpack = "\n".join(f"    {n} = r[:, {n[1]}, {n[2]}]" for n in (f"r{i}{j}" for i in range(3) for j in range(3)))
     entries = "\n".join(f"    {k} = {v}" for k, v in p.entries.items())
@@ -272,12 +274,11 @@ def _python_quaternions(p: Plan, layout: str) -> str:
     product of the three axis quaternions (cos(a/2), sin(a/2) about the axis), in the order the
     rotations compose: R = R1(a1) R2(a2) R3(a3) intrinsic is q1 q2 q3; extrinsic R3 R2 R1 is q3 q2 q1.
     """
-    w_at = layout.index("w")
-    parts = [w_at, *(layout.index(c) for c in "xyz")]  # where w, x, y, z are in a row
+    w, x, y, z = (layout.index(c) for c in "wxyz")  # where each component is in a row
+    identity = [1.0 if c == "w" else 0.0 for c in layout]
     axes = ["xyz".index(c) for c in p.seq.lower()]
     factors = list(enumerate(axes)) if p.intrinsic else list(enumerate(axes))[::-1]
-    product = "\n".join(f"    q = _times(q, {k}, {axis}, s{k + 1}, c{k + 1})" for k, axis in factors)
-    out_order = ", ".join(["w", "x", "y", "z"][i] for i in (sorted(range(4), key=lambda i: parts[i])))
+    product = "\n".join(f"    q = _times(q, {axis}, s{k + 1}, c{k + 1})" for k, axis in factors)
     return f'''
 
 quaternion_layout = {layout!r}
@@ -290,10 +291,10 @@ def from_quaternion(quaternion):
     finite = np.isfinite(q).all(axis=1)
     big = np.max(np.abs(np.where(finite[:, None], q, 0.0)), axis=1)
     bad = ~finite | (big == 0)
-    q = np.where(bad[:, None], [1.0, 0.0, 0.0, 0.0] if {w_at} == 0 else [0.0, 0.0, 0.0, 1.0], q)
+    q = np.where(bad[:, None], {identity}, q)
     q = q / np.where(bad, 1.0, big)[:, None]
     q = q / np.sqrt(np.sum(q * q, axis=1))[:, None]
-    w, x, y, z = q[:, {parts[0]}], q[:, {parts[1]}], q[:, {parts[2]}], q[:, {parts[3]}]
+    w, x, y, z = q[:, {w}], q[:, {x}], q[:, {y}], q[:, {z}]
     r = np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
         np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
@@ -304,8 +305,8 @@ def from_quaternion(quaternion):
     return out[0] if single else out
 
 
-def _times(q, k, axis, s, c):
-    """q (n, 4) as (w, x, y, z) times the quaternion (c, s about axis) of angle k."""
+def _times(q, axis, s, c):
+    """q (n, 4) as (w, x, y, z) times the quaternions (c, s about axis) of half-angle cosines c and sines s."""
     e = np.zeros((len(c), 4))
     e[:, 0], e[:, 1 + axis] = c, s
     w1, x1, y1, z1 = q.T
@@ -324,7 +325,7 @@ def to_quaternion(angles):
     q = np.tile([1.0, 0.0, 0.0, 0.0], (len(a), 1))
 {product}
     w, x, y, z = q.T
-    q = np.stack([{out_order}], axis=-1)
+    q = np.stack([{", ".join(layout)}], axis=-1)
     q[~np.isfinite(a).all(axis=1)] = np.nan  # angles must be finite
     return q[0] if single else q'''
 

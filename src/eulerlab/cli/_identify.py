@@ -20,7 +20,6 @@ from .. import _args
 from .._identification import Identification
 from .._identification import identify as identify_log
 from ..io import check_outputs, say, write_json, wrote
-from ._fit import CHUNK
 from ._logs import add_log_options, read_log
 
 Command = Callable[[str, str], argparse.ArgumentParser]
@@ -72,7 +71,7 @@ def _rotations(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray | None,
         mats, stamps = reader.read()
         return mats, stamps, reader.describe(), "matrices"
     if args.ulog is not None or args.rosbag is not None:
-        quats = read_log(args, chunk=CHUNK)  # read whole: the blocks' size does not matter here
+        quats = read_log(args)
     else:
         quats = read_quaternions(args.quaternions)
     return quats.quaternions, quats.timestamps, quats.describe(), "quaternions"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
-from ..io import QuaternionFile, read_rosbag, read_ulog
+from ..io import DEFAULT_CHUNK, QuaternionFile, read_rosbag, read_ulog
 
 __all__ = ["add_log_options", "read_log"]
 
@@ -24,7 +24,7 @@ def add_log_options(logs: Callable[..., object], topic: Callable[..., object]) -
                           "one)")
 
 
-def read_log(args: argparse.Namespace, chunk: int) -> QuaternionFile:
+def read_log(args: argparse.Namespace, chunk: int = DEFAULT_CHUNK) -> QuaternionFile:
     """The quaternions of ``--ulog`` or ``--rosbag`` (one of them given), in blocks of ``chunk`` rows."""
     if args.ulog is None:
         return read_rosbag(args.rosbag, topic=args.topic, chunk=chunk)

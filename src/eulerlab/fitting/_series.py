@@ -181,15 +181,10 @@ def fit_series_quaternions(
         averaged, count, scatter = _average_quaternions(q, window, good)
         if sig is None:
             dev = _norm_deviations(q, good)[good]
-            unit = not good.any() or float(np.max(np.abs(dev))) <= UNIT_NORM_TOL
-            with np.errstate(over="ignore"):
-                pooled = float(np.sqrt(np.mean(dev**2))) if good.any() else 0.0
-            if unit or not np.isfinite(pooled):
-                alone = good & (count < 2)
-                sig = np.where(alone, _series_scatter(int((good & ~alone).sum()), np.sum(scatter[good & ~alone] ** 2)),
-                               scatter)
-            else:
-                sig = np.full(len(q), pooled)
+            many = good & (count >= 2)
+            pooled = _norms_sigma(len(dev), float(np.max(np.abs(dev), initial=0.0)), float(np.sum(dev**2)))
+            sig = (np.full(len(q), pooled) if pooled is not None else
+                   np.where(good & ~many, _series_scatter(int(many.sum()), float(np.sum(scatter[many] ** 2))), scatter))
         # a sample that is not fitted (its NaN placeholder) takes any valid sigma: its window may hold no scatter
         sig = np.where(good, np.maximum(sig / np.sqrt(count), np.finfo(float).tiny), 1.0)
         q = np.where(good[:, None], averaged, np.nan)
@@ -197,6 +192,17 @@ def fit_series_quaternions(
     if status is not None:  # the bad samples' own reasons, not the "non-finite" of their NaN placeholder
         res = replace(res, status=np.where(status == "ok", res.status, status))
     return _continuous(res, conv, stamps)
+
+
+def _norms_sigma(rows: int, largest: float, squares: float) -> float | None:
+    """The component noise the norms of ``rows`` good quaternions give (the RMS of |q| - 1, from the
+    sum of its ``squares`` and its ``largest`` size), or None where they say nothing: all unit (to
+    :data:`UNIT_NORM_TOL`: normalised), none, or so far off 1 that the squares overflow."""
+    if not rows or largest <= UNIT_NORM_TOL:
+        return None
+    with np.errstate(over="ignore"):
+        pooled = math.sqrt(squares / rows)
+    return pooled if math.isfinite(pooled) else None
 
 
 def _series_scatter(windows: int, squares: float) -> float:
@@ -263,15 +269,12 @@ def _series_quaternions_lazy(quats: Any, conv: Convention, layout: str, sigma: A
         dev = da.map_blocks(_norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
         ok = ~da.isnan(dev)
         many = good & (count >= 2)
-        n_ok, largest, squares, windows, scattered = dask.compute(
+        rows, largest, squares, windows, scattered = dask.compute(
             ok.sum(), da.where(ok, da.fabs(dev), 0.0).max(), (da.where(ok, dev, 0.0) ** 2).sum(), many.sum(),
             (da.where(many, scatter, 0.0) ** 2).sum())
-        with np.errstate(over="ignore", invalid="ignore"):
-            pooled = float(np.sqrt(squares / max(int(n_ok), 1)))
-        if not n_ok or float(largest) <= UNIT_NORM_TOL or not np.isfinite(pooled):
-            sig = da.where(good & ~many, _series_scatter(int(windows), float(scattered)), scatter)
-        else:
-            sig = da.full(n, pooled, chunks=q.chunks[0])
+        pooled = _norms_sigma(int(rows), float(largest), float(squares))
+        sig = (da.full(n, pooled, chunks=q.chunks[0]) if pooled is not None else
+               da.where(good & ~many, _series_scatter(int(windows), float(scattered)), scatter))
     elif _dask.is_dask(sigma):
         sig = sigma
     else:

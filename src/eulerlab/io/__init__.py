@@ -24,6 +24,7 @@ from ._output import (
     wrote,
 )
 from ._readers import (
+    DEFAULT_CHUNK,
     STDIN,
     STREAM_KINDS,
     Chunk,
@@ -55,6 +56,7 @@ from ._stores import (
 __all__ = [
     "LAZY_SUFFIXES",
     "OUT_SUFFIXES",
+    "DEFAULT_CHUNK",
     "STDIN",
     "STREAM_KINDS",
     "Block",

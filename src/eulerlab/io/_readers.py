@@ -47,9 +47,10 @@ import numpy as np
 
 from .._extras import needs
 
-__all__ = ["PYARROW_CSV", "QUATERNION_WIDTHS", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader", "QuaternionChunk",
-           "QuaternionFile", "QuaternionReader", "RowBlock", "Table", "VectorChunk", "VectorFile", "iter_matrices",
-           "read_matrices", "read_quaternions", "read_rosbag", "read_table", "read_ulog", "read_vectors"]
+__all__ = ["DEFAULT_CHUNK", "PYARROW_CSV", "QUATERNION_WIDTHS", "STDIN", "STREAM_KINDS", "Chunk", "MatrixReader",
+           "QuaternionChunk", "QuaternionFile", "QuaternionReader", "RowBlock", "Table", "VectorChunk", "VectorFile",
+           "iter_matrices", "read_matrices", "read_quaternions", "read_rosbag", "read_table", "read_ulog",
+           "read_vectors"]
 
 #: the formats a stream (standard input, a pipe) can be read in: ``--format`` with ``-``
 STREAM_KINDS = ("csv", "json")
@@ -119,7 +120,41 @@ class Chunk(RowBlock):
         return len(self.matrices)
 
 
-class MatrixReader:
+class _ReadSoFar:
+    """What a reader that streams has read so far, for its one-line account: ``rows``, the CSV lines
+    of the first and last row and of the header, whether the rows had timestamps, and the file's
+    rows where its format says them before the end (``row_count()``)."""
+
+    def __init__(self) -> None:
+        self.rows = 0
+        self.header_line: int | None = None
+        self.first_line: int | None = None
+        self.last_line: int | None = None
+        self.has_timestamps = False
+        self._known_rows: int | None = None
+
+    def _advance(self, start: int, count: int, lines: np.ndarray | None, stamped: bool) -> None:
+        """Note a block of ``count`` rows from row ``start``, with its CSV ``lines`` (or None)."""
+        self.rows = start + count
+        self.has_timestamps = stamped
+        if lines is not None and len(lines):
+            self.first_line = int(lines[0]) if self.first_line is None else self.first_line
+            self.last_line = int(lines[-1])
+
+    def _account(self, stamped: bool | None = None) -> str:
+        """`` (lines 2-61; header on line 1; with timestamps)``, as far as read (``stamped``: whether
+        to say "with timestamps", default: whether the rows had them)."""
+        return _account(self.first_line, self.last_line, self.header_line,
+                        self.has_timestamps if stamped is None else stamped)
+
+    def row_count(self) -> int | None:
+        """The number of rows of the whole file once its first chunk is read, where the format says
+        it before the end (.npy: its header; JSON: parsed whole, for quaternions); None where it is
+        known only at the end (CSV)."""
+        return self._known_rows
+
+
+class MatrixReader(_ReadSoFar):
     """Iterate over the matrices of a file in chunks of ``chunk`` rows (the last may be shorter).
 
     After (or during) iteration: ``rows`` (rows read so far), ``first_line`` / ``last_line`` (CSV
@@ -135,6 +170,7 @@ class MatrixReader:
     def __init__(self, path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None):
         if int(chunk) < 1:
             raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
+        super().__init__()
         self.path = Path(path)
         self.chunk = int(chunk)
         p = self.path
@@ -155,21 +191,11 @@ class MatrixReader:
             if suffix not in kinds:
                 raise ValueError(f"{str(p)!r}: unknown file type {suffix!r}; expected .npy, .csv or .json")
             self.kind = kinds[suffix]
-        self.rows = 0
-        self.header_line: int | None = None
-        self.first_line: int | None = None
-        self.last_line: int | None = None
-        self.has_timestamps = False
-        self._known_rows: int | None = None
 
     def __iter__(self) -> Iterator[Chunk]:
         source = {"npy": self._npy, "json": self._json, "csv": self._csv}[self.kind]()
         for ch in source:
-            self.rows = ch.start + len(ch.matrices)
-            self.has_timestamps = ch.timestamps is not None
-            if ch.lines is not None and len(ch.lines):
-                self.first_line = int(ch.lines[0]) if self.first_line is None else self.first_line
-                self.last_line = int(ch.lines[-1])
+            self._advance(ch.start, len(ch.matrices), ch.lines, ch.timestamps is not None)
             yield ch
         if self.rows == 0:
             raise ValueError(f"{self.path}: no matrices found{self._empty_reason}")
@@ -196,13 +222,7 @@ class MatrixReader:
     def describe(self) -> str:
         """E.g. ``read 60 matrices from imu.csv (lines 2-61; header on line 1; with timestamps)``."""
         where = "standard input" if str(self.path) == STDIN else str(self.path)
-        extra = _account(self.first_line, self.last_line, self.header_line, self.has_timestamps)
-        return f"read {self.rows} matrices from {where}{extra}"
-
-    def row_count(self) -> int | None:
-        """The number of rows of the whole file once its first chunk is read: known for .npy (its
-        header says), None for CSV and JSON (known only at the end)."""
-        return self._known_rows
+        return f"read {self.rows} matrices from {where}{self._account()}"
 
     # ----------------------------------------------------------------------------------- .npy
     def _npy(self) -> Iterator[Chunk]:
@@ -213,16 +233,11 @@ class MatrixReader:
         if n == 0:
             self._empty_reason = f" (an array of shape {shape})"
             return
-        data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
         self._known_rows = n
-        if shape == (3, 3):
-            yield Chunk(matrices=np.array(data, dtype=np.float64)[None], timestamps=None, lines=None, start=0, done=1,
-                        total=1)
-            return
-        for start in range(0, n, self.chunk):  # a copy of one chunk at a time: memory bounded by a chunk
-            block = np.array(data[start : start + self.chunk], dtype=np.float64)
-            yield Chunk(matrices=block.reshape(-1, 3, 3), timestamps=None, lines=None, start=start,
-                        done=min(n, start + self.chunk), total=n)
+        if shape == (3, 3):  # one matrix: a batch of one
+            shape = (1, 3, 3)
+        for block, start, stop in _npy_chunks(p, shape, fortran, dtype, offset, self.chunk):
+            yield Chunk(matrices=block.reshape(-1, 3, 3), timestamps=None, lines=None, start=start, done=stop, total=n)
 
     # ----------------------------------------------------------------------------------- JSON
     def _json(self) -> Iterator[Chunk]:
@@ -257,6 +272,16 @@ def _account(first_line: int | None, last_line: int | None, header_line: int | N
              *([f"header on line {header_line}"] if header_line is not None else []),
              *(["with timestamps"] if stamped else [])]
     return f" ({'; '.join(parts)})" if parts else ""
+
+
+def _npy_chunks(p: Path, shape: tuple[int, ...], fortran: bool, dtype: np.dtype[Any], offset: int,
+                chunk: int) -> Iterator[tuple[np.ndarray, int, int]]:
+    """The rows of a checked ``.npy`` file (memory-mapped), ``chunk`` at a time: (a float64 copy of the
+    rows, the first row's index, the index past the last). Memory is bounded by a chunk."""
+    data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
+    n = shape[0]
+    for start in range(0, n, chunk):
+        yield np.array(data[start : start + chunk], dtype=np.float64), start, min(n, start + chunk)
 
 
 def _chunked_csv(parser: _CsvParser, chunk: int) -> Iterator[tuple[np.ndarray, np.ndarray, int, int, int]]:
@@ -1131,7 +1156,7 @@ class QuaternionFile:
 _TableBlock = tuple[np.ndarray, np.ndarray | None, np.ndarray | None, int, int, int]
 
 
-class QuaternionReader:
+class QuaternionReader(_ReadSoFar):
     """Iterate over the quaternions of a CSV, JSON or ``.npy`` file (4 numbers a row in the file's
     order of components, after an optional index or time column: 5 columns) in
     :class:`QuaternionChunk` s of ``chunk`` rows, the last maybe shorter. CSV and ``.npy`` are read a
@@ -1149,43 +1174,29 @@ class QuaternionReader:
     def __init__(self, path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None):
         if int(chunk) < 1:
             raise ValueError(f"chunk must be a positive number of rows, got {chunk!r}")
+        super().__init__()
         self.path = Path(path)
         self.chunk = int(chunk)
         self.kind = _table_kind(self.path, kind, "quaternions")
-        self.rows = 0
         self.width: int | None = None
-        self.header_line: int | None = None
-        self.first_line: int | None = None
-        self.last_line: int | None = None
-        self.has_timestamps = False
-        self._known_rows: int | None = None
 
     def __iter__(self) -> Iterator[QuaternionChunk]:
         blocks = {"npy": self._npy, "json": self._json, "csv": self._csv}[self.kind]()
         for values, stamps, lines, start, done, total in blocks:
             self.width = values.shape[1]
             timed = self.width == 5
-            self.rows = start + len(values)
-            self.has_timestamps = timed or stamps is not None
-            if lines is not None and len(lines):
-                self.first_line = int(lines[0]) if self.first_line is None else self.first_line
-                self.last_line = int(lines[-1])
+            self._advance(start, len(values), lines, timed or stamps is not None)
             yield QuaternionChunk(quaternions=values[:, -4:], timestamps=values[:, 0].copy() if timed else stamps,
                                   lines=lines, start=start, done=done, total=total)
 
     def describe(self) -> str:
         """E.g. ``read 500 quaternions of 5 columns from q.csv (lines 2-501; header on line 1); the
         first column is an index or time``."""
-        extra = _account(self.first_line, self.last_line, self.header_line, self.has_timestamps and self.width == 4)
+        extra = self._account(self.has_timestamps and self.width == 4)  # a time column is said below
         where = "standard input" if str(self.path) == STDIN else str(self.path)
         noun = "quaternion" if self.rows == 1 else "quaternions"
         timed = "; the first column is an index or time" if self.width == 5 else ""
         return f"read {self.rows} {noun} of {self.width} columns from {where}{extra}{timed}"
-
-    def row_count(self) -> int | None:
-        """The number of rows of the whole file once its first chunk is read: known for .npy (its
-        header says) and JSON (parsed whole), None for CSV (known only at the end)."""
-        return self._known_rows
 
     def _csv(self) -> Iterator[_TableBlock]:
         parser = _CsvParser(self.path, (4, 5), QUATERNION_WIDTHS)
@@ -1210,10 +1221,8 @@ class QuaternionReader:
         n = self._known_rows = shape[0]
         if n == 0:
             raise ValueError(f"{p}: no quaternions found (an array of shape {shape})")
-        data = np.memmap(p, dtype=dtype, mode="r", offset=offset, shape=shape, order="F" if fortran else "C")
-        for start in range(0, n, self.chunk):  # a copy of one chunk at a time: memory bounded by a chunk
-            yield np.array(data[start : start + self.chunk], dtype=np.float64), None, None, start, \
-                min(n, start + self.chunk), n
+        for block, start, stop in _npy_chunks(p, shape, fortran, dtype, offset, self.chunk):
+            yield block, None, None, start, stop, n
 
 
 def read_quaternions(path: str | Path, *, chunk: int = DEFAULT_CHUNK, kind: str | None = None) -> QuaternionFile:

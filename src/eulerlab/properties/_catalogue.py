@@ -170,9 +170,8 @@ class Probe:
         mask = np.zeros(len(self.inputs[case]), dtype=bool)
         for key in self._keys(case, keys):
             if key not in self._skipped:  # properties ask again and again: scan a call's errors once
-                errors = self._out[key].errors
-                flags = (np.zeros(len(errors), dtype=bool) if errors.count(None) == len(errors)  # in C: the usual case
-                         else np.array([is_not_run(e) for e in errors], dtype=bool))
+                res = self._out[key]
+                flags = res.failed if res.all_ran else np.array([is_not_run(e) for e in res.errors], dtype=bool)
                 self._skipped[key] = self._rows[key][flags]
             mask[self._skipped[key]] = True
         return mask
@@ -180,10 +179,8 @@ class Probe:
     def not_run_reason(self, case: str, keys: Iterable[CallKey] | None = None) -> str | None:
         """The first "not run: ..." text of the calls ``keys`` on ``case`` (None: every row ran)."""
         for key in self._keys(case, keys):
-            errors = self._out[key].errors
-            if errors.count(None) == len(errors):
-                continue
-            reason = next((e for e in errors if is_not_run(e)), None)
+            res = self._out[key]
+            reason = None if res.all_ran else next((e for e in res.errors if is_not_run(e)), None)
             if reason is not None:
                 return reason
         return None

@@ -158,18 +158,19 @@ def relabel_quaternions(target: Target, reading: QuaternionReading) -> Quaternio
 class _Answers:
     """What a target's quaternion functions answered on the probe: ``q`` (n, 4) unit quaternions,
     (x, y, z, w), and ``angles`` (n, 3) radians, sent; ``from_q`` and ``to_q`` the answers (None for a
-    function the target lacks, or answers that are not all finite and nonzero)."""
+    function the target lacks); ``spoiled`` where an answer was not finite (or a zero quaternion),
+    which no reading makes right."""
 
     q: np.ndarray
     angles: np.ndarray
     from_q: np.ndarray | None
     to_q: np.ndarray | None
-    offered: tuple[bool, bool]
+    spoiled: bool
 
     def right_as(self, seq: str) -> bool:
         """True when every answer is right (within the round-trip tolerance) as ``seq``'s angles."""
         conv = convention(seq)
-        if (self.offered[0] and self.from_q is None) or (self.offered[1] and self.to_q is None):
+        if self.spoiled:
             return False
         if self.from_q is not None:
             err = np.max(np.abs(_rotations.compose(self.from_q, conv) - _rotations.quaternion_to_matrix(self.q)),
@@ -186,15 +187,11 @@ class _Answers:
 
 def _answers(target: Target, q: np.ndarray, angles: np.ndarray) -> _Answers:
     """One call of each of ``target``'s quaternion functions on the probe (NaN and refusals spoil it)."""
-    from_q = to_q = None
-    if target.from_quaternion_fn is not None:
-        out = target.from_quaternion(q).values
-        from_q = out if np.isfinite(out).all() else None
-    if target.to_quaternion_fn is not None:
-        got = target.to_quaternion(angles).values
-        to_q = got if np.isfinite(got).all() and np.all(np.linalg.norm(got, axis=1) > 0) else None
-    return _Answers(q=q, angles=angles, from_q=from_q, to_q=to_q,
-                    offered=(target.from_quaternion_fn is not None, target.to_quaternion_fn is not None))
+    from_q = None if target.from_quaternion_fn is None else target.from_quaternion(q).values
+    to_q = None if target.to_quaternion_fn is None else target.to_quaternion(angles).values
+    spoiled = (from_q is not None and not np.isfinite(from_q).all()) or (
+        to_q is not None and not (np.isfinite(to_q).all() and np.all(np.linalg.norm(to_q, axis=1) > 0)))
+    return _Answers(q=q, angles=angles, from_q=from_q, to_q=to_q, spoiled=spoiled)
 
 
 def name_quaternion_reading(target: Target, rng: np.random.Generator) -> QuaternionReading | None:
@@ -211,12 +208,12 @@ def name_quaternion_reading(target: Target, rng: np.random.Generator) -> Quatern
     q /= np.linalg.norm(q, axis=1, keepdims=True)
     angles = rng.uniform(-np.pi, np.pi, (PROBE_ROWS, 3))
     readings = [QuaternionReading(layout=layout, jpl=jpl) for jpl in (False, True) for layout in (declared, other)]
-    answers = [_answers(target if r == readings[0] else relabel_quaternions(target, r), q, angles) for r in readings]
-    if answers[0].right_as(target.seq):
-        return None
-    for reading, said in zip(readings[1:], answers[1:]):
+    answers = []
+    for reading in readings:  # the declared reading first: right there, it is no misreading
+        said = _answers(target if reading == readings[0] else relabel_quaternions(target, reading), q, angles)
         if said.right_as(target.seq):
-            return reading
+            return None if reading == readings[0] else reading
+        answers.append(said)
     others = [s for s in SEQUENCES if len(s) == 3 and s != target.seq]
     for reading, said in zip(readings, answers):
         seq = next((s for s in others if said.right_as(s)), None)

@@ -55,9 +55,14 @@ class CallResult:
     seconds: float
 
     @property
+    def all_ran(self) -> bool:
+        """True where no row raised (the common case: the scan is in C, not a Python loop per row)."""
+        return self.errors.count(None) == len(self.errors)
+
+    @property
     def failed(self) -> np.ndarray:
         """(n,) True where the call raised."""
-        if self.errors.count(None) == len(self.errors):  # the common case, scanned in C
+        if self.all_ran:
             return np.zeros(len(self.errors), dtype=bool)
         return np.array([e is not None for e in self.errors], dtype=bool)
 
