@@ -8,6 +8,10 @@ of ``eulerlab fit`` on a 1,000-row CSV including the interpreter start. Every me
 Robust fits (``loss="huber" | "cauchy"``, issue 14) of 2,000 matrices with a glitched entry each are timed
 against a ``scipy.optimize.least_squares(loss=...)`` loop with the same fixed scale (sigma given).
 
+``fit_series`` of a trajectory through the lock is timed against ``fit`` of the same matrices and against
+its continuity pass written sample by sample (``ambiguity.nearest`` per sample, as fit_series did until
+2026-12-25).
+
 Targets (issue 13): first closed-form fit of 1e4 < 0.3 s; steady scipy loop / fit >= 100x; fit / SVD
 <= 2x; ``eulerlab fit`` 1,000 rows < 2.5 s; first iterative fit with a warm jax cache < 1 s.
 
@@ -34,8 +38,8 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 import eulerlab
-from eulerlab import so3
-from eulerlab.fitting import fit, fit_quaternions
+from eulerlab import ambiguity, so3
+from eulerlab.fitting import fit, fit_quaternions, fit_series
 
 sys.path.insert(0, str(Path(__file__).parent))
 from bench_cli import run_cli, write_csv  # noqa: E402
@@ -136,6 +140,33 @@ def quaternion_section(n: int, k: int, sigma: float) -> dict[str, dict[str, floa
     return {f"fit_quaternions, {n:,} rows": {"us": statistics.median(fq) / n * 1e6, "fit": ratio}}
 
 
+def series_section(n: int, k: int, sigma: float) -> dict[str, dict[str, float]]:
+    """fit_series of an n-sample trajectory through the lock against fit of the same matrices and against
+    the continuity pass sample by sample, medians of k runs; the figures for the docs."""
+    rng = np.random.default_rng(6)
+    t = np.linspace(-1, 1, n)
+    truth = np.column_stack([3 * t, 1.6 * np.cos(2 * t), -2 * t])  # turns, and passes near the lock
+    m = eulerlab.compose(truth, "ZYX") + sigma * rng.standard_normal((n, 3, 3))
+    angles = fit(m, "ZYX", sigma=sigma).angles
+
+    def loop() -> np.ndarray:
+        out = angles.copy()
+        for i in range(1, n):
+            out[i] = ambiguity.nearest(out[i], "ZYX", out[i - 1])
+        return out
+
+    fs = [steady(lambda: fit_series(m, "ZYX", sigma=sigma)) for _ in range(k)]
+    fm = [steady(lambda: fit(m, "ZYX", sigma=sigma)) for _ in range(k)]
+    lp = [steady(loop) for _ in range(k)]
+    show(f"fit_series, {n:,} samples", fs, n)
+    show(f"fit, {n:,} matrices", fm, n)
+    show("  continuity sample by sample (nearest)", lp, n)
+    ratio, loop_ratio = statistics.median(fs) / statistics.median(fm), statistics.median(lp) / statistics.median(fs)
+    print(f"  ratio fit_series / fit             {ratio:8.2f}x")
+    print(f"  ratio sample-by-sample / fit_series {loop_ratio:7.0f}x")
+    return {f"fit_series, {n:,} samples": {"us": statistics.median(fs) / n * 1e6, "fit": ratio, "loop": loop_ratio}}
+
+
 def first_call(n: int, sigma: float, method: str, cache: Path | None, preload_jax: bool = False) -> float:
     """Seconds of the first fit() in a fresh interpreter (after ``import eulerlab``, and with
     ``preload_jax`` after ``import jax`` too); ``cache``: the EULERLAB_CACHE folder to use (None:
@@ -177,6 +208,7 @@ def main() -> None:
     parser.add_argument("--csv-rows", type=int, default=1000)
     parser.add_argument("--robust-n", type=int, default=2000)
     parser.add_argument("--quaternion-n", type=int, default=1_000_000)
+    parser.add_argument("--series-n", type=int, default=20_000)
     parser.add_argument("--docs", action="store_true", help="add the run to docs/tutorials/fit-matrices.md")
     args = parser.parse_args()
     n, k = args.n, args.repeat
@@ -232,6 +264,7 @@ def main() -> None:
           f"{np.max(np.abs(eulerlab.compose(ref, 'ZYX') - so3.project(m[:200]))):.2e}")
     robust = robust_section(args.robust_n, k)
     quaternions = quaternion_section(args.quaternion_n, k, args.sigma)
+    series = series_section(args.series_n, k, args.sigma)
     if args.docs:
         first_of = {name: statistics.median(times) for name, times in first.items()}
         figures = {
@@ -243,6 +276,7 @@ def main() -> None:
             f"scipy least_squares loop, {n:,} rows": {"us": sp / n * 1e6},
             **robust,
             **quaternions,
+            **series,
             f"`eulerlab fit` of a {args.csv_rows:,}-row CSV (the interpreter's start included)":
                 {"first": statistics.median(cli)},
         }
@@ -250,7 +284,8 @@ def main() -> None:
                    Column(key="ratio", header="scipy loop / eulerlab", fmt="{:.0f}x"),
                    Column(key="svd", header="/ bare SVD + decompose", fmt="{:.2f}x"),
                    Column(key="first", header="first call, fresh process", fmt="{:.2f} s"),
-                   Column(key="fit", header="/ fit of as many matrices", fmt="{:.2f}x")]
+                   Column(key="fit", header="/ fit of as many matrices", fmt="{:.2f}x"),
+                   Column(key="loop", header="sample-by-sample continuity / eulerlab", fmt="{:.0f}x")]
         publish("fit", "make bench-fit BENCH_ARGS=--docs", figures, {key: key for key in figures}, columns,
                 first="fit", page=Path(__file__).resolve().parents[1] / "docs" / "tutorials" / "fit-matrices.md",
                 note=f"Medians of {k} runs each; sigma = {args.sigma}. The steady-state rows are in one process after "

@@ -138,6 +138,103 @@ def test_unwrap_through_an_exact_lock() -> None:
     assert np.max(np.abs(np.diff(smooth, axis=0))) < 15, f"jump through the lock: {smooth}"
 
 
+def _one_by_one(a: np.ndarray, seq: str, lock_tol: float, locked: np.ndarray,
+                start: np.ndarray | None) -> np.ndarray:
+    """unwrap's definition, sample by sample: each finite sample the member of its class nearest the
+    previous finite output (locked samples: the free combination carried over)."""
+    out, prev = a.copy(), start
+    for t in range(len(a)):
+        if not np.isfinite(a[t]).all():
+            continue
+        if prev is not None:
+            out[t] = (ambiguity.nearest(a[t], seq, prev, lock_tol=math.inf if locked[t] else lock_tol)
+                      if len(seq) == 3 else prev + ambiguity.wrap(a[t] - prev))
+        prev = out[t]
+    return out
+
+
+def _trajectory(seq: str, n: int = 400) -> tuple[np.ndarray, np.ndarray]:
+    """Canonical triples along a path that turns several times and passes the lock (one sample at
+    it, some within 1e-3 of it), with a NaN sample, an inf one and two flagged as locked."""
+    conv = convention(seq)
+    t = np.linspace(0, 1, n)
+    if conv.n_axes < 3:
+        a = np.stack([9 * np.pi * t, -7 * np.pi * t], -1)[:, :conv.n_axes]
+    else:
+        lock = conv.lock_values[1]
+        a = np.stack([6 * np.pi * t, lock - 0.6 * np.abs(np.cos(5 * np.pi * t)), -4 * np.pi * t], -1)
+        a[n // 2, 1] = lock
+    raw = eulerlab.decompose(eulerlab.compose(a, seq), seq)
+    raw[50], raw[51, 0] = np.nan, np.inf
+    flagged = np.zeros(n, dtype=bool)
+    flagged[[120, 121]] = True
+    return raw, flagged
+
+
+@pytest.mark.parametrize("lock_tol", [0.0, 1e-3], ids=["exact-lock", "lock-tol"])
+@pytest.mark.parametrize("seq", ["ZYX", "xzx", "YXY", "zxy", "XZ"])
+def test_unwrap_equals_its_sample_by_sample_definition(seq: str, lock_tol: float) -> None:
+    """The vectorised pass (a running parity of branch flips, whole turns by cumulative sums) gives
+    what the definition gives sample by sample, also across a NaN, an inf and locked samples."""
+    raw, flagged = _trajectory(seq)
+    got = ambiguity.unwrap(raw, seq, lock_tol=lock_tol, locked=flagged)
+    want = _one_by_one(raw, seq, lock_tol, flagged if len(seq) == 3 else np.zeros(len(raw), bool), None)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, equal_nan=True,
+                               err_msg=f"unwrap differs from its definition [seq={seq!r}, lock_tol={lock_tol}]")
+    assert np.array_equal(got[[50, 51]], raw[[50, 51]], equal_nan=True), (
+        f"the NaN and inf samples should come back as given, got {got[[50, 51]]}")
+    steps = np.max(np.abs(np.diff(np.delete(got, [50, 51], axis=0), axis=0)))
+    assert steps < 1.0, f"the unwrapped trajectory still jumps by {steps:.3g} rad [seq={seq!r}]"
+
+
+@pytest.mark.parametrize("seq", ["ZYX", "zxz", "XZ"])
+def test_unwrap_chunk_by_chunk_equals_the_whole(seq: str) -> None:
+    """``start`` continues a trajectory: chunks that each start from the last output sample of the
+    one before give the whole trajectory's result (as fit_series does with dask chunks)."""
+    raw, flagged = _trajectory(seq)
+    locked = flagged if len(seq) == 3 else None
+    whole = ambiguity.unwrap(raw, seq, locked=locked)
+    parts, start = [], None
+    for lo, hi in [(0, 1), (1, 51), (51, 52), (52, 200), (200, 400)]:  # chunks ending on the NaN and on the inf
+        part = ambiguity.unwrap(raw[lo:hi], seq, start=start, locked=None if locked is None else locked[lo:hi])
+        parts.append(part)
+        finite = part[np.isfinite(part).all(axis=1)]
+        start = finite[-1] if len(finite) else start
+    np.testing.assert_allclose(np.concatenate(parts), whole, rtol=0, atol=0, equal_nan=True,
+                               err_msg=f"chunk by chunk differs from the whole trajectory [seq={seq!r}]")
+
+
+def test_one_nan_sample_does_not_spoil_the_rest_of_the_trajectory() -> None:
+    """A NaN angle once made every later sample's first angle NaN."""
+    path = np.array([[0.3, 1.3, 0.1], [np.nan, 1.3, 0.2], [0.5, 1.3, 0.1], [-3.1, 0.2, 0.0]])
+    got = ambiguity.unwrap(path, "ZYX")
+    assert np.isfinite(got[[0, 2, 3]]).all(), f"the finite samples should stay finite, got {got.tolist()}"
+    np.testing.assert_allclose(got[3], ambiguity.nearest(path[3], "ZYX", path[2]), atol=0,
+                               err_msg="the sample after the NaN should follow the last finite one")
+
+
+def test_unwrap_treats_samples_within_lock_tol_as_locked() -> None:
+    """lock_tol once only chose which samples were handled one by one, and those were then not
+    treated as locked: the free combination came from the sample, not from the previous one."""
+    path = np.array([[0.3, 1.3, 0.1], [2.0, np.pi / 2 - 0.05, -1.0]])
+    got = ambiguity.unwrap(path, "ZYX", lock_tol=0.1)
+    np.testing.assert_allclose(got[1], ambiguity.nearest(path[1], "ZYX", path[0], lock_tol=0.1), atol=1e-15)
+    np.testing.assert_allclose(got[1], [1.7, np.pi / 2, -1.3], atol=1e-15,
+                               err_msg="a1 - a3 = 3 kept, a1 + a3 = 0.4 carried over from the sample before")
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"start": [0.1, 0.2]}, r"start must have shape \(\.\.\., 3\), got shape \(2,\)"),
+    ({"start": np.zeros((2, 3))}, r"start must be one finite sample of shape \(3,\), got an array of shape \(2, 3\)"),
+    ({"start": [0.1, np.nan, 0.2]}, r"start must be one finite sample of shape \(3,\), got .* = \[0.1, nan, 0.2\]"),
+    ({"locked": [True]}, r"locked must be \(2,\) booleans, one per sample, got \[True\]"),
+    ({"locked": np.array([0, 1])}, r"locked must be \(2,\) booleans, one per sample, got an array of shape \(2,\)"),
+], ids=["start-length", "start-batch", "start-nan", "locked-length", "locked-ints"])
+def test_unwrap_refuses_a_bad_start_or_locked(kwargs: dict[str, object], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        ambiguity.unwrap(np.zeros((2, 3)), "ZYX", **kwargs)
+
+
 @pytest.mark.parametrize("name", ["alternate", "equivalent", "identifiable_sign", "lock_distance", "lock_family"])
 def test_a_sequence_with_fewer_axes_is_refused_by_the_function_called(name: str) -> None:
     """The error names the function the user called (equivalent said "alternate needs ...")."""

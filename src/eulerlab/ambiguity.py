@@ -436,26 +436,41 @@ def nearest(
 
 @_args.nan_in_nan_out
 def unwrap(
-    angles: ArrayLike, seq: str | Convention, *, degrees: bool = False, lock_tol: float = 0.0
+    angles: ArrayLike,
+    seq: str | Convention,
+    *,
+    degrees: bool = False,
+    lock_tol: float = 0.0,
+    start: ArrayLike | None = None,
+    locked: ArrayLike | None = None,
 ) -> np.ndarray:
     """A continuous version of a trajectory of triples (N, n): each sample replaced by the member
-    of its class nearest to the previous output sample; the first sample is kept as given.
+    of its class nearest to the previous output sample; the first sample is kept as given, unless
+    the trajectory continues one whose last output sample is ``start``.
 
-    Vectorised: between locked samples the branch choice is a running parity (the class move is
-    an isometry of the angle torus) and the 2 pi unwrapping a cumulative sum; only locked samples
-    (within ``lock_tol`` of the lock, exactly at it by default) are handled one by one.
+    A sample with a NaN or inf angle is returned as given and skipped: the next one continues from
+    the last finite output sample. Samples treated as locked (within ``lock_tol`` of the lock,
+    exactly at it by default, and those ``locked`` names) keep their fixed combination and take the
+    free one from the previous output sample, as :func:`nearest` does.
+
+    Vectorised, also through locked samples: a few numpy operations per run of samples that are
+    all unlocked or all locked at one side of the lock, none per sample.
 
     Args:
         angles: (N, n_axes) a trajectory of triples in time order (radians unless ``degrees``).
         seq: the convention.
-        degrees: the angles are in degrees.
+        degrees: the angles (and ``start``, and the result) are in degrees.
         lock_tol: a real number >= 0: samples this close to the lock are treated as locked.
+        start: (n_axes,) the last output sample of the trajectory this one continues (a chunk's
+            predecessor); None: the first finite sample is kept as given.
+        locked: (N,) booleans: samples to treat as locked besides those within ``lock_tol`` (a fit's
+            ``locked``, decided from its uncertainty); ignored by sequences with fewer axes.
 
     Returns:
         (N, n_axes) the continuous trajectory.
 
     Raises:
-        ValueError: a wrong shape or dtype, a bad ``lock_tol``.
+        ValueError: a wrong shape or dtype, a bad ``lock_tol``, ``start`` or ``locked``.
 
     Examples:
         >>> import numpy as np
@@ -463,40 +478,79 @@ def unwrap(
         >>> path = np.array([[3.1, 0.2, 0.0], [-3.1, 0.2, 0.0]])   # a jump of 2 pi - 0.08 in a1
         >>> ambiguity.unwrap(path, "ZYX").round(6).tolist()
         [[3.1, 0.2, 0.0], [3.183185, 0.2, 0.0]]
+        >>> ambiguity.unwrap(path[1:], "ZYX", start=path[0]).round(6).tolist()   # the same, chunk by chunk
+        [[3.183185, 0.2, 0.0]]
     """
     conv = convention(seq)
     a = _angles(angles, conv, degrees)
+    given = _args.real_array("angles", angles, (conv.n_axes,)).copy()  # what is returned as given, bit for bit
     lock_tol = _args.tolerance("lock_tol", lock_tol, inf=True)
     if a.ndim != 2:
         raise ValueError(f"unwrap takes a trajectory of shape (N, {conv.n_axes}), got shape {a.shape}")
-    out = np.empty_like(a)
-    if a.shape[0] == 0:
-        return out
-    out[0] = a[0]
-    if conv.n_axes < 3:
-        turns = np.cumsum(np.round(np.diff(a, axis=0) / TWO_PI), axis=0)
-        out[1:] = a[1:] - TWO_PI * turns
-        return _out(out, degrees)
-    tol = math.radians(lock_tol) if degrees else lock_tol
+    first = None if start is None else _angles(start, conv, degrees, "start")
+    if first is not None and (first.shape != (conv.n_axes,) or not np.isfinite(first).all()):
+        raise ValueError(f"start must be one finite sample of shape ({conv.n_axes},), got {_args.show(start)}"
+                         f"{'' if first.shape != (conv.n_axes,) else f' = {first.tolist()}'}")
+    flagged = np.zeros(len(a), dtype=bool) if locked is None else np.asarray(locked)
+    if flagged.dtype != bool or flagged.shape != (len(a),):
+        raise ValueError(f"locked must be ({len(a)},) booleans, one per sample, got {_args.show(locked)}")
+    rows = np.flatnonzero(np.isfinite(a).all(axis=1))
+    if first is None:
+        if rows.size == 0:
+            return given
+        first, rows = a[rows[0]], rows[1:]
+    if rows.size:
+        given[rows] = _out(_follow(a[rows], conv, first, lock_tol, flagged[rows]), degrees)
+    return given
+
+
+def _follow(a: np.ndarray, conv: Convention, start: np.ndarray, tol: float, flagged: np.ndarray) -> np.ndarray:
+    """:func:`unwrap`'s pass over finite samples ``a`` (m, n_axes), radians, after the output sample
+    ``start``; the samples within ``tol`` of the lock or ``flagged`` are locked.
+
+    The samples come in runs, each run unlocked or locked at one side of the lock, and each run is one
+    vectorised step from the output sample before it:
+
+    * unlocked: each sample is the member of its class nearest the previous output. The class move
+      is an isometry of the angle torus, so whether the branch flips from one sample to the next does
+      not depend on the branch: the branch is a running parity of flips, then whole turns are added.
+    * locked with sign kappa (what :func:`nearest` does sample by sample): the fixed combination
+      ``g = a1 + kappa a3`` follows the samples' own, turned by whole turns; the free one
+      ``f = a1 - kappa a3`` is carried over unchanged from the sample before the run; the middle
+      angle is the lock value, turned to the previous. ``a1 = (g + f) / 2``, ``a3 = kappa (g - f) / 2``.
+    """
+    if conv.n_axes < 3:  # a unique decomposition: whole turns only
+        return _turned(start, a)
     can = canonicalize(a, conv)
     alt = alternate(can, conv)
-    locked = np.flatnonzero(lock_distance(can, conv) <= tol)
-    starts = sorted(set([1, *[int(t) for t in locked], *[int(t) + 1 for t in locked]]))
-    starts = [s for s in starts if s < a.shape[0]]
-    bounds = starts + [a.shape[0]]
-    locked_set = set(int(t) for t in locked)
+    kappa = identifiable_sign(can[:, 1], conv)
+    side = np.where((lock_distance(can, conv) <= tol) | flagged, kappa, 0.0)  # 0: unlocked, else kappa
+    if conv.is_tait_bryan:
+        lock_mid = np.copysign(math.pi / 2, can[:, 1])
+    else:
+        lock_mid = np.where(can[:, 1] > math.pi / 2, math.pi, 0.0)
+    out = np.empty_like(a)
+    bounds = [0, *(np.flatnonzero(np.diff(side)) + 1).tolist(), len(a)]
+    prev = start
     for s, e in zip(bounds[:-1], bounds[1:]):
-        if s in locked_set:  # a single locked sample: project the previous output onto its family
-            out[s] = nearest(can[s], conv, out[s - 1])
-            continue
-        c, al = can[s:e], alt[s:e]
-        first_alt = _torus_dist2(al[0], out[s - 1]) < _torus_dist2(c[0], out[s - 1])
-        prev_c = c[:-1]
-        flips = _torus_dist2(al[1:], prev_c) < _torus_dist2(c[1:], prev_c)
-        branch = (int(first_alt) + np.concatenate([[0], np.cumsum(flips)])) % 2
-        chosen = np.where(branch[:, None] == 1, al, c)
-        # whole turns to add: out = chosen + 2 pi k, k integer (one rounding, no drift)
-        k0 = np.round((out[s - 1] - chosen[0]) / TWO_PI)
-        k = k0 - np.concatenate([np.zeros((1, 3)), np.cumsum(np.round(np.diff(chosen, axis=0) / TWO_PI), axis=0)])
-        out[s:e] = chosen + TWO_PI * k
-    return _out(out, degrees)
+        k = side[s]
+        if k == 0.0:
+            c, al = can[s:e], alt[s:e]
+            first_alt = _torus_dist2(al[0], prev) < _torus_dist2(c[0], prev)
+            flips = _torus_dist2(al[1:], c[:-1]) < _torus_dist2(c[1:], c[:-1])
+            branch = (int(first_alt) + np.concatenate([[0], np.cumsum(flips)])) % 2
+            out[s:e] = _turned(prev, np.where(branch[:, None] == 1, al, c))
+        else:
+            g = _turned(prev[0] + k * prev[2], can[s:e, 0] + k * can[s:e, 2])
+            f = prev[0] - k * prev[2]
+            out[s:e] = np.stack([(g + f) / 2, _turned(prev[1], lock_mid[s:e]), k * (g - f) / 2], axis=-1)
+        prev = out[e - 1]
+    return out
+
+
+def _turned(start: np.ndarray | float, x: np.ndarray) -> np.ndarray:
+    """``x`` (m, ...) turned by whole turns per sample so that each lies within pi of the one before
+    (the first within pi of ``start``): x + 2 pi k, k integer, counted by a cumulative sum (one
+    rounding per sample, no drift)."""
+    steps = np.diff(np.concatenate([np.reshape(start, (1, *x.shape[1:])), x]), axis=0)
+    return x - TWO_PI * np.cumsum(np.round(steps / TWO_PI), axis=0)

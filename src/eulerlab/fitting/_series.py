@@ -435,17 +435,11 @@ def _continuous(res: FitResult, conv: Convention, stamps: np.ndarray | None) -> 
 def _carry(angles: np.ndarray, locked: np.ndarray, conv: Convention,
            prev: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
     """The continuity pass over ``angles`` (m, k) after the sample ``prev`` (None: the series'
-    start): (continuous angles, the last finite sample, to carry into the next chunk)."""
-    out = angles.copy()
-    for t in range(len(out)):
-        if not np.isfinite(out[t]).all():
-            continue
-        if prev is not None:
-            tol = np.inf if locked[t] else 0.0  # locked: keep the fixed combination, carry the free one
-            out[t] = ambiguity.nearest(out[t], conv, prev, lock_tol=tol) if conv.n_axes == 3 else \
-                prev + ambiguity.wrap(out[t] - prev)
-        prev = out[t]
-    return out, prev
+    start): (continuous angles, the last finite sample, to carry into the next chunk). Where
+    ``locked``, the unidentifiable combination is carried over (:func:`eulerlab.ambiguity.unwrap`)."""
+    out = ambiguity.unwrap(angles, conv, start=prev, locked=locked if conv.n_axes == 3 else None)
+    finite = np.flatnonzero(np.isfinite(out).all(axis=1))
+    return out, (out[finite[-1]] if finite.size else prev)
 
 
 def _series_lazy(matrices: Any, conv: Convention, sigma: Any, smooth: Any, timestamps: Any) -> SeriesResult:
