@@ -347,3 +347,44 @@ def test_sigterm_kills_the_workers_and_removes_their_files(pid_file: Path, tmp_p
     assert not left, f"progress files left behind: {left}"
     survivors = [p for p in workers if alive(p)] + [p for p in children if alive(p)]
     assert not survivors, f"processes of the run still alive after SIGTERM: {survivors}"
+
+
+def test_a_worker_whose_parent_is_already_gone_exits_at_once() -> None:
+    """The worker arms its own death signal (it is started without a preexec_fn): started for a
+    parent that is not its parent (that ended before the signal was armed), it exits at once, status 1,
+    before it imports anything of the target."""
+    from eulerlab.targets._parent import PARENT_ENV
+    from eulerlab.targets._worker import WORKER_PROGRAM
+
+    proc = subprocess.run([sys.executable, "-c", WORKER_PROGRAM], env={**os.environ, PARENT_ENV: "1"},
+                          input=b"", capture_output=True, timeout=60)
+    assert proc.returncode == 1 and not proc.stderr, (
+        f"expected exit status 1 and nothing on stderr, got {proc.returncode}: {proc.stderr[-1000:]!r}")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_a_worker_started_from_a_process_with_threads_is_not_forked() -> None:
+    """jax runs threads; a fork of such a process (a Popen with a preexec_fn) can deadlock and jax warns
+    of it. A Python target's worker is started without one (vfork) and arms itself: no warning, and
+    it does not keep the SIGINT and SIGTERM its starting thread held (test_finite_runs.py checks that it
+    dies with an eulerlab killed by SIGKILL)."""
+    code = """if True:
+        import warnings, jax.numpy as jnp, numpy as np
+        jnp.zeros(3).block_until_ready()  # jax's threads are running
+        warnings.simplefilter("always")
+        from eulerlab.properties import load_target
+        from tests._runs import children_of
+        import os
+        with load_target("examples/my_euler.py", "ZYX") as t:
+            assert np.isfinite(t.decompose(np.eye(3)[None]).values).all()
+            (worker,) = children_of(os.getpid(), b"eulerlab.targets._worker_main")
+            status = open(f"/proc/{worker}/status").read()
+            print([line for line in status.splitlines() if line.startswith("SigBlk")][0])
+        print("ok")
+    """
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and proc.stdout.strip().endswith("ok") and "fork" not in proc.stderr, (
+        f"expected a quiet start, got status {proc.returncode}\nstdout: {proc.stdout}\nstderr: {proc.stderr[-3000:]}")
+    blocked = int(proc.stdout.split()[1], 16)
+    held = (1 << (signal.SIGINT - 1)) | (1 << (signal.SIGTERM - 1))
+    assert not blocked & held, f"the worker should not hold SIGINT or SIGTERM blocked, SigBlk = {blocked:#x}"

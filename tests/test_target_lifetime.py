@@ -59,7 +59,8 @@ def _load(case: str) -> Target:
 
 @pytest.fixture
 def before() -> set[int]:
-    gc.collect()
+    # no gc.collect() first (0.5-0.8 CPU-s in an xdist worker's heap): a process of an earlier
+    # test's garbage is in this snapshot, so it never counts as left behind, whether it ends or not
     return _children()
 
 

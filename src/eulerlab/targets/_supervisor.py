@@ -8,10 +8,11 @@ A child is started
   (:data:`~eulerlab.targets._tree.TOKEN_ENV`), so that :func:`~eulerlab.targets._tree.kill_tree`
   finds every process it starts, also ones that leave its group or double-fork;
 * so that it dies with eulerlab (Linux): the child arms ``PR_SET_PDEATHSIG`` (SIGKILL) before
-  it runs its program, so however eulerlab ends, ``kill -9`` included, the kernel kills the child
-  too, a worker stuck in a hung call of its target included. The signal follows the end of the
-  *thread* that started the child, so children are started from the main thread or, for other
-  threads, from one launcher thread that lives as long as the process;
+  it runs its program (:mod:`eulerlab.targets._parent`), so however eulerlab ends, ``kill -9``
+  included, the kernel kills the child too, a worker stuck in a hung call of its target
+  included. The signal follows the end of the *thread* that started the child, so children are
+  started from the main thread or, for other threads, from one launcher thread that lives as
+  long as the process;
 * with its stderr on a pipe that a :class:`StderrTail` drains (its last words for failures);
 * with SIGINT and SIGTERM held while it is started or killed (:func:`signals_deferred`), so their
   exception cannot leave a child that nobody knows of, or one half killed.
@@ -25,7 +26,6 @@ them. SIGTERM becomes an orderly exit under :func:`terminate_on_sigterm`.
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import fcntl
 import os
 import queue
@@ -34,11 +34,12 @@ import signal
 import subprocess
 import sys
 import threading
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 
+from ._parent import PARENT_ENV, die_with
 from ._tree import TOKEN_ENV, kill_tree, process_start
 
 __all__ = ["STDERR_TAIL_BYTES", "Child", "StderrTail", "Terminated", "last_line", "signal_name", "signals_deferred",
@@ -46,7 +47,6 @@ __all__ = ["STDERR_TAIL_BYTES", "Child", "StderrTail", "Terminated", "last_line"
 
 #: bytes of a child's stderr that :class:`StderrTail` keeps (the end of what it wrote)
 STDERR_TAIL_BYTES = 64 << 10
-_PR_SET_PDEATHSIG = 1
 
 
 def last_line(data: bytes) -> str | None:
@@ -137,6 +137,8 @@ class Child:
         pass_fds: descriptors it inherits besides its stdin, stdout and stderr.
         wide_pipes: give its pipes 1 MiB of buffer (Linux), so a big message crosses in a few reads.
         env: variables set in its environment besides eulerlab's own.
+        arms_itself: the program runs :func:`eulerlab.targets._parent.arm_from_environment` first
+            thing (eulerlab's worker does), so it is started without a ``preexec_fn``.
 
     Attributes:
         proc: the process (stdin and stdout are pipes; stderr is drained by ``stderr``).
@@ -148,14 +150,15 @@ class Child:
     """
 
     def __init__(self, argv: Sequence[str], *, cwd: str | Path | None = None, pass_fds: Sequence[int] = (),
-                 wide_pipes: bool = False, env: Mapping[str, str] | None = None):
+                 wide_pipes: bool = False, env: Mapping[str, str] | None = None, arms_itself: bool = False):
         self.argv = list(argv)
         self.token = secrets.token_hex(16)
         err_r, err_w = os.pipe()
         try:
             with signals_deferred():  # a SIGTERM now would leave a child nobody knows of
                 self.proc = _LAUNCHER.popen(self.argv, cwd=cwd, pass_fds=tuple(pass_fds), stderr=err_w,
-                                            env={**os.environ, **(env or {}), TOKEN_ENV: self.token})
+                                            env={**os.environ, **(env or {}), TOKEN_ENV: self.token},
+                                            arms_itself=arms_itself)
                 self._since = process_start(self.proc.pid)
         except BaseException:
             os.close(err_r)
@@ -203,39 +206,6 @@ class Child:
         return code
 
 
-def _prctl() -> Callable[..., int] | None:
-    """libc's ``prctl`` (Linux), looked up once, before any fork; None elsewhere."""
-    if not sys.platform.startswith("linux"):
-        return None
-    try:
-        fn = ctypes.CDLL(None, use_errno=True).prctl
-    except (OSError, AttributeError):
-        return None
-    fn.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong]
-    fn.restype = ctypes.c_int
-    return fn
-
-
-_PRCTL = _prctl()
-
-
-def _die_with(parent: int) -> Callable[[], None]:
-    """What the child runs before its program: SIGINT and SIGTERM unblocked (they were held while
-    it was started), SIGKILL armed for when its parent ends (Linux), and an exit at once if the
-    parent ended already (a signal armed too late would never come)."""
-    prctl = _PRCTL
-    kill = int(signal.SIGKILL)
-
-    def setup() -> None:
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
-        if prctl is not None:
-            prctl(_PR_SET_PDEATHSIG, kill, 0, 0, 0)
-            if os.getppid() != parent:
-                os._exit(1)
-
-    return setup
-
-
 @dataclass(frozen=True, kw_only=True)
 class _Spawn:
     """What starting one child takes (see :meth:`_Launcher.popen`)."""
@@ -245,12 +215,18 @@ class _Spawn:
     pass_fds: tuple[int, ...]
     stderr: int
     env: dict[str, str]
+    arms_itself: bool
 
     def popen(self) -> subprocess.Popen[bytes]:
-        """The child, in a session of its own, stdin and stdout pipes, armed to die with this process."""
+        """The child, in a session of its own, stdin and stdout pipes, armed to die with this process
+        (:mod:`eulerlab.targets._parent`): by a ``preexec_fn``, or by itself, given this pid."""
+        if self.arms_itself:  # no preexec_fn: Python starts it with vfork
+            return subprocess.Popen(self.argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
+                                    stderr=self.stderr, pass_fds=self.pass_fds, start_new_session=True,
+                                    env={**self.env, PARENT_ENV: str(os.getpid())})
         return subprocess.Popen(self.argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
                                 stderr=self.stderr, pass_fds=self.pass_fds, env=self.env, start_new_session=True,
-                                preexec_fn=_die_with(os.getpid()))  # noqa: PLW1509 - async-signal-safe enough: one prctl
+                                preexec_fn=die_with(os.getpid()))  # noqa: PLW1509 - async-signal-safe enough: one prctl
 
 
 class _Launcher:
@@ -265,9 +241,9 @@ class _Launcher:
         self._thread: threading.Thread | None = None
 
     def popen(self, argv: list[str], *, cwd: str | Path | None, pass_fds: tuple[int, ...], stderr: int,
-              env: dict[str, str]) -> subprocess.Popen[bytes]:
+              env: dict[str, str], arms_itself: bool) -> subprocess.Popen[bytes]:
         """Start ``argv`` (see :meth:`_Spawn.popen`) from a thread that outlives it."""
-        job = _Spawn(argv=argv, cwd=cwd, pass_fds=pass_fds, stderr=stderr, env=env)
+        job = _Spawn(argv=argv, cwd=cwd, pass_fds=pass_fds, stderr=stderr, env=env, arms_itself=arms_itself)
         if threading.current_thread() is threading.main_thread():
             return job.popen()
         with self._lock:

@@ -76,7 +76,8 @@ __all__ = ["DEATHS_BEFORE_STRICT", "DEATHS_PER_CALL", "Worker"]
 #: at every worker start, measured 2026-12-22; ``make test`` starts about 300 workers). Each of the two
 #: packages runs its ``__init__`` when a name only it defines is first looked up (by the worker loading
 #: the target, or by the target), in the same module object, so a target sees the package it would
-#: see anyway.
+#: see anyway. Before anything else it arms its death with eulerlab (:mod:`eulerlab.targets._parent`):
+#: it is started without a ``preexec_fn``, by vfork.
 WORKER_PROGRAM = """\
 import importlib.util, sys, types
 class Deferred(types.ModuleType):
@@ -94,6 +95,8 @@ for name in ("eulerlab", "eulerlab.targets"):
     if parent is not None:
         setattr(parent, "targets", module)
     parent = module
+from eulerlab.targets._parent import arm_from_environment
+arm_from_environment()
 from eulerlab.targets._worker_main import main
 main()
 """
@@ -211,7 +214,8 @@ class Worker:
         self._held.progress.reset()
         self._received = 0
         child = self._held.child = Child([sys.executable, "-c", WORKER_PROGRAM],
-                                         pass_fds=(self._held.progress_fd,), wide_pipes=True, env=_worker_env())
+                                         pass_fds=(self._held.progress_fd,), wide_pipes=True, env=_worker_env(),
+                                         arms_itself=True)
         self._stderr = child.stderr
         assert child.proc.stdin is not None and child.proc.stdout is not None
         stdin, stdout = child.proc.stdin.fileno(), child.proc.stdout.fileno()

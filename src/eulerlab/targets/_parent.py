@@ -1,0 +1,75 @@
+"""Dying with eulerlab: what a child process does before its program runs (Linux).
+
+It unblocks SIGINT and SIGTERM (held in the thread that started it, and a blocked signal mask
+survives ``exec``), arms ``PR_SET_PDEATHSIG`` with SIGKILL, so the kernel kills it when the thread
+that started it ends, however eulerlab ends (``kill -9`` included), and exits at once if eulerlab
+ended before the signal was armed (a signal armed too late would never come).
+
+Two ways to run it, both from :mod:`eulerlab.targets._supervisor`:
+
+* a program eulerlab did not write (an ``exec:`` program, an adapter) gets it as the ``preexec_fn``
+  of its ``subprocess.Popen``: run in the forked copy of eulerlab before the program is executed;
+* eulerlab's own worker (:mod:`eulerlab.targets._worker`) runs it itself, first thing
+  (:func:`arm_from_environment`), with eulerlab's pid in :data:`PARENT_ENV`. Then the child is
+  started without a ``preexec_fn``, so Python starts it with ``vfork``: a fork of a big process
+  (jax loaded: 300 MB to 1 GB) copied its page tables and faulted its pages back in the child, 20 to
+  80 ms a start (measured 2026-12-25), and a ``fork`` of a process with threads can deadlock (jax
+  warns of it).
+Imports nothing of ours.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import sys
+from collections.abc import Callable
+
+__all__ = ["PARENT_ENV", "arm_from_environment", "die_with"]
+
+#: the environment variable that gives a self-arming child eulerlab's pid
+PARENT_ENV = "EULERLAB_PARENT_PID"
+_PR_SET_PDEATHSIG = 1
+
+
+def _prctl() -> Callable[..., int] | None:
+    """libc's ``prctl`` (Linux), looked up once, before any fork; None elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        fn = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong]
+    fn.restype = ctypes.c_int
+    return fn
+
+
+_PRCTL = _prctl()
+
+
+def die_with(parent: int) -> Callable[[], None]:
+    """What the child runs before its program: SIGINT and SIGTERM unblocked, SIGKILL armed for when
+    ``parent`` ends, and an exit at once if it ended already. Async-signal-safe enough for a
+    ``preexec_fn``: one mask change, one prctl, one getppid."""
+    prctl = _PRCTL
+    kill = int(signal.SIGKILL)
+
+    def setup() -> None:
+        if hasattr(signal, "pthread_sigmask"):
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
+        if prctl is not None:
+            prctl(_PR_SET_PDEATHSIG, kill, 0, 0, 0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    return setup
+
+
+def arm_from_environment() -> None:
+    """:func:`die_with` the pid in :data:`PARENT_ENV` (removed, so the target's processes do not
+    inherit it); nothing when it is not set (the child was armed by its ``preexec_fn``)."""
+    parent = os.environ.pop(PARENT_ENV, None)
+    if parent is not None:
+        die_with(int(parent))()
