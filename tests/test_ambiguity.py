@@ -187,6 +187,19 @@ def test_unwrap_equals_its_sample_by_sample_definition(seq: str, lock_tol: float
     assert steps < 1.0, f"the unwrapped trajectory still jumps by {steps:.3g} rad [seq={seq!r}]"
 
 
+@pytest.mark.parametrize("lock_tol", [0.0, 1e-3], ids=["exact-lock", "lock-tol"])
+@pytest.mark.parametrize("seq", ["ZYX", "yzy"])
+def test_unwrap_in_degrees_is_unwrap_in_radians(seq: str, lock_tol: float) -> None:
+    """degrees=True converts the angles, start and lock_tol alike (lock_tol was once compared in
+    degrees with a distance in radians)."""
+    raw, flagged = _trajectory(seq)
+    rad = ambiguity.unwrap(raw[1:], seq, lock_tol=lock_tol, locked=flagged[1:], start=raw[0])
+    deg = ambiguity.unwrap(np.rad2deg(raw[1:]), seq, degrees=True, lock_tol=math.degrees(lock_tol),
+                           locked=flagged[1:], start=np.rad2deg(raw[0]))
+    np.testing.assert_allclose(deg, np.rad2deg(rad), rtol=0, atol=1e-9, equal_nan=True,
+                               err_msg=f"unwrap in degrees differs from unwrap in radians [seq={seq!r}]")
+
+
 @pytest.mark.parametrize("seq", ["ZYX", "zxz", "XZ"])
 def test_unwrap_chunk_by_chunk_equals_the_whole(seq: str) -> None:
     """``start`` continues a trajectory: chunks that each start from the last output sample of the

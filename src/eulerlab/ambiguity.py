@@ -500,7 +500,8 @@ def unwrap(
             return given
         first, rows = a[rows[0]], rows[1:]
     if rows.size:
-        given[rows] = _out(_follow(a[rows], conv, first, lock_tol, flagged[rows]), degrees)
+        tol = math.radians(lock_tol) if degrees else lock_tol
+        given[rows] = _out(_follow(a[rows], conv, first, tol, flagged[rows]), degrees)
     return given
 
 
