@@ -220,13 +220,12 @@ class _Spawn:
     def popen(self) -> subprocess.Popen[bytes]:
         """The child, in a session of its own, stdin and stdout pipes, armed to die with this process
         (:mod:`eulerlab.targets._parent`): by a ``preexec_fn``, or by itself, given this pid."""
-        if self.arms_itself:  # no preexec_fn: Python starts it with vfork
-            return subprocess.Popen(self.argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
-                                    stderr=self.stderr, pass_fds=self.pass_fds, start_new_session=True,
-                                    env={**self.env, PARENT_ENV: str(os.getpid())})
+        me = os.getpid()
+        env, preexec = ({**self.env, PARENT_ENV: str(me)}, None) if self.arms_itself else (self.env, die_with(me))
+        # without a preexec_fn Python starts the child by vfork; with one, by a fork of this process
         return subprocess.Popen(self.argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
-                                stderr=self.stderr, pass_fds=self.pass_fds, env=self.env, start_new_session=True,
-                                preexec_fn=die_with(os.getpid()))  # noqa: PLW1509 - async-signal-safe enough: one prctl
+                                stderr=self.stderr, pass_fds=self.pass_fds, env=env, start_new_session=True,
+                                preexec_fn=preexec)  # noqa: PLW1509 - async-signal-safe enough: one prctl
 
 
 class _Launcher:
