@@ -8,6 +8,7 @@ from __future__ import annotations
 import contextlib
 import os
 import time
+import warnings
 from collections.abc import Iterator
 from dataclasses import fields
 from typing import Any
@@ -280,6 +281,52 @@ def test_a_smoothed_quaternion_series_pools_sigma_as_the_numpy_path(data: dict[s
     if norms == "unit":
         alone = want.fit.stderr[[59, 62]]
         assert np.isfinite(alone).all() and (alone > 0).all(), f"rows without a good neighbour: stderr {alone}"
+
+
+_FAR_OFF = {  # rows of data["quaternions"][:40] replaced by quaternions whose norms say no noise
+    "one-norm-of-1e300": {7: [0.0, 0.0, 0.0, 1e300]},
+    "squares-that-overflow-only-summed": {7: [1e154, 0.0, 0.0, 0.0], 8: [0.0, 1e154, 0.0, 0.0]},
+    "a-norm-of-1e20": {7: [1e20, 0.0, 0.0, 0.0]},  # squares finite, the pooled sigma above any noise
+}
+_POOLING = {
+    "fit-quaternions": (lambda q: fit_quaternions(q, "ZYX"), "no component noise gives those"),
+    "series-smooth-1": (lambda q: fit_series_quaternions(q, "ZYX", smooth=1), "no window holds two good quaternions"),
+    "series-smooth-3": (lambda q: fit_series_quaternions(q, "ZYX", smooth=3), None),  # the windows' scatter
+}
+
+
+@pytest.mark.parametrize("call", list(_POOLING))
+@pytest.mark.parametrize("case", list(_FAR_OFF))
+def test_norms_too_far_off_to_pool_warn_of_nothing_and_end_as_the_numpy_path(data: dict[str, np.ndarray],
+                                                                          case: str, call: str) -> None:
+    """sigma=None pools the norms' squared deviations from 1: a norm of 1e300 made ``dev ** 2`` warn
+    of an overflow (in dask's threads too, and in the numpy series path); neither path warns now,
+    the one-shot fit refuses the norms, a smoothed series falls back to its windows' scatter."""
+    q = data["quaternions"][:40].copy()
+    for row, value in _FAR_OFF[case].items():
+        q[row] = value
+    run, refusal = _POOLING[call]
+    outcomes = []
+    for given in (q, _lazy(q, (13, 13, 14))):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # global: dask's threads raise a warning too
+            try:
+                res = run(given)
+                outcomes.append(res.compute())
+            except ValueError as exc:
+                outcomes.append(str(exc))
+    eager, lazy = outcomes
+    if refusal is not None:
+        assert isinstance(eager, str) and refusal in eager, \
+            f"[{case}] expected a refusal saying {refusal!r}, got {eager!r}"
+        assert lazy == eager, f"[{case}] the dask path ended otherwise than numpy's: {lazy!r}, expected {eager!r}"
+        return
+    assert not isinstance(eager, str) and not isinstance(lazy, str), \
+        f"[{case}] expected a fit, got {eager!r} / {lazy!r}"
+    ok = eager.fit.status == "ok"
+    assert np.isfinite(eager.fit.stderr[ok]).all(), f"[{case}] stderr from the windows' scatter expected finite"
+    assert np.array_equal(lazy.angles, eager.angles, equal_nan=True), f"[{case}] the dask path's angles differ"
+    assert np.array_equal(lazy.fit.stderr, eager.fit.stderr, equal_nan=True), f"[{case}] the dask path's stderr differs"
 
 
 def test_a_series_of_unit_quaternions_without_windows_asks_for_sigma(data: dict[str, np.ndarray]) -> None:

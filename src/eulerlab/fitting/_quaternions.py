@@ -39,11 +39,17 @@ from ._results import FitResult, PosteriorResult
 if TYPE_CHECKING:
     from .._typing import DaskArray
 
-__all__ = ["LAYOUTS", "UNIT_NORM_TOL", "fit_quaternions", "posterior_quaternions", "quaternion_norms"]
+__all__ = ["LARGEST_SIGMA", "LAYOUTS", "NORM_SAYS_NOTHING", "UNIT_NORM_TOL", "deviation_squares", "fit_quaternions",
+           "norm_deviations", "posterior_quaternions", "quaternion_norms", "quaternion_status"]
 
 #: quaternions whose norms are all within this of 1 were normalised (float32 storage, a ULog's, leaves
 #: up to 2e-7): their norms say nothing of sigma
 UNIT_NORM_TOL = 1e-6
+#: the largest component noise the norms may give: above it no noise gives them (norms of 1e13 and more)
+LARGEST_SIGMA = 1e12
+#: where a norm's deviation from 1 is clipped before it is squared (:func:`deviation_squares`): far
+#: above any pooled sigma that is accepted, far below a square that overflows
+NORM_SAYS_NOTHING = 1e100
 #: cov_tangent = 4 sigma^2 I is fit's sigma_m^2 / 2 I with sigma_m = sqrt(8) sigma
 _ENTRY_PER_COMPONENT = math.sqrt(8.0)
 
@@ -57,13 +63,29 @@ def quaternion_norms(q: np.ndarray) -> np.ndarray:
     return out
 
 
-def _status(q: np.ndarray) -> np.ndarray:
-    """(n,) "ok" or why a row is not fitted: "non-finite" or "zero (no rotation)"."""
-    finite = np.isfinite(q).all(axis=1)
-    status = np.full(len(q), "ok", dtype=object)
-    status[~finite] = "non-finite"
-    status[finite & ~(np.abs(q).max(axis=1) > 0)] = "zero (no rotation)"
-    return status
+def quaternion_status(q: np.ndarray) -> np.ndarray:
+    """(n,) object: ``"ok"`` for each of the (n, 4) quaternions that is fitted (and enters a series'
+    smoothing window: finite and nonzero), else why not (``"zero (no rotation)"``, ``"non-finite"``)."""
+    finite = np.asarray(np.isfinite(q).all(axis=1))
+    good = finite & (np.abs(np.where(finite[:, None], q, 0.0)).max(axis=1, initial=0.0) > 0)
+    return np.where(good, "ok", np.where(finite, "zero (no rotation)", "non-finite")).astype(object)
+
+
+def norm_deviations(q: np.ndarray, good: np.ndarray | None = None) -> np.ndarray:
+    """(n,) |q| - 1 of the ``good`` rows of (n, 4) quaternions (default: those of
+    :func:`quaternion_status`), NaN for the others."""
+    good = quaternion_status(q) == "ok" if good is None else good
+    return np.where(good, quaternion_norms(np.where(good[:, None], q, 1.0)) - 1.0, np.nan)
+
+
+def deviation_squares(dev: np.ndarray) -> np.ndarray:
+    """(n,) the squares of the norms' deviations ``dev`` from 1 that sigma pools, 0 for NaN (a row not
+    fitted). |dev| is clipped at :data:`NORM_SAYS_NOTHING` first, so that neither a square nor a sum of
+    them over any batch overflows (a norm of 1e300 made ``dev ** 2`` warn of an overflow, in dask's
+    threads too, where ``np.errstate`` does not reach); a clipped batch pools above
+    :data:`LARGEST_SIGMA` all the same, which no noise gives."""
+    d = np.minimum(np.abs(np.where(np.isnan(dev), 0.0, dev)), NORM_SAYS_NOTHING)
+    return d * d
 
 
 def fit_quaternions(
@@ -131,7 +153,7 @@ def fit_quaternions(
     q = q[:, [1, 2, 3, 0]] if layout == "wxyz" else q  # (x, y, z, w), as eulerlab's core reads them
     for name, value in (("sigma", sigma), ("weights", weights)):
         _args.positive_values(name, value, len(q))
-    status = _status(q)
+    status = quaternion_status(q)
     good = status == "ok"
     qg = np.where(good[:, None], q, [0.0, 0.0, 0.0, 1.0])
     norm = quaternion_norms(qg)
@@ -148,8 +170,7 @@ def fit_quaternions(
 
 def _pooled_sigma(norms: np.ndarray) -> float:
     """The component noise the norms' deviation from 1 gives (pooled RMS) of one or more norms."""
-    with np.errstate(over="ignore"):
-        pooled = float(np.sqrt(np.mean((norms - 1.0) ** 2)))
+    pooled = math.sqrt(float(np.mean(deviation_squares(norms - 1.0))))
     return _checked_sigma(pooled, float(np.max(np.abs(norms - 1.0))), float(norms.min()), float(norms.max()))
 
 
@@ -161,17 +182,10 @@ def _checked_sigma(pooled: float, deviation: float, smallest: float, largest: fl
         raise ValueError("sigma=None estimates the noise from the quaternions' norms, but they are unit (to "
                          f"{UNIT_NORM_TOL:g}): normalised quaternions carry no noise estimate; pass sigma, the noise "
                          "of each component (e.g. sigma=1e-3)")
-    if not 0 < pooled <= 1e12:
+    if not 0 < pooled <= LARGEST_SIGMA:
         raise ValueError(f"sigma=None estimates the noise from the quaternions' norms, which are {smallest:.3g} to "
                          f"{largest:.3g}: no component noise gives those; pass sigma, the noise of each component")
     return pooled
-
-
-def _norm_deviations(q: np.ndarray) -> np.ndarray:
-    """(n,) |q| - 1 of (n, 4) quaternions, NaN for the rows that are not fitted (non-finite, zero)."""
-    good = _status(q) == "ok"
-    norms = quaternion_norms(np.where(good[:, None], q, 1.0))
-    return np.where(good, norms - 1.0, np.nan)
 
 
 def _lazy_pooled_sigma(q: DaskArray) -> float | None:
@@ -181,14 +195,14 @@ def _lazy_pooled_sigma(q: DaskArray) -> float | None:
     import dask
     import dask.array as da
 
-    dev = da.map_blocks(_norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
+    dev = da.map_blocks(norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
     ok = ~da.isnan(dev)
-    count, square, smallest, largest = dask.compute(ok.sum(), (da.where(ok, dev, 0.0) ** 2).sum(),
-                                                    da.where(ok, dev, np.inf).min(), da.where(ok, dev, -np.inf).max())
+    squares = da.map_blocks(deviation_squares, dev, dtype=np.float64)
+    count, square, smallest, largest = dask.compute(ok.sum(), squares.sum(), da.where(ok, dev, np.inf).min(),
+                                                    da.where(ok, dev, -np.inf).max())
     if not count:
         return None
-    with np.errstate(over="ignore"):
-        pooled = float(np.sqrt(square / count))
+    pooled = math.sqrt(float(square) / int(count))
     return _checked_sigma(pooled, max(-float(smallest), float(largest)), 1.0 + float(smallest), 1.0 + float(largest))
 
 
@@ -256,7 +270,7 @@ def posterior_quaternions(
     q = _args.real_array("quats", quats, (4,), ndim=(1, 2)).astype(np.float64, copy=False).reshape(-1, 4)
     if not len(q):
         raise ValueError("quats holds no quaternion (shape (0, 4)); expected one or more of the one rotation")
-    status = _status(q)
+    status = quaternion_status(q)
     if (status != "ok").any():
         i = int(np.flatnonzero(status != "ok")[0])
         raise ValueError(f"quats[{i}] is {status[i]}: {q[i].tolist()}; expected finite, nonzero quaternions of one "

@@ -33,7 +33,15 @@ from .. import _args, _dask, ambiguity, so3
 from ..conventions import Convention, convention
 from ._fit import fit
 from ._measured import row_status
-from ._quaternions import UNIT_NORM_TOL, fit_quaternions, quaternion_norms
+from ._quaternions import (
+    LARGEST_SIGMA,
+    UNIT_NORM_TOL,
+    deviation_squares,
+    fit_quaternions,
+    norm_deviations,
+    quaternion_norms,
+    quaternion_status,
+)
 from ._results import FitResult, SeriesResult
 from ._vectors import directions, fit_vectors
 
@@ -180,9 +188,10 @@ def fit_series_quaternions(
         good = status == "ok"
         averaged, count, scatter = _average_quaternions(q, window, good)
         if sig is None:
-            dev = _norm_deviations(q, good)[good]
+            dev = norm_deviations(q, good)[good]
             many = good & (count >= 2)
-            pooled = _norms_sigma(len(dev), float(np.max(np.abs(dev), initial=0.0)), float(np.sum(dev**2)))
+            squares = float(np.sum(deviation_squares(dev)))
+            pooled = _norms_sigma(len(dev), float(np.max(np.abs(dev), initial=0.0)), squares)
             sig = (np.full(len(q), pooled) if pooled is not None else
                    np.where(good & ~many, _series_scatter(int(many.sum()), float(np.sum(scatter[many] ** 2))), scatter))
         # a sample that is not fitted (its NaN placeholder) takes any valid sigma: its window may hold no scatter
@@ -196,13 +205,14 @@ def fit_series_quaternions(
 
 def _norms_sigma(rows: int, largest: float, squares: float) -> float | None:
     """The component noise the norms of ``rows`` good quaternions give (the RMS of |q| - 1, from the
-    sum of its ``squares`` and its ``largest`` size), or None where they say nothing: all unit (to
-    :data:`UNIT_NORM_TOL`: normalised), none, or so far off 1 that the squares overflow."""
+    sum of its clipped ``squares`` (``deviation_squares``) and its ``largest`` size), or
+    None where they say nothing: all unit (to :data:`UNIT_NORM_TOL`: normalised), none, or so far off 1
+    that no component noise gives them (a pooled sigma above :data:`LARGEST_SIGMA`, which
+    :func:`fit_quaternions` refuses)."""
     if not rows or largest <= UNIT_NORM_TOL:
         return None
-    with np.errstate(over="ignore"):
-        pooled = math.sqrt(squares / rows)
-    return pooled if math.isfinite(pooled) else None
+    pooled = math.sqrt(squares / rows)
+    return pooled if pooled <= LARGEST_SIGMA else None
 
 
 def _series_scatter(windows: int, squares: float) -> float:
@@ -215,21 +225,6 @@ def _series_scatter(windows: int, squares: float) -> float:
                          "(smooth=1, or samples with no good neighbour): pass sigma, the noise of each component "
                          "(e.g. sigma=1e-3)")
     return math.sqrt(squares / windows)
-
-
-def quaternion_status(q: np.ndarray) -> np.ndarray:
-    """(n,) object: ``"ok"`` for each of the (n, 4) quaternions that enters a smoothing window (finite
-    and nonzero), else why not (``"zero (no rotation)"``, ``"non-finite"``)."""
-    finite = np.asarray(np.isfinite(q).all(axis=1))
-    good = finite & (np.abs(np.where(finite[:, None], q, 0.0)).max(axis=1) > 0)
-    return np.where(good, "ok", np.where(finite, "zero (no rotation)", "non-finite")).astype(object)
-
-
-def _norm_deviations(q: np.ndarray, good: np.ndarray | None = None) -> np.ndarray:
-    """(n,) |q| - 1 of the ``good`` rows of (n, 4) quaternions (default: those of
-    :func:`quaternion_status`), NaN for the others."""
-    good = quaternion_status(q) == "ok" if good is None else good
-    return np.where(good, quaternion_norms(np.where(good[:, None], q, 1.0)) - 1.0, np.nan)
 
 
 def _series_quaternions_lazy(quats: Any, conv: Convention, layout: str, sigma: Any, smooth: Any,
@@ -266,11 +261,11 @@ def _series_quaternions_lazy(quats: Any, conv: Convention, layout: str, sigma: A
                            meta=np.empty((0, 0), dtype=np.float64))
     count, scatter = packed[:, 4], packed[:, 5]
     if sigma is None:  # pooled now, in one pass of reductions, as the numpy path pools (and refuses)
-        dev = da.map_blocks(_norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
+        dev = da.map_blocks(norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
         ok = ~da.isnan(dev)
         many = good & (count >= 2)
         rows, largest, squares, windows, scattered = dask.compute(
-            ok.sum(), da.where(ok, da.fabs(dev), 0.0).max(), (da.where(ok, dev, 0.0) ** 2).sum(), many.sum(),
+            ok.sum(), da.where(ok, da.fabs(dev), 0.0).max(), da.map_blocks(deviation_squares, dev).sum(), many.sum(),
             (da.where(many, scatter, 0.0) ** 2).sum())
         pooled = _norms_sigma(int(rows), float(largest), float(squares))
         sig = (da.full(n, pooled, chunks=q.chunks[0]) if pooled is not None else
