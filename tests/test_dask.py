@@ -287,6 +287,7 @@ _FAR_OFF = {  # rows of data["quaternions"][:40] replaced by quaternions whose n
     "one-norm-of-1e300": {7: [0.0, 0.0, 0.0, 1e300]},
     "squares-that-overflow-only-summed": {7: [1e154, 0.0, 0.0, 0.0], 8: [0.0, 1e154, 0.0, 0.0]},
     "a-norm-of-1e20": {7: [1e20, 0.0, 0.0, 0.0]},  # squares finite, the pooled sigma above any noise
+    "a-norm-past-the-float-range": {7: [1e308, 1e308, 1e308, 1e308]},  # finite components, the norm inf
 }
 _POOLING = {
     "fit-quaternions": (lambda q: fit_quaternions(q, "ZYX"), "no component noise gives those"),
@@ -327,6 +328,33 @@ def test_norms_too_far_off_to_pool_warn_of_nothing_and_end_as_the_numpy_path(dat
     assert np.isfinite(eager.fit.stderr[ok]).all(), f"[{case}] stderr from the windows' scatter expected finite"
     assert np.array_equal(lazy.angles, eager.angles, equal_nan=True), f"[{case}] the dask path's angles differ"
     assert np.array_equal(lazy.fit.stderr, eager.fit.stderr, equal_nan=True), f"[{case}] the dask path's stderr differs"
+
+
+@pytest.mark.parametrize("lazy", [False, True], ids=["numpy", "dask"])
+@pytest.mark.parametrize("call", ["fit-quaternions", "series-smooth-3"])
+def test_a_quaternion_of_any_finite_size_is_its_rotation(data: dict[str, np.ndarray], call: str, lazy: bool) -> None:
+    """A quaternion's size is not its rotation: rows scaled to 1e-300 and to components of 1.8e308
+    (the norm past the float range) give the angles of their unit quaternions, and fit_quaternions'
+    |q| - 1 residual says how far off they are (inf); a norm past the float range made the fit warn
+    of an overflow and gave a smoothing window a zero quaternion in its place."""
+    unit = data["quaternions"][:40] / np.linalg.norm(data["quaternions"][:40], axis=1, keepdims=True)
+    q = unit.copy()
+    q[7] *= 1e-300
+    q[8] = np.copysign(np.finfo(float).max, q[8]) * np.abs(q[8]) / np.abs(q[8]).max()
+    run = {"fit-quaternions": lambda x: fit_quaternions(x, "ZYX", sigma=1e-3),
+           "series-smooth-3": lambda x: fit_series_quaternions(x, "ZYX", sigma=1e-3, smooth=3)}[call]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = run(_lazy(q, (13, 13, 14)) if lazy else q).compute()
+    want = run(unit)
+    g = got if call == "fit-quaternions" else got.fit
+    w = want if call == "fit-quaternions" else want.fit
+    assert np.allclose(g.angles, w.angles, rtol=0, atol=1e-14), (
+        f"angles differ from the unit quaternions' by up to {np.abs(g.angles - w.angles).max():.3g} rad; "
+        "expected at most 1e-14")
+    if call == "fit-quaternions":  # a series fits its windows' unit averages: their residuals are ~0
+        assert g.residual[8] == np.inf and abs(g.residual[7] - 1.0) < 1e-15, (
+            f"expected the residuals |q| - 1 of rows 7 and 8 to be 1 and inf, got {g.residual[7:9]}")
 
 
 def test_a_series_of_unit_quaternions_without_windows_asks_for_sigma(data: dict[str, np.ndarray]) -> None:

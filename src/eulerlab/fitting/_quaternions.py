@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from .._typing import DaskArray
 
 __all__ = ["LARGEST_SIGMA", "LAYOUTS", "NORM_SAYS_NOTHING", "UNIT_NORM_TOL", "deviation_squares", "fit_quaternions",
-           "norm_deviations", "posterior_quaternions", "quaternion_norms", "quaternion_status"]
+           "norm_deviations", "posterior_quaternions", "quaternion_norms", "quaternion_status", "unit_quaternions"]
 
 #: quaternions whose norms are all within this of 1 were normalised (float32 storage, a ULog's, leaves
 #: up to 2e-7): their norms say nothing of sigma
@@ -54,13 +54,30 @@ NORM_SAYS_NOTHING = 1e100
 _ENTRY_PER_COMPONENT = math.sqrt(8.0)
 
 
+def _scaled(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(n, 4) finite quaternions divided by their (n,) largest absolute components (the zero
+    quaternion left zero), their norms after it (1 to 2; 0 for the zero quaternion), and those
+    components."""
+    scale = np.max(np.abs(q), axis=1)
+    scaled = q / np.where(scale > 0, scale, 1.0)[:, None]
+    return scaled, np.linalg.norm(scaled, axis=1), scale
+
+
 def quaternion_norms(q: np.ndarray) -> np.ndarray:
     """(n,) norms of (n, 4) finite quaternions, scaled by their largest component first so that
-    norms from 1e-300 to 1e300 neither underflow nor overflow (0 for the zero quaternion)."""
-    scale = np.max(np.abs(q), axis=1)
-    safe = np.where(scale > 0, scale, 1.0)
-    out: np.ndarray = np.linalg.norm(q / safe[:, None], axis=1) * scale
+    norms from 1e-300 to 1e300 neither underflow nor overflow (0 for the zero quaternion); inf where
+    the norm is past the float range (components near 1.8e308), without a warning."""
+    _, norms, scale = _scaled(q)
+    with np.errstate(over="ignore"):
+        out: np.ndarray = norms * scale
     return out
+
+
+def unit_quaternions(q: np.ndarray) -> np.ndarray:
+    """(n, 4) finite quaternions divided by their norms through their largest component, so that any
+    finite nonzero quaternion, 1e308 components too, gives a unit one (the zero quaternion stays zero)."""
+    scaled, norms, _ = _scaled(q)
+    return scaled / np.where(norms > 0, norms, 1.0)[:, None]
 
 
 def quaternion_status(q: np.ndarray) -> np.ndarray:

@@ -39,8 +39,8 @@ from ._quaternions import (
     deviation_squares,
     fit_quaternions,
     norm_deviations,
-    quaternion_norms,
     quaternion_status,
+    unit_quaternions,
 )
 from ._results import FitResult, SeriesResult
 from ._vectors import directions, fit_vectors
@@ -288,8 +288,7 @@ def _average_quaternions(q: np.ndarray, window: int, good: np.ndarray) -> tuple[
     (0 for a window of one). Sums over each window's own rows, as :func:`_smooth`."""
     if len(q) == 0:
         return np.empty((0, 4)), np.empty(0, dtype=np.int64), np.empty(0)
-    unit = np.where(good[:, None], q, 0.0)
-    unit = unit / np.where(good, quaternion_norms(unit), 1.0)[:, None]
+    unit = unit_quaternions(np.where(good[:, None], q, 0.0))
     count = np.maximum(_window_sum(good.astype(np.int64), window), 1)
     lam, vec = np.linalg.eigh(_window_sum(np.einsum("ni,nj->nij", unit, unit), window))
     average = vec[:, :, -1]
