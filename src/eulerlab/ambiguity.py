@@ -482,8 +482,8 @@ def unwrap(
         [[3.183185, 0.2, 0.0]]
     """
     conv = convention(seq)
-    a = _angles(angles, conv, degrees)
     given = _args.real_array("angles", angles, (conv.n_axes,)).copy()  # what is returned as given, bit for bit
+    a = _angles(given, conv, degrees)
     lock_tol = _args.tolerance("lock_tol", lock_tol, inf=True)
     if a.ndim != 2:
         raise ValueError(f"unwrap takes a trajectory of shape (N, {conv.n_axes}), got shape {a.shape}")
