@@ -123,11 +123,15 @@ CASES = {
 
 
 def _numpy(case: str, d: dict[str, np.ndarray]) -> Any:
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # decompose warns of rows not orthogonal to 1e-6: the same both ways
         return CASES[case](d, lambda x: x)
+
+
+def _computed(lazy: Any) -> Any:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # as in _numpy (on a cluster the warnings stay in the workers)
+        return lazy.compute()
 
 
 #: the cases that are one map_blocks call; the iterative fits on 86 chunks of 7 rows (40-110 s each under
@@ -135,15 +139,32 @@ def _numpy(case: str, d: dict[str, np.ndarray]) -> Any:
 _BLOCKWISE = ("compose", "decompose", "decompose-reference", "project")
 
 
-@pytest.mark.parametrize("case, chunking", [
-    pytest.param(case, chunking, id=f"{case}-{chunking}",
-                 marks=[pytest.mark.slow] if chunking == "rows-of-7" and case not in _BLOCKWISE
-                 and not case.startswith("fit_quaternions") else [])  # no solver runs for quaternions
-    for chunking in CHUNKINGS for case in CASES])
-def test_dask_results_equal_the_numpy_path(client: Any, data: dict[str, np.ndarray], case: str, chunking: str) -> None:
+def _long(case: str, chunking: str) -> bool:
+    return chunking == "rows-of-7" and case not in _BLOCKWISE and not case.startswith("fit_quaternions")  # no solver
+
+
+@pytest.mark.parametrize("case, chunking", [pytest.param(case, chunking, id=f"{case}-{chunking}")
+                                            for chunking in CHUNKINGS for case in CASES if not _long(case, chunking)])
+def test_dask_results_equal_the_numpy_path(data: dict[str, np.ndarray], case: str, chunking: str) -> None:
+    """Wherever the chunk edges fall, on dask's threads (the scheduler does not move an edge; the
+    long cases run on the cluster, in `make test-all`)."""
     lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
-    got = lazy.compute() if not isinstance(lazy, da.Array) else lazy.compute()
+    with dask.config.set(scheduler="threads"):  # not the module's cluster, the default once it runs
+        got = _computed(lazy)
     _same(got, _numpy(case, data), f"{case} [{chunking}]")
+
+
+@pytest.mark.parametrize("case, chunking", [
+    pytest.param(case, chunking, id=f"{case}-{chunking}", marks=[] if chunking == "uneven" else [pytest.mark.slow])
+    for chunking in CHUNKINGS for case in CASES])
+def test_the_cluster_computes_what_the_numpy_path_does(client: Any, data: dict[str, np.ndarray], case: str,
+                                                       chunking: str) -> None:
+    """Each call's graph pickled to two worker processes and computed there, bit for bit as in this
+    process: in `make test` on the "uneven" chunks (one of 1 row, an edge at the lock), each call
+    compiled in both workers (measured 2026-12-25: 30 CPU-s for 66 cases on the cluster, 9 on
+    threads); every chunking in `make test-all`."""
+    lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
+    _same(_computed(lazy), _numpy(case, data), f"{case} [{chunking}] on the cluster")
 
 
 #: the calls whose graph is checked layer by layer: one task per chunk in each layer eulerlab adds

@@ -20,7 +20,7 @@ import pytest
 import eulerlab
 from eulerlab.properties import load_target
 from eulerlab.targets._exec import STDERR_BYTES, ProcessAdapter, executable, format_numbers
-from tests._runs import alive, build_library, check_report, stop_with, wait_for
+from tests._runs import WAITS, alive, build_library, check_report, stop_with, wait_for
 
 # ZYX by the textbook formulas; the bad functions misbehave only on rows whose first entry is
 # exactly -1 (the check's exact-lock and boundary cases have such rows; the probes at load do not).
@@ -180,6 +180,7 @@ def _pids(program: Path, mode: str) -> list[int]:
     return [int(v) for v in path.read_text().split()] if path.exists() else []
 
 
+@WAITS
 @pytest.mark.parametrize("mode, message", [
     ("never-reads", "stopped reading its input: "),
     ("one-line", "stopped reading its input: "),
@@ -198,6 +199,7 @@ def test_a_program_that_stalls_eulerlab_is_reported_within_seconds(program: Path
     assert not running, f"every process of the program must be gone after the check, still running: {running}"
 
 
+@WAITS
 def test_a_program_leaves_no_process_behind(program: Path, tmp_path: Path) -> None:
     """What an exec: program starts (a child, a setsid one, a double-forked grandchild) ends with
     it: eulerlab kills the program's whole tree, found by the token every descendant inherits."""
@@ -261,6 +263,7 @@ def test_a_program_flooding_stderr_keeps_only_the_end(program: Path, tmp_path: P
     assert seconds < 60, f"the check took {seconds:.1f} s"
 
 
+@WAITS
 def test_ctrl_c_stops_a_check_blocked_on_a_program_that_does_not_read(program: Path, tmp_path: Path) -> None:
     # Ctrl-C as at a terminal: SIGINT's default handler, whatever this process inherited (a shell
     # running the tests in the background ignores SIGINT, and the ignoring is inherited)

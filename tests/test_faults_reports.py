@@ -20,6 +20,7 @@ from eulerlab._text import markdown_cell, markdown_code, printable
 from eulerlab.cli import main
 from eulerlab.conformance._report import render
 from eulerlab.properties._results import CheckReport, PropertyResult
+from tests._runs import WAITS
 from tests.test_isolation import fault_check
 
 FAULTY = Path(__file__).parent / "faulty"
@@ -73,6 +74,7 @@ def test_rows_after_worker_deaths_are_not_run_not_failures() -> None:
     assert "were not run" in flat, f"the verdict says inputs were not run: {flat[-400:]}"
 
 
+@WAITS
 def test_a_target_that_never_answers_fails_and_its_rows_are_not_run(tmp_path: Path) -> None:
     """Every call hangs: the catalogue's rows are not run (no pass, no failure), and the hangs
     themselves, which did run, are the one finding (``responsive[...]``): exit 1, not a pass."""

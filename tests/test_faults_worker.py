@@ -225,7 +225,8 @@ def test_a_target_flooding_stderr_costs_neither_disk_nor_memory(tmp_path: Path, 
                                                                   ) -> None:
     temp = tmp_path / "temp"
     temp.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(temp))
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))  # this process's temporary files
+    monkeypatch.setenv("TMPDIR", str(temp))  # the worker's (a process of its own: the attribute is not its)
     target = load_target(str(FAULTY / "flood_stderr.py"), timeout=60)
     assert target.worker is not None
     worker = target.worker

@@ -20,7 +20,7 @@ import pytest
 from eulerlab.properties._clock import STARTUP_ROOM, TIMEOUT_ROOM
 from eulerlab.targets import NotRun, RunDeadline, run_deadline, using_deadline
 from eulerlab.targets._limits import DeathBudget, call_end
-from tests._runs import alive, build_library, check_report, children_of, stop_with, wait_for
+from tests._runs import WAITS, alive, build_library, check_report, children_of, stop_with, wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 PROGRAM = ROOT / "tests" / "faulty" / "_protocol_program.py"
@@ -61,6 +61,7 @@ CASES = [
 ]
 
 
+@WAITS
 @pytest.mark.parametrize("mode, budget, timeout, texts", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
 def test_a_misbehaving_target_ends_in_a_report_within_twice_its_budget(
         hanging_library: Path, tmp_path: Path, mode: str | None, budget: float, timeout: float,
@@ -97,6 +98,7 @@ def _check(spec: str, tmp_path: Path, name: str) -> subprocess.Popen[bytes]:
                             stderr=subprocess.DEVNULL)
 
 
+@WAITS
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG and /proc are Linux's")
 def test_a_killed_eulerlab_leaves_no_worker_and_no_program_behind(tmp_path: Path) -> None:
     pid_file = tmp_path / "program.pid"
@@ -126,6 +128,7 @@ def test_a_killed_eulerlab_leaves_no_worker_and_no_program_behind(tmp_path: Path
     assert seconds < 5, f"the worker and the program took {seconds:.1f} s to follow eulerlab, expected < 5 s"
 
 
+@WAITS
 def test_sigterm_stops_a_check_of_a_program(tmp_path: Path) -> None:
     """A SIGTERM used to read as the exec: program's own SystemExit (a row failure) and be lost."""
     pid_file = tmp_path / "program.pid"

@@ -9,6 +9,7 @@ import re
 import shutil
 import subprocess
 import sys
+import time
 from io import StringIO
 from pathlib import Path
 
@@ -20,7 +21,7 @@ import eulerlab
 from eulerlab.cli import main
 from eulerlab.properties import CheckOptions, TargetError, check, load_target
 from eulerlab.targets._exec import format_numbers
-from tests._runs import build_library
+from tests._runs import WAITS, build_library
 
 # ZYX by the textbook formulas (asin for the middle angle): right away from the lock, and
 # functions that misbehave on purpose on rows whose first entry is exactly -1 (the exact-lock and
@@ -283,7 +284,7 @@ def test_a_multi_convention_program_is_checked_for_each(program: Path) -> None:
      "expected 'ok 1' and 1 row(s) of 9 numbers or '!message', got 'yes'"),
     (f"exec:{sys.executable} -c 'import sys; sys.stdin.readline(); print(\"ok 1 1 2 3\", flush=True)'",
      "got 3 value(s)"),
-    (f"exec:{sys.executable} -c 'import time; time.sleep(60)'", "did not answer within"),
+    pytest.param(f"exec:{sys.executable} -c 'import time; time.sleep(60)'", "did not answer within", marks=WAITS),
     (f"exec:{sys.executable} -c 'print(\"hello eulerlab-protocol 3\", flush=True)'", "protocol version '3'"),
     (f"exec:{sys.executable} -c 'print(\"hello eulerlab-protocol 1 colour=red\", flush=True)'",
      "unexpected field 'colour=red'"),
@@ -304,12 +305,21 @@ def test_a_program_that_does_not_speak_the_protocol_is_exit_2(command: str, mess
 
 def test_without_seq_or_hello_the_program_is_asked_for_one(program: Path, capsys: pytest.CaptureFixture[str],
                                                           monkeypatch: pytest.MonkeyPatch) -> None:
-    import eulerlab.targets._exec as process
+    import eulerlab.targets._load as load
 
-    real = process.executable
-    monkeypatch.setattr(process, "executable", lambda c, s, **kw: real(c, s, **{**kw, "startup_timeout": 0.5}))
+    real, waited = load.executable, []
+
+    def executable(command: str, seq: str | None, **kw: float) -> object:
+        waited.append(kw.setdefault("startup_timeout", 0.5))
+        return real(command, seq, **kw)
+
+    # patched where load_target looks it up (patching it in _exec left the 10 s default: 10 s a run)
+    monkeypatch.setattr(load, "executable", executable)
+    t0 = time.monotonic()
     code = main(["check", _exec(program)], console=Console(file=StringIO()))
+    seconds = time.monotonic() - t0
     assert code == 2 and "pass --seq" in capsys.readouterr().err
+    assert waited == [0.5] and seconds < 5, f"expected one wait of 0.5 s for a hello, got {waited}, {seconds:.1f} s"
 
 
 def test_later_misbehaviour_is_a_row_failure(tmp_path: Path) -> None:

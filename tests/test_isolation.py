@@ -18,7 +18,7 @@ import pytest
 
 from eulerlab import compose
 from eulerlab.properties import load_target
-from tests._runs import check_report, made_once
+from tests._runs import WAITS, check_report, made_once
 
 FAULTY = Path(__file__).parent / "faulty"
 
@@ -70,7 +70,12 @@ FAULTS = [
 ]
 
 
-@pytest.mark.parametrize("name, status, prop, text, nan_trigger", FAULTS, ids=[f[0] for f in FAULTS])
+#: the targets whose check mostly waits (on hangs, on a slow target): tests/_runs.py's WAITS
+WAITING = ("hang_always", "hang_unstoppable", "slow")
+
+
+@pytest.mark.parametrize("name, status, prop, text, nan_trigger",
+                         [pytest.param(*f, id=f[0], marks=[WAITS] if f[0] in WAITING else []) for f in FAULTS])
 def test_a_misbehaving_target_ends_in_a_report(name: str, status: int, prop: str | None, text: str | None,
                                                nan_trigger: bool) -> None:
     code, printed, data, seconds = fault_check(name)

@@ -14,6 +14,7 @@ from eulerlab.adapters import _native
 from eulerlab.properties import CheckOptions, check, load_target
 from eulerlab.targets._exec import ProcessAdapter, format_numbers, parse_response
 
+from ._runs import WAITS
 from .cases import MISLABELLED, angles_with_locks
 
 FAKE = str(Path(__file__).parent / "fake_adapter.py")
@@ -54,7 +55,7 @@ def test_non_finite_numbers_are_sent_as_their_protocol_words() -> None:
     assert text == "NaN Infinity -Infinity 0.5", f"expected 'NaN Infinity -Infinity 0.5', got {text!r}"
 
 
-@pytest.mark.parametrize("mode, message", [("crash", "crashed"), ("hang", "did not answer"),
+@pytest.mark.parametrize("mode, message", [("crash", "crashed"), pytest.param("hang", "did not answer", marks=WAITS),
                                            ("garbage", "expected 'ok"), ("raise", "refused")])
 def test_misbehaviour_is_a_row_failure_and_the_rest_survives(mode: str, message: str) -> None:
     target = load_target(_fake(mode))
