@@ -13,6 +13,7 @@ the call's death budget is spent) leaves that row and every later one not run, u
 from __future__ import annotations
 
 import contextlib
+import math
 import traceback
 from collections.abc import Callable, Iterator
 from contextlib import AbstractContextManager
@@ -43,8 +44,10 @@ def describe(exc: BaseException) -> str:
     one's exceptions arrive described already)."""
     if isinstance(exc, TargetFailure | TargetValueError | ProtocolError):
         return str(exc)
-    frame = traceback.extract_tb(exc.__traceback__)[-1] if exc.__traceback__ else None
-    where = f" ({Path(frame.filename).name}:{frame.lineno})" if frame else ""
+    last = None
+    for last in traceback.walk_tb(exc.__traceback__):  # the frame that raised; no source lines read
+        pass  # (extract_tb reads each frame's line: 63 us a failing row, of a scalar target's 10-20)
+    where = f" ({Path(last[0].f_code.co_filename).name}:{last[1]})" if last is not None else ""
     text = str(exc)
     return f"{type(exc).__name__}: {text}{where}" if text else f"{type(exc).__name__}{where}"
 
@@ -65,7 +68,7 @@ def numeric(value: Any, shape: tuple[int, ...] | None = None, *, cast: bool = Tr
     if arr.dtype.kind not in "biuf":
         raise ValueError(f"returned {_short(value)} (dtype {arr.dtype}), expected an array of real numbers")
     if shape is not None:
-        if arr.size != int(np.prod(shape)):
+        if arr.size != math.prod(shape):  # not np.prod: 4 of the 5 us this takes a row
             raise ValueError(f"returned shape {arr.shape}, expected {shape}")
         arr = arr.reshape(shape)
     return arr.astype(float, copy=False) if cast else arr
