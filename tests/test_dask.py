@@ -1,5 +1,6 @@
-"""Dask arrays in, dask arrays out, on a real ``distributed.LocalCluster`` (two worker processes):
-lazy results equal to the numpy path bit for bit wherever the chunk edges fall (at the lock too),
+"""Dask arrays in, dask arrays out, on dask's threads and on a real ``distributed.LocalCluster`` (two
+worker processes): lazy results equal to the numpy path bit for bit wherever the chunk edges fall (at
+the lock too; each call on the cluster too),
 bad rows as per-row statuses, errors that name the chunk, nothing computed before ``.compute()``, and
 a worker killed mid-run costs retried tasks, never a row."""
 
