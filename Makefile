@@ -32,18 +32,18 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, met only in the machine's faster
-# spells: measured 2026-12-24, 3,827-3,921 tests, nothing else running: 4:13-4:47 (454-522 CPU-s) and
-# 5:04-6:14 (567-704 CPU-s) as a 10M-step Python loop took 0.6-1.3 s; 12:07 at 1.8-2.9 s; late that
-# day, 3,932-3,939 tests (the fixes in every language added): 5:14-5:16 (586 CPU-s) at 0.2-0.4 s;
-# 2026-12-22: 6:16-6:43 before that day's cuts, 5:51 after;
-# under CI's ci profile 6:19 on a fresh clone in .ci/run; CPU-bound): the
+# spells; CPU-bound, about 100% of both cores from start to end: measured 2026-12-25, 4,320 tests,
+# nothing else running, 5:01-5:23 (578-625 CPU-s) as a 10M-step Python loop took 0.48-0.64 s, where
+# the day's earlier head took 5:29-5:50 (614-655 CPU-s) in the same hour, interleaved; 4:48 at 0.2 s;
+# 2026-12-24: 4:13-4:47 (454-522 CPU-s) at 0.6-1.3 s, 12:07 at 1.8-2.9 s; 2026-12-22: 6:16-6:43): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
 # too, under the ci profile with a longer per-test timeout (about 22 min on 2 cores). CI (.ci/run) runs
 # `make test`, then `make test-all TEST_ALL_SELECT="-m slow"`: only what `make test` did not run.
 # one xdist worker more than there are cores: a third of the tests' time is spent waiting on
 # processes, timers and deadlines (measured 2026-12-22: 323 of 924 worker-seconds), which the extra
-# worker fills (2 cores: 7:59 with -n 2, 7:18 with -n 3; later, 5:38 with -n 3 and 5:55 with -n 4)
+# worker fills (2 cores: 7:59 with -n 2, 7:18 with -n 3; later, 5:38 with -n 3 and 5:55 with -n 4);
+# the tests that mostly wait share one worker (tests/_runs.py's WAITS), so no two sleep at once
 JOBS           ?= $(shell echo $$(( $$(nproc) + 1 )))
 PYTEST         := $(PY) -m pytest -n $(JOBS) --dist loadgroup
 TEST_ALL_SELECT ?=
