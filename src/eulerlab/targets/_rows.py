@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import traceback
 from collections.abc import Callable, Iterator
 from contextlib import AbstractContextManager
 from pathlib import Path
@@ -44,10 +43,10 @@ def describe(exc: BaseException) -> str:
     one's exceptions arrive described already)."""
     if isinstance(exc, TargetFailure | TargetValueError | ProtocolError):
         return str(exc)
-    last = None
-    for last in traceback.walk_tb(exc.__traceback__):  # the frame that raised; no source lines read
-        pass  # (extract_tb reads each frame's line: 63 us a failing row, of a scalar target's 10-20)
-    where = f" ({Path(last[0].f_code.co_filename).name}:{last[1]})" if last is not None else ""
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:  # to the frame that raised, reading no source line
+        tb = tb.tb_next  # (traceback.extract_tb reads every frame's: 64 of the 66 us a raising row cost)
+    where = f" ({Path(tb.tb_frame.f_code.co_filename).name}:{tb.tb_lineno})" if tb is not None else ""
     text = str(exc)
     return f"{type(exc).__name__}: {text}{where}" if text else f"{type(exc).__name__}{where}"
 
