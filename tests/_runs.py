@@ -35,9 +35,9 @@ def made_once(stored: Path, make: Callable[[], bytes]) -> bytes:
 
 
 #: the tests that spend their time waiting, not computing (on a hang, a stalled program, a deadline:
-#: 2-17 s each, under 0.35 CPU-s a second): one xdist worker runs them one after another, so that two
-#: never sleep at once beside each other while the suite is CPU-bound (`make test` runs 3 workers on 2
-#: cores: one asleep costs nothing, two leave a core idle). xdist schedules groups first, largest first.
+#: 2-17 s each, under 0.35 CPU-s a second): one xdist worker runs them one after another, so that no
+#: two of them sleep at once while the suite is CPU-bound (`make test` runs 3 workers on 2 cores: one
+#: asleep costs nothing, two leave a core idle). xdist schedules groups first, the largest first.
 WAITS = pytest.mark.xdist_group("waits")
 
 #: CI sets EULERLAB_REQUIRE_TOOLCHAINS: there a missing toolchain (or an unreachable npm registry) fails a test
