@@ -10,7 +10,7 @@ import contextlib
 import os
 import time
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import fields
 from typing import Any
 
@@ -123,16 +123,16 @@ CASES = {
 }
 
 
+def _quietly(run: Callable[[], Any]) -> Any:
+    """``run()``, its warnings ignored: decompose warns of rows not orthogonal to 1e-6, the same on
+    every path (on a cluster the warnings stay in the workers)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return run()
+
+
 def _numpy(case: str, d: dict[str, np.ndarray]) -> Any:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # decompose warns of rows not orthogonal to 1e-6: the same both ways
-        return CASES[case](d, lambda x: x)
-
-
-def _computed(lazy: Any) -> Any:
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # as in _numpy (on a cluster the warnings stay in the workers)
-        return lazy.compute()
+    return _quietly(lambda: CASES[case](d, lambda x: x))
 
 
 #: the cases that are one map_blocks call; the iterative fits on 86 chunks of 7 rows (40-110 s each under
@@ -151,7 +151,7 @@ def test_dask_results_equal_the_numpy_path(data: dict[str, np.ndarray], case: st
     long cases run on the cluster, in `make test-all`)."""
     lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
     with dask.config.set(scheduler="threads"):  # not the module's cluster, the default once it runs
-        got = _computed(lazy)
+        got = _quietly(lazy.compute)
     _same(got, _numpy(case, data), f"{case} [{chunking}]")
 
 
@@ -165,7 +165,7 @@ def test_the_cluster_computes_what_the_numpy_path_does(client: Any, data: dict[s
     compiled in both workers (measured 2026-12-25: 30 CPU-s for 66 cases on the cluster, 9 on
     threads); every chunking in `make test-all`."""
     lazy = CASES[case](data, lambda x: _lazy(x, CHUNKINGS[chunking]))
-    _same(_computed(lazy), _numpy(case, data), f"{case} [{chunking}] on the cluster")
+    _same(_quietly(lazy.compute), _numpy(case, data), f"{case} [{chunking}] on the cluster")
 
 
 #: the calls whose graph is checked layer by layer: one task per chunk in each layer eulerlab adds

@@ -40,7 +40,8 @@ if TYPE_CHECKING:
     from .._typing import DaskArray
 
 __all__ = ["LARGEST_SIGMA", "LAYOUTS", "NORM_SAYS_NOTHING", "UNIT_NORM_TOL", "deviation_squares", "fit_quaternions",
-           "norm_deviations", "posterior_quaternions", "quaternion_norms", "quaternion_status", "unit_quaternions"]
+           "lazy_norm_sums", "norm_deviations", "posterior_quaternions", "quaternion_norms", "quaternion_status",
+           "unit_quaternions"]
 
 #: quaternions whose norms are all within this of 1 were normalised (float32 storage, a ULog's, leaves
 #: up to 2e-7): their norms say nothing of sigma
@@ -212,17 +213,25 @@ def _lazy_pooled_sigma(q: DaskArray) -> float | None:
     numpy path pools them (one pass over the array, reductions only: sums in another order, so
     equal to the numpy path's to a few ulps); None where no row is fitted."""
     import dask
-    import dask.array as da
 
-    dev = da.map_blocks(norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
-    ok = ~da.isnan(dev)
-    squares = da.map_blocks(deviation_squares, dev, dtype=np.float64)
-    count, square, smallest, largest = dask.compute(ok.sum(), squares.sum(), da.where(ok, dev, np.inf).min(),
-                                                    da.where(ok, dev, -np.inf).max())
+    count, square, smallest, largest = dask.compute(*lazy_norm_sums(q))
     if not count:
         return None
     pooled = math.sqrt(float(square) / int(count))
     return _checked_sigma(pooled, max(-float(smallest), float(largest)), 1.0 + float(smallest), 1.0 + float(largest))
+
+
+def lazy_norm_sums(q: DaskArray) -> tuple[DaskArray, DaskArray, DaskArray, DaskArray]:
+    """What sigma=None pools from the dask array ``q`` (n, 4), as lazy reductions for one
+    ``dask.compute`` with whatever else the caller needs of the same pass: the count of the fitted
+    rows, the sum of their :func:`deviation_squares`, and the smallest and largest |q| - 1 among them
+    (inf and -inf where none is fitted)."""
+    import dask.array as da
+
+    dev = da.map_blocks(norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
+    ok = ~da.isnan(dev)
+    return (ok.sum(), da.map_blocks(deviation_squares, dev, dtype=np.float64).sum(),
+            da.where(ok, dev, np.inf).min(), da.where(ok, dev, -np.inf).max())
 
 
 def posterior_quaternions(

@@ -38,6 +38,7 @@ from ._quaternions import (
     UNIT_NORM_TOL,
     deviation_squares,
     fit_quaternions,
+    lazy_norm_sums,
     norm_deviations,
     quaternion_status,
     unit_quaternions,
@@ -261,13 +262,10 @@ def _series_quaternions_lazy(quats: Any, conv: Convention, layout: str, sigma: A
                            meta=np.empty((0, 0), dtype=np.float64))
     count, scatter = packed[:, 4], packed[:, 5]
     if sigma is None:  # pooled now, in one pass of reductions, as the numpy path pools (and refuses)
-        dev = da.map_blocks(norm_deviations, q, drop_axis=1, dtype=np.float64, meta=np.empty((0,), dtype=np.float64))
-        ok = ~da.isnan(dev)
         many = good & (count >= 2)
-        rows, largest, squares, windows, scattered = dask.compute(
-            ok.sum(), da.where(ok, da.fabs(dev), 0.0).max(), da.map_blocks(deviation_squares, dev).sum(), many.sum(),
-            (da.where(many, scatter, 0.0) ** 2).sum())
-        pooled = _norms_sigma(int(rows), float(largest), float(squares))
+        rows, squares, smallest, largest, windows, scattered = dask.compute(
+            *lazy_norm_sums(q), many.sum(), (da.where(many, scatter, 0.0) ** 2).sum())
+        pooled = _norms_sigma(int(rows), max(-float(smallest), float(largest)), float(squares))
         sig = (da.full(n, pooled, chunks=q.chunks[0]) if pooled is not None else
                da.where(good & ~many, _series_scatter(int(windows), float(scattered)), scatter))
     elif _dask.is_dask(sigma):
