@@ -27,6 +27,7 @@ from eulerlab.fitting import FitResult
 from eulerlab.fitting import fit as run_fit
 from eulerlab.io import read_matrices
 
+from ._chunks import chunk_sizes, fit_in_chunks
 from .test_fuzz_readers import csv_parser
 
 
@@ -117,9 +118,10 @@ def test_small_file_shows_every_row_and_bad_rows_with_reasons(tmp_path: Path) ->
 
 def test_chunking_changes_no_number(noisy: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Chunks of 64 rows (the last one shorter) give the same JSON as one fit of the whole file."""
-    monkeypatch.setattr(_fit, "CHUNK", 64)
+    sizes = fit_in_chunks(monkeypatch, 64)
     out_json = tmp_path / "chunked.json"
     assert _run(["fit", str(noisy), "--seq", "ZYX", "--table", "none", "--json", str(out_json)])[0] == 1  # 2 flagged
+    assert sizes == chunk_sizes(500, 64), f"expected the 500 rows fitted in chunks of 64, got chunks of {sizes}"
     rows = _strict(out_json.read_text())["rows"]
     whole = run_fit(np.load(noisy), "ZYX")
     assert [r["row"] for r in rows] == list(range(500))
@@ -133,15 +135,7 @@ def test_chunking_changes_no_number(noisy: Path, tmp_path: Path, monkeypatch: py
 def test_the_last_chunk_is_fitted_as_it_is(seq: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Every chunk goes to the fit with its own rows: the last, shorter one is not padded to a whole
     chunk (for any number of axes), and every row is fitted once."""
-    sizes: list[int] = []
-    real = run_fit
-
-    def counting(matrices: Any, *args: Any, **kwargs: Any) -> Any:
-        sizes.append(len(matrices))
-        return real(matrices, *args, **kwargs)
-
-    monkeypatch.setattr(_fit, "CHUNK", 64)
-    monkeypatch.setattr(_fit, "run_fit", counting)
+    sizes = fit_in_chunks(monkeypatch, 64)
     path = tmp_path / "m.npy"
     angles = np.random.default_rng(3).uniform(-1.0, 1.0, (100, len(seq)))
     np.save(path, eulerlab.compose(angles, seq))  # rotations of the sequence's own family: every row converges
@@ -307,7 +301,7 @@ def test_json_is_byte_for_byte_the_row_by_row_reference(tmp_path: Path, monkeypa
     timestamp, quoted cells, comments, blank lines, CRLF and CR), streamed in chunks with the
     next block read in a thread, is the document built one row at a time by the careful path
     and orjson's text of each number, with either bulk CSV parser."""
-    monkeypatch.setattr(_fit, "CHUNK", 3000)
+    sizes = fit_in_chunks(monkeypatch, 3000)
     path, out = tmp_path / "varied.csv", tmp_path / "out.json"
     m, t, lines = _varied_csv(path, 20_000)
     want = _reference_document(path, m, t, lines, degrees)
@@ -315,6 +309,7 @@ def test_json_is_byte_for_byte_the_row_by_row_reference(tmp_path: Path, monkeypa
         code, text = _run(["fit", str(path), "--seq", "ZYX", "--table", "none", "--json", str(out)]
                           + (["--degrees"] if degrees else []))
     assert code == 1, text  # the varied file has rows that are not fitted
+    assert sizes == chunk_sizes(len(m), 3000), f"expected chunks of 3,000 rows, got chunks of {sizes}"
     got = out.read_bytes()
     if got != want:
         at = next(i for i, (a, b) in enumerate(zip(got, want)) if a != b) if len(got) == len(want) else 0
@@ -329,7 +324,7 @@ def test_a_bad_line_deep_in_the_file_leaves_no_json(tmp_path: Path, capsys: pyte
     """A bad cell found by the reader thread after several chunks were fitted and written: the
     reader's own one-line message, exit 2, the old ``--json`` file as it was and no temporary file;
     also with a new ``--json`` path (nothing is left there)."""
-    monkeypatch.setattr(_fit, "CHUNK", 2048)
+    sizes = fit_in_chunks(monkeypatch, 2048)
     path = tmp_path / "bad.csv"
     _varied_csv(path, 12_000)
     lines = path.read_bytes().splitlines(keepends=True)
@@ -346,6 +341,7 @@ def test_a_bad_line_deep_in_the_file_leaves_no_json(tmp_path: Path, capsys: pyte
         message = capsys.readouterr().err.strip().splitlines()
         assert code == 2 and message == [f"error: {err.value}"], f"expected exit 2 and the reader's error: {message}"
     assert old.read_text() == '{"old": true}', "a failed run must leave the old --json file as it was"
+    assert sizes and set(sizes) == {2048}, f"expected whole chunks of 2,048 rows fitted before line 10,501, got {sizes}"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.csv", "old.json"], (
         f"nothing but the input and the old output may be left: {sorted(p.name for p in tmp_path.iterdir())}")
 

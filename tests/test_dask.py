@@ -7,11 +7,15 @@ a worker killed mid-run costs retried tasks, never a row."""
 from __future__ import annotations
 
 import contextlib
+import json
 import os
+import subprocess
+import sys
 import time
 import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import fields
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -618,13 +622,34 @@ def test_matrix_on_the_cluster_finds_what_the_serial_run_finds(client: Any, name
     assert seen == list(range(1, len(seen) + 1)) and len(seen) == sum(len(r.seqs) for r in serial.reports.values())
 
 
+def test_the_matrix_command_runs_its_cells_on_the_scheduler_it_is_given(client: Any, tmp_path: Any) -> None:
+    """``eulerlab matrix --scheduler ADDRESS``: the CLI connects to the scheduler itself and every
+    cell (a scalar and a batched adapter) comes back from the cluster's workers."""
+    from eulerlab.properties import default_seqs
+    from eulerlab.targets import load_target
+    from tests.test_matrix_parallel import QUICK_NAMES
+
+    out = tmp_path / "m.json"
+    # in a process of its own, as a user runs it: this one has the fixture's client as its default
+    run = subprocess.run([str(Path(sys.executable).parent / "eulerlab"), "matrix", "--scheduler",
+                          client.scheduler.address, "--only", *QUICK_NAMES, "--samples", "60", "--budget", "0.5",
+                          "--no-examples", "--json", str(out)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, f"expected exit 0, got {run.returncode}:\n{run.stdout}\n{run.stderr}"
+    doc = json.loads(out.read_text())
+    assert list(doc["libraries"]) == QUICK_NAMES and not doc["failed_cells"], (list(doc["libraries"]),
+                                                                               doc["failed_cells"])
+    for name in QUICK_NAMES:
+        want = set(default_seqs(load_target(name)))
+        got = {r["seq"] for r in doc["libraries"][name]["properties"]}
+        assert got == want, f"{name}: expected a cell per convention ({sorted(want)}), got {sorted(got)}"
+
+
 @pytest.mark.parametrize("once", [True, False], ids=["dies-once", "dies-every-time"])
 def test_matrix_survives_a_worker_that_dies(client: Any, monkeypatch: pytest.MonkeyPatch, tmp_path: Any,
                                             once: bool) -> None:
     """The dying cell's worker exits; the scheduler reruns the task on a worker (the nanny restarts
     the dead one): dying once costs nothing, dying every time costs that cell only."""
     import functools
-    import sys
 
     import cloudpickle
 

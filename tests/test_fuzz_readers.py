@@ -66,6 +66,29 @@ def bulk_parser(request: pytest.FixtureRequest) -> Iterator[str]:
     with csv_parser(name) if name is not None else contextlib.nullcontext():
         yield name or "default"
 
+@pytest.mark.parametrize("name", CSV_PARSERS)
+def test_the_parser_switch_puts_that_parser_to_work(name: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The control of every test that reads under :func:`csv_parser`: inside the block the bulk of a
+    plain CSV goes through the parser named, and through no other ("lines": through neither)."""
+    ran: list[str] = []
+    for parser, attribute in (("pyarrow", "_arrow_values"), ("numpy", "_numpy_values")):
+        real = getattr(_readers, attribute)
+
+        def spy(*args: Any, _real: Any = real, _parser: str = parser) -> Any:
+            ran.append(_parser)
+            return _real(*args)
+
+        monkeypatch.setattr(_readers, attribute, spy)
+    path = tmp_path / "m.csv"
+    path.write_text("".join(",".join(["1", "0", "0", "0", "1", "0", "0", "0", "1"]) + "\n" for _ in range(50)))
+    with csv_parser(name):
+        m, _ = read_matrices(path)
+    assert m.shape == (50, 3, 3), f"expected 50 identities, got an array of shape {m.shape}"
+    want = set() if name == "lines" else {name}
+    assert set(ran) == want, \
+        f"csv_parser({name!r}) should read with {sorted(want) or 'no bulk parser'}, read with {ran}"
+
+
 _NUMBER = re.compile(r"[+-]?(?:(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|nan|inf|infinity)", re.I)
 _SPACE = " \t\r\n\f\v"
 

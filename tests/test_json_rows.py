@@ -17,9 +17,11 @@ from rich.console import Console
 
 from eulerlab import so3
 from eulerlab._json import number_bytes, number_texts, strict_json
-from eulerlab.cli import _fit, main
+from eulerlab.cli import main
 from eulerlab.fitting import FitResult
 from eulerlab.fitting import fit as run_fit
+
+from ._chunks import chunk_sizes, fit_in_chunks
 
 #: an exact rotation at the ZYX lock: fitted ("ok", not flagged locked), infinite stderr on a1 and a3
 AT_LOCK = so3.project(np.array([[0, 0, 1.0], [0, 1, 0], [-1, 0, 0]]))
@@ -86,7 +88,7 @@ def test_a_nonfinite_value_in_one_row_of_a_large_fit(tmp_path: Path, monkeypatch
     """40,000 rows through ``eulerlab fit --json`` (three chunks): the one row with an infinite
     standard error comes out as null with its ``stderr_nonfinite`` sibling, the rows not fitted
     (the first of a chunk, the very last) as nulls, in their places; every other row is finite."""
-    monkeypatch.setattr(_fit, "CHUNK", 16384)
+    sizes = fit_in_chunks(monkeypatch, 16384)
     n = 40_000
     m = so3.random_rotations(n, seed=8) + 1e-3 * np.random.default_rng(8).standard_normal((n, 3, 3))
     m[20_000] = AT_LOCK
@@ -97,6 +99,7 @@ def test_a_nonfinite_value_in_one_row_of_a_large_fit(tmp_path: Path, monkeypatch
     code = main(["fit", str(path), "--seq", "ZYX", "--table", "none", "--json", str(out)],
                 console=Console(file=io.StringIO(), width=200))
     assert code == 1, f"rows 16384 and 39999 are not fitted: expected exit 1, got {code}"
+    assert sizes == chunk_sizes(n, 16384), f"expected three chunks of 16,384 rows at most, got chunks of {sizes}"
     doc = _strict(out.read_text())
     rows = doc["rows"]
     assert [r["row"] for r in rows] == list(range(n))

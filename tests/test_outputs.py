@@ -301,42 +301,71 @@ CLI_BAD_OUTPUTS = {
 }
 
 
+class _Started(Exception):  # noqa: N818 - the sentinel of the work a command starts
+    """Raised where a command starts its work (the patches below): reached only once its outputs are checked."""
+
+
+def _refuse_to_start(*args: object, **kwargs: object) -> None:
+    raise _Started
+
+
+def _impl(tmp_path: Path) -> Path:
+    shutil.copy(ROOT / "examples" / "my_euler.py", tmp_path / "impl.py")
+    return tmp_path / "impl.py"
+
+
 @pytest.mark.parametrize("options, names, problem", CLI_BAD_OUTPUTS.values(), ids=CLI_BAD_OUTPUTS.keys())
 def test_check_refuses_bad_outputs_before_loading_the_target(options: list[str], names: str, problem: str,
                                                              tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                                              capsys: pytest.CaptureFixture[str]) -> None:
     import eulerlab.properties
 
-    def loaded(*args: object, **kwargs: object) -> None:
-        raise AssertionError("the target was loaded before the output paths were checked")
-
-    monkeypatch.setattr(eulerlab.properties, "load_target", loaded)
+    monkeypatch.setattr(eulerlab.properties, "load_target", _refuse_to_start)
     (tmp_path / "notes.txt").write_text("x")
     (tmp_path / "folder").mkdir()
-    shutil.copy(ROOT / "examples" / "my_euler.py", tmp_path / "impl.py")
-    argv = ["check", str(tmp_path / "impl.py"), *(o.format(d=tmp_path) for o in options)]
-    assert main(argv, console=_console()[0]) == 2
+    argv = ["check", str(_impl(tmp_path)), *(o.format(d=tmp_path) for o in options)]
+    assert main(argv, console=_console()[0]) == 2  # _Started: the target was loaded before the outputs were checked
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1, f"expected one error line, got {lines}"
     assert names.format(d=tmp_path) in lines[0] and problem in lines[0], \
         f"expected the option, path ({names.format(d=tmp_path)!r}) and problem ({problem!r}) in {lines[0]!r}"
 
 
-@pytest.mark.parametrize("argv", [["matrix", "--json", "{d}/a", "--markdown", "{d}/a"],
-                                  ["demo", "--out", "{d}/notes.txt/report"]], ids=["matrix", "demo"])
-def test_other_commands_check_outputs_first(argv: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                            capsys: pytest.CaptureFixture[str]) -> None:
+OTHER_COMMANDS = {  # the command with bad outputs, and with good ones
+    "matrix": (["matrix", "--json", "{d}/a", "--markdown", "{d}/a"], ["matrix", "--json", "{d}/a"]),
+    "demo": (["demo", "--out", "{d}/notes.txt/report"], ["demo", "--out", "{d}/report"]),
+}
+
+
+def _stop_the_work(monkeypatch: pytest.MonkeyPatch) -> None:
     import eulerlab.adapters
 
-    def started(*args: object, **kwargs: object) -> None:
-        raise AssertionError("the work started before the output paths were checked")
+    monkeypatch.setattr(eulerlab.adapters, "load", _refuse_to_start)  # both commands load adapters first
+    monkeypatch.setattr(eulerlab.adapters, "names", _refuse_to_start)
 
-    monkeypatch.setattr(eulerlab.adapters, "load", started)  # both commands load adapters first
-    monkeypatch.setattr(eulerlab.adapters, "names", started)
+
+@pytest.mark.parametrize("argv", [bad for bad, _ in OTHER_COMMANDS.values()], ids=OTHER_COMMANDS.keys())
+def test_other_commands_check_outputs_first(argv: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                            capsys: pytest.CaptureFixture[str]) -> None:
+    _stop_the_work(monkeypatch)
     (tmp_path / "notes.txt").write_text("x")
     assert main([a.format(d=tmp_path) for a in argv], console=_console()[0]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: --") and str(tmp_path) in err, f"expected an error naming the option: {err!r}"
+
+
+@pytest.mark.parametrize("argv", [["check", "{impl}", "--json", "{d}/r.json"], *(good for _, good in
+                                                                                OTHER_COMMANDS.values())],
+                         ids=["check", *OTHER_COMMANDS])
+def test_with_good_outputs_the_work_starts_where_the_tests_above_stop_it(argv: list[str], tmp_path: Path,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """The control of the two tests above: their patches sit where the commands start their work."""
+    import eulerlab.properties
+
+    monkeypatch.setattr(eulerlab.properties, "load_target", _refuse_to_start)
+    _stop_the_work(monkeypatch)
+    with pytest.raises(_Started):
+        main([a.format(d=tmp_path, impl=_impl(tmp_path)) for a in argv], console=_console()[0])
 
 
 # -- end to end: one run, every output ----------------------------------------------------------

@@ -30,15 +30,31 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
+    from distributed import Client
+
     from ._typing import DaskArray
 
-__all__ = ["at_least", "compute_fields", "is_dask", "iter_chunks", "lazy_fit", "map_rows", "rows_of"]
+__all__ = ["at_least", "compute_fields", "is_dask", "iter_chunks", "lazy_fit", "map_rows", "rows_of",
+           "scheduler_client"]
 
 
 def is_dask(x: object) -> bool:
     """True for a dask array (without importing dask when the caller has not)."""
     da = sys.modules.get("dask.array")
     return da is not None and isinstance(x, da.Array)
+
+
+def scheduler_client(address: str, *, default: bool = False) -> Client:
+    """A dask.distributed client of the scheduler at ``address`` (``--scheduler``), made the
+    process's default client if ``default`` (the matrix's ``as_completed`` looks it up; a fit is
+    handed its client); ValueError naming the address where no scheduler answers within 10 s
+    (distributed retries a refused connection until then, for a scheduler still starting)."""
+    import distributed
+
+    try:
+        return distributed.Client(address, timeout="10s", set_as_default=default)
+    except OSError as exc:
+        raise ValueError(f"--scheduler {address}: no dask scheduler answers there ({exc})") from None
 
 
 def rows_of(x: Any, name: str, tail: tuple[int, ...]) -> Any:

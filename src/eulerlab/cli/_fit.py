@@ -27,6 +27,7 @@ from rich.console import Console
 from rich.text import Text
 
 from .. import _args
+from .._dask import iter_chunks, scheduler_client
 from .._extras import needs, require
 from ..conventions import convention
 from ..fitting import FitResult, corner_plot, fit_quaternions, fit_vectors
@@ -451,12 +452,9 @@ class _LazySource:
         self.client = None
         if args.scheduler is not None:
             with needs("dask", "--scheduler"):
-                import distributed
+                import distributed  # noqa: F401 - the extra's message where it is missing
 
-            try:
-                self.client = distributed.Client(args.scheduler, timeout="10s", set_as_default=False)
-            except OSError as exc:
-                raise ValueError(f"--scheduler {args.scheduler}: no dask scheduler answers there ({exc})") from None
+            self.client = scheduler_client(args.scheduler)
             self.address = str(getattr(self.client.scheduler, "address", args.scheduler))
         if args.quaternions is not None:
             q, self.stamps = lazy_quaternions(args.quaternions, CHUNK)
@@ -479,8 +477,6 @@ class _LazySource:
         self.n_chunks = len(angles.chunks[0])
 
     def __iter__(self) -> Iterator[_Fitted]:
-        from .._dask import iter_chunks
-
         try:
             for start, res, stamps in iter_chunks(self.res, self.stamps, client=self.client, only=_SHOWN):
                 stop = start + len(res.status)

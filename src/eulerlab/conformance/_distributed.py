@@ -24,6 +24,7 @@ from distributed import Client, KilledWorker, LocalCluster, as_completed
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from .. import adapters
+from .._dask import scheduler_client
 from ..targets import describe
 from ._cells import CellFailure
 
@@ -54,17 +55,14 @@ class BuildAdapters(WorkerPlugin):
                 pass
 
 
-def connect(address: str | None, workers: int | None) -> tuple[Client, LocalCluster | None]:
+def connect(address: str, workers: int | None) -> tuple[Client, LocalCluster | None]:
     """A client of the scheduler at ``address``, or (``"local"``) of a new ``LocalCluster`` of
     ``workers`` single-threaded processes: (client, the cluster to close or None)."""
     if address == "local":
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=40)
         return Client(cluster), cluster
-    try:
-        return Client(address, timeout="10s"), None
-    except OSError as exc:
-        raise ValueError(f"--scheduler {address}: no dask scheduler answers there ({exc})") from None
+    return scheduler_client(address, default=True), None
 
 
 class DaskPool:
