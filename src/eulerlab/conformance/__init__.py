@@ -20,8 +20,8 @@ if TYPE_CHECKING:
 __all__ = ["HtmlReport", "connect", "render", "run_matrix", "to_markdown", "verdict"]
 
 
-def connect(address: str, workers: int | None) -> tuple[Client, LocalCluster | None]:
-    """A Dask client of the scheduler at ``address``, or (``"local"``) of a new ``LocalCluster`` of
+def connect(address: str | None, workers: int | None) -> tuple[Client, LocalCluster | None]:
+    """A Dask client of the scheduler at ``address``, or (``"local"`` or None) of a new ``LocalCluster`` of
     ``workers`` processes, for :func:`run_matrix`: (client, the cluster to close or None). Imports
     ``distributed`` only when called.
 

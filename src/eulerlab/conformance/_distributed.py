@@ -55,10 +55,10 @@ class BuildAdapters(WorkerPlugin):
                 pass
 
 
-def connect(address: str, workers: int | None) -> tuple[Client, LocalCluster | None]:
-    """A client of the scheduler at ``address``, or (``"local"``) of a new ``LocalCluster`` of
+def connect(address: str | None, workers: int | None) -> tuple[Client, LocalCluster | None]:
+    """A client of the scheduler at ``address``, or (``"local"`` or None) of a new ``LocalCluster`` of
     ``workers`` single-threaded processes: (client, the cluster to close or None)."""
-    if address == "local":
+    if address is None or address == "local":
         cluster = LocalCluster(n_workers=workers or 2, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=40)
         return Client(cluster), cluster
