@@ -32,9 +32,9 @@ demo: $(STAMP) $(CKERNELS)
 	$(VENV)/bin/eulerlab demo
 
 # `make test`: every behaviour at a quick budget (goal: 5 min on 2 cores, met only in the machine's faster
-# spells; CPU-bound, about 100% of both cores from start to end: measured 2026-12-25, 4,320 tests,
-# nothing else running, 5:01-5:23 (578-625 CPU-s) as a 10M-step Python loop took 0.48-0.64 s, where
-# the day's earlier head took 5:29-5:50 (614-655 CPU-s) in the same hour, interleaved; 4:48 at 0.2 s;
+# spells; CPU-bound, about 100% of both cores from start to end: measured 2026-12-25, 4,320-4,327
+# tests, nothing else running, 5:01-5:34 (578-640 CPU-s) as a 10M-step Python loop took 0.48-0.83 s,
+# where the day's earlier head took 5:29-5:50 (614-655 CPU-s) in the same hour, interleaved; 4:48 at 0.2 s;
 # 2026-12-24: 4:13-4:47 (454-522 CPU-s) at 0.6-1.3 s, 12:07 at 1.8-2.9 s; 2026-12-22: 6:16-6:43): the
 # quick Hypothesis profile (tests/conftest.py) and no test marked `slow` (the long studies, the sweeps,
 # every language's build; each has a quick variant here). `make test-all`: every test, the slow ones
