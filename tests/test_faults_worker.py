@@ -363,29 +363,97 @@ def test_a_worker_whose_parent_is_already_gone_exits_at_once() -> None:
         f"expected exit status 1 and nothing on stderr, got {proc.returncode}: {proc.stderr[-1000:]!r}")
 
 
+#: what each kind of child is started for: a Python target's worker (which arms itself) and an
+#: ``exec:`` program (armed by the Python program that then executes it in its place), the marker of
+#: its command line
+STARTED = {
+    "python-target-worker": ('"examples/my_euler.py"', b"eulerlab.targets._worker_main"),
+    "exec-program": ('f"exec:{sys.executable} tests/faulty/_protocol_program.py answers"', b"_protocol_program.py"),
+}
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
-def test_a_worker_started_from_a_process_with_threads_is_not_forked() -> None:
+@pytest.mark.parametrize("spec, marker", STARTED.values(), ids=STARTED.keys())
+def test_a_child_started_from_a_process_with_threads_is_not_forked(spec: str, marker: bytes) -> None:
     """jax runs threads; a fork of such a process (a Popen with a preexec_fn) can deadlock and jax warns
-    of it. A Python target's worker is started without one (vfork) and arms itself: no warning, and
-    it does not keep the SIGINT and SIGTERM its starting thread held (test_finite_runs.py checks that it
-    dies with an eulerlab killed by SIGKILL)."""
-    code = """if True:
-        import warnings, jax.numpy as jnp, numpy as np
+    of it. Every child is started without one (vfork) and is armed to die with eulerlab before its
+    program runs: no warning, and it keeps neither the SIGINT and SIGTERM its starting thread held nor
+    the SIGPIPE that Python ignores (test_finite_runs.py checks that it dies with an eulerlab killed by
+    SIGKILL)."""
+    code = f"""if True:
+        import warnings, sys, jax.numpy as jnp, numpy as np
         jnp.zeros(3).block_until_ready()  # jax's threads are running
         warnings.simplefilter("always")
         from eulerlab.properties import load_target
         from tests._runs import children_of
         import os
-        with load_target("examples/my_euler.py", "ZYX") as t:
+        with load_target({spec}, "ZYX") as t:
             assert np.isfinite(t.decompose(np.eye(3)[None]).values).all()
-            (worker,) = children_of(os.getpid(), b"eulerlab.targets._worker_main")
-            status = open(f"/proc/{worker}/status").read()
-            print([line for line in status.splitlines() if line.startswith("SigBlk")][0])
+            (child,) = children_of(os.getpid(), {marker!r})
+            status = open(f"/proc/{{child}}/status").read()
+            print(*[line.split()[1] for line in status.splitlines() if line.startswith(("SigBlk", "SigIgn"))])
         print("ok")
     """
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and proc.stdout.strip().endswith("ok") and "fork" not in proc.stderr, (
         f"expected a quiet start, got status {proc.returncode}\nstdout: {proc.stdout}\nstderr: {proc.stderr[-3000:]}")
-    blocked = int(proc.stdout.split()[1], 16)
+    blocked = int(proc.stdout.split()[0], 16)
     held = (1 << (signal.SIGINT - 1)) | (1 << (signal.SIGTERM - 1))
-    assert not blocked & held, f"the worker should not hold SIGINT or SIGTERM blocked, SigBlk = {blocked:#x}"
+    assert not blocked & held, f"the child should not hold SIGINT or SIGTERM blocked, SigBlk = {blocked:#x}"
+
+
+#: what a program sees of how it was started: its signal masks (read by the program itself), its
+#: eulerlab variable and its descriptors
+_SHOWN = {"signals": ["grep", "-E", "^Sig(Blk|Ign)", "/proc/self/status"],
+          "environment and descriptors": ["sh", "-c", 'echo "parent=$EULERLAB_PARENT_PID"; ls /proc/$$/fd']}
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc is Linux's")
+@pytest.mark.parametrize("argv", _SHOWN.values(), ids=_SHOWN.keys())
+def test_a_program_starts_as_a_plain_subprocess_would(argv: list[str]) -> None:
+    """A program eulerlab did not write, started armed (through the Python program that executes it
+    in its place), begins as ``subprocess.Popen`` would begin it: the same blocked and ignored signals
+    (Python's own ignored SIGPIPE and SIGXFSZ given back their defaults), no eulerlab variable, and
+    only its standard descriptors plus those passed."""
+    from eulerlab.targets._supervisor import Child
+
+    keep_r, keep_w = os.pipe()
+    try:
+        child = Child(argv, pass_fds=(keep_w,))
+        assert child.proc.stdout is not None
+        armed = child.proc.stdout.read().decode()
+        child.kill()
+        plain = subprocess.run(argv, pass_fds=(keep_w,), capture_output=True, text=True, timeout=30).stdout
+    finally:
+        os.close(keep_r)
+        os.close(keep_w)
+    assert armed == plain, f"started armed:\n{armed}\nstarted plainly:\n{plain}"
+    assert "SigIgn" in armed or ("parent=\n" in armed and f"\n{keep_w}\n" in armed), armed
+
+
+#: programs that cannot start: (the file's text and mode, or None for no file; the error Popen raises)
+CANNOT_START = {
+    "missing": (None, FileNotFoundError),
+    "not-executable": (("#!/bin/sh\n", 0o644), PermissionError),
+    "neither-script-nor-binary": (("plain text\n", 0o755), OSError),
+}
+
+
+@pytest.mark.parametrize("file, error", CANNOT_START.values(), ids=CANNOT_START.keys())
+def test_a_program_that_cannot_start_raises_what_popen_raises(file: tuple[str, int] | None, error: type[OSError],
+                                                               tmp_path: Path) -> None:
+    """Started armed, a program that cannot be executed raises in eulerlab, as ``subprocess.Popen``
+    does: the same exception, errno and file name (``exec:`` reports them as "cannot start ...")."""
+    from eulerlab.targets._supervisor import Child
+
+    program = tmp_path / "program"
+    if file is not None:
+        program.write_text(file[0])
+        program.chmod(file[1])
+    with pytest.raises(error) as plain:
+        subprocess.Popen([str(program), "--x"])
+    with pytest.raises(OSError) as armed:
+        Child([str(program), "--x"])
+    got, want = armed.value, plain.value
+    assert (type(got), got.errno, got.filename) == (type(want), want.errno, want.filename), (
+        f"expected {want!r} naming {want.filename!r}, got {got!r} naming {got.filename!r}")

@@ -5,17 +5,15 @@ survives ``exec``), arms ``PR_SET_PDEATHSIG`` with SIGKILL, so the kernel kills 
 that started it ends, however eulerlab ends (``kill -9`` included), and exits at once if eulerlab
 ended before the signal was armed (a signal armed too late would never come).
 
-Two ways to run it, both from :mod:`eulerlab.targets._supervisor`:
-
-* a program eulerlab did not write (an ``exec:`` program, an adapter) gets it as the ``preexec_fn``
-  of its ``subprocess.Popen``: run in the forked copy of eulerlab before the program is executed;
-* eulerlab's own worker (:mod:`eulerlab.targets._worker`) runs it itself, first thing
-  (:func:`arm_from_environment`), with eulerlab's pid in :data:`PARENT_ENV`. Then the child is
-  started without a ``preexec_fn``, so Python starts it with ``vfork``: a fork of a big process
-  (jax loaded: 300 MB to 1 GB) copied its page tables and faulted its pages back in the child, 20 to
-  80 ms a start (measured 2026-12-25), and a ``fork`` of a process with threads can deadlock (jax
-  warns of it).
-Imports nothing of ours.
+The child runs it itself, first thing (:func:`arm_from_environment`), with eulerlab's pid in
+:data:`PARENT_ENV`: eulerlab's own worker (:mod:`eulerlab.targets._worker`), and for a program
+eulerlab did not write (an ``exec:`` program, an adapter) the small Python program that then
+executes it in its place (``_supervisor._EXEC_ARMED``, which loads this file by its path). So the
+child is started without a ``preexec_fn``, and Python starts it with ``vfork``: a fork of a big
+process (jax loaded: 300 MB to 1 GB) copied its page tables and faulted its pages back in the
+child, 20 to 80 ms a start (measured 2026-12-25), and a ``fork`` of a process with threads can
+deadlock (jax warns of it). :func:`die_with` is the ``preexec_fn`` where no Python runs that program
+(``sys.executable`` empty). Imports nothing of ours, so that it loads as a file of its own.
 """
 
 from __future__ import annotations

@@ -13,6 +13,11 @@ A child is started
   included. The signal follows the end of the *thread* that started the child, so children are
   started from the main thread or, for other threads, from one launcher thread that lives as
   long as the process;
+* by ``vfork``, never by a ``fork`` of eulerlab: eulerlab's worker arms itself, and a program
+  eulerlab did not write is started through a small Python program that arms itself and then
+  executes the program in its own place (:data:`_EXEC_ARMED`). A fork of a process with threads
+  can deadlock (jax runs threads, and warns of it), and a fork of a big process copies its page
+  tables (20-80 ms a start with jax loaded, measured 2026-12-25);
 * with its stderr on a pipe that a :class:`StderrTail` drains (its last words for failures);
 * with SIGINT and SIGTERM held while it is started or killed (:func:`signals_deferred`), so their
   exception cannot leave a child that nobody knows of, or one half killed.
@@ -34,11 +39,12 @@ import signal
 import subprocess
 import sys
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 
+from . import _parent
 from ._parent import PARENT_ENV, die_with
 from ._tree import TOKEN_ENV, kill_tree, process_start
 
@@ -219,13 +225,71 @@ class _Spawn:
 
     def popen(self) -> subprocess.Popen[bytes]:
         """The child, in a session of its own, stdin and stdout pipes, armed to die with this process
-        (:mod:`eulerlab.targets._parent`): by a ``preexec_fn``, or by itself, given this pid."""
+        (:mod:`eulerlab.targets._parent`): by itself, given this pid, or by :data:`_EXEC_ARMED`
+        before it executes the program (without a Python to run that, by a ``preexec_fn``)."""
         me = os.getpid()
-        env, preexec = ({**self.env, PARENT_ENV: str(me)}, None) if self.arms_itself else (self.env, die_with(me))
-        # without a preexec_fn Python starts the child by vfork; with one, by a fork of this process
-        return subprocess.Popen(self.argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
-                                stderr=self.stderr, pass_fds=self.pass_fds, env=env, start_new_session=True,
+        env = {**self.env, PARENT_ENV: str(me)}
+        if self.arms_itself:
+            return self._popen(self.argv, env, self.pass_fds)
+        if not sys.executable:
+            # a preexec_fn: Python starts the child by a fork of this process, not by vfork
+            return self._popen(self.argv, self.env, self.pass_fds, preexec=die_with(me))
+        errors_r, errors_w = os.pipe()
+        try:
+            try:
+                proc = self._popen([sys.executable, "-I", "-S", "-c", _EXEC_ARMED, _parent.__file__,
+                                    str(errors_w), *self.argv], env, (*self.pass_fds, errors_w))
+            finally:
+                os.close(errors_w)
+            failed = _read_to_end(errors_r)  # end of file: the program runs (or the child ended before)
+        finally:
+            os.close(errors_r)
+        if failed:
+            proc.wait()
+            for pipe in (proc.stdin, proc.stdout):
+                if pipe is not None:
+                    pipe.close()
+            code = int(failed)
+            raise OSError(code, os.strerror(code), self.argv[0])
+        return proc
+
+    def _popen(self, argv: list[str], env: dict[str, str], pass_fds: tuple[int, ...],
+               preexec: Callable[[], None] | None = None) -> subprocess.Popen[bytes]:
+        return subprocess.Popen(argv, cwd=self.cwd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,  # noqa: S603
+                                stderr=self.stderr, pass_fds=pass_fds, env=env, start_new_session=True,
                                 preexec_fn=preexec)  # noqa: PLW1509 - async-signal-safe enough: one prctl
+
+
+#: The program that starts a program eulerlab did not write (an ``exec:`` program, an adapter):
+#: ``python -I -S -c _EXEC_ARMED <_parent.py> <fd> PROGRAM ARGS...``. It loads
+#: :mod:`eulerlab.targets._parent` from its file (no eulerlab import: it runs in 10-20 ms), arms
+#: itself, gives SIGPIPE and SIGXFSZ back their defaults (Python ignores them; subprocess restores
+#: them for the programs it starts) and executes the program in its place, with the same pid. An
+#: exec that fails writes its errno on ``fd`` and exits 127; one that succeeds closes ``fd``.
+_EXEC_ARMED = """\
+import importlib.util, os, signal, sys
+spec = importlib.util.spec_from_file_location("eulerlab_parent", sys.argv[1])
+parent = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(parent)
+parent.arm_from_environment()
+for name in ("SIGPIPE", "SIGXFSZ"):
+    if hasattr(signal, name):
+        signal.signal(getattr(signal, name), signal.SIG_DFL)
+errors = int(sys.argv[2])
+os.set_inheritable(errors, False)
+try:
+    os.execvp(sys.argv[3], sys.argv[3:])
+except OSError as exc:
+    os.write(errors, str(exc.errno or 0).encode())
+os._exit(127)
+"""
+
+
+def _read_to_end(fd: int) -> bytes:
+    chunks = []
+    while chunk := os.read(fd, 64):
+        chunks.append(chunk)
+    return b"".join(chunks)
 
 
 class _Launcher:
