@@ -431,6 +431,32 @@ def test_a_program_starts_as_a_plain_subprocess_would(argv: list[str]) -> None:
     assert "SigIgn" in armed or ("parent=\n" in armed and f"\n{keep_w}\n" in armed), armed
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_without_a_python_to_launch_it_a_program_is_armed_by_a_preexec_fn(tmp_path: Path) -> None:
+    """An interpreter that does not know its own executable (``sys.executable`` empty, as embedded
+    ones may) cannot run the launcher: the program is started the old way, armed by a ``preexec_fn``,
+    and still dies with the process that started it."""
+    pid_file = tmp_path / "pid"
+    code = f"""if True:
+        import os, signal, sys, time
+        sys.executable = ""
+        from eulerlab.targets._supervisor import Child
+        child = Child(["sh", "-c", "echo $$ > {pid_file}.tmp && mv {pid_file}.tmp {pid_file}; exec sleep 60"])
+        while not os.path.exists("{pid_file}"):
+            time.sleep(0.01)
+        print("started", child.pid, flush=True)
+        os.kill(os.getpid(), signal.SIGKILL)  # no cleanup of ours runs: only the armed signal can end it
+    """
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == -signal.SIGKILL and proc.stdout.startswith("started"), (
+        f"expected the process killed after starting the program, got {proc.returncode}: {proc.stdout} {proc.stderr}")
+    pid = int(pid_file.read_text())
+    deadline = time.monotonic() + 10
+    while alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not alive(pid), f"the program (pid {pid}) outlived the process that started it"
+
+
 #: programs that cannot start: (the file's text and mode, or None for no file; the error Popen raises)
 CANNOT_START = {
     "missing": (None, FileNotFoundError),
