@@ -363,12 +363,12 @@ def test_a_worker_whose_parent_is_already_gone_exits_at_once() -> None:
         f"expected exit status 1 and nothing on stderr, got {proc.returncode}: {proc.stderr[-1000:]!r}")
 
 
-#: what each kind of child is started for: a Python target's worker (which arms itself) and an
-#: ``exec:`` program (armed by the Python program that then executes it in its place), the marker of
-#: its command line
+#: each kind of child, as the target that starts it and the marker of its command line: a Python
+#: target's worker (which arms itself) and an ``exec:`` program (armed by the Python program that then
+#: executes it in its place)
 STARTED = {
-    "python-target-worker": ('"examples/my_euler.py"', b"eulerlab.targets._worker_main"),
-    "exec-program": ('f"exec:{sys.executable} tests/faulty/_protocol_program.py answers"', b"_protocol_program.py"),
+    "python-target-worker": ("examples/my_euler.py", b"eulerlab.targets._worker_main"),
+    "exec-program": (f"exec:{sys.executable} tests/faulty/_protocol_program.py answers", b"_protocol_program.py"),
 }
 
 
@@ -377,40 +377,40 @@ STARTED = {
 def test_a_child_started_from_a_process_with_threads_is_not_forked(spec: str, marker: bytes) -> None:
     """jax runs threads; a fork of such a process (a Popen with a preexec_fn) can deadlock and jax warns
     of it. Every child is started without one (vfork) and is armed to die with eulerlab before its
-    program runs: no warning, and it keeps neither the SIGINT and SIGTERM its starting thread held nor
-    the SIGPIPE that Python ignores (test_finite_runs.py checks that it dies with an eulerlab killed by
-    SIGKILL)."""
+    program runs: no warning, and it does not keep the SIGINT and SIGTERM its starting thread held
+    (test_finite_runs.py checks that it dies with an eulerlab killed by SIGKILL)."""
     code = f"""if True:
-        import warnings, sys, jax.numpy as jnp, numpy as np
+        import warnings, jax.numpy as jnp, numpy as np
         jnp.zeros(3).block_until_ready()  # jax's threads are running
         warnings.simplefilter("always")
         from eulerlab.properties import load_target
         from tests._runs import children_of
         import os
-        with load_target({spec}, "ZYX") as t:
+        with load_target({spec!r}, "ZYX") as t:
             assert np.isfinite(t.decompose(np.eye(3)[None]).values).all()
             (child,) = children_of(os.getpid(), {marker!r})
             status = open(f"/proc/{{child}}/status").read()
-            print(*[line.split()[1] for line in status.splitlines() if line.startswith(("SigBlk", "SigIgn"))])
+            print([line for line in status.splitlines() if line.startswith("SigBlk")][0])
         print("ok")
     """
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and proc.stdout.strip().endswith("ok") and "fork" not in proc.stderr, (
         f"expected a quiet start, got status {proc.returncode}\nstdout: {proc.stdout}\nstderr: {proc.stderr[-3000:]}")
-    blocked = int(proc.stdout.split()[0], 16)
+    blocked = int(proc.stdout.split()[1], 16)
     held = (1 << (signal.SIGINT - 1)) | (1 << (signal.SIGTERM - 1))
     assert not blocked & held, f"the child should not hold SIGINT or SIGTERM blocked, SigBlk = {blocked:#x}"
 
 
-#: what a program sees of how it was started: its signal masks (read by the program itself), its
-#: eulerlab variable and its descriptors
-_SHOWN = {"signals": ["grep", "-E", "^Sig(Blk|Ign)", "/proc/self/status"],
-          "environment and descriptors": ["sh", "-c", 'echo "parent=$EULERLAB_PARENT_PID"; ls /proc/$$/fd']}
+#: what a program sees of how it was started, and what that must show ({fd}: the descriptor passed):
+#: its signal masks (read by the program itself), its eulerlab variable and its descriptors
+_SHOWN = {"signals": (["grep", "-E", "^Sig(Blk|Ign)", "/proc/self/status"], ["SigBlk:", "SigIgn:"]),
+          "environment and descriptors": (["sh", "-c", 'echo "parent=$EULERLAB_PARENT_PID"; ls /proc/$$/fd'],
+                                          ["parent=\n", "\n{fd}\n"])}
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="/proc is Linux's")
-@pytest.mark.parametrize("argv", _SHOWN.values(), ids=_SHOWN.keys())
-def test_a_program_starts_as_a_plain_subprocess_would(argv: list[str]) -> None:
+@pytest.mark.parametrize("argv, shows", _SHOWN.values(), ids=_SHOWN.keys())
+def test_a_program_starts_as_a_plain_subprocess_would(argv: list[str], shows: list[str]) -> None:
     """A program eulerlab did not write, started armed (through the Python program that executes it
     in its place), begins as ``subprocess.Popen`` would begin it: the same blocked and ignored signals
     (Python's own ignored SIGPIPE and SIGXFSZ given back their defaults), no eulerlab variable, and
@@ -428,7 +428,8 @@ def test_a_program_starts_as_a_plain_subprocess_would(argv: list[str]) -> None:
         os.close(keep_r)
         os.close(keep_w)
     assert armed == plain, f"started armed:\n{armed}\nstarted plainly:\n{plain}"
-    assert "SigIgn" in armed or ("parent=\n" in armed and f"\n{keep_w}\n" in armed), armed
+    missing = [text for text in (t.format(fd=keep_w) for t in shows) if text not in armed]
+    assert not missing, f"expected {missing} in what the program printed: {armed!r}"
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")

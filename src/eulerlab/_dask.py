@@ -29,6 +29,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._extras import needs
+
 if TYPE_CHECKING:
     from distributed import Client
 
@@ -48,8 +50,10 @@ def scheduler_client(address: str, *, default: bool = False) -> Client:
     """A dask.distributed client of the scheduler at ``address`` (``--scheduler``), made the
     process's default client if ``default`` (the matrix's ``as_completed`` looks it up; a fit is
     handed its client); ValueError naming the address where no scheduler answers within 10 s
-    (distributed retries a refused connection until then, for a scheduler still starting)."""
-    import distributed
+    (distributed retries a refused connection until then, for a scheduler still starting);
+    :class:`~eulerlab.errors.MissingLibrary` without the dask extra."""
+    with needs("dask", "--scheduler"):
+        import distributed
 
     try:
         return distributed.Client(address, timeout="10s", set_as_default=default)

@@ -28,7 +28,7 @@ from rich.text import Text
 
 from .. import _args
 from .._dask import iter_chunks, scheduler_client
-from .._extras import needs, require
+from .._extras import require
 from ..conventions import convention
 from ..fitting import FitResult, corner_plot, fit_quaternions, fit_vectors
 from ..fitting import fit as run_fit
@@ -451,9 +451,6 @@ class _LazySource:
     def __init__(self, args: argparse.Namespace, seq: str):
         self.client = None
         if args.scheduler is not None:
-            with needs("dask", "--scheduler"):
-                import distributed  # noqa: F401 - the extra's message where it is missing
-
             self.client = scheduler_client(args.scheduler)
             self.address = str(getattr(self.client.scheduler, "address", args.scheduler))
         if args.quaternions is not None:

@@ -16,8 +16,11 @@ A child is started
 * by ``vfork``, never by a ``fork`` of eulerlab: eulerlab's worker arms itself, and a program
   eulerlab did not write is started through a small Python program that arms itself and then
   executes the program in its own place (:data:`_EXEC_ARMED`). A fork of a process with threads
-  can deadlock (jax runs threads, and warns of it), and a fork of a big process copies its page
-  tables (20-80 ms a start with jax loaded, measured 2026-12-25);
+  can deadlock (jax runs threads, and warns of it), and a fork copies the page tables of a process
+  that may hold a gigabyte. Measured 2026-12-25: a program started and killed took 13-16 ms by a
+  fork of a process that had just run one jax array (15-17 ms of CPU) and takes 21-26 ms through
+  the launcher (22-26 ms of CPU, most of it Python's start); the fork of a worker-sized process
+  cost 20-80 ms;
 * with its stderr on a pipe that a :class:`StderrTail` drains (its last words for failures);
 * with SIGINT and SIGTERM held while it is started or killed (:func:`signals_deferred`), so their
   exception cannot leave a child that nobody knows of, or one half killed.
@@ -262,7 +265,7 @@ class _Spawn:
 
 #: The program that starts a program eulerlab did not write (an ``exec:`` program, an adapter):
 #: ``python -I -S -c _EXEC_ARMED <_parent.py> <fd> PROGRAM ARGS...``. It loads
-#: :mod:`eulerlab.targets._parent` from its file (no eulerlab import: it runs in 10-20 ms), arms
+#: :mod:`eulerlab.targets._parent` from its file (no eulerlab import: 20-25 ms a start), arms
 #: itself, gives SIGPIPE and SIGXFSZ back their defaults (Python ignores them; subprocess restores
 #: them for the programs it starts) and executes the program in its place, with the same pid. An
 #: exec that fails writes its errno on ``fd`` and exits 127; one that succeeds closes ``fd``.
